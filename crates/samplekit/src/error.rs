@@ -1,0 +1,81 @@
+//! The one error type of the core. Every variant names the offending value and what is allowed.
+
+/// Errors reported by samplekit. Messages are meant for the end user: they name the value and
+/// the allowed range, and suggest the closest valid name for unknown names.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A name (pattern, option, scramble kind, choice) that is not known.
+    #[error("unknown {what} '{name}'{hint}; valid: {valid}")]
+    UnknownName { what: String, name: String, hint: String, valid: String },
+    /// A numeric parameter outside its range.
+    #[error("{name} = {value} is out of range: {allowed}")]
+    OutOfRange { name: String, value: String, allowed: String },
+    /// A parameter of the wrong type or an impossible combination.
+    #[error("invalid {name}: {message}")]
+    Invalid { name: String, message: String },
+    /// The output would exceed the configured memory limit.
+    #[error("the output needs {needed} bytes, more than the memory limit of {limit} bytes; raise memory_limit or ask for fewer points")]
+    MemoryLimit { needed: u128, limit: u64 },
+}
+
+/// Result alias used across the crate.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl Error {
+    /// An [`Error::OutOfRange`] from displayable parts.
+    pub fn range(name: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
+        Error::OutOfRange { name: name.to_string(), value: value.to_string(), allowed: allowed.into() }
+    }
+    /// An [`Error::Invalid`] from displayable parts.
+    pub fn invalid(name: &str, message: impl Into<String>) -> Self {
+        Error::Invalid { name: name.to_string(), message: message.into() }
+    }
+    /// An [`Error::UnknownName`], suggesting the closest of `valid`.
+    pub fn unknown(what: &str, name: &str, valid: &[&str]) -> Self {
+        let hint = match closest(name, valid) {
+            Some(c) => format!(" (did you mean '{c}'?)"),
+            None => String::new(),
+        };
+        Error::UnknownName { what: what.to_string(), name: name.to_string(), hint, valid: valid.join(", ") }
+    }
+}
+
+/// The entry of `valid` with the smallest edit distance to `name`, if it is close enough
+/// (distance at most max(2, len/3)).
+pub fn closest<'a>(name: &str, valid: &[&'a str]) -> Option<&'a str> {
+    let lname = name.to_ascii_lowercase();
+    let mut best: Option<(usize, &str)> = None;
+    for &v in valid {
+        let dist = levenshtein(&lname, &v.to_ascii_lowercase());
+        if best.map_or(true, |(d, _)| dist < d) {
+            best = Some((dist, v));
+        }
+    }
+    let limit = (name.chars().count() / 3).max(2);
+    best.filter(|&(d, _)| d <= limit).map(|(_, v)| v)
+}
+
+fn levenshtein(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut cur = vec![i + 1; b.len() + 1];
+        for (j, &cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn closest_names() {
+        assert_eq!(closest("sobl", &["sobol", "halton"]), Some("sobol"));
+        assert_eq!(closest("xyzzyq", &["sobol", "halton"]), None);
+        assert_eq!(levenshtein("kitten", "sitting"), 3);
+    }
+}

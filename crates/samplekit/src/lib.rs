@@ -1,0 +1,25 @@
+//! # samplekit
+//!
+//! The sampling-and-reconstruction subsystem of image synthesis, as a library: low-discrepancy
+//! point sets and sequences (Sobol', Halton, Hammersley, lattices, Kronecker), stratified
+//! families (jittered, Latin hypercube, correlated multi-jittered, PMJ02), Poisson disk sets.
+//!
+//! Design rules (see `shared/DESIGN.md`):
+//! * a sample is a pure function of `(index, dimension, seed)`; bulk generation is a fast loop
+//!   over that same function, parallel with rayon, bit-identical on any number of threads;
+//! * randomization is a value ([`lowdiscrepancy::Scramble`]), not a branch copied per generator;
+//! * errors are values ([`Error`]); nothing a user can reach panics;
+//! * point sets are `f64`.
+//!
+//! The entry point for "give me n points of pattern P in d dimensions" is
+//! [`points::generate`]; [`points::patterns`] lists every pattern with its options.
+
+pub mod error;
+pub mod lowdiscrepancy;
+pub mod math;
+pub mod options;
+pub mod points;
+
+pub use error::{Error, Result};
+pub use options::{OptionKind, OptionSpec, Options, Value};
+pub use points::{generate, patterns, GenerateRequest, PatternInfo, PointSet};

@@ -1,0 +1,111 @@
+//! Base-2 scramblers of a fixed-point coordinate: digital shift, hash-based nested uniform
+//! (Owen) scrambling, and exact per-bit Owen scrambling.
+//!
+//! Owen scrambling of a base-2 fraction x = 0.b₁b₂b₃… flips bit bₖ by a random function of
+//! (b₁ … bₖ₋₁). With the bits of x held most significant first in a machine word, "depends
+//! only on higher bits" becomes, after a bit reversal, "depends only on lower bits", which is
+//! exactly what the operations x+c, x·odd and x ⊕ (x·even) guarantee (Laine & Karras 2011,
+//! "Stratified sampling for stochastic transparency"; Burley 2020, "Practical Hash-based Owen
+//! Scrambling", JCGT 9(4)). The per-round constants here are our own choice.
+
+use crate::math::hash::{hash3, mix64};
+
+/// A Laine–Karras-style permutation of 32-bit words in which output bit k depends only on
+/// input bits 0..=k. Seeded; bijective.
+#[inline]
+pub fn lk_permute32(mut x: u32, seed: u32) -> u32 {
+    x = x.wrapping_add(seed);
+    x ^= x.wrapping_mul(0x6c50_b47c);
+    x = x.wrapping_mul((seed >> 15) | 1);
+    x ^= x.wrapping_mul(0xb82f_1e52);
+    x ^= x.wrapping_mul(0xc7af_e638);
+    x ^= x.wrapping_mul(0x8d22_f6e6);
+    x
+}
+
+/// The 64-bit counterpart of [`lk_permute32`].
+#[inline]
+pub fn lk_permute64(mut x: u64, seed: u64) -> u64 {
+    x = x.wrapping_add(seed);
+    x ^= x.wrapping_mul(0x6c50_b47c_e3a1_9d2e);
+    x = x.wrapping_mul((seed >> 31) | 1);
+    x ^= x.wrapping_mul(0xb82f_1e52_5f4b_7a90);
+    x ^= x.wrapping_mul(0xc7af_e638_d1a3_0c4c);
+    x ^= x.wrapping_mul(0x8d22_f6e6_a9b1_54f8);
+    x
+}
+
+/// Hash-based nested uniform scrambling of a 32-bit fraction (most significant bit first):
+/// `reverse(lk(reverse(x)))`. Maps every elementary interval [k/2^m, (k+1)/2^m) onto another
+/// one, so (t,m,s)-net properties are kept.
+#[inline]
+pub fn owen32(x: u32, seed: u32) -> u32 {
+    lk_permute32(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// Hash-based nested uniform scrambling of a 64-bit fraction.
+#[inline]
+pub fn owen64(x: u64, seed: u64) -> u64 {
+    lk_permute64(x.reverse_bits(), seed).reverse_bits()
+}
+
+/// Exact Owen scrambling of the top `bits` bits of a 64-bit fraction: bit t (t = 0 the most
+/// significant) is flipped by an independent hash of (seed, t, the t bits above it). Costs one
+/// hash per bit; bits below `bits` are left as they are.
+#[inline]
+pub fn owen_exact64(x: u64, seed: u64, bits: u32) -> u64 {
+    let mut out = x;
+    for t in 0..bits.min(64) {
+        let prefix = if t == 0 { 0 } else { x >> (64 - t) };
+        let flip = hash3(seed, t as u64, prefix) >> 63;
+        out ^= flip << (63 - t);
+    }
+    out
+}
+
+/// Exact Owen scrambling of a 32-bit fraction (see [`owen_exact64`]).
+#[inline]
+pub fn owen_exact32(x: u32, seed: u64) -> u32 {
+    (owen_exact64((x as u64) << 32, seed, 32) >> 32) as u32
+}
+
+/// A per-dimension seed for base-2 scrambling, derived from the user seed and dimension.
+#[inline]
+pub fn dimension_seed(seed: u64, dim: u64, salt: u64) -> u64 {
+    mix64(hash3(seed, dim, salt))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    /// Checks that every elementary interval of length 2^-m maps onto one of the same length:
+    /// the top m bits of the output depend only on the top m bits of the input.
+    fn check_nested(f: impl Fn(u32) -> u32) {
+        for m in 1..=12u32 {
+            let mut image = std::collections::HashMap::new();
+            for trial in 0..2000u32 {
+                let x = trial.wrapping_mul(0x9e37_79b9) ^ (trial << 7);
+                let top = x >> (32 - m);
+                let out_top = f(x) >> (32 - m);
+                let prev = image.insert(top, out_top);
+                assert!(prev.is_none() || prev == Some(out_top), "m={m}");
+            }
+            let outs: std::collections::HashSet<u32> = image.values().copied().collect();
+            assert_eq!(outs.len(), image.len(), "not injective on intervals at m={m}");
+        }
+    }
+    #[test]
+    fn owen32_is_nested() {
+        check_nested(|x| owen32(x, 0x1234_5678));
+        check_nested(|x| owen_exact32(x, 99));
+        check_nested(|x| (owen64((x as u64) << 32, 77) >> 32) as u32);
+    }
+    #[test]
+    fn first_bit_flips_half_the_time() {
+        // Over seeds, the top bit of a scrambled 0 is a fair coin: 4096 trials, sd = 32.
+        let ones = (0..4096u64).filter(|&s| owen32(0, mix64(s) as u32) >> 31 == 1).count() as f64;
+        assert!((ones - 2048.0).abs() < 5.0 * 32.0, "{ones}");
+        let ones = (0..4096u64).filter(|&s| owen_exact32(0, s) >> 31 == 1).count() as f64;
+        assert!((ones - 2048.0).abs() < 5.0 * 32.0, "{ones}");
+    }
+}

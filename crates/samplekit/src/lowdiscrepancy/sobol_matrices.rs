@@ -1,0 +1,163 @@
+//! Sobol' generator matrices from the Joe–Kuo direction numbers.
+//!
+//! Data: S. Joe and F. Y. Kuo, "Constructing Sobol sequences with better two-dimensional
+//! projections", SIAM J. Sci. Comput. 30 (2008) 2635–2654; file `new-joe-kuo-6.21201`
+//! (primitive polynomials and initial direction numbers for dimensions 2..21201, published at
+//! https://web.maths.unsw.edu.au/~fkuo/sobol/), stored gzip-compressed in `data/`.
+//!
+//! Dimension 1 is the van der Corput sequence (all mₖ = 1). For dimension j with a primitive
+//! polynomial x^s + a₁x^(s−1) + … + a_(s−1)x + 1 (the file's `a` holds a₁…a_(s−1), a₁ the most
+//! significant bit) and initial m₁…m_s, the recurrence (Bratley & Fox 1988) is
+//! mₖ = 2a₁mₖ₋₁ ⊕ 2²a₂mₖ₋₂ ⊕ … ⊕ 2^(s−1)a_(s−1)mₖ₋ₛ₊₁ ⊕ 2^s mₖ₋ₛ ⊕ mₖ₋ₛ, and column k (0-based)
+//! of the generator matrix is vₖ = mₖ₊₁ / 2^(k+1), stored as a W-bit fraction.
+
+use std::sync::OnceLock;
+
+/// Dimensions available: 21,201.
+pub const SOBOL_MAX_DIM: usize = 21_201;
+
+static DATA_GZ: &[u8] = include_bytes!("../../data/new-joe-kuo-6.21201.gz");
+
+struct Params {
+    /// per dimension 2..: (s, a, first index into m)
+    dims: Vec<(u32, u32, u32)>,
+    m: Vec<u32>,
+}
+
+static PARAMS: OnceLock<Params> = OnceLock::new();
+static MATRICES32: OnceLock<Vec<u32>> = OnceLock::new();
+static MATRICES64: OnceLock<Vec<u64>> = OnceLock::new();
+
+fn gunzip(data: &[u8]) -> Vec<u8> {
+    // RFC 1952 header: magic, method, flags, mtime(4), xfl, os, then optional fields.
+    let flags = data[3];
+    let mut pos = 10usize;
+    if flags & 4 != 0 {
+        let xlen = u16::from_le_bytes([data[pos], data[pos + 1]]) as usize;
+        pos += 2 + xlen;
+    }
+    for bit in [8u8, 16] {
+        if flags & bit != 0 {
+            while data[pos] != 0 {
+                pos += 1;
+            }
+            pos += 1;
+        }
+    }
+    if flags & 2 != 0 {
+        pos += 2;
+    }
+    // The embedded file is known-good; a failure here is a build defect, caught by tests.
+    miniz_oxide::inflate::decompress_to_vec(&data[pos..]).expect("embedded Joe-Kuo data is valid deflate")
+}
+
+fn params() -> &'static Params {
+    PARAMS.get_or_init(|| {
+        let text = gunzip(DATA_GZ);
+        let text = std::str::from_utf8(&text).expect("embedded Joe-Kuo data is ASCII");
+        let mut dims = Vec::with_capacity(SOBOL_MAX_DIM);
+        let mut m = Vec::with_capacity(SOBOL_MAX_DIM * 14);
+        for line in text.lines().skip(1) {
+            let mut it = line.split_ascii_whitespace().map(|t| t.parse::<u32>().expect("number"));
+            let (Some(_d), Some(s), Some(a)) = (it.next(), it.next(), it.next()) else { continue };
+            let start = m.len() as u32;
+            m.extend(it.take(s as usize));
+            dims.push((s, a, start));
+        }
+        Params { dims, m }
+    })
+}
+
+/// The direction integers m₁..m_W of dimension `dim` (0-based), W ≤ 64.
+fn direction_integers(dim: usize, w: usize) -> Vec<u128> {
+    let mut mk = vec![0u128; w];
+    if dim == 0 {
+        mk.iter_mut().for_each(|x| *x = 1);
+        return mk;
+    }
+    let p = params();
+    let (s, a, start) = p.dims[dim - 1];
+    let s = s as usize;
+    for k in 0..s.min(w) {
+        mk[k] = p.m[start as usize + k] as u128;
+    }
+    for k in s..w {
+        let mut v = mk[k - s] ^ (mk[k - s] << s);
+        for q in 1..s {
+            if (a >> (s - 1 - q)) & 1 == 1 {
+                v ^= mk[k - q] << q;
+            }
+        }
+        mk[k] = v;
+    }
+    mk
+}
+
+/// The 32 columns of every dimension's generator matrix as 32-bit fractions, dimension-major:
+/// `matrices32()[dim * 32 + k]` is column k (multiplies bit k of the index).
+pub fn matrices32() -> &'static [u32] {
+    MATRICES32.get_or_init(|| {
+        let mut out = Vec::with_capacity(SOBOL_MAX_DIM * 32);
+        for dim in 0..SOBOL_MAX_DIM {
+            let mk = direction_integers(dim, 32);
+            for (k, &m) in mk.iter().enumerate() {
+                out.push((m << (31 - k)) as u32);
+            }
+        }
+        out
+    })
+}
+
+/// The 64 columns of every dimension's generator matrix as 64-bit fractions:
+/// `matrices64()[dim * 64 + k]`.
+pub fn matrices64() -> &'static [u64] {
+    MATRICES64.get_or_init(|| {
+        let mut out = Vec::with_capacity(SOBOL_MAX_DIM * 64);
+        for dim in 0..SOBOL_MAX_DIM {
+            let mk = direction_integers(dim, 64);
+            for (k, &m) in mk.iter().enumerate() {
+                out.push((m << (63 - k)) as u64);
+            }
+        }
+        out
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn data_has_every_dimension_and_known_values() {
+        let p = params();
+        assert_eq!(p.dims.len(), SOBOL_MAX_DIM - 1);
+        // first and last rows of new-joe-kuo-6.21201
+        assert_eq!(p.dims[0].0, 1);
+        assert_eq!(p.dims[0].1, 0);
+        let (s, a, start) = p.dims[SOBOL_MAX_DIM - 2];
+        assert_eq!((s, a), (18, 131_059));
+        assert_eq!(p.m[start as usize], 1);
+        assert_eq!(p.m[start as usize + 17], 86_317);
+    }
+    #[test]
+    fn columns_are_upper_triangular_with_unit_diagonal() {
+        // mₖ₊₁ is odd and below 2^(k+1): column k has bit 31-k set and no lower bit, and no bit
+        // above 31. The matrix (row t = bit 31-t) is upper triangular with a unit diagonal,
+        // hence nonsingular.
+        let m = matrices32();
+        for dim in [0usize, 1, 2, 39, 1110, 21_200] {
+            for k in 0..32 {
+                let v = m[dim * 32 + k];
+                assert_eq!(v.trailing_zeros(), 31 - k as u32, "dim {dim} col {k}");
+            }
+        }
+        let m64 = matrices64();
+        for dim in [0usize, 5, 21_200] {
+            for k in 0..64 {
+                assert_eq!(m64[dim * 64 + k].trailing_zeros(), 63 - k as u32);
+                if k < 32 {
+                    assert_eq!((m64[dim * 64 + k] >> 32) as u32, m[dim * 32 + k]);
+                }
+            }
+        }
+    }
+}

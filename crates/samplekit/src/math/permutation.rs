@@ -1,0 +1,74 @@
+//! Random-access permutations of 0..n−1.
+//!
+//! Kensler (2013, "Correlated Multi-Jittered Sampling", Pixar Technical Memo 13-01) permutes
+//! an index without a table by *cycle walking*: apply a hash that is a bijection on the
+//! k-bit integers (2^k ≥ n, so fewer than half of them lie outside 0..n) and repeat until
+//! the result falls inside 0..n. The sequence of values visited stays inside one cycle of
+//! the bijection, so the restriction to 0..n is itself a bijection. Expected iterations < 2.
+//!
+//! The bijection used here is built from steps that are each invertible on k-bit values:
+//! xor with a constant, multiplication by an odd constant modulo 2^k, and xor-shift to the
+//! right within the k-bit mask; shifts scale with k so small domains mix as well as large.
+
+/// The image of `i` under a pseudo-random permutation of `0..n` chosen by `seed`.
+/// Requires `i < n`; returns 0 when n ≤ 1. O(1) expected time, no memory.
+#[inline]
+pub fn permute(i: u64, n: u64, seed: u64) -> u64 {
+    if n <= 1 {
+        return 0;
+    }
+    let k = 64 - (n - 1).leading_zeros();
+    let mask = if k == 64 { u64::MAX } else { (1u64 << k) - 1 };
+    let s1 = (k / 2).max(1);
+    let s2 = (k / 3).max(1);
+    let s3 = (k * 2 / 3).max(1);
+    let p = crate::math::hash::mix64(seed ^ 0x5851_f42d_4c95_7f2d);
+    let m1 = (p >> 32) | 1;
+    let mut x = i;
+    loop {
+        x ^= p;
+        x = x.wrapping_mul(0xe170_893d_8f7a_3b25) & mask;
+        x ^= x >> s1;
+        x = x.wrapping_add(p >> 17);
+        x = x.wrapping_mul(m1) & mask;
+        x ^= x >> s2;
+        x = x.wrapping_mul(0x0929_eb3f_6935_fa69) & mask;
+        x ^= x >> s3;
+        x ^= p >> 7;
+        x = x.wrapping_mul(0x74dc_b303_9e50_1cc3) & mask;
+        x ^= x >> s1;
+        if x < n {
+            break;
+        }
+    }
+    x
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn is_a_bijection_for_many_sizes_and_seeds() {
+        for n in (1..300u64).chain([1000, 1024, 4097, 65536]) {
+            for seed in 0..4 {
+                let mut seen = vec![false; n as usize];
+                for i in 0..n {
+                    let j = permute(i, n, seed) as usize;
+                    assert!(!seen[j], "n={n} seed={seed} repeats {j}");
+                    seen[j] = true;
+                }
+            }
+        }
+    }
+    #[test]
+    fn seeds_give_different_permutations_and_large_n_works() {
+        let a: Vec<u64> = (0..64).map(|i| permute(i, 64, 1)).collect();
+        let b: Vec<u64> = (0..64).map(|i| permute(i, 64, 2)).collect();
+        assert_ne!(a, b);
+        let n = u64::MAX - 5;
+        assert!(permute(12345, n, 9) < n);
+        // The fraction of fixed points of a random permutation is ~1/n: a few, not many.
+        let fixed = (0..4096u64).filter(|&i| permute(i, 4096, 3) == i).count();
+        assert!(fixed < 10, "{fixed} fixed points");
+    }
+}

@@ -1,0 +1,215 @@
+//! Pattern options as values: a small typed map that both adapters (CLI strings, Python
+//! objects) convert into, validated against each pattern's [`OptionSpec`] list.
+
+use crate::error::{Error, Result};
+use std::collections::BTreeMap;
+
+/// The type of an option.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OptionKind {
+    Bool,
+    Int,
+    Float,
+    /// One of a fixed list of names.
+    Choice(&'static [&'static str]),
+    /// A list of integers (e.g. strata per axis).
+    IntList,
+}
+
+impl OptionKind {
+    /// A short name of the type, for listings.
+    pub fn describe(&self) -> String {
+        match self {
+            OptionKind::Bool => "bool".into(),
+            OptionKind::Int => "int".into(),
+            OptionKind::Float => "float".into(),
+            OptionKind::Choice(c) => format!("one of {}", c.join("|")),
+            OptionKind::IntList => "list of int".into(),
+        }
+    }
+}
+
+/// One option of a pattern: its name, type, default and allowed range, for listings and checks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OptionSpec {
+    pub name: &'static str,
+    pub kind: OptionKind,
+    /// The default, as text ("" when there is none: the option is then absent by default).
+    pub default: &'static str,
+    /// The allowed values, as text.
+    pub range: &'static str,
+    pub help: &'static str,
+}
+
+/// A value of an option.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Bool(bool),
+    Int(i64),
+    Float(f64),
+    Str(String),
+    IntList(Vec<i64>),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Int(i) => write!(f, "{i}"),
+            Value::Float(x) => write!(f, "{x}"),
+            Value::Str(s) => write!(f, "{s}"),
+            Value::IntList(v) => {
+                let s: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+                write!(f, "{}", s.join(","))
+            }
+        }
+    }
+}
+
+impl Value {
+    /// Parses text (from the command line) as a value of `kind`.
+    pub fn parse(name: &str, kind: OptionKind, text: &str) -> Result<Value> {
+        let t = text.trim();
+        let bad = |what: &str| Error::invalid(name, format!("'{text}' is not {what}"));
+        Ok(match kind {
+            OptionKind::Bool => match t.to_ascii_lowercase().as_str() {
+                "true" | "1" | "yes" | "on" => Value::Bool(true),
+                "false" | "0" | "no" | "off" => Value::Bool(false),
+                _ => return Err(bad("a bool (true or false)")),
+            },
+            OptionKind::Int => Value::Int(t.parse().map_err(|_| bad("an integer"))?),
+            OptionKind::Float => Value::Float(t.parse().map_err(|_| bad("a number"))?),
+            OptionKind::Choice(_) => Value::Str(t.to_string()),
+            OptionKind::IntList => {
+                let t = t.trim_start_matches('[').trim_end_matches(']');
+                let mut v = Vec::new();
+                for part in t.split([',', 'x']) {
+                    v.push(part.trim().parse().map_err(|_| bad("a list of integers such as 4,4"))?);
+                }
+                Value::IntList(v)
+            }
+        })
+    }
+}
+
+/// Validated options of one pattern.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Options {
+    map: BTreeMap<String, Value>,
+}
+
+impl Options {
+    /// An empty set of options (all defaults).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Builds options from `(name, value)` pairs, checking names and types against `specs`.
+    /// `what` names the owner for messages ("pattern 'sobol'").
+    pub fn from_pairs(what: &str, specs: &[OptionSpec], pairs: Vec<(String, Value)>) -> Result<Self> {
+        let names: Vec<&str> = specs.iter().map(|s| s.name).collect();
+        let mut map = BTreeMap::new();
+        for (key, value) in pairs {
+            let spec = specs
+                .iter()
+                .find(|s| s.name == key)
+                .ok_or_else(|| Error::unknown(&format!("option of {what}"), &key, &names))?;
+            let value = coerce(spec, value)?;
+            map.insert(key, value);
+        }
+        Ok(Options { map })
+    }
+
+    /// Builds options from `name=value` texts (the CLI's `--opt`).
+    pub fn from_texts(what: &str, specs: &[OptionSpec], texts: &[(String, String)]) -> Result<Self> {
+        let names: Vec<&str> = specs.iter().map(|s| s.name).collect();
+        let mut pairs = Vec::new();
+        for (k, t) in texts {
+            let spec = specs
+                .iter()
+                .find(|s| s.name == k)
+                .ok_or_else(|| Error::unknown(&format!("option of {what}"), k, &names))?;
+            pairs.push((k.clone(), Value::parse(k, spec.kind, t)?));
+        }
+        Self::from_pairs(what, specs, pairs)
+    }
+
+    /// Sets a value without checks (for internal use by generators composing others).
+    pub fn set(&mut self, key: &str, value: Value) {
+        self.map.insert(key.to_string(), value);
+    }
+
+    /// The raw value, if set.
+    pub fn get(&self, key: &str) -> Option<&Value> {
+        self.map.get(key)
+    }
+
+    /// A bool option or its default.
+    pub fn bool_or(&self, key: &str, default: bool) -> bool {
+        match self.map.get(key) {
+            Some(Value::Bool(b)) => *b,
+            _ => default,
+        }
+    }
+
+    /// An integer option or its default.
+    pub fn int_or(&self, key: &str, default: i64) -> i64 {
+        match self.map.get(key) {
+            Some(Value::Int(i)) => *i,
+            _ => default,
+        }
+    }
+
+    /// A float option or its default.
+    pub fn float_or(&self, key: &str, default: f64) -> f64 {
+        match self.map.get(key) {
+            Some(Value::Float(x)) => *x,
+            Some(Value::Int(i)) => *i as f64,
+            _ => default,
+        }
+    }
+
+    /// A choice option or its default.
+    pub fn str_or<'a>(&'a self, key: &str, default: &'a str) -> &'a str {
+        match self.map.get(key) {
+            Some(Value::Str(s)) => s.as_str(),
+            _ => default,
+        }
+    }
+
+    /// An integer-list option, if set.
+    pub fn int_list(&self, key: &str) -> Option<&[i64]> {
+        match self.map.get(key) {
+            Some(Value::IntList(v)) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// Iterates over the set options.
+    pub fn iter(&self) -> impl Iterator<Item = (&String, &Value)> {
+        self.map.iter()
+    }
+}
+
+fn coerce(spec: &OptionSpec, value: Value) -> Result<Value> {
+    let wrong = |v: &Value| {
+        Error::invalid(spec.name, format!("expected {}, got '{v}'", spec.kind.describe()))
+    };
+    Ok(match (spec.kind, value) {
+        (OptionKind::Bool, Value::Bool(b)) => Value::Bool(b),
+        (OptionKind::Int, Value::Int(i)) => Value::Int(i),
+        (OptionKind::Int, Value::Float(x)) if x.fract() == 0.0 && x.abs() < 9.0e15 => Value::Int(x as i64),
+        (OptionKind::Float, Value::Float(x)) => Value::Float(x),
+        (OptionKind::Float, Value::Int(i)) => Value::Float(i as f64),
+        (OptionKind::Choice(choices), Value::Str(s)) => {
+            if choices.contains(&s.as_str()) {
+                Value::Str(s)
+            } else {
+                return Err(Error::unknown(&format!("value of {}", spec.name), &s, choices));
+            }
+        }
+        (OptionKind::IntList, Value::IntList(v)) => Value::IntList(v),
+        (OptionKind::IntList, Value::Int(i)) => Value::IntList(vec![i]),
+        (_, v) => return Err(wrong(&v)),
+    })
+}

@@ -1,0 +1,333 @@
+//! Finite point sets and sequences in [0,1)^d, one file per generator, and the registry that
+//! maps pattern names to generators ([`patterns`], [`generate`]).
+//!
+//! Every generator writes a row-major `n × d` array of f64. Coordinates are pure functions of
+//! (index, dimension, seed) — except PMJ02 and Poisson disk, whose points depend on the points
+//! before them and are produced as a whole (a prefix of a longer PMJ02 sequence equals the
+//! shorter sequence; see their modules).
+
+pub mod halton;
+pub mod hammersley;
+pub mod kronecker;
+pub mod lattice;
+pub mod latin_hypercube;
+pub mod multijitter;
+pub mod pmj02;
+pub mod poisson_disk;
+pub mod random;
+pub mod sobol;
+pub mod stratified;
+
+use crate::error::{Error, Result};
+use crate::lowdiscrepancy::Scramble;
+use crate::options::{OptionKind, OptionSpec, Options};
+use rayon::prelude::*;
+
+/// Whether a pattern is an extensible sequence (points do not depend on n) or a set built for
+/// a given n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extensibility {
+    /// Point i is the same whatever n is; `start` (fast-forward) is allowed.
+    Sequence,
+    /// The set is built for its n.
+    Set,
+}
+
+/// What a pattern is and which options it takes.
+#[derive(Debug, Clone)]
+pub struct PatternInfo {
+    pub name: &'static str,
+    pub summary: &'static str,
+    pub extensibility: Extensibility,
+    /// The largest dimension (inclusive).
+    pub max_dim: usize,
+    /// Which point counts are allowed, in words.
+    pub counts: &'static str,
+    pub options: &'static [OptionSpec],
+    run: fn(&GenerateRequest) -> Result<PointSet>,
+}
+
+/// A request for `n` points of a pattern in `d` dimensions.
+#[derive(Debug, Clone)]
+pub struct GenerateRequest {
+    pub pattern: String,
+    pub n: u64,
+    pub d: usize,
+    pub seed: u64,
+    /// Index of the first point (sequences only): points start..start+n.
+    pub start: u64,
+    pub options: Options,
+    /// Largest output allowed, in bytes (checked before allocating).
+    pub memory_limit: u64,
+}
+
+/// The default memory limit for one output: 8 GiB.
+pub const DEFAULT_MEMORY_LIMIT: u64 = 8 << 30;
+
+impl GenerateRequest {
+    /// A request with no options, seed 0, start 0 and the default memory limit.
+    pub fn new(pattern: &str, n: u64, d: usize) -> Self {
+        GenerateRequest {
+            pattern: pattern.to_string(),
+            n,
+            d,
+            seed: 0,
+            start: 0,
+            options: Options::new(),
+            memory_limit: DEFAULT_MEMORY_LIMIT,
+        }
+    }
+    /// Sets the seed.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Sets the options.
+    pub fn options(mut self, options: Options) -> Self {
+        self.options = options;
+        self
+    }
+}
+
+/// A generated point set: `n` rows of `d` coordinates, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointSet {
+    pub n: usize,
+    pub d: usize,
+    pub data: Vec<f64>,
+}
+
+impl PointSet {
+    /// Row i.
+    pub fn row(&self, i: usize) -> &[f64] {
+        &self.data[i * self.d..(i + 1) * self.d]
+    }
+}
+
+const SCRAMBLE_SOBOL: &[&str] = &["none", "shift", "lms", "owen", "owen-exact"];
+const SCRAMBLE_HALTON: &[&str] = &["none", "permute", "owen"];
+
+macro_rules! opt {
+    ($name:expr, $kind:expr, $default:expr, $range:expr, $help:expr) => {
+        OptionSpec { name: $name, kind: $kind, default: $default, range: $range, help: $help }
+    };
+}
+
+static PATTERNS: &[PatternInfo] = &[
+    PatternInfo {
+        name: "random",
+        summary: "independent uniform random points (counter-based hash of seed, dimension, index)",
+        extensibility: Extensibility::Sequence,
+        max_dim: 1 << 20,
+        counts: "any n",
+        options: &[],
+        run: random::run,
+    },
+    PatternInfo {
+        name: "stratified",
+        summary: "jittered grid: one point per cell of a product grid, optionally padded from lower-dimensional grids",
+        extensibility: Extensibility::Set,
+        max_dim: 64,
+        counts: "n = k^d (or k^p with padding p), or the product of strata",
+        options: &[
+            opt!("strata", OptionKind::IntList, "", "positive integers, one per axis, product = n", "strata per axis"),
+            opt!("jitter", OptionKind::Bool, "true", "true|false", "random position in the cell (false: cell centre)"),
+            opt!("padding", OptionKind::Int, "0", "0 or 1..=d", "block dimension of independent padded grids (0: one d-dimensional grid)"),
+        ],
+        run: stratified::run,
+    },
+    PatternInfo {
+        name: "lhs",
+        summary: "Latin hypercube: one point per stratum of every axis (McKay, Beckman & Conover 1979)",
+        extensibility: Extensibility::Set,
+        max_dim: 1 << 20,
+        counts: "any n; strength 2 needs n = p^2 with p prime and d <= p + 1",
+        options: &[
+            opt!("centered", OptionKind::Bool, "false", "true|false", "points at stratum centres"),
+            opt!("strength", OptionKind::Int, "1", "1 or 2", "2: orthogonal-array LHS (Owen 1992, Tang 1993)"),
+        ],
+        run: latin_hypercube::run,
+    },
+    PatternInfo {
+        name: "cmj",
+        summary: "correlated multi-jittered (Kensler 2013); dimension pairs padded with independent seeds",
+        extensibility: Extensibility::Set,
+        max_dim: 1 << 20,
+        counts: "any n; both 2D strata (m x n/m grid and n-strips) are exact when n = m * ceil(n/m), m = floor(sqrt n)",
+        options: &[opt!("correlated", OptionKind::Bool, "true", "true|false", "false: multi-jittered with independent shuffles per column")],
+        run: multijitter::run,
+    },
+    PatternInfo {
+        name: "pmj02",
+        summary: "progressive multi-jittered (0,2) sequence (Christensen, Kensler & Kilpatrick 2018; Pharr 2019)",
+        extensibility: Extensibility::Sequence,
+        max_dim: 1 << 16,
+        counts: "any n up to 2^24 (nets at every power of two)",
+        options: &[],
+        run: pmj02::run,
+    },
+    PatternInfo {
+        name: "halton",
+        summary: "Halton sequence: radical inverse in the j-th prime base (Halton 1960)",
+        extensibility: Extensibility::Sequence,
+        max_dim: crate::math::primes::PRIME_COUNT,
+        counts: "any n",
+        options: &[opt!("scramble", OptionKind::Choice(SCRAMBLE_HALTON), "permute", "none|permute|owen", "randomization")],
+        run: halton::run,
+    },
+    PatternInfo {
+        name: "hammersley",
+        summary: "Hammersley set: (i/n, Halton) (Hammersley 1960)",
+        extensibility: Extensibility::Set,
+        max_dim: crate::math::primes::PRIME_COUNT + 1,
+        counts: "any n (a (0,m,2)-net in base 2 for d = 2 and n = 2^m)",
+        options: &[opt!("scramble", OptionKind::Choice(SCRAMBLE_HALTON), "permute", "none|permute|owen", "randomization")],
+        run: hammersley::run,
+    },
+    PatternInfo {
+        name: "sobol",
+        summary: "Sobol' sequence with Joe-Kuo 6.21201 direction numbers (Sobol' 1967; Joe & Kuo 2008)",
+        extensibility: Extensibility::Sequence,
+        max_dim: crate::lowdiscrepancy::sobol_matrices::SOBOL_MAX_DIM,
+        counts: "n <= 2^bits; powers of two keep the net property",
+        options: &[
+            opt!("scramble", OptionKind::Choice(SCRAMBLE_SOBOL), "owen", "none|shift|lms|owen|owen-exact", "randomization"),
+            opt!("bits", OptionKind::Int, "32", "1..=64", "precision: 32-bit or 64-bit arithmetic, output truncated to this many bits"),
+            opt!("order", OptionKind::Choice(&["natural", "gray"]), "natural", "natural|gray", "index order: natural, or Gray code as scipy"),
+            opt!("shuffle", OptionKind::Bool, "false", "true|false", "Burley 2020: dimensions in groups of 4, each an independently shuffled Owen-scrambled Sobol' 0..3 (any d)"),
+        ],
+        run: sobol::run,
+    },
+    PatternInfo {
+        name: "lattice",
+        summary: "rank-1 lattice: Fibonacci in 2D, Korobov vector by a P2 search otherwise (Korobov 1959; Sloan & Joe 1994)",
+        extensibility: Extensibility::Set,
+        max_dim: 1024,
+        counts: "any n >= 1",
+        options: &[
+            opt!("generator", OptionKind::IntList, "", "d integers in 1..n", "explicit generating vector"),
+            opt!("shift", OptionKind::Bool, "true", "true|false", "random Cranley-Patterson shift"),
+        ],
+        run: lattice::run,
+    },
+    PatternInfo {
+        name: "kronecker",
+        summary: "Kronecker / R_d sequence: frac(s + i*alpha), alpha_j = phi_d^-(j+1) (Roberts 2018)",
+        extensibility: Extensibility::Sequence,
+        max_dim: 1 << 16,
+        counts: "any n",
+        options: &[opt!("shift", OptionKind::Bool, "true", "true|false", "random Cranley-Patterson shift (false: start at 0)")],
+        run: kronecker::run,
+    },
+    PatternInfo {
+        name: "poisson",
+        summary: "maximal Poisson disk set: Bridson 2007 then gap filling (Ebeida et al. 2012)",
+        extensibility: Extensibility::Set,
+        max_dim: 6,
+        counts: "n is the largest count wanted (fewer come back when the maximal set is smaller); d in 2..=6",
+        options: &[
+            opt!("radius", OptionKind::Float, "0.05", "(0, 1) relative to the smallest side", "minimum distance between points"),
+            opt!("toroidal", OptionKind::Bool, "false", "true|false", "distances wrap around the domain"),
+            opt!("ncandidates", OptionKind::Int, "30", "1..=10000", "Bridson candidates per active point"),
+            opt!("hypersphere", OptionKind::Choice(&["volume", "surface"]), "volume", "volume|surface", "where Bridson draws candidates in the annulus [r, 2r]"),
+            opt!("maximal", OptionKind::Bool, "true", "true|false", "fill gaps until no point of the domain is farther than r from a sample"),
+        ],
+        run: poisson_disk::run,
+    },
+];
+
+/// Every pattern, in listing order.
+pub fn patterns() -> &'static [PatternInfo] {
+    PATTERNS
+}
+
+/// The pattern called `name`, or an error naming the closest valid one.
+pub fn pattern(name: &str) -> Result<&'static PatternInfo> {
+    let names: Vec<&str> = PATTERNS.iter().map(|p| p.name).collect();
+    PATTERNS.iter().find(|p| p.name == name).ok_or_else(|| Error::unknown("pattern", name, &names))
+}
+
+/// Generates the points of `req`: validates the pattern, dimension, count, options and memory
+/// before allocating, then fills in parallel.
+pub fn generate(req: &GenerateRequest) -> Result<PointSet> {
+    let info = pattern(&req.pattern)?;
+    if req.d == 0 || req.d > info.max_dim {
+        return Err(Error::range("d", req.d, format!("1..={} for {}", info.max_dim, info.name)));
+    }
+    if req.start > 0 && info.extensibility == Extensibility::Set {
+        return Err(Error::invalid("start", format!("{} is a point set built for its n; only sequences can be fast-forwarded", info.name)));
+    }
+    if req.start.checked_add(req.n).is_none() {
+        return Err(Error::range("start + n", format!("{} + {}", req.start, req.n), "at most 2^64 - 1"));
+    }
+    (info.run)(req)
+}
+
+/// Checks the size of an n × d f64 output against the limit, then allocates it zeroed.
+pub(crate) fn allocate(n: u64, d: usize, limit: u64) -> Result<Vec<f64>> {
+    let needed = n as u128 * d as u128 * 8;
+    if needed > limit as u128 || needed > isize::MAX as u128 {
+        return Err(Error::MemoryLimit { needed, limit });
+    }
+    Ok(vec![0.0; (n as usize) * d])
+}
+
+/// Rows per parallel work item.
+const CHUNK_ROWS: usize = 2048;
+
+/// Fills a row-major n × d array with `f(i, j)` for i = start + row, in parallel over blocks of
+/// rows. The result does not depend on the number of threads.
+pub(crate) fn fill_rows(out: &mut [f64], d: usize, start: u64, f: impl Fn(u64, usize) -> f64 + Sync) {
+    out.par_chunks_mut(CHUNK_ROWS * d).enumerate().for_each(|(c, chunk)| {
+        let first = start + (c * CHUNK_ROWS) as u64;
+        for (r, row) in chunk.chunks_mut(d).enumerate() {
+            let i = first + r as u64;
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = f(i, j);
+            }
+        }
+    });
+}
+
+/// A view of column j of a block of rows of a row-major array.
+pub(crate) struct Column<'a> {
+    data: &'a mut [f64],
+    d: usize,
+    j: usize,
+}
+
+impl Column<'_> {
+    /// Rows in this block.
+    #[inline]
+    pub fn len(&self) -> usize {
+        self.data.len() / self.d
+    }
+    /// Stores the value of row r.
+    #[inline]
+    pub fn set(&mut self, r: usize, v: f64) {
+        self.data[r * self.d + self.j] = v;
+    }
+}
+
+/// Fills column j of a row-major n × d array: `f` receives the index of the first row of a
+/// block (start + offset) and the block's column view. Parallel over blocks.
+pub(crate) fn fill_column(out: &mut [f64], d: usize, j: usize, start: u64, f: impl Fn(u64, &mut Column) + Sync) {
+    out.par_chunks_mut(CHUNK_ROWS * d).enumerate().for_each(|(c, chunk)| {
+        let first = start + (c * CHUNK_ROWS) as u64;
+        let mut col = Column { data: chunk, d, j };
+        f(first, &mut col);
+    });
+}
+
+/// Parses the `scramble` option of a pattern (default `default`), limited to `allowed`.
+pub(crate) fn scramble_option(req: &GenerateRequest, default: Scramble, allowed: &[Scramble]) -> Result<Scramble> {
+    match req.options.get("scramble") {
+        None => Ok(default),
+        Some(v) => Scramble::parse(&v.to_string(), &format!("pattern '{}'", req.pattern), allowed),
+    }
+}
+
+/// n as usize with a message when it does not fit this machine.
+pub(crate) fn count(n: u64) -> Result<usize> {
+    usize::try_from(n).map_err(|_| Error::range("n", n, "fits in memory"))
+}

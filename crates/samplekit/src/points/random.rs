@@ -1,0 +1,20 @@
+//! Independent uniform random points: xⱼ(i) = U(hash(seed, j, i)), the counter-based hash of
+//! [`crate::math::hash`] mapped to 53-bit floats. A pure function of (index, dimension, seed);
+//! integration error falls as O(n^-1/2). Cost: one 64-bit hash per coordinate.
+
+use super::{allocate, count, fill_rows, GenerateRequest, PointSet};
+use crate::error::Result;
+use crate::math::hash::uniform;
+
+/// The coordinate of point i in dimension j.
+#[inline]
+pub fn sample(i: u64, j: usize, seed: u64) -> f64 {
+    uniform(seed, j as u64, i)
+}
+
+pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+    count(req.n)?;
+    let mut data = allocate(req.n, req.d, req.memory_limit)?;
+    fill_rows(&mut data, req.d, req.start, |i, j| sample(i, j, req.seed));
+    Ok(PointSet { n: req.n as usize, d: req.d, data })
+}

@@ -1,0 +1,380 @@
+//! Sobol' sequence (Sobol' 1967, "On the distribution of points in a cube and the approximate
+//! evaluation of integrals"), direction numbers of Joe & Kuo (2008), all 21,201 dimensions.
+//!
+//! Point i, dimension j: xⱼ(i) = ⊕ₖ iₖ vⱼₖ, the xor of the generator-matrix columns selected by
+//! the bits of i (natural order), or of gray(i) = i ⊕ ⌊i/2⌋ (Gray-code order, scipy's order).
+//! Bulk generation splits i into its top bits (xor computed once per block of 1024 indices)
+//! and its low 10 bits (a 1024-entry table built by a Gray-code walk): one xor per point.
+//!
+//! Randomizations ([`Scramble`]): `none`; `shift` (xor a random word per dimension); `lms`
+//! (Matoušek's linear matrix scramble of the columns + shift; scipy's `scramble=True`);
+//! `owen` (hash-based nested uniform scrambling, Burley 2020); `owen-exact` (one hash per bit).
+//! `shuffle` is Burley's (2020) padding: dimension j uses Sobol' dimension j mod 4 with the
+//! index itself Owen-scrambled by a seed of group ⌊j/4⌋, so any number of dimensions is
+//! available and each group of 4 is an independent (0,2)-sequence in every pair 0–1.
+//!
+//! Guarantees: for n = 2^m, every 2D projection of dimensions 0 and 1 is a (0,m,2)-net, for
+//! `none`, `shift`, `lms`, `owen`, `owen-exact`. Precision: `bits` ≤ 32 uses 32-bit words
+//! (2^32 points at most, coordinates on a 2^-32 grid); `bits` > 32 uses 64-bit words
+//! (coordinates keep 53 bits in f64). Cost: O(1) per point in bulk, O(bits) random access.
+
+use super::{allocate, fill_column, scramble_option, GenerateRequest, PointSet};
+use crate::error::{Error, Result};
+use crate::lowdiscrepancy::owen::{dimension_seed, owen32, owen64, owen_exact32, owen_exact64};
+use crate::lowdiscrepancy::sobol_matrices::{matrices32, matrices64, SOBOL_MAX_DIM};
+use crate::lowdiscrepancy::Scramble;
+use crate::math::hash::hash3;
+
+const SALT_SHIFT: u64 = 0x7368_6966_74;
+const SALT_OWEN: u64 = 0x6f77_656e;
+const SALT_LMS: u64 = 0x6c6d_73;
+const SALT_SHUFFLE: u64 = 0x7368_7566;
+
+/// The scramble kinds Sobol' accepts.
+pub const SCRAMBLES: &[Scramble] = &[Scramble::None, Scramble::Shift, Scramble::Lms, Scramble::Owen, Scramble::OwenExact];
+
+/// A configured Sobol' generator: random access by (index, dimension).
+#[derive(Debug, Clone)]
+pub struct Sobol {
+    bits: u32,
+    wide: bool,
+    scramble: Scramble,
+    gray: bool,
+    shuffle: bool,
+    seed: u64,
+    /// Columns per dimension (32 or 64 words each), already LMS-scrambled for `lms`.
+    cols32: Vec<u32>,
+    cols64: Vec<u64>,
+    /// Per-dimension shift masks (shift, lms) or seeds (owen, owen-exact), left-aligned.
+    dim_keys: Vec<u64>,
+}
+
+impl Sobol {
+    /// A generator for `d` dimensions. `bits` in 1..=64; `gray` selects Gray-code order.
+    pub fn new(d: usize, bits: u32, scramble: Scramble, seed: u64, gray: bool, shuffle: bool) -> Result<Self> {
+        if !(1..=64).contains(&bits) {
+            return Err(Error::range("bits", bits, "1..=64"));
+        }
+        if !SCRAMBLES.contains(&scramble) {
+            return Err(Scramble::parse(scramble.name(), "pattern 'sobol'", SCRAMBLES).unwrap_err());
+        }
+        if !shuffle && d > SOBOL_MAX_DIM {
+            return Err(Error::range("d", d, format!("1..={SOBOL_MAX_DIM} for sobol (Joe-Kuo tables); shuffle=true pads any d")));
+        }
+        if shuffle && scramble == Scramble::Lms {
+            return Err(Error::invalid("scramble", "shuffle=true works with none, shift, owen and owen-exact, not lms"));
+        }
+        let wide = bits > 32;
+        let src_dims = if shuffle { d.min(4) } else { d };
+        let (mut cols32, mut cols64) = (Vec::new(), Vec::new());
+        if wide {
+            cols64.extend_from_slice(&matrices64()[..src_dims * 64]);
+        } else {
+            cols32.extend_from_slice(&matrices32()[..src_dims * 32]);
+        }
+        let salt = match scramble {
+            Scramble::Owen | Scramble::OwenExact => SALT_OWEN,
+            _ => SALT_SHIFT,
+        };
+        let dim_keys: Vec<u64> = (0..d as u64).map(|j| dimension_seed(seed, j, salt)).collect();
+        if scramble == Scramble::Lms {
+            for j in 0..src_dims {
+                if wide {
+                    lms_scramble(&mut cols64[j * 64..(j + 1) * 64], 64, seed, j as u64);
+                } else {
+                    let mut w: Vec<u64> = cols32[j * 32..(j + 1) * 32].iter().map(|&c| (c as u64) << 32).collect();
+                    lms_scramble(&mut w, 32, seed, j as u64);
+                    for (k, c) in w.iter().enumerate() {
+                        cols32[j * 32 + k] = (c >> 32) as u32;
+                    }
+                }
+            }
+        }
+        Ok(Sobol { bits, wide, scramble, gray, shuffle, seed, cols32, cols64, dim_keys })
+    }
+
+    /// The number of dimensions.
+    pub fn dims(&self) -> usize {
+        self.dim_keys.len()
+    }
+
+    /// Index actually fed to the matrices and the source dimension, for (i, j).
+    #[inline]
+    fn source(&self, i: u64, j: usize) -> (u64, usize) {
+        let idx = if self.gray { i ^ (i >> 1) } else { i };
+        if self.shuffle {
+            let g = dimension_seed(self.seed, (j / 4) as u64, SALT_SHUFFLE);
+            let s = if self.wide { owen64(idx, g) } else { owen32(idx as u32, g as u32) as u64 };
+            (s, j % 4)
+        } else {
+            (idx, j)
+        }
+    }
+
+    #[inline]
+    fn xor32(&self, src: usize, mut idx: u64) -> u32 {
+        let cols = &self.cols32[src * 32..src * 32 + 32];
+        let mut x = 0u32;
+        let mut k = 0;
+        while idx != 0 {
+            if idx & 1 == 1 {
+                x ^= cols[k];
+            }
+            idx >>= 1;
+            k += 1;
+        }
+        x
+    }
+
+    #[inline]
+    fn xor64(&self, src: usize, mut idx: u64) -> u64 {
+        let cols = &self.cols64[src * 64..src * 64 + 64];
+        let mut x = 0u64;
+        let mut k = 0;
+        while idx != 0 {
+            if idx & 1 == 1 {
+                x ^= cols[k];
+            }
+            idx >>= 1;
+            k += 1;
+        }
+        x
+    }
+
+    #[inline]
+    fn scramble32(&self, x: u32, j: usize) -> u32 {
+        let key = self.dim_keys[j];
+        match self.scramble {
+            Scramble::None => x,
+            Scramble::Shift | Scramble::Lms => x ^ (key >> 32) as u32,
+            Scramble::Owen => owen32(x, key as u32),
+            _ => owen_exact32(x, key),
+        }
+    }
+
+    #[inline]
+    fn scramble64(&self, x: u64, j: usize) -> u64 {
+        let key = self.dim_keys[j];
+        match self.scramble {
+            Scramble::None => x,
+            Scramble::Shift | Scramble::Lms => x ^ key,
+            Scramble::Owen => owen64(x, key),
+            _ => owen_exact64(x, key, 64),
+        }
+    }
+
+    /// The coordinate as a left-aligned 64-bit fraction, truncated to `bits` bits.
+    #[inline]
+    pub fn sample_bits(&self, i: u64, j: usize) -> u64 {
+        let (idx, src) = self.source(i, j);
+        let x = if self.wide {
+            self.scramble64(self.xor64(src, idx), j)
+        } else {
+            (self.scramble32(self.xor32(src, idx), j) as u64) << 32
+        };
+        truncate(x, self.bits)
+    }
+
+    /// The coordinate of point i in dimension j, in [0, 1).
+    #[inline]
+    pub fn sample(&self, i: u64, j: usize) -> f64 {
+        to_f64(self.sample_bits(i, j))
+    }
+
+    /// Writes points start..start+n (rows) into a row-major n × dims array.
+    pub fn fill(&self, out: &mut [f64], start: u64) {
+        let d = self.dims();
+        for j in 0..d {
+            if self.shuffle {
+                fill_column(out, d, j, start, |first, col| {
+                    for r in 0..col.len() {
+                        col.set(r, self.sample(first + r as u64, j));
+                    }
+                });
+                continue;
+            }
+            if self.wide {
+                let low = low_table(&self.cols64[j * 64..j * 64 + 10]);
+                fill_column(out, d, j, start, |first, col| {
+                    let mut key = u64::MAX;
+                    let mut hi = 0u64;
+                    for r in 0..col.len() {
+                        let i = first + r as u64;
+                        let idx = if self.gray { i ^ (i >> 1) } else { i };
+                        if idx >> 10 != key {
+                            key = idx >> 10;
+                            hi = self.xor64(j, key << 10);
+                        }
+                        let x = self.scramble64(hi ^ low[(idx & 1023) as usize], j);
+                        col.set(r, to_f64(truncate(x, self.bits)));
+                    }
+                });
+            } else {
+                let cols: Vec<u64> = self.cols32[j * 32..j * 32 + 10].iter().map(|&c| c as u64).collect();
+                let low: Vec<u32> = low_table(&cols).into_iter().map(|x| x as u32).collect();
+                let shift = 32 - self.bits;
+                let scale = 1.0 / (1u64 << self.bits) as f64;
+                let key_j = self.dim_keys[j];
+                // One loop per scramble kind, so the hot loop has no branch on the kind.
+                macro_rules! column {
+                    ($f:expr) => {
+                        fill_column(out, d, j, start, |first, col| {
+                            let mut key = u64::MAX;
+                            let mut hi = 0u32;
+                            for r in 0..col.len() {
+                                let i = first + r as u64;
+                                let idx = if self.gray { i ^ (i >> 1) } else { i };
+                                if idx >> 10 != key {
+                                    key = idx >> 10;
+                                    hi = self.xor32(j, key << 10);
+                                }
+                                let x: u32 = $f(hi ^ low[(idx & 1023) as usize]);
+                                col.set(r, (x >> shift) as f64 * scale);
+                            }
+                        })
+                    };
+                }
+                match self.scramble {
+                    Scramble::None => column!(|x: u32| x),
+                    Scramble::Shift | Scramble::Lms => {
+                        let s = (key_j >> 32) as u32;
+                        column!(|x: u32| x ^ s)
+                    }
+                    Scramble::Owen => column!(|x: u32| owen32(x, key_j as u32)),
+                    _ => column!(|x: u32| owen_exact32(x, key_j)),
+                }
+            }
+        }
+    }
+}
+
+/// The xor of the first `cols.len()` (10) columns selected by t, for t in 0..1024, built by
+/// clearing the lowest set bit: table[t] = table[t & (t − 1)] ⊕ col[ctz t].
+fn low_table(cols: &[u64]) -> Vec<u64> {
+    let size = 1usize << cols.len();
+    let mut t = vec![0u64; size];
+    for k in 1..size {
+        t[k] = t[k & (k - 1)] ^ cols[k.trailing_zeros() as usize];
+    }
+    t
+}
+
+/// Keeps the top `bits` bits of a left-aligned fraction.
+#[inline]
+fn truncate(x: u64, bits: u32) -> u64 {
+    if bits >= 64 {
+        x
+    } else {
+        x & !(u64::MAX >> bits)
+    }
+}
+
+/// A left-aligned 64-bit fraction as f64, rounded down to 53 bits (stays below 1).
+#[inline]
+pub fn to_f64(x: u64) -> f64 {
+    (x >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Multiplies the W-bit columns (left-aligned in u64) by a random lower-triangular matrix with
+/// unit diagonal, L: output digit t (t = 0 most significant) = digit t ⊕ (⊕_{s<t} L_ts digit s).
+/// L is a pure function of (seed, dim).
+fn lms_scramble(cols: &mut [u64], w: u32, seed: u64, dim: u64) {
+    // Row t: random bits strictly above position t (more significant digits), plus the diagonal.
+    let rows: Vec<u64> = (0..w)
+        .map(|t| {
+            let above = if t == 0 { 0 } else { !(u64::MAX >> t) };
+            (hash3(seed, dim, SALT_LMS.wrapping_add(t as u64)) & above) | (1u64 << (63 - t))
+        })
+        .collect();
+    for c in cols.iter_mut() {
+        let v = *c;
+        let mut out = 0u64;
+        for (t, &row) in rows.iter().enumerate() {
+            out |= (((row & v).count_ones() & 1) as u64) << (63 - t);
+        }
+        *c = out;
+    }
+}
+
+/// The registry entry: parses options, checks the count, generates.
+pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+    let scramble = scramble_option(req, Scramble::Owen, SCRAMBLES)?;
+    let bits = req.options.int_or("bits", 32);
+    if !(1..=64).contains(&bits) {
+        return Err(Error::range("bits", bits, "1..=64"));
+    }
+    let bits = bits as u32;
+    let gray = req.options.str_or("order", "natural") == "gray";
+    let shuffle = req.options.bool_or("shuffle", false);
+    if bits < 64 {
+        let max = 1u128 << bits;
+        if req.start as u128 + req.n as u128 > max {
+            return Err(Error::range(
+                "n",
+                req.n,
+                format!("at most 2^bits = {max} points for bits = {bits} (start = {}); raise bits (up to 64)", req.start),
+            ));
+        }
+    }
+    let gen = Sobol::new(req.d, bits, scramble, req.seed, gray, shuffle)?;
+    let mut data = allocate(req.n, req.d, req.memory_limit)?;
+    gen.fill(&mut data, req.start);
+    Ok(PointSet { n: req.n as usize, d: req.d, data })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn bulk_equals_random_access() {
+        for &scr in SCRAMBLES {
+            for (bits, gray) in [(32, false), (30, true), (64, false), (52, true)] {
+                let g = Sobol::new(5, bits, scr, 11, gray, false).unwrap();
+                let n = 5000;
+                let mut out = vec![0.0; n * 5];
+                g.fill(&mut out, 1234);
+                for i in (0..n).step_by(13) {
+                    for j in 0..5 {
+                        assert_eq!(out[i * 5 + j], g.sample(1234 + i as u64, j), "{scr:?} bits={bits} i={i} j={j}");
+                    }
+                }
+            }
+        }
+    }
+    #[test]
+    fn first_points_of_the_unscrambled_sequence() {
+        // Dimension 0 is van der Corput; dimension 1 (s=1, m1=1): m = 1, 3, 5: 0, 1/2, 3/4, 1/4, 5/8, 1/8
+        let g = Sobol::new(2, 32, Scramble::None, 0, false, false).unwrap();
+        let d0: Vec<f64> = (0..4).map(|i| g.sample(i, 0)).collect();
+        let d1: Vec<f64> = (0..6).map(|i| g.sample(i, 1)).collect();
+        assert_eq!(d0, vec![0.0, 0.5, 0.25, 0.75]);
+        assert_eq!(d1, vec![0.0, 0.5, 0.75, 0.25, 0.625, 0.125]);
+    }
+    #[test]
+    fn lms_matrix_is_nonsingular() {
+        // L (unit lower triangular) times C (nonsingular) is nonsingular: rank 64 over GF(2),
+        // and so are its leading m x m blocks of rows (which keeps the net property).
+        let g = Sobol::new(3, 64, Scramble::Lms, 5, false, false).unwrap();
+        for j in 0..3 {
+            let cols = &g.cols64[j * 64..(j + 1) * 64];
+            assert_ne!(cols, &matrices64()[j * 64..(j + 1) * 64]);
+            for m in [8u32, 20, 64] {
+                // rows = top m digits of each of the first m columns
+                let mut rows: Vec<u64> = (0..m as usize).map(|k| if m == 64 { cols[k] } else { cols[k] >> (64 - m) }).collect();
+                let mut rank = 0;
+                for bit in (0..m).rev() {
+                    if let Some(p) = (rank..rows.len()).find(|&r| rows[r] >> bit & 1 == 1) {
+                        rows.swap(rank, p);
+                        for r in 0..rows.len() {
+                            if r != rank && rows[r] >> bit & 1 == 1 {
+                                rows[r] ^= rows[rank];
+                            }
+                        }
+                        rank += 1;
+                    }
+                }
+                assert_eq!(rank, m as usize, "dim {j} m {m}");
+            }
+        }
+    }
+}
