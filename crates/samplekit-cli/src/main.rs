@@ -1,1 +1,208 @@
-fn main(){}
+//! The `samplekit` command-line tool: an adapter over the core. It parses arguments, calls one
+//! core function, writes files (atomically: temporary file + rename) and draws plots.
+//! Errors print one line on stderr and exit with status 2.
+
+mod output;
+mod plot;
+
+use clap::{Args, Parser, Subcommand};
+use samplekit::points::{self, Extensibility, GenerateRequest};
+use samplekit::{Error, Options};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "samplekit", version, about = "Sampling and reconstruction for image synthesis: sample patterns, metrics, samplers, filters")]
+struct Cli {
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long, global = true)]
+    threads: Option<usize>,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Generate a point set: CSV to stdout, or .csv/.npy/.txt by the extension of -o
+    Generate(GenerateArgs),
+    /// List every pattern with its options, defaults and ranges
+    Patterns,
+}
+
+#[derive(Args)]
+struct GenerateArgs {
+    /// Pattern name (see `samplekit patterns`)
+    pattern: String,
+    /// Number of points (for poisson: the most wanted; default: the whole maximal set)
+    #[arg(short = 'n', long = "n", allow_negative_numbers = true)]
+    n: Option<i128>,
+    /// Dimension
+    #[arg(short = 'd', long = "d", default_value_t = 2, allow_negative_numbers = true)]
+    d: i64,
+    /// Seed of the randomization
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Randomization kind: none, shift, lms, permute, owen, owen-exact (by pattern)
+    #[arg(long)]
+    scramble: Option<String>,
+    /// Pattern option as key=value (repeatable), e.g. --opt bits=64 --opt strata=4,8
+    #[arg(long = "opt", value_name = "KEY=VALUE")]
+    opts: Vec<String>,
+    /// Index of the first point (sequences only)
+    #[arg(long, default_value_t = 0)]
+    start: u64,
+    /// Output file: .csv, .npy or .txt
+    #[arg(short = 'o', long)]
+    output: Option<PathBuf>,
+    /// Draw a scatter plot of two coordinates to this PNG
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// The two coordinates to plot, e.g. 0,1
+    #[arg(long, default_value = "0,1")]
+    axes: String,
+    /// Largest output allowed, in bytes (suffixes K, M, G)
+    #[arg(long, default_value = "8G")]
+    memory_limit: String,
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+                let _ = e.print();
+                return ExitCode::SUCCESS;
+            }
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            eprintln!("samplekit: {first}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Some(t) = cli.threads {
+        if t == 0 || rayon::ThreadPoolBuilder::new().num_threads(t).build_global().is_err() {
+            eprintln!("samplekit: --threads = {t} is out of range: at least 1");
+            return ExitCode::from(2);
+        }
+    }
+    let result = match cli.command {
+        Command::Generate(a) => generate(a),
+        Command::Patterns => {
+            print!("{}", list_patterns());
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("samplekit: {msg}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn list_patterns() -> String {
+    let mut s = String::new();
+    for p in points::patterns() {
+        let kind = if p.extensibility == Extensibility::Sequence { "sequence" } else { "set" };
+        s += &format!("{}  ({kind}, d <= {})\n    {}\n    counts: {}\n", p.name, p.max_dim, p.summary, p.counts);
+        for o in p.options {
+            let def = if o.default.is_empty() { "unset".to_string() } else { o.default.to_string() };
+            s += &format!("    --opt {}=<{}>  default {def}; {}; {}\n", o.name, o.kind.describe(), o.range, o.help);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+fn parse_bytes(text: &str) -> Result<u64, String> {
+    let t = text.trim();
+    let (num, mul) = match t.chars().last().map(|c| c.to_ascii_uppercase()) {
+        Some('K') => (&t[..t.len() - 1], 1u64 << 10),
+        Some('M') => (&t[..t.len() - 1], 1 << 20),
+        Some('G') => (&t[..t.len() - 1], 1 << 30),
+        _ => (t, 1),
+    };
+    num.trim()
+        .parse::<u64>()
+        .ok()
+        .and_then(|v| v.checked_mul(mul))
+        .ok_or_else(|| format!("--memory-limit = {text} is not a byte count (an integer with an optional K, M or G suffix)"))
+}
+
+fn generate(a: GenerateArgs) -> Result<(), String> {
+    let info = points::pattern(&a.pattern).map_err(|e| e.to_string())?;
+    let d = usize::try_from(a.d).map_err(|_| Error::range("d", a.d, format!("1..={}", info.max_dim)).to_string())?;
+    let n: u64 = match a.n {
+        Some(v) if v < 0 || v > u64::MAX as i128 => {
+            return Err(Error::range("n", v, "0..=2^64-1").to_string());
+        }
+        Some(v) => v as u64,
+        None if info.name == "poisson" => u64::MAX,
+        None => return Err("-n N is required for this pattern".to_string()),
+    };
+    let mut texts: Vec<(String, String)> = Vec::new();
+    for o in &a.opts {
+        let (k, v) = o.split_once('=').ok_or_else(|| format!("--opt '{o}' is not KEY=VALUE"))?;
+        texts.push((k.trim().to_string(), v.trim().to_string()));
+    }
+    if let Some(s) = &a.scramble {
+        if !info.options.iter().any(|o| o.name == "scramble") {
+            return Err(format!("pattern '{}' has no scramble option", info.name));
+        }
+        texts.push(("scramble".into(), s.clone()));
+    }
+    let options = Options::from_texts(&format!("pattern '{}'", info.name), info.options, &texts).map_err(|e| e.to_string())?;
+    let axes: Vec<usize> = a
+        .axes
+        .split(',')
+        .map(|t| t.trim().parse::<usize>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("--axes = {} is not two coordinates such as 0,1", a.axes))?;
+    if a.plot.is_some() && (axes.len() != 2 || axes.iter().any(|&x| x >= d)) {
+        return Err(format!("--axes = {} must name two coordinates in 0..{d}", a.axes));
+    }
+    if let Some(path) = &a.output {
+        output::format_of(path)?;
+    }
+    if let Some(path) = &a.plot {
+        if path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()) != Some("png".into()) {
+            return Err(format!("--plot {} must end in .png", path.display()));
+        }
+    }
+    let req = GenerateRequest {
+        pattern: info.name.to_string(),
+        n,
+        d,
+        seed: a.seed,
+        start: a.start,
+        options,
+        memory_limit: parse_bytes(&a.memory_limit)?,
+    };
+    let spinner = (std::io::stderr().is_terminal() && (n as u128) * (d as u128) > 1 << 22).then(|| {
+        let pb = indicatif::ProgressBar::new_spinner();
+        pb.set_message(format!("generating {} points of {}", n, info.name));
+        pb.enable_steady_tick(std::time::Duration::from_millis(100));
+        pb
+    });
+    let set = points::generate(&req).map_err(|e| e.to_string());
+    if let Some(pb) = spinner {
+        pb.finish_and_clear();
+    }
+    let set = set?;
+    if info.name == "sobol" && n > 0 && !n.is_power_of_two() {
+        eprintln!("samplekit: warning: the balance properties of Sobol' points require n to be a power of 2 (n = {n})");
+    }
+    match &a.output {
+        Some(path) => output::write(path, &set)?,
+        None if a.plot.is_none() => output::write_stdout(&set)?,
+        None => {}
+    }
+    if let Some(path) = &a.plot {
+        let title = format!("{} (n = {}, d = {}, seed = {})", info.name, set.n, set.d, a.seed);
+        plot::scatter(path, &set, axes[0], axes[1], &title)?;
+    }
+    Ok(())
+}

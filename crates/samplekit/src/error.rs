@@ -13,6 +13,9 @@ pub enum Error {
     /// A parameter of the wrong type or an impossible combination.
     #[error("invalid {name}: {message}")]
     Invalid { name: String, message: String },
+    /// A parameter of the wrong type.
+    #[error("{name} must be {expected}, got '{got}'")]
+    Type { name: String, expected: String, got: String },
     /// The output would exceed the configured memory limit.
     #[error("the output needs {needed} bytes, more than the memory limit of {limit} bytes; raise memory_limit or ask for fewer points")]
     MemoryLimit { needed: u128, limit: u64 },
@@ -55,18 +58,29 @@ pub fn closest<'a>(name: &str, valid: &[&'a str]) -> Option<&'a str> {
     best.filter(|&(d, _)| d <= limit).map(|(_, v)| v)
 }
 
+/// Edit distance with adjacent transpositions (optimal string alignment), so "owne" is one
+/// edit from "owen".
 fn levenshtein(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    for (i, ca) in a.chars().enumerate() {
-        let mut cur = vec![i + 1; b.len() + 1];
-        for (j, &cb) in b.iter().enumerate() {
-            let sub = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        prev = cur;
+    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
+    for (i, row) in d.iter_mut().enumerate() {
+        row[0] = i;
     }
-    prev[b.len()]
+    for j in 0..=b.len() {
+        d[0][j] = j;
+    }
+    for i in 1..=a.len() {
+        for j in 1..=b.len() {
+            let cost = usize::from(a[i - 1] != b[j - 1]);
+            let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
+                v = v.min(d[i - 2][j - 2] + 1);
+            }
+            d[i][j] = v;
+        }
+    }
+    d[a.len()][b.len()]
 }
 
 #[cfg(test)]
@@ -77,5 +91,6 @@ mod tests {
         assert_eq!(closest("sobl", &["sobol", "halton"]), Some("sobol"));
         assert_eq!(closest("xyzzyq", &["sobol", "halton"]), None);
         assert_eq!(levenshtein("kitten", "sitting"), 3);
+        assert_eq!(closest("owne", &["none", "owen"]), Some("owen"));
     }
 }

@@ -192,9 +192,7 @@ impl Options {
 }
 
 fn coerce(spec: &OptionSpec, value: Value) -> Result<Value> {
-    let wrong = |v: &Value| {
-        Error::invalid(spec.name, format!("expected {}, got '{v}'", spec.kind.describe()))
-    };
+    let wrong = |v: &Value| Error::Type { name: spec.name.to_string(), expected: spec.kind.describe(), got: v.to_string() };
     Ok(match (spec.kind, value) {
         (OptionKind::Bool, Value::Bool(b)) => Value::Bool(b),
         (OptionKind::Int, Value::Int(i)) => Value::Int(i),
@@ -205,7 +203,7 @@ fn coerce(spec: &OptionSpec, value: Value) -> Result<Value> {
             if choices.contains(&s.as_str()) {
                 Value::Str(s)
             } else {
-                return Err(Error::unknown(&format!("value of {}", spec.name), &s, choices));
+                return Err(Error::unknown(&format!("{} value", spec.name), &s, choices));
             }
         }
         (OptionKind::IntList, Value::IntList(v)) => Value::IntList(v),

@@ -188,8 +188,8 @@ static PATTERNS: &[PatternInfo] = &[
         name: "sobol",
         summary: "Sobol' sequence with Joe-Kuo 6.21201 direction numbers (Sobol' 1967; Joe & Kuo 2008)",
         extensibility: Extensibility::Sequence,
-        max_dim: crate::lowdiscrepancy::sobol_matrices::SOBOL_MAX_DIM,
-        counts: "n <= 2^bits; powers of two keep the net property",
+        max_dim: 1 << 20,
+        counts: "n <= 2^bits; powers of two keep the net property; d <= 21201 (any d with shuffle=true)",
         options: &[
             opt!("scramble", OptionKind::Choice(SCRAMBLE_SOBOL), "owen", "none|shift|lms|owen|owen-exact", "randomization"),
             opt!("bits", OptionKind::Int, "32", "1..=64", "precision: 32-bit or 64-bit arithmetic, output truncated to this many bits"),

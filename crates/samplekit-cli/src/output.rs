@@ -1,0 +1,108 @@
+//! Writing point sets: CSV, whitespace-separated text and NumPy .npy (format 1.0, '<f8',
+//! C order). Files are written to a temporary file beside the target and renamed into place,
+//! so a failure never leaves a partial file. Floats are printed in the shortest form that
+//! parses back to the same bits.
+
+use samplekit::PointSet;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Output formats by extension.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Csv,
+    Txt,
+    Npy,
+}
+
+pub fn format_of(path: &Path) -> Result<Format, String> {
+    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+        Some("csv") => Ok(Format::Csv),
+        Some("txt") => Ok(Format::Txt),
+        Some("npy") => Ok(Format::Npy),
+        _ => Err(format!("output {} has an unknown extension; use .csv, .npy or .txt", path.display())),
+    }
+}
+
+fn write_text(w: &mut impl Write, set: &PointSet, sep: &str) -> std::io::Result<()> {
+    let mut line = String::new();
+    for i in 0..set.n {
+        line.clear();
+        for (j, x) in set.row(i).iter().enumerate() {
+            if j > 0 {
+                line.push_str(sep);
+            }
+            line.push_str(&format!("{x:?}"));
+        }
+        line.push('\n');
+        w.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// The .npy bytes of the header for an (n, d) float64 array.
+pub fn npy_header(n: usize, d: usize) -> Vec<u8> {
+    let dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {d}), }}");
+    let mut h = dict.into_bytes();
+    // magic(6) + version(2) + len(2) + header, padded with spaces to a multiple of 64, ending in \n
+    let total = 10 + h.len() + 1;
+    let pad = (64 - total % 64) % 64;
+    h.extend(std::iter::repeat_n(b' ', pad));
+    h.push(b'\n');
+    let mut out = b"\x93NUMPY\x01\x00".to_vec();
+    out.extend_from_slice(&(h.len() as u16).to_le_bytes());
+    out.extend_from_slice(&h);
+    out
+}
+
+fn write_npy(w: &mut impl Write, set: &PointSet) -> std::io::Result<()> {
+    w.write_all(&npy_header(set.n, set.d))?;
+    let mut buf = Vec::with_capacity(1 << 16);
+    for chunk in set.data.chunks(8192) {
+        buf.clear();
+        for x in chunk {
+            buf.extend_from_slice(&x.to_le_bytes());
+        }
+        w.write_all(&buf)?;
+    }
+    Ok(())
+}
+
+/// Writes `path` atomically via a temporary file in the same directory.
+pub fn atomic_write(path: &Path, f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>) -> Result<(), String> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
+    let tmp: PathBuf = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| -> std::io::Result<()> {
+        let file = std::fs::File::create(&tmp)?;
+        let mut w = std::io::BufWriter::new(file);
+        f(&mut w)?;
+        w.flush()?;
+        w.get_ref().sync_all()?;
+        drop(w);
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        format!("cannot write {}: {e}", path.display())
+    })
+}
+
+pub fn write(path: &Path, set: &PointSet) -> Result<(), String> {
+    let fmt = format_of(path)?;
+    atomic_write(path, |w| match fmt {
+        Format::Csv => write_text(w, set, ","),
+        Format::Txt => write_text(w, set, " "),
+        Format::Npy => write_npy(w, set),
+    })
+}
+
+pub fn write_stdout(set: &PointSet) -> Result<(), String> {
+    let stdout = std::io::stdout();
+    let mut w = std::io::BufWriter::new(stdout.lock());
+    match write_text(&mut w, set, ",").and_then(|_| w.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(format!("cannot write to stdout: {e}")),
+    }
+}

@@ -1,0 +1,272 @@
+//! Properties promised by the generators' documentation, checked by brute force.
+
+use samplekit::points::{generate, GenerateRequest, PointSet};
+use samplekit::{Options, Value};
+
+fn gen(pattern: &str, n: u64, d: usize, seed: u64, opts: &[(&str, Value)]) -> PointSet {
+    let mut o = Options::new();
+    for (k, v) in opts {
+        o.set(k, v.clone());
+    }
+    generate(&GenerateRequest::new(pattern, n, d).seed(seed).options(o)).unwrap()
+}
+
+fn s(x: &str) -> Value {
+    Value::Str(x.to_string())
+}
+
+/// Every elementary interval [a/2^q, (a+1)/2^q) × [b/2^(m−q), (b+1)/2^(m−q)) of area 2^-m
+/// holds exactly one of the first 2^m points, for every shape q.
+fn assert_02_net(p: &PointSet, cx: usize, cy: usize, m: u32, what: &str) {
+    let n = 1usize << m;
+    for q in 0..=m {
+        let mut seen = vec![false; n];
+        for i in 0..n {
+            let r = p.row(i);
+            let a = (r[cx] * (1u64 << q) as f64) as usize;
+            let b = (r[cy] * (1u64 << (m - q)) as f64) as usize;
+            let cell = (a << (m - q)) | b;
+            assert!(!seen[cell], "{what}: m={m} shape {q}: interval ({a},{b}) holds two points");
+            seen[cell] = true;
+        }
+    }
+}
+
+#[test]
+fn sobol_dims_01_are_02_nets_for_every_scramble() {
+    for scr in ["none", "shift", "lms", "owen", "owen-exact"] {
+        for bits in [32i64, 64] {
+            let p = gen("sobol", 1 << 12, 2, 7, &[("scramble", s(scr)), ("bits", Value::Int(bits))]);
+            for m in 0..=12 {
+                assert_02_net(&p, 0, 1, m, &format!("sobol {scr} bits {bits}"));
+            }
+        }
+    }
+    // Burley's shuffled padding: every group's dims (4g, 4g+1) are a (0,2)-sequence too.
+    let p = gen("sobol", 1 << 10, 10, 3, &[("shuffle", Value::Bool(true))]);
+    for m in 0..=10 {
+        assert_02_net(&p, 4, 5, m, "shuffled sobol dims 4,5");
+        assert_02_net(&p, 8, 9, m, "shuffled sobol dims 8,9");
+    }
+}
+
+#[test]
+fn hammersley_and_pmj02_are_02_nets() {
+    for scr in ["none", "permute", "owen"] {
+        for m in 0..=12u32 {
+            let p = gen("hammersley", 1 << m, 2, 5, &[("scramble", s(scr))]);
+            assert_02_net(&p, 0, 1, m, &format!("hammersley {scr}"));
+        }
+    }
+    for seed in [0u64, 1, 2, 3] {
+        let p = gen("pmj02", 1 << 12, 2, seed, &[]);
+        for m in 0..=12 {
+            assert_02_net(&p, 0, 1, m, &format!("pmj02 seed {seed}"));
+        }
+    }
+    // progressive: every prefix of a longer sequence equals the shorter sequence
+    let a = gen("pmj02", 300, 2, 9, &[]);
+    let b = gen("pmj02", 1000, 2, 9, &[]);
+    assert_eq!(a.data[..], b.data[..600]);
+}
+
+#[test]
+fn pmj02_square_prefixes_are_jittered_grids() {
+    let p = gen("pmj02", 1 << 12, 2, 4, &[]);
+    for m in 1..=6u32 {
+        let k = 1usize << m;
+        let mut seen = vec![false; k * k];
+        for i in 0..k * k {
+            let r = p.row(i);
+            let c = (r[0] * k as f64) as usize * k + (r[1] * k as f64) as usize;
+            assert!(!seen[c]);
+            seen[c] = true;
+        }
+    }
+}
+
+#[test]
+fn stratified_has_one_point_per_cell() {
+    for jitter in [true, false] {
+        let p = gen("stratified", 6 * 4 * 5, 3, 1, &[("strata", Value::IntList(vec![6, 4, 5])), ("jitter", Value::Bool(jitter))]);
+        let mut seen = vec![false; 120];
+        for i in 0..120 {
+            let r = p.row(i);
+            let c = ((r[0] * 6.0) as usize * 4 + (r[1] * 4.0) as usize) * 5 + (r[2] * 5.0) as usize;
+            assert!(!seen[c]);
+            seen[c] = true;
+            if !jitter {
+                assert!(((r[0] * 6.0).fract() - 0.5).abs() < 1e-12);
+            }
+        }
+    }
+    // padding 2 in 5 dimensions: each pair (and the lone last axis) is stratified on its own
+    let n = 64u64;
+    let p = gen("stratified", n, 5, 2, &[("padding", Value::Int(2))]);
+    for (a, b) in [(0usize, 1usize), (2, 3)] {
+        let mut seen = vec![false; 64];
+        for i in 0..64 {
+            let r = p.row(i);
+            let c = (r[a] * 8.0) as usize * 8 + (r[b] * 8.0) as usize;
+            assert!(!seen[c], "pair {a},{b}");
+            seen[c] = true;
+        }
+    }
+    let mut seen = vec![false; 64];
+    for i in 0..64 {
+        let c = (p.row(i)[4] * 64.0) as usize;
+        assert!(!seen[c]);
+        seen[c] = true;
+    }
+}
+
+fn assert_latin(p: &PointSet, what: &str) {
+    let n = p.n;
+    for j in 0..p.d {
+        let mut seen = vec![false; n];
+        for i in 0..n {
+            let c = (p.row(i)[j] * n as f64) as usize;
+            assert!(!seen[c], "{what}: axis {j} stratum {c} twice");
+            seen[c] = true;
+        }
+    }
+}
+
+#[test]
+fn lhs_and_cmj_stratify_their_projections() {
+    for centered in [false, true] {
+        assert_latin(&gen("lhs", 1000, 4, 3, &[("centered", Value::Bool(centered))]), "lhs");
+    }
+    // strength 2: n = 7^2, d = 8 = p + 1: every pair stratified on the 7 x 7 grid
+    let p = gen("lhs", 49, 8, 3, &[("strength", Value::Int(2))]);
+    assert_latin(&p, "oa-lhs");
+    for a in 0..8 {
+        for b in a + 1..8 {
+            let mut seen = vec![false; 49];
+            for i in 0..49 {
+                let r = p.row(i);
+                let c = (r[a] * 7.0) as usize * 7 + (r[b] * 7.0) as usize;
+                assert!(!seen[c], "oa pair {a},{b}");
+                seen[c] = true;
+            }
+        }
+    }
+    for (n, m) in [(64u64, 8usize), (72, 8), (100, 10)] {
+        let q = n as usize / m;
+        let p = gen("cmj", n, 3, 5, &[]);
+        assert_latin(&p, "cmj");
+        let mut seen = vec![false; n as usize];
+        for i in 0..n as usize {
+            let r = p.row(i);
+            let c = (r[0] * m as f64) as usize * q + (r[1] * q as f64) as usize;
+            assert!(!seen[c], "cmj n={n} coarse cell");
+            seen[c] = true;
+        }
+    }
+}
+
+fn toroidal_d2(a: &[f64], b: &[f64], torus: bool) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| {
+            let d = (x - y).abs();
+            let d = if torus { d.min(1.0 - d) } else { d };
+            d * d
+        })
+        .sum()
+}
+
+#[test]
+fn poisson_disk_is_separated_and_maximal() {
+    for (d, r, torus) in [(2usize, 0.05, false), (2, 0.03, true), (3, 0.12, false), (4, 0.3, true), (6, 0.55, false)] {
+        let p = gen("poisson", u64::MAX >> 8, d, 11, &[("radius", Value::Float(r)), ("toroidal", Value::Bool(torus))]);
+        assert!(p.n > 1);
+        for i in 0..p.n {
+            for j in 0..i {
+                assert!(toroidal_d2(p.row(i), p.row(j), torus) >= r * r, "d={d}: points {i},{j} closer than r");
+            }
+            assert!(p.row(i).iter().all(|&x| (0.0..1.0).contains(&x)));
+        }
+        // maximality on a probe grid: every probe within r of a sample
+        let probes_per_axis = match d { 2 => 200, 3 => 40, 4 => 12, _ => 6 };
+        let total = (probes_per_axis as usize).pow(d as u32);
+        let mut q = vec![0.0; d];
+        for t in 0..total {
+            let mut rest = t;
+            for x in q.iter_mut() {
+                *x = ((rest % probes_per_axis) as f64 + 0.5) / probes_per_axis as f64;
+                rest /= probes_per_axis;
+            }
+            let near = (0..p.n).any(|i| toroidal_d2(p.row(i), &q, torus) <= r * r * (1.0 + 1e-12));
+            assert!(near, "d={d} r={r}: probe {q:?} is farther than r from every sample");
+        }
+    }
+}
+
+#[test]
+fn bridson_alone_leaves_gaps_that_gap_filling_closes() {
+    let a = gen("poisson", u64::MAX >> 8, 2, 1, &[("radius", Value::Float(0.02)), ("maximal", Value::Bool(false))]);
+    let b = gen("poisson", u64::MAX >> 8, 2, 1, &[("radius", Value::Float(0.02))]);
+    assert!(b.n > a.n, "gap filling added no point ({} vs {})", b.n, a.n);
+    assert_eq!(&b.data[..a.data.len()], &a.data[..]);
+    // Dart throwing reaches a similar density (maximal sets in 2D cover ~0.55 of the ball
+    // packing bound; both are within 15% of each other).
+    let darts = samplekit::points::poisson_disk::dart_throwing(2, 0.05, 3, 20_000);
+    let ours = gen("poisson", u64::MAX >> 8, 2, 3, &[("radius", Value::Float(0.05))]);
+    let ratio = ours.n as f64 / (darts.len() / 2) as f64;
+    assert!((0.85..1.15).contains(&ratio), "ratio {ratio}");
+}
+
+#[test]
+fn same_seed_same_bits_on_one_and_two_threads() {
+    let pool1 = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let pool2 = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    for pat in ["random", "stratified", "lhs", "cmj", "pmj02", "halton", "hammersley", "sobol", "lattice", "kronecker", "poisson"] {
+        let n = if pat == "stratified" { 4096 } else { 5000 };
+        let a = pool1.install(|| gen(pat, n, 2, 42, &[]));
+        let b = pool2.install(|| gen(pat, n, 2, 42, &[]));
+        assert_eq!(a, b, "{pat}");
+        if pat != "lattice" || true {
+            let c = gen(pat, n, 2, 43, &[]);
+            assert_ne!(a.data, c.data, "{pat}: seeds 42 and 43 gave the same points");
+        }
+    }
+}
+
+/// RMSE over seeds of the estimate of ∫ Π (1 + (x_j − ½)) = 1, for n = 2^4..2^12, and the
+/// least-squares slope of log RMSE against log n.
+fn rmse_slope(pattern: &str, opts: &[(&str, Value)]) -> f64 {
+    let d = 2;
+    let seeds = 32;
+    let mut xs = Vec::new();
+    let mut ys = Vec::new();
+    for m in 4..=12u32 {
+        let n = 1u64 << m;
+        let mut se = 0.0;
+        for seed in 0..seeds {
+            let p = gen(pattern, n, d, 1000 + seed, opts);
+            let est: f64 = (0..p.n).map(|i| p.row(i).iter().map(|x| 1.0 + (x - 0.5)).product::<f64>()).sum::<f64>() / n as f64;
+            se += (est - 1.0) * (est - 1.0);
+        }
+        xs.push((n as f64).ln());
+        ys.push((se / seeds as f64).sqrt().ln());
+    }
+    let k = xs.len() as f64;
+    let mx = xs.iter().sum::<f64>() / k;
+    let my = ys.iter().sum::<f64>() / k;
+    let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
+    sxy / sxx
+}
+
+#[test]
+fn owen_sobol_converges_like_n_to_the_minus_1_5_and_random_like_minus_0_5() {
+    // For a smooth integrand, scrambled-net RMSE is O(n^-1.5) (Owen 1997); with 32 seeds the
+    // log-RMSE per n has a standard error of ~0.13, so the fitted slope is within ±0.15.
+    let owen = rmse_slope("sobol", &[("scramble", s("owen"))]);
+    assert!((owen + 1.5).abs() < 0.15, "owen slope {owen}");
+    let exact = rmse_slope("sobol", &[("scramble", s("owen-exact"))]);
+    assert!((exact + 1.5).abs() < 0.15, "owen-exact slope {exact}");
+    let random = rmse_slope("random", &[]);
+    assert!((random + 0.5).abs() < 0.15, "random slope {random}");
+}

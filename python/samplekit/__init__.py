@@ -1,0 +1,76 @@
+"""samplekit: sampling and reconstruction for image synthesis.
+
+``generate(pattern, n, d, seed=..., **options)`` returns an ``(n, d)`` float64 array of any
+pattern listed by ``patterns()``; ``samplekit.qmc`` has drop-in replacements for the engines of
+``scipy.stats.qmc``. The points come from the Rust core; the GIL is released while generating.
+"""
+
+from __future__ import annotations
+
+import secrets
+import warnings
+from typing import Any
+
+import numpy as np
+
+from . import _samplekit
+
+__version__ = _samplekit.__version__
+__all__ = ["generate", "patterns", "DEFAULT_MEMORY_LIMIT"]
+
+DEFAULT_MEMORY_LIMIT: int = _samplekit.DEFAULT_MEMORY_LIMIT
+
+
+def _seed(seed: Any) -> int:
+    """A 64-bit core seed from None (fresh entropy), an int, or a numpy Generator."""
+    if seed is None:
+        return secrets.randbits(64)
+    if isinstance(seed, np.random.Generator):
+        return int(seed.integers(0, 2**64, dtype=np.uint64))
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be None, an int in [0, 2**64) or a numpy.random.Generator, got {type(seed).__name__}")
+    seed = int(seed)
+    if not 0 <= seed < 2**64:
+        raise ValueError(f"seed = {seed} is out of range: 0..2**64-1")
+    return seed
+
+
+def _count(name: str, value: Any) -> int:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+    return int(value)
+
+
+def generate(pattern: str, n: int | None, d: int, *, seed: Any = None, start: int = 0,
+             memory_limit: int | None = None, **options: Any) -> np.ndarray:
+    """Generate ``n`` points of ``pattern`` in ``[0, 1)^d`` as an ``(n, d)`` float64 array.
+
+    ``seed`` is None (fresh entropy), an int in [0, 2**64) or a numpy Generator; the same seed
+    gives the same bits from Python, Rust and the CLI. ``start`` skips the first points of a
+    sequence. ``scramble=`` takes none, shift, lms, permute, owen, owen-exact (by pattern; Sobol'
+    defaults to owen, Halton to permute). Other options are listed by :func:`patterns`.
+    For ``poisson``, ``n=None`` returns the whole maximal set and a smaller maximal set returns
+    fewer rows. Sobol' warns when ``n`` is not a power of two (its balance properties need one).
+    """
+    if not isinstance(pattern, str):
+        raise TypeError(f"pattern must be a str, got {type(pattern).__name__}")
+    if n is None:
+        if pattern != "poisson":
+            raise TypeError("n must be an integer (None is only allowed for poisson)")
+        n = 2**64 - 1
+    n = _count("n", n)
+    d = _count("d", d)
+    start = _count("start", start)
+    limit = DEFAULT_MEMORY_LIMIT if memory_limit is None else _count("memory_limit", memory_limit)
+    if limit < 0:
+        raise ValueError(f"memory_limit = {limit} is out of range: at least 0 bytes")
+    out = _samplekit.generate(pattern, n, d, _seed(seed), start, dict(options), limit)
+    if pattern == "sobol" and n > 0 and (n & (n - 1)) != 0:
+        warnings.warn("The balance properties of Sobol' points require n to be a power of 2.", stacklevel=2)
+    return out
+
+
+def patterns() -> list[dict]:
+    """Every pattern: name, summary, kind (sequence or set), max_dim, counts, and its options
+    (name, type, default, range, help)."""
+    return _samplekit.patterns()

@@ -1,0 +1,298 @@
+"""Drop-in replacements for the engines of ``scipy.stats.qmc``, backed by the Rust core.
+
+``Sobol``, ``Halton``, ``LatinHypercube`` and ``PoissonDisk`` subclass
+``scipy.stats.qmc.QMCEngine`` and take the same keywords (``d``, ``scramble``, ``bits``,
+``strength``, ``radius``, ``hypersphere``, ``ncandidates``, ``l_bounds``, ``u_bounds``,
+``optimization``, ``rng`` and the legacy ``seed``), have the same methods (``random``,
+``random_base2``, ``integers``, ``reset``, ``fast_forward``, ``fill_space``) and raise the same
+errors and warnings, so ``qmc.discrepancy``, ``qmc.scale`` and ``scipy.integrate.qmc_quad``
+accept them. Differences, all deliberate:
+
+* unscrambled ``Sobol`` and ``Halton`` return scipy's points in scipy's order (Gray-code order
+  for Sobol'); scrambled ones are different random draws of the same randomizations
+  (``scramble=True`` is LMS + digital shift for Sobol', random digit permutations for Halton).
+  ``scramble`` also takes a samplekit kind name ("owen", "owen-exact", "shift", ...);
+* ``PoissonDisk.fill_space()`` returns a *maximal* set (no point of the domain is farther
+  than ``radius`` from a sample); ``random(n)`` returns the first ``n`` points of it;
+  ``d`` is limited to 1..6;
+* ``Halton`` supports up to 10,000 dimensions (the prime table).
+
+Engines for the other samplekit patterns (``Kronecker``, ``PMJ02``, ``Hammersley``, ``CMJ``,
+``Stratified``, ``Lattice``) follow the same protocol. scipy is needed by this module only.
+"""
+
+from __future__ import annotations
+
+import numbers
+import warnings
+from typing import Any
+
+import numpy as np
+
+try:
+    from scipy.stats import qmc as _scipy_qmc
+    from scipy.stats.qmc import QMCEngine, discrepancy, geometric_discrepancy, scale, update_discrepancy
+except ImportError as exc:  # pragma: no cover - exercised only without scipy
+    raise ImportError("samplekit.qmc needs scipy (pip install 'samplekit[qmc]')") from exc
+
+try:  # scipy >= 1.15: accept both `rng=` and the legacy `seed=` exactly as scipy does
+    from scipy._lib._util import _transition_to_rng
+except ImportError:  # pragma: no cover
+    def _transition_to_rng(*_a, **_k):
+        return lambda f: f
+
+from . import _samplekit
+
+__all__ = ["QMCEngine", "Sobol", "Halton", "LatinHypercube", "PoissonDisk", "Kronecker", "PMJ02",
+           "Hammersley", "CMJ", "Stratified", "Lattice", "discrepancy", "update_discrepancy",
+           "geometric_discrepancy", "scale"]
+
+_LIMIT = _samplekit.DEFAULT_MEMORY_LIMIT
+
+
+def _draw_seed(rng: np.random.Generator) -> int:
+    return int(rng.integers(0, 2**64, dtype=np.uint64))
+
+
+def _check_n(n: Any) -> int:
+    if isinstance(n, (bool, np.bool_)) or not isinstance(n, numbers.Integral):
+        raise TypeError(f"n must be an integer, got {type(n).__name__}")
+    n = int(n)
+    if n < 0:
+        raise ValueError(f"n = {n} is out of range: at least 0")
+    return n
+
+
+class _CoreEngine(QMCEngine):
+    """An engine whose points come from ``samplekit.generate``.
+
+    Sequences continue where the last call stopped (``start = num_generated``); sets draw a
+    fresh independent set of ``n`` points on each call, as scipy's LatinHypercube does.
+    """
+
+    _pattern: str = ""
+    _sequence: bool = True
+
+    def _setup(self, **options: Any) -> None:
+        self._options = {k: v for k, v in options.items() if v is not None}
+        self._seed = _draw_seed(self.rng)
+
+    def _core(self, n: int, start: int, seed: int) -> np.ndarray:
+        if self.d == 0:
+            return np.empty((n, 0))
+        return _samplekit.generate(self._pattern, n, self.d, seed, start, self._options, _LIMIT)
+
+    def _random(self, n: int = 1, *, workers: int = 1) -> np.ndarray:
+        n = _check_n(n)
+        if self._sequence:
+            return self._core(n, self.num_generated, self._seed)
+        return self._core(n, 0, _draw_seed(self.rng))
+
+    def reset(self):
+        super().reset()
+        self._seed = _draw_seed(self.rng)
+        return self
+
+    def fast_forward(self, n: int):
+        n = _check_n(n)
+        if self._sequence:
+            self.num_generated += n
+        else:
+            self.random(n)
+        return self
+
+
+class Sobol(_CoreEngine):
+    """Sobol' sequence, Joe–Kuo 6.21201 direction numbers (scipy.stats.qmc.Sobol drop-in)."""
+
+    MAXDIM: int = _samplekit.SOBOL_MAX_DIM
+    _pattern = "sobol"
+
+    @_transition_to_rng("seed", replace_doc=False)
+    def __init__(self, d, *, scramble=True, bits=None, rng=None, optimization=None):
+        self._init_quad = {"d": d, "scramble": True, "bits": bits, "optimization": optimization}
+        super()._initialize(d=d, optimization=optimization, rng=rng)
+        if d > self.MAXDIM:
+            raise ValueError(f"Maximum supported dimensionality is {self.MAXDIM}.")
+        self.bits = 30 if bits is None else bits
+        if not isinstance(self.bits, numbers.Integral) or isinstance(self.bits, bool):
+            raise TypeError(f"bits must be an integer, got {type(self.bits).__name__}")
+        if self.bits > 64:
+            raise ValueError("Maximum supported 'bits' is 64")
+        if self.bits < 1:
+            raise ValueError(f"bits = {self.bits} is out of range: 1..=64")
+        self.scramble = scramble
+        if isinstance(scramble, str):
+            kind = scramble
+        else:
+            kind = "lms" if scramble else "none"
+        self.maxn = 2**self.bits
+        self._setup(scramble=kind, bits=int(self.bits), order="gray")
+
+    def _random(self, n=1, *, workers=1):
+        n = _check_n(n)
+        if n == 0:
+            return np.empty((0, self.d))
+        total_n = self.num_generated + n
+        if total_n > self.maxn:
+            msg = (
+                f"At most 2**{self.bits}={self.maxn} distinct points can be "
+                f"generated. {self.num_generated} points have been previously "
+                f"generated, then: n={self.num_generated}+{n}={total_n}. "
+            )
+            if self.bits != 64:
+                msg += "Consider increasing `bits`."
+            raise ValueError(msg)
+        if self.num_generated == 0 and (n & (n - 1)) != 0:
+            warnings.warn("The balance properties of Sobol' points require n to be a power of 2.", stacklevel=3)
+        return self._core(n, self.num_generated, self._seed)
+
+    def random_base2(self, m):
+        n = 2**m
+        total_n = self.num_generated + n
+        if not (total_n & (total_n - 1) == 0):
+            raise ValueError("The balance properties of Sobol' points require "
+                             f"n to be a power of 2. {self.num_generated} points "
+                             "have been previously generated, then: "
+                             f"n={self.num_generated}+2**{m}={total_n}. "
+                             "If you still want to do this, the function "
+                             "'Sobol.random()' can be used.")
+        return self.random(n)
+
+
+class Halton(_CoreEngine):
+    """Halton sequence (scipy.stats.qmc.Halton drop-in); ``scramble=True`` permutes digits."""
+
+    _pattern = "halton"
+
+    @_transition_to_rng("seed", replace_doc=False)
+    def __init__(self, d, *, scramble=True, optimization=None, rng=None):
+        self._init_quad = {"d": d, "scramble": True, "optimization": optimization}
+        super()._initialize(d=d, optimization=optimization, rng=rng)
+        if d > _samplekit.PRIME_COUNT:
+            raise ValueError(f"d = {d} is out of range: 1..={_samplekit.PRIME_COUNT} for halton (the prime table)")
+        self.scramble = scramble
+        kind = scramble if isinstance(scramble, str) else ("permute" if scramble else "none")
+        self._setup(scramble=kind)
+
+
+class LatinHypercube(_CoreEngine):
+    """Latin hypercube (scipy.stats.qmc.LatinHypercube drop-in), strength 1 or 2."""
+
+    _pattern = "lhs"
+    _sequence = False
+
+    @_transition_to_rng("seed", replace_doc=False)
+    def __init__(self, d, *, scramble=True, strength=1, optimization=None, rng=None):
+        self._init_quad = {"d": d, "scramble": True, "strength": strength, "optimization": optimization}
+        super()._initialize(d=d, rng=rng, optimization=optimization)
+        if strength not in (1, 2):
+            raise ValueError(f"{strength!r} is not a valid strength. It must be one of {set((1, 2))!r}")
+        self.scramble = scramble
+        self.strength = strength
+        self._setup(centered=not scramble, strength=int(strength))
+
+    def _random(self, n=1, *, workers=1):
+        n = _check_n(n)
+        if self.strength == 2:
+            p = int(np.sqrt(n))
+            from scipy.stats._qmc import primes_from_2_to
+            primes = primes_from_2_to(p + 1)
+            if p not in primes or n != p * p:
+                raise ValueError("n is not the square of a prime number. Close"
+                                 f" values are {primes[-2:]**2}")
+            if self.d > p + 1:
+                raise ValueError("n is too small for d. Must be n > (d-1)**2")
+        return self._core(n, 0, _draw_seed(self.rng))
+
+
+class PoissonDisk(QMCEngine):
+    """Maximal Poisson disk sampling (scipy.stats.qmc.PoissonDisk drop-in, d in 1..6)."""
+
+    @_transition_to_rng("seed", replace_doc=False)
+    def __init__(self, d, *, radius=0.05, hypersphere="volume", ncandidates=30, optimization=None,
+                 rng=None, l_bounds=None, u_bounds=None):
+        self._init_quad = {"d": d, "radius": radius, "hypersphere": hypersphere,
+                           "ncandidates": ncandidates, "optimization": optimization}
+        super()._initialize(d=d, optimization=optimization, rng=rng)
+        if hypersphere not in ("volume", "surface"):
+            raise ValueError(f"{hypersphere!r} is not a valid hypersphere sampling"
+                             f" method. It must be one of {set(('volume', 'surface'))!r}")
+        self.hypersphere = hypersphere
+        if not isinstance(radius, numbers.Real) or isinstance(radius, bool):
+            raise TypeError(f"radius must be a number, got {type(radius).__name__}")
+        if not (np.isfinite(radius) and radius > 0):
+            raise ValueError(f"radius = {radius} is out of range: a finite number > 0")
+        self.radius = float(radius)
+        self.radius_squared = self.radius**2
+        self.ncandidates = ncandidates
+        if u_bounds is None:
+            u_bounds = np.ones(d)
+        if l_bounds is None:
+            l_bounds = np.zeros(d)
+        from scipy.stats._qmc import _validate_bounds
+        self.l_bounds, self.u_bounds = _validate_bounds(l_bounds=l_bounds, u_bounds=u_bounds, d=int(d))
+        if d > 6:
+            raise ValueError(f"d = {d} is out of range: 1..=6 for PoissonDisk")
+        self._seed = _draw_seed(self.rng)
+        self._pool = None
+        self._pos = 0
+
+    def _maximal(self) -> np.ndarray:
+        if self._pool is None:
+            if self.d == 0:
+                self._pool = np.empty((0, 0))
+            else:
+                self._pool = _samplekit.poisson(
+                    self.radius, [float(x) for x in self.l_bounds], [float(x) for x in self.u_bounds],
+                    self._seed, False, int(self.ncandidates), self.hypersphere == "surface", True, None, _LIMIT)
+        return self._pool
+
+    def _random(self, n=1, *, workers=1):
+        pool = self._maximal()
+        n = min(_check_n(n), len(pool) - self._pos)
+        out = pool[self._pos:self._pos + n].copy()
+        self._pos += n
+        return out
+
+    def random(self, n=1, *, workers=1):
+        sample = self._random(n, workers=workers)
+        if self.optimization_method is not None:
+            sample = self.optimization_method(sample)
+        self.num_generated += len(sample)
+        return sample
+
+    def fill_space(self) -> np.ndarray:
+        """The rest of the maximal Poisson disk set (all of it on a fresh engine)."""
+        return self.random(len(self._maximal()) - self._pos)
+
+    def reset(self):
+        super().reset()
+        self._seed = _draw_seed(self.rng)
+        self._pool = None
+        self._pos = 0
+        return self
+
+
+def _engine(name: str, pattern: str, sequence: bool, doc: str, **fixed: Any) -> type:
+    def __init__(self, d, *, optimization=None, rng=None, seed=None, **options):
+        if seed is not None:
+            if rng is not None:
+                raise TypeError("pass either rng or the legacy seed, not both")
+            rng = seed
+        self._init_quad = {"d": d, "optimization": optimization, **options}
+        QMCEngine._initialize(self, d=d, optimization=optimization, rng=rng)
+        self._setup(**fixed, **options)
+
+    return type(name, (_CoreEngine,), {"__init__": __init__, "_pattern": pattern, "_sequence": sequence, "__doc__": doc})
+
+
+Kronecker = _engine("Kronecker", "kronecker", True, "Kronecker / R_d sequence (Roberts 2018); options: shift.")
+PMJ02 = _engine("PMJ02", "pmj02", True, "Progressive multi-jittered (0,2) sequence (Christensen et al. 2018).")
+Hammersley = _engine("Hammersley", "hammersley", False, "Hammersley set (fresh set per call); options: scramble.")
+CMJ = _engine("CMJ", "cmj", False, "Correlated multi-jittered set (Kensler 2013); options: correlated.")
+Stratified = _engine("Stratified", "stratified", False, "Jittered grid; options: strata, jitter, padding.")
+Lattice = _engine("Lattice", "lattice", False, "Rank-1 lattice with Cranley-Patterson shift; options: generator, shift.")
+
+# Keep the scipy module reachable for users who want the originals side by side.
+scipy_qmc = _scipy_qmc

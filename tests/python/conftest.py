@@ -1,0 +1,16 @@
+import os
+import pathlib
+import subprocess
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="session")
+def cli():
+    """Path of the release CLI binary (built by the test command before pytest runs)."""
+    path = os.environ.get("SAMPLEKIT_CLI") or str(ROOT / "target" / "release" / "samplekit")
+    if not os.path.exists(path):
+        subprocess.run(["cargo", "build", "--release", "-p", "samplekit-cli"], cwd=ROOT, check=True)
+    return path
