@@ -1,1 +1,70 @@
-fn main(){}
+//! Criterion benchmarks of the generators. `owen_single_point` compares random-access
+//! Owen-scrambled Sobol' with the `sobol_burley` crate in the same run.
+
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use samplekit::lowdiscrepancy::Scramble;
+use samplekit::points::sobol::Sobol;
+use samplekit::points::{generate, GenerateRequest};
+use samplekit::{Options, Value};
+
+fn req(pattern: &str, n: u64, d: usize, opts: &[(&str, Value)]) -> GenerateRequest {
+    let mut o = Options::new();
+    for (k, v) in opts {
+        o.set(k, v.clone());
+    }
+    GenerateRequest::new(pattern, n, d).seed(1).options(o)
+}
+
+fn bulk(c: &mut Criterion) {
+    let mut g = c.benchmark_group("bulk");
+    g.sample_size(20);
+    let s = |x: &str| Value::Str(x.into());
+    let cases: Vec<(&str, GenerateRequest)> = vec![
+        ("sobol-owen-2x2^20", req("sobol", 1 << 20, 2, &[])),
+        ("sobol-lms-2x2^20", req("sobol", 1 << 20, 2, &[("scramble", s("lms"))])),
+        ("sobol-owen-32x2^16", req("sobol", 1 << 16, 32, &[])),
+        ("sobol-lms-32x2^16", req("sobol", 1 << 16, 32, &[("scramble", s("lms"))])),
+        ("halton-permute-2x2^20", req("halton", 1 << 20, 2, &[])),
+        ("lhs-2x2^20", req("lhs", 1 << 20, 2, &[])),
+        ("random-2x2^20", req("random", 1 << 20, 2, &[])),
+        ("poisson-r0.01", req("poisson", u64::MAX, 2, &[("radius", Value::Float(0.01))])),
+    ];
+    for (name, r) in cases {
+        g.throughput(Throughput::Elements(r.n.min(1 << 20) * r.d as u64));
+        g.bench_function(name, |b| b.iter(|| generate(black_box(&r)).unwrap()));
+    }
+    g.finish();
+}
+
+fn owen_single_point(c: &mut Criterion) {
+    let mut g = c.benchmark_group("owen_single_point");
+    let n = 4096u32;
+    g.throughput(Throughput::Elements(n as u64 * 4));
+    let sk = Sobol::new(4, 32, Scramble::Owen, 7, false, false).unwrap();
+    g.bench_with_input(BenchmarkId::new("samplekit", "f64"), &sk, |b, sk| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for i in 0..n {
+                for j in 0..4 {
+                    acc += sk.sample(black_box(i as u64), j);
+                }
+            }
+            acc
+        })
+    });
+    g.bench_function(BenchmarkId::new("sobol_burley", "f32"), |b| {
+        b.iter(|| {
+            let mut acc = 0.0f32;
+            for i in 0..n {
+                for j in 0..4 {
+                    acc += sobol_burley::sample(black_box(i), j, 7);
+                }
+            }
+            acc
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bulk, owen_single_point);
+criterion_main!(benches);

@@ -199,22 +199,49 @@ impl RadicalInverseTable {
         RadicalInverseTable { block, tables, tail, inv_block }
     }
 
-    /// Φ_b(i) (permuted if the table was built with permutations).
+    /// Horner evaluation of the blocks j0.. holding the base-c digits of q.
     #[inline]
-    pub fn eval(&self, mut i: u64) -> f64 {
+    fn horner_from(&self, j0: usize, mut q: u64) -> f64 {
         let mut chunks = [0u32; 64];
-        let mut n = 0usize;
-        while i > 0 && n < self.tables.len() {
-            let q = i / self.block;
-            chunks[n] = (i - q * self.block) as u32;
-            i = q;
+        let mut n = j0;
+        while q > 0 && n < self.tables.len() {
+            let next = q / self.block;
+            chunks[n] = (q - next * self.block) as u32;
+            q = next;
             n += 1;
         }
         let mut v = self.tail[n];
-        for j in (0..n).rev() {
+        for j in (j0..n).rev() {
             v = v * self.inv_block + self.tables[j][chunks[j] as usize];
         }
-        v.min(ONE_MINUS_EPS)
+        v
+    }
+
+    /// Φ_b(i) (permuted if the table was built with permutations).
+    #[inline]
+    pub fn eval(&self, i: u64) -> f64 {
+        self.horner_from(0, i).min(ONE_MINUS_EPS)
+    }
+
+    /// Φ_b(first + r) into out[r], with the same bits as [`Self::eval`]: the blocks above the
+    /// lowest are evaluated once per bᵏ consecutive indices, so each value costs one lookup,
+    /// one multiply and one add.
+    pub fn fill(&self, first: u64, out: &mut [f64]) {
+        let t0 = &self.tables[0];
+        let mut q = first / self.block;
+        let mut c = (first - q * self.block) as usize;
+        let mut h = self.horner_from(1, q);
+        let mut r = 0;
+        while r < out.len() {
+            let len = (self.block as usize - c).min(out.len() - r);
+            for (v, &t) in out[r..r + len].iter_mut().zip(&t0[c..c + len]) {
+                *v = (h * self.inv_block + t).min(ONE_MINUS_EPS);
+            }
+            r += len;
+            c = 0;
+            q += 1;
+            h = self.horner_from(1, q);
+        }
     }
 }
 
@@ -263,6 +290,11 @@ mod tests {
                 assert_eq!(a, blocked_radical_inverse(b, i, None));
                 let e = radical_inverse(b, i);
                 assert!((a - e).abs() <= 1e-15, "b={b} i={i} {a} {e}");
+            }
+            let mut buf = vec![0.0; 20_000];
+            t.fill(123_456, &mut buf);
+            for (r, &v) in buf.iter().enumerate() {
+                assert_eq!(v, t.eval(123_456 + r as u64));
             }
             let p = DigitPermutations::new(b, 42, 1);
             let t = RadicalInverseTable::new(b, Some(&p));

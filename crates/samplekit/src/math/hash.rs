@@ -44,10 +44,25 @@ pub fn to_unit(x: u64) -> f64 {
     (x >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// The independent uniform random number for `(seed, dim, index)`, in [0, 1).
+/// The key of the random stream of `(seed, dim)`: [`uniform`] is the splitmix64 sequence
+/// started at this key.
+#[inline]
+pub fn stream_key(seed: u64, dim: u64) -> u64 {
+    hash2(seed, dim)
+}
+
+/// Element `index` of the splitmix64 stream with key `key`: mix64(key + (index + 1)·γ),
+/// γ = 2^64/φ. Splitmix64 passes BigCrush (Steele, Lea & Flood 2014); one mixer per number.
+#[inline]
+pub fn stream_bits(key: u64, index: u64) -> u64 {
+    mix64(key.wrapping_add(index.wrapping_add(1).wrapping_mul(K1)))
+}
+
+/// The independent uniform random number for `(seed, dim, index)`, in [0, 1):
+/// `to_unit(stream_bits(stream_key(seed, dim), index))`.
 #[inline]
 pub fn uniform(seed: u64, dim: u64, index: u64) -> f64 {
-    to_unit(hash3(seed, dim, index))
+    to_unit(stream_bits(stream_key(seed, dim), index))
 }
 
 /// A uniform integer in `0..n` from 64 random bits, by Lemire's multiply-shift

@@ -10,38 +10,60 @@
 //! xor with a constant, multiplication by an odd constant modulo 2^k, and xor-shift to the
 //! right within the k-bit mask; shifts scale with k so small domains mix as well as large.
 
-/// The image of `i` under a pseudo-random permutation of `0..n` chosen by `seed`.
-/// Requires `i < n`; returns 0 when n ≤ 1. O(1) expected time, no memory.
-#[inline]
-pub fn permute(i: u64, n: u64, seed: u64) -> u64 {
-    if n <= 1 {
-        return 0;
+/// A pseudo-random permutation of `0..n` chosen by a seed, with its per-seed constants
+/// computed once. [`Permutation::apply`] is O(1) expected time, no memory.
+#[derive(Debug, Clone, Copy)]
+pub struct Permutation {
+    n: u64,
+    mask: u64,
+    s1: u32,
+    s2: u32,
+    s3: u32,
+    p: u64,
+    m1: u64,
+}
+
+impl Permutation {
+    /// The permutation of 0..n for `seed`.
+    pub fn new(n: u64, seed: u64) -> Self {
+        let k = if n <= 1 { 1 } else { 64 - (n - 1).leading_zeros() };
+        let mask = if k == 64 { u64::MAX } else { (1u64 << k) - 1 };
+        let p = crate::math::hash::mix64(seed ^ 0x5851_f42d_4c95_7f2d);
+        Permutation { n, mask, s1: (k / 2).max(1), s2: (k / 3).max(1), s3: (k * 2 / 3).max(1), p, m1: (p >> 32) | 1 }
     }
-    let k = 64 - (n - 1).leading_zeros();
-    let mask = if k == 64 { u64::MAX } else { (1u64 << k) - 1 };
-    let s1 = (k / 2).max(1);
-    let s2 = (k / 3).max(1);
-    let s3 = (k * 2 / 3).max(1);
-    let p = crate::math::hash::mix64(seed ^ 0x5851_f42d_4c95_7f2d);
-    let m1 = (p >> 32) | 1;
-    let mut x = i;
-    loop {
-        x ^= p;
-        x = x.wrapping_mul(0xe170_893d_8f7a_3b25) & mask;
-        x ^= x >> s1;
-        x = x.wrapping_add(p >> 17);
-        x = x.wrapping_mul(m1) & mask;
-        x ^= x >> s2;
-        x = x.wrapping_mul(0x0929_eb3f_6935_fa69) & mask;
-        x ^= x >> s3;
-        x ^= p >> 7;
-        x = x.wrapping_mul(0x74dc_b303_9e50_1cc3) & mask;
-        x ^= x >> s1;
-        if x < n {
-            break;
+
+    /// The image of `i` (requires i < n; 0 when n ≤ 1).
+    #[inline]
+    pub fn apply(&self, i: u64) -> u64 {
+        if self.n <= 1 {
+            return 0;
+        }
+        let (mask, p) = (self.mask, self.p);
+        let mut x = i;
+        loop {
+            x ^= p;
+            x = x.wrapping_mul(0xe170_893d_8f7a_3b25) & mask;
+            x ^= x >> self.s1;
+            x = x.wrapping_add(p >> 17);
+            x = x.wrapping_mul(self.m1) & mask;
+            x ^= x >> self.s2;
+            x = x.wrapping_mul(0x0929_eb3f_6935_fa69) & mask;
+            x ^= x >> self.s3;
+            x ^= p >> 7;
+            x = x.wrapping_mul(0x74dc_b303_9e50_1cc3) & mask;
+            x ^= x >> self.s1;
+            if x < self.n {
+                return x;
+            }
         }
     }
-    x
+}
+
+/// The image of `i` under the pseudo-random permutation of `0..n` chosen by `seed`
+/// (`Permutation::new(n, seed).apply(i)`). Requires `i < n`; returns 0 when n ≤ 1.
+#[inline]
+pub fn permute(i: u64, n: u64, seed: u64) -> u64 {
+    Permutation::new(n, seed).apply(i)
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@
 //! Cost: bulk `none`/`permute` uses per-dimension digit-block tables (one division per ~log_b
 //! 4096 digits); `owen` costs one small permutation per digit (~53/log₂ b digits).
 
-use super::{allocate, count, fill_column, scramble_option, GenerateRequest, PointSet};
+use super::{allocate, count, scramble_option, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::lowdiscrepancy::digit_permutation::{permuted_digit, DigitPermutations};
 use crate::lowdiscrepancy::owen::{dimension_seed, owen64};
@@ -54,36 +54,83 @@ pub fn sample(i: u64, j: usize, scramble: Scramble, seed: u64) -> Result<f64> {
     Ok(scrambled_radical_inverse(base, i, scramble, seed, j as u64, mask))
 }
 
-/// Fills column `j` (base `base`, key dimension `dim`) of a row-major array with indices
-/// start.. .
-pub(crate) fn fill_radical_column(out: &mut [f64], d: usize, j: usize, start: u64, base: u32, scramble: Scramble, seed: u64, dim: u64) {
-    let mask2 = if base == 2 && scramble == Scramble::Permute { base2_mask(seed, dim) } else { 0 };
-    let tabulate = base > 2 && base <= 4096 && matches!(scramble, Scramble::None | Scramble::Permute);
-    if tabulate {
-        let perms = (scramble == Scramble::Permute).then(|| DigitPermutations::new(base, seed, dim));
-        let table = RadicalInverseTable::new(base, perms.as_ref());
-        fill_column(out, d, j, start, |first, col| {
-            for r in 0..col.len() {
-                col.set(r, table.eval(first + r as u64));
+/// Per-dimension state of a bulk fill.
+pub(crate) enum Column {
+    /// Tabulated Φ_b, plain or permuted.
+    Table(RadicalInverseTable),
+    /// Base 2 permuted: xor mask of the reversed index.
+    Mask(u64),
+    /// Evaluated point by point (Owen, or bases above 4096).
+    Direct { base: u32, mask2: u64 },
+}
+
+impl Column {
+    /// The state for dimension key `dim` in `base`.
+    pub(crate) fn new(base: u32, scramble: Scramble, seed: u64, dim: u64) -> Self {
+        match (scramble, base) {
+            (Scramble::Permute, 2) => Column::Mask(base2_mask(seed, dim)),
+            (Scramble::None | Scramble::Permute, b) if (3..=4096).contains(&b) => {
+                let perms = (scramble == Scramble::Permute).then(|| DigitPermutations::new(base, seed, dim));
+                Column::Table(RadicalInverseTable::new(base, perms.as_ref()))
             }
-        });
-    } else {
-        fill_column(out, d, j, start, |first, col| {
-            for r in 0..col.len() {
-                col.set(r, scrambled_radical_inverse(base, first + r as u64, scramble, seed, dim, mask2));
-            }
-        });
+            _ => Column::Direct { base, mask2: 0 },
+        }
     }
+
+    /// Values for indices first..first+out.len().
+    pub(crate) fn fill(&self, first: u64, out: &mut [f64], scramble: Scramble, seed: u64, dim: u64) {
+        match self {
+            Column::Table(t) => t.fill(first, out),
+            Column::Mask(m) => {
+                let mut r = 0;
+                while r < out.len() {
+                    let i = first + r as u64;
+                    let len = ((1024 - (i & 1023)) as usize).min(out.len() - r);
+                    let hi = (i & !1023).reverse_bits() ^ m;
+                    let t0 = i & 1023;
+                    for (k, v) in out[r..r + len].iter_mut().enumerate() {
+                        *v = super::sobol::to_f64(hi ^ (t0 + k as u64).reverse_bits());
+                    }
+                    r += len;
+                }
+            }
+            Column::Direct { base, mask2 } => {
+                for (r, v) in out.iter_mut().enumerate() {
+                    *v = scrambled_radical_inverse(*base, first + r as u64, scramble, seed, dim, *mask2);
+                }
+            }
+        }
+    }
+
+    /// Approximate bytes of state.
+    pub(crate) fn bytes(base: u32) -> usize {
+        if base <= 4096 { 5 * 4096 * 8 } else { 64 }
+    }
+}
+
+/// Fills columns of a row-major array with radical inverses: column j uses base `bases[j]`
+/// and key dimension `keys[j]`, indices start.. .
+pub(crate) fn fill_radical(out: &mut [f64], d: usize, start: u64, bases: &[u32], keys: &[u64], scramble: Scramble, seed: u64) {
+    super::fill_blocked(
+        out,
+        d,
+        start,
+        Column::bytes(bases.iter().copied().min().unwrap_or(2)),
+        |j| Column::new(bases[j], scramble, seed, keys[j]),
+        |col, j, first, buf| col.fill(first, buf, scramble, seed, keys[j]),
+    );
 }
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let scramble = scramble_option(req, Scramble::Permute, SCRAMBLES)?;
     count(req.n)?;
-    let mut data = allocate(req.n, req.d, req.memory_limit)?;
-    for j in 0..req.d {
-        let base = prime(j).ok_or_else(|| Error::range("d", req.d, format!("1..={PRIME_COUNT}")))?;
-        fill_radical_column(&mut data, req.d, j, req.start, base, scramble, req.seed, j as u64);
+    if req.d > PRIME_COUNT {
+        return Err(Error::range("d", req.d, format!("1..={PRIME_COUNT} for halton (the prime table)")));
     }
+    let bases: Vec<u32> = (0..req.d).map(|j| prime(j).expect("checked above")).collect();
+    let keys: Vec<u64> = (0..req.d as u64).collect();
+    let mut data = allocate(req.n, req.d, req.memory_limit)?;
+    fill_radical(&mut data, req.d, req.start, &bases, &keys, scramble, req.seed);
     Ok(PointSet { n: req.n as usize, d: req.d, data })
 }
 

@@ -11,10 +11,10 @@
 //!
 //! Cost: O(1) expected per coordinate, no allocation beyond the output.
 
-use super::{allocate, count, fill_rows, GenerateRequest, PointSet};
+use super::{allocate, count, fill_blocked, fill_rows, in_stratum, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
-use crate::math::hash::{hash3, uniform};
-use crate::math::permutation::permute;
+use crate::math::hash::{hash3, stream_bits, stream_key, to_unit, uniform};
+use crate::math::permutation::{permute, Permutation};
 
 fn is_prime(p: u64) -> bool {
     p >= 2 && (2..).take_while(|d| d * d <= p).all(|d| p % d != 0)
@@ -30,8 +30,13 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     match strength {
         1 => {
             let mut data = allocate(n, req.d, req.memory_limit)?;
-            fill_rows(&mut data, req.d, 0, |i, j| {
-                (permute(i, n, hash3(seed, j as u64, 0x6c68_73)) as f64 + jitter(i, j)) / n as f64
+            let make = |j: usize| (Permutation::new(n, hash3(seed, j as u64, 0x6c68_73)), stream_key(seed, j as u64));
+            fill_blocked(&mut data, req.d, 0, 64, make, |(perm, key), _, first, buf| {
+                for (r, v) in buf.iter_mut().enumerate() {
+                    let i = first + r as u64;
+                    let u = if centered { 0.5 } else { to_unit(stream_bits(*key, i)) };
+                    *v = in_stratum(perm.apply(i), u, n);
+                }
             });
             Ok(PointSet { n: n as usize, d: req.d, data })
         }
@@ -64,7 +69,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
                 };
                 let level = permute(level, p, hash3(seed, j as u64, 0x6f61_6c76));
                 let sub = permute(rank, p, hash3(seed, j as u64, 0x6f61_0000 + level));
-                ((level * p + sub) as f64 + jitter(i, j)) / n as f64
+                in_stratum(level * p + sub, jitter(i, j), n)
             });
             Ok(PointSet { n: n as usize, d: req.d, data })
         }

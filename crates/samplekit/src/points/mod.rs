@@ -319,12 +319,63 @@ pub(crate) fn fill_column(out: &mut [f64], d: usize, j: usize, start: u64, f: im
     });
 }
 
+/// Fills a row-major n × d array column by column, block of rows by block of rows, through a
+/// contiguous per-column buffer (so the kernels vectorize): `kernel(state_j, j, first, buf)`
+/// writes the values of dimension j for indices first..first+buf.len(). Per-dimension states
+/// are made by `make(j)`, in batches that keep about `state_bytes × batch` under 64 MiB, so
+/// tables for thousands of dimensions never coexist. Parallel over blocks of rows; the result
+/// does not depend on the number of threads.
+pub(crate) fn fill_blocked<S: Send + Sync>(
+    out: &mut [f64],
+    d: usize,
+    start: u64,
+    state_bytes: usize,
+    make: impl Fn(usize) -> S + Sync,
+    kernel: impl Fn(&S, usize, u64, &mut [f64]) + Sync,
+) {
+    let batch = ((64usize << 20) / state_bytes.max(1)).clamp(1, d.max(1));
+    let mut j0 = 0;
+    while j0 < d {
+        let j1 = (j0 + batch).min(d);
+        let states: Vec<S> = (j0..j1).into_par_iter().map(&make).collect();
+        out.par_chunks_mut(CHUNK_ROWS * d).enumerate().for_each(|(c, chunk)| {
+            let first = start + (c * CHUNK_ROWS) as u64;
+            let rows = chunk.len() / d;
+            let mut buf = [0.0f64; CHUNK_ROWS];
+            for j in j0..j1 {
+                if d == 1 {
+                    kernel(&states[0], j, first, chunk);
+                    continue;
+                }
+                kernel(&states[j - j0], j, first, &mut buf[..rows]);
+                for (r, &v) in buf[..rows].iter().enumerate() {
+                    chunk[r * d + j] = v;
+                }
+            }
+        });
+        j0 = j1;
+    }
+}
+
 /// Parses the `scramble` option of a pattern (default `default`), limited to `allowed`.
 pub(crate) fn scramble_option(req: &GenerateRequest, default: Scramble, allowed: &[Scramble]) -> Result<Scramble> {
     match req.options.get("scramble") {
         None => Ok(default),
         Some(v) => Scramble::parse(&v.to_string(), &format!("pattern '{}'", req.pattern), allowed),
     }
+}
+
+/// The point at fraction u ∈ [0,1) of stratum c of n equal strata: (c + u)/n, nudged down by
+/// an ulp where rounding would carry it into stratum c + 1 (c + u rounds up to c + 1 when u is
+/// within half an ulp of c below 1), so ⌊x·n⌋ = c always holds.
+#[inline]
+pub(crate) fn in_stratum(c: u64, u: f64, n: u64) -> f64 {
+    let nf = n as f64;
+    let mut x = (c as f64 + u) / nf;
+    while x * nf >= (c + 1) as f64 {
+        x = x.next_down();
+    }
+    x
 }
 
 /// n as usize with a message when it does not fit this machine.

@@ -12,7 +12,7 @@
 //! d > 2: dimensions (2k, 2k+1) form independent CMJ patterns (seed per pair); an odd last
 //! dimension is a 1D jittered Latin stratification. Cost: O(1) expected per point.
 
-use super::{allocate, count, fill_rows, GenerateRequest, PointSet};
+use super::{allocate, count, fill_rows, in_stratum, GenerateRequest, PointSet};
 use crate::error::Result;
 use crate::math::hash::{hash2, hash3, uniform};
 use crate::math::permutation::permute;
@@ -27,9 +27,10 @@ pub fn cmj2(s: u64, n: u64, key: u64, correlated: bool) -> (f64, f64) {
     let sy = permute(row, q, if correlated { hash2(key, 3) } else { hash3(key, 3, col) });
     let jx = uniform(key, 4, s);
     let jy = uniform(key, 5, s);
-    let x = (sx as f64 + (sy as f64 + jx) / q as f64) / m as f64;
-    let y = (s as f64 + jy) / n as f64;
-    (x.min(1.0 - f64::EPSILON / 2.0), y)
+    // x lies in fine stratum sx·q + sy of n' = m·q, with jitter jx inside it
+    let x = in_stratum(sx * q + sy, jx, m * q);
+    let y = in_stratum(s, jy, n);
+    (x, y)
 }
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
@@ -43,7 +44,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
         let key = hash2(seed, (j / 2) as u64);
         if j % 2 == 0 && j + 1 == d {
             // lone last dimension: jittered Latin strata
-            return (permute(i, n, hash2(key, 7)) as f64 + uniform(key, 6, i)) / n as f64;
+            return in_stratum(permute(i, n, hash2(key, 7)), uniform(key, 6, i), n);
         }
         let (x, y) = cmj2(i, n, key, correlated);
         if j % 2 == 0 { x } else { y }

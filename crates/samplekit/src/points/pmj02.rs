@@ -155,7 +155,7 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
             occ.insert(x, y);
             let jx = to_unit(hash4(seed, i as u64, 6, 0));
             let jy = to_unit(hash4(seed, i as u64, 7, 0));
-            pts.push([(x as f64 + jx) / scale, (y as f64 + jy) / scale]);
+            pts.push([super::in_stratum(x, jx, 1 << big_k), super::in_stratum(y, jy, 1 << big_k)]);
         }
         big_k += 1;
     }

@@ -18,7 +18,7 @@
 //! (2^32 points at most, coordinates on a 2^-32 grid); `bits` > 32 uses 64-bit words
 //! (coordinates keep 53 bits in f64). Cost: O(1) per point in bulk, O(bits) random access.
 
-use super::{allocate, fill_column, scramble_option, GenerateRequest, PointSet};
+use super::{allocate, scramble_option, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::lowdiscrepancy::owen::{dimension_seed, owen32, owen64, owen_exact32, owen_exact64};
 use crate::lowdiscrepancy::sobol_matrices::{matrices32, matrices64, SOBOL_MAX_DIM};
@@ -184,66 +184,95 @@ impl Sobol {
     /// Writes points start..start+n (rows) into a row-major n × dims array.
     pub fn fill(&self, out: &mut [f64], start: u64) {
         let d = self.dims();
-        for j in 0..d {
-            if self.shuffle {
-                fill_column(out, d, j, start, |first, col| {
-                    for r in 0..col.len() {
-                        col.set(r, self.sample(first + r as u64, j));
+        if self.shuffle {
+            super::fill_blocked(out, d, start, 1, |_| (), |_, j, first, buf| {
+                for (r, v) in buf.iter_mut().enumerate() {
+                    *v = self.sample(first + r as u64, j);
+                }
+            });
+            return;
+        }
+        if self.wide {
+            super::fill_blocked(out, d, start, 8 << 10, |j| low_table(&self.cols64[j * 64..j * 64 + 10]), |low, j, first, buf| {
+                self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
+                    let hi = self.xor64(j, hi_idx);
+                    for (k, v) in buf[r0..r0 + len].iter_mut().enumerate() {
+                        let t = self.low_index(first + (r0 + k) as u64, t0 + k as u64);
+                        *v = to_f64(truncate(self.scramble64(hi ^ low[t], j), self.bits));
                     }
                 });
-                continue;
-            }
-            if self.wide {
-                let low = low_table(&self.cols64[j * 64..j * 64 + 10]);
-                fill_column(out, d, j, start, |first, col| {
-                    let mut key = u64::MAX;
-                    let mut hi = 0u64;
-                    for r in 0..col.len() {
-                        let i = first + r as u64;
-                        let idx = if self.gray { i ^ (i >> 1) } else { i };
-                        if idx >> 10 != key {
-                            key = idx >> 10;
-                            hi = self.xor64(j, key << 10);
-                        }
-                        let x = self.scramble64(hi ^ low[(idx & 1023) as usize], j);
-                        col.set(r, to_f64(truncate(x, self.bits)));
-                    }
-                });
-            } else {
-                let cols: Vec<u64> = self.cols32[j * 32..j * 32 + 10].iter().map(|&c| c as u64).collect();
-                let low: Vec<u32> = low_table(&cols).into_iter().map(|x| x as u32).collect();
-                let shift = 32 - self.bits;
-                let scale = 1.0 / (1u64 << self.bits) as f64;
-                let key_j = self.dim_keys[j];
-                // One loop per scramble kind, so the hot loop has no branch on the kind.
-                macro_rules! column {
-                    ($f:expr) => {
-                        fill_column(out, d, j, start, |first, col| {
-                            let mut key = u64::MAX;
-                            let mut hi = 0u32;
-                            for r in 0..col.len() {
-                                let i = first + r as u64;
-                                let idx = if self.gray { i ^ (i >> 1) } else { i };
-                                if idx >> 10 != key {
-                                    key = idx >> 10;
-                                    hi = self.xor32(j, key << 10);
-                                }
-                                let x: u32 = $f(hi ^ low[(idx & 1023) as usize]);
-                                col.set(r, (x >> shift) as f64 * scale);
+            });
+            return;
+        }
+        let shift = 32 - self.bits;
+        let scale = 1.0 / (1u64 << self.bits) as f64;
+        let make = |j: usize| -> Vec<u32> {
+            let cols: Vec<u64> = self.cols32[j * 32..j * 32 + 10].iter().map(|&c| c as u64).collect();
+            low_table(&cols).into_iter().map(|x| x as u32).collect()
+        };
+        // One kernel per scramble kind, so the hot loop has no branch on the kind.
+        macro_rules! kernel {
+            ($f:expr) => {
+                super::fill_blocked(out, d, start, 4 << 10, make, |low: &Vec<u32>, j, first, buf| {
+                    let f = $f(j);
+                    self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
+                        let hi = self.xor32(j, hi_idx);
+                        let dst = &mut buf[r0..r0 + len];
+                        if self.gray {
+                            for (k, v) in dst.iter_mut().enumerate() {
+                                let t = self.low_index(first + (r0 + k) as u64, t0 + k as u64);
+                                *v = (f(hi ^ low[t]) >> shift) as f64 * scale;
                             }
-                        })
-                    };
-                }
-                match self.scramble {
-                    Scramble::None => column!(|x: u32| x),
-                    Scramble::Shift | Scramble::Lms => {
-                        let s = (key_j >> 32) as u32;
-                        column!(|x: u32| x ^ s)
-                    }
-                    Scramble::Owen => column!(|x: u32| owen32(x, key_j as u32)),
-                    _ => column!(|x: u32| owen_exact32(x, key_j)),
-                }
-            }
+                        } else {
+                            let src = &low[t0 as usize..t0 as usize + len];
+                            for (v, &l) in dst.iter_mut().zip(src) {
+                                *v = (f(hi ^ l) >> shift) as f64 * scale;
+                            }
+                        }
+                    });
+                })
+            };
+        }
+        let keys = &self.dim_keys;
+        match self.scramble {
+            Scramble::None => kernel!(|_j: usize| |x: u32| x),
+            Scramble::Shift | Scramble::Lms => kernel!(|j: usize| {
+                let s = (keys[j] >> 32) as u32;
+                move |x: u32| x ^ s
+            }),
+            Scramble::Owen => kernel!(|j: usize| {
+                let s = keys[j] as u32;
+                move |x: u32| owen32(x, s)
+            }),
+            _ => kernel!(|j: usize| {
+                let s = keys[j];
+                move |x: u32| owen_exact32(x, s)
+            }),
+        }
+    }
+
+    /// Splits rows first..first+rows into runs over which the matrix index's bits above the
+    /// low 10 are constant: calls `f(row offset, high part of the index, low part of the
+    /// first index, run length)`.
+    #[inline]
+    fn runs(&self, first: u64, rows: usize, mut f: impl FnMut(usize, u64, u64, usize)) {
+        let mut r = 0usize;
+        while r < rows {
+            let i = first + r as u64;
+            let len = ((1024 - (i & 1023)) as usize).min(rows - r);
+            let idx = if self.gray { i ^ (i >> 1) } else { i };
+            f(r, idx & !1023, i & 1023, len);
+            r += len;
+        }
+    }
+
+    /// The low 10 bits of the matrix index of point i (whose own low bits are t).
+    #[inline]
+    fn low_index(&self, i: u64, t: u64) -> usize {
+        if self.gray {
+            ((i ^ (i >> 1)) & 1023) as usize
+        } else {
+            t as usize
         }
     }
 }
@@ -270,9 +299,11 @@ fn truncate(x: u64, bits: u32) -> u64 {
 }
 
 /// A left-aligned 64-bit fraction as f64, rounded down to 53 bits (stays below 1).
+/// Computed as two exact u32 → f64 conversions (vectorizable without AVX-512), equal to
+/// ⌊x / 2^11⌋ · 2^-53.
 #[inline]
 pub fn to_f64(x: u64) -> f64 {
-    (x >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    ((x >> 32) as u32) as f64 * (1.0 / 4_294_967_296.0) + (((x >> 11) as u32) & 0x1f_ffff) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 /// Multiplies the W-bit columns (left-aligned in u64) by a random lower-triangular matrix with

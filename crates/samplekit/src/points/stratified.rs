@@ -11,7 +11,7 @@
 //! Guarantee: every cell of each (block's) grid holds exactly one point. Variance for smooth
 //! integrands O(n^(-1-2/d)). Cost: O(d) per point.
 
-use super::{allocate, count, fill_rows, GenerateRequest, PointSet};
+use super::{allocate, count, fill_rows, in_stratum, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::math::hash::{hash2, uniform};
 use crate::math::permutation::permute;
@@ -104,7 +104,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
         let cell = if padded { permute(i, n, hash2(seed, b as u64 + 0x5374_7261)) } else { i };
         let c = (cell / place) % s;
         let u = if jitter { uniform(seed, j as u64, i) } else { 0.5 };
-        (c as f64 + u) / s as f64
+        in_stratum(c, u, s)
     });
     Ok(PointSet { n: n as usize, d: req.d, data })
 }
