@@ -19,6 +19,7 @@ pub mod lowdiscrepancy;
 pub mod math;
 pub mod options;
 pub mod points;
+mod simd;
 
 pub use error::{Error, Result};
 pub use options::{OptionKind, OptionSpec, Options, Value};

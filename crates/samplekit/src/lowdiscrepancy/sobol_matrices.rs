@@ -25,8 +25,6 @@ struct Params {
 }
 
 static PARAMS: OnceLock<Params> = OnceLock::new();
-static MATRICES32: OnceLock<Vec<u32>> = OnceLock::new();
-static MATRICES64: OnceLock<Vec<u64>> = OnceLock::new();
 
 fn gunzip(data: &[u8]) -> Vec<u8> {
     // RFC 1952 header: magic, method, flags, mtime(4), xfl, os, then optional fields.
@@ -93,34 +91,25 @@ fn direction_integers(dim: usize, w: usize) -> Vec<u128> {
     mk
 }
 
-/// The 32 columns of every dimension's generator matrix as 32-bit fractions, dimension-major:
-/// `matrices32()[dim * 32 + k]` is column k (multiplies bit k of the index).
-pub fn matrices32() -> &'static [u32] {
-    MATRICES32.get_or_init(|| {
-        let mut out = Vec::with_capacity(SOBOL_MAX_DIM * 32);
-        for dim in 0..SOBOL_MAX_DIM {
-            let mk = direction_integers(dim, 32);
-            for (k, &m) in mk.iter().enumerate() {
-                out.push((m << (31 - k)) as u32);
-            }
-        }
-        out
-    })
+/// The 32 columns of dimension `dim`'s generator matrix as 32-bit fractions: column k
+/// multiplies bit k of the index. Computed from the direction numbers on demand (32·s xors).
+pub fn columns32(dim: usize) -> [u32; 32] {
+    let mk = direction_integers(dim, 32);
+    let mut out = [0u32; 32];
+    for (k, &m) in mk.iter().enumerate() {
+        out[k] = (m << (31 - k)) as u32;
+    }
+    out
 }
 
-/// The 64 columns of every dimension's generator matrix as 64-bit fractions:
-/// `matrices64()[dim * 64 + k]`.
-pub fn matrices64() -> &'static [u64] {
-    MATRICES64.get_or_init(|| {
-        let mut out = Vec::with_capacity(SOBOL_MAX_DIM * 64);
-        for dim in 0..SOBOL_MAX_DIM {
-            let mk = direction_integers(dim, 64);
-            for (k, &m) in mk.iter().enumerate() {
-                out.push((m << (63 - k)) as u64);
-            }
-        }
-        out
-    })
+/// The 64 columns of dimension `dim`'s generator matrix as 64-bit fractions.
+pub fn columns64(dim: usize) -> [u64; 64] {
+    let mk = direction_integers(dim, 64);
+    let mut out = [0u64; 64];
+    for (k, &m) in mk.iter().enumerate() {
+        out[k] = (m << (63 - k)) as u64;
+    }
+    out
 }
 
 #[cfg(test)]
@@ -143,19 +132,19 @@ mod tests {
         // mₖ₊₁ is odd and below 2^(k+1): column k has bit 31-k set and no lower bit, and no bit
         // above 31. The matrix (row t = bit 31-t) is upper triangular with a unit diagonal,
         // hence nonsingular.
-        let m = matrices32();
         for dim in [0usize, 1, 2, 39, 1110, 21_200] {
+            let m = columns32(dim);
             for k in 0..32 {
-                let v = m[dim * 32 + k];
+                let v = m[k];
                 assert_eq!(v.trailing_zeros(), 31 - k as u32, "dim {dim} col {k}");
             }
         }
-        let m64 = matrices64();
         for dim in [0usize, 5, 21_200] {
+            let (m, m64) = (columns32(dim), columns64(dim));
             for k in 0..64 {
-                assert_eq!(m64[dim * 64 + k].trailing_zeros(), 63 - k as u32);
+                assert_eq!(m64[k].trailing_zeros(), 63 - k as u32);
                 if k < 32 {
-                    assert_eq!((m64[dim * 64 + k] >> 32) as u32, m[dim * 32 + k]);
+                    assert_eq!((m64[k] >> 32) as u32, m[k]);
                 }
             }
         }

@@ -32,26 +32,45 @@ impl Permutation {
         Permutation { n, mask, s1: (k / 2).max(1), s2: (k / 3).max(1), s3: (k * 2 / 3).max(1), p, m1: (p >> 32) | 1 }
     }
 
+    /// One round of the bijection on the k-bit integers (the cycle-walking step). `apply`
+    /// repeats it until the value is below n.
+    #[inline]
+    pub fn round(&self, x: u64) -> u64 {
+        let (mask, p) = (self.mask, self.p);
+        let mut x = x;
+        x ^= p;
+        x = x.wrapping_mul(0xe170_893d_8f7a_3b25) & mask;
+        x ^= x >> self.s1;
+        x = x.wrapping_add(p >> 17);
+        x = x.wrapping_mul(self.m1) & mask;
+        x ^= x >> self.s2;
+        x = x.wrapping_mul(0x0929_eb3f_6935_fa69) & mask;
+        x ^= x >> self.s3;
+        x ^= p >> 7;
+        x = x.wrapping_mul(0x74dc_b303_9e50_1cc3) & mask;
+        x ^ (x >> self.s1)
+    }
+
+    /// The size n.
+    #[inline]
+    pub fn len(&self) -> u64 {
+        self.n
+    }
+
+    /// Whether the domain is empty.
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
     /// The image of `i` (requires i < n; 0 when n ≤ 1).
     #[inline]
     pub fn apply(&self, i: u64) -> u64 {
         if self.n <= 1 {
             return 0;
         }
-        let (mask, p) = (self.mask, self.p);
         let mut x = i;
         loop {
-            x ^= p;
-            x = x.wrapping_mul(0xe170_893d_8f7a_3b25) & mask;
-            x ^= x >> self.s1;
-            x = x.wrapping_add(p >> 17);
-            x = x.wrapping_mul(self.m1) & mask;
-            x ^= x >> self.s2;
-            x = x.wrapping_mul(0x0929_eb3f_6935_fa69) & mask;
-            x ^= x >> self.s3;
-            x ^= p >> 7;
-            x = x.wrapping_mul(0x74dc_b303_9e50_1cc3) & mask;
-            x ^= x >> self.s1;
+            x = self.round(x);
             if x < self.n {
                 return x;
             }

@@ -12,7 +12,7 @@
 //! Cost: bulk `none`/`permute` uses per-dimension digit-block tables (one division per ~log_b
 //! 4096 digits); `owen` costs one small permutation per digit (~53/log₂ b digits).
 
-use super::{allocate, count, scramble_option, GenerateRequest, PointSet};
+use super::{count, scramble_option, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::lowdiscrepancy::digit_permutation::{permuted_digit, DigitPermutations};
 use crate::lowdiscrepancy::owen::{dimension_seed, owen64};
@@ -110,15 +110,16 @@ impl Column {
 
 /// Fills columns of a row-major array with radical inverses: column j uses base `bases[j]`
 /// and key dimension `keys[j]`, indices start.. .
-pub(crate) fn fill_radical(out: &mut [f64], d: usize, start: u64, bases: &[u32], keys: &[u64], scramble: Scramble, seed: u64) {
-    super::fill_blocked(
-        out,
+pub(crate) fn fill_radical(n: u64, d: usize, limit: u64, start: u64, bases: &[u32], keys: &[u64], scramble: Scramble, seed: u64) -> Result<Vec<f64>> {
+    super::generate_blocked(
+        n,
         d,
+        limit,
         start,
         Column::bytes(bases.iter().copied().min().unwrap_or(2)),
         |j| Column::new(bases[j], scramble, seed, keys[j]),
         |col, j, first, buf| col.fill(first, buf, scramble, seed, keys[j]),
-    );
+    )
 }
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
@@ -129,8 +130,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     }
     let bases: Vec<u32> = (0..req.d).map(|j| prime(j).expect("checked above")).collect();
     let keys: Vec<u64> = (0..req.d as u64).collect();
-    let mut data = allocate(req.n, req.d, req.memory_limit)?;
-    fill_radical(&mut data, req.d, req.start, &bases, &keys, scramble, req.seed);
+    let data = fill_radical(req.n, req.d, req.memory_limit, req.start, &bases, &keys, scramble, req.seed)?;
     Ok(PointSet { n: req.n as usize, d: req.d, data })
 }
 

@@ -7,7 +7,7 @@
 //! for `owen`), which keeps the net property for n = 2^m. Cost: as Halton.
 
 use super::halton::{base2_mask, fill_radical, SCRAMBLES};
-use super::{allocate, count, fill_column, scramble_option, GenerateRequest, PointSet};
+use super::{count, fill_column, scramble_option, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::lowdiscrepancy::owen::{dimension_seed, owen64};
 use crate::lowdiscrepancy::Scramble;
@@ -34,12 +34,11 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     if req.d > PRIME_COUNT + 1 {
         return Err(Error::range("d", req.d, format!("1..={} for hammersley", PRIME_COUNT + 1)));
     }
-    let mut data = allocate(req.n, req.d, req.memory_limit)?;
     let n = req.n.max(1);
     // Columns 1.. are Halton dimensions 0..; column 0 is overwritten with i/n below.
     let bases: Vec<u32> = (0..req.d).map(|j| if j == 0 { 2 } else { prime(j - 1).expect("checked above") }).collect();
     let keys: Vec<u64> = (0..req.d as u64).map(|j| j.saturating_sub(1)).collect();
-    fill_radical(&mut data, req.d, 0, &bases, &keys, scramble, req.seed);
+    let mut data = fill_radical(req.n, req.d, req.memory_limit, 0, &bases, &keys, scramble, req.seed)?;
     let mask = base2_mask(req.seed, FIRST_DIM_KEY);
     fill_column(&mut data, req.d, 0, 0, |first, col| {
         for r in 0..col.len() {

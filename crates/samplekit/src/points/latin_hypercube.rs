@@ -11,13 +11,46 @@
 //!
 //! Cost: O(1) expected per coordinate, no allocation beyond the output.
 
-use super::{allocate, count, fill_blocked, fill_rows, in_stratum, GenerateRequest, PointSet};
+use super::{allocate, count, fill_rows, generate_blocked, in_stratum, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::math::hash::{hash3, stream_bits, stream_key, to_unit, uniform};
 use crate::math::permutation::{permute, Permutation};
 
 fn is_prime(p: u64) -> bool {
     p >= 2 && (2..).take_while(|d| d * d <= p).all(|d| p % d != 0)
+}
+
+/// Column values (π(i) + u_i)/n for i = first.. in passes the compiler vectorizes: one round
+/// of the permutation for all rows, the rare cycle-walking continuations, the jitter and the
+/// division, then the rare nudges back into the stratum (see [`in_stratum`]).
+fn lhs_column(perm: &Permutation, key: u64, centered: bool, first: u64, buf: &mut [f64]) {
+    let n = perm.len();
+    if n <= 1 {
+        crate::simd::index_map(first, buf, |i| if centered { 0.5 } else { to_unit(stream_bits(key, i)) });
+        return;
+    }
+    let mut cells = [0u64; super::CHUNK_ROWS];
+    let cells = &mut cells[..buf.len()];
+    crate::simd::index_round(first, cells, |i| perm.round(i));
+    if crate::simd::any_at_least(cells, n) {
+        for c in cells.iter_mut() {
+            while *c >= n {
+                *c = perm.round(*c);
+            }
+        }
+    }
+    let nf = n as f64;
+    crate::simd::index_map(first, buf, |i| if centered { 0.5 } else { to_unit(stream_bits(key, i)) });
+    crate::simd::add_div(buf, cells, nf);
+    if !crate::simd::any_past_stratum(buf, cells, nf) {
+        return;
+    }
+    for (r, (v, &c)) in buf.iter_mut().zip(cells.iter()).enumerate() {
+        if *v * nf >= (c + 1) as f64 {
+            let u = if centered { 0.5 } else { to_unit(stream_bits(key, first + r as u64)) };
+            *v = in_stratum(c, u, n);
+        }
+    }
 }
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
@@ -29,15 +62,10 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let jitter = |i: u64, j: usize| if centered { 0.5 } else { uniform(seed, j as u64, i) };
     match strength {
         1 => {
-            let mut data = allocate(n, req.d, req.memory_limit)?;
             let make = |j: usize| (Permutation::new(n, hash3(seed, j as u64, 0x6c68_73)), stream_key(seed, j as u64));
-            fill_blocked(&mut data, req.d, 0, 64, make, |(perm, key), _, first, buf| {
-                for (r, v) in buf.iter_mut().enumerate() {
-                    let i = first + r as u64;
-                    let u = if centered { 0.5 } else { to_unit(stream_bits(*key, i)) };
-                    *v = in_stratum(perm.apply(i), u, n);
-                }
-            });
+            let data = generate_blocked(n, req.d, req.memory_limit, 0, 64, make, |(perm, key), _, first, buf| {
+                lhs_column(perm, *key, centered, first, buf)
+            })?;
             Ok(PointSet { n: n as usize, d: req.d, data })
         }
         2 => {

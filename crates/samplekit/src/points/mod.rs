@@ -22,6 +22,7 @@ use crate::error::{Error, Result};
 use crate::lowdiscrepancy::Scramble;
 use crate::options::{OptionKind, OptionSpec, Options};
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 
 /// Whether a pattern is an extensible sequence (points do not depend on n) or a set built for
 /// a given n.
@@ -273,7 +274,7 @@ pub(crate) fn allocate(n: u64, d: usize, limit: u64) -> Result<Vec<f64>> {
 }
 
 /// Rows per parallel work item.
-const CHUNK_ROWS: usize = 2048;
+pub(crate) const CHUNK_ROWS: usize = 2048;
 
 /// Fills a row-major n × d array with `f(i, j)` for i = start + row, in parallel over blocks of
 /// rows. The result does not depend on the number of threads.
@@ -326,13 +327,15 @@ pub(crate) fn fill_column(out: &mut [f64], d: usize, j: usize, start: u64, f: im
 /// tables for thousands of dimensions never coexist. Parallel over blocks of rows; the result
 /// does not depend on the number of threads.
 pub(crate) fn fill_blocked<S: Send + Sync>(
-    out: &mut [f64],
+    out: &mut [MaybeUninit<f64>],
     d: usize,
     start: u64,
     state_bytes: usize,
     make: impl Fn(usize) -> S + Sync,
     kernel: impl Fn(&S, usize, u64, &mut [f64]) + Sync,
 ) {
+    /// Dimensions whose buffers are interleaved together (8 × 16 KiB stays in L2).
+    const GROUP: usize = 8;
     let batch = ((64usize << 20) / state_bytes.max(1)).clamp(1, d.max(1));
     let mut j0 = 0;
     while j0 < d {
@@ -341,20 +344,78 @@ pub(crate) fn fill_blocked<S: Send + Sync>(
         out.par_chunks_mut(CHUNK_ROWS * d).enumerate().for_each(|(c, chunk)| {
             let first = start + (c * CHUNK_ROWS) as u64;
             let rows = chunk.len() / d;
-            let mut buf = [0.0f64; CHUNK_ROWS];
-            for j in j0..j1 {
-                if d == 1 {
-                    kernel(&states[0], j, first, chunk);
-                    continue;
+            let mut bufs = vec![0.0f64; GROUP.min(j1 - j0) * CHUNK_ROWS];
+            let mut g0 = j0;
+            while g0 < j1 {
+                let g1 = (g0 + GROUP).min(j1);
+                for j in g0..g1 {
+                    let b = &mut bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
+                    kernel(&states[j - j0], j, first, b);
                 }
-                kernel(&states[j - j0], j, first, &mut buf[..rows]);
-                for (r, &v) in buf[..rows].iter().enumerate() {
-                    chunk[r * d + j] = v;
+                if g0 == 0 && g1 == d && d <= 4 {
+                    match d {
+                        1 => interleave::<1>(chunk, &bufs),
+                        2 => interleave::<2>(chunk, &bufs),
+                        3 => interleave::<3>(chunk, &bufs),
+                        _ => interleave::<4>(chunk, &bufs),
+                    }
+                } else {
+                    for j in g0..g1 {
+                        let b = &bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
+                        for (x, &v) in chunk[j..].iter_mut().step_by(d).zip(b) {
+                            x.write(v);
+                        }
+                    }
                 }
+                g0 = g1;
             }
         });
         j0 = j1;
     }
+}
+
+/// Writes D column buffers (each CHUNK_ROWS long) into the rows of a D-wide chunk.
+#[inline]
+fn interleave<const D: usize>(chunk: &mut [MaybeUninit<f64>], bufs: &[f64]) {
+    let rows = chunk.len() / D;
+    let cols: [&[f64]; D] = std::array::from_fn(|k| &bufs[k * CHUNK_ROWS..k * CHUNK_ROWS + rows]);
+    for (r, row) in chunk.chunks_exact_mut(D).enumerate() {
+        let row: &mut [MaybeUninit<f64>; D] = row.try_into().expect("chunks_exact gives D");
+        for k in 0..D {
+            row[k].write(cols[k][r]);
+        }
+    }
+}
+
+/// Allocates an n × d output (size checked against the limit first) and fills it with
+/// [`fill_blocked`] without zeroing it first: every element is written exactly once.
+pub(crate) fn generate_blocked<S: Send + Sync>(
+    n: u64,
+    d: usize,
+    limit: u64,
+    start: u64,
+    state_bytes: usize,
+    make: impl Fn(usize) -> S + Sync,
+    kernel: impl Fn(&S, usize, u64, &mut [f64]) + Sync,
+) -> Result<Vec<f64>> {
+    let needed = n as u128 * d as u128 * 8;
+    if needed > limit as u128 || needed > isize::MAX as u128 {
+        return Err(Error::MemoryLimit { needed, limit });
+    }
+    let len = n as usize * d;
+    let mut v: Vec<f64> = Vec::with_capacity(len);
+    fill_blocked(&mut v.spare_capacity_mut()[..len], d, start, state_bytes, make, kernel);
+    // SAFETY: fill_blocked wrote every element of the first `len` (each row of every chunk,
+    // every dimension 0..d), so they are initialized.
+    unsafe { v.set_len(len) };
+    Ok(v)
+}
+
+/// Views an initialized slice as possibly-uninitialized, for fills that only write.
+pub(crate) fn as_uninit(out: &mut [f64]) -> &mut [MaybeUninit<f64>] {
+    // SAFETY: MaybeUninit<f64> has the layout of f64, and the callers only write initialized
+    // values through the view, so `out` stays initialized.
+    unsafe { &mut *(out as *mut [f64] as *mut [MaybeUninit<f64>]) }
 }
 
 /// Parses the `scramble` option of a pattern (default `default`), limited to `allowed`.

@@ -84,12 +84,19 @@ struct Grid {
     lower: Vec<f64>,
     len: Vec<f64>,
     h: Vec<f64>,
+    inv_h: Vec<f64>,
     dims: Vec<i64>,
     range: i64,
     r2: f64,
     toroidal: bool,
     dense: Option<Vec<u32>>,
     sparse: HashMap<u64, u32>,
+    /// Neighbour offsets that can hold a point within r of the centre cell, with their linear
+    /// (dense-index) offsets.
+    offsets: Vec<([i64; 6], i64)>,
+    /// 2D dense grids: the coordinates of each cell's point (NaN when empty), so the
+    /// neighbour test is branch-free.
+    xy: Vec<[f64; 2]>,
     next: Vec<u32>,
     pts: Vec<f64>,
 }
@@ -104,7 +111,8 @@ impl Grid {
     }
     fn cell_of(&self, p: &[f64], c: &mut [i64]) {
         for j in 0..self.d {
-            let v = ((p[j] - self.lower[j]) / self.h[j]).floor() as i64;
+            // points lie in the domain, so the offset is ≥ 0 and truncation is the floor
+            let v = ((p[j] - self.lower[j]) * self.inv_h[j]) as i64;
             c[j] = v.clamp(0, self.dims[j] - 1);
         }
     }
@@ -120,6 +128,9 @@ impl Grid {
         let mut c = [0i64; 6];
         self.cell_of(p, &mut c[..self.d]);
         let key = self.key(&c[..self.d]);
+        if !self.xy.is_empty() {
+            self.xy[key as usize] = [p[0], p[1]];
+        }
         let old = match &mut self.dense {
             Some(v) => std::mem::replace(&mut v[key as usize], idx),
             None => self.sparse.insert(key, idx).unwrap_or(EMPTY),
@@ -131,15 +142,67 @@ impl Grid {
         let dx = (a - b).abs();
         if self.toroidal { dx.min(self.len[j] - dx) } else { dx }
     }
-    /// Calls `f(point index)` for every sample in the cells within `range` of p's cell; stops
-    /// when f returns true, and returns whether it did.
+    /// The offsets in [-range, range]^d whose cells can hold a point within r of some point of
+    /// the centre cell: the gap between the cells, h·√Σ max(|o_j| − 1, 0)², is below r.
+    fn build_offsets(&mut self) {
+        let d = self.d;
+        let mut off = [-self.range; 6];
+        let mut out = Vec::new();
+        loop {
+            let mut gap2 = 0.0;
+            let mut lin = 0i64;
+            let mut stride = 1i64;
+            for j in (0..d).rev() {
+                let g = (off[j].abs() - 1).max(0) as f64 * self.h[j];
+                gap2 += g * g;
+                lin += off[j] * stride;
+                stride *= self.dims[j];
+            }
+            if gap2 < self.r2 {
+                out.push((gap2, off, lin));
+            }
+            let mut j = 0;
+            loop {
+                if j == d {
+                    // nearest cells first: a conflict or a covering point is usually found in
+                    // the first few cells
+                    out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+                    self.offsets = out.into_iter().map(|(_, o, l)| (o, l)).collect();
+                    return;
+                }
+                off[j] += 1;
+                if off[j] <= self.range {
+                    break;
+                }
+                off[j] = -self.range;
+                j += 1;
+            }
+        }
+    }
+    /// Calls `f(sample)` for every sample in the neighbour cells of p's cell; stops when f
+    /// returns true, and returns whether it did.
+    #[inline]
     fn any_near(&self, p: &[f64], mut f: impl FnMut(&[f64]) -> bool) -> bool {
         let d = self.d;
         let mut c = [0i64; 6];
         self.cell_of(p, &mut c[..d]);
-        let mut off = [-self.range; 6];
+        let interior = (0..d).all(|j| c[j] >= self.range && c[j] + self.range < self.dims[j]);
+        if let (true, Some(cells)) = (interior, &self.dense) {
+            let base = self.key(&c[..d]) as i64;
+            for &(_, lin) in &self.offsets {
+                let mut q = cells[(base + lin) as usize];
+                while q != EMPTY {
+                    let s = &self.pts[q as usize * d..q as usize * d + d];
+                    if f(s) {
+                        return true;
+                    }
+                    q = self.next[q as usize];
+                }
+            }
+            return false;
+        }
         let mut nc = [0i64; 6];
-        loop {
+        for (off, _) in &self.offsets {
             let mut ok = true;
             for j in 0..d {
                 let mut v = c[j] + off[j];
@@ -161,23 +224,28 @@ impl Grid {
                     q = self.next[q as usize];
                 }
             }
-            // odometer
-            let mut j = 0;
-            loop {
-                if j == d {
-                    return false;
-                }
-                off[j] += 1;
-                if off[j] <= self.range {
-                    break;
-                }
-                off[j] = -self.range;
-                j += 1;
-            }
         }
+        false
     }
     fn conflicts(&self, p: &[f64]) -> bool {
         let r2 = self.r2;
+        if !self.toroidal && !self.xy.is_empty() {
+            let (x, y) = (p[0], p[1]);
+            let cx = ((x - self.lower[0]) * self.inv_h[0]) as i64;
+            let cy = ((y - self.lower[1]) * self.inv_h[1]) as i64;
+            let (rg, gx, gy) = (self.range, self.dims[0], self.dims[1]);
+            if cx >= rg && cy >= rg && cx + rg < gx && cy + rg < gy {
+                let base = (cx * gy + cy) as usize;
+                for &(_, lin) in &self.offsets {
+                    let s = self.xy[(base as i64 + lin) as usize];
+                    let (dx, dy) = (s[0] - x, s[1] - y);
+                    if dx * dx + dy * dy < r2 {
+                        return true; // NaN (empty cell) compares false
+                    }
+                }
+                return false;
+            }
+        }
         self.any_near(p, |s| {
             let mut d2 = 0.0;
             for j in 0..self.d {
@@ -190,6 +258,23 @@ impl Grid {
     /// Whether the box [lo, hi] lies entirely within distance r of one sample.
     fn covered(&self, lo: &[f64], hi: &[f64]) -> bool {
         let d = self.d;
+        if !self.toroidal && !self.xy.is_empty() {
+            let cx = ((0.5 * (lo[0] + hi[0]) - self.lower[0]) * self.inv_h[0]) as i64;
+            let cy = ((0.5 * (lo[1] + hi[1]) - self.lower[1]) * self.inv_h[1]) as i64;
+            let (rg, gx, gy) = (self.range, self.dims[0], self.dims[1]);
+            if cx >= rg && cy >= rg && cx + rg < gx && cy + rg < gy {
+                let base = cx * gy + cy;
+                for &(_, lin) in &self.offsets {
+                    let s = self.xy[(base + lin) as usize];
+                    let fx = (s[0] - lo[0]).abs().max((hi[0] - s[0]).abs());
+                    let fy = (s[1] - lo[1]).abs().max((hi[1] - s[1]).abs());
+                    if fx * fx + fy * fy <= self.r2 {
+                        return true; // NaN (empty cell) compares false
+                    }
+                }
+                return false;
+            }
+        }
         let mut centre = [0.0f64; 6];
         for j in 0..d {
             centre[j] = 0.5 * (lo[j] + hi[j]);
@@ -287,15 +372,19 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
         lower: cfg.lower.clone(),
         len: len.clone(),
         h: h.clone(),
+        inv_h: h.iter().map(|x| 1.0 / x).collect(),
         dims: dims.clone(),
         range,
         r2: r * r,
         toroidal: cfg.toroidal,
         dense: dense.then(|| vec![EMPTY; total_cells as usize]),
         sparse: HashMap::new(),
+        offsets: Vec::new(),
+        xy: if d == 2 && dense { vec![[f64::NAN; 2]; total_cells as usize] } else { Vec::new() },
         next: Vec::new(),
         pts: Vec::new(),
     };
+    grid.build_offsets();
     let mut rng = Rng(hash2(cfg.seed, 0x706f_6973));
     let count = |g: &Grid| (g.pts.len() / d) as u64;
 
@@ -309,17 +398,37 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
     let mut cand = vec![0.0; d];
     'bridson: while !active.is_empty() && count(&grid) < target {
         let a = (crate::math::hash::below(rng.next(), active.len() as u64)) as usize;
-        let centre: Vec<f64> = grid.pts[active[a] as usize * d..active[a] as usize * d + d].to_vec();
+        let mut centre = [0.0f64; 6];
+        centre[..d].copy_from_slice(&grid.pts[active[a] as usize * d..active[a] as usize * d + d]);
         let mut found = false;
         for _ in 0..cfg.ncandidates {
-            let mut norm = 0.0;
-            for c in cand.iter_mut() {
-                *c = rng.normal();
-                norm += *c * *c;
+            // a uniform direction (by angle in 2D, normalised Gaussian otherwise) and a radius
+            // uniform in the annulus volume: ρ^d uniform in [r^d, (2r)^d]
+            let mut norm;
+            if d == 2 {
+                // uniform direction by rejection from the square (acceptance π/4), no trig
+                loop {
+                    let (x, y) = (2.0 * rng.unit() - 1.0, 2.0 * rng.unit() - 1.0);
+                    let q = x * x + y * y;
+                    if q <= 1.0 && q > 1e-12 {
+                        norm = q.sqrt();
+                        cand[0] = x;
+                        cand[1] = y;
+                        break;
+                    }
+                }
+            } else {
+                norm = 0.0;
+                for c in cand.iter_mut() {
+                    *c = rng.normal();
+                    norm += *c * *c;
+                }
+                norm = norm.sqrt().max(1e-300);
             }
-            let norm = norm.sqrt().max(1e-300);
             let rho = if cfg.surface {
                 r * (1.0 + 1e-12)
+            } else if d == 2 {
+                r * (1.0 + 3.0 * rng.unit()).sqrt()
             } else {
                 r * (1.0 + rng.unit() * ((1u64 << d) as f64 - 1.0)).powf(1.0 / d as f64)
             };

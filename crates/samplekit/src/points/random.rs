@@ -2,7 +2,7 @@
 //! [`crate::math::hash`] mapped to 53-bit floats. A pure function of (index, dimension, seed);
 //! integration error falls as O(n^-1/2). Cost: one 64-bit hash per coordinate.
 
-use super::{allocate, count, fill_blocked, GenerateRequest, PointSet};
+use super::{count, generate_blocked, GenerateRequest, PointSet};
 use crate::error::Result;
 use crate::math::hash::{stream_bits, stream_key, to_unit, uniform};
 
@@ -14,11 +14,8 @@ pub fn sample(i: u64, j: usize, seed: u64) -> f64 {
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     count(req.n)?;
-    let mut data = allocate(req.n, req.d, req.memory_limit)?;
-    fill_blocked(&mut data, req.d, req.start, 8, |j| stream_key(req.seed, j as u64), |&key, _, first, buf| {
-        for (r, v) in buf.iter_mut().enumerate() {
-            *v = to_unit(stream_bits(key, first + r as u64));
-        }
-    });
+    let data = generate_blocked(req.n, req.d, req.memory_limit, req.start, 8, |j| stream_key(req.seed, j as u64), |&key, _, first, buf| {
+        crate::simd::index_map(first, buf, |i| to_unit(stream_bits(key, i)));
+    })?;
     Ok(PointSet { n: req.n as usize, d: req.d, data })
 }

@@ -18,10 +18,10 @@
 //! (2^32 points at most, coordinates on a 2^-32 grid); `bits` > 32 uses 64-bit words
 //! (coordinates keep 53 bits in f64). Cost: O(1) per point in bulk, O(bits) random access.
 
-use super::{allocate, scramble_option, GenerateRequest, PointSet};
+use super::{scramble_option, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::lowdiscrepancy::owen::{dimension_seed, owen32, owen64, owen_exact32, owen_exact64};
-use crate::lowdiscrepancy::sobol_matrices::{matrices32, matrices64, SOBOL_MAX_DIM};
+use crate::lowdiscrepancy::sobol_matrices::{columns32, columns64, SOBOL_MAX_DIM};
 use crate::lowdiscrepancy::Scramble;
 use crate::math::hash::hash3;
 
@@ -68,9 +68,15 @@ impl Sobol {
         let src_dims = if shuffle { d.min(4) } else { d };
         let (mut cols32, mut cols64) = (Vec::new(), Vec::new());
         if wide {
-            cols64.extend_from_slice(&matrices64()[..src_dims * 64]);
+            cols64.reserve(src_dims * 64);
+            for j in 0..src_dims {
+                cols64.extend_from_slice(&columns64(j));
+            }
         } else {
-            cols32.extend_from_slice(&matrices32()[..src_dims * 32]);
+            cols32.reserve(src_dims * 32);
+            for j in 0..src_dims {
+                cols32.extend_from_slice(&columns32(j));
+            }
         }
         let salt = match scramble {
             Scramble::Owen | Scramble::OwenExact => SALT_OWEN,
@@ -183,6 +189,11 @@ impl Sobol {
 
     /// Writes points start..start+n (rows) into a row-major n × dims array.
     pub fn fill(&self, out: &mut [f64], start: u64) {
+        self.fill_uninit(super::as_uninit(out), start)
+    }
+
+    /// [`Self::fill`] into possibly-uninitialized memory (every element is written).
+    pub(crate) fn fill_uninit(&self, out: &mut [std::mem::MaybeUninit<f64>], start: u64) {
         let d = self.dims();
         if self.shuffle {
             super::fill_blocked(out, d, start, 1, |_| (), |_, j, first, buf| {
@@ -224,10 +235,7 @@ impl Sobol {
                                 *v = (f(hi ^ low[t]) >> shift) as f64 * scale;
                             }
                         } else {
-                            let src = &low[t0 as usize..t0 as usize + len];
-                            for (v, &l) in dst.iter_mut().zip(src) {
-                                *v = (f(hi ^ l) >> shift) as f64 * scale;
-                            }
+                            crate::simd::xor_map(hi, &low[t0 as usize..t0 as usize + len], dst, &f, shift, scale);
                         }
                     });
                 })
@@ -348,8 +356,15 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
         }
     }
     let gen = Sobol::new(req.d, bits, scramble, req.seed, gray, shuffle)?;
-    let mut data = allocate(req.n, req.d, req.memory_limit)?;
-    gen.fill(&mut data, req.start);
+    let needed = req.n as u128 * req.d as u128 * 8;
+    if needed > req.memory_limit as u128 || needed > isize::MAX as u128 {
+        return Err(Error::MemoryLimit { needed, limit: req.memory_limit });
+    }
+    let len = req.n as usize * req.d;
+    let mut data: Vec<f64> = Vec::with_capacity(len);
+    gen.fill_uninit(&mut data.spare_capacity_mut()[..len], req.start);
+    // SAFETY: fill_uninit writes every element of the first len.
+    unsafe { data.set_len(len) };
     Ok(PointSet { n: req.n as usize, d: req.d, data })
 }
 
@@ -388,7 +403,7 @@ mod tests {
         let g = Sobol::new(3, 64, Scramble::Lms, 5, false, false).unwrap();
         for j in 0..3 {
             let cols = &g.cols64[j * 64..(j + 1) * 64];
-            assert_ne!(cols, &matrices64()[j * 64..(j + 1) * 64]);
+            assert_ne!(cols, &columns64(j)[..]);
             for m in [8u32, 20, 64] {
                 // rows = top m digits of each of the first m columns
                 let mut rows: Vec<u64> = (0..m as usize).map(|k| if m == 64 { cols[k] } else { cols[k] >> (64 - m) }).collect();
