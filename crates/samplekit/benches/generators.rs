@@ -52,6 +52,18 @@ fn owen_single_point(c: &mut Criterion) {
             acc
         })
     });
+    let shuffled = Sobol::new(4, 32, Scramble::Owen, 7, false, true).unwrap();
+    g.bench_with_input(BenchmarkId::new("samplekit-shuffled", "f64"), &shuffled, |b, sk| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for i in 0..n {
+                for j in 0..4 {
+                    acc += sk.sample(black_box(i as u64), j);
+                }
+            }
+            acc
+        })
+    });
     g.bench_function(BenchmarkId::new("sobol_burley", "f32"), |b| {
         b.iter(|| {
             let mut acc = 0.0f32;

@@ -359,6 +359,8 @@ pub(crate) fn fill_blocked<S: Send + Sync>(
                         3 => interleave::<3>(chunk, &bufs),
                         _ => interleave::<4>(chunk, &bufs),
                     }
+                } else if g1 - g0 == GROUP {
+                    interleave_group::<GROUP>(chunk, d, g0, &bufs);
                 } else {
                     for j in g0..g1 {
                         let b = &bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
@@ -387,6 +389,20 @@ fn interleave<const D: usize>(chunk: &mut [MaybeUninit<f64>], bufs: &[f64]) {
     }
 }
 
+/// Writes W column buffers into columns g0..g0+W of the rows of a d-wide chunk (contiguous
+/// stores of W values per row).
+#[inline]
+fn interleave_group<const W: usize>(chunk: &mut [MaybeUninit<f64>], d: usize, g0: usize, bufs: &[f64]) {
+    let rows = chunk.len() / d;
+    let cols: [&[f64]; W] = std::array::from_fn(|k| &bufs[k * CHUNK_ROWS..k * CHUNK_ROWS + rows]);
+    for (r, row) in chunk.chunks_exact_mut(d).enumerate() {
+        let seg: &mut [MaybeUninit<f64>; W] = (&mut row[g0..g0 + W]).try_into().expect("W columns");
+        for k in 0..W {
+            seg[k].write(cols[k][r]);
+        }
+    }
+}
+
 /// Allocates an n × d output (size checked against the limit first) and fills it with
 /// [`fill_blocked`] without zeroing it first: every element is written exactly once.
 pub(crate) fn generate_blocked<S: Send + Sync>(
@@ -398,15 +414,21 @@ pub(crate) fn generate_blocked<S: Send + Sync>(
     make: impl Fn(usize) -> S + Sync,
     kernel: impl Fn(&S, usize, u64, &mut [f64]) + Sync,
 ) -> Result<Vec<f64>> {
+    allocate_filled(n, d, limit, |out| fill_blocked(out, d, start, state_bytes, make, kernel))
+}
+
+/// Checks the size of an n × d output against the limit, allocates it without zeroing, lets
+/// `fill` write it, and returns it. `fill` must write every element.
+pub(crate) fn allocate_filled(n: u64, d: usize, limit: u64, fill: impl FnOnce(&mut [MaybeUninit<f64>])) -> Result<Vec<f64>> {
     let needed = n as u128 * d as u128 * 8;
     if needed > limit as u128 || needed > isize::MAX as u128 {
         return Err(Error::MemoryLimit { needed, limit });
     }
     let len = n as usize * d;
     let mut v: Vec<f64> = Vec::with_capacity(len);
-    fill_blocked(&mut v.spare_capacity_mut()[..len], d, start, state_bytes, make, kernel);
-    // SAFETY: fill_blocked wrote every element of the first `len` (each row of every chunk,
-    // every dimension 0..d), so they are initialized.
+    fill(&mut v.spare_capacity_mut()[..len]);
+    // SAFETY: the callers' fills (fill_blocked, Sobol::fill_uninit) write every element of
+    // the first `len`: each row of every chunk, every dimension 0..d.
     unsafe { v.set_len(len) };
     Ok(v)
 }

@@ -20,7 +20,7 @@
 
 use super::{scramble_option, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
-use crate::lowdiscrepancy::owen::{dimension_seed, owen32, owen64, owen_exact32, owen_exact64};
+use crate::lowdiscrepancy::owen::{dimension_seed, lk_permute32, owen32, owen64, owen_exact32, owen_exact64};
 use crate::lowdiscrepancy::sobol_matrices::{columns32, columns64, SOBOL_MAX_DIM};
 use crate::lowdiscrepancy::Scramble;
 use crate::math::hash::hash3;
@@ -119,30 +119,23 @@ impl Sobol {
 
     #[inline]
     fn xor32(&self, src: usize, mut idx: u64) -> u32 {
-        let cols = &self.cols32[src * 32..src * 32 + 32];
+        let cols: &[u32; 32] = self.cols32[src * 32..src * 32 + 32].try_into().expect("32 columns");
         let mut x = 0u32;
-        let mut k = 0;
+        idx &= 0xffff_ffff;
         while idx != 0 {
-            if idx & 1 == 1 {
-                x ^= cols[k];
-            }
-            idx >>= 1;
-            k += 1;
+            x ^= cols[idx.trailing_zeros() as usize];
+            idx &= idx - 1;
         }
         x
     }
 
     #[inline]
     fn xor64(&self, src: usize, mut idx: u64) -> u64 {
-        let cols = &self.cols64[src * 64..src * 64 + 64];
+        let cols: &[u64; 64] = self.cols64[src * 64..src * 64 + 64].try_into().expect("64 columns");
         let mut x = 0u64;
-        let mut k = 0;
         while idx != 0 {
-            if idx & 1 == 1 {
-                x ^= cols[k];
-            }
-            idx >>= 1;
-            k += 1;
+            x ^= cols[idx.trailing_zeros() as usize];
+            idx &= idx - 1;
         }
         x
     }
@@ -217,9 +210,12 @@ impl Sobol {
         }
         let shift = 32 - self.bits;
         let scale = 1.0 / (1u64 << self.bits) as f64;
+        // Owen scrambling works on the bit-reversed word (x → rev(lk(rev x))); as reversal is
+        // linear over xor, the tables are stored reversed and the kernel saves one reversal.
+        let reversed = self.scramble == Scramble::Owen;
         let make = |j: usize| -> Vec<u32> {
             let cols: Vec<u64> = self.cols32[j * 32..j * 32 + 10].iter().map(|&c| c as u64).collect();
-            low_table(&cols).into_iter().map(|x| x as u32).collect()
+            low_table(&cols).into_iter().map(|x| if reversed { (x as u32).reverse_bits() } else { x as u32 }).collect()
         };
         // One kernel per scramble kind, so the hot loop has no branch on the kind.
         macro_rules! kernel {
@@ -228,6 +224,7 @@ impl Sobol {
                     let f = $f(j);
                     self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
                         let hi = self.xor32(j, hi_idx);
+                        let hi = if reversed { hi.reverse_bits() } else { hi };
                         let dst = &mut buf[r0..r0 + len];
                         if self.gray {
                             for (k, v) in dst.iter_mut().enumerate() {
@@ -250,7 +247,7 @@ impl Sobol {
             }),
             Scramble::Owen => kernel!(|j: usize| {
                 let s = keys[j] as u32;
-                move |x: u32| owen32(x, s)
+                move |xr: u32| lk_permute32(xr, s).reverse_bits()
             }),
             _ => kernel!(|j: usize| {
                 let s = keys[j];
@@ -356,15 +353,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
         }
     }
     let gen = Sobol::new(req.d, bits, scramble, req.seed, gray, shuffle)?;
-    let needed = req.n as u128 * req.d as u128 * 8;
-    if needed > req.memory_limit as u128 || needed > isize::MAX as u128 {
-        return Err(Error::MemoryLimit { needed, limit: req.memory_limit });
-    }
-    let len = req.n as usize * req.d;
-    let mut data: Vec<f64> = Vec::with_capacity(len);
-    gen.fill_uninit(&mut data.spare_capacity_mut()[..len], req.start);
-    // SAFETY: fill_uninit writes every element of the first len.
-    unsafe { data.set_len(len) };
+    let data = super::allocate_filled(req.n, req.d, req.memory_limit, |out| gen.fill_uninit(out, req.start))?;
     Ok(PointSet { n: req.n as usize, d: req.d, data })
 }
 
