@@ -13,7 +13,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "samplekit", version, about = "Sampling and reconstruction for image synthesis: sample patterns, metrics, samplers, filters")]
+#[command(
+    name = "samplekit",
+    version,
+    about = "Sampling and reconstruction for image synthesis: sample patterns, metrics, samplers, filters"
+)]
 struct Cli {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long, global = true)]
@@ -38,7 +42,12 @@ struct GenerateArgs {
     #[arg(short = 'n', long = "n", allow_negative_numbers = true)]
     n: Option<i128>,
     /// Dimension
-    #[arg(short = 'd', long = "d", default_value_t = 2, allow_negative_numbers = true)]
+    #[arg(
+        short = 'd',
+        long = "d",
+        default_value_t = 2,
+        allow_negative_numbers = true
+    )]
     d: i64,
     /// Seed of the randomization
     #[arg(long, default_value_t = 0)]
@@ -71,18 +80,32 @@ fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) {
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
                 let _ = e.print();
                 return ExitCode::SUCCESS;
             }
             let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            let first = text
+                .lines()
+                .next()
+                .unwrap_or("invalid arguments")
+                .trim_start_matches("error: ");
             eprintln!("samplekit: {first}");
             return ExitCode::from(2);
         }
     };
     if let Some(t) = cli.threads {
-        if t == 0 || rayon::ThreadPoolBuilder::new().num_threads(t).build_global().is_err() {
+        if t == 0
+            || rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build_global()
+                .is_err()
+        {
             eprintln!("samplekit: --threads = {t} is out of range: at least 1");
             return ExitCode::from(2);
         }
@@ -106,11 +129,28 @@ fn main() -> ExitCode {
 fn list_patterns() -> String {
     let mut s = String::new();
     for p in points::patterns() {
-        let kind = if p.extensibility == Extensibility::Sequence { "sequence" } else { "set" };
-        s += &format!("{}  ({kind}, d <= {})\n    {}\n    counts: {}\n", p.name, p.max_dim, p.summary, p.counts);
+        let kind = if p.extensibility == Extensibility::Sequence {
+            "sequence"
+        } else {
+            "set"
+        };
+        s += &format!(
+            "{}  ({kind}, d <= {})\n    {}\n    counts: {}\n",
+            p.name, p.max_dim, p.summary, p.counts
+        );
         for o in p.options {
-            let def = if o.default.is_empty() { "unset".to_string() } else { o.default.to_string() };
-            s += &format!("    --opt {}=<{}>  default {def}; {}; {}\n", o.name, o.kind.describe(), o.range, o.help);
+            let def = if o.default.is_empty() {
+                "unset".to_string()
+            } else {
+                o.default.to_string()
+            };
+            s += &format!(
+                "    --opt {}=<{}>  default {def}; {}; {}\n",
+                o.name,
+                o.kind.describe(),
+                o.range,
+                o.help
+            );
         }
         s.push('\n');
     }
@@ -134,7 +174,8 @@ fn parse_bytes(text: &str) -> Result<u64, String> {
 
 fn generate(a: GenerateArgs) -> Result<(), String> {
     let info = points::pattern(&a.pattern).map_err(|e| e.to_string())?;
-    let d = usize::try_from(a.d).map_err(|_| Error::range("d", a.d, format!("1..={}", info.max_dim)).to_string())?;
+    let d = usize::try_from(a.d)
+        .map_err(|_| Error::range("d", a.d, format!("1..={}", info.max_dim)).to_string())?;
     let n: u64 = match a.n {
         Some(v) if v < 0 || v > u64::MAX as i128 => {
             return Err(Error::range("n", v, "0..=2^64-1").to_string());
@@ -145,7 +186,9 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
     };
     let mut texts: Vec<(String, String)> = Vec::new();
     for o in &a.opts {
-        let (k, v) = o.split_once('=').ok_or_else(|| format!("--opt '{o}' is not KEY=VALUE"))?;
+        let (k, v) = o
+            .split_once('=')
+            .ok_or_else(|| format!("--opt '{o}' is not KEY=VALUE"))?;
         texts.push((k.trim().to_string(), v.trim().to_string()));
     }
     if let Some(s) = &a.scramble {
@@ -154,7 +197,8 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
         }
         texts.push(("scramble".into(), s.clone()));
     }
-    let options = Options::from_texts(&format!("pattern '{}'", info.name), info.options, &texts).map_err(|e| e.to_string())?;
+    let options = Options::from_texts(&format!("pattern '{}'", info.name), info.options, &texts)
+        .map_err(|e| e.to_string())?;
     let axes: Vec<usize> = a
         .axes
         .split(',')
@@ -162,13 +206,21 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
         .collect::<Result<_, _>>()
         .map_err(|_| format!("--axes = {} is not two coordinates such as 0,1", a.axes))?;
     if a.plot.is_some() && (axes.len() != 2 || axes.iter().any(|&x| x >= d)) {
-        return Err(format!("--axes = {} must name two coordinates in 0..{d}", a.axes));
+        return Err(format!(
+            "--axes = {} must name two coordinates in 0..{d}",
+            a.axes
+        ));
     }
     if let Some(path) = &a.output {
         output::format_of(path)?;
     }
     if let Some(path) = &a.plot {
-        if path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()) != Some("png".into()) {
+        if path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            != Some("png".into())
+        {
             return Err(format!("--plot {} must end in .png", path.display()));
         }
     }
@@ -181,12 +233,13 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
         options,
         memory_limit: parse_bytes(&a.memory_limit)?,
     };
-    let spinner = (std::io::stderr().is_terminal() && (n as u128) * (d as u128) > 1 << 22).then(|| {
-        let pb = indicatif::ProgressBar::new_spinner();
-        pb.set_message(format!("generating {} points of {}", n, info.name));
-        pb.enable_steady_tick(std::time::Duration::from_millis(100));
-        pb
-    });
+    let spinner =
+        (std::io::stderr().is_terminal() && (n as u128) * (d as u128) > 1 << 22).then(|| {
+            let pb = indicatif::ProgressBar::new_spinner();
+            pb.set_message(format!("generating {} points of {}", n, info.name));
+            pb.enable_steady_tick(std::time::Duration::from_millis(100));
+            pb
+        });
     let set = points::generate(&req).map_err(|e| e.to_string());
     if let Some(pb) = spinner {
         pb.finish_and_clear();
@@ -201,7 +254,10 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
         None => {}
     }
     if let Some(path) = &a.plot {
-        let title = format!("{} (n = {}, d = {}, seed = {})", info.name, set.n, set.d, a.seed);
+        let title = format!(
+            "{} (n = {}, d = {}, seed = {})",
+            info.name, set.n, set.d, a.seed
+        );
         plot::scatter(path, &set, axes[0], axes[1], &title)?;
     }
     Ok(())

@@ -16,11 +16,19 @@ pub enum Format {
 }
 
 pub fn format_of(path: &Path) -> Result<Format, String> {
-    match path.extension().and_then(|e| e.to_str()).map(|e| e.to_ascii_lowercase()).as_deref() {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .as_deref()
+    {
         Some("csv") => Ok(Format::Csv),
         Some("txt") => Ok(Format::Txt),
         Some("npy") => Ok(Format::Npy),
-        _ => Err(format!("output {} has an unknown extension; use .csv, .npy or .txt", path.display())),
+        _ => Err(format!(
+            "output {} has an unknown extension; use .csv, .npy or .txt",
+            path.display()
+        )),
     }
 }
 
@@ -69,8 +77,14 @@ fn write_npy(w: &mut impl Write, set: &PointSet) -> std::io::Result<()> {
 }
 
 /// Writes `path` atomically via a temporary file in the same directory.
-pub fn atomic_write(path: &Path, f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>) -> Result<(), String> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+pub fn atomic_write(
+    path: &Path,
+    f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), String> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     let tmp: PathBuf = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| -> std::io::Result<()> {

@@ -23,13 +23,21 @@ pub fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<(), String> 
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-        writer.write_image_data(rgb).map_err(std::io::Error::other)?;
+        writer
+            .write_image_data(rgb)
+            .map_err(std::io::Error::other)?;
         writer.finish().map_err(std::io::Error::other)
     })
 }
 
 /// Draws coordinates (cx, cy) of `set` in the unit square with a title.
-pub fn scatter(path: &Path, set: &PointSet, cx: usize, cy: usize, title: &str) -> Result<(), String> {
+pub fn scatter(
+    path: &Path,
+    set: &PointSet,
+    cx: usize,
+    cy: usize,
+    title: &str,
+) -> Result<(), String> {
     fonts();
     let (w, h) = (640u32, 680u32);
     let mut buf = vec![255u8; (w * h * 3) as usize];
@@ -51,7 +59,13 @@ pub fn scatter(path: &Path, set: &PointSet, cx: usize, cy: usize, title: &str) -
             .disable_mesh()
             .draw()
             .map_err(|e| err(&e))?;
-        let radius = if set.n <= 256 { 3 } else if set.n <= 4096 { 2 } else { 1 };
+        let radius = if set.n <= 256 {
+            3
+        } else if set.n <= 4096 {
+            2
+        } else {
+            1
+        };
         let color = RGBColor(20, 70, 160);
         chart
             .draw_series((0..set.n).map(|i| {

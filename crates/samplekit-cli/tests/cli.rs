@@ -17,18 +17,28 @@ fn run_err(args: &[&str]) -> String {
     let out = bin().args(args).output().unwrap();
     assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2");
     let err = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(err.trim_end().lines().count(), 1, "one line expected, got: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "one line expected, got: {err}"
+    );
     err
 }
 
 #[test]
 fn csv_to_stdout_round_trips_the_core_bits() {
-    let out = bin().args(["generate", "halton", "-n", "100", "-d", "3", "--seed", "5"]).output().unwrap();
+    let out = bin()
+        .args(["generate", "halton", "-n", "100", "-d", "3", "--seed", "5"])
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     let req = samplekit::GenerateRequest::new("halton", 100, 3).seed(5);
     let set = samplekit::generate(&req).unwrap();
-    let parsed: Vec<f64> = text.lines().flat_map(|l| l.split(',').map(|t| t.parse::<f64>().unwrap())).collect();
+    let parsed: Vec<f64> = text
+        .lines()
+        .flat_map(|l| l.split(',').map(|t| t.parse::<f64>().unwrap()))
+        .collect();
     assert_eq!(parsed, set.data);
 }
 
@@ -38,7 +48,9 @@ fn npy_and_txt_files_and_plot() {
     let npy = dir.join("p.npy");
     let png = dir.join("p.png");
     let st = bin()
-        .args(["generate", "sobol", "-n", "256", "-d", "4", "--seed", "9", "-o"])
+        .args([
+            "generate", "sobol", "-n", "256", "-d", "4", "--seed", "9", "-o",
+        ])
         .arg(&npy)
         .arg("--plot")
         .arg(&png)
@@ -52,20 +64,53 @@ fn npy_and_txt_files_and_plot() {
     assert_eq!((10 + hlen) % 64, 0);
     let header = std::str::from_utf8(&bytes[10..10 + hlen]).unwrap();
     assert!(header.contains("'shape': (256, 4)"));
-    let vals: Vec<f64> = bytes[10 + hlen..].chunks(8).map(|c| f64::from_le_bytes(c.try_into().unwrap())).collect();
-    let set = samplekit::generate(&samplekit::GenerateRequest::new("sobol", 256, 4).seed(9)).unwrap();
+    let vals: Vec<f64> = bytes[10 + hlen..]
+        .chunks(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    let set =
+        samplekit::generate(&samplekit::GenerateRequest::new("sobol", 256, 4).seed(9)).unwrap();
     assert_eq!(vals, set.data);
     let png_bytes = std::fs::read(&png).unwrap();
     assert_eq!(&png_bytes[1..4], b"PNG");
     let txt = dir.join("p.txt");
-    assert!(bin().args(["generate", "lhs", "-n", "10", "-d", "2", "-o"]).arg(&txt).status().unwrap().success());
+    assert!(bin()
+        .args(["generate", "lhs", "-n", "10", "-d", "2", "-o"])
+        .arg(&txt)
+        .status()
+        .unwrap()
+        .success());
     assert_eq!(std::fs::read_to_string(&txt).unwrap().lines().count(), 10);
 }
 
 #[test]
 fn threads_do_not_change_the_output() {
-    let a = bin().args(["--threads", "1", "generate", "sobol", "-n", "10000", "-d", "3"]).output().unwrap();
-    let b = bin().args(["--threads", "2", "generate", "sobol", "-n", "10000", "-d", "3"]).output().unwrap();
+    let a = bin()
+        .args([
+            "--threads",
+            "1",
+            "generate",
+            "sobol",
+            "-n",
+            "10000",
+            "-d",
+            "3",
+        ])
+        .output()
+        .unwrap();
+    let b = bin()
+        .args([
+            "--threads",
+            "2",
+            "generate",
+            "sobol",
+            "-n",
+            "10000",
+            "-d",
+            "3",
+        ])
+        .output()
+        .unwrap();
     assert!(a.status.success() && b.status.success());
     assert_eq!(a.stdout, b.stdout);
 }
@@ -73,13 +118,19 @@ fn threads_do_not_change_the_output() {
 #[test]
 fn bad_input_one_line_exit_2_and_no_partial_file() {
     let e = run_err(&["generate", "sobl", "-n", "4"]);
-    assert!(e.contains("unknown pattern 'sobl'") && e.contains("did you mean 'sobol'"), "{e}");
+    assert!(
+        e.contains("unknown pattern 'sobl'") && e.contains("did you mean 'sobol'"),
+        "{e}"
+    );
     let e = run_err(&["generate", "sobol", "-n", "-3"]);
     assert!(e.contains("n = -3 is out of range"), "{e}");
     let e = run_err(&["generate", "sobol", "-n", "4", "-d", "21202"]);
     assert!(e.contains("d = 21202 is out of range: 1..=21201"), "{e}");
     let e = run_err(&["generate", "sobol", "-n", "4", "--scramble", "owne"]);
-    assert!(e.contains("'owne'") && e.contains("did you mean 'owen'"), "{e}");
+    assert!(
+        e.contains("'owne'") && e.contains("did you mean 'owen'"),
+        "{e}"
+    );
     let e = run_err(&["generate", "sobol", "-n", "64", "--opt", "bits=5"]);
     assert!(e.contains("at most 2^bits = 32"), "{e}");
     let e = run_err(&["generate", "halton", "-n", "4", "-d", "10001"]);
@@ -96,10 +147,25 @@ fn bad_input_one_line_exit_2_and_no_partial_file() {
     assert!(e.contains("square of a prime"), "{e}");
     let dir = tmpdir("bad");
     let out = dir.join("big.npy");
-    let e = run_err(&["generate", "random", "-n", "1000000", "-d", "4", "--memory-limit", "1M", "-o", out.to_str().unwrap()]);
+    let e = run_err(&[
+        "generate",
+        "random",
+        "-n",
+        "1000000",
+        "-d",
+        "4",
+        "--memory-limit",
+        "1M",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(e.contains("memory limit of 1048576 bytes"), "{e}");
     assert!(!out.exists());
-    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0, "no temporary file left behind");
+    assert_eq!(
+        std::fs::read_dir(&dir).unwrap().count(),
+        0,
+        "no temporary file left behind"
+    );
     let e = run_err(&["generate", "sobol", "-n", "4", "-o", "x.xlsx"]);
     assert!(e.contains(".csv, .npy or .txt"), "{e}");
     let e = run_err(&["generate", "--bogus"]);

@@ -20,7 +20,9 @@ fn to_value(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         return Ok(Value::Bool(obj.extract()?));
     }
     if obj.is_instance_of::<PyInt>() {
-        return obj.extract::<i64>().map(Value::Int).map_err(|_| PyValueError::new_err(format!("{key} = {obj} is out of range: a 64-bit integer")));
+        return obj.extract::<i64>().map(Value::Int).map_err(|_| {
+            PyValueError::new_err(format!("{key} = {obj} is out of range: a 64-bit integer"))
+        });
     }
     if obj.is_instance_of::<PyFloat>() {
         return Ok(Value::Float(obj.extract()?));
@@ -33,20 +35,28 @@ fn to_value(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         for item in obj.try_iter()? {
             let item = item?;
             if item.is_instance_of::<PyBool>() || !item.is_instance_of::<PyInt>() {
-                return Err(PyTypeError::new_err(format!("{key} must be a list of integers, got an element {item}")));
+                return Err(PyTypeError::new_err(format!(
+                    "{key} must be a list of integers, got an element {item}"
+                )));
             }
             v.push(item.extract::<i64>()?);
         }
         return Ok(Value::IntList(v));
     }
     // numpy scalars and other numbers: ints first, then floats
-    if let Ok(i) = obj.call_method0("__index__").and_then(|x| x.extract::<i64>()) {
+    if let Ok(i) = obj
+        .call_method0("__index__")
+        .and_then(|x| x.extract::<i64>())
+    {
         return Ok(Value::Int(i));
     }
     if let Ok(x) = obj.extract::<f64>() {
         return Ok(Value::Float(x));
     }
-    Err(PyTypeError::new_err(format!("option {key} has an unsupported type {}", obj.get_type().name()?)))
+    Err(PyTypeError::new_err(format!(
+        "option {key} has an unsupported type {}",
+        obj.get_type().name()?
+    )))
 }
 
 fn check_count(name: &str, v: i128) -> PyResult<u64> {
@@ -69,16 +79,30 @@ fn generate<'py>(
     let info = points::pattern(pattern).map_err(to_py_err)?;
     let n = check_count("n", n)?;
     let start = check_count("start", start)?;
-    let d = usize::try_from(d).ok().filter(|&d| d >= 1).ok_or_else(|| to_py_err(Error::range("d", d, format!("1..={}", info.max_dim))))?;
+    let d = usize::try_from(d)
+        .ok()
+        .filter(|&d| d >= 1)
+        .ok_or_else(|| to_py_err(Error::range("d", d, format!("1..={}", info.max_dim))))?;
     let mut pairs = Vec::new();
     for (k, v) in options.iter() {
         let key: String = k.extract()?;
         let value = to_value(&key, &v)?;
         pairs.push((key, value));
     }
-    let options = Options::from_pairs(&format!("pattern '{}'", info.name), info.options, pairs).map_err(to_py_err)?;
-    let req = GenerateRequest { pattern: info.name.to_string(), n, d, seed, start, options, memory_limit };
-    let set = py.allow_threads(|| points::generate(&req)).map_err(to_py_err)?;
+    let options = Options::from_pairs(&format!("pattern '{}'", info.name), info.options, pairs)
+        .map_err(to_py_err)?;
+    let req = GenerateRequest {
+        pattern: info.name.to_string(),
+        n,
+        d,
+        seed,
+        start,
+        options,
+        memory_limit,
+    };
+    let set = py
+        .allow_threads(|| points::generate(&req))
+        .map_err(to_py_err)?;
     set.data.into_pyarray(py).reshape([set.n, set.d])
 }
 
@@ -101,10 +125,24 @@ fn poisson<'py>(
     memory_limit: u64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let d = l_bounds.len();
-    let ncandidates = u32::try_from(ncandidates).map_err(|_| to_py_err(Error::range("ncandidates", ncandidates, "1..=10000")))?;
+    let ncandidates = u32::try_from(ncandidates)
+        .map_err(|_| to_py_err(Error::range("ncandidates", ncandidates, "1..=10000")))?;
     let max_points = max_points.map(|m| check_count("n", m)).transpose()?;
-    let cfg = poisson_disk::PoissonConfig { radius, lower: l_bounds, upper: u_bounds, toroidal, ncandidates, surface, maximal, max_points, seed, memory_limit };
-    let data = py.allow_threads(|| poisson_disk::poisson_disk(&cfg)).map_err(to_py_err)?;
+    let cfg = poisson_disk::PoissonConfig {
+        radius,
+        lower: l_bounds,
+        upper: u_bounds,
+        toroidal,
+        ncandidates,
+        surface,
+        maximal,
+        max_points,
+        seed,
+        memory_limit,
+    };
+    let data = py
+        .allow_threads(|| poisson_disk::poisson_disk(&cfg))
+        .map_err(to_py_err)?;
     let rows = if d == 0 { 0 } else { data.len() / d };
     data.into_pyarray(py).reshape([rows, d])
 }
@@ -117,7 +155,14 @@ fn patterns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         let dct = PyDict::new(py);
         dct.set_item("name", p.name)?;
         dct.set_item("summary", p.summary)?;
-        dct.set_item("kind", if p.extensibility == Extensibility::Sequence { "sequence" } else { "set" })?;
+        dct.set_item(
+            "kind",
+            if p.extensibility == Extensibility::Sequence {
+                "sequence"
+            } else {
+                "set"
+            },
+        )?;
         dct.set_item("max_dim", p.max_dim)?;
         dct.set_item("counts", p.counts)?;
         let mut opts = Vec::new();
@@ -125,7 +170,14 @@ fn patterns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
             let od = PyDict::new(py);
             od.set_item("name", o.name)?;
             od.set_item("type", o.kind.describe())?;
-            od.set_item("default", if o.default.is_empty() { None } else { Some(o.default) })?;
+            od.set_item(
+                "default",
+                if o.default.is_empty() {
+                    None
+                } else {
+                    Some(o.default)
+                },
+            )?;
             od.set_item("range", o.range)?;
             od.set_item("help", o.help)?;
             opts.push(od);
@@ -142,7 +194,10 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(poisson, m)?)?;
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
     m.add("DEFAULT_MEMORY_LIMIT", points::DEFAULT_MEMORY_LIMIT)?;
-    m.add("SOBOL_MAX_DIM", samplekit::lowdiscrepancy::sobol_matrices::SOBOL_MAX_DIM)?;
+    m.add(
+        "SOBOL_MAX_DIM",
+        samplekit::lowdiscrepancy::sobol_matrices::SOBOL_MAX_DIM,
+    )?;
     m.add("PRIME_COUNT", samplekit::math::primes::PRIME_COUNT)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -21,13 +21,22 @@ fn bulk(c: &mut Criterion) {
     let s = |x: &str| Value::Str(x.into());
     let cases: Vec<(&str, GenerateRequest)> = vec![
         ("sobol-owen-2x2^20", req("sobol", 1 << 20, 2, &[])),
-        ("sobol-lms-2x2^20", req("sobol", 1 << 20, 2, &[("scramble", s("lms"))])),
+        (
+            "sobol-lms-2x2^20",
+            req("sobol", 1 << 20, 2, &[("scramble", s("lms"))]),
+        ),
         ("sobol-owen-32x2^16", req("sobol", 1 << 16, 32, &[])),
-        ("sobol-lms-32x2^16", req("sobol", 1 << 16, 32, &[("scramble", s("lms"))])),
+        (
+            "sobol-lms-32x2^16",
+            req("sobol", 1 << 16, 32, &[("scramble", s("lms"))]),
+        ),
         ("halton-permute-2x2^20", req("halton", 1 << 20, 2, &[])),
         ("lhs-2x2^20", req("lhs", 1 << 20, 2, &[])),
         ("random-2x2^20", req("random", 1 << 20, 2, &[])),
-        ("poisson-r0.01", req("poisson", u64::MAX, 2, &[("radius", Value::Float(0.01))])),
+        (
+            "poisson-r0.01",
+            req("poisson", u64::MAX, 2, &[("radius", Value::Float(0.01))]),
+        ),
     ];
     for (name, r) in cases {
         g.throughput(Throughput::Elements(r.n.min(1 << 20) * r.d as u64));
@@ -53,17 +62,21 @@ fn owen_single_point(c: &mut Criterion) {
         })
     });
     let shuffled = Sobol::new(4, 32, Scramble::Owen, 7, false, true).unwrap();
-    g.bench_with_input(BenchmarkId::new("samplekit-shuffled", "f64"), &shuffled, |b, sk| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            for i in 0..n {
-                for j in 0..4 {
-                    acc += sk.sample(black_box(i as u64), j);
+    g.bench_with_input(
+        BenchmarkId::new("samplekit-shuffled", "f64"),
+        &shuffled,
+        |b, sk| {
+            b.iter(|| {
+                let mut acc = 0.0;
+                for i in 0..n {
+                    for j in 0..4 {
+                        acc += sk.sample(black_box(i as u64), j);
+                    }
                 }
-            }
-            acc
-        })
-    });
+                acc
+            })
+        },
+    );
     g.bench_function(BenchmarkId::new("sobol_burley", "f32"), |b| {
         b.iter(|| {
             let mut acc = 0.0f32;

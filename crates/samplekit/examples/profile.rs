@@ -5,7 +5,12 @@ use samplekit::Value;
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let get = |i: usize, d: &str| a.get(i).cloned().unwrap_or_else(|| d.to_string());
-    let mut req = GenerateRequest::new(&get(1, "sobol"), get(3, "1048576").parse().unwrap(), get(4, "2").parse().unwrap()).seed(1);
+    let mut req = GenerateRequest::new(
+        &get(1, "sobol"),
+        get(3, "1048576").parse().unwrap(),
+        get(4, "2").parse().unwrap(),
+    )
+    .seed(1);
     let scr = get(2, "owen");
     if scr != "-" {
         req.options.set("scramble", Value::Str(scr));
@@ -20,5 +25,8 @@ fn main() {
         let p = generate(&req).unwrap();
         sum += p.data[p.data.len() / 2];
     }
-    eprintln!("{:.3} ms per call ({sum})", t.elapsed().as_secs_f64() * 1e3 / reps as f64);
+    eprintln!(
+        "{:.3} ms per call ({sum})",
+        t.elapsed().as_secs_f64() * 1e3 / reps as f64
+    );
 }

@@ -6,16 +6,29 @@
 pub enum Error {
     /// A name (pattern, option, scramble kind, choice) that is not known.
     #[error("unknown {what} '{name}'{hint}; valid: {valid}")]
-    UnknownName { what: String, name: String, hint: String, valid: String },
+    UnknownName {
+        what: String,
+        name: String,
+        hint: String,
+        valid: String,
+    },
     /// A numeric parameter outside its range.
     #[error("{name} = {value} is out of range: {allowed}")]
-    OutOfRange { name: String, value: String, allowed: String },
+    OutOfRange {
+        name: String,
+        value: String,
+        allowed: String,
+    },
     /// A parameter of the wrong type or an impossible combination.
     #[error("invalid {name}: {message}")]
     Invalid { name: String, message: String },
     /// A parameter of the wrong type.
     #[error("{name} must be {expected}, got '{got}'")]
-    Type { name: String, expected: String, got: String },
+    Type {
+        name: String,
+        expected: String,
+        got: String,
+    },
     /// The output would exceed the configured memory limit.
     #[error("the output needs {needed} bytes, more than the memory limit of {limit} bytes; raise memory_limit or ask for fewer points")]
     MemoryLimit { needed: u128, limit: u64 },
@@ -27,11 +40,18 @@ pub type Result<T> = std::result::Result<T, Error>;
 impl Error {
     /// An [`Error::OutOfRange`] from displayable parts.
     pub fn range(name: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
-        Error::OutOfRange { name: name.to_string(), value: value.to_string(), allowed: allowed.into() }
+        Error::OutOfRange {
+            name: name.to_string(),
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
     }
     /// An [`Error::Invalid`] from displayable parts.
     pub fn invalid(name: &str, message: impl Into<String>) -> Self {
-        Error::Invalid { name: name.to_string(), message: message.into() }
+        Error::Invalid {
+            name: name.to_string(),
+            message: message.into(),
+        }
     }
     /// An [`Error::UnknownName`], suggesting the closest of `valid`.
     pub fn unknown(what: &str, name: &str, valid: &[&str]) -> Self {
@@ -39,7 +59,12 @@ impl Error {
             Some(c) => format!(" (did you mean '{c}'?)"),
             None => String::new(),
         };
-        Error::UnknownName { what: what.to_string(), name: name.to_string(), hint, valid: valid.join(", ") }
+        Error::UnknownName {
+            what: what.to_string(),
+            name: name.to_string(),
+            hint,
+            valid: valid.join(", "),
+        }
     }
 }
 
@@ -73,7 +98,9 @@ fn levenshtein(a: &str, b: &str) -> usize {
     for i in 1..=a.len() {
         for j in 1..=b.len() {
             let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut v = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
+            let mut v = (d[i - 1][j] + 1)
+                .min(d[i][j - 1] + 1)
+                .min(d[i - 1][j - 1] + cost);
             if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
                 v = v.min(d[i - 2][j - 2] + 1);
             }

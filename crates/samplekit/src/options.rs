@@ -84,7 +84,11 @@ impl Value {
                 let t = t.trim_start_matches('[').trim_end_matches(']');
                 let mut v = Vec::new();
                 for part in t.split([',', 'x']) {
-                    v.push(part.trim().parse().map_err(|_| bad("a list of integers such as 4,4"))?);
+                    v.push(
+                        part.trim()
+                            .parse()
+                            .map_err(|_| bad("a list of integers such as 4,4"))?,
+                    );
                 }
                 Value::IntList(v)
             }
@@ -106,7 +110,11 @@ impl Options {
 
     /// Builds options from `(name, value)` pairs, checking names and types against `specs`.
     /// `what` names the owner for messages ("pattern 'sobol'").
-    pub fn from_pairs(what: &str, specs: &[OptionSpec], pairs: Vec<(String, Value)>) -> Result<Self> {
+    pub fn from_pairs(
+        what: &str,
+        specs: &[OptionSpec],
+        pairs: Vec<(String, Value)>,
+    ) -> Result<Self> {
         let names: Vec<&str> = specs.iter().map(|s| s.name).collect();
         let mut map = BTreeMap::new();
         for (key, value) in pairs {
@@ -121,7 +129,11 @@ impl Options {
     }
 
     /// Builds options from `name=value` texts (the CLI's `--opt`).
-    pub fn from_texts(what: &str, specs: &[OptionSpec], texts: &[(String, String)]) -> Result<Self> {
+    pub fn from_texts(
+        what: &str,
+        specs: &[OptionSpec],
+        texts: &[(String, String)],
+    ) -> Result<Self> {
         let names: Vec<&str> = specs.iter().map(|s| s.name).collect();
         let mut pairs = Vec::new();
         for (k, t) in texts {
@@ -192,11 +204,17 @@ impl Options {
 }
 
 fn coerce(spec: &OptionSpec, value: Value) -> Result<Value> {
-    let wrong = |v: &Value| Error::Type { name: spec.name.to_string(), expected: spec.kind.describe(), got: v.to_string() };
+    let wrong = |v: &Value| Error::Type {
+        name: spec.name.to_string(),
+        expected: spec.kind.describe(),
+        got: v.to_string(),
+    };
     Ok(match (spec.kind, value) {
         (OptionKind::Bool, Value::Bool(b)) => Value::Bool(b),
         (OptionKind::Int, Value::Int(i)) => Value::Int(i),
-        (OptionKind::Int, Value::Float(x)) if x.fract() == 0.0 && x.abs() < 9.0e15 => Value::Int(x as i64),
+        (OptionKind::Int, Value::Float(x)) if x.fract() == 0.0 && x.abs() < 9.0e15 => {
+            Value::Int(x as i64)
+        }
         (OptionKind::Float, Value::Float(x)) => Value::Float(x),
         (OptionKind::Float, Value::Int(i)) => Value::Float(i as f64),
         (OptionKind::Choice(choices), Value::Str(s)) => {

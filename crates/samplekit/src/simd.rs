@@ -39,7 +39,14 @@ macro_rules! dispatch {
 }
 
 #[inline(always)]
-fn xor_map_body<F: Fn(u32) -> u32>(hi: u32, low: &[u32], dst: &mut [f64], f: F, shift: u32, scale: f64) {
+fn xor_map_body<F: Fn(u32) -> u32>(
+    hi: u32,
+    low: &[u32],
+    dst: &mut [f64],
+    f: F,
+    shift: u32,
+    scale: f64,
+) {
     for (v, &l) in dst.iter_mut().zip(low) {
         *v = (f(hi ^ l) >> shift) as f64 * scale;
     }
@@ -96,7 +103,10 @@ pub(crate) fn any_at_least(v: &[u64], n: u64) -> bool {
 /// Whether any x = (c + u)/n was rounded into the next stratum: x·n ≥ c + 1.
 #[inline(always)]
 fn past_stratum_ret(v: &[f64], cells: &[u64], n: f64, out: &mut bool) {
-    *out = v.iter().zip(cells).fold(false, |a, (&x, &c)| a | (x * n >= (c + 1) as f64));
+    *out = v
+        .iter()
+        .zip(cells)
+        .fold(false, |a, (&x, &c)| a | (x * n >= (c + 1) as f64));
 }
 
 dispatch!(past_stratum_into, past_stratum_ret, (v: &[f64], cells: &[u64], n: f64, out: &mut bool), []);

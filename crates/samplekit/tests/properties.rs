@@ -26,7 +26,10 @@ fn assert_02_net(p: &PointSet, cx: usize, cy: usize, m: u32, what: &str) {
             let a = (r[cx] * (1u64 << q) as f64) as usize;
             let b = (r[cy] * (1u64 << (m - q)) as f64) as usize;
             let cell = (a << (m - q)) | b;
-            assert!(!seen[cell], "{what}: m={m} shape {q}: interval ({a},{b}) holds two points");
+            assert!(
+                !seen[cell],
+                "{what}: m={m} shape {q}: interval ({a},{b}) holds two points"
+            );
             seen[cell] = true;
         }
     }
@@ -36,7 +39,13 @@ fn assert_02_net(p: &PointSet, cx: usize, cy: usize, m: u32, what: &str) {
 fn sobol_dims_01_are_02_nets_for_every_scramble() {
     for scr in ["none", "shift", "lms", "owen", "owen-exact"] {
         for bits in [32i64, 64] {
-            let p = gen("sobol", 1 << 12, 2, 7, &[("scramble", s(scr)), ("bits", Value::Int(bits))]);
+            let p = gen(
+                "sobol",
+                1 << 12,
+                2,
+                7,
+                &[("scramble", s(scr)), ("bits", Value::Int(bits))],
+            );
             for m in 0..=12 {
                 assert_02_net(&p, 0, 1, m, &format!("sobol {scr} bits {bits}"));
             }
@@ -88,7 +97,16 @@ fn pmj02_square_prefixes_are_jittered_grids() {
 #[test]
 fn stratified_has_one_point_per_cell() {
     for jitter in [true, false] {
-        let p = gen("stratified", 6 * 4 * 5, 3, 1, &[("strata", Value::IntList(vec![6, 4, 5])), ("jitter", Value::Bool(jitter))]);
+        let p = gen(
+            "stratified",
+            6 * 4 * 5,
+            3,
+            1,
+            &[
+                ("strata", Value::IntList(vec![6, 4, 5])),
+                ("jitter", Value::Bool(jitter)),
+            ],
+        );
         let mut seen = vec![false; 120];
         for i in 0..120 {
             let r = p.row(i);
@@ -135,7 +153,10 @@ fn assert_latin(p: &PointSet, what: &str) {
 #[test]
 fn lhs_and_cmj_stratify_their_projections() {
     for centered in [false, true] {
-        assert_latin(&gen("lhs", 1000, 4, 3, &[("centered", Value::Bool(centered))]), "lhs");
+        assert_latin(
+            &gen("lhs", 1000, 4, 3, &[("centered", Value::Bool(centered))]),
+            "lhs",
+        );
     }
     // strength 2: n = 7^2, d = 8 = p + 1: every pair stratified on the 7 x 7 grid
     let p = gen("lhs", 49, 8, 3, &[("strength", Value::Int(2))]);
@@ -178,17 +199,40 @@ fn toroidal_d2(a: &[f64], b: &[f64], torus: bool) -> f64 {
 
 #[test]
 fn poisson_disk_is_separated_and_maximal() {
-    for (d, r, torus) in [(2usize, 0.05, false), (2, 0.03, true), (3, 0.12, false), (4, 0.3, true), (6, 0.55, false)] {
-        let p = gen("poisson", u64::MAX >> 8, d, 11, &[("radius", Value::Float(r)), ("toroidal", Value::Bool(torus))]);
+    for (d, r, torus) in [
+        (2usize, 0.05, false),
+        (2, 0.03, true),
+        (3, 0.12, false),
+        (4, 0.3, true),
+        (6, 0.55, false),
+    ] {
+        let p = gen(
+            "poisson",
+            u64::MAX >> 8,
+            d,
+            11,
+            &[
+                ("radius", Value::Float(r)),
+                ("toroidal", Value::Bool(torus)),
+            ],
+        );
         assert!(p.n > 1);
         for i in 0..p.n {
             for j in 0..i {
-                assert!(toroidal_d2(p.row(i), p.row(j), torus) >= r * r, "d={d}: points {i},{j} closer than r");
+                assert!(
+                    toroidal_d2(p.row(i), p.row(j), torus) >= r * r,
+                    "d={d}: points {i},{j} closer than r"
+                );
             }
             assert!(p.row(i).iter().all(|&x| (0.0..1.0).contains(&x)));
         }
         // maximality on a probe grid: every probe within r of a sample
-        let probes_per_axis = match d { 2 => 200, 3 => 40, 4 => 12, _ => 6 };
+        let probes_per_axis = match d {
+            2 => 200,
+            3 => 40,
+            4 => 12,
+            _ => 6,
+        };
         let total = (probes_per_axis as usize).pow(d as u32);
         let mut q = vec![0.0; d];
         for t in 0..total {
@@ -198,37 +242,82 @@ fn poisson_disk_is_separated_and_maximal() {
                 rest /= probes_per_axis;
             }
             let near = (0..p.n).any(|i| toroidal_d2(p.row(i), &q, torus) <= r * r * (1.0 + 1e-12));
-            assert!(near, "d={d} r={r}: probe {q:?} is farther than r from every sample");
+            assert!(
+                near,
+                "d={d} r={r}: probe {q:?} is farther than r from every sample"
+            );
         }
     }
 }
 
 #[test]
 fn bridson_alone_leaves_gaps_that_gap_filling_closes() {
-    let a = gen("poisson", u64::MAX >> 8, 2, 1, &[("radius", Value::Float(0.02)), ("maximal", Value::Bool(false))]);
-    let b = gen("poisson", u64::MAX >> 8, 2, 1, &[("radius", Value::Float(0.02))]);
+    let a = gen(
+        "poisson",
+        u64::MAX >> 8,
+        2,
+        1,
+        &[
+            ("radius", Value::Float(0.02)),
+            ("maximal", Value::Bool(false)),
+        ],
+    );
+    let b = gen(
+        "poisson",
+        u64::MAX >> 8,
+        2,
+        1,
+        &[("radius", Value::Float(0.02))],
+    );
     assert!(b.n > a.n, "gap filling added no point ({} vs {})", b.n, a.n);
     assert_eq!(&b.data[..a.data.len()], &a.data[..]);
     // Dart throwing reaches a similar density (maximal sets in 2D cover ~0.55 of the ball
     // packing bound; both are within 15% of each other).
     let darts = samplekit::points::poisson_disk::dart_throwing(2, 0.05, 3, 20_000);
-    let ours = gen("poisson", u64::MAX >> 8, 2, 3, &[("radius", Value::Float(0.05))]);
+    let ours = gen(
+        "poisson",
+        u64::MAX >> 8,
+        2,
+        3,
+        &[("radius", Value::Float(0.05))],
+    );
     let ratio = ours.n as f64 / (darts.len() / 2) as f64;
     assert!((0.85..1.15).contains(&ratio), "ratio {ratio}");
 }
 
 #[test]
 fn same_seed_same_bits_on_one_and_two_threads() {
-    let pool1 = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let pool2 = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    for pat in ["random", "stratified", "lhs", "cmj", "pmj02", "halton", "hammersley", "sobol", "lattice", "kronecker", "poisson"] {
+    let pool1 = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let pool2 = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for pat in [
+        "random",
+        "stratified",
+        "lhs",
+        "cmj",
+        "pmj02",
+        "halton",
+        "hammersley",
+        "sobol",
+        "lattice",
+        "kronecker",
+        "poisson",
+    ] {
         let n = if pat == "stratified" { 4096 } else { 5000 };
         let a = pool1.install(|| gen(pat, n, 2, 42, &[]));
         let b = pool2.install(|| gen(pat, n, 2, 42, &[]));
         assert_eq!(a, b, "{pat}");
         if pat != "lattice" || true {
             let c = gen(pat, n, 2, 43, &[]);
-            assert_ne!(a.data, c.data, "{pat}: seeds 42 and 43 gave the same points");
+            assert_ne!(
+                a.data, c.data,
+                "{pat}: seeds 42 and 43 gave the same points"
+            );
         }
     }
 }
@@ -245,7 +334,10 @@ fn rmse_slope(pattern: &str, opts: &[(&str, Value)]) -> f64 {
         let mut se = 0.0;
         for seed in 0..seeds {
             let p = gen(pattern, n, d, 1000 + seed, opts);
-            let est: f64 = (0..p.n).map(|i| p.row(i).iter().map(|x| 1.0 + (x - 0.5)).product::<f64>()).sum::<f64>() / n as f64;
+            let est: f64 = (0..p.n)
+                .map(|i| p.row(i).iter().map(|x| 1.0 + (x - 0.5)).product::<f64>())
+                .sum::<f64>()
+                / n as f64;
             se += (est - 1.0) * (est - 1.0);
         }
         xs.push((n as f64).ln());

@@ -24,7 +24,11 @@ pub fn digits_for_f64(base: u32) -> u32 {
 /// The permuted digit π(digit) for digit position `pos` of dimension `dim` in `base`.
 #[inline]
 pub fn permuted_digit(base: u32, seed: u64, dim: u64, pos: u32, digit: u32) -> u32 {
-    permute(digit as u64, base as u64, hash4(seed, dim, pos as u64, 0x6469_6769_7473)) as u32
+    permute(
+        digit as u64,
+        base as u64,
+        hash4(seed, dim, pos as u64, 0x6469_6769_7473),
+    ) as u32
 }
 
 /// Cached permutation tables of one dimension: `ndigits` permutations of 0..base.
@@ -45,7 +49,11 @@ impl DigitPermutations {
                 table.push(permuted_digit(base, seed, dim, pos, d));
             }
         }
-        DigitPermutations { base, ndigits, table }
+        DigitPermutations {
+            base,
+            ndigits,
+            table,
+        }
     }
 
     /// π_pos(digit).

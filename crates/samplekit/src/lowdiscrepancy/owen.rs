@@ -91,7 +91,11 @@ mod tests {
                 assert!(prev.is_none() || prev == Some(out_top), "m={m}");
             }
             let outs: std::collections::HashSet<u32> = image.values().copied().collect();
-            assert_eq!(outs.len(), image.len(), "not injective on intervals at m={m}");
+            assert_eq!(
+                outs.len(),
+                image.len(),
+                "not injective on intervals at m={m}"
+            );
         }
     }
     #[test]
@@ -103,9 +107,13 @@ mod tests {
     #[test]
     fn first_bit_flips_half_the_time() {
         // Over seeds, the top bit of a scrambled 0 is a fair coin: 4096 trials, sd = 32.
-        let ones = (0..4096u64).filter(|&s| owen32(0, mix64(s) as u32) >> 31 == 1).count() as f64;
+        let ones = (0..4096u64)
+            .filter(|&s| owen32(0, mix64(s) as u32) >> 31 == 1)
+            .count() as f64;
         assert!((ones - 2048.0).abs() < 5.0 * 32.0, "{ones}");
-        let ones = (0..4096u64).filter(|&s| owen_exact32(0, s) >> 31 == 1).count() as f64;
+        let ones = (0..4096u64)
+            .filter(|&s| owen_exact32(0, s) >> 31 == 1)
+            .count() as f64;
         assert!((ones - 2048.0).abs() < 5.0 * 32.0, "{ones}");
     }
 }

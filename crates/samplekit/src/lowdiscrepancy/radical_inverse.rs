@@ -99,7 +99,15 @@ pub fn block_digits(base: u32) -> u32 {
 /// The contribution of block j holding the k digits of c: Σ_q π_(jk+q)(digit_q(c)) b^-(q+1),
 /// with π the identity when `perm` is None and digit positions past `ndigits` counted as 0.
 #[inline]
-fn block_value(base: u32, k: u32, j: u32, c: u64, ndigits: u32, perm: &impl Fn(u32, u32) -> u32, permuted: bool) -> f64 {
+fn block_value(
+    base: u32,
+    k: u32,
+    j: u32,
+    c: u64,
+    ndigits: u32,
+    perm: &impl Fn(u32, u32) -> u32,
+    permuted: bool,
+) -> f64 {
     let inv = 1.0 / base as f64;
     let mut rest = c;
     let mut scale = inv;
@@ -189,14 +197,23 @@ impl RadicalInverseTable {
         let ndigits = digits_for_f64(base);
         let pd = |pos: u32, digit: u32| perms.map_or(digit, |p| p.apply(pos, digit));
         let tables: Vec<Vec<f64>> = (0..nblocks)
-            .map(|j| (0..block).map(|c| block_value(base, k, j, c, ndigits, &pd, permuted)).collect())
+            .map(|j| {
+                (0..block)
+                    .map(|c| block_value(base, k, j, c, ndigits, &pd, permuted))
+                    .collect()
+            })
             .collect();
         let inv_block = 1.0 / block as f64;
         let mut tail = vec![0.0; nblocks as usize + 1];
         for j in (0..nblocks as usize).rev() {
             tail[j] = tail[j + 1] * inv_block + tables[j][0];
         }
-        RadicalInverseTable { block, tables, tail, inv_block }
+        RadicalInverseTable {
+            block,
+            tables,
+            tail,
+            inv_block,
+        }
     }
 
     /// Horner evaluation of the blocks j0.. holding the base-c digits of q.
@@ -263,7 +280,10 @@ mod tests {
             let mut p = 1u64;
             for k in 0..(40 / (32 - b.leading_zeros())) {
                 let expect = 1.0 / (p as f64 * b as f64);
-                assert!((radical_inverse(b, p) - expect).abs() <= 1e-15 * expect, "b={b} k={k}");
+                assert!(
+                    (radical_inverse(b, p) - expect).abs() <= 1e-15 * expect,
+                    "b={b} k={k}"
+                );
                 p *= b as u64;
             }
         }

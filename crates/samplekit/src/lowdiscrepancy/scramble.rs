@@ -27,8 +27,14 @@ pub enum Scramble {
 
 impl Scramble {
     /// Every kind, in listing order.
-    pub const ALL: [Scramble; 6] =
-        [Scramble::None, Scramble::Shift, Scramble::Lms, Scramble::Permute, Scramble::Owen, Scramble::OwenExact];
+    pub const ALL: [Scramble; 6] = [
+        Scramble::None,
+        Scramble::Shift,
+        Scramble::Lms,
+        Scramble::Permute,
+        Scramble::Owen,
+        Scramble::OwenExact,
+    ];
 
     /// The kind's name as used by the CLI and Python.
     pub fn name(self) -> &'static str {

@@ -46,7 +46,8 @@ fn gunzip(data: &[u8]) -> Vec<u8> {
         pos += 2;
     }
     // The embedded file is known-good; a failure here is a build defect, caught by tests.
-    miniz_oxide::inflate::decompress_to_vec(&data[pos..]).expect("embedded Joe-Kuo data is valid deflate")
+    miniz_oxide::inflate::decompress_to_vec(&data[pos..])
+        .expect("embedded Joe-Kuo data is valid deflate")
 }
 
 fn params() -> &'static Params {
@@ -56,8 +57,12 @@ fn params() -> &'static Params {
         let mut dims = Vec::with_capacity(SOBOL_MAX_DIM);
         let mut m = Vec::with_capacity(SOBOL_MAX_DIM * 14);
         for line in text.lines().skip(1) {
-            let mut it = line.split_ascii_whitespace().map(|t| t.parse::<u32>().expect("number"));
-            let (Some(_d), Some(s), Some(a)) = (it.next(), it.next(), it.next()) else { continue };
+            let mut it = line
+                .split_ascii_whitespace()
+                .map(|t| t.parse::<u32>().expect("number"));
+            let (Some(_d), Some(s), Some(a)) = (it.next(), it.next(), it.next()) else {
+                continue;
+            };
             let start = m.len() as u32;
             m.extend(it.take(s as usize));
             dims.push((s, a, start));

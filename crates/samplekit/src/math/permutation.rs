@@ -26,10 +26,22 @@ pub struct Permutation {
 impl Permutation {
     /// The permutation of 0..n for `seed`.
     pub fn new(n: u64, seed: u64) -> Self {
-        let k = if n <= 1 { 1 } else { 64 - (n - 1).leading_zeros() };
+        let k = if n <= 1 {
+            1
+        } else {
+            64 - (n - 1).leading_zeros()
+        };
         let mask = if k == 64 { u64::MAX } else { (1u64 << k) - 1 };
         let p = crate::math::hash::mix64(seed ^ 0x5851_f42d_4c95_7f2d);
-        Permutation { n, mask, s1: (k / 2).max(1), s2: (k / 3).max(1), s3: (k * 2 / 3).max(1), p, m1: (p >> 32) | 1 }
+        Permutation {
+            n,
+            mask,
+            s1: (k / 2).max(1),
+            s2: (k / 3).max(1),
+            s3: (k * 2 / 3).max(1),
+            p,
+            m1: (p >> 32) | 1,
+        }
     }
 
     /// One round of the bijection on the k-bit integers (the cycle-walking step). `apply`

@@ -16,7 +16,10 @@ use super::{count, scramble_option, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::lowdiscrepancy::digit_permutation::{permuted_digit, DigitPermutations};
 use crate::lowdiscrepancy::owen::{dimension_seed, owen64};
-use crate::lowdiscrepancy::radical_inverse::{blocked_radical_inverse, owen_radical_inverse, permuted_radical_inverse, radical_inverse, RadicalInverseTable};
+use crate::lowdiscrepancy::radical_inverse::{
+    blocked_radical_inverse, owen_radical_inverse, permuted_radical_inverse, radical_inverse,
+    RadicalInverseTable,
+};
 use crate::lowdiscrepancy::Scramble;
 use crate::math::primes::{prime, PRIME_COUNT};
 
@@ -35,13 +38,25 @@ pub fn base2_mask(seed: u64, dim: u64) -> u64 {
 /// Coordinate of point i in base `base`, randomized by `scramble` with key (seed, dim).
 /// `mask2` must be `base2_mask(seed, dim)` when base = 2 and scramble = permute.
 #[inline]
-pub fn scrambled_radical_inverse(base: u32, i: u64, scramble: Scramble, seed: u64, dim: u64, mask2: u64) -> f64 {
+pub fn scrambled_radical_inverse(
+    base: u32,
+    i: u64,
+    scramble: Scramble,
+    seed: u64,
+    dim: u64,
+    mask2: u64,
+) -> f64 {
     match (scramble, base) {
         (Scramble::Permute, 2) => super::sobol::to_f64(i.reverse_bits() ^ mask2),
-        (Scramble::Owen, 2) => super::sobol::to_f64(owen64(i.reverse_bits(), dimension_seed(seed, dim, 0x6861_6c74))),
+        (Scramble::Owen, 2) => super::sobol::to_f64(owen64(
+            i.reverse_bits(),
+            dimension_seed(seed, dim, 0x6861_6c74),
+        )),
         (Scramble::Permute, b) if b <= 4096 => blocked_radical_inverse(base, i, Some((seed, dim))),
         (Scramble::Permute, _) => permuted_radical_inverse(base, i, seed, dim),
-        (Scramble::Owen, _) => owen_radical_inverse(base, i, dimension_seed(seed, dim, 0x6861_6c74)),
+        (Scramble::Owen, _) => {
+            owen_radical_inverse(base, i, dimension_seed(seed, dim, 0x6861_6c74))
+        }
         (_, b) if b <= 4096 => blocked_radical_inverse(base, i, None),
         _ => radical_inverse(base, i),
     }
@@ -49,9 +64,21 @@ pub fn scrambled_radical_inverse(base: u32, i: u64, scramble: Scramble, seed: u6
 
 /// The Halton point i, dimension j (< 10,000).
 pub fn sample(i: u64, j: usize, scramble: Scramble, seed: u64) -> Result<f64> {
-    let base = prime(j).ok_or_else(|| Error::range("d", j + 1, format!("1..={PRIME_COUNT} for halton (the prime table)")))?;
-    let mask = if base == 2 && scramble == Scramble::Permute { base2_mask(seed, j as u64) } else { 0 };
-    Ok(scrambled_radical_inverse(base, i, scramble, seed, j as u64, mask))
+    let base = prime(j).ok_or_else(|| {
+        Error::range(
+            "d",
+            j + 1,
+            format!("1..={PRIME_COUNT} for halton (the prime table)"),
+        )
+    })?;
+    let mask = if base == 2 && scramble == Scramble::Permute {
+        base2_mask(seed, j as u64)
+    } else {
+        0
+    };
+    Ok(scrambled_radical_inverse(
+        base, i, scramble, seed, j as u64, mask,
+    ))
 }
 
 /// Per-dimension state of a bulk fill.
@@ -70,7 +97,8 @@ impl Column {
         match (scramble, base) {
             (Scramble::Permute, 2) => Column::Mask(base2_mask(seed, dim)),
             (Scramble::None | Scramble::Permute, b) if (3..=4096).contains(&b) => {
-                let perms = (scramble == Scramble::Permute).then(|| DigitPermutations::new(base, seed, dim));
+                let perms = (scramble == Scramble::Permute)
+                    .then(|| DigitPermutations::new(base, seed, dim));
                 Column::Table(RadicalInverseTable::new(base, perms.as_ref()))
             }
             _ => Column::Direct { base, mask2: 0 },
@@ -78,7 +106,14 @@ impl Column {
     }
 
     /// Values for indices first..first+out.len().
-    pub(crate) fn fill(&self, first: u64, out: &mut [f64], scramble: Scramble, seed: u64, dim: u64) {
+    pub(crate) fn fill(
+        &self,
+        first: u64,
+        out: &mut [f64],
+        scramble: Scramble,
+        seed: u64,
+        dim: u64,
+    ) {
         match self {
             Column::Table(t) => t.fill(first, out),
             Column::Mask(m) => {
@@ -96,7 +131,14 @@ impl Column {
             }
             Column::Direct { base, mask2 } => {
                 for (r, v) in out.iter_mut().enumerate() {
-                    *v = scrambled_radical_inverse(*base, first + r as u64, scramble, seed, dim, *mask2);
+                    *v = scrambled_radical_inverse(
+                        *base,
+                        first + r as u64,
+                        scramble,
+                        seed,
+                        dim,
+                        *mask2,
+                    );
                 }
             }
         }
@@ -104,13 +146,26 @@ impl Column {
 
     /// Approximate bytes of state.
     pub(crate) fn bytes(base: u32) -> usize {
-        if base <= 4096 { 5 * 4096 * 8 } else { 64 }
+        if base <= 4096 {
+            5 * 4096 * 8
+        } else {
+            64
+        }
     }
 }
 
 /// Fills columns of a row-major array with radical inverses: column j uses base `bases[j]`
 /// and key dimension `keys[j]`, indices start.. .
-pub(crate) fn fill_radical(n: u64, d: usize, limit: u64, start: u64, bases: &[u32], keys: &[u64], scramble: Scramble, seed: u64) -> Result<Vec<f64>> {
+pub(crate) fn fill_radical(
+    n: u64,
+    d: usize,
+    limit: u64,
+    start: u64,
+    bases: &[u32],
+    keys: &[u64],
+    scramble: Scramble,
+    seed: u64,
+) -> Result<Vec<f64>> {
     super::generate_blocked(
         n,
         d,
@@ -126,12 +181,31 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let scramble = scramble_option(req, Scramble::Permute, SCRAMBLES)?;
     count(req.n)?;
     if req.d > PRIME_COUNT {
-        return Err(Error::range("d", req.d, format!("1..={PRIME_COUNT} for halton (the prime table)")));
+        return Err(Error::range(
+            "d",
+            req.d,
+            format!("1..={PRIME_COUNT} for halton (the prime table)"),
+        ));
     }
-    let bases: Vec<u32> = (0..req.d).map(|j| prime(j).expect("checked above")).collect();
+    let bases: Vec<u32> = (0..req.d)
+        .map(|j| prime(j).expect("checked above"))
+        .collect();
     let keys: Vec<u64> = (0..req.d as u64).collect();
-    let data = fill_radical(req.n, req.d, req.memory_limit, req.start, &bases, &keys, scramble, req.seed)?;
-    Ok(PointSet { n: req.n as usize, d: req.d, data })
+    let data = fill_radical(
+        req.n,
+        req.d,
+        req.memory_limit,
+        req.start,
+        &bases,
+        &keys,
+        scramble,
+        req.seed,
+    )?;
+    Ok(PointSet {
+        n: req.n as usize,
+        d: req.d,
+        data,
+    })
 }
 
 #[cfg(test)]
@@ -141,7 +215,8 @@ mod tests {
     fn bulk_equals_random_access() {
         for &scr in SCRAMBLES {
             let mut req = GenerateRequest::new("halton", 3000, 6).seed(3);
-            req.options.set("scramble", crate::Value::Str(scr.name().into()));
+            req.options
+                .set("scramble", crate::Value::Str(scr.name().into()));
             req.start = 17;
             let p = run(&req).unwrap();
             for i in (0..3000).step_by(7) {

@@ -24,7 +24,10 @@ pub fn first_coordinate(i: u64, n: u64, scramble: Scramble, seed: u64, mask: u64
     match scramble {
         Scramble::None => i as f64 / n as f64,
         Scramble::Permute => super::sobol::to_f64(fixed ^ mask),
-        _ => super::sobol::to_f64(owen64(fixed, dimension_seed(seed, FIRST_DIM_KEY, 0x6861_6d6d))),
+        _ => super::sobol::to_f64(owen64(
+            fixed,
+            dimension_seed(seed, FIRST_DIM_KEY, 0x6861_6d6d),
+        )),
     }
 }
 
@@ -32,18 +35,46 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let scramble = scramble_option(req, Scramble::Permute, SCRAMBLES)?;
     count(req.n)?;
     if req.d > PRIME_COUNT + 1 {
-        return Err(Error::range("d", req.d, format!("1..={} for hammersley", PRIME_COUNT + 1)));
+        return Err(Error::range(
+            "d",
+            req.d,
+            format!("1..={} for hammersley", PRIME_COUNT + 1),
+        ));
     }
     let n = req.n.max(1);
     // Columns 1.. are Halton dimensions 0..; column 0 is overwritten with i/n below.
-    let bases: Vec<u32> = (0..req.d).map(|j| if j == 0 { 2 } else { prime(j - 1).expect("checked above") }).collect();
+    let bases: Vec<u32> = (0..req.d)
+        .map(|j| {
+            if j == 0 {
+                2
+            } else {
+                prime(j - 1).expect("checked above")
+            }
+        })
+        .collect();
     let keys: Vec<u64> = (0..req.d as u64).map(|j| j.saturating_sub(1)).collect();
-    let mut data = fill_radical(req.n, req.d, req.memory_limit, 0, &bases, &keys, scramble, req.seed)?;
+    let mut data = fill_radical(
+        req.n,
+        req.d,
+        req.memory_limit,
+        0,
+        &bases,
+        &keys,
+        scramble,
+        req.seed,
+    )?;
     let mask = base2_mask(req.seed, FIRST_DIM_KEY);
     fill_column(&mut data, req.d, 0, 0, |first, col| {
         for r in 0..col.len() {
-            col.set(r, first_coordinate(first + r as u64, n, scramble, req.seed, mask));
+            col.set(
+                r,
+                first_coordinate(first + r as u64, n, scramble, req.seed, mask),
+            );
         }
     });
-    Ok(PointSet { n: req.n as usize, d: req.d, data })
+    Ok(PointSet {
+        n: req.n as usize,
+        d: req.d,
+        data,
+    })
 }

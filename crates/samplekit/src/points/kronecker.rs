@@ -30,17 +30,33 @@ pub fn phi(d: usize) -> f64 {
 /// The generator αⱼ = φ_d^-(j+1) as 64-bit fixed-point fractions, j < d.
 pub fn alphas(d: usize) -> Vec<u64> {
     let g = phi(d);
-    (0..d).map(|j| (g.powi(-(j as i32 + 1)).fract() * 18_446_744_073_709_551_616.0) as u64).collect()
+    (0..d)
+        .map(|j| (g.powi(-(j as i32 + 1)).fract() * 18_446_744_073_709_551_616.0) as u64)
+        .collect()
 }
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     count(req.n)?;
     let a = alphas(req.d);
     let shift = req.options.bool_or("shift", true);
-    let s: Vec<u64> = (0..req.d as u64).map(|j| if shift { hash3(req.seed, j, 0x6b72_6f6e) } else { 0 }).collect();
+    let s: Vec<u64> = (0..req.d as u64)
+        .map(|j| {
+            if shift {
+                hash3(req.seed, j, 0x6b72_6f6e)
+            } else {
+                0
+            }
+        })
+        .collect();
     let mut data = allocate(req.n, req.d, req.memory_limit)?;
-    fill_rows(&mut data, req.d, req.start, |i, j| super::sobol::to_f64(s[j].wrapping_add(i.wrapping_mul(a[j]))));
-    Ok(PointSet { n: req.n as usize, d: req.d, data })
+    fill_rows(&mut data, req.d, req.start, |i, j| {
+        super::sobol::to_f64(s[j].wrapping_add(i.wrapping_mul(a[j])))
+    });
+    Ok(PointSet {
+        n: req.n as usize,
+        d: req.d,
+        data,
+    })
 }
 
 #[cfg(test)]

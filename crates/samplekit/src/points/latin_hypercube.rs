@@ -26,7 +26,13 @@ fn is_prime(p: u64) -> bool {
 fn lhs_column(perm: &Permutation, key: u64, centered: bool, first: u64, buf: &mut [f64]) {
     let n = perm.len();
     if n <= 1 {
-        crate::simd::index_map(first, buf, |i| if centered { 0.5 } else { to_unit(stream_bits(key, i)) });
+        crate::simd::index_map(first, buf, |i| {
+            if centered {
+                0.5
+            } else {
+                to_unit(stream_bits(key, i))
+            }
+        });
         return;
     }
     let mut cells = [0u64; super::CHUNK_ROWS];
@@ -40,14 +46,24 @@ fn lhs_column(perm: &Permutation, key: u64, centered: bool, first: u64, buf: &mu
         }
     }
     let nf = n as f64;
-    crate::simd::index_map(first, buf, |i| if centered { 0.5 } else { to_unit(stream_bits(key, i)) });
+    crate::simd::index_map(first, buf, |i| {
+        if centered {
+            0.5
+        } else {
+            to_unit(stream_bits(key, i))
+        }
+    });
     crate::simd::add_div(buf, cells, nf);
     if !crate::simd::any_past_stratum(buf, cells, nf) {
         return;
     }
     for (r, (v, &c)) in buf.iter_mut().zip(cells.iter()).enumerate() {
         if *v * nf >= (c + 1) as f64 {
-            let u = if centered { 0.5 } else { to_unit(stream_bits(key, first + r as u64)) };
+            let u = if centered {
+                0.5
+            } else {
+                to_unit(stream_bits(key, first + r as u64))
+            };
             *v = in_stratum(c, u, n);
         }
     }
@@ -59,14 +75,35 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let centered = req.options.bool_or("centered", false);
     let strength = req.options.int_or("strength", 1);
     let seed = req.seed;
-    let jitter = |i: u64, j: usize| if centered { 0.5 } else { uniform(seed, j as u64, i) };
+    let jitter = |i: u64, j: usize| {
+        if centered {
+            0.5
+        } else {
+            uniform(seed, j as u64, i)
+        }
+    };
     match strength {
         1 => {
-            let make = |j: usize| (Permutation::new(n, hash3(seed, j as u64, 0x6c68_73)), stream_key(seed, j as u64));
-            let data = generate_blocked(n, req.d, req.memory_limit, 0, 64, make, |(perm, key), _, first, buf| {
-                lhs_column(perm, *key, centered, first, buf)
-            })?;
-            Ok(PointSet { n: n as usize, d: req.d, data })
+            let make = |j: usize| {
+                (
+                    Permutation::new(n, hash3(seed, j as u64, 0x6c68_73)),
+                    stream_key(seed, j as u64),
+                )
+            };
+            let data = generate_blocked(
+                n,
+                req.d,
+                req.memory_limit,
+                0,
+                64,
+                make,
+                |(perm, key), _, first, buf| lhs_column(perm, *key, centered, first, buf),
+            )?;
+            Ok(PointSet {
+                n: n as usize,
+                d: req.d,
+                data,
+            })
         }
         2 => {
             let p = (n as f64).sqrt().round() as u64;
@@ -85,7 +122,11 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
                 ));
             }
             if req.d as u64 > p + 1 {
-                return Err(Error::range("d", req.d, format!("at most p + 1 = {} for strength 2 with n = {n}", p + 1)));
+                return Err(Error::range(
+                    "d",
+                    req.d,
+                    format!("at most p + 1 = {} for strength 2 with n = {n}", p + 1),
+                ));
             }
             let mut data = allocate(n, req.d, req.memory_limit)?;
             fill_rows(&mut data, req.d, 0, |i, j| {
@@ -99,7 +140,11 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
                 let sub = permute(rank, p, hash3(seed, j as u64, 0x6f61_0000 + level));
                 in_stratum(level * p + sub, jitter(i, j), n)
             });
-            Ok(PointSet { n: n as usize, d: req.d, data })
+            Ok(PointSet {
+                n: n as usize,
+                d: req.d,
+                data,
+            })
         }
         s => Err(Error::range("strength", s, "1 or 2")),
     }

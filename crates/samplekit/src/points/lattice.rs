@@ -75,7 +75,10 @@ pub fn generating_vector(n: u64, d: usize) -> Vec<u64> {
     } else {
         let k = (budget / cost).max(64);
         let step = (n / k).max(1);
-        (0..k).map(|t| 1 + t * step).filter(|&a| a < n && gcd(a, n) == 1).collect()
+        (0..k)
+            .map(|t| 1 + t * step)
+            .filter(|&a| a < n && gcd(a, n) == 1)
+            .collect()
     };
     let mut best = (f64::INFINITY, 1u64);
     for a in candidates {
@@ -94,9 +97,15 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let z: Vec<u64> = match req.options.int_list("generator") {
         Some(g) => {
             if g.len() != req.d {
-                return Err(Error::invalid("generator", format!("has {} entries, d = {}", g.len(), req.d)));
+                return Err(Error::invalid(
+                    "generator",
+                    format!("has {} entries, d = {}", g.len(), req.d),
+                ));
             }
-            if let Some(bad) = g.iter().find(|&&x| x < 0 || (x as u64) >= n.max(1) && n > 1) {
+            if let Some(bad) = g
+                .iter()
+                .find(|&&x| x < 0 || (x as u64) >= n.max(1) && n > 1)
+            {
                 return Err(Error::range("generator entry", bad, format!("0..{n}")));
             }
             g.iter().map(|&x| x as u64).collect()
@@ -104,14 +113,30 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
         None => generating_vector(n, req.d),
     };
     let shift = req.options.bool_or("shift", true);
-    let delta: Vec<f64> = (0..req.d).map(|j| if shift { uniform(req.seed, j as u64, 0x6c61_7474) } else { 0.0 }).collect();
+    let delta: Vec<f64> = (0..req.d)
+        .map(|j| {
+            if shift {
+                uniform(req.seed, j as u64, 0x6c61_7474)
+            } else {
+                0.0
+            }
+        })
+        .collect();
     let mut data = allocate(n, req.d, req.memory_limit)?;
     let nn = n.max(1);
     fill_rows(&mut data, req.d, 0, |i, j| {
         let x = ((i as u128 * z[j] as u128) % nn as u128) as f64 / nn as f64 + delta[j];
-        if x >= 1.0 { x - 1.0 } else { x }
+        if x >= 1.0 {
+            x - 1.0
+        } else {
+            x
+        }
     });
-    Ok(PointSet { n: n as usize, d: req.d, data })
+    Ok(PointSet {
+        n: n as usize,
+        d: req.d,
+        data,
+    })
 }
 
 #[cfg(test)]

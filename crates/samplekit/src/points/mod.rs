@@ -9,8 +9,8 @@
 pub mod halton;
 pub mod hammersley;
 pub mod kronecker;
-pub mod lattice;
 pub mod latin_hypercube;
+pub mod lattice;
 pub mod multijitter;
 pub mod pmj02;
 pub mod poisson_disk;
@@ -110,7 +110,13 @@ const SCRAMBLE_HALTON: &[&str] = &["none", "permute", "owen"];
 
 macro_rules! opt {
     ($name:expr, $kind:expr, $default:expr, $range:expr, $help:expr) => {
-        OptionSpec { name: $name, kind: $kind, default: $default, range: $range, help: $help }
+        OptionSpec {
+            name: $name,
+            kind: $kind,
+            default: $default,
+            range: $range,
+            help: $help,
+        }
     };
 }
 
@@ -245,7 +251,10 @@ pub fn patterns() -> &'static [PatternInfo] {
 /// The pattern called `name`, or an error naming the closest valid one.
 pub fn pattern(name: &str) -> Result<&'static PatternInfo> {
     let names: Vec<&str> = PATTERNS.iter().map(|p| p.name).collect();
-    PATTERNS.iter().find(|p| p.name == name).ok_or_else(|| Error::unknown("pattern", name, &names))
+    PATTERNS
+        .iter()
+        .find(|p| p.name == name)
+        .ok_or_else(|| Error::unknown("pattern", name, &names))
 }
 
 /// Generates the points of `req`: validates the pattern, dimension, count, options and memory
@@ -253,13 +262,27 @@ pub fn pattern(name: &str) -> Result<&'static PatternInfo> {
 pub fn generate(req: &GenerateRequest) -> Result<PointSet> {
     let info = pattern(&req.pattern)?;
     if req.d == 0 || req.d > info.max_dim {
-        return Err(Error::range("d", req.d, format!("1..={} for {}", info.max_dim, info.name)));
+        return Err(Error::range(
+            "d",
+            req.d,
+            format!("1..={} for {}", info.max_dim, info.name),
+        ));
     }
     if req.start > 0 && info.extensibility == Extensibility::Set {
-        return Err(Error::invalid("start", format!("{} is a point set built for its n; only sequences can be fast-forwarded", info.name)));
+        return Err(Error::invalid(
+            "start",
+            format!(
+                "{} is a point set built for its n; only sequences can be fast-forwarded",
+                info.name
+            ),
+        ));
     }
     if req.start.checked_add(req.n).is_none() {
-        return Err(Error::range("start + n", format!("{} + {}", req.start, req.n), "at most 2^64 - 1"));
+        return Err(Error::range(
+            "start + n",
+            format!("{} + {}", req.start, req.n),
+            "at most 2^64 - 1",
+        ));
     }
     (info.run)(req)
 }
@@ -278,16 +301,23 @@ pub(crate) const CHUNK_ROWS: usize = 2048;
 
 /// Fills a row-major n × d array with `f(i, j)` for i = start + row, in parallel over blocks of
 /// rows. The result does not depend on the number of threads.
-pub(crate) fn fill_rows(out: &mut [f64], d: usize, start: u64, f: impl Fn(u64, usize) -> f64 + Sync) {
-    out.par_chunks_mut(CHUNK_ROWS * d).enumerate().for_each(|(c, chunk)| {
-        let first = start + (c * CHUNK_ROWS) as u64;
-        for (r, row) in chunk.chunks_mut(d).enumerate() {
-            let i = first + r as u64;
-            for (j, x) in row.iter_mut().enumerate() {
-                *x = f(i, j);
+pub(crate) fn fill_rows(
+    out: &mut [f64],
+    d: usize,
+    start: u64,
+    f: impl Fn(u64, usize) -> f64 + Sync,
+) {
+    out.par_chunks_mut(CHUNK_ROWS * d)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            let first = start + (c * CHUNK_ROWS) as u64;
+            for (r, row) in chunk.chunks_mut(d).enumerate() {
+                let i = first + r as u64;
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x = f(i, j);
+                }
             }
-        }
-    });
+        });
 }
 
 /// A view of column j of a block of rows of a row-major array.
@@ -312,12 +342,20 @@ impl Column<'_> {
 
 /// Fills column j of a row-major n × d array: `f` receives the index of the first row of a
 /// block (start + offset) and the block's column view. Parallel over blocks.
-pub(crate) fn fill_column(out: &mut [f64], d: usize, j: usize, start: u64, f: impl Fn(u64, &mut Column) + Sync) {
-    out.par_chunks_mut(CHUNK_ROWS * d).enumerate().for_each(|(c, chunk)| {
-        let first = start + (c * CHUNK_ROWS) as u64;
-        let mut col = Column { data: chunk, d, j };
-        f(first, &mut col);
-    });
+pub(crate) fn fill_column(
+    out: &mut [f64],
+    d: usize,
+    j: usize,
+    start: u64,
+    f: impl Fn(u64, &mut Column) + Sync,
+) {
+    out.par_chunks_mut(CHUNK_ROWS * d)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            let first = start + (c * CHUNK_ROWS) as u64;
+            let mut col = Column { data: chunk, d, j };
+            f(first, &mut col);
+        });
 }
 
 /// Fills a row-major n × d array column by column, block of rows by block of rows, through a
@@ -341,37 +379,39 @@ pub(crate) fn fill_blocked<S: Send + Sync>(
     while j0 < d {
         let j1 = (j0 + batch).min(d);
         let states: Vec<S> = (j0..j1).into_par_iter().map(&make).collect();
-        out.par_chunks_mut(CHUNK_ROWS * d).enumerate().for_each(|(c, chunk)| {
-            let first = start + (c * CHUNK_ROWS) as u64;
-            let rows = chunk.len() / d;
-            let mut bufs = vec![0.0f64; GROUP.min(j1 - j0) * CHUNK_ROWS];
-            let mut g0 = j0;
-            while g0 < j1 {
-                let g1 = (g0 + GROUP).min(j1);
-                for j in g0..g1 {
-                    let b = &mut bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
-                    kernel(&states[j - j0], j, first, b);
-                }
-                if g0 == 0 && g1 == d && d <= 4 {
-                    match d {
-                        1 => interleave::<1>(chunk, &bufs),
-                        2 => interleave::<2>(chunk, &bufs),
-                        3 => interleave::<3>(chunk, &bufs),
-                        _ => interleave::<4>(chunk, &bufs),
-                    }
-                } else if g1 - g0 == GROUP {
-                    interleave_group::<GROUP>(chunk, d, g0, &bufs);
-                } else {
+        out.par_chunks_mut(CHUNK_ROWS * d)
+            .enumerate()
+            .for_each(|(c, chunk)| {
+                let first = start + (c * CHUNK_ROWS) as u64;
+                let rows = chunk.len() / d;
+                let mut bufs = vec![0.0f64; GROUP.min(j1 - j0) * CHUNK_ROWS];
+                let mut g0 = j0;
+                while g0 < j1 {
+                    let g1 = (g0 + GROUP).min(j1);
                     for j in g0..g1 {
-                        let b = &bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
-                        for (x, &v) in chunk[j..].iter_mut().step_by(d).zip(b) {
-                            x.write(v);
+                        let b = &mut bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
+                        kernel(&states[j - j0], j, first, b);
+                    }
+                    if g0 == 0 && g1 == d && d <= 4 {
+                        match d {
+                            1 => interleave::<1>(chunk, &bufs),
+                            2 => interleave::<2>(chunk, &bufs),
+                            3 => interleave::<3>(chunk, &bufs),
+                            _ => interleave::<4>(chunk, &bufs),
+                        }
+                    } else if g1 - g0 == GROUP {
+                        interleave_group::<GROUP>(chunk, d, g0, &bufs);
+                    } else {
+                        for j in g0..g1 {
+                            let b = &bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
+                            for (x, &v) in chunk[j..].iter_mut().step_by(d).zip(b) {
+                                x.write(v);
+                            }
                         }
                     }
+                    g0 = g1;
                 }
-                g0 = g1;
-            }
-        });
+            });
         j0 = j1;
     }
 }
@@ -392,7 +432,12 @@ fn interleave<const D: usize>(chunk: &mut [MaybeUninit<f64>], bufs: &[f64]) {
 /// Writes W column buffers into columns g0..g0+W of the rows of a d-wide chunk (contiguous
 /// stores of W values per row).
 #[inline]
-fn interleave_group<const W: usize>(chunk: &mut [MaybeUninit<f64>], d: usize, g0: usize, bufs: &[f64]) {
+fn interleave_group<const W: usize>(
+    chunk: &mut [MaybeUninit<f64>],
+    d: usize,
+    g0: usize,
+    bufs: &[f64],
+) {
     let rows = chunk.len() / d;
     let cols: [&[f64]; W] = std::array::from_fn(|k| &bufs[k * CHUNK_ROWS..k * CHUNK_ROWS + rows]);
     for (r, row) in chunk.chunks_exact_mut(d).enumerate() {
@@ -414,12 +459,19 @@ pub(crate) fn generate_blocked<S: Send + Sync>(
     make: impl Fn(usize) -> S + Sync,
     kernel: impl Fn(&S, usize, u64, &mut [f64]) + Sync,
 ) -> Result<Vec<f64>> {
-    allocate_filled(n, d, limit, |out| fill_blocked(out, d, start, state_bytes, make, kernel))
+    allocate_filled(n, d, limit, |out| {
+        fill_blocked(out, d, start, state_bytes, make, kernel)
+    })
 }
 
 /// Checks the size of an n × d output against the limit, allocates it without zeroing, lets
 /// `fill` write it, and returns it. `fill` must write every element.
-pub(crate) fn allocate_filled(n: u64, d: usize, limit: u64, fill: impl FnOnce(&mut [MaybeUninit<f64>])) -> Result<Vec<f64>> {
+pub(crate) fn allocate_filled(
+    n: u64,
+    d: usize,
+    limit: u64,
+    fill: impl FnOnce(&mut [MaybeUninit<f64>]),
+) -> Result<Vec<f64>> {
     let needed = n as u128 * d as u128 * 8;
     if needed > limit as u128 || needed > isize::MAX as u128 {
         return Err(Error::MemoryLimit { needed, limit });
@@ -441,10 +493,18 @@ pub(crate) fn as_uninit(out: &mut [f64]) -> &mut [MaybeUninit<f64>] {
 }
 
 /// Parses the `scramble` option of a pattern (default `default`), limited to `allowed`.
-pub(crate) fn scramble_option(req: &GenerateRequest, default: Scramble, allowed: &[Scramble]) -> Result<Scramble> {
+pub(crate) fn scramble_option(
+    req: &GenerateRequest,
+    default: Scramble,
+    allowed: &[Scramble],
+) -> Result<Scramble> {
     match req.options.get("scramble") {
         None => Ok(default),
-        Some(v) => Scramble::parse(&v.to_string(), &format!("pattern '{}'", req.pattern), allowed),
+        Some(v) => Scramble::parse(
+            &v.to_string(),
+            &format!("pattern '{}'", req.pattern),
+            allowed,
+        ),
     }
 }
 

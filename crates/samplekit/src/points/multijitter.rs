@@ -23,8 +23,24 @@ pub fn cmj2(s: u64, n: u64, key: u64, correlated: bool) -> (f64, f64) {
     let q = n.div_ceil(m);
     let s = permute(s, n, hash2(key, 1));
     let (col, row) = (s % m, s / m);
-    let sx = permute(col, m, if correlated { hash2(key, 2) } else { hash3(key, 2, row) });
-    let sy = permute(row, q, if correlated { hash2(key, 3) } else { hash3(key, 3, col) });
+    let sx = permute(
+        col,
+        m,
+        if correlated {
+            hash2(key, 2)
+        } else {
+            hash3(key, 2, row)
+        },
+    );
+    let sy = permute(
+        row,
+        q,
+        if correlated {
+            hash2(key, 3)
+        } else {
+            hash3(key, 3, col)
+        },
+    );
     let jx = uniform(key, 4, s);
     let jy = uniform(key, 5, s);
     // x lies in fine stratum sx·q + sy of n' = m·q, with jitter jx inside it
@@ -47,7 +63,15 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
             return in_stratum(permute(i, n, hash2(key, 7)), uniform(key, 6, i), n);
         }
         let (x, y) = cmj2(i, n, key, correlated);
-        if j % 2 == 0 { x } else { y }
+        if j % 2 == 0 {
+            x
+        } else {
+            y
+        }
     });
-    Ok(PointSet { n: n as usize, d, data })
+    Ok(PointSet {
+        n: n as usize,
+        d,
+        data,
+    })
 }

@@ -38,7 +38,10 @@ struct Occupancy {
 impl Occupancy {
     fn new(k: u32) -> Self {
         let words = ((1usize << k) + 63) / 64;
-        Occupancy { k, occ: vec![vec![0u64; words]; k as usize + 1] }
+        Occupancy {
+            k,
+            occ: vec![vec![0u64; words]; k as usize + 1],
+        }
     }
     #[inline]
     fn index(&self, a: u32, xcell: u64, ycell: u64) -> usize {
@@ -64,7 +67,15 @@ impl Occupancy {
 /// this axis) checks the shape with t bits here and K − t bits on the other axis, which must
 /// be ≤ ko. `along_x` says which axis this is. Returns the K-bit coordinate.
 #[allow(clippy::too_many_arguments)]
-fn search(occ: &Occupancy, along_x: bool, prefix: u64, t: u32, other: u64, ko: u32, rnd: u64) -> Option<u64> {
+fn search(
+    occ: &Occupancy,
+    along_x: bool,
+    prefix: u64,
+    t: u32,
+    other: u64,
+    ko: u32,
+    rnd: u64,
+) -> Option<u64> {
     let k = occ.k;
     if t == k {
         return Some(prefix);
@@ -76,7 +87,11 @@ fn search(occ: &Occupancy, along_x: bool, prefix: u64, t: u32, other: u64, ko: u
         let other_bits = k - t1; // resolution of the other axis in this shape
         debug_assert!(other_bits <= ko);
         let oc = other >> (ko - other_bits);
-        let taken = if along_x { occ.taken(t1, p, oc) } else { occ.taken(k - t1, oc, p) };
+        let taken = if along_x {
+            occ.taken(t1, p, oc)
+        } else {
+            occ.taken(k - t1, oc, p)
+        };
         if !taken {
             if let Some(v) = search(occ, along_x, p, t1, other, ko, rnd) {
                 return Some(v);
@@ -89,7 +104,11 @@ fn search(occ: &Occupancy, along_x: bool, prefix: u64, t: u32, other: u64, ko: u
 /// The first `n` points of the PMJ02 sequence of `seed`, as (x, y) pairs.
 pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
     if n as u64 > MAX_POINTS {
-        return Err(Error::range("n", n, format!("at most 2^24 = {MAX_POINTS} for pmj02")));
+        return Err(Error::range(
+            "n",
+            n,
+            format!("at most 2^24 = {MAX_POINTS} for pmj02"),
+        ));
     }
     let mut pts: Vec<[f64; 2]> = Vec::with_capacity(n);
     if n == 0 {
@@ -114,7 +133,12 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
         }
         let end = (2 * old).min(n);
         for i in old..end {
-            let sub = |p: &[f64; 2]| ((p[0] * (1u64 << half) as f64) as u64, (p[1] * (1u64 << half) as f64) as u64);
+            let sub = |p: &[f64; 2]| {
+                (
+                    (p[0] * (1u64 << half) as f64) as u64,
+                    (p[1] * (1u64 << half) as f64) as u64,
+                )
+            };
             let (cx, cy, alternatives): (u64, u64, Vec<(u64, u64, bool)>) = if k % 2 == 0 {
                 let (bx, by) = sub(&pts[i - old]);
                 (bx, by, vec![(bx ^ 1, by ^ 1, false)])
@@ -132,7 +156,11 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
                 } else {
                     let j = r - quarter;
                     let (bx, by) = sub(&pts[j]);
-                    let v = if flipped_x[j] { (bx, by ^ 1, false) } else { (bx ^ 1, by, true) };
+                    let v = if flipped_x[j] {
+                        (bx, by ^ 1, false)
+                    } else {
+                        (bx ^ 1, by, true)
+                    };
                     (bx, by, vec![v])
                 }
             };
@@ -148,14 +176,22 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
                     break;
                 }
             }
-            let (x, y, fx) = placed.ok_or_else(|| Error::invalid("pmj02", format!("no free stratum for point {i} (seed {seed}); please report")))?;
+            let (x, y, fx) = placed.ok_or_else(|| {
+                Error::invalid(
+                    "pmj02",
+                    format!("no free stratum for point {i} (seed {seed}); please report"),
+                )
+            })?;
             if k % 2 == 1 && i - old < old / 2 {
                 flipped_x[i - old] = fx;
             }
             occ.insert(x, y);
             let jx = to_unit(hash4(seed, i as u64, 6, 0));
             let jy = to_unit(hash4(seed, i as u64, 7, 0));
-            pts.push([super::in_stratum(x, jx, 1 << big_k), super::in_stratum(y, jy, 1 << big_k)]);
+            pts.push([
+                super::in_stratum(x, jx, 1 << big_k),
+                super::in_stratum(y, jy, 1 << big_k),
+            ]);
         }
         big_k += 1;
     }
@@ -164,14 +200,25 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let n = count(req.n)?;
-    let total = req.start.checked_add(req.n).filter(|&t| t <= MAX_POINTS).ok_or_else(|| {
-        Error::range("start + n", req.start as u128 + req.n as u128, format!("at most 2^24 = {MAX_POINTS} for pmj02"))
-    })?;
+    let total = req
+        .start
+        .checked_add(req.n)
+        .filter(|&t| t <= MAX_POINTS)
+        .ok_or_else(|| {
+            Error::range(
+                "start + n",
+                req.start as u128 + req.n as u128,
+                format!("at most 2^24 = {MAX_POINTS} for pmj02"),
+            )
+        })?;
     let mut data = allocate(req.n, req.d, req.memory_limit)?;
     let pairs = req.d.div_ceil(2);
     let seqs: Vec<Result<Vec<[f64; 2]>>> = {
         use rayon::prelude::*;
-        (0..pairs).into_par_iter().map(|p| pmj02(total as usize, hash2(req.seed, p as u64))).collect()
+        (0..pairs)
+            .into_par_iter()
+            .map(|p| pmj02(total as usize, hash2(req.seed, p as u64)))
+            .collect()
     };
     for (p, seq) in seqs.into_iter().enumerate() {
         let seq = seq?;

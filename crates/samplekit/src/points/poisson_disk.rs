@@ -140,7 +140,11 @@ impl Grid {
     #[inline]
     fn axis_dist(&self, j: usize, a: f64, b: f64) -> f64 {
         let dx = (a - b).abs();
-        if self.toroidal { dx.min(self.len[j] - dx) } else { dx }
+        if self.toroidal {
+            dx.min(self.len[j] - dx)
+        } else {
+            dx
+        }
     }
     /// The offsets in [-range, range]^d whose cells can hold a point within r of some point of
     /// the centre cell: the gap between the cells, h·√Σ max(|o_j| − 1, 0)², is below r.
@@ -290,7 +294,8 @@ impl Grid {
                     if contains(anti) || contains(anti + l) || contains(anti - l) {
                         0.5 * l
                     } else {
-                        self.axis_dist(j, lo[j], s[j]).max(self.axis_dist(j, hi[j], s[j]))
+                        self.axis_dist(j, lo[j], s[j])
+                            .max(self.axis_dist(j, hi[j], s[j]))
                     }
                 } else {
                     (s[j] - lo[j]).abs().max((hi[j] - s[j]).abs())
@@ -308,7 +313,15 @@ impl Grid {
 /// Unit-ball volume in d dimensions.
 fn ball_volume(d: usize, r: f64) -> f64 {
     let pi = std::f64::consts::PI;
-    let mut v = [1.0, 2.0, pi, 4.0 / 3.0 * pi, pi * pi / 2.0, 8.0 / 15.0 * pi * pi, pi * pi * pi / 6.0][d.min(6)];
+    let mut v = [
+        1.0,
+        2.0,
+        pi,
+        4.0 / 3.0 * pi,
+        pi * pi / 2.0,
+        8.0 / 15.0 * pi * pi,
+        pi * pi * pi / 6.0,
+    ][d.min(6)];
     v *= r.powi(d as i32);
     v
 }
@@ -329,7 +342,10 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
         return Err(Error::range("d", d, "1..=6 for poisson"));
     }
     if cfg.upper.len() != d {
-        return Err(Error::invalid("u_bounds", format!("has {} entries, l_bounds has {d}", cfg.upper.len())));
+        return Err(Error::invalid(
+            "u_bounds",
+            format!("has {} entries, l_bounds has {d}", cfg.upper.len()),
+        ));
     }
     let r = cfg.radius;
     if !(r.is_finite() && r > 0.0) {
@@ -337,7 +353,13 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
     }
     for j in 0..d {
         if !(cfg.lower[j].is_finite() && cfg.upper[j].is_finite() && cfg.lower[j] < cfg.upper[j]) {
-            return Err(Error::invalid("bounds", format!("axis {j}: l_bounds = {} must be below u_bounds = {}, both finite", cfg.lower[j], cfg.upper[j])));
+            return Err(Error::invalid(
+                "bounds",
+                format!(
+                    "axis {j}: l_bounds = {} must be below u_bounds = {}, both finite",
+                    cfg.lower[j], cfg.upper[j]
+                ),
+            ));
         }
     }
     if cfg.ncandidates == 0 || cfg.ncandidates > 10_000 {
@@ -345,13 +367,20 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
     }
     let len: Vec<f64> = (0..d).map(|j| cfg.upper[j] - cfg.lower[j]).collect();
     if cfg.toroidal && len.iter().any(|&l| r >= l / 2.0) {
-        return Err(Error::range("radius", r, "below half of every side of the domain when toroidal"));
+        return Err(Error::range(
+            "radius",
+            r,
+            "below half of every side of the domain when toroidal",
+        ));
     }
     let est = max_count(cfg);
     let cap = cfg.max_points.map_or(est, |m| est.min(m as f64));
     let needed = cap * d as f64 * 8.0 * 3.0; // points + grid links + working set
     if needed > cfg.memory_limit as f64 || !needed.is_finite() {
-        return Err(Error::MemoryLimit { needed: needed.min(u128::MAX as f64) as u128, limit: cfg.memory_limit });
+        return Err(Error::MemoryLimit {
+            needed: needed.min(u128::MAX as f64) as u128,
+            limit: cfg.memory_limit,
+        });
     }
     let target = cfg.max_points.unwrap_or(u64::MAX);
     if target == 0 {
@@ -359,12 +388,23 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
     }
     // Background grid.
     let base_h = if d <= 3 { r / (d as f64).sqrt() } else { r };
-    let dims: Vec<i64> = len.iter().map(|&l| ((l / base_h).ceil() as i64).max(1)).collect();
-    let h: Vec<f64> = if cfg.toroidal { (0..d).map(|j| len[j] / dims[j] as f64).collect() } else { vec![base_h; d] };
+    let dims: Vec<i64> = len
+        .iter()
+        .map(|&l| ((l / base_h).ceil() as i64).max(1))
+        .collect();
+    let h: Vec<f64> = if cfg.toroidal {
+        (0..d).map(|j| len[j] / dims[j] as f64).collect()
+    } else {
+        vec![base_h; d]
+    };
     let range = (0..d).map(|j| (r / h[j]).ceil() as i64).max().unwrap_or(1);
     let total_cells: f64 = dims.iter().map(|&g| g as f64).product();
     if total_cells >= 1.8e19 {
-        return Err(Error::range("radius", r, "large enough that the background grid has fewer than 2^64 cells"));
+        return Err(Error::range(
+            "radius",
+            r,
+            "large enough that the background grid has fewer than 2^64 cells",
+        ));
     }
     let dense = total_cells <= (1u64 << 24) as f64 || total_cells <= 4.0 * est;
     let mut grid = Grid {
@@ -380,7 +420,11 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
         dense: dense.then(|| vec![EMPTY; total_cells as usize]),
         sparse: HashMap::new(),
         offsets: Vec::new(),
-        xy: if d == 2 && dense { vec![[f64::NAN; 2]; total_cells as usize] } else { Vec::new() },
+        xy: if d == 2 && dense {
+            vec![[f64::NAN; 2]; total_cells as usize]
+        } else {
+            Vec::new()
+        },
         next: Vec::new(),
         pts: Vec::new(),
     };
@@ -463,8 +507,16 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
     // 2. Gap filling.
     if cfg.maximal && count(&grid) < target {
         let fill_h = if d <= 3 { base_h } else { r };
-        let fdims: Vec<i64> = if cfg.toroidal { dims.clone() } else { len.iter().map(|&l| ((l / fill_h).ceil() as i64).max(1)).collect() };
-        let fh: Vec<f64> = (0..d).map(|j| if cfg.toroidal { h[j] } else { fill_h }).collect();
+        let fdims: Vec<i64> = if cfg.toroidal {
+            dims.clone()
+        } else {
+            len.iter()
+                .map(|&l| ((l / fill_h).ceil() as i64).max(1))
+                .collect()
+        };
+        let fh: Vec<f64> = (0..d)
+            .map(|j| if cfg.toroidal { h[j] } else { fill_h })
+            .collect();
         // live cells as (lo, side) with side per axis = fh[j] / 2^level
         let mut live: Vec<f64> = Vec::new(); // lo coordinates, d per cell
         let mut c = vec![0i64; d];
@@ -500,7 +552,8 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
                 for j in 0..d {
                     let l = live[q * d + j];
                     let top = (l + side[j]).min(cfg.upper[j]);
-                    p[j] = (l + rng.unit() * (top - l)).min(cfg.upper[j] - f64::EPSILON * cfg.upper[j].abs().max(1.0));
+                    p[j] = (l + rng.unit() * (top - l))
+                        .min(cfg.upper[j] - f64::EPSILON * cfg.upper[j].abs().max(1.0));
                 }
                 if !grid.conflicts(&p) {
                     grid.insert(&p);
@@ -553,7 +606,11 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     cfg.max_points = Some(req.n);
     cfg.memory_limit = req.memory_limit;
     let data = poisson_disk(&cfg)?;
-    Ok(PointSet { n: data.len() / req.d, d: req.d, data })
+    Ok(PointSet {
+        n: data.len() / req.d,
+        d: req.d,
+        data,
+    })
 }
 
 /// Slow reference: dart throwing with a fixed number of consecutive failures before stopping
@@ -567,7 +624,13 @@ pub fn dart_throwing(d: usize, radius: f64, seed: u64, max_failures: u32) -> Vec
         for x in p.iter_mut() {
             *x = rng.unit();
         }
-        let ok = pts.chunks(d).all(|s| s.iter().zip(&p).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() >= radius * radius);
+        let ok = pts.chunks(d).all(|s| {
+            s.iter()
+                .zip(&p)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                >= radius * radius
+        });
         if ok {
             pts.extend_from_slice(&p);
             fails = 0;

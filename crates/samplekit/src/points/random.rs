@@ -14,8 +14,20 @@ pub fn sample(i: u64, j: usize, seed: u64) -> f64 {
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     count(req.n)?;
-    let data = generate_blocked(req.n, req.d, req.memory_limit, req.start, 8, |j| stream_key(req.seed, j as u64), |&key, _, first, buf| {
-        crate::simd::index_map(first, buf, |i| to_unit(stream_bits(key, i)));
-    })?;
-    Ok(PointSet { n: req.n as usize, d: req.d, data })
+    let data = generate_blocked(
+        req.n,
+        req.d,
+        req.memory_limit,
+        req.start,
+        8,
+        |j| stream_key(req.seed, j as u64),
+        |&key, _, first, buf| {
+            crate::simd::index_map(first, buf, |i| to_unit(stream_bits(key, i)));
+        },
+    )?;
+    Ok(PointSet {
+        n: req.n as usize,
+        d: req.d,
+        data,
+    })
 }

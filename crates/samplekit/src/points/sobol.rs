@@ -20,7 +20,9 @@
 
 use super::{scramble_option, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
-use crate::lowdiscrepancy::owen::{dimension_seed, lk_permute32, owen32, owen64, owen_exact32, owen_exact64};
+use crate::lowdiscrepancy::owen::{
+    dimension_seed, lk_permute32, owen32, owen64, owen_exact32, owen_exact64,
+};
 use crate::lowdiscrepancy::sobol_matrices::{columns32, columns64, SOBOL_MAX_DIM};
 use crate::lowdiscrepancy::Scramble;
 use crate::math::hash::hash3;
@@ -31,7 +33,13 @@ const SALT_LMS: u64 = 0x6c6d_73;
 const SALT_SHUFFLE: u64 = 0x7368_7566;
 
 /// The scramble kinds Sobol' accepts.
-pub const SCRAMBLES: &[Scramble] = &[Scramble::None, Scramble::Shift, Scramble::Lms, Scramble::Owen, Scramble::OwenExact];
+pub const SCRAMBLES: &[Scramble] = &[
+    Scramble::None,
+    Scramble::Shift,
+    Scramble::Lms,
+    Scramble::Owen,
+    Scramble::OwenExact,
+];
 
 /// A configured Sobol' generator: random access by (index, dimension).
 #[derive(Debug, Clone)]
@@ -41,28 +49,45 @@ pub struct Sobol {
     scramble: Scramble,
     gray: bool,
     shuffle: bool,
-    seed: u64,
     /// Columns per dimension (32 or 64 words each), already LMS-scrambled for `lms`.
     cols32: Vec<u32>,
     cols64: Vec<u64>,
     /// Per-dimension shift masks (shift, lms) or seeds (owen, owen-exact), left-aligned.
     dim_keys: Vec<u64>,
+    /// Index-shuffling seeds of the groups of 4 dimensions (`shuffle`).
+    group_keys: Vec<u64>,
 }
 
 impl Sobol {
     /// A generator for `d` dimensions. `bits` in 1..=64; `gray` selects Gray-code order.
-    pub fn new(d: usize, bits: u32, scramble: Scramble, seed: u64, gray: bool, shuffle: bool) -> Result<Self> {
+    pub fn new(
+        d: usize,
+        bits: u32,
+        scramble: Scramble,
+        seed: u64,
+        gray: bool,
+        shuffle: bool,
+    ) -> Result<Self> {
         if !(1..=64).contains(&bits) {
             return Err(Error::range("bits", bits, "1..=64"));
         }
         if !SCRAMBLES.contains(&scramble) {
-            return Err(Scramble::parse(scramble.name(), "pattern 'sobol'", SCRAMBLES).unwrap_err());
+            return Err(
+                Scramble::parse(scramble.name(), "pattern 'sobol'", SCRAMBLES).unwrap_err(),
+            );
         }
         if !shuffle && d > SOBOL_MAX_DIM {
-            return Err(Error::range("d", d, format!("1..={SOBOL_MAX_DIM} for sobol (Joe-Kuo tables); shuffle=true pads any d")));
+            return Err(Error::range(
+                "d",
+                d,
+                format!("1..={SOBOL_MAX_DIM} for sobol (Joe-Kuo tables); shuffle=true pads any d"),
+            ));
         }
         if shuffle && scramble == Scramble::Lms {
-            return Err(Error::invalid("scramble", "shuffle=true works with none, shift, owen and owen-exact, not lms"));
+            return Err(Error::invalid(
+                "scramble",
+                "shuffle=true works with none, shift, owen and owen-exact, not lms",
+            ));
         }
         let wide = bits > 32;
         let src_dims = if shuffle { d.min(4) } else { d };
@@ -82,13 +107,18 @@ impl Sobol {
             Scramble::Owen | Scramble::OwenExact => SALT_OWEN,
             _ => SALT_SHIFT,
         };
-        let dim_keys: Vec<u64> = (0..d as u64).map(|j| dimension_seed(seed, j, salt)).collect();
+        let dim_keys: Vec<u64> = (0..d as u64)
+            .map(|j| dimension_seed(seed, j, salt))
+            .collect();
         if scramble == Scramble::Lms {
             for j in 0..src_dims {
                 if wide {
                     lms_scramble(&mut cols64[j * 64..(j + 1) * 64], 64, seed, j as u64);
                 } else {
-                    let mut w: Vec<u64> = cols32[j * 32..(j + 1) * 32].iter().map(|&c| (c as u64) << 32).collect();
+                    let mut w: Vec<u64> = cols32[j * 32..(j + 1) * 32]
+                        .iter()
+                        .map(|&c| (c as u64) << 32)
+                        .collect();
                     lms_scramble(&mut w, 32, seed, j as u64);
                     for (k, c) in w.iter().enumerate() {
                         cols32[j * 32 + k] = (c >> 32) as u32;
@@ -96,7 +126,24 @@ impl Sobol {
                 }
             }
         }
-        Ok(Sobol { bits, wide, scramble, gray, shuffle, seed, cols32, cols64, dim_keys })
+        let group_keys = if shuffle {
+            (0..d.div_ceil(4) as u64)
+                .map(|g| dimension_seed(seed, g, SALT_SHUFFLE))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        Ok(Sobol {
+            bits,
+            wide,
+            scramble,
+            gray,
+            shuffle,
+            cols32,
+            cols64,
+            dim_keys,
+            group_keys,
+        })
     }
 
     /// The number of dimensions.
@@ -109,8 +156,12 @@ impl Sobol {
     fn source(&self, i: u64, j: usize) -> (u64, usize) {
         let idx = if self.gray { i ^ (i >> 1) } else { i };
         if self.shuffle {
-            let g = dimension_seed(self.seed, (j / 4) as u64, SALT_SHUFFLE);
-            let s = if self.wide { owen64(idx, g) } else { owen32(idx as u32, g as u32) as u64 };
+            let g = self.group_keys[j / 4];
+            let s = if self.wide {
+                owen64(idx, g)
+            } else {
+                owen32(idx as u32, g as u32) as u64
+            };
             (s, j % 4)
         } else {
             (idx, j)
@@ -119,7 +170,9 @@ impl Sobol {
 
     #[inline]
     fn xor32(&self, src: usize, mut idx: u64) -> u32 {
-        let cols: &[u32; 32] = self.cols32[src * 32..src * 32 + 32].try_into().expect("32 columns");
+        let cols: &[u32; 32] = self.cols32[src * 32..src * 32 + 32]
+            .try_into()
+            .expect("32 columns");
         let mut x = 0u32;
         idx &= 0xffff_ffff;
         while idx != 0 {
@@ -131,7 +184,9 @@ impl Sobol {
 
     #[inline]
     fn xor64(&self, src: usize, mut idx: u64) -> u64 {
-        let cols: &[u64; 64] = self.cols64[src * 64..src * 64 + 64].try_into().expect("64 columns");
+        let cols: &[u64; 64] = self.cols64[src * 64..src * 64 + 64]
+            .try_into()
+            .expect("64 columns");
         let mut x = 0u64;
         while idx != 0 {
             x ^= cols[idx.trailing_zeros() as usize];
@@ -189,23 +244,37 @@ impl Sobol {
     pub(crate) fn fill_uninit(&self, out: &mut [std::mem::MaybeUninit<f64>], start: u64) {
         let d = self.dims();
         if self.shuffle {
-            super::fill_blocked(out, d, start, 1, |_| (), |_, j, first, buf| {
-                for (r, v) in buf.iter_mut().enumerate() {
-                    *v = self.sample(first + r as u64, j);
-                }
-            });
+            super::fill_blocked(
+                out,
+                d,
+                start,
+                1,
+                |_| (),
+                |_, j, first, buf| {
+                    for (r, v) in buf.iter_mut().enumerate() {
+                        *v = self.sample(first + r as u64, j);
+                    }
+                },
+            );
             return;
         }
         if self.wide {
-            super::fill_blocked(out, d, start, 8 << 10, |j| low_table(&self.cols64[j * 64..j * 64 + 10]), |low, j, first, buf| {
-                self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
-                    let hi = self.xor64(j, hi_idx);
-                    for (k, v) in buf[r0..r0 + len].iter_mut().enumerate() {
-                        let t = self.low_index(first + (r0 + k) as u64, t0 + k as u64);
-                        *v = to_f64(truncate(self.scramble64(hi ^ low[t], j), self.bits));
-                    }
-                });
-            });
+            super::fill_blocked(
+                out,
+                d,
+                start,
+                8 << 10,
+                |j| low_table(&self.cols64[j * 64..j * 64 + 10]),
+                |low, j, first, buf| {
+                    self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
+                        let hi = self.xor64(j, hi_idx);
+                        for (k, v) in buf[r0..r0 + len].iter_mut().enumerate() {
+                            let t = self.low_index(first + (r0 + k) as u64, t0 + k as u64);
+                            *v = to_f64(truncate(self.scramble64(hi ^ low[t], j), self.bits));
+                        }
+                    });
+                },
+            );
             return;
         }
         let shift = 32 - self.bits;
@@ -214,28 +283,54 @@ impl Sobol {
         // linear over xor, the tables are stored reversed and the kernel saves one reversal.
         let reversed = self.scramble == Scramble::Owen;
         let make = |j: usize| -> Vec<u32> {
-            let cols: Vec<u64> = self.cols32[j * 32..j * 32 + 10].iter().map(|&c| c as u64).collect();
-            low_table(&cols).into_iter().map(|x| if reversed { (x as u32).reverse_bits() } else { x as u32 }).collect()
+            let cols: Vec<u64> = self.cols32[j * 32..j * 32 + 10]
+                .iter()
+                .map(|&c| c as u64)
+                .collect();
+            low_table(&cols)
+                .into_iter()
+                .map(|x| {
+                    if reversed {
+                        (x as u32).reverse_bits()
+                    } else {
+                        x as u32
+                    }
+                })
+                .collect()
         };
         // One kernel per scramble kind, so the hot loop has no branch on the kind.
         macro_rules! kernel {
             ($f:expr) => {
-                super::fill_blocked(out, d, start, 4 << 10, make, |low: &Vec<u32>, j, first, buf| {
-                    let f = $f(j);
-                    self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
-                        let hi = self.xor32(j, hi_idx);
-                        let hi = if reversed { hi.reverse_bits() } else { hi };
-                        let dst = &mut buf[r0..r0 + len];
-                        if self.gray {
-                            for (k, v) in dst.iter_mut().enumerate() {
-                                let t = self.low_index(first + (r0 + k) as u64, t0 + k as u64);
-                                *v = (f(hi ^ low[t]) >> shift) as f64 * scale;
+                super::fill_blocked(
+                    out,
+                    d,
+                    start,
+                    4 << 10,
+                    make,
+                    |low: &Vec<u32>, j, first, buf| {
+                        let f = $f(j);
+                        self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
+                            let hi = self.xor32(j, hi_idx);
+                            let hi = if reversed { hi.reverse_bits() } else { hi };
+                            let dst = &mut buf[r0..r0 + len];
+                            if self.gray {
+                                for (k, v) in dst.iter_mut().enumerate() {
+                                    let t = self.low_index(first + (r0 + k) as u64, t0 + k as u64);
+                                    *v = (f(hi ^ low[t]) >> shift) as f64 * scale;
+                                }
+                            } else {
+                                crate::simd::xor_map(
+                                    hi,
+                                    &low[t0 as usize..t0 as usize + len],
+                                    dst,
+                                    &f,
+                                    shift,
+                                    scale,
+                                );
                             }
-                        } else {
-                            crate::simd::xor_map(hi, &low[t0 as usize..t0 as usize + len], dst, &f, shift, scale);
-                        }
-                    });
-                })
+                        });
+                    },
+                )
             };
         }
         let keys = &self.dim_keys;
@@ -308,7 +403,8 @@ fn truncate(x: u64, bits: u32) -> u64 {
 /// ⌊x / 2^11⌋ · 2^-53.
 #[inline]
 pub fn to_f64(x: u64) -> f64 {
-    ((x >> 32) as u32) as f64 * (1.0 / 4_294_967_296.0) + (((x >> 11) as u32) & 0x1f_ffff) as f64 * (1.0 / (1u64 << 53) as f64)
+    ((x >> 32) as u32) as f64 * (1.0 / 4_294_967_296.0)
+        + (((x >> 11) as u32) & 0x1f_ffff) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 /// Multiplies the W-bit columns (left-aligned in u64) by a random lower-triangular matrix with
@@ -353,8 +449,14 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
         }
     }
     let gen = Sobol::new(req.d, bits, scramble, req.seed, gray, shuffle)?;
-    let data = super::allocate_filled(req.n, req.d, req.memory_limit, |out| gen.fill_uninit(out, req.start))?;
-    Ok(PointSet { n: req.n as usize, d: req.d, data })
+    let data = super::allocate_filled(req.n, req.d, req.memory_limit, |out| {
+        gen.fill_uninit(out, req.start)
+    })?;
+    Ok(PointSet {
+        n: req.n as usize,
+        d: req.d,
+        data,
+    })
 }
 
 #[cfg(test)]
@@ -370,7 +472,11 @@ mod tests {
                 g.fill(&mut out, 1234);
                 for i in (0..n).step_by(13) {
                     for j in 0..5 {
-                        assert_eq!(out[i * 5 + j], g.sample(1234 + i as u64, j), "{scr:?} bits={bits} i={i} j={j}");
+                        assert_eq!(
+                            out[i * 5 + j],
+                            g.sample(1234 + i as u64, j),
+                            "{scr:?} bits={bits} i={i} j={j}"
+                        );
                     }
                 }
             }
@@ -395,7 +501,15 @@ mod tests {
             assert_ne!(cols, &columns64(j)[..]);
             for m in [8u32, 20, 64] {
                 // rows = top m digits of each of the first m columns
-                let mut rows: Vec<u64> = (0..m as usize).map(|k| if m == 64 { cols[k] } else { cols[k] >> (64 - m) }).collect();
+                let mut rows: Vec<u64> = (0..m as usize)
+                    .map(|k| {
+                        if m == 64 {
+                            cols[k]
+                        } else {
+                            cols[k] >> (64 - m)
+                        }
+                    })
+                    .collect();
                 let mut rank = 0;
                 for bit in (0..m).rev() {
                     if let Some(p) = (rank..rows.len()).find(|&r| rows[r] >> bit & 1 == 1) {

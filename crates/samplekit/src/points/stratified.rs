@@ -44,14 +44,27 @@ fn root_error(n: u64, p: usize) -> Error {
 fn strata(req: &GenerateRequest, dims: usize) -> Result<Vec<u64>> {
     if let Some(s) = req.options.int_list("strata") {
         if s.len() != dims {
-            return Err(Error::invalid("strata", format!("has {} entries; it needs one per axis ({dims})", s.len())));
+            return Err(Error::invalid(
+                "strata",
+                format!("has {} entries; it needs one per axis ({dims})", s.len()),
+            ));
         }
         if let Some(bad) = s.iter().find(|&&x| x < 1) {
             return Err(Error::range("strata entry", bad, "at least 1"));
         }
         let prod = s.iter().try_fold(1u64, |a, &x| a.checked_mul(x as u64));
         if prod != Some(req.n) {
-            return Err(Error::invalid("strata", format!("product {} differs from n = {}", s.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("x"), req.n)));
+            return Err(Error::invalid(
+                "strata",
+                format!(
+                    "product {} differs from n = {}",
+                    s.iter()
+                        .map(|x| x.to_string())
+                        .collect::<Vec<_>>()
+                        .join("x"),
+                    req.n
+                ),
+            ));
         }
         return Ok(s.iter().map(|&x| x as u64).collect());
     }
@@ -64,7 +77,11 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let jitter = req.options.bool_or("jitter", true);
     let padding = req.options.int_or("padding", 0);
     if padding < 0 || padding as usize > req.d {
-        return Err(Error::range("padding", padding, format!("0..={} (0: no padding)", req.d)));
+        return Err(Error::range(
+            "padding",
+            padding,
+            format!("0..={} (0: no padding)", req.d),
+        ));
     }
     // blocks: (first axis, number of axes, strata per axis)
     let mut blocks: Vec<(usize, Vec<u64>)> = Vec::new();
@@ -101,10 +118,22 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let mut data = allocate(n, req.d, req.memory_limit)?;
     fill_rows(&mut data, req.d, 0, |i, j| {
         let (b, s, place) = axis[j];
-        let cell = if padded { permute(i, n, hash2(seed, b as u64 + 0x5374_7261)) } else { i };
+        let cell = if padded {
+            permute(i, n, hash2(seed, b as u64 + 0x5374_7261))
+        } else {
+            i
+        };
         let c = (cell / place) % s;
-        let u = if jitter { uniform(seed, j as u64, i) } else { 0.5 };
+        let u = if jitter {
+            uniform(seed, j as u64, i)
+        } else {
+            0.5
+        };
         in_stratum(c, u, s)
     });
-    Ok(PointSet { n: n as usize, d: req.d, data })
+    Ok(PointSet {
+        n: n as usize,
+        d: req.d,
+        data,
+    })
 }
