@@ -18,11 +18,14 @@
 //! for d ≥ 4 (3^d neighbour cells instead of (2⌈√d⌉+1)^d), stored densely when that is small
 //! and in a hash map otherwise, so memory stays O(n). `toroidal` wraps distances around the
 //! domain. The points come in insertion order; a count limit stops early (the first n points
-//! of the same run). Deterministic for a seed; single-threaded.
+//! of the same run). Bridson and the darts are sequential; the coverage tests of the cells run
+//! in parallel and keep their order, so the result is the same for a seed on any number of
+//! threads. Cost: about 5 µs per point in 2D here (Bridson's 30 candidates per point dominate).
 
 use super::{count, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
 use crate::math::hash::{hash2, mix64, to_unit};
+use rayon::prelude::*;
 use std::collections::HashMap;
 
 /// The configuration of a Poisson disk run.
@@ -79,57 +82,115 @@ impl Rng {
 
 const EMPTY: u32 = u32::MAX;
 
-struct Grid {
-    d: usize,
-    lower: Vec<f64>,
-    len: Vec<f64>,
-    h: Vec<f64>,
-    inv_h: Vec<f64>,
-    dims: Vec<i64>,
+/// The background grid, generic over the dimension so every loop over coordinates unrolls.
+struct Grid<const D: usize> {
+    lower: [f64; D],
+    upper: [f64; D],
+    len: [f64; D],
+    inv_h: [f64; D],
+    dims: [i64; D],
+    strides: [i64; D],
     range: i64,
     r2: f64,
     toroidal: bool,
+    /// Dense grids: the head of each cell's list of points (EMPTY when none).
     dense: Option<Vec<u32>>,
     sparse: HashMap<u64, u32>,
-    /// Neighbour offsets that can hold a point within r of the centre cell, with their linear
-    /// (dense-index) offsets.
-    offsets: Vec<([i64; 6], i64)>,
-    /// 2D dense grids: the coordinates of each cell's point (NaN when empty), so the
-    /// neighbour test is branch-free.
-    xy: Vec<[f64; 2]>,
+    /// Dense grids whose cells hold at most one point (d ≤ 3): that point's coordinates, NaN
+    /// when the cell is empty, so neighbour tests need no branch on emptiness.
+    coords: Vec<[f64; D]>,
+    /// Neighbour offsets that can hold a point within r of the centre cell, nearest first,
+    /// with their linear (dense-index) offsets.
+    offsets: Vec<([i64; D], i64)>,
     next: Vec<u32>,
-    pts: Vec<f64>,
+    pts: Vec<[f64; D]>,
 }
 
-impl Grid {
-    fn key(&self, c: &[i64]) -> u64 {
-        let mut k = 0u64;
-        for j in 0..self.d {
-            k = k * self.dims[j] as u64 + c[j] as u64;
+impl<const D: usize> Grid<D> {
+    fn new(cfg: &PoissonConfig, h: [f64; D], dims: [i64; D], dense: bool, single: bool) -> Self {
+        let mut strides = [1i64; D];
+        for j in (0..D.saturating_sub(1)).rev() {
+            strides[j] = strides[j + 1] * dims[j + 1];
         }
-        k
-    }
-    fn cell_of(&self, p: &[f64], c: &mut [i64]) {
-        for j in 0..self.d {
-            // points lie in the domain, so the offset is ≥ 0 and truncation is the floor
-            let v = ((p[j] - self.lower[j]) * self.inv_h[j]) as i64;
-            c[j] = v.clamp(0, self.dims[j] - 1);
+        let cells: i64 = dims.iter().product();
+        let r = cfg.radius;
+        let range = (0..D).map(|j| (r / h[j]).ceil() as i64).max().unwrap_or(1);
+        let mut g = Grid {
+            lower: std::array::from_fn(|j| cfg.lower[j]),
+            upper: std::array::from_fn(|j| cfg.upper[j]),
+            len: std::array::from_fn(|j| cfg.upper[j] - cfg.lower[j]),
+            inv_h: std::array::from_fn(|j| 1.0 / h[j]),
+            dims,
+            strides,
+            range,
+            r2: r * r,
+            toroidal: cfg.toroidal,
+            dense: dense.then(|| vec![EMPTY; cells as usize]),
+            sparse: HashMap::new(),
+            coords: if dense && single {
+                vec![[f64::NAN; D]; cells as usize]
+            } else {
+                Vec::new()
+            },
+            offsets: Vec::new(),
+            next: Vec::new(),
+            pts: Vec::new(),
+        };
+        // Offsets o with a gap h·√Σ max(|o_j| − 1, 0)² below r between the cells.
+        let mut all: Vec<(f64, [i64; D], i64)> = Vec::new();
+        let mut off = [-range; D];
+        'odometer: loop {
+            let mut gap2 = 0.0;
+            let mut lin = 0i64;
+            for j in 0..D {
+                let gj = (off[j].abs() - 1).max(0) as f64 * h[j];
+                gap2 += gj * gj;
+                lin += off[j] * strides[j];
+            }
+            if gap2 < g.r2 {
+                all.push((gap2, off, lin));
+            }
+            for j in 0..D {
+                off[j] += 1;
+                if off[j] <= range {
+                    continue 'odometer;
+                }
+                off[j] = -range;
+            }
+            break;
         }
+        all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
+        g.offsets = all.into_iter().map(|(_, o, l)| (o, l)).collect();
+        g
     }
+
+    #[inline]
+    fn cell_of(&self, p: &[f64; D]) -> [i64; D] {
+        // points lie in the domain, so the offset is ≥ 0 and truncation is the floor
+        std::array::from_fn(|j| {
+            (((p[j] - self.lower[j]) * self.inv_h[j]) as i64).clamp(0, self.dims[j] - 1)
+        })
+    }
+
+    #[inline]
+    fn key(&self, c: &[i64; D]) -> u64 {
+        (0..D).map(|j| c[j] * self.strides[j]).sum::<i64>() as u64
+    }
+
+    #[inline]
     fn head(&self, key: u64) -> u32 {
         match &self.dense {
             Some(v) => v[key as usize],
             None => *self.sparse.get(&key).unwrap_or(&EMPTY),
         }
     }
-    fn insert(&mut self, p: &[f64]) {
-        let idx = (self.pts.len() / self.d) as u32;
-        self.pts.extend_from_slice(p);
-        let mut c = [0i64; 6];
-        self.cell_of(p, &mut c[..self.d]);
-        let key = self.key(&c[..self.d]);
-        if !self.xy.is_empty() {
-            self.xy[key as usize] = [p[0], p[1]];
+
+    fn insert(&mut self, p: [f64; D]) {
+        let idx = self.pts.len() as u32;
+        self.pts.push(p);
+        let key = self.key(&self.cell_of(&p));
+        if !self.coords.is_empty() {
+            self.coords[key as usize] = p;
         }
         let old = match &mut self.dense {
             Some(v) => std::mem::replace(&mut v[key as usize], idx),
@@ -137,6 +198,53 @@ impl Grid {
         };
         self.next.push(old);
     }
+
+    /// Whether `f` holds for some sample in the neighbour cells of p's cell.
+    #[inline]
+    fn any_near(&self, p: &[f64; D], mut f: impl FnMut(&[f64; D]) -> bool) -> bool {
+        let c = self.cell_of(p);
+        let interior = (0..D).all(|j| c[j] >= self.range && c[j] + self.range < self.dims[j]);
+        if interior && !self.coords.is_empty() {
+            let base = self.key(&c) as i64;
+            // an empty cell holds NaN, for which every comparison in `f` is false
+            return self
+                .offsets
+                .iter()
+                .any(|&(_, lin)| f(&self.coords[(base + lin) as usize]));
+        }
+        let visit = |key: u64, f: &mut dyn FnMut(&[f64; D]) -> bool| {
+            let mut q = self.head(key);
+            while q != EMPTY {
+                if f(&self.pts[q as usize]) {
+                    return true;
+                }
+                q = self.next[q as usize];
+            }
+            false
+        };
+        if interior {
+            let base = self.key(&c) as i64;
+            return self
+                .offsets
+                .iter()
+                .any(|&(_, lin)| visit((base + lin) as u64, &mut f));
+        }
+        self.offsets.iter().any(|(off, _)| {
+            let mut nc = [0i64; D];
+            for j in 0..D {
+                let v = c[j] + off[j];
+                nc[j] = if self.toroidal {
+                    v.rem_euclid(self.dims[j])
+                } else if v < 0 || v >= self.dims[j] {
+                    return false;
+                } else {
+                    v
+                };
+            }
+            visit(self.key(&nc), &mut f)
+        })
+    }
+
     #[inline]
     fn axis_dist(&self, j: usize, a: f64, b: f64) -> f64 {
         let dx = (a - b).abs();
@@ -146,164 +254,53 @@ impl Grid {
             dx
         }
     }
-    /// The offsets in [-range, range]^d whose cells can hold a point within r of some point of
-    /// the centre cell: the gap between the cells, h·√Σ max(|o_j| − 1, 0)², is below r.
-    fn build_offsets(&mut self) {
-        let d = self.d;
-        let mut off = [-self.range; 6];
-        let mut out = Vec::new();
-        loop {
-            let mut gap2 = 0.0;
-            let mut lin = 0i64;
-            let mut stride = 1i64;
-            for j in (0..d).rev() {
-                let g = (off[j].abs() - 1).max(0) as f64 * self.h[j];
-                gap2 += g * g;
-                lin += off[j] * stride;
-                stride *= self.dims[j];
-            }
-            if gap2 < self.r2 {
-                out.push((gap2, off, lin));
-            }
-            let mut j = 0;
-            loop {
-                if j == d {
-                    // nearest cells first: a conflict or a covering point is usually found in
-                    // the first few cells
-                    out.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
-                    self.offsets = out.into_iter().map(|(_, o, l)| (o, l)).collect();
-                    return;
-                }
-                off[j] += 1;
-                if off[j] <= self.range {
-                    break;
-                }
-                off[j] = -self.range;
-                j += 1;
-            }
-        }
-    }
-    /// Calls `f(sample)` for every sample in the neighbour cells of p's cell; stops when f
-    /// returns true, and returns whether it did.
+
+    /// Whether a sample lies closer than r to p.
     #[inline]
-    fn any_near(&self, p: &[f64], mut f: impl FnMut(&[f64]) -> bool) -> bool {
-        let d = self.d;
-        let mut c = [0i64; 6];
-        self.cell_of(p, &mut c[..d]);
-        let interior = (0..d).all(|j| c[j] >= self.range && c[j] + self.range < self.dims[j]);
-        if let (true, Some(cells)) = (interior, &self.dense) {
-            let base = self.key(&c[..d]) as i64;
-            for &(_, lin) in &self.offsets {
-                let mut q = cells[(base + lin) as usize];
-                while q != EMPTY {
-                    let s = &self.pts[q as usize * d..q as usize * d + d];
-                    if f(s) {
-                        return true;
-                    }
-                    q = self.next[q as usize];
-                }
-            }
-            return false;
-        }
-        let mut nc = [0i64; 6];
-        for (off, _) in &self.offsets {
-            let mut ok = true;
-            for j in 0..d {
-                let mut v = c[j] + off[j];
-                if self.toroidal {
-                    v = v.rem_euclid(self.dims[j]);
-                } else if v < 0 || v >= self.dims[j] {
-                    ok = false;
-                    break;
-                }
-                nc[j] = v;
-            }
-            if ok {
-                let mut q = self.head(self.key(&nc[..d]));
-                while q != EMPTY {
-                    let s = &self.pts[q as usize * d..q as usize * d + d];
-                    if f(s) {
-                        return true;
-                    }
-                    q = self.next[q as usize];
-                }
-            }
-        }
-        false
-    }
-    fn conflicts(&self, p: &[f64]) -> bool {
+    fn conflicts(&self, p: &[f64; D]) -> bool {
         let r2 = self.r2;
-        if !self.toroidal && !self.xy.is_empty() {
-            let (x, y) = (p[0], p[1]);
-            let cx = ((x - self.lower[0]) * self.inv_h[0]) as i64;
-            let cy = ((y - self.lower[1]) * self.inv_h[1]) as i64;
-            let (rg, gx, gy) = (self.range, self.dims[0], self.dims[1]);
-            if cx >= rg && cy >= rg && cx + rg < gx && cy + rg < gy {
-                let base = (cx * gy + cy) as usize;
-                for &(_, lin) in &self.offsets {
-                    let s = self.xy[(base as i64 + lin) as usize];
-                    let (dx, dy) = (s[0] - x, s[1] - y);
-                    if dx * dx + dy * dy < r2 {
-                        return true; // NaN (empty cell) compares false
-                    }
-                }
-                return false;
-            }
+        if self.toroidal {
+            self.any_near(p, |s| {
+                (0..D)
+                    .map(|j| self.axis_dist(j, p[j], s[j]).powi(2))
+                    .sum::<f64>()
+                    < r2
+            })
+        } else {
+            self.any_near(p, |s| {
+                (0..D).map(|j| (p[j] - s[j]) * (p[j] - s[j])).sum::<f64>() < r2
+            })
         }
-        self.any_near(p, |s| {
-            let mut d2 = 0.0;
-            for j in 0..self.d {
-                let dx = self.axis_dist(j, p[j], s[j]);
-                d2 += dx * dx;
-            }
-            d2 < r2
-        })
     }
-    /// Whether the box [lo, hi] lies entirely within distance r of one sample.
-    fn covered(&self, lo: &[f64], hi: &[f64]) -> bool {
-        let d = self.d;
-        if !self.toroidal && !self.xy.is_empty() {
-            let cx = ((0.5 * (lo[0] + hi[0]) - self.lower[0]) * self.inv_h[0]) as i64;
-            let cy = ((0.5 * (lo[1] + hi[1]) - self.lower[1]) * self.inv_h[1]) as i64;
-            let (rg, gx, gy) = (self.range, self.dims[0], self.dims[1]);
-            if cx >= rg && cy >= rg && cx + rg < gx && cy + rg < gy {
-                let base = cx * gy + cy;
-                for &(_, lin) in &self.offsets {
-                    let s = self.xy[(base + lin) as usize];
-                    let fx = (s[0] - lo[0]).abs().max((hi[0] - s[0]).abs());
-                    let fy = (s[1] - lo[1]).abs().max((hi[1] - s[1]).abs());
-                    if fx * fx + fy * fy <= self.r2 {
-                        return true; // NaN (empty cell) compares false
-                    }
-                }
-                return false;
-            }
-        }
-        let mut centre = [0.0f64; 6];
-        for j in 0..d {
-            centre[j] = 0.5 * (lo[j] + hi[j]);
-        }
+
+    /// Whether the box [lo, hi] lies entirely within distance r of one sample: its farthest
+    /// point from the sample (per axis the farther end, or half the period when toroidal and
+    /// the antipode is inside) is within r.
+    #[inline]
+    fn covered(&self, lo: &[f64; D], hi: &[f64; D]) -> bool {
+        let centre: [f64; D] = std::array::from_fn(|j| 0.5 * (lo[j] + hi[j]));
         let r2 = self.r2;
-        self.any_near(&centre[..d], |s| {
+        if !self.toroidal {
+            return self.any_near(&centre, |s| {
+                (0..D)
+                    .map(|j| (s[j] - lo[j]).abs().max((hi[j] - s[j]).abs()).powi(2))
+                    .sum::<f64>()
+                    <= r2
+            });
+        }
+        self.any_near(&centre, |s| {
             let mut d2 = 0.0;
-            for j in 0..d {
-                let far = if self.toroidal {
-                    let l = self.len[j];
-                    let anti = (s[j] + 0.5 * l - self.lower[j]).rem_euclid(l) + self.lower[j];
-                    let contains = |x: f64| lo[j] <= x && x <= hi[j];
-                    if contains(anti) || contains(anti + l) || contains(anti - l) {
-                        0.5 * l
-                    } else {
-                        self.axis_dist(j, lo[j], s[j])
-                            .max(self.axis_dist(j, hi[j], s[j]))
-                    }
+            for j in 0..D {
+                let l = self.len[j];
+                let anti = (s[j] + 0.5 * l - self.lower[j]).rem_euclid(l) + self.lower[j];
+                let inside = |x: f64| lo[j] <= x && x <= hi[j];
+                let far = if inside(anti) || inside(anti + l) || inside(anti - l) {
+                    0.5 * l
                 } else {
-                    (s[j] - lo[j]).abs().max((hi[j] - s[j]).abs())
+                    self.axis_dist(j, lo[j], s[j])
+                        .max(self.axis_dist(j, hi[j], s[j]))
                 };
                 d2 += far * far;
-                if d2 > r2 {
-                    return false;
-                }
             }
             d2 <= r2
         })
@@ -382,120 +379,124 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
             limit: cfg.memory_limit,
         });
     }
-    let target = cfg.max_points.unwrap_or(u64::MAX);
-    if target == 0 {
-        return Ok(Vec::new());
-    }
-    // Background grid.
     let base_h = if d <= 3 { r / (d as f64).sqrt() } else { r };
-    let dims: Vec<i64> = len
-        .iter()
-        .map(|&l| ((l / base_h).ceil() as i64).max(1))
-        .collect();
-    let h: Vec<f64> = if cfg.toroidal {
-        (0..d).map(|j| len[j] / dims[j] as f64).collect()
-    } else {
-        vec![base_h; d]
-    };
-    let range = (0..d).map(|j| (r / h[j]).ceil() as i64).max().unwrap_or(1);
-    let total_cells: f64 = dims.iter().map(|&g| g as f64).product();
-    if total_cells >= 1.8e19 {
+    let cells: f64 = len.iter().map(|l| (l / base_h).ceil().max(1.0)).product();
+    if cells >= 9.0e18 {
         return Err(Error::range(
             "radius",
             r,
-            "large enough that the background grid has fewer than 2^64 cells",
+            "large enough that the background grid has fewer than 2^63 cells",
         ));
     }
-    let dense = total_cells <= (1u64 << 24) as f64 || total_cells <= 4.0 * est;
-    let mut grid = Grid {
-        d,
-        lower: cfg.lower.clone(),
-        len: len.clone(),
-        h: h.clone(),
-        inv_h: h.iter().map(|x| 1.0 / x).collect(),
-        dims: dims.clone(),
-        range,
-        r2: r * r,
-        toroidal: cfg.toroidal,
-        dense: dense.then(|| vec![EMPTY; total_cells as usize]),
-        sparse: HashMap::new(),
-        offsets: Vec::new(),
-        xy: if d == 2 && dense {
-            vec![[f64::NAN; 2]; total_cells as usize]
-        } else {
-            Vec::new()
-        },
-        next: Vec::new(),
-        pts: Vec::new(),
+    let pts = match d {
+        1 => flatten(sample::<1>(cfg, est)),
+        2 => flatten(sample::<2>(cfg, est)),
+        3 => flatten(sample::<3>(cfg, est)),
+        4 => flatten(sample::<4>(cfg, est)),
+        5 => flatten(sample::<5>(cfg, est)),
+        _ => flatten(sample::<6>(cfg, est)),
     };
-    grid.build_offsets();
+    Ok(pts)
+}
+
+fn flatten<const D: usize>(pts: Vec<[f64; D]>) -> Vec<f64> {
+    pts.into_iter().flatten().collect()
+}
+
+/// A uniform random unit vector (by rejection from the square in 2D, a normalised Gaussian
+/// otherwise).
+#[inline]
+fn direction<const D: usize>(rng: &mut Rng) -> [f64; D] {
+    if D == 2 {
+        loop {
+            let (x, y) = (2.0 * rng.unit() - 1.0, 2.0 * rng.unit() - 1.0);
+            let q = x * x + y * y;
+            if q <= 1.0 && q > 1e-12 {
+                let s = 1.0 / q.sqrt();
+                return std::array::from_fn(|j| if j == 0 { x * s } else { y * s });
+            }
+        }
+    }
+    let v: [f64; D] = std::array::from_fn(|_| rng.normal());
+    let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300);
+    v.map(|x| x / norm)
+}
+
+/// Bridson, then gap filling (see the module docs), for an already validated configuration.
+fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
+    let r = cfg.radius;
+    let target = cfg.max_points.unwrap_or(u64::MAX);
+    if target == 0 {
+        return Vec::new();
+    }
+    let len: [f64; D] = std::array::from_fn(|j| cfg.upper[j] - cfg.lower[j]);
+    // Background grid: side r/√d (one point per cell) for d ≤ 3, r for d ≥ 4; toroidal grids
+    // shrink the side so the cells tile the period exactly.
+    let base_h = if D <= 3 { r / (D as f64).sqrt() } else { r };
+    let dims: [i64; D] = std::array::from_fn(|j| ((len[j] / base_h).ceil() as i64).max(1));
+    let h: [f64; D] = std::array::from_fn(|j| {
+        if cfg.toroidal {
+            len[j] / dims[j] as f64
+        } else {
+            base_h
+        }
+    });
+    let total_cells: f64 = dims.iter().map(|&g| g as f64).product();
+    let dense = total_cells <= (1u64 << 24) as f64 || total_cells <= 4.0 * est;
+    let mut grid = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
     let mut rng = Rng(hash2(cfg.seed, 0x706f_6973));
-    let count = |g: &Grid| (g.pts.len() / d) as u64;
+    let count = |g: &Grid<D>| g.pts.len() as u64;
 
     // 1. Bridson.
-    let mut p = vec![0.0; d];
-    for j in 0..d {
-        p[j] = cfg.lower[j] + rng.unit() * len[j];
-    }
-    grid.insert(&p);
+    let first: [f64; D] = std::array::from_fn(|j| cfg.lower[j] + rng.unit() * len[j]);
+    grid.insert(first);
     let mut active: Vec<u32> = vec![0];
-    let mut cand = vec![0.0; d];
-    'bridson: while !active.is_empty() && count(&grid) < target {
-        let a = (crate::math::hash::below(rng.next(), active.len() as u64)) as usize;
-        let mut centre = [0.0f64; 6];
-        centre[..d].copy_from_slice(&grid.pts[active[a] as usize * d..active[a] as usize * d + d]);
+    let shell = (1u64 << D) as f64 - 1.0;
+    while !active.is_empty() && count(&grid) < target {
+        let a = crate::math::hash::below(rng.next(), active.len() as u64) as usize;
+        let centre = grid.pts[active[a] as usize];
         let mut found = false;
         for _ in 0..cfg.ncandidates {
-            // a uniform direction (by angle in 2D, normalised Gaussian otherwise) and a radius
-            // uniform in the annulus volume: ρ^d uniform in [r^d, (2r)^d]
-            let mut norm;
-            if d == 2 {
-                // uniform direction by rejection from the square (acceptance π/4), no trig
-                loop {
+            // offset = direction · ρ, with ρ uniform in the annulus volume: ρ^d uniform in
+            // [r^d, (2r)^d] (2D: one square root for both the direction and ρ)
+            let step: [f64; D] = if D == 2 && !cfg.surface {
+                let (x, y, q) = loop {
                     let (x, y) = (2.0 * rng.unit() - 1.0, 2.0 * rng.unit() - 1.0);
                     let q = x * x + y * y;
                     if q <= 1.0 && q > 1e-12 {
-                        norm = q.sqrt();
-                        cand[0] = x;
-                        cand[1] = y;
-                        break;
+                        break (x, y, q);
                     }
-                }
+                };
+                let s = r * ((1.0 + 3.0 * rng.unit()) / q).sqrt();
+                std::array::from_fn(|j| if j == 0 { x * s } else { y * s })
             } else {
-                norm = 0.0;
-                for c in cand.iter_mut() {
-                    *c = rng.normal();
-                    norm += *c * *c;
-                }
-                norm = norm.sqrt().max(1e-300);
-            }
-            let rho = if cfg.surface {
-                r * (1.0 + 1e-12)
-            } else if d == 2 {
-                r * (1.0 + 3.0 * rng.unit()).sqrt()
-            } else {
-                r * (1.0 + rng.unit() * ((1u64 << d) as f64 - 1.0)).powf(1.0 / d as f64)
+                let dir = direction::<D>(&mut rng);
+                let rho = if cfg.surface {
+                    r * (1.0 + 1e-12)
+                } else {
+                    r * (1.0 + rng.unit() * shell).powf(1.0 / D as f64)
+                };
+                dir.map(|x| x * rho)
             };
             let mut inside = true;
-            for j in 0..d {
-                let mut v = centre[j] + cand[j] / norm * rho;
+            let cand: [f64; D] = std::array::from_fn(|j| {
+                let v = centre[j] + step[j];
                 if cfg.toroidal {
-                    v = (v - cfg.lower[j]).rem_euclid(len[j]) + cfg.lower[j];
-                    if v >= cfg.upper[j] {
-                        v = cfg.lower[j];
+                    let w = (v - grid.lower[j]).rem_euclid(len[j]) + grid.lower[j];
+                    if w >= grid.upper[j] {
+                        grid.lower[j]
+                    } else {
+                        w
                     }
-                } else if v < cfg.lower[j] || v >= cfg.upper[j] {
-                    inside = false;
+                } else {
+                    inside &= v >= grid.lower[j] && v < grid.upper[j];
+                    v
                 }
-                cand[j] = v;
-            }
+            });
             if inside && !grid.conflicts(&cand) {
-                grid.insert(&cand);
+                grid.insert(cand);
                 active.push((count(&grid) - 1) as u32);
                 found = true;
-                if count(&grid) >= target {
-                    break 'bridson;
-                }
                 break;
             }
         }
@@ -504,91 +505,69 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
         }
     }
 
-    // 2. Gap filling.
+    // 2. Gap filling, on the background grid's cells (side h).
     if cfg.maximal && count(&grid) < target {
-        let fill_h = if d <= 3 { base_h } else { r };
-        let fdims: Vec<i64> = if cfg.toroidal {
-            dims.clone()
-        } else {
-            len.iter()
-                .map(|&l| ((l / fill_h).ceil() as i64).max(1))
-                .collect()
-        };
-        let fh: Vec<f64> = (0..d)
-            .map(|j| if cfg.toroidal { h[j] } else { fill_h })
+        let g = &grid;
+        let ncells: i64 = dims.iter().product();
+        let mut live: Vec<[f64; D]> = (0..ncells)
+            .into_par_iter()
+            .filter_map(|k| {
+                let lo: [f64; D] = std::array::from_fn(|j| {
+                    g.lower[j] + ((k / g.strides[j]) % dims[j]) as f64 * h[j]
+                });
+                let hi: [f64; D] = std::array::from_fn(|j| (lo[j] + h[j]).min(g.upper[j]));
+                (!g.covered(&lo, &hi)).then_some(lo)
+            })
             .collect();
-        // live cells as (lo, side) with side per axis = fh[j] / 2^level
-        let mut live: Vec<f64> = Vec::new(); // lo coordinates, d per cell
-        let mut c = vec![0i64; d];
-        let mut lo = vec![0.0; d];
-        let mut hi = vec![0.0; d];
-        loop {
-            for j in 0..d {
-                lo[j] = cfg.lower[j] + c[j] as f64 * fh[j];
-                hi[j] = (lo[j] + fh[j]).min(cfg.upper[j]);
-            }
-            if !grid.covered(&lo, &hi) {
-                live.extend_from_slice(&lo);
-            }
-            let mut j = 0;
-            while j < d {
-                c[j] += 1;
-                if c[j] < fdims[j] {
-                    break;
-                }
-                c[j] = 0;
-                j += 1;
-            }
-            if j == d {
-                break;
-            }
-        }
-        let mut side: Vec<f64> = fh.clone();
+        let mut side = h;
         let mut level = 0;
         while !live.is_empty() && count(&grid) < target {
-            let ncell = live.len() / d;
             // one dart per live cell
-            'darts: for q in 0..ncell {
-                for j in 0..d {
-                    let l = live[q * d + j];
-                    let top = (l + side[j]).min(cfg.upper[j]);
-                    p[j] = (l + rng.unit() * (top - l))
-                        .min(cfg.upper[j] - f64::EPSILON * cfg.upper[j].abs().max(1.0));
-                }
+            for lo in &live {
+                let p: [f64; D] = std::array::from_fn(|j| {
+                    let top = (lo[j] + side[j]).min(grid.upper[j]);
+                    let v = lo[j] + rng.unit() * (top - lo[j]);
+                    if v >= grid.upper[j] {
+                        grid.upper[j].next_down()
+                    } else {
+                        v
+                    }
+                });
                 if !grid.conflicts(&p) {
-                    grid.insert(&p);
+                    grid.insert(p);
                     if count(&grid) >= target {
-                        break 'darts;
+                        break;
                     }
                 }
             }
             if count(&grid) >= target || level >= 24 {
                 break;
             }
-            // split
-            let half: Vec<f64> = side.iter().map(|s| s / 2.0).collect();
-            let mut next = Vec::new();
-            for q in 0..ncell {
-                for child in 0..(1usize << d) {
-                    let mut empty = false;
-                    for j in 0..d {
-                        lo[j] = live[q * d + j] + if child >> j & 1 == 1 { half[j] } else { 0.0 };
-                        hi[j] = (lo[j] + half[j]).min(cfg.upper[j]);
-                        if lo[j] >= cfg.upper[j] {
-                            empty = true;
+            // split every live cell into 2^d children and keep the uncovered ones
+            // (read-only on the grid, so in parallel; the order of `live` is kept)
+            let half = side.map(|s| s / 2.0);
+            let g = &grid;
+            live = live
+                .par_iter()
+                .flat_map_iter(|lo| {
+                    (0..(1usize << D)).filter_map(move |child| {
+                        let clo: [f64; D] = std::array::from_fn(|j| {
+                            lo[j] + if child >> j & 1 == 1 { half[j] } else { 0.0 }
+                        });
+                        if (0..D).any(|j| clo[j] >= g.upper[j]) {
+                            return None;
                         }
-                    }
-                    if !empty && !grid.covered(&lo, &hi) {
-                        next.extend_from_slice(&lo);
-                    }
-                }
-            }
-            live = next;
+                        let chi: [f64; D] =
+                            std::array::from_fn(|j| (clo[j] + half[j]).min(g.upper[j]));
+                        (!g.covered(&clo, &chi)).then_some(clo)
+                    })
+                })
+                .collect();
             side = half;
             level += 1;
         }
     }
-    Ok(grid.pts)
+    grid.pts
 }
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
