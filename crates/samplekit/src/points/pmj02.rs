@@ -8,6 +8,7 @@
 //!   opposite the sub-cell of point i − 2^k;
 //! * k odd (2·4^m → 4^(m+1)): point i − 2^k's sub-cell is flipped in x or in y (a random
 //!   choice per point), and in the last quarter each coarse cell's remaining sub-cell is used.
+//!
 //! Fixing the sub-cell fixes the top bits of both coordinates; every elementary interval with
 //! more x-resolution than the sub-cell then constrains only x, and every one with more
 //! y-resolution only y (Pharr's observation). So the finest x stratum (1/2^K) is found by a
@@ -139,9 +140,10 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
                     (p[1] * (1u64 << half) as f64) as u64,
                 )
             };
-            let (cx, cy, alternatives): (u64, u64, Vec<(u64, u64, bool)>) = if k % 2 == 0 {
+            // the candidate sub-cells, in the order to try, and whether each flips x
+            let alternatives: Vec<(u64, u64, bool)> = if k % 2 == 0 {
                 let (bx, by) = sub(&pts[i - old]);
-                (bx, by, vec![(bx ^ 1, by ^ 1, false)])
+                vec![(bx ^ 1, by ^ 1, false)]
             } else {
                 let quarter = old / 2;
                 let r = i - old;
@@ -152,19 +154,17 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
                     if !xfirst {
                         v.swap(0, 1);
                     }
-                    (bx, by, v)
+                    v
                 } else {
                     let j = r - quarter;
                     let (bx, by) = sub(&pts[j]);
-                    let v = if flipped_x[j] {
+                    vec![if flipped_x[j] {
                         (bx, by ^ 1, false)
                     } else {
                         (bx ^ 1, by, true)
-                    };
-                    (bx, by, vec![v])
+                    }]
                 }
             };
-            let _ = (cx, cy);
             let mut placed = None;
             for &(sx, sy, fx) in &alternatives {
                 let rx = hash3(seed, i as u64, 4);
