@@ -85,34 +85,24 @@ fn npy_and_txt_files_and_plot() {
 
 #[test]
 fn threads_do_not_change_the_output() {
-    let a = bin()
-        .args([
-            "--threads",
-            "1",
-            "generate",
-            "sobol",
-            "-n",
-            "10000",
-            "-d",
-            "3",
-        ])
-        .output()
-        .unwrap();
-    let b = bin()
-        .args([
-            "--threads",
-            "2",
-            "generate",
-            "sobol",
-            "-n",
-            "10000",
-            "-d",
-            "3",
-        ])
-        .output()
-        .unwrap();
-    assert!(a.status.success() && b.status.success());
-    assert_eq!(a.stdout, b.stdout);
+    let run = |threads: &str| {
+        let out = bin()
+            .args([
+                "--threads",
+                threads,
+                "generate",
+                "sobol",
+                "-n",
+                "10000",
+                "-d",
+                "3",
+            ])
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        out.stdout
+    };
+    assert_eq!(run("1"), run("2"));
 }
 
 #[test]
