@@ -229,7 +229,9 @@ impl Sobol {
         truncate(x, self.bits)
     }
 
-    /// The coordinate of point i in dimension j, in [0, 1).
+    /// The coordinate of point i in dimension j, in [0, 1). Requires j < `dims()` (panics
+    /// otherwise, like slice indexing) and i < 2^bits (higher index bits are ignored; the
+    /// registry entry [`crate::generate`] checks n against 2^bits and returns an error).
     #[inline]
     pub fn sample(&self, i: u64, j: usize) -> f64 {
         to_f64(self.sample_bits(i, j))
