@@ -50,8 +50,10 @@ __all__ = ["QMCEngine", "Sobol", "Halton", "LatinHypercube", "PoissonDisk", "Kro
 _LIMIT = _samplekit.DEFAULT_MEMORY_LIMIT
 
 
-def _draw_seed(rng: np.random.Generator) -> int:
-    return int(rng.integers(0, 2**64, dtype=np.uint64))
+def _draw_seed(rng) -> int:
+    """A 64-bit core seed drawn from the engine's Generator (or legacy RandomState)."""
+    draw = rng.integers if hasattr(rng, "integers") else rng.randint
+    return int(draw(0, 2**64, dtype=np.uint64))
 
 
 def _check_n(n: Any) -> int:

@@ -85,6 +85,15 @@ def test_seed_rng_reset_and_fast_forward():
     assert np.array_equal(lhs.random(10), x1)
 
 
+def test_legacy_randomstate_seed_and_empty_shapes_like_scipy():
+    for ours, theirs in [(qmc.Sobol, sq.Sobol), (qmc.Halton, sq.Halton), (qmc.LatinHypercube, sq.LatinHypercube)]:
+        a = ours(3, seed=np.random.RandomState(5)).random(8)
+        b = ours(3, seed=np.random.RandomState(5)).random(8)
+        assert np.array_equal(a, b) and a.shape == theirs(3, seed=np.random.RandomState(5)).random(8).shape
+        assert ours(0, seed=1).random(4).shape == theirs(0, seed=1).random(4).shape == (4, 0)
+        assert ours(2, seed=1).random(0).shape == (0, 2)
+
+
 def test_sobol_errors_and_warnings_match_scipy():
     for cls in (qmc.Sobol, sq.Sobol):
         with pytest.raises(ValueError, match="Maximum supported dimensionality is 21201."):
