@@ -3,9 +3,12 @@
 //! point could be added.
 //!
 //! 1. Bridson (2007, "Fast Poisson Disk Sampling in Arbitrary Dimensions"): from a random first
-//!    point, each active point proposes `ncandidates` points in the annulus [r, 2r] (uniform in
-//!    its volume, or on the sphere of radius r for `hypersphere = surface`) and a candidate is
-//!    kept if no sample lies within r; a point whose candidates all fail is retired. O(n).
+//!    point, a random active point proposes `ncandidates` points in the annulus [r, 2r]
+//!    (uniform in its volume, or on the sphere of radius r for `hypersphere = surface`); every
+//!    candidate with no sample within r is kept and becomes active, and the proposing point
+//!    retires (the variant scipy uses: each point proposes once). O(n·ncandidates). In 2D a
+//!    direction costs one random word: a tabulated angle of 2π/4096 steps plus a random
+//!    rotation inside the step by the sine/cosine series (error below 1e-12).
 //! 2. Gap filling (Ebeida, Mitchell, Patney, Davidson & Owens 2012, "A Simple Algorithm for
 //!    Maximal Poisson-Disk Sampling in High Dimensions"): Bridson leaves gaps. Every cell of a
 //!    background grid that is not entirely inside one sample's disk stays "live"; each round
@@ -20,7 +23,7 @@
 //! domain. The points come in insertion order; a count limit stops early (the first n points
 //! of the same run). Bridson and the darts are sequential; the coverage tests of the cells run
 //! in parallel and keep their order, so the result is the same for a seed on any number of
-//! threads. Cost: about 5 µs per point in 2D here (Bridson's 30 candidates per point dominate).
+//! threads. Cost here, 2D, r = 0.01: 22 ms for the 6,977 points (Bridson 12 ms, gap filling 9 ms).
 
 use super::{count, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
@@ -102,6 +105,8 @@ struct Grid<const D: usize> {
     /// Neighbour offsets that can hold a point within r of the centre cell, nearest first,
     /// with their linear (dense-index) offsets.
     offsets: Vec<([i64; D], i64)>,
+    /// The linear parts of `offsets`, same order.
+    lins: Vec<i64>,
     next: Vec<u32>,
     pts: Vec<[f64; D]>,
 }
@@ -133,6 +138,7 @@ impl<const D: usize> Grid<D> {
                 Vec::new()
             },
             offsets: Vec::new(),
+            lins: Vec::new(),
             next: Vec::new(),
             pts: Vec::new(),
         };
@@ -161,6 +167,7 @@ impl<const D: usize> Grid<D> {
         }
         all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
         g.offsets = all.into_iter().map(|(_, o, l)| (o, l)).collect();
+        g.lins = g.offsets.iter().map(|o| o.1).collect();
         g
     }
 
@@ -200,7 +207,7 @@ impl<const D: usize> Grid<D> {
     }
 
     /// Whether `f` holds for some sample in the neighbour cells of p's cell.
-    #[inline]
+    #[inline(always)]
     fn any_near(&self, p: &[f64; D], mut f: impl FnMut(&[f64; D]) -> bool) -> bool {
         let c = self.cell_of(p);
         let interior = (0..D).all(|j| c[j] >= self.range && c[j] + self.range < self.dims[j]);
@@ -256,7 +263,7 @@ impl<const D: usize> Grid<D> {
     }
 
     /// Whether a sample lies closer than r to p.
-    #[inline]
+    #[inline(always)]
     fn conflicts(&self, p: &[f64; D]) -> bool {
         let r2 = self.r2;
         if self.toroidal {
@@ -403,6 +410,19 @@ fn flatten<const D: usize>(pts: Vec<[f64; D]>) -> Vec<f64> {
     pts.into_iter().flatten().collect()
 }
 
+/// cos and sin of 2πk/4096, k < 4096, computed once.
+fn unit_circle() -> &'static [[f64; 2]] {
+    static TABLE: std::sync::OnceLock<Vec<[f64; 2]>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        (0..4096)
+            .map(|k| {
+                let (s, c) = (std::f64::consts::TAU * k as f64 / 4096.0).sin_cos();
+                [c, s]
+            })
+            .collect()
+    })
+}
+
 /// A uniform random unit vector (by rejection from the square in 2D, a normalised Gaussian
 /// otherwise).
 #[inline]
@@ -455,20 +475,25 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
     while !active.is_empty() && count(&grid) < target {
         let a = crate::math::hash::below(rng.next(), active.len() as u64) as usize;
         let centre = grid.pts[active[a] as usize];
-        let mut found = false;
         for _ in 0..cfg.ncandidates {
             // offset = direction · ρ, with ρ uniform in the annulus volume: ρ^d uniform in
             // [r^d, (2r)^d] (2D: one square root for both the direction and ρ)
             let step: [f64; D] = if D == 2 && !cfg.surface {
-                let (x, y, q) = loop {
-                    let (x, y) = (2.0 * rng.unit() - 1.0, 2.0 * rng.unit() - 1.0);
-                    let q = x * x + y * y;
-                    if q <= 1.0 && q > 1e-12 {
-                        break (x, y, q);
-                    }
-                };
-                let s = r * ((1.0 + 3.0 * rng.unit()) / q).sqrt();
-                std::array::from_fn(|j| if j == 0 { x * s } else { y * s })
+                // one random word: 12 bits pick a tabulated angle, 26 bits rotate within its
+                // 2π/4096 step (sin/cos by their 3rd-order series, error < 1e-12), 26 bits give
+                // the radius
+                let bits = rng.next();
+                let [c0, s0] = unit_circle()[(bits >> 52) as usize];
+                let delta = ((bits >> 26) & 0x3ff_ffff) as f64
+                    * (std::f64::consts::TAU / 4096.0 / 67_108_864.0);
+                let (cd, sd) = (
+                    1.0 - 0.5 * delta * delta,
+                    delta - delta * delta * delta / 6.0,
+                );
+                let u = (bits & 0x3ff_ffff) as f64 * (1.0 / 67_108_864.0);
+                let rho = r * (1.0 + 3.0 * u).sqrt();
+                let (x, y) = (c0 * cd - s0 * sd, s0 * cd + c0 * sd);
+                std::array::from_fn(|j| if j == 0 { x * rho } else { y * rho })
             } else {
                 let dir = direction::<D>(&mut rng);
                 let rho = if cfg.surface {
@@ -496,13 +521,12 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
             if inside && !grid.conflicts(&cand) {
                 grid.insert(cand);
                 active.push((count(&grid) - 1) as u32);
-                found = true;
-                break;
+                if count(&grid) >= target {
+                    break;
+                }
             }
         }
-        if !found {
-            active.swap_remove(a);
-        }
+        active.swap_remove(a);
     }
 
     // 2. Gap filling, on the background grid's cells (side h).
