@@ -379,39 +379,44 @@ pub(crate) fn fill_blocked<S: Send + Sync>(
     while j0 < d {
         let j1 = (j0 + batch).min(d);
         let states: Vec<S> = (j0..j1).into_par_iter().map(&make).collect();
+        // column buffers are allocated once per rayon job and reused for its chunks
+        let buf_len = GROUP.min(j1 - j0) * CHUNK_ROWS;
         out.par_chunks_mut(CHUNK_ROWS * d)
             .enumerate()
-            .for_each(|(c, chunk)| {
-                let first = start + (c * CHUNK_ROWS) as u64;
-                let rows = chunk.len() / d;
-                let mut bufs = vec![0.0f64; GROUP.min(j1 - j0) * CHUNK_ROWS];
-                let mut g0 = j0;
-                while g0 < j1 {
-                    let g1 = (g0 + GROUP).min(j1);
-                    for j in g0..g1 {
-                        let b = &mut bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
-                        kernel(&states[j - j0], j, first, b);
-                    }
-                    if g0 == 0 && g1 == d && d <= 4 {
-                        match d {
-                            1 => interleave::<1>(chunk, &bufs),
-                            2 => interleave::<2>(chunk, &bufs),
-                            3 => interleave::<3>(chunk, &bufs),
-                            _ => interleave::<4>(chunk, &bufs),
-                        }
-                    } else if g1 - g0 == GROUP {
-                        interleave_group::<GROUP>(chunk, d, g0, &bufs);
-                    } else {
+            .for_each_init(
+                || vec![0.0f64; buf_len],
+                |bufs, (c, chunk)| {
+                    let first = start + (c * CHUNK_ROWS) as u64;
+                    let rows = chunk.len() / d;
+                    let bufs = &mut bufs[..];
+                    let mut g0 = j0;
+                    while g0 < j1 {
+                        let g1 = (g0 + GROUP).min(j1);
                         for j in g0..g1 {
-                            let b = &bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
-                            for (x, &v) in chunk[j..].iter_mut().step_by(d).zip(b) {
-                                x.write(v);
+                            let b = &mut bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
+                            kernel(&states[j - j0], j, first, b);
+                        }
+                        if g0 == 0 && g1 == d && d <= 4 {
+                            match d {
+                                1 => interleave::<1>(chunk, bufs),
+                                2 => interleave::<2>(chunk, bufs),
+                                3 => interleave::<3>(chunk, bufs),
+                                _ => interleave::<4>(chunk, bufs),
+                            }
+                        } else if g1 - g0 == GROUP {
+                            interleave_group::<GROUP>(chunk, d, g0, bufs);
+                        } else {
+                            for j in g0..g1 {
+                                let b = &bufs[(j - g0) * CHUNK_ROWS..(j - g0) * CHUNK_ROWS + rows];
+                                for (x, &v) in chunk[j..].iter_mut().step_by(d).zip(b) {
+                                    x.write(v);
+                                }
                             }
                         }
+                        g0 = g1;
                     }
-                    g0 = g1;
-                }
-            });
+                },
+            );
         j0 = j1;
     }
 }
