@@ -56,6 +56,9 @@ pub struct Sobol {
     dim_keys: Vec<u64>,
     /// Index-shuffling seeds of the groups of 4 dimensions (`shuffle`).
     group_keys: Vec<u64>,
+    /// For 32-bit Owen: the columns bit-reversed, so a point's reversed bits are the xor of
+    /// these and the scramble needs one reversal instead of two.
+    rcols32: Vec<u32>,
 }
 
 impl Sobol {
@@ -133,6 +136,11 @@ impl Sobol {
         } else {
             Vec::new()
         };
+        let rcols32 = if !wide && scramble == Scramble::Owen {
+            cols32.iter().map(|c| c.reverse_bits()).collect()
+        } else {
+            Vec::new()
+        };
         Ok(Sobol {
             bits,
             wide,
@@ -143,6 +151,7 @@ impl Sobol {
             cols64,
             dim_keys,
             group_keys,
+            rcols32,
         })
     }
 
@@ -166,6 +175,34 @@ impl Sobol {
         } else {
             (idx, j)
         }
+    }
+
+    /// 32-bit Owen-scrambled coordinate in the bit-reversed domain: with t = lk(rev(index))
+    /// (= rev of the shuffled index) and reversed columns, the reversed point is the xor of
+    /// the columns picked by t's bits read from the top, and owen32(x) = rev(lk(rev x)). The same
+    /// value as `scramble32(xor32(source(i, j)))` with two reversals fewer.
+    #[inline]
+    fn owen32_fast(&self, i: u64, j: usize) -> u32 {
+        let idx = (if self.gray { i ^ (i >> 1) } else { i }) as u32;
+        let (src, mut bits, from_top) = if self.shuffle {
+            (
+                j % 4,
+                lk_permute32(idx.reverse_bits(), self.group_keys[j / 4] as u32),
+                true,
+            )
+        } else {
+            (j, idx, false)
+        };
+        let cols: &[u32; 32] = self.rcols32[src * 32..src * 32 + 32]
+            .try_into()
+            .expect("32 columns");
+        let mut xr = 0u32;
+        while bits != 0 {
+            let b = bits.trailing_zeros() as usize;
+            xr ^= cols[if from_top { 31 - b } else { b }];
+            bits &= bits - 1;
+        }
+        lk_permute32(xr, self.dim_keys[j] as u32).reverse_bits()
     }
 
     #[inline]
@@ -220,6 +257,9 @@ impl Sobol {
     /// The coordinate as a left-aligned 64-bit fraction, truncated to `bits` bits.
     #[inline]
     pub fn sample_bits(&self, i: u64, j: usize) -> u64 {
+        if !self.rcols32.is_empty() {
+            return truncate((self.owen32_fast(i, j) as u64) << 32, self.bits);
+        }
         let (idx, src) = self.source(i, j);
         let x = if self.wide {
             self.scramble64(self.xor64(src, idx), j)
@@ -484,6 +524,24 @@ mod tests {
             }
         }
     }
+    #[test]
+    fn owen_fast_path_equals_the_composition() {
+        for (gray, shuffle) in [(false, false), (true, false), (false, true), (true, true)] {
+            let g = Sobol::new(9, 32, Scramble::Owen, 5, gray, shuffle).unwrap();
+            for i in (0..100_000u64).step_by(97).chain([u32::MAX as u64]) {
+                for j in 0..9 {
+                    let (idx, src) = g.source(i, j);
+                    let slow = g.scramble32(g.xor32(src, idx), j);
+                    assert_eq!(
+                        g.owen32_fast(i, j),
+                        slow,
+                        "gray={gray} shuffle={shuffle} i={i} j={j}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn first_points_of_the_unscrambled_sequence() {
         // Dimension 0 is van der Corput; dimension 1 (s=1, m1=1): m = 1, 3, 5: 0, 1/2, 3/4, 1/4, 5/8, 1/8
