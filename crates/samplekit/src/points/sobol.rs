@@ -59,6 +59,8 @@ pub struct Sobol {
     /// For 32-bit Owen: the columns bit-reversed, so a point's reversed bits are the xor of
     /// these and the scramble needs one reversal instead of two.
     rcols32: Vec<u32>,
+    /// Byte-lookup tables of `rcols32` for random access, built on first use.
+    bytes32: std::sync::OnceLock<Vec<[u32; 1024]>>,
 }
 
 impl Sobol {
@@ -152,6 +154,7 @@ impl Sobol {
             dim_keys,
             group_keys,
             rcols32,
+            bytes32: std::sync::OnceLock::new(),
         })
     }
 
@@ -177,32 +180,56 @@ impl Sobol {
         }
     }
 
-    /// 32-bit Owen-scrambled coordinate in the bit-reversed domain: with t = lk(rev(index))
-    /// (= rev of the shuffled index) and reversed columns, the reversed point is the xor of
-    /// the columns picked by t's bits read from the top, and owen32(x) = rev(lk(rev x)). The same
-    /// value as `scramble32(xor32(source(i, j)))` with two reversals fewer.
+    /// 32-bit Owen-scrambled coordinate in the bit-reversed domain: the reversed point is the
+    /// xor of the reversed columns picked by the (shuffled) index — looked up a byte at a time
+    /// in 4 × 256-entry tables when there are at most 4096 source dimensions — and
+    /// owen32(x) = rev(lk(rev x)). The same value as `scramble32(xor32(source(i, j)))`.
     #[inline]
     fn owen32_fast(&self, i: u64, j: usize) -> u32 {
         let idx = (if self.gray { i ^ (i >> 1) } else { i }) as u32;
-        let (src, mut bits, from_top) = if self.shuffle {
-            (
-                j % 4,
-                lk_permute32(idx.reverse_bits(), self.group_keys[j / 4] as u32),
-                true,
-            )
+        let (src, s) = if self.shuffle {
+            (j % 4, owen32(idx, self.group_keys[j / 4] as u32))
         } else {
-            (j, idx, false)
+            (j, idx)
         };
-        let cols: &[u32; 32] = self.rcols32[src * 32..src * 32 + 32]
-            .try_into()
-            .expect("32 columns");
-        let mut xr = 0u32;
-        while bits != 0 {
-            let b = bits.trailing_zeros() as usize;
-            xr ^= cols[if from_top { 31 - b } else { b }];
-            bits &= bits - 1;
-        }
+        let nsrc = self.rcols32.len() / 32;
+        let xr = if nsrc <= 4096 {
+            let t = &self.byte_tables()[src];
+            t[(s & 255) as usize]
+                ^ t[256 + ((s >> 8) & 255) as usize]
+                ^ t[512 + ((s >> 16) & 255) as usize]
+                ^ t[768 + (s >> 24) as usize]
+        } else {
+            let cols: &[u32; 32] = self.rcols32[src * 32..src * 32 + 32]
+                .try_into()
+                .expect("32 columns");
+            let (mut bits, mut xr) = (s, 0u32);
+            while bits != 0 {
+                xr ^= cols[bits.trailing_zeros() as usize];
+                bits &= bits - 1;
+            }
+            xr
+        };
         lk_permute32(xr, self.dim_keys[j] as u32).reverse_bits()
+    }
+
+    /// Per source dimension, the xors of the reversed columns selected by each byte of the
+    /// index: entry 256q + b covers columns 8q..8q+8. Built on first use (4 KiB a dimension).
+    fn byte_tables(&self) -> &[[u32; 1024]] {
+        self.bytes32.get_or_init(|| {
+            (0..self.rcols32.len() / 32)
+                .map(|src| {
+                    let mut t = [0u32; 1024];
+                    for q in 0..4 {
+                        for b in 1..256usize {
+                            t[q * 256 + b] = t[q * 256 + (b & (b - 1))]
+                                ^ self.rcols32[src * 32 + 8 * q + b.trailing_zeros() as usize];
+                        }
+                    }
+                    t
+                })
+                .collect()
+        })
     }
 
     #[inline]
@@ -274,6 +301,11 @@ impl Sobol {
     /// registry entry [`crate::generate`] checks n against 2^bits and returns an error).
     #[inline]
     pub fn sample(&self, i: u64, j: usize) -> f64 {
+        if !self.rcols32.is_empty() {
+            // 32-bit words convert exactly with one u32 → f64 conversion (same value as to_f64)
+            let x = self.owen32_fast(i, j) & !(u32::MAX.checked_shr(self.bits).unwrap_or(0));
+            return x as f64 * (1.0 / 4_294_967_296.0);
+        }
         to_f64(self.sample_bits(i, j))
     }
 
