@@ -49,23 +49,9 @@ fn owen_single_point(c: &mut Criterion) {
     let mut g = c.benchmark_group("owen_single_point");
     let n = 4096u32;
     g.throughput(Throughput::Elements(n as u64 * 4));
-    let sk = Sobol::new(4, 32, Scramble::Owen, 7, false, false).unwrap();
-    g.bench_with_input(BenchmarkId::new("samplekit", "f64"), &sk, |b, sk| {
-        b.iter(|| {
-            let mut acc = 0.0;
-            for i in 0..n {
-                for j in 0..4 {
-                    acc += sk.sample(black_box(i as u64), j);
-                }
-            }
-            acc
-        })
-    });
-    let shuffled = Sobol::new(4, 32, Scramble::Owen, 7, false, true).unwrap();
-    g.bench_with_input(
-        BenchmarkId::new("samplekit-shuffled", "f64"),
-        &shuffled,
-        |b, sk| {
+    for (name, shuffle) in [("samplekit", false), ("samplekit-shuffled", true)] {
+        let sk = Sobol::new(4, 32, Scramble::Owen, 7, false, shuffle).unwrap();
+        g.bench_with_input(BenchmarkId::new(name, "f64"), &sk, |b, sk| {
             b.iter(|| {
                 let mut acc = 0.0;
                 for i in 0..n {
@@ -75,8 +61,8 @@ fn owen_single_point(c: &mut Criterion) {
                 }
                 acc
             })
-        },
-    );
+        });
+    }
     g.bench_function(BenchmarkId::new("sobol_burley", "f32"), |b| {
         b.iter(|| {
             let mut acc = 0.0f32;

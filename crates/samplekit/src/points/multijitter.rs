@@ -23,24 +23,16 @@ pub fn cmj2(s: u64, n: u64, key: u64, correlated: bool) -> (f64, f64) {
     let q = n.div_ceil(m);
     let s = permute(s, n, hash2(key, 1));
     let (col, row) = (s % m, s / m);
-    let sx = permute(
-        col,
-        m,
+    // one column (row) permutation for all rows (columns) when correlated, else one each
+    let key_of = |axis: u64, other: u64| {
         if correlated {
-            hash2(key, 2)
+            hash2(key, axis)
         } else {
-            hash3(key, 2, row)
-        },
-    );
-    let sy = permute(
-        row,
-        q,
-        if correlated {
-            hash2(key, 3)
-        } else {
-            hash3(key, 3, col)
-        },
-    );
+            hash3(key, axis, other)
+        }
+    };
+    let sx = permute(col, m, key_of(2, row));
+    let sy = permute(row, q, key_of(3, col));
     let jx = uniform(key, 4, s);
     let jy = uniform(key, 5, s);
     // x lies in fine stratum sx·q + sy of n' = m·q, with jitter jx inside it
