@@ -126,6 +126,39 @@ fn main() -> ExitCode {
     }
 }
 
+/// Generates a sequence in blocks of consecutive indices (`start` offsets: the same points as
+/// one call) with a progress bar on stderr.
+fn generate_with_progress(req: &GenerateRequest) -> Result<samplekit::PointSet, String> {
+    points::check_output_size(req.n, req.d, req.memory_limit).map_err(|e| e.to_string())?;
+    let block = (1u64 << 22) / req.d.max(1) as u64 + 1;
+    let pb = indicatif::ProgressBar::new(req.n);
+    let mut data: Vec<f64> = Vec::new();
+    let mut done = 0u64;
+    while done < req.n {
+        let part = GenerateRequest {
+            n: block.min(req.n - done),
+            start: req.start + done,
+            ..req.clone()
+        };
+        let set = points::generate(&part).map_err(|e| {
+            pb.finish_and_clear();
+            e.to_string()
+        })?;
+        if data.is_empty() {
+            data.reserve_exact(req.n as usize * req.d);
+        }
+        data.extend_from_slice(&set.data);
+        done += part.n;
+        pb.set_position(done);
+    }
+    pb.finish_and_clear();
+    Ok(samplekit::PointSet {
+        n: req.n as usize,
+        d: req.d,
+        data,
+    })
+}
+
 fn list_patterns() -> String {
     let mut s = String::new();
     for p in points::patterns() {
@@ -233,17 +266,24 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
         options,
         memory_limit: parse_bytes(&a.memory_limit)?,
     };
-    let spinner =
-        (std::io::stderr().is_terminal() && (n as u128) * (d as u128) > 1 << 22).then(|| {
+    // SAMPLEKIT_PROGRESS=always forces the progress display (used by the tests).
+    let forced = std::env::var("SAMPLEKIT_PROGRESS").is_ok_and(|v| v == "always");
+    let big = forced || (std::io::stderr().is_terminal() && (n as u128) * (d as u128) > 1 << 22);
+    let set = if big && info.extensibility == Extensibility::Sequence && info.name != "pmj02" {
+        generate_with_progress(&req)
+    } else {
+        let spinner = big.then(|| {
             let pb = indicatif::ProgressBar::new_spinner();
             pb.set_message(format!("generating {} points of {}", n, info.name));
             pb.enable_steady_tick(std::time::Duration::from_millis(100));
             pb
         });
-    let set = points::generate(&req).map_err(|e| e.to_string());
-    if let Some(pb) = spinner {
-        pb.finish_and_clear();
-    }
+        let set = points::generate(&req).map_err(|e| e.to_string());
+        if let Some(pb) = spinner {
+            pb.finish_and_clear();
+        }
+        set
+    };
     let set = set?;
     if info.name == "sobol" && n > 0 && !n.is_power_of_two() {
         eprintln!("samplekit: warning: the balance properties of Sobol' points require n to be a power of 2 (n = {n})");

@@ -84,6 +84,41 @@ fn npy_and_txt_files_and_plot() {
 }
 
 #[test]
+fn progress_display_in_blocks_gives_the_same_points() {
+    // 3,000,000 x 2 values: more than one block of 2^22 values
+    let dir = tmpdir("progress");
+    let (a, b) = (dir.join("a.npy"), dir.join("b.npy"));
+    let args = [
+        "generate", "halton", "-n", "3000000", "-d", "2", "--seed", "4", "-o",
+    ];
+    assert!(bin().args(args).arg(&a).status().unwrap().success());
+    let st = bin()
+        .env("SAMPLEKIT_PROGRESS", "always")
+        .args(args)
+        .arg(&b)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let out = bin()
+        .env("SAMPLEKIT_PROGRESS", "always")
+        .args([
+            "generate",
+            "sobol",
+            "-n",
+            "1000000",
+            "-d",
+            "4",
+            "--memory-limit",
+            "1M",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("memory limit of 1048576"));
+}
+
+#[test]
 fn threads_do_not_change_the_output() {
     let run = |threads: &str| {
         let out = bin()

@@ -287,12 +287,18 @@ pub fn generate(req: &GenerateRequest) -> Result<PointSet> {
     (info.run)(req)
 }
 
-/// Checks the size of an n × d f64 output against the limit, then allocates it zeroed.
-pub(crate) fn allocate(n: u64, d: usize, limit: u64) -> Result<Vec<f64>> {
+/// Checks that an n × d f64 output fits the memory limit (and the address space).
+pub fn check_output_size(n: u64, d: usize, limit: u64) -> Result<()> {
     let needed = n as u128 * d as u128 * 8;
     if needed > limit as u128 || needed > isize::MAX as u128 {
         return Err(Error::MemoryLimit { needed, limit });
     }
+    Ok(())
+}
+
+/// Checks the size of an n × d f64 output against the limit, then allocates it zeroed.
+pub(crate) fn allocate(n: u64, d: usize, limit: u64) -> Result<Vec<f64>> {
+    check_output_size(n, d, limit)?;
     Ok(vec![0.0; (n as usize) * d])
 }
 
@@ -477,10 +483,7 @@ pub(crate) fn allocate_filled(
     limit: u64,
     fill: impl FnOnce(&mut [MaybeUninit<f64>]),
 ) -> Result<Vec<f64>> {
-    let needed = n as u128 * d as u128 * 8;
-    if needed > limit as u128 || needed > isize::MAX as u128 {
-        return Err(Error::MemoryLimit { needed, limit });
-    }
+    check_output_size(n, d, limit)?;
     let len = n as usize * d;
     let mut v: Vec<f64> = Vec::with_capacity(len);
     fill(&mut v.spare_capacity_mut()[..len]);
