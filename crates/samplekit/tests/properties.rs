@@ -251,6 +251,22 @@ fn poisson_disk_is_separated_and_maximal() {
 }
 
 #[test]
+fn a_count_limit_gives_a_prefix_of_the_maximal_run() {
+    let full = gen(
+        "poisson",
+        u64::MAX >> 8,
+        2,
+        6,
+        &[("radius", Value::Float(0.02))],
+    );
+    for n in [1u64, 300, 1000, full.n as u64 - 5] {
+        let part = gen("poisson", n, 2, 6, &[("radius", Value::Float(0.02))]);
+        assert_eq!(part.n as u64, n);
+        assert_eq!(part.data[..], full.data[..part.data.len()], "n = {n}");
+    }
+}
+
+#[test]
 fn bridson_alone_leaves_gaps_that_gap_filling_closes() {
     let a = gen(
         "poisson",

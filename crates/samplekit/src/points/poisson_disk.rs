@@ -21,9 +21,11 @@
 //! for d ≥ 4 (3^d neighbour cells instead of (2⌈√d⌉+1)^d), stored densely when that is small
 //! and in a hash map otherwise, so memory stays O(n). `toroidal` wraps distances around the
 //! domain. The points come in insertion order; a count limit stops early (the first n points
-//! of the same run). Bridson and the darts are sequential; the coverage tests of the cells run
-//! in parallel and keep their order, so the result is the same for a seed on any number of
-//! threads. Cost here, 2D, r = 0.01: 22 ms for the 6,977 points (Bridson 12 ms, gap filling 9 ms).
+//! of the same run). Without wrap-around the two halves of the domain (split across axis 0,
+//! 2r apart) run Bridson in parallel with their own streams and are merged in order; the darts
+//! are sequential; the coverage tests of the cells run in parallel and keep their order, so the
+//! result is the same for a seed on any number of
+//! threads. Cost here, 2D, r = 0.01: about 13 ms for the ~6,950 points on 2 threads.
 
 use super::{count, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
@@ -442,33 +444,25 @@ fn direction<const D: usize>(rng: &mut Rng) -> [f64; D] {
     v.map(|x| x / norm)
 }
 
-/// Bridson, then gap filling (see the module docs), for an already validated configuration.
-fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
+/// Bridson's algorithm in the slab slab.0 ≤ x₀ < slab.1 of the domain, into `grid`, until it
+/// holds `target` points (see the module docs).
+fn bridson<const D: usize>(
+    grid: &mut Grid<D>,
+    cfg: &PoissonConfig,
+    slab: (f64, f64),
+    rng: &mut Rng,
+    target: u64,
+) {
     let r = cfg.radius;
-    let target = cfg.max_points.unwrap_or(u64::MAX);
-    if target == 0 {
-        return Vec::new();
-    }
     let len: [f64; D] = std::array::from_fn(|j| cfg.upper[j] - cfg.lower[j]);
-    // Background grid: side r/√d (one point per cell) for d ≤ 3, r for d ≥ 4; toroidal grids
-    // shrink the side so the cells tile the period exactly.
-    let base_h = if D <= 3 { r / (D as f64).sqrt() } else { r };
-    let dims: [i64; D] = std::array::from_fn(|j| ((len[j] / base_h).ceil() as i64).max(1));
-    let h: [f64; D] = std::array::from_fn(|j| {
-        if cfg.toroidal {
-            len[j] / dims[j] as f64
+    let count = |g: &Grid<D>| g.pts.len() as u64;
+    let first: [f64; D] = std::array::from_fn(|j| {
+        if j == 0 {
+            slab.0 + rng.unit() * (slab.1 - slab.0)
         } else {
-            base_h
+            cfg.lower[j] + rng.unit() * len[j]
         }
     });
-    let total_cells: f64 = dims.iter().map(|&g| g as f64).product();
-    let dense = total_cells <= (1u64 << 24) as f64 || total_cells <= 4.0 * est;
-    let mut grid = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
-    let mut rng = Rng(hash2(cfg.seed, 0x706f_6973));
-    let count = |g: &Grid<D>| g.pts.len() as u64;
-
-    // 1. Bridson.
-    let first: [f64; D] = std::array::from_fn(|j| cfg.lower[j] + rng.unit() * len[j]);
     grid.insert(first);
     let mut active: Vec<u32> = vec![0];
     let shell = (1u64 << D) as f64 - 1.0;
@@ -495,7 +489,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
                 let (x, y) = (c0 * cd - s0 * sd, s0 * cd + c0 * sd);
                 std::array::from_fn(|j| if j == 0 { x * rho } else { y * rho })
             } else {
-                let dir = direction::<D>(&mut rng);
+                let dir = direction::<D>(rng);
                 let rho = if cfg.surface {
                     r * (1.0 + 1e-12)
                 } else {
@@ -514,7 +508,12 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
                         w
                     }
                 } else {
-                    inside &= v >= grid.lower[j] && v < grid.upper[j];
+                    let (lo, hi) = if j == 0 {
+                        slab
+                    } else {
+                        (grid.lower[j], grid.upper[j])
+                    };
+                    inside &= v >= lo && v < hi;
                     v
                 }
             });
@@ -527,6 +526,66 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
             }
         }
         active.swap_remove(a);
+    }
+}
+
+/// Bridson, then gap filling (see the module docs), for an already validated configuration.
+fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
+    let r = cfg.radius;
+    let target = cfg.max_points.unwrap_or(u64::MAX);
+    if target == 0 {
+        return Vec::new();
+    }
+    let len: [f64; D] = std::array::from_fn(|j| cfg.upper[j] - cfg.lower[j]);
+    // Background grid: side r/√d (one point per cell) for d ≤ 3, r for d ≥ 4; toroidal grids
+    // shrink the side so the cells tile the period exactly.
+    let base_h = if D <= 3 { r / (D as f64).sqrt() } else { r };
+    let dims: [i64; D] = std::array::from_fn(|j| ((len[j] / base_h).ceil() as i64).max(1));
+    let h: [f64; D] = std::array::from_fn(|j| {
+        if cfg.toroidal {
+            len[j] / dims[j] as f64
+        } else {
+            base_h
+        }
+    });
+    let total_cells: f64 = dims.iter().map(|&g| g as f64).product();
+    let dense = total_cells <= (1u64 << 24) as f64 || total_cells <= 4.0 * est;
+    let mut grid = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
+    let mut rng = Rng(hash2(cfg.seed, 0x706f_6973));
+    let count = |g: &Grid<D>| g.pts.len() as u64;
+
+    // 1. Bridson. Without wrap-around, the two halves x < mid − r and x ≥ mid + r cannot
+    // interact, so they run in parallel with their own random streams and are merged in a fixed
+    // order (the strip between them is left to the gap filling): the same points on any
+    // number of threads, and a count limit still gives a prefix of the unlimited run.
+    if !cfg.toroidal && len[0] > 8.0 * r {
+        let mid = cfg.lower[0] + 0.5 * len[0];
+        let slabs = [(cfg.lower[0], mid - r), (mid + r, cfg.upper[0])];
+        let parts: Vec<Vec<[f64; D]>> = slabs
+            .par_iter()
+            .enumerate()
+            .map(|(k, &slab)| {
+                let mut g = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
+                let mut rng = Rng(hash2(hash2(cfg.seed, 0x706f_6973), k as u64 + 1));
+                bridson(&mut g, cfg, slab, &mut rng, target);
+                g.pts
+            })
+            .collect();
+        for p in parts
+            .into_iter()
+            .flatten()
+            .take(target.min(usize::MAX as u64) as usize)
+        {
+            grid.insert(p);
+        }
+    } else {
+        bridson(
+            &mut grid,
+            cfg,
+            (cfg.lower[0], cfg.upper[0]),
+            &mut rng,
+            target,
+        );
     }
 
     // 2. Gap filling, on the background grid's cells (side h).
