@@ -14,7 +14,12 @@ fn tmpdir(name: &str) -> PathBuf {
 }
 
 fn run_err(args: &[&str]) -> String {
-    let out = bin().args(args).output().unwrap();
+    run_err_env(args, ("SAMPLEKIT_UNUSED", ""))
+}
+
+/// Runs the CLI with one extra environment variable, expecting one error line and exit 2.
+fn run_err_env(args: &[&str], env: (&str, &str)) -> String {
+    let out = bin().env(env.0, env.1).args(args).output().unwrap();
     assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2");
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(
@@ -100,9 +105,8 @@ fn progress_display_in_blocks_gives_the_same_points() {
         .unwrap();
     assert!(st.success());
     assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
-    let out = bin()
-        .env("SAMPLEKIT_PROGRESS", "always")
-        .args([
+    let e = run_err_env(
+        &[
             "generate",
             "sobol",
             "-n",
@@ -111,11 +115,10 @@ fn progress_display_in_blocks_gives_the_same_points() {
             "4",
             "--memory-limit",
             "1M",
-        ])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("memory limit of 1048576"));
+        ],
+        ("SAMPLEKIT_PROGRESS", "always"),
+    );
+    assert!(e.contains("memory limit of 1048576"), "{e}");
 }
 
 #[test]

@@ -328,13 +328,11 @@ fn same_seed_same_bits_on_one_and_two_threads() {
         let a = pool1.install(|| gen(pat, n, 2, 42, &[]));
         let b = pool2.install(|| gen(pat, n, 2, 42, &[]));
         assert_eq!(a, b, "{pat}");
-        if pat != "lattice" || true {
-            let c = gen(pat, n, 2, 43, &[]);
-            assert_ne!(
-                a.data, c.data,
-                "{pat}: seeds 42 and 43 gave the same points"
-            );
-        }
+        let c = gen(pat, n, 2, 43, &[]);
+        assert_ne!(
+            a.data, c.data,
+            "{pat}: seeds 42 and 43 gave the same points"
+        );
     }
 }
 
