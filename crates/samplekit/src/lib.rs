@@ -2,7 +2,9 @@
 //!
 //! The sampling-and-reconstruction subsystem of image synthesis, as a library: low-discrepancy
 //! point sets and sequences (Sobol', Halton, Hammersley, lattices, Kronecker), stratified
-//! families (jittered, Latin hypercube, correlated multi-jittered, PMJ02), Poisson disk sets.
+//! families (jittered, Latin hypercube, correlated multi-jittered, PMJ02), Poisson disk sets,
+//! and the metrics that judge them ([`metrics`]: discrepancies, distances, spectra, t-values,
+//! integration error).
 //!
 //! Design rules (see `shared/DESIGN.md`):
 //! * a sample is a pure function of `(index, dimension, seed)`; bulk generation is a fast loop
@@ -17,6 +19,7 @@
 pub mod error;
 pub mod lowdiscrepancy;
 pub mod math;
+pub mod metrics;
 pub mod options;
 pub mod points;
 mod simd;

@@ -37,6 +37,7 @@ macro_rules! dispatch {
         }
     };
 }
+pub(crate) use dispatch;
 
 #[inline(always)]
 fn xor_map_body<F: Fn(u32) -> u32>(

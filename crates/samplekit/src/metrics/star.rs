@@ -1,0 +1,753 @@
+//! The star discrepancy D*ₙ = sup over anchored boxes B = [0, t) of |#(P ∩ B)/n − vol(B)|
+//! (pbrt 4th ed., §8.2.1; Niederreiter 1992, ch. 2), exactly where that is affordable and as a
+//! rigorous bracket [lower, upper] where it is not.
+//!
+//! The supremum is attained in the limit at a *critical* box whose corner coordinates are point
+//! coordinates or 1, either as an open box (vol − #open/n, the box just misses points on its
+//! faces) or a closed one (#closed/n − vol) (Gnewuch, Srivastav & Winzen 2009). So
+//!
+//! * d = 1: the closed form D* = 1/(2n) + maxᵢ |x₍ᵢ₎ − (2i − 1)/(2n)| (Niederreiter 1992,
+//!   thm 2.6), O(n log n);
+//! * d = 2: a sweep over the x-coordinates keeping, for every y-coordinate, the number of swept
+//!   points below it; each step is two vectorised passes over n counters, O(n²) in all
+//!   (n = 2¹⁴ takes well under a second here). Parallel over blocks of x, each block
+//!   starting from counts built in O(n);
+//! * d ≥ 3 exact: every critical value of the first d − 2 coordinates is enumerated (only the
+//!   points still inside the box matter for the next coordinate) and the last two are swept as
+//!   in 2D: O(n^d) time, O(n) memory. This is the simple grid enumeration, not Dobkin,
+//!   Eppstein & Mitchell's O(n^{1+d/2}) algorithm; it is exact, and meant for moderate n^d;
+//! * bounds: a bracketing cover of the cube by a grid of k = ⌈d/ε⌉ cells per axis. For every
+//!   cell [g⁻, g⁺] and every t in it, vol(g⁻) − #open(g⁻)/n ≤ δ(t) ≤ vol(g⁺) − #open(g⁻)/n
+//!   (and the mirrored inequality for closed boxes), so the largest cell bracket is an upper
+//!   bound, the largest corner value a lower bound, and they differ by at most the largest
+//!   cell's volume gap 1 − (1 − 1/k)^d ≤ ε (the bracketing idea of Thiemard 2001, on a uniform
+//!   grid; counts from a d-dimensional cumulative histogram, O(n + kᵈ));
+//! * threshold accepting (Gnewuch, Wahlström & Winzen 2012): a randomised local search over
+//!   critical boxes whose best value is a lower bound, strong in practice in any dimension.
+//!
+//! [`StarDiscrepancy`] says which it is: `exact` with lower = upper, or a bracket.
+
+use super::{Cancel, Points};
+use crate::error::{Error, Result};
+use crate::math::hash::{mix64, stream_bits, stream_key, to_unit};
+use rayon::prelude::*;
+
+/// What a star-discrepancy computation established.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StarDiscrepancy {
+    /// A value D* is at least (attained by the box `corner`).
+    pub lower: f64,
+    /// A value D* is at most.
+    pub upper: f64,
+    /// Whether lower = upper = D*.
+    pub exact: bool,
+    /// The corner t of the anchored box [0, t) (or [0, t] when `closed`) attaining `lower`.
+    pub corner: Vec<f64>,
+    /// Whether the box attaining `lower` is closed (too many points) rather than open (too
+    /// few).
+    pub closed: bool,
+    /// The algorithm that produced it: `closed-form`, `sweep`, `enumeration`, `bracketing`,
+    /// `threshold-accepting`.
+    pub method: &'static str,
+}
+
+/// How to compute D*.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StarMethod {
+    /// Exact when n and d make it affordable, else bracketing bounds (if the grid fits)
+    /// combined with threshold accepting.
+    Auto,
+    /// Exact; an error when the cost is above `max_work` box evaluations.
+    Exact,
+    /// Bracketing with tolerance ε (upper − lower ≤ ε), lower bound improved by threshold
+    /// accepting.
+    Bounds { epsilon: f64 },
+    /// Threshold accepting only: a lower bound (upper is the trivial 1).
+    ThresholdAccepting,
+}
+
+/// Parameters of [`star_discrepancy`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct StarOptions {
+    pub method: StarMethod,
+    /// Threshold-accepting iterations per restart (default 4000).
+    pub iterations: usize,
+    /// Threshold-accepting restarts (default 8, run in parallel).
+    pub restarts: usize,
+    /// Seed of the threshold-accepting search.
+    pub seed: u64,
+    /// Most box evaluations an exact computation may take (default 2·10⁹).
+    pub max_work: f64,
+    /// Most cells of a bracketing grid (default 2²⁴).
+    pub max_cells: usize,
+}
+
+impl Default for StarOptions {
+    fn default() -> Self {
+        StarOptions {
+            method: StarMethod::Auto,
+            iterations: 4000,
+            restarts: 8,
+            seed: 0,
+            max_work: 2e9,
+            max_cells: 1 << 24,
+        }
+    }
+}
+
+/// The star discrepancy of `points`.
+pub fn star_discrepancy(
+    points: &Points,
+    opts: &StarOptions,
+    cancel: &Cancel,
+) -> Result<StarDiscrepancy> {
+    points.require(1, "the star discrepancy")?;
+    let n = points.n() as f64;
+    let d = points.d();
+    let exact_work = if d == 1 { n } else { (n + 1.0).powi(d as i32) };
+    match &opts.method {
+        StarMethod::Exact => {
+            if exact_work > opts.max_work {
+                return Err(Error::invalid(
+                    "method",
+                    format!(
+                        "the exact star discrepancy of {} points in {d} dimensions needs about {exact_work:.1e} box evaluations, more than max_work = {:.1e}; use bounds",
+                        points.n(),
+                        opts.max_work
+                    ),
+                ));
+            }
+            exact(points, cancel)
+        }
+        StarMethod::Auto if exact_work <= opts.max_work => exact(points, cancel),
+        StarMethod::Auto => {
+            // the finest tolerance whose grid fits
+            let k = ((opts.max_cells as f64).powf(1.0 / d as f64) - 2.0).floor();
+            let ta = threshold_accepting(points, opts, cancel)?;
+            if k >= d as f64 * 10.0 {
+                let eps = d as f64 / k;
+                Ok(merge(bracket(points, eps, opts.max_cells, cancel)?, ta))
+            } else {
+                Ok(ta)
+            }
+        }
+        StarMethod::Bounds { epsilon } => {
+            let b = bracket(points, *epsilon, opts.max_cells, cancel)?;
+            let ta = threshold_accepting(points, opts, cancel)?;
+            Ok(merge(b, ta))
+        }
+        StarMethod::ThresholdAccepting => threshold_accepting(points, opts, cancel),
+    }
+}
+
+/// A bracket whose lower bound is raised by a threshold-accepting result.
+fn merge(bracket: StarDiscrepancy, ta: StarDiscrepancy) -> StarDiscrepancy {
+    if ta.lower > bracket.lower {
+        StarDiscrepancy {
+            lower: ta.lower,
+            corner: ta.corner,
+            closed: ta.closed,
+            method: "bracketing+threshold-accepting",
+            ..bracket
+        }
+    } else {
+        bracket
+    }
+}
+
+/// The local discrepancy of the anchored box with corner t: (vol − #open/n, #closed/n − vol).
+pub fn local_discrepancy(points: &Points, t: &[f64]) -> (f64, f64) {
+    let (mut open, mut closed) = (0usize, 0usize);
+    for i in 0..points.n() {
+        let row = points.row(i);
+        let mut o = true;
+        let mut c = true;
+        for (x, &tk) in row.iter().zip(t) {
+            o &= *x < tk;
+            c &= *x <= tk;
+        }
+        open += o as usize;
+        closed += c as usize;
+    }
+    let v: f64 = t.iter().product();
+    let n = points.n() as f64;
+    (v - open as f64 / n, closed as f64 / n - v)
+}
+
+fn exact(points: &Points, cancel: &Cancel) -> Result<StarDiscrepancy> {
+    if points.d() == 1 {
+        return Ok(exact_1d(points));
+    }
+    let d = points.d();
+    let all: Vec<u32> = (0..points.n() as u32).collect();
+    let mut best = Best::default();
+    let mut prefix = Vec::with_capacity(d);
+    enumerate(points, &all, &all, 1.0, &mut prefix, &mut best, cancel)?;
+    Ok(StarDiscrepancy {
+        lower: best.value,
+        upper: best.value,
+        exact: true,
+        corner: best.corner,
+        closed: best.closed,
+        method: if d == 2 { "sweep" } else { "enumeration" },
+    })
+}
+
+/// d = 1: sorted, each run of equal values v at ranks s..e gives the open box v − s/n and the
+/// closed box e/n − v; and the open box [0, 1). Equal to the closed form
+/// 1/(2n) + maxᵢ |x₍ᵢ₎ − (2i − 1)/(2n)| (tested), but every value is that of a real box.
+fn exact_1d(points: &Points) -> StarDiscrepancy {
+    let n = points.n();
+    let mut x = points.column(0);
+    x.sort_by(f64::total_cmp);
+    let nf = n as f64;
+    let mut best = Best::default();
+    let mut s = 0;
+    while s < n {
+        let mut e = s + 1;
+        while e < n && x[e] == x[s] {
+            e += 1;
+        }
+        best.offer(x[s] - s as f64 / nf, || vec![x[s]], false);
+        best.offer(e as f64 / nf - x[s], || vec![x[s]], true);
+        s = e;
+    }
+    let below_one = x.partition_point(|&v| v < 1.0);
+    best.offer(1.0 - below_one as f64 / nf, || vec![1.0], false);
+    StarDiscrepancy {
+        lower: best.value,
+        upper: best.value,
+        exact: true,
+        corner: best.corner,
+        closed: best.closed,
+        method: "closed-form",
+    }
+}
+
+/// The best box found so far.
+#[derive(Debug, Clone)]
+struct Best {
+    value: f64,
+    corner: Vec<f64>,
+    closed: bool,
+}
+
+impl Default for Best {
+    fn default() -> Self {
+        Best {
+            value: f64::NEG_INFINITY,
+            corner: Vec::new(),
+            closed: false,
+        }
+    }
+}
+
+impl Best {
+    fn offer(&mut self, value: f64, corner: impl FnOnce() -> Vec<f64>, closed: bool) {
+        if value > self.value {
+            self.value = value;
+            self.corner = corner();
+            self.closed = closed;
+        }
+    }
+}
+
+/// Enumerates the critical values of coordinate `prefix.len()` while more than two remain.
+/// `open` holds the points strictly inside the box so far, `closed` those inside its closure;
+/// `vol` is the product of the chosen corner coordinates.
+#[allow(clippy::too_many_arguments)]
+fn enumerate(
+    points: &Points,
+    open: &[u32],
+    closed: &[u32],
+    vol: f64,
+    prefix: &mut Vec<f64>,
+    best: &mut Best,
+    cancel: &Cancel,
+) -> Result<()> {
+    let k = prefix.len();
+    let d = points.d();
+    if d - k == 2 {
+        cancel.check()?;
+        let (ko, kc) = (sweep_2d(points, open, k, vol, false), sweep_2d(points, closed, k, vol, true));
+        for (v, corner, is_closed) in [ko, kc] {
+            best.offer(
+                v,
+                || {
+                    let mut c = prefix.clone();
+                    c.extend_from_slice(&corner);
+                    c
+                },
+                is_closed,
+            );
+        }
+        return Ok(());
+    }
+    let mut values: Vec<f64> = closed.iter().map(|&i| points.get(i as usize, k)).collect();
+    values.push(1.0);
+    values.sort_by(f64::total_cmp);
+    values.dedup();
+    for &t in &values {
+        let o: Vec<u32> = open
+            .iter()
+            .copied()
+            .filter(|&i| points.get(i as usize, k) < t)
+            .collect();
+        let c: Vec<u32> = closed
+            .iter()
+            .copied()
+            .filter(|&i| points.get(i as usize, k) <= t)
+            .collect();
+        prefix.push(t);
+        enumerate(points, &o, &c, vol * t, prefix, best, cancel)?;
+        prefix.pop();
+    }
+    Ok(())
+}
+
+/// The 2D sweep over coordinates (k, k+1) of the points `set`: the largest
+/// vol·a·b − #open/n (closed = false) or #closed/n − vol·a·b (closed = true) over every
+/// critical (a, b), with its corner.
+fn sweep_2d(points: &Points, set: &[u32], k: usize, vol: f64, closed: bool) -> (f64, Vec<f64>, bool) {
+    let n = points.n() as f64;
+    let m = set.len();
+    // the y candidates: every y of the set, and 1
+    let mut ys: Vec<f64> = set.iter().map(|&i| points.get(i as usize, k + 1)).collect();
+    ys.push(1.0);
+    ys.sort_by(f64::total_cmp);
+    // rank of each point's y among the candidates: counters at positions ≥ rank count it
+    // (open: positions whose y is strictly above; closed: at or above)
+    let rank = |y: f64| -> usize {
+        if closed {
+            ys.partition_point(|&c| c < y)
+        } else {
+            ys.partition_point(|&c| c <= y)
+        }
+    };
+    let mut order: Vec<(f64, usize)> = set
+        .iter()
+        .map(|&i| (points.get(i as usize, k), rank(points.get(i as usize, k + 1))))
+        .collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    // groups of equal x, then a = 1
+    let mut groups: Vec<(f64, usize, usize)> = Vec::new();
+    let mut s = 0;
+    while s < m {
+        let mut e = s + 1;
+        while e < m && order[e].0 == order[s].0 {
+            e += 1;
+        }
+        groups.push((order[s].0, s, e));
+        s = e;
+    }
+    if groups.last().is_none_or(|g| g.0 < 1.0) {
+        groups.push((1.0, m, m));
+    }
+    // blocks of groups in parallel; each starts from the counts of the points before it
+    let blocks = groups.len().div_ceil(64).clamp(1, 64);
+    let per = groups.len().div_ceil(blocks);
+    let results: Vec<(f64, f64, f64)> = groups
+        .par_chunks(per)
+        .map(|chunk| {
+            let first = chunk[0].1;
+            let mut counts = vec![0.0f64; ys.len()];
+            for &(_, r) in &order[..first] {
+                counts[r] += 1.0;
+            }
+            for j in 1..counts.len() {
+                counts[j] += counts[j - 1];
+            }
+            let inv_n = 1.0 / n;
+            let mut best = (f64::NEG_INFINITY, 0.0, 0.0);
+            for &(a, s, e) in chunk {
+                if closed {
+                    for &(_, r) in &order[s..e] {
+                        add_suffix(&mut counts[r..]);
+                    }
+                }
+                let scale = vol * a;
+                let (v, j) = if closed {
+                    max_closed(&counts, &ys, scale, inv_n)
+                } else {
+                    max_open(&counts, &ys, scale, inv_n)
+                };
+                if v > best.0 {
+                    best = (v, a, ys[j]);
+                }
+                if !closed {
+                    for &(_, r) in &order[s..e] {
+                        add_suffix(&mut counts[r..]);
+                    }
+                }
+            }
+            best
+        })
+        .collect();
+    let mut best = (f64::NEG_INFINITY, 1.0, 1.0);
+    for r in results {
+        if r.0 > best.0 {
+            best = r;
+        }
+    }
+    (best.0, vec![best.1, best.2], closed)
+}
+
+#[inline(always)]
+fn add_suffix_body(c: &mut [f64]) {
+    for x in c {
+        *x += 1.0;
+    }
+}
+crate::simd::dispatch!(add_suffix, add_suffix_body, (c: &mut [f64]), []);
+
+/// max over j of scale·ys[j] − counts[j]/n, and the first j attaining it.
+fn max_open(counts: &[f64], ys: &[f64], scale: f64, inv_n: f64) -> (f64, usize) {
+    let mut m = f64::NEG_INFINITY;
+    lane_max(counts, ys, scale, -inv_n, &mut m);
+    let j = (0..ys.len())
+        .find(|&j| scale * ys[j] - counts[j] * inv_n == m)
+        .unwrap_or(0);
+    (m, j)
+}
+
+/// max over j of counts[j]/n − scale·ys[j], and the first j attaining it.
+fn max_closed(counts: &[f64], ys: &[f64], scale: f64, inv_n: f64) -> (f64, usize) {
+    let mut m = f64::NEG_INFINITY;
+    lane_max(counts, ys, -scale, inv_n, &mut m);
+    let j = (0..ys.len())
+        .find(|&j| counts[j] * inv_n - scale * ys[j] == m)
+        .unwrap_or(0);
+    (m, j)
+}
+
+/// max over j of a·ys[j] + b·counts[j], eight lanes at a time. `a·y + b·c` is evaluated as
+/// written (no fused multiply-add), so the scalar re-scan finds the same value.
+#[inline(always)]
+fn lane_max_body(counts: &[f64], ys: &[f64], a: f64, b: f64, out: &mut f64) {
+    let mut lanes = [f64::NEG_INFINITY; 8];
+    let mut cc = counts.chunks_exact(8);
+    let mut yc = ys.chunks_exact(8);
+    for (c, y) in (&mut cc).zip(&mut yc) {
+        for l in 0..8 {
+            let v = a * y[l] + b * c[l];
+            lanes[l] = if v > lanes[l] { v } else { lanes[l] };
+        }
+    }
+    for (c, y) in cc.remainder().iter().zip(yc.remainder()) {
+        let v = a * y + b * c;
+        lanes[0] = if v > lanes[0] { v } else { lanes[0] };
+    }
+    *out = lanes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+}
+crate::simd::dispatch!(lane_max, lane_max_body, (counts: &[f64], ys: &[f64], a: f64, b: f64, out: &mut f64), []);
+
+/// The bracketing bounds on a uniform grid of k = ⌈d/ε⌉ cells per axis.
+fn bracket(points: &Points, epsilon: f64, max_cells: usize, cancel: &Cancel) -> Result<StarDiscrepancy> {
+    let d = points.d();
+    if !(epsilon > 0.0 && epsilon < 1.0) {
+        return Err(Error::range("epsilon", epsilon, "0 < epsilon < 1"));
+    }
+    let k = (d as f64 / epsilon).ceil();
+    let side = k + 2.0; // counter indices 0..=k+1
+    let cells = side.powi(d as i32);
+    if cells > max_cells as f64 {
+        return Err(Error::invalid(
+            "epsilon",
+            format!(
+                "a bracketing grid for epsilon = {epsilon} in {d} dimensions needs {cells:.3e} cells, more than max_cells = {max_cells}; raise epsilon"
+            ),
+        ));
+    }
+    let k = k as usize;
+    let side = k + 2;
+    // hist[c] = points whose cell index vector is c (index k only for a coordinate equal to
+    // 1); after the prefix sums, cum[i] = #{x : floor(x·k) < i - 1 ...}: we store at i + 1
+    let strides: Vec<usize> = (0..d).map(|j| side.pow(j as u32)).collect();
+    let mut cum = vec![0u32; cells as usize];
+    for i in 0..points.n() {
+        let mut at = 0;
+        for (j, &x) in points.row(i).iter().enumerate() {
+            let c = ((x * k as f64).floor() as usize).min(k);
+            at += (c + 1) * strides[j];
+        }
+        cum[at] += 1;
+    }
+    // cum[i] = #{x : cell(x) < i componentwise} after prefix sums along every axis
+    for (j, &stride) in strides.iter().enumerate() {
+        cancel.check()?;
+        let _ = j;
+        for idx in 0..cum.len() {
+            if (idx / stride) % side != 0 {
+                cum[idx] += cum[idx - stride];
+            }
+        }
+    }
+    // cum at index i (per axis, 0..=k+1) counts points with cell < i, i.e. x < i/k for i ≤ k,
+    // and every point for i = k + 1
+    let n = points.n() as f64;
+    let g = |i: usize| if i >= k { 1.0 } else { i as f64 / k as f64 };
+    let best: (f64, f64, Vec<usize>) = (0..cells as usize / side)
+        .into_par_iter()
+        .map(|outer| {
+            let mut lower = 0.0f64;
+            let mut upper = 0.0f64;
+            let mut at = Vec::new();
+            let mut idx = vec![0usize; d];
+            for first in 0..=k {
+                // index vector: first coordinate `first`, the rest from `outer`
+                idx[0] = first;
+                let mut rest = outer;
+                let mut skip = false;
+                for slot in idx.iter_mut().skip(1) {
+                    *slot = rest % side;
+                    rest /= side;
+                    skip |= *slot > k;
+                }
+                if skip {
+                    continue;
+                }
+                let lin: usize = idx.iter().zip(&strides).map(|(i, s)| i * s).sum();
+                let vol_l: f64 = idx.iter().map(|&i| g(i)).product();
+                let vol_u: f64 = idx.iter().map(|&i| g(i + 1)).product();
+                let open_l = cum[lin] as f64 / n;
+                let up_lin: usize = idx.iter().zip(&strides).map(|(i, s)| (i + 1) * s).sum();
+                let open_u = cum[up_lin] as f64 / n;
+                let lo = (vol_l - open_l).max(open_l - vol_l);
+                if lo > lower {
+                    lower = lo;
+                    at = idx.clone();
+                }
+                upper = upper.max(vol_u - open_l).max(open_u - vol_l);
+            }
+            (lower, upper, at)
+        })
+        .reduce(
+            || (0.0, 0.0, Vec::new()),
+            |a, b| {
+                let (lower, at) = if b.0 > a.0 { (b.0, b.2) } else { (a.0, a.2) };
+                (lower, a.1.max(b.1), at)
+            },
+        );
+    let corner: Vec<f64> = if best.2.is_empty() {
+        vec![1.0; d]
+    } else {
+        best.2.iter().map(|&i| g(i)).collect()
+    };
+    let (open_side, closed_side) = local_discrepancy(points, &corner);
+    Ok(StarDiscrepancy {
+        lower: best.0,
+        upper: best.1.max(best.0),
+        exact: false,
+        closed: closed_side > open_side,
+        corner,
+        method: "bracketing",
+    })
+}
+
+/// Threshold accepting over critical boxes (Gnewuch, Wahlström & Winzen 2012, simplified):
+/// `restarts` independent walks of `iterations` steps; a step moves a random subset of the
+/// corner's coordinates by up to ±m grid positions (m shrinking from n/4 to 1), and is taken
+/// unless it loses more than the threshold, which falls linearly to 0.
+fn threshold_accepting(points: &Points, opts: &StarOptions, cancel: &Cancel) -> Result<StarDiscrepancy> {
+    let d = points.d();
+    let grids: Vec<Vec<f64>> = (0..d)
+        .map(|k| {
+            let mut g = points.column(k);
+            g.push(1.0);
+            g.sort_by(f64::total_cmp);
+            g.dedup();
+            g
+        })
+        .collect();
+    let walks: Vec<Result<Best>> = (0..opts.restarts.max(1))
+        .into_par_iter()
+        .map(|r| walk(points, &grids, opts, r as u64, cancel))
+        .collect();
+    let mut best = Best::default();
+    for w in walks {
+        let w = w?;
+        best.offer(w.value, || w.corner.clone(), w.closed);
+    }
+    Ok(StarDiscrepancy {
+        lower: best.value,
+        upper: 1.0,
+        exact: false,
+        corner: best.corner,
+        closed: best.closed,
+        method: "threshold-accepting",
+    })
+}
+
+fn walk(points: &Points, grids: &[Vec<f64>], opts: &StarOptions, restart: u64, cancel: &Cancel) -> Result<Best> {
+    let d = points.d();
+    let key = stream_key(opts.seed, mix64(restart ^ 0x5354_4152));
+    let mut draw = 0u64;
+    let mut rnd = || {
+        draw += 1;
+        to_unit(stream_bits(key, draw))
+    };
+    let eval = |z: &[usize]| -> (f64, bool) {
+        let t: Vec<f64> = z.iter().zip(grids).map(|(&i, g)| g[i]).collect();
+        let (o, c) = local_discrepancy(points, &t);
+        if c > o {
+            (c, true)
+        } else {
+            (o, false)
+        }
+    };
+    // start at a random critical box
+    let mut z: Vec<usize> = grids.iter().map(|g| (rnd() * g.len() as f64) as usize).collect();
+    let (mut cur, mut cur_closed) = eval(&z);
+    let mut best = Best::default();
+    best.offer(cur, || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(), cur_closed);
+    let iters = opts.iterations.max(1);
+    // initial threshold: a typical loss of a random step
+    let mut losses = Vec::new();
+    for _ in 0..16 {
+        let y = neighbour(&z, grids, (grids[0].len() / 4).max(1), &mut rnd);
+        losses.push((cur - eval(&y).0).abs());
+    }
+    losses.sort_by(f64::total_cmp);
+    let t0 = losses[losses.len() / 2];
+    for it in 0..iters {
+        if it % 256 == 0 {
+            cancel.check()?;
+        }
+        let frac = it as f64 / iters as f64;
+        let reach = ((1.0 - frac) * grids[0].len() as f64 / 4.0).max(1.0) as usize;
+        let y = neighbour(&z, grids, reach, &mut rnd);
+        let (v, c) = eval(&y);
+        if v - cur >= -t0 * (1.0 - frac) {
+            z = y;
+            cur = v;
+            cur_closed = c;
+            best.offer(cur, || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(), cur_closed);
+        }
+    }
+    let _ = d;
+    Ok(best)
+}
+
+fn neighbour(z: &[usize], grids: &[Vec<f64>], reach: usize, rnd: &mut impl FnMut() -> f64) -> Vec<usize> {
+    let d = z.len();
+    let mut y = z.to_vec();
+    // move each coordinate with probability 1/2 (at least one)
+    let forced = (rnd() * d as f64) as usize % d;
+    for k in 0..d {
+        if k == forced || rnd() < 0.5 {
+            let len = grids[k].len();
+            let r = reach.min(len);
+            let step = (rnd() * (2 * r + 1) as f64) as isize - r as isize;
+            y[k] = (z[k] as isize + step).clamp(0, len as isize - 1) as usize;
+        }
+    }
+    y
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::hash::uniform;
+    use crate::metrics::NEVER;
+
+    fn random(n: usize, d: usize, seed: u64) -> Vec<f64> {
+        (0..n * d).map(|i| uniform(seed, 1, i as u64)).collect()
+    }
+
+    /// Every box whose corner coordinates are point coordinates or 1, open and closed.
+    fn brute(p: &Points) -> f64 {
+        let d = p.d();
+        let grids: Vec<Vec<f64>> = (0..d)
+            .map(|k| {
+                let mut g = p.column(k);
+                g.push(1.0);
+                g
+            })
+            .collect();
+        let mut best = 0.0f64;
+        let total: usize = grids.iter().map(|g| g.len()).product();
+        for mut lin in 0..total {
+            let t: Vec<f64> = grids
+                .iter()
+                .map(|g| {
+                    let v = g[lin % g.len()];
+                    lin /= g.len();
+                    v
+                })
+                .collect();
+            let (o, c) = local_discrepancy(p, &t);
+            best = best.max(o).max(c);
+        }
+        best
+    }
+
+    #[test]
+    fn exact_equals_brute_force() {
+        for d in 1..=3 {
+            for (n, seed) in [(1usize, 1u64), (7, 2), (30, 3), (64, 4)] {
+                let n = if d == 3 { n.min(30) } else { n };
+                let data = random(n, d, seed * 10 + d as u64);
+                let p = Points::new(&data, n, d).unwrap();
+                let e = star_discrepancy(&p, &StarOptions { method: StarMethod::Exact, ..Default::default() }, &NEVER).unwrap();
+                let b = brute(&p);
+                assert!(e.exact && (e.lower - b).abs() < 1e-15, "d={d} n={n}: {} vs {b}", e.lower);
+                // the reported box attains it
+                let (o, c) = local_discrepancy(&p, &e.corner);
+                assert_eq!(if e.closed { c } else { o }, e.lower, "d={d} n={n}");
+            }
+        }
+    }
+
+    #[test]
+    fn ties_and_points_at_one() {
+        // a grid with repeated coordinates and a point on the upper face
+        let data = [0.0, 0.0, 0.5, 0.0, 0.5, 0.5, 0.0, 0.5, 1.0, 0.25, 0.25, 1.0];
+        let p = Points::new(&data, 6, 2).unwrap();
+        let e = star_discrepancy(&p, &StarOptions::default(), &NEVER).unwrap();
+        assert!((e.lower - brute(&p)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn one_dimensional_closed_form() {
+        // the centred grid has D* = 1/(2n)
+        for n in [1usize, 4, 100] {
+            let x: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) / n as f64).collect();
+            let p = Points::new(&x, n, 1).unwrap();
+            let e = star_discrepancy(&p, &StarOptions::default(), &NEVER).unwrap();
+            assert!((e.lower - 0.5 / n as f64).abs() < 1e-15);
+        }
+        // D* = 1/(2n) + maxᵢ |x₍ᵢ₎ − (2i − 1)/(2n)| (Niederreiter 1992, thm 2.6)
+        for (n, seed) in [(1usize, 1u64), (10, 2), (333, 3)] {
+            let mut x = random(n, 1, seed);
+            let p = Points::new(&x, n, 1).unwrap();
+            let e = star_discrepancy(&p, &StarOptions::default(), &NEVER).unwrap();
+            x.sort_by(f64::total_cmp);
+            let nf = n as f64;
+            let closed_form = 0.5 / nf
+                + x.iter()
+                    .enumerate()
+                    .map(|(i, &v)| (v - (2 * i + 1) as f64 / (2.0 * nf)).abs())
+                    .fold(0.0, f64::max);
+            assert!((e.lower - closed_form).abs() < 1e-15, "n={n}");
+        }
+    }
+
+    #[test]
+    fn bounds_bracket_and_ta_stays_below() {
+        for d in 2..=3 {
+            let n = 40;
+            let data = random(n, d, 77 + d as u64);
+            let p = Points::new(&data, n, d).unwrap();
+            let exact = brute(&p);
+            for eps in [0.2, 0.05, 0.02] {
+                let b = star_discrepancy(&p, &StarOptions { method: StarMethod::Bounds { epsilon: eps }, ..Default::default() }, &NEVER).unwrap();
+                assert!(b.lower <= exact + 1e-15 && exact <= b.upper + 1e-15, "d={d} eps={eps}: {} {exact} {}", b.lower, b.upper);
+                assert!(b.upper - b.lower <= eps + 1e-12, "gap {}", b.upper - b.lower);
+            }
+            let ta = star_discrepancy(&p, &StarOptions { method: StarMethod::ThresholdAccepting, ..Default::default() }, &NEVER).unwrap();
+            assert!(ta.lower <= exact + 1e-15);
+            // in these small cases the search finds the optimum or comes close
+            assert!(ta.lower >= 0.9 * exact, "{} vs {exact}", ta.lower);
+        }
+    }
+}
