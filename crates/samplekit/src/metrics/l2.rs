@@ -271,153 +271,242 @@ fn single_sum(points: &Points, kind: L2Kind) -> Sum {
         .sum()
 }
 
-/// Rows per parallel job of the direct double sum.
-const TILE: usize = 256;
+/// Rows per parallel job of the direct double sum, and the number of j processed per pass
+/// over those rows (so the j columns stay in L1 while every row of the job uses them).
+const ROWS: usize = 32;
+const JTILE: usize = 256;
 
-/// Σᵢ Σⱼ Πₖ K(xᵢₖ, xⱼₖ) by rows: row i adds K(xᵢ, xᵢ) + 2 Σ_{j<i}. Rows are paired (i, n−1−i)
-/// so every job has the same work; per-row results are merged in row order, so the value does
-/// not depend on the thread count.
+/// The vectorised kernels are rewritten so each costs as few vector operations per pair and
+/// coordinate as possible, with per-point parts precomputed: a coordinate value v(x), a j-side
+/// term e(x) and an i-side term c(x), combined by [`row_lanes_body`]:
+///
+/// * `l2star`: 1 − max(x, y) = min(1 − x, 1 − y): v = 1 − x, one `min`;
+/// * `cd`: with |x − y| = x + y − 2 min(x, y), K = c(x) + e(y) + min(x, y), where
+///   c = 1 + ½|x − ½| − ½x and e = ½|y − ½| − ½y;
+/// * `md`: K = c(x) − e(y) + t(½t − ¾), c = 15/8 − ¼|x − ½|, e = ¼|y − ½|;
+/// * the others use t = |x − y| directly.
+fn value(kind: L2Kind, x: f64) -> f64 {
+    match kind {
+        L2Kind::L2Star => 1.0 - x,
+        _ => x,
+    }
+}
+
+/// The j-side term e(x) (see [`value`]).
+fn aux(kind: L2Kind, x: f64) -> f64 {
+    match kind {
+        L2Kind::Centered => 0.5 * (x - 0.5).abs() - 0.5 * x,
+        L2Kind::Mixture => 0.25 * (x - 0.5).abs(),
+        _ => 0.0,
+    }
+}
+
+/// The i-side term c(x) (see [`value`]).
+fn base(kind: L2Kind, x: f64) -> f64 {
+    match kind {
+        L2Kind::Centered => 1.0 + 0.5 * (x - 0.5).abs() - 0.5 * x,
+        L2Kind::Mixture => 15.0 / 8.0 - 0.25 * (x - 0.5).abs(),
+        _ => 0.0,
+    }
+}
+
+/// Σᵢ Σⱼ Πₖ K(xᵢₖ, xⱼₖ) by rows: row i adds K(xᵢ, xᵢ) + 2 Σ_{j<i}. Jobs of `ROWS` rows sweep
+/// the earlier points a tile at a time; per-row results are merged in row order, so the value
+/// does not depend on the thread count.
 fn pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
     let n = points.n();
     let d = points.d();
-    let cols: Vec<Vec<f64>> = (0..d).map(|k| points.column(k)).collect();
-    let half: Vec<Vec<f64>> = cols
-        .iter()
-        .map(|c| c.iter().map(|x| (x - 0.5).abs()).collect())
-        .collect();
-    let pairs = n.div_ceil(2);
-    let jobs = pairs.div_ceil(TILE / 2).max(1);
+    let raw: Vec<Vec<f64>> = (0..d).map(|k| points.column(k)).collect();
+    let per = |f: fn(L2Kind, f64) -> f64| -> Vec<Vec<f64>> {
+        raw.iter()
+            .map(|c| c.iter().map(|&x| f(kind, x)).collect())
+            .collect()
+    };
+    let cols = Tiled::new(&per(value));
+    let auxs = Tiled::new(&per(aux));
+    let bases = per(base);
+    // later jobs have more work: hand them out first
+    let jobs = n.div_ceil(ROWS);
     let per_job: Vec<Result<Sum>> = (0..jobs)
         .into_par_iter()
-        .map_init(
-            || vec![0.0f64; TILE],
-            |buf, job| {
-                cancel.check()?;
-                let mut acc = Sum::default();
-                for p in job * (TILE / 2)..((job + 1) * (TILE / 2)).min(pairs) {
-                    acc = acc.merge(row_sum(kind, &cols, &half, p, buf));
-                    if n - 1 - p != p {
-                        acc = acc.merge(row_sum(kind, &cols, &half, n - 1 - p, buf));
+        .rev()
+        .map(|job| {
+            cancel.check()?;
+            let rows = job * ROWS..((job + 1) * ROWS).min(n);
+            let at = |m: &[Vec<f64>], i: usize| -> Vec<f64> { m.iter().map(|c| c[i]).collect() };
+            let xs: Vec<Vec<f64>> = rows.clone().map(|i| cols.point(i)).collect();
+            let bs: Vec<Vec<f64>> = rows.clone().map(|i| at(&bases, i)).collect();
+            let mut lanes = vec![Lanes::default(); rows.len()];
+            let mut start = 0;
+            while start < rows.end {
+                let stop = (start + JTILE).min(rows.end);
+                for (r, i) in rows.clone().enumerate() {
+                    let end = stop.min(i);
+                    if end > start {
+                        row_lanes(kind, &xs[r], &bs[r], &cols, &auxs, start, end, &mut lanes[r]);
                     }
                 }
-                Ok(acc)
-            },
-        )
+                start = stop;
+            }
+            let mut acc = Sum::default();
+            for (r, l) in lanes.iter().enumerate() {
+                let s = l.total();
+                acc = acc.merge(s).merge(s); // 2 Σ_{j<i}
+                let diag: f64 = at(&raw, rows.start + r)
+                    .iter()
+                    .map(|&x| pair(kind, x, (x - 0.5).abs(), x, (x - 0.5).abs()))
+                    .product();
+                acc.add(diag);
+            }
+            Ok(acc)
+        })
         .collect();
     let mut total = Sum::default();
-    for s in per_job {
+    for s in per_job.into_iter().rev() {
         total = total.merge(s?);
     }
     Ok(total)
 }
 
-/// K(xᵢ, xᵢ) + 2 Σ_{j<i} Πₖ K(xᵢₖ, xⱼₖ), the products formed a tile of j at a time.
-fn row_sum(kind: L2Kind, cols: &[Vec<f64>], half: &[Vec<f64>], i: usize, buf: &mut [f64]) -> Sum {
-    let mut lanes = Lanes::default();
-    let mut start = 0;
-    while start < i {
-        let len = (i - start).min(buf.len());
-        let prod = &mut buf[..len];
-        prod.fill(1.0);
-        for (c, h) in cols.iter().zip(half) {
-            pair_times(kind, c[i], h[i], &c[start..start + len], &h[start..start + len], prod);
+/// Points per register block of the pair loop.
+const W: usize = 64;
+
+/// Columns stored by blocks of `W` points, the d coordinates of a block one after another
+/// (`data[(b·d + k)·W + l]` is coordinate k of point b·W + l), so the pair loop walks one
+/// pointer with no bounds checks; the last partial block is padded with zeros.
+pub(crate) struct Tiled {
+    d: usize,
+    data: Vec<f64>,
+}
+
+impl Tiled {
+    fn new(cols: &[Vec<f64>]) -> Tiled {
+        let d = cols.len();
+        let n = cols[0].len();
+        let blocks = n.div_ceil(W);
+        let mut data = vec![0.0; blocks * d * W];
+        for (k, c) in cols.iter().enumerate() {
+            for (i, &v) in c.iter().enumerate() {
+                data[((i / W) * d + k) * W + i % W] = v;
+            }
         }
-        lanes_add(&mut lanes, prod);
-        start += len;
+        Tiled { d, data }
     }
-    let mut s = lanes.total();
-    s = Sum::default().merge(s).merge(s); // 2 Σ_{j<i}
-    let diag: f64 = cols
-        .iter()
-        .zip(half)
-        .map(|(c, h)| pair(kind, c[i], h[i], c[i], h[i]))
-        .product();
-    s.add(diag);
-    s
+    fn get(&self, i: usize, k: usize) -> f64 {
+        self.data[((i / W) * self.d + k) * W + i % W]
+    }
+    fn point(&self, i: usize) -> Vec<f64> {
+        (0..self.d).map(|k| self.get(i, k)).collect()
+    }
 }
 
 #[inline(always)]
-fn pair_times_body(kind: L2Kind, x: f64, a: f64, ys: &[f64], bs: &[f64], prod: &mut [f64]) {
+#[allow(clippy::too_many_arguments)]
+fn row_lanes_body(
+    kind: L2Kind,
+    xi: &[f64],
+    bi: &[f64],
+    cols: &Tiled,
+    auxs: &Tiled,
+    start: usize,
+    end: usize,
+    lanes: &mut Lanes,
+) {
+    // branch-free min (f64::min's NaN handling costs two extra instructions; values are finite)
+    let min = |a: f64, b: f64| if a < b { a } else { b };
     match kind {
-        L2Kind::L2Star => kernel(x, a, ys, bs, prod, |x, _, y, _| 1.0 - x.max(y)),
-        L2Kind::Centered => kernel(x, a, ys, bs, prod, |x, a, y, b| {
-            1.0 + 0.5 * a + 0.5 * b - 0.5 * (x - y).abs()
+        L2Kind::L2Star => pairs_range(xi, bi, cols, auxs, start, end, lanes, |u, _, v, _| min(u, v)),
+        L2Kind::Centered => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, c, y, e| {
+            c + e + min(x, y)
         }),
-        L2Kind::WrapAround => kernel(x, a, ys, bs, prod, |x, _, y, _| {
+        L2Kind::WrapAround => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, _, y, _| {
             let t = (x - y).abs();
             1.5 - t * (1.0 - t)
         }),
-        L2Kind::Mixture => kernel(x, a, ys, bs, prod, |x, a, y, b| {
+        L2Kind::Mixture => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, c, y, e| {
             let t = (x - y).abs();
-            15.0 / 8.0 - 0.25 * a - 0.25 * b - 0.75 * t + 0.5 * t * t
+            (c - e) + t * (0.5 * t - 0.75)
         }),
-        L2Kind::Symmetric => kernel(x, a, ys, bs, prod, |x, _, y, _| 1.0 - (x - y).abs()),
-        L2Kind::Periodic => kernel(x, a, ys, bs, prod, |x, _, y, _| {
+        L2Kind::Symmetric => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, _, y, _| 1.0 - (x - y).abs()),
+        L2Kind::Periodic => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, _, y, _| {
             let t = (x - y).abs();
             0.5 - t + t * t
         }),
     }
 }
 
+/// Adds Πₖ f(xᵢₖ, bᵢₖ, xⱼₖ, aⱼₖ) for start ≤ j < end into the lanes (`start` a multiple of
+/// `W`): `W` values of j at a time held in registers across all k, then the tail one by one.
 #[inline(always)]
-fn kernel<F: Fn(f64, f64, f64, f64) -> f64>(
-    x: f64,
-    a: f64,
-    ys: &[f64],
-    bs: &[f64],
-    prod: &mut [f64],
+#[allow(clippy::too_many_arguments)]
+fn pairs_range<F: Fn(f64, f64, f64, f64) -> f64>(
+    xi: &[f64],
+    bi: &[f64],
+    cols: &Tiled,
+    auxs: &Tiled,
+    start: usize,
+    end: usize,
+    lanes: &mut Lanes,
     f: F,
 ) {
-    for ((p, &y), &b) in prod.iter_mut().zip(ys).zip(bs) {
-        *p *= f(x, a, y, b);
+    let d = xi.len();
+    let mut jb = start;
+    while jb + W <= end {
+        let base = (jb / W) * d * W;
+        let ys = &cols.data[base..base + d * W];
+        let es = &auxs.data[base..base + d * W];
+        // eight separate vectors of products, so they live in registers across the k loop
+        let (mut p0, mut p1, mut p2, mut p3) = ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
+        let (mut p4, mut p5, mut p6, mut p7) = ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
+        for ((y, e), (&x, &b)) in ys.chunks_exact(W).zip(es.chunks_exact(W)).zip(xi.iter().zip(bi)) {
+            for l in 0..8 {
+                p0[l] *= f(x, b, y[l], e[l]);
+                p1[l] *= f(x, b, y[8 + l], e[8 + l]);
+                p2[l] *= f(x, b, y[16 + l], e[16 + l]);
+                p3[l] *= f(x, b, y[24 + l], e[24 + l]);
+                p4[l] *= f(x, b, y[32 + l], e[32 + l]);
+                p5[l] *= f(x, b, y[40 + l], e[40 + l]);
+                p6[l] *= f(x, b, y[48 + l], e[48 + l]);
+                p7[l] *= f(x, b, y[56 + l], e[56 + l]);
+            }
+        }
+        for l in 0..8 {
+            lanes.acc[l] += p0[l] + p4[l];
+            lanes.acc[8 + l] += p1[l] + p5[l];
+            lanes.acc[16 + l] += p2[l] + p6[l];
+            lanes.acc[24 + l] += p3[l] + p7[l];
+        }
+        jb += W;
+    }
+    for j in jb..end {
+        let v: f64 = (0..d)
+            .map(|k| f(xi[k], bi[k], cols.get(j, k), auxs.get(j, k)))
+            .product();
+        lanes.acc[j % 32] += v;
     }
 }
 
-crate::simd::dispatch!(pair_times, pair_times_body, (kind: L2Kind, x: f64, a: f64, ys: &[f64], bs: &[f64], prod: &mut [f64]), []);
+crate::simd::dispatch!(row_lanes, row_lanes_body, (kind: L2Kind, xi: &[f64], bi: &[f64], cols: &Tiled, auxs: &Tiled, start: usize, end: usize, lanes: &mut Lanes), []);
 
-/// Eight compensated accumulators, one per SIMD lane (branch-free TwoSum).
-#[derive(Default, Clone, Copy)]
+/// 32 plain accumulators (four vectors of eight, so the additions do not wait on each other).
+/// One row adds at most n positive terms of similar size, so their rounding error stays near
+/// √(n/32) ulps; rows are then combined with compensated sums.
+#[derive(Clone, Copy)]
 pub(crate) struct Lanes {
-    hi: [f64; 8],
-    lo: [f64; 8],
+    acc: [f64; 32],
+}
+
+impl Default for Lanes {
+    fn default() -> Self {
+        Lanes { acc: [0.0; 32] }
+    }
 }
 
 impl Lanes {
     fn total(&self) -> Sum {
-        let mut s = Sum::default();
-        for l in 0..8 {
-            s.add(self.hi[l]);
-        }
-        for l in 0..8 {
-            s.add(self.lo[l]);
-        }
-        s
+        self.acc.iter().copied().sum()
     }
 }
-
-#[inline(always)]
-fn lanes_add_body(lanes: &mut Lanes, v: &[f64]) {
-    let mut chunks = v.chunks_exact(8);
-    for c in &mut chunks {
-        for l in 0..8 {
-            let a = lanes.hi[l];
-            let b = c[l];
-            let s = a + b;
-            let bb = s - a;
-            lanes.lo[l] += (a - (s - bb)) + (b - bb);
-            lanes.hi[l] = s;
-        }
-    }
-    for (l, &b) in chunks.remainder().iter().enumerate() {
-        let a = lanes.hi[l];
-        let s = a + b;
-        let bb = s - a;
-        lanes.lo[l] += (a - (s - bb)) + (b - bb);
-        lanes.hi[l] = s;
-    }
-}
-
-crate::simd::dispatch!(lanes_add, lanes_add_body, (lanes: &mut Lanes, v: &[f64]), []);
 
 /// Heinrich's algorithm is cheaper roughly when n·(log₂ n)^(d−1)·16 < n²d/2.
 fn heinrich_is_cheaper(n: usize, d: usize) -> bool {
