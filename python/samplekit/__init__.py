@@ -16,7 +16,7 @@ import numpy as np
 from . import _samplekit
 
 __version__ = _samplekit.__version__
-__all__ = ["generate", "patterns", "DEFAULT_MEMORY_LIMIT"]
+__all__ = ["generate", "patterns", "metrics", "DEFAULT_MEMORY_LIMIT"]
 
 DEFAULT_MEMORY_LIMIT: int = _samplekit.DEFAULT_MEMORY_LIMIT
 
@@ -74,3 +74,6 @@ def patterns() -> list[dict]:
     """Every pattern: name, summary, kind (sequence or set), max_dim, counts, and its options
     (name, type, default, range, help)."""
     return _samplekit.patterns()
+
+
+from . import metrics  # noqa: E402  (needs _seed above)

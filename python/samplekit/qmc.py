@@ -17,6 +17,11 @@ accept them. Differences, all deliberate:
   ``d`` is limited to 1..6;
 * ``Halton`` supports up to 10,000 dimensions (the prime table).
 
+``discrepancy``, ``update_discrepancy`` and ``geometric_discrepancy`` have scipy's signatures,
+conventions (CD/WD/MD squared, L2-star its root), checks and messages, computed by the core
+(vectorised, compensated sums; ``workers`` threads). ``geometric_discrepancy`` with a metric
+other than ``"euclidean"`` is passed on to scipy.
+
 Engines for the other samplekit patterns (``Kronecker``, ``PMJ02``, ``Hammersley``, ``CMJ``,
 ``Stratified``, ``Lattice``) follow the same protocol. scipy is needed by this module only.
 """
@@ -24,6 +29,7 @@ Engines for the other samplekit patterns (``Kronecker``, ``PMJ02``, ``Hammersley
 from __future__ import annotations
 
 import numbers
+import os
 import warnings
 from typing import Any
 
@@ -31,7 +37,8 @@ import numpy as np
 
 try:
     from scipy.stats import qmc as _scipy_qmc
-    from scipy.stats.qmc import QMCEngine, discrepancy, geometric_discrepancy, scale, update_discrepancy
+    from scipy.stats.qmc import QMCEngine, scale
+    from scipy.stats.qmc import geometric_discrepancy as _scipy_geometric_discrepancy
 except ImportError as exc:  # pragma: no cover - exercised only without scipy
     raise ImportError("samplekit.qmc needs scipy (pip install 'samplekit[qmc]')") from exc
 
@@ -48,6 +55,77 @@ __all__ = ["QMCEngine", "Sobol", "Halton", "LatinHypercube", "PoissonDisk", "Kro
            "geometric_discrepancy", "scale"]
 
 _LIMIT = _samplekit.DEFAULT_MEMORY_LIMIT
+
+_L2 = {"CD": "cd", "WD": "wd", "MD": "md", "L2-star": "l2star"}
+
+
+def _ensure_in_unit_hypercube(sample: Any) -> np.ndarray:
+    sample = np.asarray(sample, dtype=np.float64, order="C")
+    if not sample.ndim == 2:
+        raise ValueError("Sample is not a 2D array")
+    if (sample.max() > 1.) or (sample.min() < 0.):
+        raise ValueError("Sample is not in unit hypercube")
+    return sample
+
+
+def _validate_workers(workers: Any = 1) -> int:
+    workers = int(workers)
+    if workers == -1:
+        workers = os.cpu_count()
+        if workers is None:  # pragma: no cover
+            raise NotImplementedError("Cannot determine the number of cpus using os.cpu_count(), "
+                                      "cannot use -1 for the number of workers")
+    elif workers <= 0:
+        raise ValueError(f"Invalid number of workers: {workers}, must be -1 or > 0")
+    return workers
+
+
+def discrepancy(sample: Any, *, iterative: bool = False, method: str = "CD", workers: int = 1) -> float:
+    """scipy.stats.qmc.discrepancy: CD, WD and MD squared, L2-star its root; ``iterative``
+    divides by n + 1 (the starting value for :func:`update_discrepancy`)."""
+    sample = _ensure_in_unit_hypercube(sample)
+    workers = _validate_workers(workers)
+    if method not in _L2:
+        raise ValueError(f"{method!r} is not a valid method. It must be one of {set(_L2)!r}")
+    kind = _L2[method]
+    return _samplekit.l2_discrepancy(sample, kind, "auto", kind != "l2star", bool(iterative), workers)
+
+
+def update_discrepancy(x_new: Any, sample: Any, initial_disc: float) -> float:
+    """scipy.stats.qmc.update_discrepancy: the centered discrepancy after adding ``x_new``, from
+    the ``iterative=True`` value of ``sample``, in O(n d)."""
+    sample = np.asarray(sample, dtype=np.float64, order="C")
+    x_new = np.asarray(x_new, dtype=np.float64, order="C")
+    if not sample.ndim == 2:
+        raise ValueError('Sample is not a 2D array')
+    if (sample.max() > 1.) or (sample.min() < 0.):
+        raise ValueError('Sample is not in unit hypercube')
+    if not x_new.ndim == 1:
+        raise ValueError('x_new is not a 1D array')
+    if not (np.all(x_new >= 0) and np.all(x_new <= 1)):
+        raise ValueError('x_new is not in unit hypercube')
+    if x_new.shape[0] != sample.shape[1]:
+        raise ValueError("x_new and sample must be broadcastable")
+    return _samplekit.update_centered(x_new.tolist(), sample, float(initial_disc))
+
+
+def geometric_discrepancy(sample: Any, method: str = "mindist", metric: str = "euclidean") -> float:
+    """scipy.stats.qmc.geometric_discrepancy: the minimum distance (``mindist``) or the mean
+    minimum-spanning-tree edge (``mst``); Euclidean in the core (O(n) grid search for mindist),
+    other metrics by scipy."""
+    if metric != "euclidean":
+        return _scipy_geometric_discrepancy(sample, method=method, metric=metric)
+    sample = _ensure_in_unit_hypercube(sample)
+    if sample.shape[0] < 2:
+        raise ValueError("Sample must contain at least two points")
+    if method not in ("mindist", "mst"):
+        raise ValueError(f"{method!r} is not a valid method. It must be one of {{'mindist', 'mst'}}")
+    dist, dup = _samplekit.min_distance(sample, False)
+    if dup:
+        warnings.warn("Sample contains duplicate points.", stacklevel=2)
+    if method == "mindist":
+        return dist
+    return _samplekit.mst_mean_edge(sample)
 
 
 def _draw_seed(rng) -> int:

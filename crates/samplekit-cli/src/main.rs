@@ -2,12 +2,15 @@
 //! core function, writes files (atomically: temporary file + rename) and draws plots.
 //! Errors print one line on stderr and exit with status 2.
 
+mod analyze;
+mod input;
+mod json;
 mod output;
 mod plot;
 
 use clap::{Args, Parser, Subcommand};
 use samplekit::points::{self, Extensibility, GenerateRequest};
-use samplekit::{Error, Options};
+use samplekit::Error;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,6 +35,10 @@ enum Command {
     Generate(GenerateArgs),
     /// List every pattern with its options, defaults and ranges
     Patterns,
+    /// Measure a point set (a file or a generated pattern): discrepancies, distances, spectra
+    Analyze(analyze::AnalyzeArgs),
+    /// RMSE of integrating a test integrand against n, per pattern, with fitted slopes
+    Convergence(analyze::ConvergenceArgs),
 }
 
 #[derive(Args)]
@@ -116,6 +123,8 @@ fn main() -> ExitCode {
             print!("{}", list_patterns());
             Ok(())
         }
+        Command::Analyze(a) => analyze::analyze(a),
+        Command::Convergence(a) => analyze::convergence(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -217,21 +226,7 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
         None if info.name == "poisson" => u64::MAX,
         None => return Err("-n N is required for this pattern".to_string()),
     };
-    let mut texts: Vec<(String, String)> = Vec::new();
-    for o in &a.opts {
-        let (k, v) = o
-            .split_once('=')
-            .ok_or_else(|| format!("--opt '{o}' is not KEY=VALUE"))?;
-        texts.push((k.trim().to_string(), v.trim().to_string()));
-    }
-    if let Some(s) = &a.scramble {
-        if !info.options.iter().any(|o| o.name == "scramble") {
-            return Err(format!("pattern '{}' has no scramble option", info.name));
-        }
-        texts.push(("scramble".into(), s.clone()));
-    }
-    let options = Options::from_texts(&format!("pattern '{}'", info.name), info.options, &texts)
-        .map_err(|e| e.to_string())?;
+    let options = analyze::pattern_options(info, &a.scramble, &a.opts)?;
     let axes: Vec<usize> = a
         .axes
         .split(',')

@@ -77,3 +77,160 @@ pub fn scatter(
     }
     write_png(path, &buf, w, h)
 }
+
+/// A log-scaled periodogram as an image: log₁₀ P from −1.5 (black) to +1 (white), 1 (white
+/// noise) mid-grey; frequency (0, 0) at the centre, fy upwards. Each frequency is drawn as a
+/// `scale`×`scale` block.
+pub fn periodogram_image(path: &Path, size: usize, values: &[f64]) -> Result<(), String> {
+    let scale = (512 / size).max(1);
+    let side = size * scale;
+    let mut rgb = vec![0u8; side * side * 3];
+    for fy in 0..size {
+        for fx in 0..size {
+            let v = values[fy * size + fx].max(1e-300).log10();
+            let t = ((v + 1.5) / 2.5).clamp(0.0, 1.0);
+            let c = colormap(t);
+            for sy in 0..scale {
+                // fy grows upwards
+                let row = (size - 1 - fy) * scale + sy;
+                for sx in 0..scale {
+                    let at = (row * side + fx * scale + sx) * 3;
+                    rgb[at..at + 3].copy_from_slice(&c);
+                }
+            }
+        }
+    }
+    write_png(path, &rgb, side as u32, side as u32)
+}
+
+/// A perceptually ordered dark-blue → yellow ramp.
+fn colormap(t: f64) -> [u8; 3] {
+    let stops = [
+        (0.0, [10.0, 10.0, 40.0]),
+        (0.35, [40.0, 80.0, 160.0]),
+        (0.6, [60.0, 170.0, 150.0]),
+        (0.8, [190.0, 210.0, 80.0]),
+        (1.0, [255.0, 250.0, 200.0]),
+    ];
+    for w in stops.windows(2) {
+        let ((a, ca), (b, cb)) = (w[0], w[1]);
+        if t <= b {
+            let u = (t - a) / (b - a);
+            return [0, 1, 2].map(|k| (ca[k] + u * (cb[k] - ca[k])).round() as u8);
+        }
+    }
+    [255, 250, 200]
+}
+
+/// One named curve of a line plot.
+pub struct Series {
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+const PALETTE: [RGBColor; 8] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(23, 190, 207),
+];
+
+/// A line plot of several series with a legend; `log` draws both axes in log₂/log₁₀ scale.
+pub fn lines(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    log: bool,
+) -> Result<(), String> {
+    fonts();
+    let finite: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|s| s.points.iter().copied())
+        .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || (*x > 0.0 && *y > 0.0)))
+        .collect();
+    if finite.is_empty() {
+        return Err(format!("nothing to plot in {}", path.display()));
+    }
+    let tf = |v: f64| if log { v.log10() } else { v };
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in &finite {
+        x0 = x0.min(tf(x));
+        x1 = x1.max(tf(x));
+        y0 = y0.min(tf(y));
+        y1 = y1.max(tf(y));
+    }
+    let pad = |a: f64, b: f64| {
+        let p = ((b - a) * 0.05).max(1e-9);
+        (a - p, b + p)
+    };
+    let (x0, x1) = pad(x0, x1);
+    let (y0, y1) = pad(y0, y1);
+    let (w, h) = (760u32, 520u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let err = |e: &dyn std::fmt::Display| format!("cannot draw the plot: {e}");
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 18))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| err(&e))?;
+        let fmt = move |v: &f64| {
+            if log {
+                format!("{:.3}", 10f64.powf(*v))
+                    .trim_end_matches('0')
+                    .trim_end_matches('.')
+                    .to_string()
+            } else {
+                format!("{v:.3}")
+            }
+        };
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .x_label_formatter(&fmt)
+            .y_label_formatter(&|v: &f64| {
+                if log {
+                    format!("{:.0e}", 10f64.powf(*v))
+                } else {
+                    format!("{v:.2}")
+                }
+            })
+            .draw()
+            .map_err(|e| err(&e))?;
+        for (k, s) in series.iter().enumerate() {
+            let color = PALETTE[k % PALETTE.len()];
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || (*x > 0.0 && *y > 0.0)))
+                .map(|&(x, y)| (tf(x), tf(y)))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .map_err(|e| err(&e))?
+                .label(s.name.clone())
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    write_png(path, &buf, w, h)
+}

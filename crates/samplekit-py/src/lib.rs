@@ -8,7 +8,9 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use samplekit::points::{self, poisson_disk, Extensibility, GenerateRequest};
 use samplekit::{Error, Options, Value};
 
-fn to_py_err(e: Error) -> PyErr {
+mod metrics;
+
+pub(crate) fn to_py_err(e: Error) -> PyErr {
     match e {
         Error::Type { .. } => PyTypeError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
@@ -63,6 +65,20 @@ fn check_count(name: &str, v: i128) -> PyResult<u64> {
     u64::try_from(v).map_err(|_| to_py_err(Error::range(name, v, "0..=2^64-1")))
 }
 
+/// A pattern's options from a Python dict, checked against its option list.
+pub(crate) fn options_from_dict(
+    info: &points::PatternInfo,
+    options: &Bound<'_, PyDict>,
+) -> PyResult<Options> {
+    let mut pairs = Vec::new();
+    for (k, v) in options.iter() {
+        let key: String = k.extract()?;
+        let value = to_value(&key, &v)?;
+        pairs.push((key, value));
+    }
+    Options::from_pairs(&format!("pattern '{}'", info.name), info.options, pairs).map_err(to_py_err)
+}
+
 /// generate(pattern, n, d, seed, start, options, memory_limit) -> ndarray (n, d) float64
 #[pyfunction]
 #[pyo3(signature = (pattern, n, d, seed, start, options, memory_limit))]
@@ -83,14 +99,7 @@ fn generate<'py>(
         .ok()
         .filter(|&d| d >= 1)
         .ok_or_else(|| to_py_err(Error::range("d", d, format!("1..={}", info.max_dim))))?;
-    let mut pairs = Vec::new();
-    for (k, v) in options.iter() {
-        let key: String = k.extract()?;
-        let value = to_value(&key, &v)?;
-        pairs.push((key, value));
-    }
-    let options = Options::from_pairs(&format!("pattern '{}'", info.name), info.options, pairs)
-        .map_err(to_py_err)?;
+    let options = options_from_dict(info, options)?;
     let req = GenerateRequest {
         pattern: info.name.to_string(),
         n,
@@ -193,6 +202,7 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate, m)?)?;
     m.add_function(wrap_pyfunction!(poisson, m)?)?;
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
+    metrics::register(m)?;
     m.add("DEFAULT_MEMORY_LIMIT", points::DEFAULT_MEMORY_LIMIT)?;
     m.add(
         "SOBOL_MAX_DIM",

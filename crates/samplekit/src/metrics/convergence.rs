@@ -5,7 +5,8 @@
 //! −0.75 in 2D for discontinuities along a curve with stratified or scrambled sets (Mitchell
 //! 1996, pbrt §8.2).
 //!
-//! Randomisation k uses seed `mix64(seed ⊕ k)`; every (n, k) task is independent and the
+//! `stratified` without a `strata` option gets 2^m strata split as evenly as possible over the
+//! axes (it needs a product of per-axis counts). Randomisation k uses seed `mix64(seed ⊕ k)`; every (n, k) task is independent and the
 //! result is the same on any number of threads.
 
 use super::integrands::Integrand;
@@ -47,13 +48,23 @@ pub fn convergence(
         return Err(Error::range("seeds", seeds, "1..=100000"));
     }
     let exact = integrand.integral();
-    let tasks: Vec<(u32, usize)> = (a..=b).flat_map(|m| (0..seeds).map(move |k| (m, k))).collect();
+    let tasks: Vec<(u32, usize)> = (a..=b)
+        .flat_map(|m| (0..seeds).map(move |k| (m, k)))
+        .collect();
     let errors: Vec<Result<f64>> = tasks
         .par_iter()
         .map(|&(m, k)| {
             cancel.check()?;
             let mut r = req.clone();
             r.n = 1u64 << m;
+            if r.pattern == "stratified" && r.options.get("strata").is_none() {
+                // 2^m strata split as evenly as possible over the axes
+                let d = r.d as u32;
+                let strata: Vec<i64> = (0..d)
+                    .map(|k| 1i64 << (m / d + u32::from(k < m % d)))
+                    .collect();
+                r.options.set("strata", crate::Value::IntList(strata));
+            }
             r.seed = mix64(seed ^ k as u64);
             let set = generate(&r)?;
             Ok(integrand.estimate(&set.data) - exact)
@@ -72,7 +83,10 @@ pub fn convergence(
     }
     let (slope, slope_se) = if n.len() >= 2 {
         let x: Vec<f64> = n.iter().map(|&v| (v as f64).log2()).collect();
-        let y: Vec<f64> = rmse.iter().map(|&v| v.max(f64::MIN_POSITIVE).log2()).collect();
+        let y: Vec<f64> = rmse
+            .iter()
+            .map(|&v| v.max(f64::MIN_POSITIVE).log2())
+            .collect();
         let (s, _, se) = fit_line(&x, &y);
         (s, se)
     } else {

@@ -332,7 +332,13 @@ pub fn mst_mean_edge(points: &Points, cancel: &Cancel) -> Result<f64> {
             })
             .reduce(
                 || (usize::MAX, f64::INFINITY),
-                |a, b| if b.1 < a.1 || (b.1 == a.1 && b.0 < a.0) { b } else { a },
+                |a, b| {
+                    if b.1 < a.1 || (b.1 == a.1 && b.0 < a.0) {
+                        b
+                    } else {
+                        a
+                    }
+                },
             );
         if next == usize::MAX || dist.is_infinite() {
             // only duplicates of tree points remain: they join with no edge, as in scipy
@@ -344,7 +350,10 @@ pub fn mst_mean_edge(points: &Points, cancel: &Cancel) -> Result<f64> {
         cur = next;
     }
     if edges == 0 {
-        return Err(Error::invalid("points", "every point coincides; the spanning tree has no edge"));
+        return Err(Error::invalid(
+            "points",
+            "every point coincides; the spanning tree has no edge",
+        ));
     }
     Ok(total.value() / edges as f64)
 }
@@ -386,14 +395,19 @@ mod tests {
             }
         }
         // a regular grid: every spacing ties; a clustered set forces the fallback
-        let g: Vec<f64> = (0..400).flat_map(|i| [(i % 20) as f64 / 20.0, (i / 20) as f64 / 20.0]).collect();
+        let g: Vec<f64> = (0..400)
+            .flat_map(|i| [(i % 20) as f64 / 20.0, (i / 20) as f64 / 20.0])
+            .collect();
         let p = Points::new(&g, 400, 2).unwrap();
         assert!((min_distance(&p, false, &NEVER).unwrap().distance - 0.05).abs() < 1e-15);
         let mut c = random(200, 2, 9);
         c.iter_mut().for_each(|x| *x *= 1e-3);
         c.extend([0.999, 0.999, 0.5, 0.5]);
         let p = Points::new(&c, 202, 2).unwrap();
-        assert_eq!(min_distance(&p, false, &NEVER).unwrap().distance, brute(&p, false));
+        assert_eq!(
+            min_distance(&p, false, &NEVER).unwrap().distance,
+            brute(&p, false)
+        );
     }
 
     #[test]

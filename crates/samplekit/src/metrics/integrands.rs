@@ -61,7 +61,11 @@ impl Integrand {
             return Err(Error::range("d", d, format!("at least 2 for {name}")));
         }
         if name == "genz-corner-peak" && d > CORNER_MAX_DIM {
-            return Err(Error::range("d", d, format!("1..={CORNER_MAX_DIM} for {name}")));
+            return Err(Error::range(
+                "d",
+                d,
+                format!("1..={CORNER_MAX_DIM} for {name}"),
+            ));
         }
         let h = match name {
             "genz-oscillatory" => 9.0,
@@ -253,16 +257,25 @@ mod tests {
                 let k = if d == 2 { 2000 } else { 160 };
                 let q = midpoint(&f, k);
                 // smooth: midpoint error O(k⁻²); discontinuous: O(k⁻¹)
-                let tol = if matches!(name, "halfplane" | "disk" | "genz-discontinuous" | "genz-continuous") {
+                let tol = if matches!(
+                    name,
+                    "halfplane" | "disk" | "genz-discontinuous" | "genz-continuous"
+                ) {
                     4.0 / k as f64
                 } else {
                     20.0 / (k * k) as f64
                 };
                 let exact = f.integral();
-                assert!((q - exact).abs() < tol * exact.abs().max(1.0), "{name} d={d}: {q} vs {exact}");
+                assert!(
+                    (q - exact).abs() < tol * exact.abs().max(1.0),
+                    "{name} d={d}: {q} vs {exact}"
+                );
             }
         }
         assert!(Integrand::new("disk", 1).is_err());
-        assert!(Integrand::new("gaus", 2).unwrap_err().to_string().contains("gauss"));
+        assert!(Integrand::new("gaus", 2)
+            .unwrap_err()
+            .to_string()
+            .contains("gauss"));
     }
 }

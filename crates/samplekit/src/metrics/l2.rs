@@ -65,7 +65,10 @@ impl L2Kind {
     }
     /// The name.
     pub fn name(&self) -> &'static str {
-        L2Kind::ALL.iter().find(|(k, _)| k == self).map_or("", |p| p.1)
+        L2Kind::ALL
+            .iter()
+            .find(|(k, _)| k == self)
+            .map_or("", |p| p.1)
     }
 }
 
@@ -343,7 +346,16 @@ fn pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
                 for (r, i) in rows.clone().enumerate() {
                     let end = stop.min(i);
                     if end > start {
-                        row_lanes(kind, &xs[r], &bs[r], &cols, &auxs, start, end, &mut lanes[r]);
+                        row_lanes(
+                            kind,
+                            &xs[r],
+                            &bs[r],
+                            &cols,
+                            &auxs,
+                            start,
+                            end,
+                            &mut lanes[r],
+                        );
                     }
                 }
                 start = stop;
@@ -415,7 +427,9 @@ fn row_lanes_body(
     // branch-free min (f64::min's NaN handling costs two extra instructions; values are finite)
     let min = |a: f64, b: f64| if a < b { a } else { b };
     match kind {
-        L2Kind::L2Star => pairs_range(xi, bi, cols, auxs, start, end, lanes, |u, _, v, _| min(u, v)),
+        L2Kind::L2Star => pairs_range(xi, bi, cols, auxs, start, end, lanes, |u, _, v, _| {
+            min(u, v)
+        }),
         L2Kind::Centered => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, c, y, e| {
             c + e + min(x, y)
         }),
@@ -427,7 +441,9 @@ fn row_lanes_body(
             let t = (x - y).abs();
             (c - e) + t * (0.5 * t - 0.75)
         }),
-        L2Kind::Symmetric => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, _, y, _| 1.0 - (x - y).abs()),
+        L2Kind::Symmetric => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, _, y, _| {
+            1.0 - (x - y).abs()
+        }),
         L2Kind::Periodic => pairs_range(xi, bi, cols, auxs, start, end, lanes, |x, _, y, _| {
             let t = (x - y).abs();
             0.5 - t + t * t
@@ -458,7 +474,11 @@ fn pairs_range<F: Fn(f64, f64, f64, f64) -> f64>(
         // eight separate vectors of products, so they live in registers across the k loop
         let (mut p0, mut p1, mut p2, mut p3) = ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
         let (mut p4, mut p5, mut p6, mut p7) = ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
-        for ((y, e), (&x, &b)) in ys.chunks_exact(W).zip(es.chunks_exact(W)).zip(xi.iter().zip(bi)) {
+        for ((y, e), (&x, &b)) in ys
+            .chunks_exact(W)
+            .zip(es.chunks_exact(W))
+            .zip(xi.iter().zip(bi))
+        {
             for l in 0..8 {
                 p0[l] *= f(x, b, y[l], e[l]);
                 p1[l] *= f(x, b, y[8 + l], e[8 + l]);
@@ -591,7 +611,13 @@ impl Heinrich<'_> {
         let (a, (b, c)) = join(
             par,
             || self.mono(&lo, dims),
-            || join(par, || self.mono(&hi, dims), || self.bi(&lo, &hi_w, &dims[1..])),
+            || {
+                join(
+                    par,
+                    || self.mono(&hi, dims),
+                    || self.bi(&lo, &hi_w, &dims[1..]),
+                )
+            },
         );
         let mut s = a?.merge(b?);
         let c = c?;
@@ -637,7 +663,13 @@ impl Heinrich<'_> {
         let ((s1, s2), (s3, s4)) = join(
             par,
             || join(par, || self.bi(&al, &bl, dims), || self.bi(&au, &bu, dims)),
-            || join(par, || self.bi(&al, &bu_w, rest), || self.bi(&au_w, &bl, rest)),
+            || {
+                join(
+                    par,
+                    || self.bi(&al, &bu_w, rest),
+                    || self.bi(&au_w, &bl, rest),
+                )
+            },
         );
         Ok(s1?.merge(s2?).merge(s3?).merge(s4?))
     }
@@ -645,7 +677,12 @@ impl Heinrich<'_> {
     /// Splits A ∪ B at the median of coordinate k into lower and upper parts of each, keeping
     /// the order of the lists.
     #[allow(clippy::type_complexity)]
-    fn split(&self, a: &[Item], b: &[Item], k: usize) -> ((Vec<Item>, Vec<Item>), (Vec<Item>, Vec<Item>)) {
+    fn split(
+        &self,
+        a: &[Item],
+        b: &[Item],
+        k: usize,
+    ) -> ((Vec<Item>, Vec<Item>), (Vec<Item>, Vec<Item>)) {
         let col = &self.cols[k];
         let mut keys: Vec<(f64, u32)> = a.iter().chain(b).map(|it| key(col, it.idx)).collect();
         let mid = keys.len() / 2;
@@ -714,9 +751,7 @@ mod tests {
     use crate::metrics::NEVER;
 
     fn random(n: usize, d: usize, seed: u64) -> Vec<f64> {
-        (0..n * d)
-            .map(|i| uniform(seed, 0, i as u64))
-            .collect()
+        (0..n * d).map(|i| uniform(seed, 0, i as u64)).collect()
     }
 
     /// The formula summed naively over all ordered pairs.
@@ -753,22 +788,36 @@ mod tests {
             for (kind, _) in L2Kind::ALL {
                 let fast = l2_discrepancy_squared(&p, kind, Algorithm::Warnock, &NEVER).unwrap();
                 let slow = naive(&data, n, d, kind);
-                assert!((fast - slow).abs() <= 1e-12 * slow.abs(), "{kind:?} d={d}: {fast} vs {slow}");
+                assert!(
+                    (fast - slow).abs() <= 1e-12 * slow.abs(),
+                    "{kind:?} d={d}: {fast} vs {slow}"
+                );
             }
         }
     }
 
     #[test]
     fn heinrich_equals_warnock() {
-        for (n, d) in [(1usize, 1usize), (2, 2), (100, 1), (1000, 2), (3000, 3), (700, 4), (300, 6)] {
+        for (n, d) in [
+            (1usize, 1usize),
+            (2, 2),
+            (100, 1),
+            (1000, 2),
+            (3000, 3),
+            (700, 4),
+            (300, 6),
+        ] {
             let data = random(n, d, 7 + d as u64);
             let p = Points::new(&data, n, d).unwrap();
             let w = l2_discrepancy_squared(&p, L2Kind::L2Star, Algorithm::Warnock, &NEVER).unwrap();
-            let h = l2_discrepancy_squared(&p, L2Kind::L2Star, Algorithm::Heinrich, &NEVER).unwrap();
+            let h =
+                l2_discrepancy_squared(&p, L2Kind::L2Star, Algorithm::Heinrich, &NEVER).unwrap();
             assert!((w - h).abs() <= 1e-12 * w, "n={n} d={d}: {w} vs {h}");
         }
         // ties in a coordinate: a regular grid
-        let g: Vec<f64> = (0..32 * 32).flat_map(|i| [(i % 32) as f64 / 32.0, (i / 32) as f64 / 32.0]).collect();
+        let g: Vec<f64> = (0..32 * 32)
+            .flat_map(|i| [(i % 32) as f64 / 32.0, (i / 32) as f64 / 32.0])
+            .collect();
         let p = Points::new(&g, 1024, 2).unwrap();
         let w = l2_discrepancy_squared(&p, L2Kind::L2Star, Algorithm::Warnock, &NEVER).unwrap();
         let h = l2_discrepancy_squared(&p, L2Kind::L2Star, Algorithm::Heinrich, &NEVER).unwrap();
@@ -779,14 +828,20 @@ mod tests {
     fn closed_forms_in_one_dimension() {
         // l2star² of the centred grid (2i+1)/(2n) is 1/(12n²) (Niederreiter 1992, thm 2.15)
         for n in [1usize, 2, 5, 64] {
-            let x: Vec<f64> = (0..n).map(|i| (2 * i + 1) as f64 / (2 * n) as f64).collect();
+            let x: Vec<f64> = (0..n)
+                .map(|i| (2 * i + 1) as f64 / (2 * n) as f64)
+                .collect();
             let p = Points::new(&x, n, 1).unwrap();
             let d2 = l2_discrepancy_squared(&p, L2Kind::L2Star, Algorithm::Auto, &NEVER).unwrap();
             let want = 1.0 / (12.0 * (n * n) as f64);
             assert!((d2 - want).abs() < 1e-15, "n={n}: {d2} vs {want}");
             // periodic² of any shifted regular grid is 1/(6n²) (multiplication theorem of B₂)
-            let per = l2_discrepancy_squared(&p, L2Kind::Periodic, Algorithm::Auto, &NEVER).unwrap();
-            assert!((per - 1.0 / (6.0 * (n * n) as f64)).abs() < 1e-15, "n={n}: {per}");
+            let per =
+                l2_discrepancy_squared(&p, L2Kind::Periodic, Algorithm::Auto, &NEVER).unwrap();
+            assert!(
+                (per - 1.0 / (6.0 * (n * n) as f64)).abs() < 1e-15,
+                "n={n}: {per}"
+            );
         }
     }
 
@@ -798,7 +853,8 @@ mod tests {
         let full = Points::new(&data, 51, d).unwrap();
         let it = l2_iterative(&p, L2Kind::Centered, &NEVER).unwrap();
         let up = update_centered(&data[50 * d..], &p, it).unwrap();
-        let direct = l2_discrepancy_squared(&full, L2Kind::Centered, Algorithm::Auto, &NEVER).unwrap();
+        let direct =
+            l2_discrepancy_squared(&full, L2Kind::Centered, Algorithm::Auto, &NEVER).unwrap();
         assert!((up - direct).abs() < 1e-14, "{up} vs {direct}");
     }
 
@@ -806,7 +862,10 @@ mod tests {
     fn thread_count_does_not_change_bits() {
         let data = random(5000, 3, 11);
         let p = Points::new(&data, 5000, 3).unwrap();
-        let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
         for alg in [Algorithm::Warnock, Algorithm::Heinrich] {
             let a = one.install(|| l2_discrepancy(&p, L2Kind::L2Star, alg, &NEVER).unwrap());
             let b = l2_discrepancy(&p, L2Kind::L2Star, alg, &NEVER).unwrap();

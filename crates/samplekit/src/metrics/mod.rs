@@ -40,7 +40,10 @@ impl<'a> Points<'a> {
         if n.checked_mul(d) != Some(data.len()) {
             return Err(Error::invalid(
                 "points",
-                format!("{} values do not form {n} rows of {d} coordinates", data.len()),
+                format!(
+                    "{} values do not form {n} rows of {d} coordinates",
+                    data.len()
+                ),
             ));
         }
         if let Some(k) = data.iter().position(|x| !(0.0..=1.0).contains(x)) {
@@ -51,12 +54,7 @@ impl<'a> Points<'a> {
             };
             return Err(Error::invalid(
                 "points",
-                format!(
-                    "row {} column {} is {} ({what})",
-                    k / d,
-                    k % d,
-                    data[k]
-                ),
+                format!("row {} column {} is {} ({what})", k / d, k % d, data[k]),
             ));
         }
         Ok(Points { data, n, d })
@@ -205,7 +203,10 @@ mod tests {
         let e = Points::new(&[0.0, 0.5, f64::NAN, 0.1], 2, 2)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("row 1 column 0") && e.contains("not finite"), "{e}");
+        assert!(
+            e.contains("row 1 column 0") && e.contains("not finite"),
+            "{e}"
+        );
         assert!(Points::new(&[0.0; 3], 2, 2).is_err());
         assert!(Points::new(&[], 0, 0).is_err());
     }

@@ -31,9 +31,15 @@ pub fn pcf(points: &Points, radii: &[f64], sigma: f64, cancel: &Cancel) -> Resul
     let reach = rmax + 4.0 * sigma;
     // cells per axis with side ≥ reach: neighbours within one cell ring
     let m = ((1.0 / reach).floor() as usize).max(1);
-    let m = if m < 3 || d > 6 || m.pow(d as u32) > 4 * n.max(1) { 1 } else { m };
+    let m = if m < 3 || d > 6 || m.pow(d as u32) > 4 * n.max(1) {
+        1
+    } else {
+        m
+    };
     let cell = |x: &[f64]| -> Vec<usize> {
-        x.iter().map(|&v| ((v * m as f64) as usize).min(m - 1)).collect()
+        x.iter()
+            .map(|&v| ((v * m as f64) as usize).min(m - 1))
+            .collect()
     };
     let cells = m.pow(d as u32);
     let lin = |c: &[usize]| c.iter().rev().fold(0usize, |a, &v| a * m + v);

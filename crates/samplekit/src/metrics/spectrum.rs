@@ -143,7 +143,12 @@ crate::simd::dispatch!(mul_add, mul_add_body, (yr: f64, yi: f64, xr: &[f64], xi:
 
 /// The 1D periodogram P(f), f = 0..=max_freq, of the projection x ↦ v·x of every point onto
 /// the integer direction v (an axis when v is a unit vector): |Σⱼ e^{−2πi f v·xⱼ}|² / n.
-pub fn periodogram_1d(points: &Points, direction: &[i64], max_freq: usize, cancel: &Cancel) -> Result<Vec<f64>> {
+pub fn periodogram_1d(
+    points: &Points,
+    direction: &[i64],
+    max_freq: usize,
+    cancel: &Cancel,
+) -> Result<Vec<f64>> {
     points.require(1, "a periodogram")?;
     if direction.len() != points.d() || direction.iter().all(|&v| v == 0) {
         return Err(Error::invalid(
@@ -303,15 +308,28 @@ mod tests {
     fn grid_spectrum_is_a_comb() {
         let k = 8usize;
         let data: Vec<f64> = (0..k * k)
-            .flat_map(|i| [((i % k) as f64 + 0.5) / k as f64, ((i / k) as f64 + 0.5) / k as f64])
+            .flat_map(|i| {
+                [
+                    ((i % k) as f64 + 0.5) / k as f64,
+                    ((i / k) as f64 + 0.5) / k as f64,
+                ]
+            })
             .collect();
         let p = Points::new(&data, k * k, 2).unwrap();
         let s = periodogram_2d(&p, (0, 1), 32, &NEVER).unwrap();
         let n = (k * k) as f64;
         for fy in -16i64..16 {
             for fx in -16i64..16 {
-                let want = if fx % k as i64 == 0 && fy % k as i64 == 0 { n } else { 0.0 };
-                assert!((s.at(fx, fy) - want).abs() < 1e-9, "({fx},{fy}): {}", s.at(fx, fy));
+                let want = if fx % k as i64 == 0 && fy % k as i64 == 0 {
+                    n
+                } else {
+                    0.0
+                };
+                assert!(
+                    (s.at(fx, fy) - want).abs() < 1e-9,
+                    "({fx},{fy}): {}",
+                    s.at(fx, fy)
+                );
             }
         }
     }
@@ -330,7 +348,10 @@ mod tests {
                 im += ph.sin();
             }
             let want = (re * re + im * im) / n as f64;
-            assert!((s.at(fx, fy) - want).abs() < 1e-10 * want.max(1.0), "({fx},{fy})");
+            assert!(
+                (s.at(fx, fy) - want).abs() < 1e-10 * want.max(1.0),
+                "({fx},{fy})"
+            );
         }
         // the 1D spectrum along an axis equals the fy = 0 row
         let one = periodogram_1d(&p, &[1, 0], 31, &NEVER).unwrap();

@@ -70,7 +70,8 @@ pub enum StarMethod {
 #[derive(Debug, Clone, PartialEq)]
 pub struct StarOptions {
     pub method: StarMethod,
-    /// Threshold-accepting iterations per restart (default 4000).
+    /// Threshold-accepting iterations per restart; 0 (the default) picks
+    /// clamp(10⁹ / (restarts·n·d), 200, 4000), about a second of work.
     pub iterations: usize,
     /// Threshold-accepting restarts (default 8, run in parallel).
     pub restarts: usize,
@@ -86,7 +87,7 @@ impl Default for StarOptions {
     fn default() -> Self {
         StarOptions {
             method: StarMethod::Auto,
-            iterations: 4000,
+            iterations: 0,
             restarts: 8,
             seed: 0,
             max_work: 2e9,
@@ -269,7 +270,10 @@ fn enumerate(
     let d = points.d();
     if d - k == 2 {
         cancel.check()?;
-        let (ko, kc) = (sweep_2d(points, open, k, vol, false), sweep_2d(points, closed, k, vol, true));
+        let (ko, kc) = (
+            sweep_2d(points, open, k, vol, false),
+            sweep_2d(points, closed, k, vol, true),
+        );
         for (v, corner, is_closed) in [ko, kc] {
             best.offer(
                 v,
@@ -308,7 +312,13 @@ fn enumerate(
 /// The 2D sweep over coordinates (k, k+1) of the points `set`: the largest
 /// vol·a·b − #open/n (closed = false) or #closed/n − vol·a·b (closed = true) over every
 /// critical (a, b), with its corner.
-fn sweep_2d(points: &Points, set: &[u32], k: usize, vol: f64, closed: bool) -> (f64, Vec<f64>, bool) {
+fn sweep_2d(
+    points: &Points,
+    set: &[u32],
+    k: usize,
+    vol: f64,
+    closed: bool,
+) -> (f64, Vec<f64>, bool) {
     let n = points.n() as f64;
     let m = set.len();
     // the y candidates: every y of the set, and 1
@@ -326,7 +336,12 @@ fn sweep_2d(points: &Points, set: &[u32], k: usize, vol: f64, closed: bool) -> (
     };
     let mut order: Vec<(f64, usize)> = set
         .iter()
-        .map(|&i| (points.get(i as usize, k), rank(points.get(i as usize, k + 1))))
+        .map(|&i| {
+            (
+                points.get(i as usize, k),
+                rank(points.get(i as usize, k + 1)),
+            )
+        })
         .collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     // groups of equal x, then a = 1
@@ -442,7 +457,12 @@ fn lane_max_body(counts: &[f64], ys: &[f64], a: f64, b: f64, out: &mut f64) {
 crate::simd::dispatch!(lane_max, lane_max_body, (counts: &[f64], ys: &[f64], a: f64, b: f64, out: &mut f64), []);
 
 /// The bracketing bounds on a uniform grid of k = ⌈d/ε⌉ cells per axis.
-fn bracket(points: &Points, epsilon: f64, max_cells: usize, cancel: &Cancel) -> Result<StarDiscrepancy> {
+fn bracket(
+    points: &Points,
+    epsilon: f64,
+    max_cells: usize,
+    cancel: &Cancel,
+) -> Result<StarDiscrepancy> {
     let d = points.d();
     if !(epsilon > 0.0 && epsilon < 1.0) {
         return Err(Error::range("epsilon", epsilon, "0 < epsilon < 1"));
@@ -548,7 +568,11 @@ fn bracket(points: &Points, epsilon: f64, max_cells: usize, cancel: &Cancel) -> 
 /// `restarts` independent walks of `iterations` steps; a step moves a random subset of the
 /// corner's coordinates by up to ±m grid positions (m shrinking from n/4 to 1), and is taken
 /// unless it loses more than the threshold, which falls linearly to 0.
-fn threshold_accepting(points: &Points, opts: &StarOptions, cancel: &Cancel) -> Result<StarDiscrepancy> {
+fn threshold_accepting(
+    points: &Points,
+    opts: &StarOptions,
+    cancel: &Cancel,
+) -> Result<StarDiscrepancy> {
     let d = points.d();
     let grids: Vec<Vec<f64>> = (0..d)
         .map(|k| {
@@ -578,7 +602,13 @@ fn threshold_accepting(points: &Points, opts: &StarOptions, cancel: &Cancel) -> 
     })
 }
 
-fn walk(points: &Points, grids: &[Vec<f64>], opts: &StarOptions, restart: u64, cancel: &Cancel) -> Result<Best> {
+fn walk(
+    points: &Points,
+    grids: &[Vec<f64>],
+    opts: &StarOptions,
+    restart: u64,
+    cancel: &Cancel,
+) -> Result<Best> {
     let d = points.d();
     let key = stream_key(opts.seed, mix64(restart ^ 0x5354_4152));
     let mut draw = 0u64;
@@ -596,11 +626,23 @@ fn walk(points: &Points, grids: &[Vec<f64>], opts: &StarOptions, restart: u64, c
         }
     };
     // start at a random critical box
-    let mut z: Vec<usize> = grids.iter().map(|g| (rnd() * g.len() as f64) as usize).collect();
+    let mut z: Vec<usize> = grids
+        .iter()
+        .map(|g| (rnd() * g.len() as f64) as usize)
+        .collect();
     let (mut cur, mut cur_closed) = eval(&z);
     let mut best = Best::default();
-    best.offer(cur, || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(), cur_closed);
-    let iters = opts.iterations.max(1);
+    best.offer(
+        cur,
+        || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(),
+        cur_closed,
+    );
+    let iters = if opts.iterations == 0 {
+        let work = (opts.restarts.max(1) * points.n() * d) as f64;
+        (1e9 / work).clamp(200.0, 4000.0) as usize
+    } else {
+        opts.iterations
+    };
     // initial threshold: a typical loss of a random step
     let mut losses = Vec::new();
     for _ in 0..16 {
@@ -621,14 +663,22 @@ fn walk(points: &Points, grids: &[Vec<f64>], opts: &StarOptions, restart: u64, c
             z = y;
             cur = v;
             cur_closed = c;
-            best.offer(cur, || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(), cur_closed);
+            best.offer(
+                cur,
+                || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(),
+                cur_closed,
+            );
         }
     }
-    let _ = d;
     Ok(best)
 }
 
-fn neighbour(z: &[usize], grids: &[Vec<f64>], reach: usize, rnd: &mut impl FnMut() -> f64) -> Vec<usize> {
+fn neighbour(
+    z: &[usize],
+    grids: &[Vec<f64>],
+    reach: usize,
+    rnd: &mut impl FnMut() -> f64,
+) -> Vec<usize> {
     let d = z.len();
     let mut y = z.to_vec();
     // move each coordinate with probability 1/2 (at least one)
@@ -688,9 +738,21 @@ mod tests {
                 let n = if d == 3 { n.min(30) } else { n };
                 let data = random(n, d, seed * 10 + d as u64);
                 let p = Points::new(&data, n, d).unwrap();
-                let e = star_discrepancy(&p, &StarOptions { method: StarMethod::Exact, ..Default::default() }, &NEVER).unwrap();
+                let e = star_discrepancy(
+                    &p,
+                    &StarOptions {
+                        method: StarMethod::Exact,
+                        ..Default::default()
+                    },
+                    &NEVER,
+                )
+                .unwrap();
                 let b = brute(&p);
-                assert!(e.exact && (e.lower - b).abs() < 1e-15, "d={d} n={n}: {} vs {b}", e.lower);
+                assert!(
+                    e.exact && (e.lower - b).abs() < 1e-15,
+                    "d={d} n={n}: {} vs {b}",
+                    e.lower
+                );
                 // the reported box attains it
                 let (o, c) = local_discrepancy(&p, &e.corner);
                 assert_eq!(if e.closed { c } else { o }, e.lower, "d={d} n={n}");
@@ -740,11 +802,36 @@ mod tests {
             let p = Points::new(&data, n, d).unwrap();
             let exact = brute(&p);
             for eps in [0.2, 0.05, 0.02] {
-                let b = star_discrepancy(&p, &StarOptions { method: StarMethod::Bounds { epsilon: eps }, ..Default::default() }, &NEVER).unwrap();
-                assert!(b.lower <= exact + 1e-15 && exact <= b.upper + 1e-15, "d={d} eps={eps}: {} {exact} {}", b.lower, b.upper);
-                assert!(b.upper - b.lower <= eps + 1e-12, "gap {}", b.upper - b.lower);
+                let b = star_discrepancy(
+                    &p,
+                    &StarOptions {
+                        method: StarMethod::Bounds { epsilon: eps },
+                        ..Default::default()
+                    },
+                    &NEVER,
+                )
+                .unwrap();
+                assert!(
+                    b.lower <= exact + 1e-15 && exact <= b.upper + 1e-15,
+                    "d={d} eps={eps}: {} {exact} {}",
+                    b.lower,
+                    b.upper
+                );
+                assert!(
+                    b.upper - b.lower <= eps + 1e-12,
+                    "gap {}",
+                    b.upper - b.lower
+                );
             }
-            let ta = star_discrepancy(&p, &StarOptions { method: StarMethod::ThresholdAccepting, ..Default::default() }, &NEVER).unwrap();
+            let ta = star_discrepancy(
+                &p,
+                &StarOptions {
+                    method: StarMethod::ThresholdAccepting,
+                    ..Default::default()
+                },
+                &NEVER,
+            )
+            .unwrap();
             assert!(ta.lower <= exact + 1e-15);
             // in these small cases the search finds the optimum or comes close
             assert!(ta.lower >= 0.9 * exact, "{} vs {exact}", ta.lower);

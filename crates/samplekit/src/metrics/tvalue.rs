@@ -20,7 +20,13 @@ pub const MAX_M: u32 = 30;
 
 /// Every composition of `total` into `parts` non-negative parts.
 fn compositions(total: u32, parts: usize, f: &mut impl FnMut(&[u32]) -> bool) -> bool {
-    fn rec(left: u32, slot: usize, cur: &mut Vec<u32>, parts: usize, f: &mut impl FnMut(&[u32]) -> bool) -> bool {
+    fn rec(
+        left: u32,
+        slot: usize,
+        cur: &mut Vec<u32>,
+        parts: usize,
+        f: &mut impl FnMut(&[u32]) -> bool,
+    ) -> bool {
         if slot + 1 == parts {
             cur.push(left);
             let ok = f(cur);
@@ -87,7 +93,10 @@ pub fn t_value_of_matrices(rows: &[Vec<u64>], m: u32) -> Result<u32> {
         return Err(Error::range("m", m, "1..=63"));
     }
     if rows.iter().any(|r| r.len() < m as usize) {
-        return Err(Error::invalid("matrices", format!("every matrix needs {m} rows")));
+        return Err(Error::invalid(
+            "matrices",
+            format!("every matrix needs {m} rows"),
+        ));
     }
     let s = rows.len();
     for t in 0..=m {
@@ -128,7 +137,9 @@ pub fn sobol_matrices(dims: &[usize], m: u32) -> Result<Vec<Vec<u64>>> {
             let cols = columns32(j);
             Ok((0..m)
                 .map(|r| {
-                    (0..m).fold(0u64, |acc, c| acc | ((((cols[c as usize] >> (31 - r)) & 1) as u64) << c))
+                    (0..m).fold(0u64, |acc, c| {
+                        acc | ((((cols[c as usize] >> (31 - r)) & 1) as u64) << c)
+                    })
                 })
                 .collect())
         })
@@ -150,7 +161,10 @@ mod tests {
         )
         .unwrap();
         let set = generate(&GenerateRequest::new("sobol", 1 << m, d).options(opts)).unwrap();
-        (0..set.n).flat_map(|i| dims.iter().map(move |&k| (i, k))).map(|(i, k)| set.row(i)[k]).collect()
+        (0..set.n)
+            .flat_map(|i| dims.iter().map(move |&k| (i, k)))
+            .map(|(i, k)| set.row(i)[k])
+            .collect()
     }
 
     #[test]
@@ -182,7 +196,9 @@ mod tests {
 
     #[test]
     fn a_random_set_is_a_poor_net() {
-        let data: Vec<f64> = (0..512).map(|i| crate::math::hash::uniform(1, 0, i)).collect();
+        let data: Vec<f64> = (0..512)
+            .map(|i| crate::math::hash::uniform(1, 0, i))
+            .collect();
         let t = t_value_of_points(&Points::new(&data, 256, 2).unwrap()).unwrap();
         assert!(t >= 4, "{t}");
         assert!(t_value_of_points(&Points::new(&data[..6], 3, 2).unwrap()).is_err());

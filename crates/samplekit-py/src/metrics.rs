@@ -1,0 +1,349 @@
+//! Bindings of `samplekit::metrics`: every call runs on a worker thread with the GIL released
+//! while the calling thread polls for signals every 50 ms, so Ctrl-C stops a long computation
+//! (through its [`Cancel`] token) and raises KeyboardInterrupt.
+
+use crate::{options_from_dict, to_py_err};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
+};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use samplekit::metrics::{
+    convergence, distance, integrands::Integrand, l2, spectrum, star, tvalue, Cancel, Points,
+};
+use samplekit::points::{self, GenerateRequest};
+use std::sync::mpsc::{channel, RecvTimeoutError};
+use std::time::Duration;
+
+/// Runs `f` on its own thread (with `threads` rayon workers, or the global pool), polling
+/// Python signals meanwhile.
+fn run<T: Send>(
+    py: Python<'_>,
+    threads: Option<usize>,
+    f: impl FnOnce(&Cancel) -> samplekit::Result<T> + Send,
+) -> PyResult<T> {
+    let cancel = Cancel::new();
+    let pool = match threads {
+        Some(t) => Some(
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(t)
+                .build()
+                .map_err(|e| PyRuntimeError::new_err(format!("cannot start {t} threads: {e}")))?,
+        ),
+        None => None,
+    };
+    let (tx, rx) = channel();
+    // allow_threads needs a Sync receiver
+    let rx = std::sync::Mutex::new(rx);
+    let recv = |timeout: Option<Duration>| {
+        let rx = rx.lock().unwrap_or_else(|e| e.into_inner());
+        match timeout {
+            Some(t) => rx.recv_timeout(t),
+            None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
+        }
+    };
+    std::thread::scope(|s| {
+        let cancel = &cancel;
+        let pool = &pool;
+        s.spawn(move || {
+            let r = match pool {
+                Some(p) => p.install(|| f(cancel)),
+                None => f(cancel),
+            };
+            let _ = tx.send(r);
+        });
+        loop {
+            match py.allow_threads(|| recv(Some(Duration::from_millis(50)))) {
+                Ok(r) => return r.map_err(to_py_err),
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(e) = py.check_signals() {
+                        cancel.cancel();
+                        let _ = py.allow_threads(|| recv(None));
+                        return Err(e);
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(PyRuntimeError::new_err(
+                        "the metric thread ended without a result",
+                    ))
+                }
+            }
+        }
+    })
+}
+
+fn view<'a>(x: &'a PyReadonlyArray2<'_, f64>) -> PyResult<Points<'a>> {
+    let shape = x.shape();
+    let data = x
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("points must be a C-contiguous float64 array"))?;
+    Points::new(data, shape[0], shape[1]).map_err(to_py_err)
+}
+
+fn threads(workers: i64) -> Option<usize> {
+    usize::try_from(workers).ok().filter(|&w| w > 0)
+}
+
+/// l2_discrepancy(x, kind, algorithm, squared, iterative, workers) -> float
+#[pyfunction]
+#[pyo3(signature = (x, kind, algorithm, squared, iterative, workers))]
+fn l2_discrepancy(
+    py: Python<'_>,
+    x: PyReadonlyArray2<'_, f64>,
+    kind: &str,
+    algorithm: &str,
+    squared: bool,
+    iterative: bool,
+    workers: i64,
+) -> PyResult<f64> {
+    let p = view(&x)?;
+    let kind = l2::L2Kind::from_name(kind).map_err(to_py_err)?;
+    let alg = l2::Algorithm::from_name(algorithm).map_err(to_py_err)?;
+    run(py, threads(workers), |c| {
+        if iterative {
+            l2::l2_iterative(&p, kind, c)
+        } else if squared {
+            l2::l2_discrepancy_squared(&p, kind, alg, c)
+        } else {
+            l2::l2_discrepancy(&p, kind, alg, c)
+        }
+    })
+}
+
+/// update_centered(x_new, sample, initial) -> float
+#[pyfunction]
+fn update_centered(
+    x_new: Vec<f64>,
+    sample: PyReadonlyArray2<'_, f64>,
+    initial: f64,
+) -> PyResult<f64> {
+    let p = view(&sample)?;
+    l2::update_centered(&x_new, &p, initial).map_err(to_py_err)
+}
+
+/// star_discrepancy(x, method, epsilon, iterations, restarts, seed)
+/// -> (lower, upper, exact, corner, closed, method)
+#[pyfunction]
+#[pyo3(signature = (x, method, epsilon, iterations, restarts, seed))]
+#[allow(clippy::type_complexity)]
+fn star_discrepancy(
+    py: Python<'_>,
+    x: PyReadonlyArray2<'_, f64>,
+    method: &str,
+    epsilon: Option<f64>,
+    iterations: usize,
+    restarts: usize,
+    seed: u64,
+) -> PyResult<(f64, f64, bool, Vec<f64>, bool, &'static str)> {
+    let p = view(&x)?;
+    let method = match (method, epsilon) {
+        ("auto", _) => star::StarMethod::Auto,
+        ("exact", _) => star::StarMethod::Exact,
+        ("bounds", Some(e)) => star::StarMethod::Bounds { epsilon: e },
+        ("bounds", None) => star::StarMethod::Bounds { epsilon: 0.01 },
+        ("ta" | "threshold-accepting", _) => star::StarMethod::ThresholdAccepting,
+        (m, _) => {
+            return Err(to_py_err(samplekit::Error::unknown(
+                "star discrepancy method",
+                m,
+                &["auto", "exact", "bounds", "ta"],
+            )))
+        }
+    };
+    let opts = star::StarOptions {
+        method,
+        iterations,
+        restarts,
+        seed,
+        ..Default::default()
+    };
+    let r = run(py, None, |c| star::star_discrepancy(&p, &opts, c))?;
+    Ok((r.lower, r.upper, r.exact, r.corner, r.closed, r.method))
+}
+
+/// min_distance(x, toroidal) -> (distance, duplicate pairs)
+#[pyfunction]
+fn min_distance(
+    py: Python<'_>,
+    x: PyReadonlyArray2<'_, f64>,
+    toroidal: bool,
+) -> PyResult<(f64, u64)> {
+    let p = view(&x)?;
+    let m = run(py, None, |c| distance::min_distance(&p, toroidal, c))?;
+    Ok((m.distance, m.duplicates))
+}
+
+/// max_min_distance(n, d) -> δ_max of the densest packing
+#[pyfunction]
+fn max_min_distance(n: usize, d: usize) -> PyResult<f64> {
+    distance::max_min_distance(n, d).map_err(to_py_err)
+}
+
+/// mean_nearest_neighbour(x, toroidal) -> float
+#[pyfunction]
+fn mean_nearest_neighbour(
+    py: Python<'_>,
+    x: PyReadonlyArray2<'_, f64>,
+    toroidal: bool,
+) -> PyResult<f64> {
+    let p = view(&x)?;
+    run(py, None, |c| {
+        distance::mean_nearest_neighbour(&p, toroidal, c)
+    })
+}
+
+/// mst_mean_edge(x) -> float
+#[pyfunction]
+fn mst_mean_edge(py: Python<'_>, x: PyReadonlyArray2<'_, f64>) -> PyResult<f64> {
+    let p = view(&x)?;
+    run(py, None, |c| distance::mst_mean_edge(&p, c))
+}
+
+/// periodogram(x, axes, size) -> (size, size) array indexed [fy + size/2, fx + size/2]
+#[pyfunction]
+fn periodogram<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    axes: (usize, usize),
+    size: usize,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let p = view(&x)?;
+    let s = run(py, None, |c| spectrum::periodogram_2d(&p, axes, size, c))?;
+    s.values.into_pyarray(py).reshape([size, size])
+}
+
+/// periodogram_1d(x, direction, max_freq) -> array of max_freq + 1 values
+#[pyfunction]
+fn periodogram_1d<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    direction: Vec<i64>,
+    max_freq: usize,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = view(&x)?;
+    let v = run(py, None, |c| {
+        spectrum::periodogram_1d(&p, &direction, max_freq, c)
+    })?;
+    Ok(v.into_pyarray(py))
+}
+
+/// radial(P) -> (frequency, mean, anisotropy_db, count)
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn radial(p: PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<usize>)> {
+    let shape = p.shape();
+    if shape[0] != shape[1] || shape[0] % 2 != 0 || shape[0] < 2 {
+        return Err(PyValueError::new_err(format!(
+            "a periodogram must be a square array with an even side, got shape {shape:?}"
+        )));
+    }
+    let values = p
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("periodogram must be C-contiguous"))?
+        .to_vec();
+    let r = spectrum::radial(&spectrum::Periodogram {
+        size: shape[0],
+        values,
+    });
+    Ok((r.frequency, r.mean, r.anisotropy, r.count))
+}
+
+/// pcf(x, radii, sigma) -> array
+#[pyfunction]
+fn pcf<'py>(
+    py: Python<'py>,
+    x: PyReadonlyArray2<'py, f64>,
+    radii: Vec<f64>,
+    sigma: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = view(&x)?;
+    let g = run(py, None, |c| {
+        samplekit::metrics::pcf::pcf(&p, &radii, sigma, c)
+    })?;
+    Ok(g.into_pyarray(py))
+}
+
+/// t_value_of_points(x) -> int
+#[pyfunction]
+fn t_value_of_points(py: Python<'_>, x: PyReadonlyArray2<'_, f64>) -> PyResult<u32> {
+    let p = view(&x)?;
+    run(py, None, |_| tvalue::t_value_of_points(&p))
+}
+
+/// t_value_of_matrices(rows, m) -> int
+#[pyfunction]
+fn t_value_of_matrices(rows: Vec<Vec<u64>>, m: u32) -> PyResult<u32> {
+    tvalue::t_value_of_matrices(&rows, m).map_err(to_py_err)
+}
+
+/// sobol_matrices(dims, m) -> list of row masks per dimension
+#[pyfunction]
+fn sobol_matrices(dims: Vec<usize>, m: u32) -> PyResult<Vec<Vec<u64>>> {
+    tvalue::sobol_matrices(&dims, m).map_err(to_py_err)
+}
+
+/// integrand_values(name, x) -> f at every row
+#[pyfunction]
+fn integrand_values<'py>(
+    py: Python<'py>,
+    name: &str,
+    x: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let p = view(&x)?;
+    let f = Integrand::new(name, p.d()).map_err(to_py_err)?;
+    let v: Vec<f64> = py.allow_threads(|| (0..p.n()).map(|i| f.eval(p.row(i))).collect());
+    Ok(v.into_pyarray(py))
+}
+
+/// integral(name, d) -> exact integral
+#[pyfunction]
+fn integral(name: &str, d: usize) -> PyResult<f64> {
+    Ok(Integrand::new(name, d).map_err(to_py_err)?.integral())
+}
+
+/// convergence(pattern, integrand, d, a, b, seeds, seed, options) -> (n, rmse, slope, slope_se)
+#[pyfunction]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn convergence_study(
+    py: Python<'_>,
+    pattern: &str,
+    integrand: &str,
+    d: usize,
+    a: u32,
+    b: u32,
+    seeds: usize,
+    seed: u64,
+    options: &Bound<'_, PyDict>,
+) -> PyResult<(Vec<u64>, Vec<f64>, f64, f64)> {
+    let info = points::pattern(pattern).map_err(to_py_err)?;
+    let options = options_from_dict(info, options)?;
+    let f = Integrand::new(integrand, d).map_err(to_py_err)?;
+    let req = GenerateRequest::new(info.name, 1, d).options(options);
+    let r = run(py, None, |c| {
+        convergence::convergence(&req, &f, (a, b), seeds, seed, c)
+    })?;
+    Ok((r.n, r.rmse, r.slope, r.slope_se))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(l2_discrepancy, m)?)?;
+    m.add_function(wrap_pyfunction!(update_centered, m)?)?;
+    m.add_function(wrap_pyfunction!(star_discrepancy, m)?)?;
+    m.add_function(wrap_pyfunction!(min_distance, m)?)?;
+    m.add_function(wrap_pyfunction!(max_min_distance, m)?)?;
+    m.add_function(wrap_pyfunction!(mean_nearest_neighbour, m)?)?;
+    m.add_function(wrap_pyfunction!(mst_mean_edge, m)?)?;
+    m.add_function(wrap_pyfunction!(periodogram, m)?)?;
+    m.add_function(wrap_pyfunction!(periodogram_1d, m)?)?;
+    m.add_function(wrap_pyfunction!(radial, m)?)?;
+    m.add_function(wrap_pyfunction!(pcf, m)?)?;
+    m.add_function(wrap_pyfunction!(t_value_of_points, m)?)?;
+    m.add_function(wrap_pyfunction!(t_value_of_matrices, m)?)?;
+    m.add_function(wrap_pyfunction!(sobol_matrices, m)?)?;
+    m.add_function(wrap_pyfunction!(integrand_values, m)?)?;
+    m.add_function(wrap_pyfunction!(integral, m)?)?;
+    m.add_function(wrap_pyfunction!(convergence_study, m)?)?;
+    m.add("INTEGRANDS", samplekit::metrics::integrands::NAMES.to_vec())?;
+    Ok(())
+}

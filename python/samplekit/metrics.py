@@ -1,0 +1,227 @@
+"""Measuring sample patterns: discrepancies, distances, spectra, t-values, integration error.
+
+Every function takes an ``(n, d)`` array of points in ``[0, 1]^d`` (float64; other dtypes are
+converted), runs in the Rust core with the GIL released and can be stopped with Ctrl-C.
+
+Conventions: :func:`discrepancy` returns the discrepancy itself (the root of the L2 formula;
+``squared=True`` for its square). ``samplekit.qmc.discrepancy`` keeps scipy's mixed convention
+instead (squared for CD/WD/MD, root for L2-star).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _samplekit
+from . import _seed
+
+__all__ = ["StarDiscrepancy", "star_discrepancy", "discrepancy", "min_distance",
+           "normalized_min_distance", "nearest_neighbor_distance", "mst_mean_edge", "spectrum",
+           "spectrum_1d", "radial_spectrum", "anisotropy", "pcf", "t_value", "sobol_matrices",
+           "convergence", "integrands", "integrand", "integral", "DISCREPANCIES"]
+
+#: names accepted by :func:`discrepancy`
+DISCREPANCIES = ("l2star", "cd", "wd", "md", "sd", "periodic")
+
+
+def _points(x: Any, name: str = "x") -> np.ndarray:
+    a = np.ascontiguousarray(x, dtype=np.float64)
+    if a.ndim != 2:
+        raise ValueError(f"{name} must be a 2D array of shape (n, d), got shape {a.shape}")
+    return a
+
+
+@dataclass(frozen=True)
+class StarDiscrepancy:
+    """What a star-discrepancy computation established: ``lower <= D* <= upper``, equal when
+    ``exact``. ``box`` is the corner t of the anchored box ``[0, t)`` (``[0, t]`` when
+    ``closed``) that attains ``lower``; ``method`` names the algorithm."""
+
+    lower: float
+    upper: float
+    exact: bool
+    box: tuple
+    closed: bool
+    method: str
+
+    def __float__(self) -> float:
+        if not self.exact:
+            raise ValueError(f"the star discrepancy is only bracketed: {self.lower} <= D* <= {self.upper} "
+                             f"({self.method}); use .lower / .upper")
+        return self.lower
+
+
+def star_discrepancy(x: Any, *, method: str = "auto", epsilon: float | None = None,
+                     iterations: int = 0, restarts: int = 8, seed: int = 0) -> StarDiscrepancy:
+    """Star discrepancy D*: exact (1D closed form, 2D sweep in O(n²), grid enumeration in
+    O(n^d) for d ≥ 3) when ``method="exact"`` or when ``"auto"`` finds it affordable; otherwise
+    a bracket: ``"bounds"`` (a grid of cells with volume gap ≤ ``epsilon``, lower bound raised by
+    threshold accepting) or ``"ta"`` (threshold accepting only: a lower bound)."""
+    a = _points(x)
+    for name, v in (("iterations", iterations), ("restarts", restarts)):
+        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
+            raise ValueError(f"{name} = {v!r} is out of range: a non-negative integer")
+    r = _samplekit.star_discrepancy(a, method, None if epsilon is None else float(epsilon),
+                                    int(iterations), int(restarts), _seed(seed))
+    return StarDiscrepancy(r[0], r[1], r[2], tuple(r[3]), r[4], r[5])
+
+
+def _workers(workers: Any) -> int:
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)):
+        raise TypeError(f"workers must be an integer, got {type(workers).__name__}")
+    workers = int(workers)
+    if workers == 0 or workers < -1:
+        raise ValueError(f"Invalid number of workers: {workers}, must be -1 or > 0")
+    return workers
+
+
+def discrepancy(x: Any, method: str = "l2star", *, squared: bool = False, algorithm: str = "auto",
+                workers: int = -1) -> float:
+    """An L2 discrepancy: ``l2star`` (Warnock; Heinrich's O(n log^(d-1) n) algorithm is chosen
+    for large n, or ask with ``algorithm="heinrich"``), ``cd`` centered, ``wd`` wrap-around,
+    ``md`` mixture, ``sd`` symmetric, ``periodic``. Returns D (``squared=True``: D²). scipy's
+    names (``CD``, ``L2-star``, ...) are accepted too. ``workers=-1`` uses every core."""
+    a = _points(x)
+    return _samplekit.l2_discrepancy(a, str(method), str(algorithm), bool(squared), False, _workers(workers))
+
+
+def min_distance(x: Any, *, toroidal: bool = False) -> float:
+    """The smallest positive distance between two points (Euclidean, or on the unit torus).
+    Duplicate points are left out, with a warning, as in scipy's ``geometric_discrepancy``."""
+    a = _points(x)
+    dist, dup = _samplekit.min_distance(a, bool(toroidal))
+    if dup:
+        warnings.warn("Sample contains duplicate points.", stacklevel=2)
+    return dist
+
+
+def normalized_min_distance(x: Any, *, toroidal: bool = False) -> float:
+    """Minimum distance over δ_max = 2 (Δ_d / (n V_d))^(1/d), the spacing of the densest
+    packing (2D: the hexagonal lattice, δ_max = √(2/(√3 n))); d ≤ 8."""
+    a = _points(x)
+    return min_distance(a, toroidal=toroidal) / _samplekit.max_min_distance(a.shape[0], a.shape[1])
+
+
+def nearest_neighbor_distance(x: Any, *, toroidal: bool = False) -> float:
+    """The mean over points of the distance to the nearest other point."""
+    return _samplekit.mean_nearest_neighbour(_points(x), bool(toroidal))
+
+
+def mst_mean_edge(x: Any) -> float:
+    """The mean edge length of the Euclidean minimum spanning tree (scipy's
+    ``geometric_discrepancy(method="mst")``), O(n²)."""
+    return _samplekit.mst_mean_edge(_points(x))
+
+
+def spectrum(x: Any, size: int = 256, *, axes: Sequence[int] = (0, 1)) -> np.ndarray:
+    """The periodogram P(f) = |Σ_j exp(-2πi f·x_j)|² / n on integer frequencies
+    f ∈ [-size/2, size/2)² of coordinates ``axes``, as a ``(size, size)`` array indexed
+    ``[fy + size/2, fx + size/2]`` (P = n at the centre, 1 = white noise). A 3D array
+    ``(realisations, n, d)`` gives the mean periodogram over realisations."""
+    a = np.asarray(x, dtype=np.float64)
+    if a.ndim == 3:
+        if a.shape[0] == 0:
+            raise ValueError("at least one realisation is needed")
+        return np.mean([spectrum(r, size, axes=axes) for r in a], axis=0)
+    a = _points(a)
+    if len(axes) != 2:
+        raise ValueError(f"axes must be two coordinate indices, got {axes!r}")
+    return _samplekit.periodogram(a, (int(axes[0]), int(axes[1])), int(size))
+
+
+def spectrum_1d(x: Any, max_freq: int, *, direction: Sequence[int] | None = None, axis: int = 0) -> np.ndarray:
+    """P(f) for f = 0..max_freq of the projection x ↦ v·x onto an integer direction v (default:
+    the unit vector of ``axis``)."""
+    a = _points(x)
+    if direction is None:
+        if not 0 <= axis < a.shape[1]:
+            raise ValueError(f"axis = {axis} is out of range: 0..{a.shape[1] - 1}")
+        direction = [int(k == axis) for k in range(a.shape[1])]
+    return _samplekit.periodogram_1d(a, [int(v) for v in direction], int(max_freq))
+
+
+def _radial(p: Any) -> tuple:
+    p = np.ascontiguousarray(p, dtype=np.float64)
+    if p.ndim != 2:
+        raise ValueError(f"a periodogram must be a 2D array, got shape {p.shape}")
+    return _samplekit.radial(p)
+
+
+def radial_spectrum(p: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(frequency, mean power) over rings round(|f|) = r of a periodogram from :func:`spectrum`."""
+    f, mean, _, _ = _radial(p)
+    return np.asarray(f), np.asarray(mean)
+
+
+def anisotropy(p: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(frequency, anisotropy in dB) per ring: 10·log10(variance / mean²) (Ulichney 1987);
+    about 0 dB for isotropic noise patterns, NaN for rings of fewer than two frequencies."""
+    f, _, an, _ = _radial(p)
+    return np.asarray(f), np.asarray(an)
+
+
+def pcf(x: Any, r: Any, *, sigma: float | None = None) -> np.ndarray:
+    """The pair correlation function g(r) on the unit torus (Gaussian kernel of width
+    ``sigma``, default ¼ of the mean spacing n^(-1/d)); g ≡ 1 for independent points."""
+    a = _points(x)
+    radii = np.atleast_1d(np.asarray(r, dtype=np.float64)).ravel()
+    if sigma is None:
+        sigma = 0.25 * a.shape[0] ** (-1.0 / a.shape[1]) if a.shape[0] else 0.01
+    return _samplekit.pcf(a, radii.tolist(), float(sigma))
+
+
+def sobol_matrices(dims: Sequence[int], m: int) -> list[list[int]]:
+    """Generator matrices (m×m over GF(2), rows as bit masks, row 0 the first digit) of the
+    0-based Sobol' dimensions ``dims``."""
+    return _samplekit.sobol_matrices([int(j) for j in dims], int(m))
+
+
+def t_value(x: Any = None, *, matrices: Sequence[Sequence[int]] | None = None, m: int | None = None,
+            sobol_dims: Sequence[int] | None = None) -> int:
+    """The t of a base-2 (t, m, s)-net: from 2^m points ``x``, from generator ``matrices`` (rows
+    as bit masks, with ``m``), or from the Sobol' dimensions ``sobol_dims`` at ``m``."""
+    given = sum(v is not None for v in (x, matrices, sobol_dims))
+    if given != 1:
+        raise TypeError("give exactly one of x, matrices or sobol_dims")
+    if x is not None:
+        return _samplekit.t_value_of_points(_points(x))
+    if m is None:
+        raise TypeError("m is required with matrices or sobol_dims")
+    if sobol_dims is not None:
+        matrices = sobol_matrices(sobol_dims, m)
+    return _samplekit.t_value_of_matrices([[int(r) for r in mat] for mat in matrices], int(m))
+
+
+def integrands() -> list[str]:
+    """The test integrands with exact integrals."""
+    return list(_samplekit.INTEGRANDS)
+
+
+def integrand(name: str, x: Any) -> np.ndarray:
+    """f(x) of integrand ``name`` at every row of ``x``."""
+    return _samplekit.integrand_values(str(name), _points(x))
+
+
+def integral(name: str, d: int) -> float:
+    """The exact integral of integrand ``name`` over [0, 1]^d."""
+    return _samplekit.integral(str(name), int(d))
+
+
+def convergence(pattern: str, integrand: str = "product", d: int = 2, *, log2_n: Sequence[int] = (4, 12),
+                seeds: int = 32, seed: Any = 0, **options: Any) -> dict:
+    """RMSE of integrating ``integrand`` with ``pattern`` at n = 2^a..2^b over ``seeds``
+    randomisations, and the fitted log-log slope: ``{"n", "rmse", "slope", "slope_se"}``."""
+    if len(log2_n) != 2:
+        raise ValueError(f"log2_n must be [a, b], got {log2_n!r}")
+    a, b = (int(v) for v in log2_n)
+    if a < 0 or b < 0:
+        raise ValueError(f"log2_n = {list(log2_n)} is out of range: 0 <= a <= b <= 24")
+    n, rmse, slope, se = _samplekit.convergence_study(str(pattern), str(integrand), int(d), a, b, int(seeds),
+                                                      _seed(seed), dict(options))
+    return {"n": np.asarray(n), "rmse": np.asarray(rmse), "slope": slope,
+            "slope_se": se if not math.isnan(se) else float("nan")}
