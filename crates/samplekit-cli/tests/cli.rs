@@ -211,3 +211,116 @@ fn patterns_lists_every_pattern_and_option() {
         }
     }
 }
+
+fn stdout(args: &[&str]) -> String {
+    let out = bin().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The number after `"key": ` in a JSON text.
+fn json_num(text: &str, key: &str) -> f64 {
+    let at = text
+        .find(&format!("\"{key}\": "))
+        .unwrap_or_else(|| panic!("{key} in {text}"))
+        + key.len()
+        + 4;
+    let end = text[at..].find([',', '}', ']']).unwrap() + at;
+    text[at..end].trim().parse().unwrap()
+}
+
+#[test]
+fn analyze_a_file_equals_the_core_metrics() {
+    use samplekit::metrics::{l2, star, Points, NEVER};
+    let dir = tmpdir("analyze");
+    let csv = dir.join("p.csv");
+    let st = bin()
+        .args([
+            "generate", "halton", "-n", "300", "-d", "2", "--seed", "2", "-o",
+        ])
+        .arg(&csv)
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let text = stdout(&[
+        "analyze",
+        csv.to_str().unwrap(),
+        "--metrics",
+        "star,cd,mindist",
+        "--json",
+    ]);
+    let set =
+        samplekit::generate(&samplekit::GenerateRequest::new("halton", 300, 2).seed(2)).unwrap();
+    let p = Points::new(&set.data, 300, 2).unwrap();
+    let s = star::star_discrepancy(&p, &star::StarOptions::default(), &NEVER).unwrap();
+    assert_eq!(json_num(&text, "lower"), s.lower);
+    assert!(text.contains("\"exact\": true"));
+    let cd = l2::l2_discrepancy(&p, l2::L2Kind::Centered, l2::Algorithm::Auto, &NEVER).unwrap();
+    assert_eq!(json_num(&text, "cd"), cd);
+    // 300 points are not a base-2 net
+    let err = run_err(&["analyze", csv.to_str().unwrap(), "--metrics", "tvalue"]);
+    assert!(err.contains("power of two"), "{err}");
+    // plots land in the directory
+    let plots = dir.join("plots");
+    stdout(&[
+        "analyze",
+        "--pattern",
+        "sobol",
+        "-n",
+        "256",
+        "--metrics",
+        "spectrum,pcf",
+        "--size",
+        "64",
+        "--plot",
+        plots.to_str().unwrap(),
+    ]);
+    for f in ["spectrum.png", "radial.png", "anisotropy.png", "pcf.png"] {
+        assert!(plots.join(f).metadata().unwrap().len() > 1000, "{f}");
+    }
+}
+
+#[test]
+fn analyze_rejects_bad_files_naming_the_row() {
+    let dir = tmpdir("badfiles");
+    for (name, body, expect) in [
+        ("ragged.csv", "0.1,0.2\n0.3\n", "line 2"),
+        ("nan.csv", "x,y\n0.1,0.2\n0.3,nan\n", "line 3"),
+        ("out.txt", "0.1 0.2\n0.3 1.5\n", "outside [0, 1]"),
+        ("empty.csv", "", "no points"),
+        ("word.csv", "0.1,0.2\n0.3,abc\n", "'abc'"),
+    ] {
+        let path = dir.join(name);
+        std::fs::write(&path, body).unwrap();
+        let err = run_err(&["analyze", path.to_str().unwrap()]);
+        assert!(err.contains(expect), "{name}: {err}");
+    }
+    let err = run_err(&["analyze", "--pattern", "sobol", "--metrics", "stra"]);
+    assert!(err.contains("did you mean 'star'"), "{err}");
+    let err = run_err(&["analyze", "/nonexistent/x.csv"]);
+    assert!(err.contains("cannot read"), "{err}");
+}
+
+#[test]
+fn convergence_json_has_the_expected_slopes() {
+    let text = stdout(&[
+        "convergence",
+        "--patterns",
+        "sobol,random",
+        "--integrand",
+        "product",
+        "--max-log2",
+        "12",
+        "--json",
+    ]);
+    let sobol = &text[text.find("\"pattern\": \"sobol\"").unwrap()..];
+    let random = &text[text.find("\"pattern\": \"random\"").unwrap()..];
+    assert!((json_num(sobol, "slope") + 1.5).abs() < 0.15, "{text}");
+    assert!((json_num(random, "slope") + 0.5).abs() < 0.15, "{text}");
+    let err = run_err(&["convergence", "--integrand", "gaus"]);
+    assert!(err.contains("did you mean 'gauss'"), "{err}");
+}
