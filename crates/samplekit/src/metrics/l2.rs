@@ -25,7 +25,7 @@
 //! fewer; one dimension left is a sorted sweep. [`Algorithm::Auto`] picks it when it is
 //! cheaper. All sums are compensated, so the two algorithms agree to a few ulps of the sum.
 
-use super::{Cancel, Points, Sum};
+use super::{Cancel, Dd, Points, Sum};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 
@@ -100,16 +100,19 @@ impl Algorithm {
     }
 }
 
-/// The three constant parts of a kind in dimension d: (c₀, c₁, c₂).
-fn constants(kind: L2Kind, d: usize) -> (f64, f64, f64) {
-    let p = |b: f64| b.powi(d as i32);
+/// The three constant parts of a kind in dimension d, (c₀, c₁, c₂), in double-double (c₀ is
+/// not a binary fraction; its rounding alone would cost an ulp of the largest term).
+fn constants(kind: L2Kind, d: usize) -> (Dd, Dd, Dd) {
+    let p = |a: i64, b: i64| Dd::ratio(a, b).powi(d);
+    let neg = |x: Dd| Dd { hi: -x.hi, lo: -x.lo };
+    let one = Dd::from(1.0);
     match kind {
-        L2Kind::L2Star => (p(1.0 / 3.0), -p(0.5) * 2.0, 1.0),
-        L2Kind::Centered => (p(13.0 / 12.0), -2.0, 1.0),
-        L2Kind::WrapAround => (-p(4.0 / 3.0), 0.0, 1.0),
-        L2Kind::Mixture => (p(19.0 / 12.0), -2.0, 1.0),
-        L2Kind::Symmetric => (p(4.0 / 3.0), -2.0, p(2.0)),
-        L2Kind::Periodic => (-p(1.0 / 3.0), 0.0, 1.0),
+        L2Kind::L2Star => (p(1, 3), neg(p(1, 2).mul(Dd::from(2.0))), one),
+        L2Kind::Centered => (p(13, 12), Dd::from(-2.0), one),
+        L2Kind::WrapAround => (neg(p(4, 3)), Dd::from(0.0), one),
+        L2Kind::Mixture => (p(19, 12), Dd::from(-2.0), one),
+        L2Kind::Symmetric => (p(4, 3), Dd::from(-2.0), p(2, 1)),
+        L2Kind::Periodic => (neg(p(1, 3)), Dd::from(0.0), one),
     }
 }
 
@@ -197,14 +200,13 @@ struct Sums {
 
 impl Sums {
     /// c₀ + c₁/m · Σs + c₂/m² · ΣΣK, with m the divisor (n, or n + 1 for scipy's `iterative`).
+    /// Evaluated in double-double, so the one rounding is that of the result.
     fn combine(&self, kind: L2Kind, d: usize, m: usize) -> f64 {
         let (c0, c1, c2) = constants(kind, d);
         let m = m as f64;
-        let mut total = Sum::default();
-        total.add(c0);
-        total.add(c1 / m * self.single.value());
-        total.add(c2 / (m * m) * self.pair.value());
-        total.value()
+        c0.add(self.single.dd().mul(c1).div(m))
+            .add(self.pair.dd().mul(c2).div(m).div(m))
+            .value()
     }
 }
 
@@ -258,11 +260,11 @@ pub fn update_centered(x_new: &[f64], points: &Points, initial: f64) -> Result<f
         .map(|(&x, &a)| pair(kind, x, a, x, a))
         .product();
     let (_, c1, _) = constants(kind, points.d());
-    let mut total = Sum::default();
-    total.add(initial);
-    total.add(c1 / m * one);
-    total.add((2.0 * cross.value() + self_pair) / (m * m));
-    Ok(total.value())
+    let pairs = cross.dd().mul(Dd::from(2.0)).add(Dd::from(self_pair));
+    Ok(Dd::from(initial)
+        .add(c1.mul(Dd::from(one)).div(m))
+        .add(pairs.div(m).div(m))
+        .value())
 }
 
 fn single_sum(points: &Points, kind: L2Kind) -> Sum {
@@ -757,6 +759,7 @@ mod tests {
     /// The formula summed naively over all ordered pairs.
     fn naive(data: &[f64], n: usize, d: usize, kind: L2Kind) -> f64 {
         let (c0, c1, c2) = constants(kind, d);
+        let (c0, c1, c2) = (c0.value(), c1.value(), c2.value());
         // compensated, so the reference is as accurate as the code under test
         let mut s1 = Sum::default();
         let mut s2 = Sum::default();
