@@ -84,7 +84,8 @@ def discrepancy(sample: Any, *, iterative: bool = False, method: str = "CD", wor
     """scipy.stats.qmc.discrepancy: CD, WD and MD squared, L2-star its root; ``iterative``
     divides by n + 1 (the starting value for :func:`update_discrepancy`)."""
     sample = _ensure_in_unit_hypercube(sample)
-    workers = _validate_workers(workers)
+    # -1 (every core) runs on the core's shared thread pool
+    workers = -1 if workers == -1 else _validate_workers(workers)
     if method not in _L2:
         raise ValueError(f"{method!r} is not a valid method. It must be one of {set(_L2)!r}")
     kind = _L2[method]

@@ -13,7 +13,9 @@ use samplekit::metrics::{
     convergence, distance, integrands::Integrand, l2, spectrum, star, tvalue, Cancel, Points,
 };
 use samplekit::points::{self, GenerateRequest};
+use std::collections::HashMap;
 use std::sync::mpsc::{channel, RecvTimeoutError};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
 /// Runs `f` on its own thread (with `threads` rayon workers, or the global pool), polling
@@ -24,15 +26,7 @@ fn run<T: Send>(
     f: impl FnOnce(&Cancel) -> samplekit::Result<T> + Send,
 ) -> PyResult<T> {
     let cancel = Cancel::new();
-    let pool = match threads {
-        Some(t) => Some(
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build()
-                .map_err(|e| PyRuntimeError::new_err(format!("cannot start {t} threads: {e}")))?,
-        ),
-        None => None,
-    };
+    let pool = threads.map(pool_of).transpose()?;
     let (tx, rx) = channel();
     // allow_threads needs a Sync receiver
     let rx = std::sync::Mutex::new(rx);
@@ -71,6 +65,26 @@ fn run<T: Send>(
             }
         }
     })
+}
+
+/// A rayon pool of `t` threads, built once per size and kept.
+fn pool_of(t: usize) -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let mut pools = POOLS
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|e| e.into_inner());
+    if let Some(p) = pools.get(&t) {
+        return Ok(p.clone());
+    }
+    let p = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot start {t} threads: {e}")))?,
+    );
+    pools.insert(t, p.clone());
+    Ok(p)
 }
 
 fn view<'a>(x: &'a PyReadonlyArray2<'_, f64>) -> PyResult<Points<'a>> {

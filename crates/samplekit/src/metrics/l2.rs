@@ -104,7 +104,10 @@ impl Algorithm {
 /// not a binary fraction; its rounding alone would cost an ulp of the largest term).
 fn constants(kind: L2Kind, d: usize) -> (Dd, Dd, Dd) {
     let p = |a: i64, b: i64| Dd::ratio(a, b).powi(d);
-    let neg = |x: Dd| Dd { hi: -x.hi, lo: -x.lo };
+    let neg = |x: Dd| Dd {
+        hi: -x.hi,
+        lo: -x.lo,
+    };
     let one = Dd::from(1.0);
     match kind {
         L2Kind::L2Star => (p(1, 3), neg(p(1, 2).mul(Dd::from(2.0))), one),

@@ -180,7 +180,10 @@ impl From<f64> for Dd {
 impl Dd {
     fn renorm(a: f64, b: f64) -> Dd {
         let s = a + b;
-        Dd { hi: s, lo: b - (s - a) }
+        Dd {
+            hi: s,
+            lo: b - (s - a),
+        }
     }
     /// self + o.
     pub fn add(self, o: Dd) -> Dd {
