@@ -118,20 +118,28 @@ def mst_mean_edge(x: Any) -> float:
     return _samplekit.mst_mean_edge(_points(x))
 
 
-def spectrum(x: Any, size: int = 256, *, axes: Sequence[int] = (0, 1)) -> np.ndarray:
+def spectrum(x: Any, size: int = 256, *, axes: Sequence[int] = (0, 1), method: str = "exact",
+             tolerance: float = 1e-9) -> np.ndarray:
     """The periodogram P(f) = |Σ_j exp(-2πi f·x_j)|² / n on integer frequencies
     f ∈ [-size/2, size/2)² of coordinates ``axes``, as a ``(size, size)`` array indexed
     ``[fy + size/2, fx + size/2]`` (P = n at the centre, 1 = white noise). A 3D array
-    ``(realisations, n, d)`` gives the mean periodogram over realisations."""
+    ``(realisations, n, d)`` gives the mean periodogram over realisations.
+
+    ``method="exact"`` sums every term (O(n·size²)); ``"nufft"`` uses a Gaussian-gridding
+    non-uniform FFT whose sums S(f) are within ``tolerance``·n of the exact ones, so
+    |P − P_exact| ≤ 2·tolerance·√(n·P_exact) + tolerance²·n (O(n + size² log size))."""
     a = np.asarray(x, dtype=np.float64)
     if a.ndim == 3:
         if a.shape[0] == 0:
             raise ValueError("at least one realisation is needed")
-        return np.mean([spectrum(r, size, axes=axes) for r in a], axis=0)
+        return np.mean([spectrum(r, size, axes=axes, method=method, tolerance=tolerance) for r in a], axis=0)
     a = _points(a)
     if len(axes) != 2:
         raise ValueError(f"axes must be two coordinate indices, got {axes!r}")
-    return _samplekit.periodogram(a, (int(axes[0]), int(axes[1])), int(size))
+    if method not in ("exact", "nufft"):
+        raise ValueError(f"method = {method!r} is not known: exact or nufft")
+    tol = None if method == "exact" else float(tolerance)
+    return _samplekit.periodogram(a, (int(axes[0]), int(axes[1])), int(size), tol)
 
 
 def spectrum_1d(x: Any, max_freq: int, *, direction: Sequence[int] | None = None, axis: int = 0) -> np.ndarray:

@@ -279,3 +279,16 @@ def test_ctrl_c_interrupts_a_long_computation():
     assert "KeyboardInterrupt" in err
     # a full run takes many seconds; the interrupt lands within a block of work
     assert time.monotonic() - t < 5
+
+
+def test_nufft_spectrum_within_its_stated_accuracy():
+    x = np.random.default_rng(11).random((5000, 2))
+    exact = metrics.spectrum(x, 64)
+    for tol in (1e-4, 1e-8):
+        fast = metrics.spectrum(x, 64, method="nufft", tolerance=tol)
+        bound = 2 * tol * np.sqrt(5000 * exact) + tol ** 2 * 5000
+        assert np.all(np.abs(fast - exact) <= bound)
+    with pytest.raises(ValueError, match="tolerance"):
+        metrics.spectrum(x, 64, method="nufft", tolerance=0)
+    with pytest.raises(ValueError, match="exact or nufft"):
+        metrics.spectrum(x, 64, method="fft")

@@ -5,8 +5,8 @@ use crate::json::Json;
 use crate::plot::{self, Series};
 use clap::Args;
 use samplekit::metrics::{
-    convergence as conv, distance, integrands::Integrand, l2, pcf, spectrum, star, tvalue, Points,
-    NEVER,
+    convergence as conv, distance, integrands::Integrand, l2, nufft, pcf, spectrum, star, tvalue,
+    Points, NEVER,
 };
 use samplekit::points::{self, GenerateRequest};
 use samplekit::{Options, PointSet};
@@ -49,6 +49,9 @@ pub struct AnalyzeArgs {
     /// Realisations averaged in the spectrum and pcf (with --pattern; seeds seed, seed+1, ...)
     #[arg(long, default_value_t = 1)]
     pub realisations: u64,
+    /// Compute the spectrum by the non-uniform FFT with this tolerance (|S − S_exact| ≤ tol·n)
+    #[arg(long, value_name = "TOL")]
+    pub nufft: Option<f64>,
     /// Tolerance of the star-discrepancy bounds when the exact value is too costly
     #[arg(long)]
     pub epsilon: Option<f64>,
@@ -237,9 +240,13 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
                 let mut all = Vec::new();
                 for s in &sets {
                     let q = Points::new(&s.data, s.n, s.d).map_err(err)?;
+                    let axes = (0, 1.min(s.d - 1));
                     all.push(
-                        spectrum::periodogram_2d(&q, (0, 1.min(s.d - 1)), a.size, &NEVER)
-                            .map_err(err)?,
+                        match a.nufft {
+                            None => spectrum::periodogram_2d(&q, axes, a.size, &NEVER),
+                            Some(t) => nufft::periodogram_2d_nufft(&q, axes, a.size, t, &NEVER),
+                        }
+                        .map_err(err)?,
                     );
                 }
                 let avg = spectrum::average(&all).map_err(err)?;

@@ -10,7 +10,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use samplekit::metrics::{
-    convergence, distance, integrands::Integrand, l2, spectrum, star, tvalue, Cancel, Points,
+    convergence, distance, integrands::Integrand, l2, nufft, spectrum, star, tvalue, Cancel, Points,
 };
 use samplekit::points::{self, GenerateRequest};
 use std::collections::HashMap;
@@ -214,16 +214,21 @@ fn mst_mean_edge(py: Python<'_>, x: PyReadonlyArray2<'_, f64>) -> PyResult<f64> 
     run(py, None, |c| distance::mst_mean_edge(&p, c))
 }
 
-/// periodogram(x, axes, size) -> (size, size) array indexed [fy + size/2, fx + size/2]
+/// periodogram(x, axes, size, tolerance) -> (size, size) array indexed [fy + size/2, fx + size/2];
+/// exact when tolerance is None, else by the NUFFT
 #[pyfunction]
 fn periodogram<'py>(
     py: Python<'py>,
     x: PyReadonlyArray2<'py, f64>,
     axes: (usize, usize),
     size: usize,
+    tolerance: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let p = view(&x)?;
-    let s = run(py, None, |c| spectrum::periodogram_2d(&p, axes, size, c))?;
+    let s = run(py, None, |c| match tolerance {
+        None => spectrum::periodogram_2d(&p, axes, size, c),
+        Some(t) => nufft::periodogram_2d_nufft(&p, axes, size, t, c),
+    })?;
     s.values.into_pyarray(py).reshape([size, size])
 }
 

@@ -13,6 +13,7 @@ pub mod convergence;
 pub mod distance;
 pub mod integrands;
 pub mod l2;
+pub mod nufft;
 pub mod pcf;
 pub mod spectrum;
 pub mod star;
