@@ -22,6 +22,7 @@ pub mod math;
 pub mod metrics;
 pub mod options;
 pub mod points;
+pub mod sampler;
 mod simd;
 
 pub use error::{Error, Result};

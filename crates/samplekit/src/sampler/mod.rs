@@ -1,0 +1,408 @@
+//! The renderer-facing sampler interface (pbrt 4th ed., §8.3): a renderer asks for the sample
+//! vector of (pixel, sample index) one dimension at a time.
+//!
+//! * [`Sampler`] is the stateful interface a renderer holds per thread: `start_pixel_sample`,
+//!   then `get_pixel_2d` (the film position inside the pixel: dimensions 0 and 1) and any
+//!   number of `get_1d` / `get_2d` calls, which consume dimensions 2, 3, … in order.
+//! * Each sampler is a [`Pattern`]: a stateless, `Sync` function of (pixel, sample index,
+//!   dimension, seed). [`Cursor`] turns any pattern into a [`Sampler`]; cloning one is an `Arc`
+//!   copy, so a sampler per thread costs nothing, and any single sample can be re-rendered
+//!   alone with `start_pixel_sample` and comes out bit-identical.
+//!
+//! Values are f32 in [0, 1) (24 bits of the underlying fixed-point value). Dimensions past
+//! what a construction provides (Halton beyond the prime table, Sobol' beyond 21,201) are
+//! padded with per-pixel, per-dimension randomly permuted jittered strata, independent of all
+//! other dimensions; they never wrap around to reuse a low dimension.
+
+pub mod halton;
+pub mod independent;
+pub mod lhs;
+pub mod padded_sobol;
+pub mod sobol;
+pub mod stratified;
+pub mod zsobol;
+
+use crate::error::{Error, Result};
+use crate::math::hash::{hash4, mix64};
+use crate::math::permutation::permute;
+use crate::options::{OptionKind, OptionSpec, Options};
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Largest image side accepted (2^16 pixels per axis).
+pub const MAX_RESOLUTION: u32 = 1 << 16;
+/// Largest number of samples per pixel (2^24).
+pub const MAX_SPP: u32 = 1 << 24;
+
+/// A sampler as a pure function of (pixel, sample index, dimension).
+pub trait Pattern: Send + Sync {
+    /// Samples per pixel.
+    fn spp(&self) -> u32;
+    /// The film position of sample `index` inside `pixel` (dimensions 0 and 1).
+    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2];
+    /// Dimension `dim` (≥ 2).
+    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32;
+    /// Dimensions `dim` and `dim + 1` (dim ≥ 2).
+    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2];
+}
+
+/// The stateful interface of a renderer (pbrt's `Sampler`).
+pub trait Sampler: Send {
+    fn samples_per_pixel(&self) -> u32;
+    /// Starts sample `index` of `pixel`; `get_1d`/`get_2d` continue at `dimension` (at least 2,
+    /// dimensions 0 and 1 being the film position).
+    fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32);
+    fn get_1d(&mut self) -> f32;
+    fn get_2d(&mut self) -> [f32; 2];
+    /// The film position inside the pixel; does not consume dimensions.
+    fn get_pixel_2d(&mut self) -> [f32; 2];
+}
+
+/// A [`Pattern`] with a position: the [`Sampler`] a renderer holds.
+#[derive(Clone)]
+pub struct Cursor {
+    pattern: Arc<dyn Pattern>,
+    pixel: [u32; 2],
+    index: u32,
+    dim: u32,
+}
+
+impl Cursor {
+    pub fn new(pattern: Arc<dyn Pattern>) -> Self {
+        Cursor {
+            pattern,
+            pixel: [0, 0],
+            index: 0,
+            dim: 2,
+        }
+    }
+}
+
+impl Sampler for Cursor {
+    fn samples_per_pixel(&self) -> u32 {
+        self.pattern.spp()
+    }
+    fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32) {
+        self.pixel = pixel;
+        self.index = index;
+        self.dim = dimension.max(2);
+    }
+    fn get_1d(&mut self) -> f32 {
+        let v = self.pattern.sample_1d(self.pixel, self.index, self.dim);
+        self.dim += 1;
+        v
+    }
+    fn get_2d(&mut self) -> [f32; 2] {
+        let v = self.pattern.sample_2d(self.pixel, self.index, self.dim);
+        self.dim += 2;
+        v
+    }
+    fn get_pixel_2d(&mut self) -> [f32; 2] {
+        self.pattern.pixel_2d(self.pixel, self.index)
+    }
+}
+
+/// The top 24 bits of a 32-bit fraction as an f32 in [0, 1).
+#[inline]
+pub fn to_f32(bits: u32) -> f32 {
+    (bits >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
+/// An f64 in [0, 1) as an f32 in [0, 1) (rounded down to 24 bits, never up to 1).
+#[inline]
+pub fn f64_to_f32(x: f64) -> f32 {
+    to_f32(((x * 4_294_967_296.0) as u64).min(u32::MAX as u64) as u32)
+}
+
+/// One stratified dimension: stratum `permute(index, spp)` of `spp` strata, permutation and
+/// jitter hashed from (pixel, dimension, seed) (`jitter=false`: stratum centres). Used by
+/// `stratified` and `lhs`, and as the padding of samplers that run out of their construction:
+/// independent of every other dimension.
+pub fn stratum_1d(pixel: [u32; 2], index: u32, dim: u32, spp: u32, seed: u64, jitter: bool) -> f32 {
+    let h = hash4(
+        seed,
+        pixel[0] as u64 | (pixel[1] as u64) << 32,
+        dim as u64,
+        0x7061_6464,
+    );
+    let stratum = permute(index as u64, spp as u64, h);
+    let u = if jitter {
+        (mix64(h ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)) >> 40) as f64
+            / (1u64 << 24) as f64
+    } else {
+        0.5
+    };
+    f64_to_f32((stratum as f64 + u) / spp as f64)
+}
+
+/// The padding of dimensions past a construction: a jittered [`stratum_1d`].
+pub fn padded_1d(pixel: [u32; 2], index: u32, dim: u32, spp: u32, seed: u64) -> f32 {
+    stratum_1d(pixel, index, dim, spp, seed, true)
+}
+
+/// What the constructor of a sampler is given.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SamplerRequest {
+    pub sampler: String,
+    pub resolution: [u32; 2],
+    pub spp: u32,
+    pub seed: u64,
+    pub options: Options,
+}
+
+/// A sampler in the registry.
+pub struct SamplerInfo {
+    pub name: &'static str,
+    pub summary: &'static str,
+    /// Global (one sequence over the image) or per-pixel.
+    pub global: bool,
+    /// Whether spp must be a power of two (other values are rounded up, with a warning).
+    pub power_of_two: bool,
+    pub options: &'static [OptionSpec],
+    build: fn(&SamplerRequest) -> Result<Arc<dyn Pattern>>,
+}
+
+const JITTER: OptionSpec = OptionSpec {
+    name: "jitter",
+    kind: OptionKind::Bool,
+    default: "true",
+    range: "true|false",
+    help: "jitter inside each stratum (false: stratum centres)",
+};
+const SCR_HALTON: OptionSpec = OptionSpec {
+    name: "scramble",
+    kind: OptionKind::Choice(&["none", "permute", "owen"]),
+    default: "permute",
+    range: "none|permute|owen",
+    help: "digit randomization",
+};
+const SCR_SOBOL: OptionSpec = OptionSpec {
+    name: "scramble",
+    kind: OptionKind::Choice(&["none", "shift", "owen", "owen-exact"]),
+    default: "owen",
+    range: "none|shift|owen|owen-exact",
+    help: "randomization of dimensions 2 and up (the pixel dimensions stay unscrambled)",
+};
+
+static SAMPLERS: &[SamplerInfo] = &[
+    SamplerInfo {
+        name: "independent",
+        summary: "independent uniform values from a counter-based hash",
+        global: false,
+        power_of_two: false,
+        options: &[],
+        build: independent::build,
+    },
+    SamplerInfo {
+        name: "stratified",
+        summary: "jittered strata per dimension pair, padded by per-pixel permutations (spp = x·y strata)",
+        global: false,
+        power_of_two: false,
+        options: &[JITTER],
+        build: stratified::build,
+    },
+    SamplerInfo {
+        name: "lhs",
+        summary: "Latin hypercube per pixel: every dimension stratified in spp strata, permuted independently",
+        global: false,
+        power_of_two: false,
+        options: &[JITTER],
+        build: lhs::build,
+    },
+    SamplerInfo {
+        name: "halton",
+        summary: "global Halton sequence over the image (pixel found by the Chinese remainder theorem)",
+        global: true,
+        power_of_two: false,
+        options: &[SCR_HALTON],
+        build: halton::build,
+    },
+    SamplerInfo {
+        name: "sobol",
+        summary: "global Sobol' sequence over the image (interval-to-index mapping)",
+        global: true,
+        power_of_two: true,
+        options: &[SCR_SOBOL],
+        build: sobol::build,
+    },
+    SamplerInfo {
+        name: "padded-sobol",
+        summary: "per-pixel Owen-scrambled (0,2)-sequence, index shuffled per dimension pair",
+        global: false,
+        power_of_two: true,
+        options: &[],
+        build: padded_sobol::build,
+    },
+    SamplerInfo {
+        name: "zsobol",
+        summary: "Morton-ordered global Sobol' with hashed base-4 digit permutations (Ahmed & Wonka 2020): blue-noise error",
+        global: true,
+        power_of_two: true,
+        options: &[],
+        build: zsobol::build,
+    },
+];
+
+/// Every sampler.
+pub fn samplers() -> &'static [SamplerInfo] {
+    SAMPLERS
+}
+
+/// The sampler called `name`.
+pub fn sampler_info(name: &str) -> Result<&'static SamplerInfo> {
+    SAMPLERS.iter().find(|s| s.name == name).ok_or_else(|| {
+        let names: Vec<&str> = SAMPLERS.iter().map(|s| s.name).collect();
+        Error::unknown("sampler", name, &names)
+    })
+}
+
+/// The spp a sampler will use for a requested `spp`: the next power of two where the sampler
+/// needs one (the adapter warns when it differs).
+pub fn effective_spp(info: &SamplerInfo, spp: u32) -> Result<u32> {
+    if spp == 0 || spp > MAX_SPP {
+        return Err(Error::range("spp", spp, format!("1..={MAX_SPP}")));
+    }
+    Ok(if info.power_of_two {
+        spp.next_power_of_two()
+    } else {
+        spp
+    })
+}
+
+/// Builds the pattern of a request (checked: resolution 1..=2^16 per axis, spp 1..=2^24).
+pub fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+    let info = sampler_info(&req.sampler)?;
+    for (axis, &r) in ["width", "height"].iter().zip(&req.resolution) {
+        if r == 0 || r > MAX_RESOLUTION {
+            return Err(Error::range(
+                axis,
+                r,
+                format!("1..={MAX_RESOLUTION} pixels"),
+            ));
+        }
+    }
+    let spp = effective_spp(info, req.spp)?;
+    let req = SamplerRequest { spp, ..req.clone() };
+    (info.build)(&req)
+}
+
+/// A [`Sampler`] for a request.
+pub fn sampler(req: &SamplerRequest) -> Result<Cursor> {
+    Ok(Cursor::new(build(req)?))
+}
+
+/// Checks that `pixel` lies inside `resolution`.
+pub fn check_pixel(pixel: [u32; 2], resolution: [u32; 2]) -> Result<()> {
+    if pixel[0] >= resolution[0] || pixel[1] >= resolution[1] {
+        return Err(Error::range(
+            "pixel",
+            format!("({}, {})", pixel[0], pixel[1]),
+            format!("inside the {}x{} image", resolution[0], resolution[1]),
+        ));
+    }
+    Ok(())
+}
+
+/// Every sample of every pixel: `[y][x][sample][dim]` as f32, dims 0–1 from `get_pixel_2d`
+/// and the rest from successive `get_2d` calls (a trailing `get_1d` for odd `dims`). Rows in
+/// parallel, each with its own cursor: the same bits on any number of threads.
+pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Result<Vec<f32>> {
+    let pattern = build(req)?;
+    let spp = pattern.spp();
+    let [w, h] = req.resolution;
+    if dims == 0 {
+        return Err(Error::range("dims", 0, "at least 1"));
+    }
+    let total = w as u128 * h as u128 * spp as u128 * dims as u128;
+    if total * 4 > memory_limit as u128 {
+        return Err(Error::MemoryLimit {
+            needed: total * 4,
+            limit: memory_limit,
+        });
+    }
+    let row_len = w as usize * spp as usize * dims as usize;
+    let mut out = vec![0f32; total as usize];
+    out.par_chunks_mut(row_len)
+        .enumerate()
+        .for_each(|(y, row)| {
+            let mut s = Cursor::new(pattern.clone());
+            let mut at = 0;
+            for x in 0..w {
+                for i in 0..spp {
+                    s.start_pixel_sample([x, y as u32], i, 0);
+                    let p = s.get_pixel_2d();
+                    row[at] = p[0];
+                    if dims > 1 {
+                        row[at + 1] = p[1];
+                    }
+                    let mut k = 2;
+                    while k + 1 < dims {
+                        let v = s.get_2d();
+                        row[at + k as usize] = v[0];
+                        row[at + k as usize + 1] = v[1];
+                        k += 2;
+                    }
+                    if k < dims {
+                        row[at + k as usize] = s.get_1d();
+                    }
+                    at += dims as usize;
+                }
+            }
+        });
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn req(name: &str, res: [u32; 2], spp: u32) -> SamplerRequest {
+        SamplerRequest {
+            sampler: name.into(),
+            resolution: res,
+            spp,
+            seed: 3,
+            options: Options::new(),
+        }
+    }
+
+    #[test]
+    fn values_in_range_deterministic_and_re_renderable() {
+        for s in samplers() {
+            let r = req(s.name, [13, 7], 8);
+            let a = render_samples(&r, 7, 1 << 30).unwrap();
+            assert!(a.iter().all(|v| (0.0..1.0).contains(v)), "{}", s.name);
+            let one = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap();
+            let b = one.install(|| render_samples(&r, 7, 1 << 30).unwrap());
+            assert_eq!(a, b, "{}", s.name);
+            // one sample alone
+            let mut c = sampler(&r).unwrap();
+            c.start_pixel_sample([5, 3], 6, 0);
+            let p = c.get_pixel_2d();
+            let q = c.get_2d();
+            let at = ((3 * 13 + 5) * 8 + 6) * 7;
+            assert_eq!(
+                [a[at], a[at + 1], a[at + 2], a[at + 3]],
+                [p[0], p[1], q[0], q[1]],
+                "{}",
+                s.name
+            );
+        }
+    }
+
+    #[test]
+    fn bad_requests_are_errors() {
+        assert!(build(&req("sobol", [0, 4], 4)).is_err());
+        assert!(build(&req("sobol", [4, 70000], 4)).is_err());
+        assert!(build(&req("sobol", [4, 4], 0)).is_err());
+        assert!(build(&req("independent", [4, 4], MAX_SPP + 1)).is_err());
+        let e = build(&req("zsobl", [4, 4], 4)).err().unwrap().to_string();
+        assert!(e.contains("did you mean 'zsobol'"), "{e}");
+        assert_eq!(effective_spp(sampler_info("sobol").unwrap(), 5).unwrap(), 8);
+        assert!(check_pixel([4, 0], [4, 4]).is_err());
+        assert!(render_samples(&req("independent", [64, 64], 16), 4, 1000).is_err());
+    }
+}

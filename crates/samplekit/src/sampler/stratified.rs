@@ -1,0 +1,70 @@
+//! `stratified`: jittered stratification per pixel (pbrt 4th ed., §8.5). A 2D request uses an
+//! x·y grid of strata with x·y = spp (x the largest divisor of spp not above √spp) and a 1D
+//! request spp strata; sample i takes stratum π(i) of a random-access permutation hashed from
+//! (pixel, dimension, seed), so dimensions are padded: independent of each other. Each sample
+//! is jittered inside its stratum (`jitter=false`: the centre). Error O(n^-¾) for 2D
+//! discontinuities, O(n^-1) for smooth 2D integrands (Mitchell 1996).
+
+use super::{f64_to_f32, stratum_1d, Pattern, SamplerRequest};
+use crate::error::Result;
+use crate::math::hash::{hash4, mix64};
+use crate::math::permutation::permute;
+use std::sync::Arc;
+
+struct Stratified {
+    spp: u32,
+    nx: u32,
+    ny: u32,
+    seed: u64,
+    jitter: bool,
+}
+
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+    let spp = req.spp;
+    let mut nx = (spp as f64).sqrt() as u32;
+    while spp % nx != 0 {
+        nx -= 1;
+    }
+    Ok(Arc::new(Stratified {
+        spp,
+        nx,
+        ny: spp / nx,
+        seed: req.seed,
+        jitter: req.options.bool_or("jitter", true),
+    }))
+}
+
+impl Pattern for Stratified {
+    fn spp(&self) -> u32 {
+        self.spp
+    }
+    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2] {
+        self.sample_2d(pixel, index, 0)
+    }
+    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32 {
+        stratum_1d(pixel, index, dim, self.spp, self.seed, self.jitter)
+    }
+    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
+        let h = hash4(
+            self.seed,
+            pixel[0] as u64 | (pixel[1] as u64) << 32,
+            dim as u64,
+            0x7374_7261,
+        );
+        let s = permute(index as u64, self.spp as u64, h) as u32;
+        let (sx, sy) = (s % self.nx, s / self.nx);
+        let (jx, jy) = if self.jitter {
+            let r = mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
+            (
+                (r >> 40) as f64 / 16_777_216.0,
+                ((r >> 16) & 0xff_ffff) as f64 / 16_777_216.0,
+            )
+        } else {
+            (0.5, 0.5)
+        };
+        [
+            f64_to_f32((sx as f64 + jx) / self.nx as f64),
+            f64_to_f32((sy as f64 + jy) / self.ny as f64),
+        ]
+    }
+}
