@@ -80,7 +80,7 @@ fn is_net(pts: &[[f32; 2]]) -> bool {
 
 #[test]
 fn per_pixel_samples_are_nets() {
-    for name in ["padded-sobol", "zsobol", "sobol"] {
+    for name in ["padded-sobol", "zsobol", "pmj02bn", "sobol"] {
         for spp in [1u32, 2, 4, 16, 32, 64] {
             let r = req(name, [9, 6], spp, 5);
             let data = render_samples(&r, 8, 1 << 30).unwrap();
@@ -102,7 +102,7 @@ fn per_pixel_samples_are_nets() {
                         k + 1
                     );
                     // every power-of-two prefix too
-                    if name == "padded-sobol" {
+                    if name == "padded-sobol" || name == "pmj02bn" {
                         let mut len = 1;
                         while len < pts.len() {
                             assert!(is_net(&pts[..len]), "{name} prefix {len}");
@@ -177,13 +177,14 @@ fn zsobol_error_is_blue_noise() {
     let z = mean("zsobol");
     assert!((white - 0.049).abs() < 0.01, "independent {white}");
     assert!((padded - 0.049).abs() < 0.015, "padded-sobol {padded}");
-    eprintln!(
-        "low-frequency power: independent {white:.4}, padded-sobol {padded:.4}, zsobol {z:.4}"
-    );
-    assert!(
-        z < 0.5 * white && z < 0.5 * padded,
-        "zsobol {z} vs independent {white}, padded {padded}"
-    );
+    let bn = mean("pmj02bn");
+    eprintln!("low-frequency power: independent {white:.4}, padded-sobol {padded:.4}, zsobol {z:.4}, pmj02bn {bn:.4}");
+    for (name, v) in [("zsobol", z), ("pmj02bn", bn)] {
+        assert!(
+            v < 0.5 * white && v < 0.5 * padded,
+            "{name} {v} vs independent {white}, padded {padded}"
+        );
+    }
 }
 
 #[test]
@@ -197,6 +198,7 @@ fn per_pixel_mse_falls_at_the_expected_rate() {
         ("stratified", -2.0, 0.3),
         ("padded-sobol", -3.0, 0.4),
         ("zsobol", -3.0, 0.4),
+        ("pmj02bn", -3.0, 0.5),
         ("halton", -2.0, 0.5),
         ("lhs", -1.0, 0.3),
     ] {
@@ -240,4 +242,37 @@ fn get_calls_follow_the_dimension_order() {
     assert_eq!(b.get_1d(), y);
     b.start_pixel_sample([1, 2], 3, 2);
     assert_eq!(b.get_2d(), x);
+}
+
+#[test]
+fn blue_noise_textures_have_little_low_frequency_power() {
+    let side = 64;
+    let t = samplekit::points::blue_noise::blue_noise_texture(side, 1).unwrap();
+    let mut img: Vec<Complex64> = t.iter().map(|&v| Complex64::new(v - 0.5, 0.0)).collect();
+    let fft = FftPlanner::new().plan_fft_forward(side);
+    for row in img.chunks_mut(side) {
+        fft.process(row);
+    }
+    let mut tr = vec![Complex64::new(0.0, 0.0); side * side];
+    for y in 0..side {
+        for x in 0..side {
+            tr[x * side + y] = img[y * side + x];
+        }
+    }
+    for col in tr.chunks_mut(side) {
+        fft.process(col);
+    }
+    let (mut low, mut total) = (0.0, 0.0);
+    for fx in 0..side {
+        for fy in 0..side {
+            let k = ((fx.min(side - fx).pow(2) + fy.min(side - fy).pow(2)) as f64).sqrt();
+            let p = tr[fx * side + fy].norm_sqr();
+            total += p;
+            if k < side as f64 / 8.0 {
+                low += p;
+            }
+        }
+    }
+    // white noise: about π/64 ≈ 0.049 of the power below a quarter of Nyquist
+    assert!(low / total < 0.01, "low-frequency fraction {}", low / total);
 }

@@ -6,6 +6,7 @@
 //! before them and are produced as a whole (a prefix of a longer PMJ02 sequence equals the
 //! shorter sequence; see their modules).
 
+pub mod blue_noise;
 pub mod halton;
 pub mod hammersley;
 pub mod kronecker;

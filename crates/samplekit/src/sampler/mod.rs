@@ -18,6 +18,7 @@ pub mod halton;
 pub mod independent;
 pub mod lhs;
 pub mod padded_sobol;
+pub mod pmj02bn;
 pub mod sobol;
 pub mod stratified;
 pub mod zsobol;
@@ -240,6 +241,14 @@ static SAMPLERS: &[SamplerInfo] = &[
         power_of_two: true,
         options: &[],
         build: zsobol::build,
+    },
+    SamplerInfo {
+        name: "pmj02bn",
+        summary: "per-pixel PMJ02 sequences, digitally shifted by void-and-cluster blue-noise textures: blue-noise error",
+        global: false,
+        power_of_two: true,
+        options: &[],
+        build: pmj02bn::build,
     },
 ];
 
