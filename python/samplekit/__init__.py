@@ -16,7 +16,8 @@ import numpy as np
 from . import _samplekit
 
 __version__ = _samplekit.__version__
-__all__ = ["generate", "patterns", "metrics", "DEFAULT_MEMORY_LIMIT"]
+__all__ = ["generate", "patterns", "metrics", "render_samples", "samplers", "blue_noise_texture",
+           "DEFAULT_MEMORY_LIMIT"]
 
 DEFAULT_MEMORY_LIMIT: int = _samplekit.DEFAULT_MEMORY_LIMIT
 
@@ -75,5 +76,49 @@ def patterns() -> list[dict]:
     (name, type, default, range, help)."""
     return _samplekit.patterns()
 
+
+
+def _resolution(resolution: Any) -> tuple[int, int]:
+    try:
+        w, h = resolution
+    except (TypeError, ValueError):
+        raise TypeError(f"resolution must be (width, height), got {resolution!r}") from None
+    w, h = _count("width", w), _count("height", h)
+    for name, v in (("width", w), ("height", h)):
+        if not 1 <= v <= 65536:
+            raise ValueError(f"{name} = {v} is out of range: 1..=65536 pixels")
+    return w, h
+
+
+def render_samples(sampler: str, resolution: Any = (64, 64), spp: int = 16, dims: int = 4, *, seed: Any = 0,
+                   memory_limit: int | None = None, **options: Any) -> np.ndarray:
+    """Every sample of every pixel as a float32 array ``(height, width, spp, dims)``: dims 0-1
+    are the film position inside the pixel (``get_pixel_2d``), the rest successive ``get_2d``
+    calls (a trailing ``get_1d`` for odd ``dims``). Samplers that need a power-of-two spp
+    round it up with a warning. Options are listed by :func:`samplers`."""
+    if not isinstance(sampler, str):
+        raise TypeError(f"sampler must be a str, got {type(sampler).__name__}")
+    w, h = _resolution(resolution)
+    spp, dims = _count("spp", spp), _count("dims", dims)
+    if not 1 <= spp <= 2**24:
+        raise ValueError(f"spp = {spp} is out of range: 1..=16777216")
+    if not 1 <= dims <= 2**20:
+        raise ValueError(f"dims = {dims} is out of range: 1..=1048576")
+    limit = DEFAULT_MEMORY_LIMIT if memory_limit is None else _count("memory_limit", memory_limit)
+    eff = _samplekit.effective_spp(sampler, spp)
+    if eff != spp:
+        warnings.warn(f"sampler '{sampler}' needs a power-of-two spp: {spp} rounded up to {eff}", stacklevel=2)
+    return _samplekit.render_samples(sampler, w, h, spp, dims, _seed(seed), dict(options), limit)
+
+
+def samplers() -> list[dict]:
+    """Every sampler: name, summary, kind (pixel or global), power_of_two, options."""
+    return _samplekit.samplers()
+
+
+def blue_noise_texture(size: int = 64, seed: Any = 0) -> np.ndarray:
+    """A tileable void-and-cluster blue-noise dither texture, ``(size, size)`` thresholds
+    (rank + 1/2) / size² in (0, 1); size 4..=256."""
+    return _samplekit.blue_noise_texture(_count("size", size), _seed(seed))
 
 from . import metrics  # noqa: E402  (needs _seed above)

@@ -97,12 +97,16 @@ pub struct ConvergenceArgs {
     pub plot: Option<PathBuf>,
 }
 
-/// A pattern's options from `--scramble` and `--opt key=value` texts.
-pub fn pattern_options(
-    info: &points::PatternInfo,
-    scramble: &Option<String>,
+/// Options from `--opt key=value` texts, checked against `specs`.
+pub fn parse_options(
+    what: &str,
+    specs: &'static [samplekit::OptionSpec],
     opts: &[String],
 ) -> Result<Options, String> {
+    Options::from_texts(what, specs, &opt_texts(opts)?).map_err(|e| e.to_string())
+}
+
+fn opt_texts(opts: &[String]) -> Result<Vec<(String, String)>, String> {
     let mut texts: Vec<(String, String)> = Vec::new();
     for o in opts {
         let (k, v) = o
@@ -110,6 +114,16 @@ pub fn pattern_options(
             .ok_or_else(|| format!("--opt '{o}' is not KEY=VALUE"))?;
         texts.push((k.trim().to_string(), v.trim().to_string()));
     }
+    Ok(texts)
+}
+
+/// A pattern's options from `--scramble` and `--opt key=value` texts.
+pub fn pattern_options(
+    info: &points::PatternInfo,
+    scramble: &Option<String>,
+    opts: &[String],
+) -> Result<Options, String> {
+    let mut texts = opt_texts(opts)?;
     if let Some(s) = scramble {
         if !info.options.iter().any(|o| o.name == "scramble") {
             return Err(format!("pattern '{}' has no scramble option", info.name));

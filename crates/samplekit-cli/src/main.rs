@@ -7,6 +7,7 @@ mod input;
 mod json;
 mod output;
 mod plot;
+mod samples;
 
 use clap::{Args, Parser, Subcommand};
 use samplekit::points::{self, Extensibility, GenerateRequest};
@@ -39,6 +40,12 @@ enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// RMSE of integrating a test integrand against n, per pattern, with fitted slopes
     Convergence(analyze::ConvergenceArgs),
+    /// A sampler's samples over an image: .npy output and a plot
+    Samples(samples::SamplesArgs),
+    /// List every sampler with its options
+    Samplers,
+    /// A tileable void-and-cluster blue-noise texture as .png or .npy
+    Bluenoise(samples::BlueNoiseArgs),
 }
 
 #[derive(Args)]
@@ -120,11 +127,38 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Generate(a) => generate(a),
         Command::Patterns => {
-            print!("{}", list_patterns());
+            say(&list_patterns());
             Ok(())
         }
         Command::Analyze(a) => analyze::analyze(a),
         Command::Convergence(a) => analyze::convergence(a),
+        Command::Samples(a) => samples::samples(a),
+        Command::Samplers => {
+            let mut text = String::new();
+            for s in samplekit::sampler::samplers() {
+                let kind = if s.global { "global" } else { "pixel" };
+                let p2 = if s.power_of_two {
+                    ", spp a power of two"
+                } else {
+                    ""
+                };
+                text += &format!("{}  ({kind}{p2})\n    {}\n", s.name, s.summary);
+                for o in s.options {
+                    text += &format!(
+                        "    --opt {}=<{}>  default {}; {}; {}\n",
+                        o.name,
+                        o.kind.describe(),
+                        o.default,
+                        o.range,
+                        o.help
+                    );
+                }
+                text.push('\n');
+            }
+            say(&text);
+            Ok(())
+        }
+        Command::Bluenoise(a) => samples::bluenoise(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -166,6 +200,12 @@ fn generate_with_progress(req: &GenerateRequest) -> Result<samplekit::PointSet, 
         d: req.d,
         data,
     })
+}
+
+/// Prints to stdout; a closed pipe (`| head`) ends the output quietly.
+fn say(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
 fn list_patterns() -> String {

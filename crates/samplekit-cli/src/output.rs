@@ -50,7 +50,18 @@ fn write_text(w: &mut impl Write, set: &PointSet, sep: &str) -> std::io::Result<
 
 /// The .npy bytes of the header for an (n, d) float64 array.
 pub fn npy_header(n: usize, d: usize) -> Vec<u8> {
-    let dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': ({n}, {d}), }}");
+    npy_header_of("<f8", &[n, d])
+}
+
+/// The .npy header of a C-order array of dtype `descr` and `shape`.
+pub fn npy_header_of(descr: &str, shape: &[usize]) -> Vec<u8> {
+    let dims: Vec<String> = shape.iter().map(|v| v.to_string()).collect();
+    let shape = if dims.len() == 1 {
+        format!("({},)", dims[0])
+    } else {
+        format!("({})", dims.join(", "))
+    };
+    let dict = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
     let mut h = dict.into_bytes();
     // magic(6) + version(2) + len(2) + header, padded with spaces to a multiple of 64, ending in \n
     let total = 10 + h.len() + 1;
@@ -74,6 +85,18 @@ fn write_npy(w: &mut impl Write, set: &PointSet) -> std::io::Result<()> {
         w.write_all(&buf)?;
     }
     Ok(())
+}
+
+/// Writes a float32 array of `shape` as .npy, atomically.
+pub fn write_npy_f32(path: &Path, shape: &[usize], data: &[f32]) -> Result<(), String> {
+    atomic_write(path, |w| {
+        w.write_all(&npy_header_of("<f4", shape))?;
+        for chunk in data.chunks(16384) {
+            let bytes: Vec<u8> = chunk.iter().flat_map(|x| x.to_le_bytes()).collect();
+            w.write_all(&bytes)?;
+        }
+        Ok(())
+    })
 }
 
 /// Writes `path` atomically via a temporary file in the same directory.

@@ -234,3 +234,43 @@ pub fn lines(
     }
     write_png(path, &buf, w, h)
 }
+
+/// Two scatter plots side by side in the unit square: `left` large dots, `right` small ones.
+pub fn two_scatters(
+    path: &Path,
+    left_title: &str,
+    left: &[(f64, f64)],
+    right_title: &str,
+    right: &[(f64, f64)],
+) -> Result<(), String> {
+    fonts();
+    let (w, h) = (1200u32, 640u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let err = |e: &dyn std::fmt::Display| format!("cannot draw the plot: {e}");
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let (a, b) = root.split_horizontally(600);
+        for (area, title, pts, radius) in [(a, left_title, left, 4), (b, right_title, right, 1)] {
+            let mut chart = ChartBuilder::on(&area)
+                .caption(title, ("sans-serif", 16))
+                .margin(12)
+                .x_label_area_size(30)
+                .y_label_area_size(40)
+                .build_cartesian_2d(0f64..1f64, 0f64..1f64)
+                .map_err(|e| err(&e))?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .draw()
+                .map_err(|e| err(&e))?;
+            let color = RGBColor(20, 70, 160);
+            let r = if pts.len() > 20000 { 0 } else { radius };
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, r, color.filled())))
+                .map_err(|e| err(&e))?;
+        }
+        root.present().map_err(|e| err(&e))?;
+    }
+    write_png(path, &buf, w, h)
+}

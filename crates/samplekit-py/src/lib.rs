@@ -9,6 +9,7 @@ use samplekit::points::{self, poisson_disk, Extensibility, GenerateRequest};
 use samplekit::{Error, Options, Value};
 
 mod metrics;
+mod samplers;
 
 pub(crate) fn to_py_err(e: Error) -> PyErr {
     match e {
@@ -70,13 +71,22 @@ pub(crate) fn options_from_dict(
     info: &points::PatternInfo,
     options: &Bound<'_, PyDict>,
 ) -> PyResult<Options> {
+    options_for(&format!("pattern '{}'", info.name), info.options, options)
+}
+
+/// Options from a Python dict, checked against `specs`.
+pub(crate) fn options_for(
+    what: &str,
+    specs: &'static [samplekit::OptionSpec],
+    options: &Bound<'_, PyDict>,
+) -> PyResult<Options> {
     let mut pairs = Vec::new();
     for (k, v) in options.iter() {
         let key: String = k.extract()?;
         let value = to_value(&key, &v)?;
         pairs.push((key, value));
     }
-    Options::from_pairs(&format!("pattern '{}'", info.name), info.options, pairs).map_err(to_py_err)
+    Options::from_pairs(what, specs, pairs).map_err(to_py_err)
 }
 
 /// generate(pattern, n, d, seed, start, options, memory_limit) -> ndarray (n, d) float64
@@ -203,6 +213,7 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(poisson, m)?)?;
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
     metrics::register(m)?;
+    samplers::register(m)?;
     m.add("DEFAULT_MEMORY_LIMIT", points::DEFAULT_MEMORY_LIMIT)?;
     m.add(
         "SOBOL_MAX_DIM",

@@ -7,13 +7,18 @@
 //! inverts the radical inverse). Dimensions 2, 3, … use the next primes with `scramble`
 //! `none`, `permute` (random digit permutations, the default) or `owen`; the pixel dimensions
 //! are left unscrambled so they stay in the pixel. Past the 10,000th prime, dimensions are
-//! padded (see the module docs). Cost: one radical inverse per value, O(log_b index) digits.
+//! padded (see the module docs). Cost: the global index once per sample; per value a blocked
+//! table lookup (dimensions below 32, `none`/`permute`) or a digit loop.
 
-use super::{f64_to_f32, padded_1d, Pattern, SamplerRequest};
+use super::{f64_to_f32, padded_1d, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
+use crate::lowdiscrepancy::digit_permutation::DigitPermutations;
 use crate::lowdiscrepancy::radical_inverse::{
-    inverse_radical_inverse, owen_radical_inverse, permuted_radical_inverse, radical_inverse,
+    owen_radical_inverse, permuted_radical_inverse, radical_inverse, RadicalInverseTable,
 };
+
+/// Dimensions (from 2) with tabulated radical inverses.
+const TABLE_DIMS: usize = 30;
 use crate::math::hash::hash2;
 use crate::math::primes::prime;
 use std::sync::Arc;
@@ -30,11 +35,15 @@ pub struct Halton {
     spp: u32,
     seed: u64,
     kind: Kind,
+    /// Tabulated (permuted) radical inverses of dimensions 2..2 + TABLE_DIMS (none, permute).
+    tables: Vec<RadicalInverseTable>,
     /// 2^j and 3^k, and their exponents.
     scale: [u64; 2],
     exp: [u32; 2],
-    /// scale[1]·(scale[1]⁻¹ mod scale[0]) and scale[0]·(scale[0]⁻¹ mod scale[1]).
-    crt: [u128; 2],
+    /// (2^j)⁻¹ mod 3^k, for h₀ = a + 2^j·((b − a)·(2^j)⁻¹ mod 3^k).
+    inv2: u64,
+    /// Φ₃, tabulated (the pixel offset in y).
+    base3: RadicalInverseTable,
 }
 
 /// The inverse of a modulo m (a and m coprime), by the extended Euclidean algorithm.
@@ -59,22 +68,33 @@ impl Halton {
                 exp[axis] += 1;
             }
         }
-        let crt = [
-            scale[1] as u128 * inverse_mod(scale[1] % scale[0].max(1), scale[0]) as u128,
-            scale[0] as u128 * inverse_mod(scale[0] % scale[1].max(1), scale[1]) as u128,
-        ];
+        let inv2 = inverse_mod(scale[0] % scale[1], scale[1]);
         let kind = match req.options.str_or("scramble", "permute") {
             "none" => Kind::None,
             "owen" => Kind::Owen,
             _ => Kind::Permute,
         };
+        let tables = if kind == Kind::Owen {
+            Vec::new()
+        } else {
+            (2..2 + TABLE_DIMS as u64)
+                .map(|d| {
+                    let base = prime(d as usize).unwrap_or(2);
+                    let perms =
+                        (kind == Kind::Permute).then(|| DigitPermutations::new(base, req.seed, d));
+                    RadicalInverseTable::new(base, perms.as_ref())
+                })
+                .collect()
+        };
         Halton {
             spp: req.spp,
             seed: req.seed,
             kind,
+            tables,
             scale,
             exp,
-            crt,
+            inv2,
+            base3: RadicalInverseTable::new(3, None),
         }
     }
 
@@ -85,11 +105,25 @@ impl Halton {
 
     /// The global index of sample `index` of `pixel`.
     pub fn global_index(&self, pixel: [u32; 2], index: u32) -> u64 {
-        let a = inverse_radical_inverse(2, pixel[0] as u64, self.exp[0]) as u128;
-        let b = inverse_radical_inverse(3, pixel[1] as u64, self.exp[1]) as u128;
-        let stride = self.stride() as u128;
-        let h0 = (a * self.crt[0] + b * self.crt[1]) % stride;
-        (h0 + index as u128 * stride) as u64
+        // h₀ ≡ a (mod 2^j), h₀ ≡ b (mod 3^k): h₀ = a + 2^j·t with t ≡ (b − a)(2^j)⁻¹ (mod 3^k);
+        // every product stays below 3^22 < 2^64
+        // digit reversals with constant bases (no run-time division)
+        let a = if self.exp[0] == 0 {
+            0
+        } else {
+            (pixel[0].reverse_bits() >> (32 - self.exp[0])) as u64
+        };
+        let mut b = 0u64;
+        let mut y = pixel[1] as u64;
+        for _ in 0..self.exp[1] {
+            b = b * 3 + y % 3;
+            y /= 3;
+        }
+        let m3 = self.scale[1];
+        let diff = (b + m3 - a % m3) % m3;
+        let t = diff * self.inv2 % m3;
+        let h0 = a + self.scale[0] * t;
+        h0 + index as u64 * self.stride()
     }
 
     /// The pixel a global index falls in (outside the image when the scales exceed it).
@@ -100,9 +134,13 @@ impl Halton {
         ]
     }
 
-    fn dim(&self, h: u64, dim: u32, pixel: [u32; 2], index: u32) -> f32 {
+    fn dim(&self, s: &Sample, dim: u32) -> f32 {
+        let h = s.key;
+        if let Some(t) = self.tables.get(dim as usize - 2) {
+            return f64_to_f32(t.eval(h));
+        }
         let Some(base) = prime(dim as usize) else {
-            return padded_1d(pixel, index, dim, self.spp, self.seed);
+            return padded_1d(s, dim, self.spp, self.seed);
         };
         let v = match self.kind {
             Kind::None => radical_inverse(base, h),
@@ -121,22 +159,20 @@ impl Pattern for Halton {
     fn spp(&self) -> u32 {
         self.spp
     }
-    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2] {
-        let h = self.global_index(pixel, index);
-        let off = |base: u32, axis: usize| {
-            let v = radical_inverse(base, h) * self.scale[axis] as f64 - pixel[axis] as f64;
-            f64_to_f32(v.clamp(0.0, 1.0))
-        };
-        [off(2, 0), off(3, 1)]
+    fn key(&self, pixel: [u32; 2], index: u32) -> u64 {
+        self.global_index(pixel, index)
     }
-    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32 {
-        self.dim(self.global_index(pixel, index), dim, pixel, index)
-    }
-    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        let h = self.global_index(pixel, index);
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
+        // Φ_b(h)·b^k = (the pixel coordinate) + Φ_b(h div b^k): the offset is exact
         [
-            self.dim(h, dim, pixel, index),
-            self.dim(h, dim + 1, pixel, index),
+            f64_to_f32(radical_inverse(2, s.key >> self.exp[0])),
+            f64_to_f32(self.base3.eval(s.key / self.scale[1])),
         ]
+    }
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
+        self.dim(s, dim)
+    }
+    fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        [self.dim(s, dim), self.dim(s, dim + 1)]
     }
 }

@@ -4,7 +4,7 @@
 //! (McKay, Beckman & Conover 1979; pbrt's padding in every dimension). `jitter=false` puts
 //! each sample at its stratum's centre. Cost: one permutation and one hash per value.
 
-use super::{stratum_1d, Pattern, SamplerRequest};
+use super::{pixel_hash, stratum_1d, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
 use std::sync::Arc;
 
@@ -26,19 +26,16 @@ impl Pattern for Lhs {
     fn spp(&self) -> u32 {
         self.spp
     }
-    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2] {
-        [
-            self.sample_1d(pixel, index, 0),
-            self.sample_1d(pixel, index, 1),
-        ]
+    fn key(&self, pixel: [u32; 2], _index: u32) -> u64 {
+        pixel_hash(self.seed, pixel, 0x6c68_73)
     }
-    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32 {
-        stratum_1d(pixel, index, dim, self.spp, self.seed, self.jitter)
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
+        [self.sample_1d(s, 0), self.sample_1d(s, 1)]
     }
-    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        [
-            self.sample_1d(pixel, index, dim),
-            self.sample_1d(pixel, index, dim + 1),
-        ]
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
+        stratum_1d(s.key, s.index, dim, self.spp, self.jitter)
+    }
+    fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        [self.sample_1d(s, dim), self.sample_1d(s, dim + 1)]
     }
 }

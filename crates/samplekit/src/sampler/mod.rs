@@ -24,7 +24,7 @@ pub mod stratified;
 pub mod zsobol;
 
 use crate::error::{Error, Result};
-use crate::math::hash::{hash4, mix64};
+use crate::math::hash::mix64;
 use crate::math::permutation::permute;
 use crate::options::{OptionKind, OptionSpec, Options};
 use rayon::prelude::*;
@@ -35,16 +35,48 @@ pub const MAX_RESOLUTION: u32 = 1 << 16;
 /// Largest number of samples per pixel (2^24).
 pub const MAX_SPP: u32 = 1 << 24;
 
+/// One sample of one pixel, with the per-sample state its pattern computed once
+/// ([`Pattern::key`]: a global index, a pixel hash) so that each dimension costs little.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sample {
+    pub pixel: [u32; 2],
+    pub index: u32,
+    pub key: u64,
+}
+
 /// A sampler as a pure function of (pixel, sample index, dimension).
 pub trait Pattern: Send + Sync {
     /// Samples per pixel.
     fn spp(&self) -> u32;
-    /// The film position of sample `index` inside `pixel` (dimensions 0 and 1).
-    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2];
+    /// The per-sample state of (pixel, index), a pure function of them and the seed.
+    fn key(&self, pixel: [u32; 2], index: u32) -> u64;
+    /// The film position inside the pixel (dimensions 0 and 1).
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2];
     /// Dimension `dim` (≥ 2).
-    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32;
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32;
     /// Dimensions `dim` and `dim + 1` (dim ≥ 2).
-    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2];
+    fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2];
+}
+
+/// The [`Sample`] of (pixel, index) for `pattern`.
+pub fn sample_of(pattern: &dyn Pattern, pixel: [u32; 2], index: u32) -> Sample {
+    Sample {
+        pixel,
+        index,
+        key: pattern.key(pixel, index),
+    }
+}
+
+/// A pixel's 64-bit hash, the usual key of per-pixel samplers.
+#[inline]
+pub fn pixel_hash(seed: u64, pixel: [u32; 2], salt: u64) -> u64 {
+    crate::math::hash::hash3(seed, pixel[0] as u64 | (pixel[1] as u64) << 32, salt)
+}
+
+/// A cheap per-dimension hash of a key (one multiply-xorshift round).
+#[inline]
+pub fn dim_hash(key: u64, dim: u32) -> u64 {
+    mix64(key ^ (dim as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
 }
 
 /// The stateful interface of a renderer (pbrt's `Sampler`).
@@ -63,17 +95,16 @@ pub trait Sampler: Send {
 #[derive(Clone)]
 pub struct Cursor {
     pattern: Arc<dyn Pattern>,
-    pixel: [u32; 2],
-    index: u32,
+    sample: Sample,
     dim: u32,
 }
 
 impl Cursor {
     pub fn new(pattern: Arc<dyn Pattern>) -> Self {
+        let sample = sample_of(pattern.as_ref(), [0, 0], 0);
         Cursor {
             pattern,
-            pixel: [0, 0],
-            index: 0,
+            sample,
             dim: 2,
         }
     }
@@ -84,22 +115,21 @@ impl Sampler for Cursor {
         self.pattern.spp()
     }
     fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32) {
-        self.pixel = pixel;
-        self.index = index;
+        self.sample = sample_of(self.pattern.as_ref(), pixel, index);
         self.dim = dimension.max(2);
     }
     fn get_1d(&mut self) -> f32 {
-        let v = self.pattern.sample_1d(self.pixel, self.index, self.dim);
+        let v = self.pattern.sample_1d(&self.sample, self.dim);
         self.dim += 1;
         v
     }
     fn get_2d(&mut self) -> [f32; 2] {
-        let v = self.pattern.sample_2d(self.pixel, self.index, self.dim);
+        let v = self.pattern.sample_2d(&self.sample, self.dim);
         self.dim += 2;
         v
     }
     fn get_pixel_2d(&mut self) -> [f32; 2] {
-        self.pattern.pixel_2d(self.pixel, self.index)
+        self.pattern.pixel_2d(&self.sample)
     }
 }
 
@@ -116,16 +146,11 @@ pub fn f64_to_f32(x: f64) -> f32 {
 }
 
 /// One stratified dimension: stratum `permute(index, spp)` of `spp` strata, permutation and
-/// jitter hashed from (pixel, dimension, seed) (`jitter=false`: stratum centres). Used by
-/// `stratified` and `lhs`, and as the padding of samplers that run out of their construction:
-/// independent of every other dimension.
-pub fn stratum_1d(pixel: [u32; 2], index: u32, dim: u32, spp: u32, seed: u64, jitter: bool) -> f32 {
-    let h = hash4(
-        seed,
-        pixel[0] as u64 | (pixel[1] as u64) << 32,
-        dim as u64,
-        0x7061_6464,
-    );
+/// jitter hashed from (pixel key, dimension), the key a [`pixel_hash`] of (seed, pixel)
+/// (`jitter=false`: stratum centres). Used by `stratified` and `lhs`, and as the padding of
+/// samplers that run out of their construction: independent of every other dimension.
+pub fn stratum_1d(pixel_key: u64, index: u32, dim: u32, spp: u32, jitter: bool) -> f32 {
+    let h = dim_hash(pixel_key, dim);
     let stratum = permute(index as u64, spp as u64, h);
     let u = if jitter {
         (mix64(h ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)) >> 40) as f64
@@ -137,8 +162,14 @@ pub fn stratum_1d(pixel: [u32; 2], index: u32, dim: u32, spp: u32, seed: u64, ji
 }
 
 /// The padding of dimensions past a construction: a jittered [`stratum_1d`].
-pub fn padded_1d(pixel: [u32; 2], index: u32, dim: u32, spp: u32, seed: u64) -> f32 {
-    stratum_1d(pixel, index, dim, spp, seed, true)
+pub fn padded_1d(s: &Sample, dim: u32, spp: u32, seed: u64) -> f32 {
+    stratum_1d(
+        pixel_hash(seed, s.pixel, 0x7061_6464),
+        s.index,
+        dim,
+        spp,
+        true,
+    )
 }
 
 /// What the constructor of a sampler is given.
@@ -278,10 +309,9 @@ pub fn effective_spp(info: &SamplerInfo, spp: u32) -> Result<u32> {
     })
 }
 
-/// Builds the pattern of a request (checked: resolution 1..=2^16 per axis, spp 1..=2^24).
-pub fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
-    let info = sampler_info(&req.sampler)?;
-    for (axis, &r) in ["width", "height"].iter().zip(&req.resolution) {
+/// Checks an image resolution: 1..=2^16 pixels per axis.
+pub fn check_resolution(resolution: [u32; 2]) -> Result<()> {
+    for (axis, &r) in ["width", "height"].iter().zip(&resolution) {
         if r == 0 || r > MAX_RESOLUTION {
             return Err(Error::range(
                 axis,
@@ -290,6 +320,13 @@ pub fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
             ));
         }
     }
+    Ok(())
+}
+
+/// Builds the pattern of a request (checked: resolution 1..=2^16 per axis, spp 1..=2^24).
+pub fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+    let info = sampler_info(&req.sampler)?;
+    check_resolution(req.resolution)?;
     let spp = effective_spp(info, req.spp)?;
     let req = SamplerRequest { spp, ..req.clone() };
     (info.build)(&req)

@@ -7,11 +7,10 @@
 //! random permutation, which keeps only the full set a net). Scrambles and shuffles are
 //! hashed from (pixel, dimension, seed). spp must be a power of two (rounded up).
 
-use super::sobol::sobol_bits;
-use super::{to_f32, Pattern, SamplerRequest};
+use super::sobol::owen_pair;
+use super::{dim_hash, pixel_hash, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
 use crate::lowdiscrepancy::owen::owen32;
-use crate::math::hash::{hash4, mix64};
 use std::sync::Arc;
 
 struct PaddedSobol {
@@ -31,19 +30,14 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
 impl PaddedSobol {
     /// (shuffled index, scramble key) of a pair.
     #[inline]
-    fn setup(&self, pixel: [u32; 2], index: u32, dim: u32) -> (u64, u64) {
-        let h = hash4(
-            self.seed,
-            pixel[0] as u64 | (pixel[1] as u64) << 32,
-            dim as u64,
-            0x7073_6f62,
-        );
+    fn setup(&self, s: &Sample, dim: u32) -> (u64, u64) {
+        let h = dim_hash(s.key, dim);
         let j = if self.m == 0 {
             0
         } else {
-            owen32(index << (32 - self.m), h as u32) >> (32 - self.m)
+            owen32(s.index << (32 - self.m), h as u32) >> (32 - self.m)
         };
-        (j as u64, mix64(h))
+        (j as u64, h.wrapping_mul(0xd1b5_4a32_d192_ed03) ^ (h >> 29))
     }
 }
 
@@ -51,18 +45,17 @@ impl Pattern for PaddedSobol {
     fn spp(&self) -> u32 {
         self.spp
     }
-    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2] {
-        self.sample_2d(pixel, index, 0)
+    fn key(&self, pixel: [u32; 2], _index: u32) -> u64 {
+        pixel_hash(self.seed, pixel, 0x7073_6f62)
     }
-    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32 {
-        let (j, key) = self.setup(pixel, index, dim);
-        to_f32(owen32(sobol_bits(j, 0), key as u32))
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
+        self.sample_2d(s, 0)
     }
-    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        let (j, key) = self.setup(pixel, index, dim);
-        [
-            to_f32(owen32(sobol_bits(j, 0), key as u32)),
-            to_f32(owen32(sobol_bits(j, 1), (key >> 32) as u32)),
-        ]
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
+        self.sample_2d(s, dim)[0]
+    }
+    fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        let (j, key) = self.setup(s, dim);
+        owen_pair(j, key as u32, (key >> 32) as u32).map(to_f32)
     }
 }

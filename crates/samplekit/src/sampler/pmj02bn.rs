@@ -11,9 +11,9 @@
 //! stays a (0, k, 2)-net; neighbouring pixels get well-spread shifts, so the error is a blue
 //! noise across pixels. spp must be a power of two (rounded up), at most 2^16.
 
-use super::{to_f32, Pattern, SamplerRequest};
+use super::{dim_hash, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::{Error, Result};
-use crate::math::hash::hash3;
+use crate::math::hash::{hash3, mix64};
 use crate::points::blue_noise::blue_noise_texture;
 use crate::points::{generate, GenerateRequest};
 use std::sync::{Arc, OnceLock};
@@ -44,7 +44,7 @@ fn textures() -> &'static Vec<Vec<u32>> {
 struct Pmj02Bn {
     spp: u32,
     m: u32,
-    seed: u64,
+    seed_key: u64,
     /// SETS sequences of spp points as 32-bit fractions (x, y).
     sets: Vec<Vec<[u32; 2]>>,
 }
@@ -78,7 +78,7 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
     Ok(Arc::new(Pmj02Bn {
         spp: req.spp,
         m: req.spp.trailing_zeros(),
-        seed: req.seed,
+        seed_key: mix64(req.seed ^ 0x626e),
         sets,
     }))
 }
@@ -86,24 +86,25 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
 impl Pmj02Bn {
     /// The texture value of texture `t` at the pixel, offset per (seed, dim).
     #[inline]
-    fn shift(&self, pixel: [u32; 2], dim: u32, t: usize) -> u32 {
-        let h = hash3(self.seed, dim as u64, t as u64);
+    fn shift(&self, pixel: [u32; 2], h: u64, t: usize) -> u32 {
+        let h = h >> (12 * (t & 1));
         let x = (pixel[0] as usize + (h & 63) as usize) % SIDE;
         let y = (pixel[1] as usize + (h >> 6 & 63) as usize) % SIDE;
         textures()[t][y * SIDE + x]
     }
 
-    fn pair(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        let p = self.sets[dim as usize % SETS][index as usize];
+    fn pair(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        let p = self.sets[dim as usize % SETS][s.index as usize];
         let t0 = (2 * dim as usize) % TEXTURES;
+        let h = dim_hash(self.seed_key, dim);
         // the texture value enters below the first m bits: the top bits of a digital shift only
         // permute the strata of the net (the error hardly changes), the lower ones move every
         // point inside its finest elementary interval, so the error follows the blue-noise
         // value smoothly and inherits its spectrum
         let k = |v: u32| v.checked_shr(self.m).unwrap_or(0);
         [
-            to_f32(p[0] ^ k(self.shift(pixel, dim, t0))),
-            to_f32(p[1] ^ k(self.shift(pixel, dim, t0 + 1))),
+            to_f32(p[0] ^ k(self.shift(s.pixel, h, t0))),
+            to_f32(p[1] ^ k(self.shift(s.pixel, h, t0 + 1))),
         ]
     }
 }
@@ -112,13 +113,16 @@ impl Pattern for Pmj02Bn {
     fn spp(&self) -> u32 {
         self.spp
     }
-    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2] {
-        self.pair(pixel, index, 0)
+    fn key(&self, _pixel: [u32; 2], _index: u32) -> u64 {
+        0
     }
-    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32 {
-        self.pair(pixel, index, dim)[0]
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
+        self.pair(s, 0)
     }
-    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        self.pair(pixel, index, dim)
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
+        self.pair(s, dim)[0]
+    }
+    fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        self.pair(s, dim)
     }
 }

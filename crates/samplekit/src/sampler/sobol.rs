@@ -11,9 +11,9 @@
 //! samplers: byte-indexed tables of the 64-bit-index columns for the first 64 dimensions (one
 //! xor per nonzero index byte), a loop over index bits above that.
 
-use super::{padded_1d, to_f32, Pattern, SamplerRequest};
+use super::{dim_hash, padded_1d, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
-use crate::lowdiscrepancy::owen::{dimension_seed, owen32, owen_exact32};
+use crate::lowdiscrepancy::owen::{lk_permute32, owen32, owen_exact32};
 use crate::lowdiscrepancy::sobol_matrices::{columns64, SOBOL_MAX_DIM};
 use std::sync::{Arc, OnceLock};
 
@@ -43,6 +43,46 @@ fn tables() -> &'static [[[u32; 256]; 8]] {
             })
             .collect()
     })
+}
+
+/// Dimensions 0 and 1 with bit-reversed columns: their xor is the reversed coordinate, which
+/// is what the Laine–Karras step of Owen scrambling wants ([`owen_pair`]).
+fn reversed_tables() -> &'static [[[u32; 256]; 8]; 2] {
+    static T: OnceLock<[[[u32; 256]; 8]; 2]> = OnceLock::new();
+    T.get_or_init(|| {
+        let t = tables();
+        let mut r = [[[0u32; 256]; 8]; 2];
+        for d in 0..2 {
+            for b in 0..8 {
+                for v in 0..256 {
+                    r[d][b][v] = t[d][b][v].reverse_bits();
+                }
+            }
+        }
+        r
+    })
+}
+
+/// Owen-scrambled dimensions 0 and 1 of the (0,2)-sequence at `index`, with keys k0 and k1:
+/// the same bits as `owen32(sobol_bits(index, d), k_d)` with one bit reversal fewer.
+#[inline]
+pub fn owen_pair(index: u64, k0: u32, k1: u32) -> [u32; 2] {
+    let t = reversed_tables();
+    let mut out = [0u32; 2];
+    for (d, (o, k)) in out.iter_mut().zip([k0, k1]).enumerate() {
+        let tt = &t[d];
+        let mut x = tt[0][(index & 255) as usize]
+            ^ tt[1][(index >> 8 & 255) as usize]
+            ^ tt[2][(index >> 16 & 255) as usize]
+            ^ tt[3][(index >> 24 & 255) as usize];
+        if index >> 32 != 0 {
+            for b in 4..8 {
+                x ^= tt[b][(index >> (8 * b) & 255) as usize];
+            }
+        }
+        *o = lk_permute32(x, k).reverse_bits();
+    }
+    out
 }
 
 /// The unscrambled Sobol' coordinate of `index` in dimension `dim` (< 21,201), as a 32-bit
@@ -111,15 +151,30 @@ pub struct GlobalSobol {
     seed: u64,
     m: u32,
     scrambler: Scrambler,
-    /// M⁻¹ as 2m columns of 2m bits.
-    inverse: Vec<u64>,
+    /// M⁻¹ applied to each byte of the 2m-bit target: inverse[b][v].
+    inverse: Vec<[u64; 256]>,
 }
 
 impl GlobalSobol {
     pub fn new(req: &SamplerRequest) -> GlobalSobol {
         let side = req.resolution[0].max(req.resolution[1]);
         let m = side.next_power_of_two().trailing_zeros();
-        let inverse = invert(&forward_matrix(m), 2 * m);
+        let cols = invert(&forward_matrix(m), 2 * m);
+        let inverse = (0..(2 * m as usize).div_ceil(8))
+            .map(|b| {
+                let mut t = [0u64; 256];
+                for (v, slot) in t.iter_mut().enumerate() {
+                    for bit in 0..8 {
+                        if v >> bit & 1 == 1 {
+                            if let Some(c) = cols.get(b * 8 + bit) {
+                                *slot ^= c;
+                            }
+                        }
+                    }
+                }
+                t
+            })
+            .collect();
         GlobalSobol {
             spp: req.spp,
             seed: req.seed,
@@ -140,20 +195,18 @@ impl GlobalSobol {
         let target = (pixel[0] as u64 ^ top(sobol_bits(high, 0)))
             | (pixel[1] as u64 ^ top(sobol_bits(high, 1))) << m;
         let mut low = 0u64;
-        for (c, &col) in self.inverse.iter().enumerate() {
-            if target >> c & 1 == 1 {
-                low ^= col;
-            }
+        for (b, t) in self.inverse.iter().enumerate() {
+            low ^= t[(target >> (8 * b) & 255) as usize];
         }
         high | low
     }
 
-    fn value(&self, h: u64, dim: u32, pixel: [u32; 2], index: u32) -> f32 {
+    fn value(&self, s: &Sample, dim: u32) -> f32 {
         if dim as usize >= SOBOL_MAX_DIM {
-            return padded_1d(pixel, index, dim, self.spp, self.seed);
+            return padded_1d(s, dim, self.spp, self.seed);
         }
-        let key = dimension_seed(self.seed, dim as u64, 0x676c_6f62);
-        to_f32(self.scrambler.apply(sobol_bits(h, dim as usize), key))
+        let key = dim_hash(self.seed, dim);
+        to_f32(self.scrambler.apply(sobol_bits(s.key, dim as usize), key))
     }
 }
 
@@ -203,20 +256,72 @@ impl Pattern for GlobalSobol {
     fn spp(&self) -> u32 {
         self.spp
     }
-    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2] {
-        let h = self.global_index(pixel, index);
+    fn key(&self, pixel: [u32; 2], index: u32) -> u64 {
+        self.global_index(pixel, index)
+    }
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
         // the bits after the first m: the position inside the pixel
         let off = |x: u32| to_f32(x.checked_shl(self.m).unwrap_or(0));
-        [off(sobol_bits(h, 0)), off(sobol_bits(h, 1))]
+        [off(sobol_bits(s.key, 0)), off(sobol_bits(s.key, 1))]
     }
-    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32 {
-        self.value(self.global_index(pixel, index), dim, pixel, index)
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
+        self.value(s, dim)
     }
-    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        let h = self.global_index(pixel, index);
-        [
-            self.value(h, dim, pixel, index),
-            self.value(h, dim + 1, pixel, index),
-        ]
+    fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        [self.value(s, dim), self.value(s, dim + 1)]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lowdiscrepancy::sobol_matrices::columns32;
+
+    #[test]
+    fn fast_paths_equal_the_definition() {
+        for index in [
+            0u64,
+            1,
+            2,
+            77,
+            255,
+            256,
+            65_537,
+            (1 << 32) + 5,
+            u64::MAX >> 9,
+        ] {
+            for dim in [0usize, 1, 5, 63, 64, 300] {
+                let cols = columns64(dim);
+                let x = (0..64)
+                    .filter(|&c| index >> c & 1 == 1)
+                    .fold(0u64, |a, c| a ^ cols[c]);
+                assert_eq!(sobol_bits(index, dim), (x >> 32) as u32, "{index} {dim}");
+                if index < 1 << 32 {
+                    let c32 = columns32(dim);
+                    let y = (0..32)
+                        .filter(|&c| index >> c & 1 == 1)
+                        .fold(0u32, |a, c| a ^ c32[c]);
+                    assert_eq!(sobol_bits(index, dim), y);
+                }
+            }
+            let p = owen_pair(index, 11, 12);
+            assert_eq!(
+                p,
+                [
+                    owen32(sobol_bits(index, 0), 11),
+                    owen32(sobol_bits(index, 1), 12)
+                ]
+            );
+        }
+        let m = forward_matrix(5);
+        let inv = invert(&m, 10);
+        for v in 0..1024u64 {
+            let apply = |cols: &[u64], x: u64| {
+                (0..10)
+                    .filter(|&c| x >> c & 1 == 1)
+                    .fold(0, |a, c| a ^ cols[c])
+            };
+            assert_eq!(apply(&inv, apply(&m, v)), v);
+        }
     }
 }

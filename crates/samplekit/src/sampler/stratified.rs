@@ -5,9 +5,9 @@
 //! is jittered inside its stratum (`jitter=false`: the centre). Error O(n^-¾) for 2D
 //! discontinuities, O(n^-1) for smooth 2D integrands (Mitchell 1996).
 
-use super::{f64_to_f32, stratum_1d, Pattern, SamplerRequest};
+use super::{dim_hash, f64_to_f32, pixel_hash, stratum_1d, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
-use crate::math::hash::{hash4, mix64};
+use crate::math::hash::mix64;
 use crate::math::permutation::permute;
 use std::sync::Arc;
 
@@ -38,23 +38,21 @@ impl Pattern for Stratified {
     fn spp(&self) -> u32 {
         self.spp
     }
-    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2] {
-        self.sample_2d(pixel, index, 0)
+    fn key(&self, pixel: [u32; 2], _index: u32) -> u64 {
+        pixel_hash(self.seed, pixel, 0x7374_7261)
     }
-    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32 {
-        stratum_1d(pixel, index, dim, self.spp, self.seed, self.jitter)
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
+        self.sample_2d(s, 0)
     }
-    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        let h = hash4(
-            self.seed,
-            pixel[0] as u64 | (pixel[1] as u64) << 32,
-            dim as u64,
-            0x7374_7261,
-        );
-        let s = permute(index as u64, self.spp as u64, h) as u32;
-        let (sx, sy) = (s % self.nx, s / self.nx);
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
+        stratum_1d(s.key, s.index, dim, self.spp, self.jitter)
+    }
+    fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        let h = dim_hash(s.key, dim) ^ 0x3241;
+        let st = permute(s.index as u64, self.spp as u64, h) as u32;
+        let (sx, sy) = (st % self.nx, st / self.nx);
         let (jx, jy) = if self.jitter {
-            let r = mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
+            let r = mix64(h ^ (s.index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
             (
                 (r >> 40) as f64 / 16_777_216.0,
                 ((r >> 16) & 0xff_ffff) as f64 / 16_777_216.0,

@@ -9,12 +9,11 @@
 //! share their high digits) remain an aligned block of the sequence, a (0, log₂ spp, 2)-net
 //! in every dimension pair. spp must be a power of two (rounded up).
 
-use super::sobol::sobol_bits;
-use super::{to_f32, Pattern, SamplerRequest};
+use super::sobol::owen_pair;
+use super::{dim_hash, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
-use crate::lowdiscrepancy::owen::{dimension_seed, owen32};
 use crate::math::bits::morton2;
-use crate::math::hash::{hash3, mix64};
+use crate::math::hash::mix64;
 use std::sync::{Arc, OnceLock};
 
 /// The 24 permutations of {0, 1, 2, 3}, in lexicographic order.
@@ -43,7 +42,7 @@ struct ZSobol {
     spp: u32,
     log2_spp: u32,
     base4_digits: u32,
-    seed: u64,
+    seed_key: u64,
 }
 
 pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
@@ -53,39 +52,38 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
         spp: req.spp,
         log2_spp,
         base4_digits: side.trailing_zeros() + log2_spp.div_ceil(2),
-        seed: req.seed,
+        seed_key: mix64(req.seed ^ 0x7a73_6f62),
     }))
 }
 
 impl ZSobol {
-    /// The permuted sequence index of (pixel, index) for dimension `dim`.
-    fn sequence_index(&self, pixel: [u32; 2], index: u32, dim: u32) -> u64 {
-        let morton = (morton2(pixel[0], pixel[1]) << self.log2_spp) | index as u64;
+    /// The permuted sequence index of a Morton index for dimension `dim`.
+    #[inline]
+    fn sequence_index(&self, morton: u64, dim: u32) -> u64 {
         let odd = self.log2_spp & 1;
         let perms = permutations();
-        let salt = hash3(self.seed, dim as u64, 0x7a73_6f62);
+        let salt = dim_hash(self.seed_key, dim);
         let mut out = 0u64;
         for t in (odd..self.base4_digits).rev() {
             let shift = 2 * t - odd;
             let digit = (morton >> shift) & 3;
             let higher = morton >> (shift + 2);
-            let p = (mix64(higher ^ salt) >> 40) % 24;
-            out |= (perms[p as usize][digit as usize] as u64) << shift;
+            // one multiply hashes (higher digits, dimension) to a permutation in 0..24
+            let x = (higher ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ salt;
+            let p = (((x >> 32) * 24) >> 32) as usize;
+            out |= (perms[p][digit as usize] as u64) << shift;
         }
         if odd == 1 {
-            out |= (morton & 1) ^ (mix64((morton >> 1) ^ salt ^ 0x6f64_64) & 1);
+            let x = ((morton >> 1) ^ salt).wrapping_mul(0xd1b5_4a32_d192_ed03);
+            out |= (morton & 1) ^ (x >> 63);
         }
         out
     }
 
-    fn pair(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        let j = self.sequence_index(pixel, index, dim);
-        let k0 = dimension_seed(self.seed, dim as u64, 0x7a30);
-        let k1 = dimension_seed(self.seed, dim as u64, 0x7a31);
-        [
-            to_f32(owen32(sobol_bits(j, 0), k0 as u32)),
-            to_f32(owen32(sobol_bits(j, 1), k1 as u32)),
-        ]
+    fn pair(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        let j = self.sequence_index(s.key, dim);
+        let k = dim_hash(self.seed_key ^ 0x7a30, dim);
+        owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32)
     }
 }
 
@@ -93,13 +91,16 @@ impl Pattern for ZSobol {
     fn spp(&self) -> u32 {
         self.spp
     }
-    fn pixel_2d(&self, pixel: [u32; 2], index: u32) -> [f32; 2] {
-        self.pair(pixel, index, 0)
+    fn key(&self, pixel: [u32; 2], index: u32) -> u64 {
+        (morton2(pixel[0], pixel[1]) << self.log2_spp) | index as u64
     }
-    fn sample_1d(&self, pixel: [u32; 2], index: u32, dim: u32) -> f32 {
-        self.pair(pixel, index, dim)[0]
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
+        self.pair(s, 0)
     }
-    fn sample_2d(&self, pixel: [u32; 2], index: u32, dim: u32) -> [f32; 2] {
-        self.pair(pixel, index, dim)
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
+        self.pair(s, dim)[0]
+    }
+    fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        self.pair(s, dim)
     }
 }

@@ -1,0 +1,41 @@
+//! ns per `get_2d` of every sampler on one thread: each iteration starts a pixel sample and
+//! draws 8 dimension pairs (the start is amortised over them, as in a renderer).
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+use samplekit::sampler::{sampler, samplers, Sampler, SamplerRequest};
+use samplekit::Options;
+
+fn get_2d(c: &mut Criterion) {
+    let mut g = c.benchmark_group("get_2d");
+    g.sample_size(20);
+    g.throughput(Throughput::Elements(8 * 1024));
+    for info in samplers() {
+        let req = SamplerRequest {
+            sampler: info.name.into(),
+            resolution: [1024, 1024],
+            spp: 16,
+            seed: 1,
+            options: Options::new(),
+        };
+        let mut s = sampler(&req).expect("sampler");
+        g.bench_function(info.name, |b| {
+            let mut k = 0u32;
+            b.iter(|| {
+                let mut acc = 0.0f32;
+                for _ in 0..1024 {
+                    k = k.wrapping_add(1);
+                    s.start_pixel_sample([k % 1024, (k / 1024) % 1024], k % 16, 0);
+                    for _ in 0..8 {
+                        let v = s.get_2d();
+                        acc += v[0] + v[1];
+                    }
+                }
+                black_box(acc)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, get_2d);
+criterion_main!(benches);
