@@ -1,6 +1,6 @@
 """samplekit against scipy.stats.qmc, side by side in one run; prints times and ratios.
 
-Run: .venv/bin/python benches/vs_scipy.py [--quick] [--section all|generators|metrics]
+Run: .venv/bin/python benches/vs_scipy.py [--quick] [--section all|generators|metrics|samplers]
 Each case is timed as the best of several repetitions (after one warm-up call).
 """
 
@@ -27,7 +27,7 @@ def best(f, reps):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="skip the slow scipy PoissonDisk runs")
-    ap.add_argument("--section", choices=["all", "generators", "metrics"], default="all")
+    ap.add_argument("--section", choices=["all", "generators", "metrics", "samplers"], default="all")
     args = ap.parse_args()
     N = 2**20
     rows = []
@@ -91,6 +91,14 @@ def main():
         rows.append(("periodogram 4096 points, 256x256 frequencies", a, float("nan"), "< 1 s"))
         print(f"periodogram 4096 points 256^2: {a * 1e3:.0f} ms", flush=True)
 
+    if args.section in ("all", "samplers"):
+        # render_samples throughput (no scipy equivalent): 1024x1024 pixels x 16 spp x 4 dims
+        for s in samplekit.samplers():
+            name = s["name"]
+            a = best(lambda: samplekit.render_samples(name, (1024, 1024), 16, 4), 3)
+            rows.append((f"render_samples {name} 1024^2 x 16 spp x 4 dims: {2**26 / a / 1e6:.0f} M values/s",
+                         a, float("nan"), ">= 100 M values/s"))
+            print(f"render_samples {name:<14} {2**26 / a / 1e6:6.0f} M values/s", flush=True)
     print()
     print("| case | samplekit (ms) | other (ms) | ratio | target |")
     print("|---|---:|---:|---:|---|")

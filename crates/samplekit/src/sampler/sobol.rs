@@ -45,44 +45,47 @@ fn tables() -> &'static [[[u32; 256]; 8]] {
     })
 }
 
-/// Dimensions 0 and 1 with bit-reversed columns: their xor is the reversed coordinate, which
-/// is what the Laine–Karras step of Owen scrambling wants ([`owen_pair`]).
-fn reversed_tables() -> &'static [[[u32; 256]; 8]; 2] {
-    static T: OnceLock<[[[u32; 256]; 8]; 2]> = OnceLock::new();
+/// The tables with bit-reversed columns: their xor is the reversed coordinate, which is what
+/// the Laine–Karras step of Owen scrambling wants ([`owen_pair`], [`owen_bits`]).
+fn reversed_tables() -> &'static [[[u32; 256]; 8]] {
+    static T: OnceLock<Vec<[[u32; 256]; 8]>> = OnceLock::new();
     T.get_or_init(|| {
-        let t = tables();
-        let mut r = [[[0u32; 256]; 8]; 2];
-        for d in 0..2 {
-            for b in 0..8 {
-                for v in 0..256 {
-                    r[d][b][v] = t[d][b][v].reverse_bits();
+        tables()
+            .iter()
+            .map(|t| {
+                let mut r = [[0u32; 256]; 8];
+                for b in 0..8 {
+                    for v in 0..256 {
+                        r[b][v] = t[b][v].reverse_bits();
+                    }
                 }
-            }
-        }
-        r
+                r
+            })
+            .collect()
     })
+}
+
+/// `owen32(sobol_bits(index, dim), key)` for dim < 64 with one bit reversal fewer.
+#[inline]
+fn owen_bits(index: u64, dim: usize, key: u32) -> u32 {
+    let tt = &reversed_tables()[dim];
+    let mut x = tt[0][(index & 255) as usize]
+        ^ tt[1][(index >> 8 & 255) as usize]
+        ^ tt[2][(index >> 16 & 255) as usize]
+        ^ tt[3][(index >> 24 & 255) as usize];
+    if index >> 32 != 0 {
+        for b in 4..8 {
+            x ^= tt[b][(index >> (8 * b) & 255) as usize];
+        }
+    }
+    lk_permute32(x, key).reverse_bits()
 }
 
 /// Owen-scrambled dimensions 0 and 1 of the (0,2)-sequence at `index`, with keys k0 and k1:
 /// the same bits as `owen32(sobol_bits(index, d), k_d)` with one bit reversal fewer.
 #[inline]
 pub fn owen_pair(index: u64, k0: u32, k1: u32) -> [u32; 2] {
-    let t = reversed_tables();
-    let mut out = [0u32; 2];
-    for (d, (o, k)) in out.iter_mut().zip([k0, k1]).enumerate() {
-        let tt = &t[d];
-        let mut x = tt[0][(index & 255) as usize]
-            ^ tt[1][(index >> 8 & 255) as usize]
-            ^ tt[2][(index >> 16 & 255) as usize]
-            ^ tt[3][(index >> 24 & 255) as usize];
-        if index >> 32 != 0 {
-            for b in 4..8 {
-                x ^= tt[b][(index >> (8 * b) & 255) as usize];
-            }
-        }
-        *o = lk_permute32(x, k).reverse_bits();
-    }
-    out
+    [owen_bits(index, 0, k0), owen_bits(index, 1, k1)]
 }
 
 /// The unscrambled Sobol' coordinate of `index` in dimension `dim` (< 21,201), as a 32-bit
@@ -149,6 +152,8 @@ impl Scrambler {
 pub struct GlobalSobol {
     spp: u32,
     seed: u64,
+    /// Scramble keys of the tabulated dimensions.
+    keys: Vec<u64>,
     m: u32,
     scrambler: Scrambler,
     /// M⁻¹ applied to each byte of the 2m-bit target: inverse[b][v].
@@ -178,6 +183,9 @@ impl GlobalSobol {
         GlobalSobol {
             spp: req.spp,
             seed: req.seed,
+            keys: (0..TABLE_DIMS as u32)
+                .map(|d| dim_hash(req.seed, d))
+                .collect(),
             m,
             scrambler: Scrambler::parse(req.options.str_or("scramble", "owen")),
             inverse,
@@ -205,8 +213,15 @@ impl GlobalSobol {
         if dim as usize >= SOBOL_MAX_DIM {
             return padded_1d(s, dim, self.spp, self.seed);
         }
+        let d = dim as usize;
+        if let Some(&key) = self.keys.get(d) {
+            if self.scrambler == Scrambler::Owen {
+                return to_f32(owen_bits(s.key, d, key as u32));
+            }
+            return to_f32(self.scrambler.apply(sobol_bits(s.key, d), key));
+        }
         let key = dim_hash(self.seed, dim);
-        to_f32(self.scrambler.apply(sobol_bits(s.key, dim as usize), key))
+        to_f32(self.scrambler.apply(sobol_bits(s.key, d), key))
     }
 }
 
