@@ -30,6 +30,41 @@ pub fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<(), String> 
     })
 }
 
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+fn draw_err(e: &dyn std::fmt::Display) -> String {
+    format!("cannot draw the plot: {e}")
+}
+
+/// Dots in the unit square of `area`, with a title and axis names.
+fn unit_scatter(
+    area: &Area,
+    title: &str,
+    labels: (&str, &str),
+    pts: impl Iterator<Item = (f64, f64)>,
+    radius: i32,
+) -> Result<(), String> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 17))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(44)
+        .build_cartesian_2d(0f64..1f64, 0f64..1f64)
+        .map_err(|e| draw_err(&e))?;
+    chart
+        .configure_mesh()
+        .x_desc(labels.0)
+        .y_desc(labels.1)
+        .disable_mesh()
+        .draw()
+        .map_err(|e| draw_err(&e))?;
+    let color = RGBColor(20, 70, 160);
+    chart
+        .draw_series(pts.map(|p| Circle::new(p, radius, color.filled())))
+        .map_err(|e| draw_err(&e))?;
+    Ok(())
+}
+
 /// Draws coordinates (cx, cy) of `set` in the unit square with a title.
 pub fn scatter(
     path: &Path,
@@ -43,22 +78,7 @@ pub fn scatter(
     let mut buf = vec![255u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        let err = |e: &dyn std::fmt::Display| format!("cannot draw the plot: {e}");
-        root.fill(&WHITE).map_err(|e| err(&e))?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(36)
-            .y_label_area_size(44)
-            .build_cartesian_2d(0f64..1f64, 0f64..1f64)
-            .map_err(|e| err(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("x{cx}"))
-            .y_desc(format!("x{cy}"))
-            .disable_mesh()
-            .draw()
-            .map_err(|e| err(&e))?;
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
         let radius = if set.n <= 256 {
             3
         } else if set.n <= 4096 {
@@ -66,14 +86,10 @@ pub fn scatter(
         } else {
             1
         };
-        let color = RGBColor(20, 70, 160);
-        chart
-            .draw_series((0..set.n).map(|i| {
-                let r = set.row(i);
-                Circle::new((r[cx], r[cy]), radius, color.filled())
-            }))
-            .map_err(|e| err(&e))?;
-        root.present().map_err(|e| err(&e))?;
+        let (lx, ly) = (format!("x{cx}"), format!("x{cy}"));
+        let pts = (0..set.n).map(|i| (set.row(i)[cx], set.row(i)[cy]));
+        unit_scatter(&root, title, (&lx, &ly), pts, radius)?;
+        root.present().map_err(|e| draw_err(&e))?;
     }
     write_png(path, &buf, w, h)
 }
@@ -248,29 +264,12 @@ pub fn two_scatters(
     let mut buf = vec![255u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        let err = |e: &dyn std::fmt::Display| format!("cannot draw the plot: {e}");
-        root.fill(&WHITE).map_err(|e| err(&e))?;
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
         let (a, b) = root.split_horizontally(600);
-        for (area, title, pts, radius) in [(a, left_title, left, 4), (b, right_title, right, 1)] {
-            let mut chart = ChartBuilder::on(&area)
-                .caption(title, ("sans-serif", 16))
-                .margin(12)
-                .x_label_area_size(30)
-                .y_label_area_size(40)
-                .build_cartesian_2d(0f64..1f64, 0f64..1f64)
-                .map_err(|e| err(&e))?;
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .draw()
-                .map_err(|e| err(&e))?;
-            let color = RGBColor(20, 70, 160);
-            let r = if pts.len() > 20000 { 0 } else { radius };
-            chart
-                .draw_series(pts.iter().map(|&p| Circle::new(p, r, color.filled())))
-                .map_err(|e| err(&e))?;
-        }
-        root.present().map_err(|e| err(&e))?;
+        unit_scatter(&a, left_title, ("u", "v"), left.iter().copied(), 4)?;
+        let r = if right.len() > 20000 { 0 } else { 1 };
+        unit_scatter(&b, right_title, ("u", "v"), right.iter().copied(), r)?;
+        root.present().map_err(|e| draw_err(&e))?;
     }
     write_png(path, &buf, w, h)
 }

@@ -136,6 +136,11 @@ fn low_frequency_power(name: &str, spp: u32, seed: u64) -> f64 {
             Complex64::new(mean - exact, 0.0)
         })
         .collect();
+    low_fraction(&mut img, side)
+}
+
+/// The fraction of the power of a side×side image (DC excluded) below a quarter of Nyquist.
+fn low_fraction(img: &mut [Complex64], side: usize) -> f64 {
     let fft = FftPlanner::new().plan_fft_forward(side);
     for row in img.chunks_mut(side) {
         fft.process(row);
@@ -154,10 +159,10 @@ fn low_frequency_power(name: &str, spp: u32, seed: u64) -> f64 {
         for fy in 0..side {
             let kx = fx.min(side - fx) as f64;
             let ky = fy.min(side - fy) as f64;
-            let p = t[fx * side + fy].norm_sqr();
             if kx == 0.0 && ky == 0.0 {
                 continue;
             }
+            let p = t[fx * side + fy].norm_sqr();
             total += p;
             if (kx * kx + ky * ky).sqrt() < side as f64 / 8.0 {
                 low += p;
@@ -249,30 +254,7 @@ fn blue_noise_textures_have_little_low_frequency_power() {
     let side = 64;
     let t = samplekit::points::blue_noise::blue_noise_texture(side, 1).unwrap();
     let mut img: Vec<Complex64> = t.iter().map(|&v| Complex64::new(v - 0.5, 0.0)).collect();
-    let fft = FftPlanner::new().plan_fft_forward(side);
-    for row in img.chunks_mut(side) {
-        fft.process(row);
-    }
-    let mut tr = vec![Complex64::new(0.0, 0.0); side * side];
-    for y in 0..side {
-        for x in 0..side {
-            tr[x * side + y] = img[y * side + x];
-        }
-    }
-    for col in tr.chunks_mut(side) {
-        fft.process(col);
-    }
-    let (mut low, mut total) = (0.0, 0.0);
-    for fx in 0..side {
-        for fy in 0..side {
-            let k = ((fx.min(side - fx).pow(2) + fy.min(side - fy).pow(2)) as f64).sqrt();
-            let p = tr[fx * side + fy].norm_sqr();
-            total += p;
-            if k < side as f64 / 8.0 {
-                low += p;
-            }
-        }
-    }
+    let low = low_fraction(&mut img, side);
     // white noise: about π/64 ≈ 0.049 of the power below a quarter of Nyquist
-    assert!(low / total < 0.01, "low-frequency fraction {}", low / total);
+    assert!(low < 0.01, "low-frequency fraction {low}");
 }

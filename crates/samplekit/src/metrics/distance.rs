@@ -138,6 +138,40 @@ impl Grid {
 
 const GRID_MAX_DIM: usize = 6;
 
+/// The smallest positive squared distance seen and the number of zero ones.
+#[derive(Clone, Copy)]
+struct Closest {
+    best: f64,
+    dup: u64,
+}
+
+impl Closest {
+    const NONE: Closest = Closest {
+        best: f64::INFINITY,
+        dup: 0,
+    };
+    #[inline]
+    fn see(&mut self, s: f64) {
+        if s == 0.0 {
+            self.dup += 1;
+        } else if s < self.best {
+            self.best = s;
+        }
+    }
+    fn merge(self, o: Closest) -> Closest {
+        Closest {
+            best: self.best.min(o.best),
+            dup: self.dup + o.dup,
+        }
+    }
+    fn result(self) -> MinDistance {
+        MinDistance {
+            distance: self.best.sqrt(),
+            duplicates: self.dup,
+        }
+    }
+}
+
 /// The smallest positive distance between two points of `points`.
 pub fn min_distance(points: &Points, toroidal: bool, cancel: &Cancel) -> Result<MinDistance> {
     points.require(2, "a minimum distance")?;
@@ -154,29 +188,21 @@ pub fn min_distance(points: &Points, toroidal: bool, cancel: &Cancel) -> Result<
         let found = (0..n)
             .into_par_iter()
             .map(|i| {
-                let (mut best, mut dup) = (f64::INFINITY, 0u64);
+                let mut c = Closest::NONE;
                 let xi = points.row(i);
                 for ring in 0..2 {
                     grid.ring(grid.cell_of[i], ring, toroidal, |j| {
                         // each pair once
                         if j as usize > i {
-                            let s = dist2(xi, points.row(j as usize), toroidal);
-                            if s == 0.0 {
-                                dup += 1;
-                            } else if s < best {
-                                best = s;
-                            }
+                            c.see(dist2(xi, points.row(j as usize), toroidal));
                         }
                     });
                 }
-                (best, dup)
+                c
             })
-            .reduce(|| (f64::INFINITY, 0), |a, b| (a.0.min(b.0), a.1 + b.1));
-        if found.0.sqrt() < side {
-            return Ok(MinDistance {
-                distance: found.0.sqrt(),
-                duplicates: found.1,
-            });
+            .reduce(|| Closest::NONE, Closest::merge);
+        if found.best.sqrt() < side {
+            return Ok(found.result());
         }
         m /= 2;
     }
@@ -185,22 +211,14 @@ pub fn min_distance(points: &Points, toroidal: bool, cancel: &Cancel) -> Result<
         .into_par_iter()
         .map(|i| {
             let xi = points.row(i);
-            let (mut best, mut dup) = (f64::INFINITY, 0u64);
+            let mut c = Closest::NONE;
             for j in i + 1..n {
-                let s = dist2(xi, points.row(j), toroidal);
-                if s == 0.0 {
-                    dup += 1;
-                } else if s < best {
-                    best = s;
-                }
+                c.see(dist2(xi, points.row(j), toroidal));
             }
-            (best, dup)
+            c
         })
-        .reduce(|| (f64::INFINITY, 0), |a, b| (a.0.min(b.0), a.1 + b.1));
-    Ok(MinDistance {
-        distance: found.0.sqrt(),
-        duplicates: found.1,
-    })
+        .reduce(|| Closest::NONE, Closest::merge);
+    Ok(found.result())
 }
 
 /// The largest possible minimum distance of n points in a unit volume under the densest known

@@ -65,20 +65,25 @@ fn reversed_tables() -> &'static [[[u32; 256]; 8]] {
     })
 }
 
+/// The xor of one table entry per index byte (the high four only when nonzero).
+#[inline]
+fn xor_bytes(t: &[[u32; 256]; 8], index: u64) -> u32 {
+    let mut x = t[0][(index & 255) as usize]
+        ^ t[1][(index >> 8 & 255) as usize]
+        ^ t[2][(index >> 16 & 255) as usize]
+        ^ t[3][(index >> 24 & 255) as usize];
+    if index >> 32 != 0 {
+        for (b, tb) in t.iter().enumerate().skip(4) {
+            x ^= tb[(index >> (8 * b) & 255) as usize];
+        }
+    }
+    x
+}
+
 /// `owen32(sobol_bits(index, dim), key)` for dim < 64 with one bit reversal fewer.
 #[inline]
 fn owen_bits(index: u64, dim: usize, key: u32) -> u32 {
-    let tt = &reversed_tables()[dim];
-    let mut x = tt[0][(index & 255) as usize]
-        ^ tt[1][(index >> 8 & 255) as usize]
-        ^ tt[2][(index >> 16 & 255) as usize]
-        ^ tt[3][(index >> 24 & 255) as usize];
-    if index >> 32 != 0 {
-        for b in 4..8 {
-            x ^= tt[b][(index >> (8 * b) & 255) as usize];
-        }
-    }
-    lk_permute32(x, key).reverse_bits()
+    lk_permute32(xor_bytes(&reversed_tables()[dim], index), key).reverse_bits()
 }
 
 /// Owen-scrambled dimensions 0 and 1 of the (0,2)-sequence at `index`, with keys k0 and k1:
@@ -93,17 +98,7 @@ pub fn owen_pair(index: u64, k0: u32, k1: u32) -> [u32; 2] {
 #[inline]
 pub fn sobol_bits(index: u64, dim: usize) -> u32 {
     if dim < TABLE_DIMS {
-        let t = &tables()[dim];
-        let mut x = t[0][(index & 255) as usize]
-            ^ t[1][(index >> 8 & 255) as usize]
-            ^ t[2][(index >> 16 & 255) as usize]
-            ^ t[3][(index >> 24 & 255) as usize];
-        if index >> 32 != 0 {
-            for b in 4..8 {
-                x ^= t[b][(index >> (8 * b) & 255) as usize];
-            }
-        }
-        return x;
+        return xor_bytes(&tables()[dim], index);
     }
     let cols = columns64(dim);
     let mut x = 0u64;
