@@ -184,27 +184,29 @@ fn patterns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         )?;
         dct.set_item("max_dim", p.max_dim)?;
         dct.set_item("counts", p.counts)?;
-        let mut opts = Vec::new();
-        for o in p.options {
-            let od = PyDict::new(py);
-            od.set_item("name", o.name)?;
-            od.set_item("type", o.kind.describe())?;
-            od.set_item(
-                "default",
-                if o.default.is_empty() {
-                    None
-                } else {
-                    Some(o.default)
-                },
-            )?;
-            od.set_item("range", o.range)?;
-            od.set_item("help", o.help)?;
-            opts.push(od);
-        }
+        let opts = p
+            .options
+            .iter()
+            .map(|o| option_dict(py, o))
+            .collect::<PyResult<Vec<_>>>()?;
         dct.set_item("options", opts)?;
         out.push(dct);
     }
     Ok(out)
+}
+
+/// An option's listing: name, type, default (None when unset), range, help.
+pub(crate) fn option_dict<'py>(
+    py: Python<'py>,
+    o: &samplekit::OptionSpec,
+) -> PyResult<Bound<'py, PyDict>> {
+    let od = PyDict::new(py);
+    od.set_item("name", o.name)?;
+    od.set_item("type", o.kind.describe())?;
+    od.set_item("default", (!o.default.is_empty()).then_some(o.default))?;
+    od.set_item("range", o.range)?;
+    od.set_item("help", o.help)?;
+    Ok(od)
 }
 
 #[pymodule]
