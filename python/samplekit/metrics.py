@@ -178,9 +178,7 @@ def pcf(x: Any, r: Any, *, sigma: float | None = None) -> np.ndarray:
     ``sigma``, default ¼ of the mean spacing n^(-1/d)); g ≡ 1 for independent points."""
     a = _points(x)
     radii = np.atleast_1d(np.asarray(r, dtype=np.float64)).ravel()
-    if sigma is None:
-        sigma = 0.25 * a.shape[0] ** (-1.0 / a.shape[1]) if a.shape[0] else 0.01
-    return _samplekit.pcf(a, radii.tolist(), float(sigma))
+    return _samplekit.pcf(a, radii.tolist(), None if sigma is None else float(sigma))
 
 
 def sobol_matrices(dims: Sequence[int], m: int) -> list[list[int]]:

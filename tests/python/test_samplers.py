@@ -62,13 +62,23 @@ def test_pixel_samples_are_nets(name):
                 assert is_net(a[y, x, :, k:k + 2].astype(np.float64)), (name, x, y, k)
 
 
-def test_halton_pixel_offsets_match_the_radical_inverse():
-    # pixel (x, y) offsets are Φ2(h)·2^j − x and Φ3(h)·3^k − y for its global indices
+def test_halton_pixel_offsets_equal_scipys_halton_points():
+    # resolution 8x9: scales 2^3 and 3^2, stride 72; the 4 samples of pixel (x, y) are the
+    # global indices h < 288 with floor(8·Φ2(h)) = x, floor(9·Φ3(h)) = y, at offsets
+    # frac(8·Φ2(h)), frac(9·Φ3(h)): compare with scipy's unscrambled Halton points
+    from scipy.stats import qmc as sq
     a = sk.render_samples("halton", (8, 9), 4, 2, scramble="none")
-    assert np.all((a >= 0) & (a < 1))
-    # global points (x + u)/8, (y + v)/9 of all pixels form 4 stratified copies of the image
-    xs = (np.arange(8)[None, :, None] + a[..., 0]) / 8
-    assert np.allclose(np.sort(np.floor(xs * 8).ravel()), np.sort(np.repeat(np.arange(8), 9 * 4)))
+    h = sq.Halton(2, scramble=False).random(288)
+    # (Φ3 values k/3^m are not binary fractions: 9·Φ3 can land a rounding below an integer)
+    px, py = np.floor(h[:, 0] * 8 + 1e-9).astype(int), np.floor(h[:, 1] * 9 + 1e-9).astype(int)
+    for y in range(9):
+        for x in range(8):
+            sel = (px == x) & (py == y)
+            assert sel.sum() == 4
+            ref = np.stack([h[sel, 0] * 8 - x, h[sel, 1] * 9 - y], -1)
+            ours = a[y, x].astype(np.float64)
+            # the same 4 points (as sets: ordered by x offset)
+            assert np.allclose(ours[np.argsort(ours[:, 0])], ref[np.argsort(ref[:, 0])], atol=2e-7), (x, y)
 
 
 def test_cli_writes_the_same_samples(cli, tmp_path):

@@ -326,7 +326,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
                 let radii: Vec<f64> = (1..=60)
                     .map(|k| (k as f64 * spacing / 20.0).min(0.5))
                     .collect();
-                let sigma = 0.25 * spacing;
+                let sigma = pcf::default_sigma(p.n(), p.d());
                 let mut g = vec![0.0; radii.len()];
                 for s in &sets {
                     let q = Points::new(&s.data, s.n, s.d).map_err(err)?;

@@ -183,6 +183,8 @@ pub fn blocked_radical_inverse(base: u32, mut i: u64, perm: Option<(u64, u64)>) 
 #[derive(Debug, Clone)]
 pub struct RadicalInverseTable {
     block: u64,
+    /// ⌊2^64 / block⌋ + 1: q·block ≤ x needs at most one correction of ⌊x·magic / 2^64⌋.
+    magic: u64,
     tables: Vec<Vec<f64>>,
     /// tail[j] = value of blocks j.. all zero, Horner-combined
     tail: Vec<f64>,
@@ -210,6 +212,7 @@ impl RadicalInverseTable {
         }
         RadicalInverseTable {
             block,
+            magic: (u64::MAX / block).wrapping_add(1),
             tables,
             tail,
             inv_block,
@@ -222,7 +225,7 @@ impl RadicalInverseTable {
         let mut chunks = [0u32; 64];
         let mut n = j0;
         while q > 0 && n < self.tables.len() {
-            let next = q / self.block;
+            let next = self.div(q);
             chunks[n] = (q - next * self.block) as u32;
             q = next;
             n += 1;
@@ -232,6 +235,18 @@ impl RadicalInverseTable {
             v = v * self.inv_block + self.tables[j][chunks[j] as usize];
         }
         v
+    }
+
+    /// q / block without a division instruction: the multiply-high estimate is q/block or one
+    /// more (its error is below q/2^64 < 1), corrected by one comparison.
+    #[inline]
+    fn div(&self, q: u64) -> u64 {
+        let est = ((q as u128 * self.magic as u128) >> 64) as u64;
+        if est as u128 * self.block as u128 > q as u128 {
+            est - 1
+        } else {
+            est
+        }
     }
 
     /// Φ_b(i) (permuted if the table was built with permutations).
@@ -265,6 +280,30 @@ impl RadicalInverseTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn table_division_is_exact() {
+        for base in [3u32, 5, 7, 11, 101, 4093] {
+            let t = RadicalInverseTable::new(base, None);
+            for q in [
+                0u64,
+                1,
+                2,
+                t.block - 1,
+                t.block,
+                t.block + 1,
+                12345678901234,
+                u64::MAX - 1,
+                u64::MAX,
+            ] {
+                assert_eq!(t.div(q), q / t.block, "base {base} q {q}");
+            }
+            for k in 0..1000u64 {
+                let q = k.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+                assert_eq!(t.div(q), q / t.block);
+            }
+        }
+    }
     #[test]
     fn van_der_corput_closed_form() {
         // Φ₂(1)=1/2, Φ₂(2)=1/4, Φ₂(3)=3/4, Φ₂(6)=3/8; Φ₃(1)=1/3, Φ₃(5)=7/9 (5 = 12₃).

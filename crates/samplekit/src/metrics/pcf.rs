@@ -16,6 +16,11 @@ use super::{Cancel, Points};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 
+/// The default kernel width: a quarter of the mean spacing n^(−1/d).
+pub fn default_sigma(n: usize, d: usize) -> f64 {
+    0.25 * (n.max(1) as f64).powf(-1.0 / d.max(1) as f64)
+}
+
 /// g at each radius of `radii` (each in (0, ½]) with kernel width `sigma` > 0.
 pub fn pcf(points: &Points, radii: &[f64], sigma: f64, cancel: &Cancel) -> Result<Vec<f64>> {
     points.require(2, "a pair correlation function")?;
