@@ -247,6 +247,14 @@ fn get_calls_follow_the_dimension_order() {
     assert_eq!(b.get_1d(), y);
     b.start_pixel_sample([1, 2], 3, 2);
     assert_eq!(b.get_2d(), x);
+    // indices wrap modulo spp (no sampler is asked for an index it does not define)
+    for info in samplers() {
+        let mut c = samplekit::sampler::sampler(&req(info.name, [4, 4], 8, 1)).unwrap();
+        c.start_pixel_sample([1, 1], 3, 0);
+        let v = c.get_2d();
+        c.start_pixel_sample([1, 1], 3 + 8 * 5, 0);
+        assert_eq!(c.get_2d(), v, "{}", info.name);
+    }
 }
 
 #[test]

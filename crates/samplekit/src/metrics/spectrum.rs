@@ -86,6 +86,14 @@ pub fn periodogram_2d(
     }
     let n = points.n();
     let k = size;
+    // two n×K complex tables: refuse above 4 GiB (the NUFFT needs none)
+    let bytes = n as u128 * k as u128 * 32;
+    if bytes > 1 << 32 {
+        return Err(Error::invalid(
+            "size",
+            format!("the exact periodogram of {n} points on {k}² frequencies needs {bytes} bytes of tables (more than 4 GiB); use the NUFFT or fewer frequencies"),
+        ));
+    }
     let f0 = -(k as i64 / 2);
     // A (x) and B (y) exponentials, point-major
     let table = |axis: usize| -> (Vec<f64>, Vec<f64>) {

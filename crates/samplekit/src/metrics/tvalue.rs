@@ -18,6 +18,22 @@ use crate::lowdiscrepancy::sobol_matrices::{columns32, SOBOL_MAX_DIM};
 /// Largest m accepted (2^m points or m×m matrices).
 pub const MAX_M: u32 = 30;
 
+/// Most compositions examined per t (C(m + s − 1, s − 1) grows fast with s).
+const MAX_COMPOSITIONS: f64 = 1e7;
+
+/// An error when the compositions of m into s parts are too many to examine.
+fn check_work(m: u32, s: usize) -> Result<()> {
+    // C(m + s − 1, m) computed in floating point
+    let count = (1..=m as usize).fold(1.0f64, |c, i| c * (s - 1 + i) as f64 / i as f64);
+    if count > MAX_COMPOSITIONS {
+        return Err(Error::invalid(
+            "t-value",
+            format!("m = {m} in {s} dimensions has {count:.2e} elementary-box shapes, more than {MAX_COMPOSITIONS:.0e}; audit fewer dimensions at a time"),
+        ));
+    }
+    Ok(())
+}
+
 /// Every composition of `total` into `parts` non-negative parts.
 fn compositions(total: u32, parts: usize, f: &mut impl FnMut(&[u32]) -> bool) -> bool {
     fn rec(
@@ -58,6 +74,7 @@ pub fn t_value_of_points(points: &Points) -> Result<u32> {
     }
     let m = n.trailing_zeros();
     let s = points.d();
+    check_work(m, s)?;
     // the first m binary digits of every coordinate
     let digits: Vec<u32> = points
         .data()
@@ -99,6 +116,10 @@ pub fn t_value_of_matrices(rows: &[Vec<u64>], m: u32) -> Result<u32> {
         ));
     }
     let s = rows.len();
+    if s == 0 {
+        return Err(Error::invalid("matrices", "at least one matrix is needed"));
+    }
+    check_work(m, s)?;
     for t in 0..=m {
         let ok = compositions(m - t, s, &mut |q| {
             let mut basis: Vec<u64> = Vec::with_capacity(m as usize);
@@ -202,5 +223,9 @@ mod tests {
         let t = t_value_of_points(&Points::new(&data, 256, 2).unwrap()).unwrap();
         assert!(t >= 4, "{t}");
         assert!(t_value_of_points(&Points::new(&data[..6], 3, 2).unwrap()).is_err());
+        // too many shapes: an error, not an endless loop
+        let wide = vec![0.5; 64 * 1024];
+        assert!(t_value_of_points(&Points::new(&wide, 1024, 64).unwrap()).is_err());
+        assert!(t_value_of_matrices(&[], 4).is_err());
     }
 }

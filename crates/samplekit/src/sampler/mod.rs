@@ -82,8 +82,8 @@ pub fn dim_hash(key: u64, dim: u32) -> u64 {
 /// The stateful interface of a renderer (pbrt's `Sampler`).
 pub trait Sampler: Send {
     fn samples_per_pixel(&self) -> u32;
-    /// Starts sample `index` of `pixel`; `get_1d`/`get_2d` continue at `dimension` (at least 2,
-    /// dimensions 0 and 1 being the film position).
+    /// Starts sample `index` (taken modulo spp) of `pixel`; `get_1d`/`get_2d` continue at
+    /// `dimension` (at least 2, dimensions 0 and 1 being the film position).
     fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32);
     fn get_1d(&mut self) -> f32;
     fn get_2d(&mut self) -> [f32; 2];
@@ -115,6 +115,8 @@ impl Sampler for Cursor {
         self.pattern.spp()
     }
     fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32) {
+        // indices wrap modulo spp: every sampler is defined for 0..spp
+        let index = index % self.pattern.spp().max(1);
         self.sample = sample_of(self.pattern.as_ref(), pixel, index);
         self.dim = dimension.max(2);
     }
