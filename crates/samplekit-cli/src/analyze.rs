@@ -25,9 +25,9 @@ pub struct AnalyzeArgs {
     /// Generate the points instead: a pattern name
     #[arg(long)]
     pub pattern: Option<String>,
-    /// Number of points (with --pattern)
-    #[arg(short = 'n', long = "n", default_value_t = 1024)]
-    pub n: u64,
+    /// Number of points (with --pattern; default 1024, and the whole maximal set for poisson)
+    #[arg(short = 'n', long = "n")]
+    pub n: Option<u64>,
     /// Dimension (with --pattern)
     #[arg(short = 'd', long = "d", default_value_t = 2)]
     pub d: usize,
@@ -170,7 +170,12 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
             let options = pattern_options(info, &a.scramble, &a.opts)?;
             let mut sets = Vec::new();
             for r in 0..a.realisations {
-                let req = GenerateRequest::new(info.name, a.n, a.d)
+                let n = a.n.unwrap_or(if info.name == "poisson" {
+                    u64::MAX
+                } else {
+                    1024
+                });
+                let req = GenerateRequest::new(info.name, n, a.d)
                     .seed(a.seed.wrapping_add(r))
                     .options(options.clone());
                 sets.push(points::generate(&req).map_err(|e| e.to_string())?);
