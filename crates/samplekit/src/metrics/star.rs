@@ -480,8 +480,8 @@ fn bracket(
     }
     let k = k as usize;
     let side = k + 2;
-    // hist[c] = points whose cell index vector is c (index k only for a coordinate equal to
-    // 1); after the prefix sums, cum[i] = #{x : floor(x·k) < i - 1 ...}: we store at i + 1
+    // each point is counted at (cell + 1) per axis, cell = ⌊x·k⌋ (k only for a coordinate
+    // equal to 1), so that after the prefix sums cum[i] = #{x : cell(x) < i}
     let strides: Vec<usize> = (0..d).map(|j| side.pow(j as u32)).collect();
     let mut cum = vec![0u32; cells as usize];
     for i in 0..points.n() {
@@ -493,9 +493,8 @@ fn bracket(
         cum[at] += 1;
     }
     // cum[i] = #{x : cell(x) < i componentwise} after prefix sums along every axis
-    for (j, &stride) in strides.iter().enumerate() {
+    for &stride in &strides {
         cancel.check()?;
-        let _ = j;
         for idx in 0..cum.len() {
             if (idx / stride) % side != 0 {
                 cum[idx] += cum[idx - stride];
