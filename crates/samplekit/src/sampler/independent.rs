@@ -30,12 +30,6 @@ impl Pattern for Independent {
             index as u64,
         )
     }
-    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
-        self.sample_2d(s, 0)
-    }
-    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
-        to_f32((dim_hash(s.key, dim) >> 32) as u32)
-    }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         // one hash gives both coordinates (24 bits each)
         let b = dim_hash(s.key, dim);

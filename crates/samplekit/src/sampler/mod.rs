@@ -50,12 +50,16 @@ pub trait Pattern: Send + Sync {
     fn spp(&self) -> u32;
     /// The per-sample state of (pixel, index), a pure function of them and the seed.
     fn key(&self, pixel: [u32; 2], index: u32) -> u64;
-    /// The film position inside the pixel (dimensions 0 and 1).
-    fn pixel_2d(&self, s: &Sample) -> [f32; 2];
-    /// Dimension `dim` (≥ 2).
-    fn sample_1d(&self, s: &Sample, dim: u32) -> f32;
     /// Dimensions `dim` and `dim + 1` (dim ≥ 2).
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2];
+    /// The film position inside the pixel (dimensions 0 and 1); by default the pair at 0.
+    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
+        self.sample_2d(s, 0)
+    }
+    /// Dimension `dim` (≥ 2); by default the first value of the pair at `dim`.
+    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
+        self.sample_2d(s, dim)[0]
+    }
 }
 
 /// The [`Sample`] of (pixel, index) for `pattern`.

@@ -48,12 +48,6 @@ impl Pattern for PaddedSobol {
     fn key(&self, pixel: [u32; 2], _index: u32) -> u64 {
         pixel_hash(self.seed, pixel, 0x7073_6f62)
     }
-    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
-        self.sample_2d(s, 0)
-    }
-    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
-        self.sample_2d(s, dim)[0]
-    }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         let (j, key) = self.setup(s, dim);
         owen_pair(j, key as u32, (key >> 32) as u32).map(to_f32)

@@ -116,12 +116,6 @@ impl Pattern for Pmj02Bn {
     fn key(&self, _pixel: [u32; 2], _index: u32) -> u64 {
         0
     }
-    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
-        self.pair(s, 0)
-    }
-    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
-        self.pair(s, dim)[0]
-    }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         self.pair(s, dim)
     }

@@ -41,9 +41,6 @@ impl Pattern for Stratified {
     fn key(&self, pixel: [u32; 2], _index: u32) -> u64 {
         pixel_hash(self.seed, pixel, 0x7374_7261)
     }
-    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
-        self.sample_2d(s, 0)
-    }
     fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
         stratum_1d(s.key, s.index, dim, self.spp, self.jitter)
     }

@@ -94,12 +94,6 @@ impl Pattern for ZSobol {
     fn key(&self, pixel: [u32; 2], index: u32) -> u64 {
         (morton2(pixel[0], pixel[1]) << self.log2_spp) | index as u64
     }
-    fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
-        self.pair(s, 0)
-    }
-    fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
-        self.pair(s, dim)[0]
-    }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         self.pair(s, dim)
     }
