@@ -236,6 +236,8 @@ def test_pcf_convergence_and_integrands():
     x = np.random.default_rng(6).random((3000, 2))
     g = metrics.pcf(x, [0.05, 0.1], sigma=0.005)
     assert np.all(np.abs(g - 1) < 0.1)
+    # the default width (a quarter of the mean spacing 1/√n) gives the same estimator
+    assert np.allclose(metrics.pcf(x, [0.05, 0.1]), metrics.pcf(x, [0.05, 0.1], sigma=0.25 / np.sqrt(3000)), rtol=1e-12)
     c = metrics.convergence("sobol", "product", 2, log2_n=(4, 12), seeds=32, scramble="owen")
     assert abs(c["slope"] + 1.5) < 0.15 and list(c["n"]) == [2 ** m for m in range(4, 13)]
     assert set(metrics.integrands()) >= {"product", "gauss", "halfplane", "disk", "genz-oscillatory"}

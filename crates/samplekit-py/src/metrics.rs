@@ -268,15 +268,16 @@ fn radial(p: PyReadonlyArray2<'_, f64>) -> PyResult<(Vec<f64>, Vec<f64>, Vec<f64
     Ok((r.frequency, r.mean, r.anisotropy, r.count))
 }
 
-/// pcf(x, radii, sigma) -> array
+/// pcf(x, radii, sigma) -> array (sigma None: a quarter of the mean spacing)
 #[pyfunction]
 fn pcf<'py>(
     py: Python<'py>,
     x: PyReadonlyArray2<'py, f64>,
     radii: Vec<f64>,
-    sigma: f64,
+    sigma: Option<f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let p = view(&x)?;
+    let sigma = sigma.unwrap_or_else(|| samplekit::metrics::pcf::default_sigma(p.n(), p.d()));
     let g = run(py, None, |c| {
         samplekit::metrics::pcf::pcf(&p, &radii, sigma, c)
     })?;
