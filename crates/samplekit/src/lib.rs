@@ -4,7 +4,9 @@
 //! point sets and sequences (Sobol', Halton, Hammersley, lattices, Kronecker), stratified
 //! families (jittered, Latin hypercube, correlated multi-jittered, PMJ02), Poisson disk sets,
 //! and the metrics that judge them ([`metrics`]: discrepancies, distances, spectra, t-values,
-//! integration error).
+//! integration error), the renderer-facing samplers ([`sampler`]) and reconstruction:
+//! filters ([`filter`]), film ([`film`]), images and resampling ([`image`]) and test scenes
+//! with ground truth ([`scene`]).
 //!
 //! Design rules (see `shared/DESIGN.md`):
 //! * a sample is a pure function of `(index, dimension, seed)`; bulk generation is a fast loop
@@ -17,12 +19,16 @@
 //! [`points::generate`]; [`points::patterns`] lists every pattern with its options.
 
 pub mod error;
+pub mod film;
+pub mod filter;
+pub mod image;
 pub mod lowdiscrepancy;
 pub mod math;
 pub mod metrics;
 pub mod options;
 pub mod points;
 pub mod sampler;
+pub mod scene;
 mod simd;
 
 pub use error::{Error, Result};

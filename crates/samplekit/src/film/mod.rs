@@ -1,0 +1,518 @@
+//! The film: samples of a sampler, weighted by a reconstruction filter, accumulated into
+//! pixels (pbrt 4th ed., §5.4 and §8.8).
+//!
+//! Pixel (i, j) has its centre at (i + ½, j + ½); a sample of pixel (i, j) lies at
+//! (i + u₀, j + u₁) with (u₀, u₁) the sampler's `pixel_2d`. Two reconstruction modes, with the
+//! same limit ∫f(p − c)L(p)dp / ∫f as the sample count grows:
+//!
+//! * [`Mode::Splat`] — each sample adds f(p − c)·L(p) and f(p − c) to every pixel c whose
+//!   filter support contains it; a pixel's value is Σ f·L / Σ f. Samples are drawn for a
+//!   margin of ⌈r − ½⌉ pixels beyond the image (the sampler sees the enlarged resolution), so
+//!   border pixels see their whole support, as pbrt-v3's sample bounds.
+//! * [`Mode::Importance`] — each sample stays in its own pixel: the sampler's pixel_2d is
+//!   mapped through [`Filter::sample`] to an offset o drawn from |f| and a weight w = f(o)/p(o);
+//!   the scene is evaluated at c + o and the pixel's value is Σ w·L / Σ w (pbrt-v4).
+//!
+//! Accumulation is in f64. Output tiles of 32 × 32 pixels are rendered in parallel, each from
+//! the samples of its own source pixels in a fixed order, so every pixel's sum has the same
+//! terms in the same order on any number of threads.
+
+use crate::error::{Error, Result};
+use crate::filter::Filter;
+use crate::image::Image;
+use crate::metrics::Cancel;
+use crate::options::Options;
+use crate::sampler::{self, Pattern, SamplerRequest};
+use crate::scene::Signal;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// How samples become pixels (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Splat,
+    Importance,
+}
+
+impl Mode {
+    /// `splat` or `importance`.
+    pub fn parse(name: &str) -> Result<Mode> {
+        match name {
+            "splat" => Ok(Mode::Splat),
+            "importance" => Ok(Mode::Importance),
+            _ => Err(Error::unknown(
+                "filter mode",
+                name,
+                &["splat", "importance"],
+            )),
+        }
+    }
+    /// The mode's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Splat => "splat",
+            Mode::Importance => "importance",
+        }
+    }
+}
+
+/// What to render.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Image size [w, h].
+    pub size: [u32; 2],
+    pub spp: u32,
+    pub sampler: String,
+    pub sampler_options: Options,
+    pub seed: u64,
+    pub filter: Filter,
+    pub mode: Mode,
+    /// Bytes the output and, for [`Film::positions`], the sample arrays may take.
+    pub memory_limit: u64,
+}
+
+/// Output tiles are this many pixels on a side.
+pub const TILE: u32 = 32;
+
+/// A pixel rectangle [x0, x1) × [y0, y1) in film pixels (negative inside the margin).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rect {
+    pub x0: i64,
+    pub y0: i64,
+    pub x1: i64,
+    pub y1: i64,
+}
+
+impl Rect {
+    fn width(&self) -> usize {
+        (self.x1 - self.x0) as usize
+    }
+    fn height(&self) -> usize {
+        (self.y1 - self.y0) as usize
+    }
+    fn pixels(&self) -> usize {
+        self.width() * self.height()
+    }
+}
+
+/// A film ready to take samples: the sampler built for the (enlarged) resolution.
+pub struct Film {
+    size: [u32; 2],
+    spp: u32,
+    margin: i64,
+    pattern: Arc<dyn Pattern>,
+    filter: Filter,
+    mode: Mode,
+    memory_limit: u64,
+}
+
+/// The samples of a rectangle of source pixels, in canonical order (rows, pixels, sample
+/// index): positions, filter weights (importance mode; 1 in splat mode) and `channels` values.
+struct View<'a> {
+    rect: Rect,
+    spp: usize,
+    pos: &'a [[f64; 2]],
+    weight: &'a [f64],
+    values: &'a [f64],
+    channels: usize,
+}
+
+impl Film {
+    /// Checks the settings and builds the sampler.
+    pub fn new(s: &Settings) -> Result<Film> {
+        sampler::check_resolution(s.size)?;
+        crate::image::check_shape(s.size[0], s.size[1], 1, s.memory_limit)?;
+        let margin = match s.mode {
+            Mode::Splat => (s.filter.radius() - 0.5).ceil().max(0.0) as i64,
+            Mode::Importance => 0,
+        };
+        let resolution = [s.size[0] + 2 * margin as u32, s.size[1] + 2 * margin as u32];
+        let pattern = sampler::build(&SamplerRequest {
+            sampler: s.sampler.clone(),
+            resolution,
+            spp: s.spp,
+            seed: s.seed,
+            options: s.sampler_options.clone(),
+        })?;
+        Ok(Film {
+            size: s.size,
+            spp: pattern.spp(),
+            margin,
+            pattern,
+            filter: s.filter.clone(),
+            mode: s.mode,
+            memory_limit: s.memory_limit,
+        })
+    }
+
+    /// Samples per pixel actually used (rounded up to a power of two for samplers that need it).
+    pub fn spp(&self) -> u32 {
+        self.spp
+    }
+    /// Source pixels beyond each border (splat mode).
+    pub fn margin(&self) -> u32 {
+        self.margin as u32
+    }
+    /// Every sample the film takes (source pixels × spp).
+    pub fn sample_count(&self) -> u64 {
+        self.source(self.whole()).pixels() as u64 * self.spp as u64
+    }
+
+    fn whole(&self) -> Rect {
+        Rect {
+            x0: 0,
+            y0: 0,
+            x1: self.size[0] as i64,
+            y1: self.size[1] as i64,
+        }
+    }
+
+    /// The output tiles, row-major.
+    pub fn tiles(&self) -> Vec<Rect> {
+        let t = TILE as i64;
+        let (w, h) = (self.size[0] as i64, self.size[1] as i64);
+        let mut v = Vec::new();
+        for y0 in (0..h).step_by(TILE as usize) {
+            for x0 in (0..w).step_by(TILE as usize) {
+                v.push(Rect {
+                    x0,
+                    y0,
+                    x1: (x0 + t).min(w),
+                    y1: (y0 + t).min(h),
+                });
+            }
+        }
+        v
+    }
+
+    /// The source pixels whose samples reach `tile`.
+    fn source(&self, tile: Rect) -> Rect {
+        let m = self.margin;
+        Rect {
+            x0: tile.x0 - m,
+            y0: tile.y0 - m,
+            x1: tile.x1 + m,
+            y1: tile.y1 + m,
+        }
+    }
+
+    /// Positions and weights of the samples of source pixel (sx, sy), appended.
+    fn pixel_samples(&self, sx: i64, sy: i64, pos: &mut Vec<[f64; 2]>, weight: &mut Vec<f64>) {
+        let m = self.margin;
+        let px = [(sx + m) as u32, (sy + m) as u32];
+        for i in 0..self.spp {
+            let s = sampler::sample_of(&*self.pattern, px, i);
+            let u = self.pattern.pixel_2d(&s);
+            match self.mode {
+                Mode::Splat => {
+                    pos.push([sx as f64 + u[0] as f64, sy as f64 + u[1] as f64]);
+                    weight.push(1.0);
+                }
+                Mode::Importance => {
+                    let fs = self.filter.sample([u[0] as f64, u[1] as f64]);
+                    pos.push([
+                        sx as f64 + 0.5 + fs.offset[0],
+                        sy as f64 + 0.5 + fs.offset[1],
+                    ]);
+                    weight.push(fs.weight);
+                }
+            }
+        }
+    }
+
+    /// Adds the samples of `view` to the accumulators of `tile` (`acc`: per tile pixel,
+    /// `channels` sums of w·L then the sum of w).
+    fn accumulate(&self, tile: Rect, view: &View, acc: &mut [f64]) {
+        let c = view.channels;
+        let tw = tile.width();
+        let r = self.filter.radius();
+        let mut fx = [0f64; 72];
+        let mut fy = [0f64; 72];
+        for k in 0..view.pos.len() {
+            let [px, py] = view.pos[k];
+            let vals = &view.values[k * c..(k + 1) * c];
+            match self.mode {
+                Mode::Importance => {
+                    let pixel = k / view.spp;
+                    let sx = view.rect.x0 + (pixel % view.rect.width()) as i64;
+                    let sy = view.rect.y0 + (pixel / view.rect.width()) as i64;
+                    if sx < tile.x0 || sx >= tile.x1 || sy < tile.y0 || sy >= tile.y1 {
+                        continue;
+                    }
+                    let w = view.weight[k];
+                    let a = &mut acc
+                        [((sy - tile.y0) as usize * tw + (sx - tile.x0) as usize) * (c + 1)..]
+                        [..c + 1];
+                    for (s, v) in a.iter_mut().zip(vals) {
+                        *s += w * v;
+                    }
+                    a[c] += w;
+                }
+                Mode::Splat => {
+                    // pixels whose centre o + ½ satisfies |p − (o + ½)| < r
+                    let ox0 = ((px - 0.5 - r).ceil() as i64).max(tile.x0);
+                    let ox1 = ((px - 0.5 + r).floor() as i64).min(tile.x1 - 1);
+                    let oy0 = ((py - 0.5 - r).ceil() as i64).max(tile.y0);
+                    let oy1 = ((py - 0.5 + r).floor() as i64).min(tile.y1 - 1);
+                    if ox0 > ox1 || oy0 > oy1 {
+                        continue;
+                    }
+                    let nx = (ox1 - ox0 + 1) as usize;
+                    let ny = (oy1 - oy0 + 1) as usize;
+                    for (i, f) in fx[..nx].iter_mut().enumerate() {
+                        *f = self.filter.evaluate_1d(px - (ox0 + i as i64) as f64 - 0.5);
+                    }
+                    for (j, f) in fy[..ny].iter_mut().enumerate() {
+                        *f = self.filter.evaluate_1d(py - (oy0 + j as i64) as f64 - 0.5);
+                    }
+                    for (j, &wy) in fy[..ny].iter().enumerate() {
+                        if wy == 0.0 {
+                            continue;
+                        }
+                        let row = ((oy0 - tile.y0) as usize + j) * tw + (ox0 - tile.x0) as usize;
+                        for (i, &wx) in fx[..nx].iter().enumerate() {
+                            let w = wx * wy;
+                            let a = &mut acc[(row + i) * (c + 1)..][..c + 1];
+                            for (s, v) in a.iter_mut().zip(vals) {
+                                *s += w * v;
+                            }
+                            a[c] += w;
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Pixel values Σ w·L / Σ w (0 where no weight arrived).
+    fn resolve(acc: &[f64], c: usize) -> Vec<f32> {
+        let mut out = Vec::with_capacity(acc.len() / (c + 1) * c);
+        for a in acc.chunks_exact(c + 1) {
+            let w = a[c];
+            for v in &a[..c] {
+                out.push(if w != 0.0 { (v / w) as f32 } else { 0.0 });
+            }
+        }
+        out
+    }
+
+    fn assemble(&self, tiles: &[Rect], parts: Vec<Vec<f32>>, c: usize) -> Result<Image> {
+        let mut img = Image::new(self.size[0], self.size[1], c as u32, self.memory_limit)?;
+        let stride = self.size[0] as usize * c;
+        for (t, part) in tiles.iter().zip(parts) {
+            let tw = t.width() * c;
+            for (j, row) in part.chunks_exact(tw).enumerate() {
+                let at = (t.y0 as usize + j) * stride + t.x0 as usize * c;
+                img.data[at..at + tw].copy_from_slice(row);
+            }
+        }
+        Ok(img)
+    }
+
+    /// Renders `scene` (one channel): tiles in parallel, `progress` called with the number of
+    /// samples of each finished tile; stops with [`Error::Cancelled`] when `cancel` is set.
+    pub fn render(
+        &self,
+        scene: &dyn Signal,
+        cancel: &Cancel,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Image> {
+        let tiles = self.tiles();
+        let parts: Vec<Vec<f32>> = tiles
+            .par_iter()
+            .map(|&tile| {
+                cancel.check()?;
+                let src = self.source(tile);
+                let mut acc = vec![0f64; tile.pixels() * 2];
+                let mut pos = Vec::with_capacity(self.spp as usize);
+                let mut weight = Vec::with_capacity(self.spp as usize);
+                let mut values = Vec::with_capacity(self.spp as usize);
+                for sy in src.y0..src.y1 {
+                    for sx in src.x0..src.x1 {
+                        pos.clear();
+                        weight.clear();
+                        self.pixel_samples(sx, sy, &mut pos, &mut weight);
+                        values.resize(pos.len(), 0.0);
+                        scene.eval_batch(&pos, &mut values);
+                        let view = View {
+                            rect: Rect {
+                                x0: sx,
+                                y0: sy,
+                                x1: sx + 1,
+                                y1: sy + 1,
+                            },
+                            spp: self.spp as usize,
+                            pos: &pos,
+                            weight: &weight,
+                            values: &values,
+                            channels: 1,
+                        };
+                        self.accumulate(tile, &view, &mut acc);
+                    }
+                }
+                progress(src.pixels() as u64 * self.spp as u64);
+                Ok(Self::resolve(&acc, 1))
+            })
+            .collect::<Result<_>>()?;
+        self.assemble(&tiles, parts, 1)
+    }
+
+    /// Every sample position of the film (and the filter weight of each), in canonical order:
+    /// source rows top to bottom (margin included), pixels left to right, sample index. For
+    /// scenes evaluated outside the core (a Python callable): evaluate, then [`Film::develop`].
+    pub fn positions(&self) -> Result<(Vec<[f64; 2]>, Vec<f64>)> {
+        let src = self.source(self.whole());
+        let n = src.pixels() as u128 * self.spp as u128;
+        let needed = n * 32;
+        if needed > self.memory_limit as u128 {
+            return Err(Error::MemoryLimit {
+                needed,
+                limit: self.memory_limit,
+            });
+        }
+        let rows: Vec<(Vec<[f64; 2]>, Vec<f64>)> = (src.y0..src.y1)
+            .into_par_iter()
+            .map(|sy| {
+                let mut pos = Vec::with_capacity(src.width() * self.spp as usize);
+                let mut weight = Vec::with_capacity(pos.capacity());
+                for sx in src.x0..src.x1 {
+                    self.pixel_samples(sx, sy, &mut pos, &mut weight);
+                }
+                (pos, weight)
+            })
+            .collect();
+        let mut pos = Vec::with_capacity(n as usize);
+        let mut weight = Vec::with_capacity(n as usize);
+        for (p, w) in rows {
+            pos.extend(p);
+            weight.extend(w);
+        }
+        Ok((pos, weight))
+    }
+
+    /// The image from the samples of [`Film::positions`] and their scene values
+    /// (`channels` per sample, interleaved).
+    pub fn develop(
+        &self,
+        pos: &[[f64; 2]],
+        weight: &[f64],
+        values: &[f64],
+        channels: usize,
+    ) -> Result<Image> {
+        let src = self.source(self.whole());
+        let n = src.pixels() * self.spp as usize;
+        if pos.len() != n || weight.len() != n || channels == 0 || values.len() != n * channels {
+            return Err(Error::invalid(
+                "values",
+                format!(
+                    "{} values for {n} samples of {channels} channel(s)",
+                    values.len()
+                ),
+            ));
+        }
+        let spp = self.spp as usize;
+        let tiles = self.tiles();
+        let parts: Vec<Vec<f32>> = tiles
+            .par_iter()
+            .map(|&tile| {
+                let s = self.source(tile);
+                let mut acc = vec![0f64; tile.pixels() * (channels + 1)];
+                for sy in s.y0..s.y1 {
+                    let first =
+                        ((sy - src.y0) as usize * src.width() + (s.x0 - src.x0) as usize) * spp;
+                    let len = s.width() * spp;
+                    let view = View {
+                        rect: Rect {
+                            x0: s.x0,
+                            y0: sy,
+                            x1: s.x1,
+                            y1: sy + 1,
+                        },
+                        spp,
+                        pos: &pos[first..first + len],
+                        weight: &weight[first..first + len],
+                        values: &values[first * channels..(first + len) * channels],
+                        channels,
+                    };
+                    self.accumulate(tile, &view, &mut acc);
+                }
+                Self::resolve(&acc, channels)
+            })
+            .collect();
+        self.assemble(&tiles, parts, channels)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::metrics::NEVER;
+    use crate::scene::Scene;
+
+    fn settings(filter: &str, mode: Mode, spp: u32, sampler: &str) -> Settings {
+        Settings {
+            size: [40, 24],
+            spp,
+            sampler: sampler.into(),
+            sampler_options: Options::new(),
+            seed: 5,
+            filter: Filter::new(filter, &Options::new()).unwrap(),
+            mode,
+            memory_limit: 1 << 30,
+        }
+    }
+
+    #[test]
+    fn constant_scene_is_reproduced_exactly() {
+        struct Half;
+        impl Signal for Half {
+            fn eval_batch(&self, _: &[[f64; 2]], out: &mut [f64]) {
+                out.fill(0.5);
+            }
+        }
+        for mode in [Mode::Splat, Mode::Importance] {
+            for f in ["box", "gaussian", "mitchell", "lanczos"] {
+                let film = Film::new(&settings(f, mode, 4, "stratified")).unwrap();
+                let img = film.render(&Half, &NEVER, &|_| {}).unwrap();
+                assert!(
+                    img.data.iter().all(|&v| (v - 0.5).abs() < 1e-6),
+                    "{f} {mode:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn develop_equals_render() {
+        let s = settings("mitchell", Mode::Splat, 8, "zsobol");
+        let film = Film::new(&s).unwrap();
+        let scene = Scene::new("zoneplate", &Options::new(), s.size).unwrap();
+        let a = film.render(&scene, &NEVER, &|_| {}).unwrap();
+        let (pos, w) = film.positions().unwrap();
+        let v: Vec<f64> = pos.iter().map(|p| scene.eval(p[0], p[1])).collect();
+        let b = film.develop(&pos, &w, &v, 1).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(pos.len() as u64, film.sample_count());
+    }
+
+    #[test]
+    fn box_splat_is_the_pixel_mean() {
+        // Box of radius 1/2 in splat mode: each sample reaches exactly its own pixel.
+        let s = settings("box", Mode::Splat, 16, "independent");
+        let film = Film::new(&s).unwrap();
+        assert_eq!(film.margin(), 0);
+        let scene = Scene::new("zoneplate", &Options::new(), s.size).unwrap();
+        let img = film.render(&scene, &NEVER, &|_| {}).unwrap();
+        let (pos, _) = film.positions().unwrap();
+        let px = 40 * 3 + 7;
+        let mean: f64 = pos[px * 16..(px + 1) * 16]
+            .iter()
+            .map(|p| scene.eval(p[0], p[1]))
+            .sum::<f64>()
+            / 16.0;
+        assert!((img.data[px] as f64 - mean).abs() < 1e-6);
+        for p in &pos[px * 16..(px + 1) * 16] {
+            assert!(p[0] >= 7.0 && p[0] < 8.0 && p[1] >= 3.0 && p[1] < 4.0);
+        }
+    }
+}
