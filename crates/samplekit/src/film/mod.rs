@@ -13,7 +13,7 @@
 //!   mapped through [`Filter::sample`] to an offset o drawn from |f| and a weight w = f(o)/p(o);
 //!   the scene is evaluated at c + o and the pixel's value is Σ w·L / Σ w (pbrt-v4).
 //!
-//! Accumulation is in f64. Output tiles of 32 × 32 pixels are rendered in parallel, each from
+//! Accumulation is in f64. Output tiles of 64 × 64 pixels are rendered in parallel, each from
 //! the samples of its own source pixels in a fixed order, so every pixel's sum has the same
 //! terms in the same order on any number of threads.
 
@@ -72,7 +72,7 @@ pub struct Settings {
 }
 
 /// Output tiles are this many pixels on a side.
-pub const TILE: u32 = 32;
+pub const TILE: u32 = 64;
 
 /// A pixel rectangle [x0, x1) × [y0, y1) in film pixels (negative inside the margin).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -197,6 +197,7 @@ impl Film {
     }
 
     /// Positions and weights of the samples of source pixel (sx, sy), appended.
+    #[inline(always)]
     fn pixel_samples(&self, sx: i64, sy: i64, pos: &mut Vec<[f64; 2]>, weight: &mut Vec<f64>) {
         let m = self.margin;
         let px = [(sx + m) as u32, (sy + m) as u32];
@@ -222,6 +223,7 @@ impl Film {
 
     /// Adds the samples of `view` to the accumulators of `tile` (`acc`: per tile pixel,
     /// `channels` sums of w·L then the sum of w).
+    #[inline(always)]
     fn accumulate(&self, tile: Rect, view: &View, acc: &mut [f64]) {
         let c = view.channels;
         let tw = tile.width();
@@ -250,33 +252,39 @@ impl Film {
                 }
                 Mode::Splat => {
                     // pixels whose centre o + ½ satisfies |p − (o + ½)| < r
-                    let ox0 = ((px - 0.5 - r).ceil() as i64).max(tile.x0);
-                    let ox1 = ((px - 0.5 + r).floor() as i64).min(tile.x1 - 1);
-                    let oy0 = ((py - 0.5 - r).ceil() as i64).max(tile.y0);
-                    let oy1 = ((py - 0.5 + r).floor() as i64).min(tile.y1 - 1);
+                    let ox0 = ceil(px - 0.5 - r).max(tile.x0);
+                    let ox1 = floor(px - 0.5 + r).min(tile.x1 - 1);
+                    let oy0 = ceil(py - 0.5 - r).max(tile.y0);
+                    let oy1 = floor(py - 0.5 + r).min(tile.y1 - 1);
                     if ox0 > ox1 || oy0 > oy1 {
                         continue;
                     }
                     let nx = (ox1 - ox0 + 1) as usize;
                     let ny = (oy1 - oy0 + 1) as usize;
-                    for (i, f) in fx[..nx].iter_mut().enumerate() {
-                        *f = self.filter.evaluate_1d(px - (ox0 + i as i64) as f64 - 0.5);
-                    }
-                    for (j, f) in fy[..ny].iter_mut().enumerate() {
-                        *f = self.filter.evaluate_1d(py - (oy0 + j as i64) as f64 - 0.5);
-                    }
-                    for (j, &wy) in fy[..ny].iter().enumerate() {
-                        if wy == 0.0 {
-                            continue;
-                        }
-                        let row = ((oy0 - tile.y0) as usize + j) * tw + (ox0 - tile.x0) as usize;
-                        for (i, &wx) in fx[..nx].iter().enumerate() {
-                            let w = wx * wy;
-                            let a = &mut acc[(row + i) * (c + 1)..][..c + 1];
-                            for (s, v) in a.iter_mut().zip(vals) {
-                                *s += w * v;
+                    self.filter
+                        .evaluate_steps(px - ox0 as f64 - 0.5, &mut fx[..nx]);
+                    self.filter
+                        .evaluate_steps(py - oy0 as f64 - 0.5, &mut fy[..ny]);
+                    let fx = &fx[..nx];
+                    let fy = &fy[..ny];
+                    let x0 = (ox0 - tile.x0) as usize;
+                    for (j, &wy) in fy.iter().enumerate() {
+                        let row = ((oy0 - tile.y0) as usize + j) * tw + x0;
+                        let cells = &mut acc[row * (c + 1)..(row + nx) * (c + 1)];
+                        if c == 1 {
+                            let v = vals[0] * wy;
+                            for (a, &wx) in cells.chunks_exact_mut(2).zip(fx.iter()) {
+                                a[0] += wx * v;
+                                a[1] += wx * wy;
                             }
-                            a[c] += w;
+                        } else {
+                            for (a, &wx) in cells.chunks_exact_mut(c + 1).zip(fx.iter()) {
+                                let w = wx * wy;
+                                for (s, v) in a.iter_mut().zip(vals) {
+                                    *s += w * v;
+                                }
+                                a[c] += w;
+                            }
                         }
                     }
                 }
@@ -322,36 +330,10 @@ impl Film {
             .par_iter()
             .map(|&tile| {
                 cancel.check()?;
-                let src = self.source(tile);
-                let mut acc = vec![0f64; tile.pixels() * 2];
-                let mut pos = Vec::with_capacity(self.spp as usize);
-                let mut weight = Vec::with_capacity(self.spp as usize);
-                let mut values = Vec::with_capacity(self.spp as usize);
-                for sy in src.y0..src.y1 {
-                    for sx in src.x0..src.x1 {
-                        pos.clear();
-                        weight.clear();
-                        self.pixel_samples(sx, sy, &mut pos, &mut weight);
-                        values.resize(pos.len(), 0.0);
-                        scene.eval_batch(&pos, &mut values);
-                        let view = View {
-                            rect: Rect {
-                                x0: sx,
-                                y0: sy,
-                                x1: sx + 1,
-                                y1: sy + 1,
-                            },
-                            spp: self.spp as usize,
-                            pos: &pos,
-                            weight: &weight,
-                            values: &values,
-                            channels: 1,
-                        };
-                        self.accumulate(tile, &view, &mut acc);
-                    }
-                }
-                progress(src.pixels() as u64 * self.spp as u64);
-                Ok(Self::resolve(&acc, 1))
+                let mut out = Vec::new();
+                render_tile(self, tile, scene, &mut out);
+                progress(self.source(tile).pixels() as u64 * self.spp as u64);
+                Ok(out)
             })
             .collect::<Result<_>>()?;
         self.assemble(&tiles, parts, 1)
@@ -441,6 +423,56 @@ impl Film {
             .collect();
         self.assemble(&tiles, parts, channels)
     }
+}
+
+/// One output tile of a one-channel scene: its source pixels one at a time (samples,
+/// scene values, splats), then the resolved pixel values into `out`.
+#[inline(always)]
+fn render_tile_body(film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>) {
+    let src = film.source(tile);
+    let spp = film.spp as usize;
+    let mut acc = vec![0f64; tile.pixels() * 2];
+    let mut pos = Vec::with_capacity(spp);
+    let mut weight = Vec::with_capacity(spp);
+    let mut values = Vec::with_capacity(spp);
+    for sy in src.y0..src.y1 {
+        for sx in src.x0..src.x1 {
+            pos.clear();
+            weight.clear();
+            film.pixel_samples(sx, sy, &mut pos, &mut weight);
+            values.resize(pos.len(), 0.0);
+            scene.eval_batch(&pos, &mut values);
+            let view = View {
+                rect: Rect {
+                    x0: sx,
+                    y0: sy,
+                    x1: sx + 1,
+                    y1: sy + 1,
+                },
+                spp,
+                pos: &pos,
+                weight: &weight,
+                values: &values,
+                channels: 1,
+            };
+            film.accumulate(tile, &view, &mut acc);
+        }
+    }
+    *out = Film::resolve(&acc, 1);
+}
+
+crate::simd::dispatch!(render_tile, render_tile_body, (film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>), []);
+
+/// ⌊x⌋ and ⌈x⌉ for |x| < 2^52 without a libm call.
+#[inline]
+fn floor(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from(x < t as f64)
+}
+#[inline]
+fn ceil(x: f64) -> i64 {
+    let t = x as i64;
+    t + i64::from(x > t as f64)
 }
 
 #[cfg(test)]

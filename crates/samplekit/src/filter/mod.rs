@@ -202,6 +202,7 @@ fn normal(x: f64, sigma: f64) -> f64 {
     (-(x * x) / (2.0 * sigma * sigma)).exp() / ((2.0 * PI).sqrt() * sigma)
 }
 
+#[inline(always)]
 fn poly(c: &[f64; 4], x: f64) -> f64 {
     ((c[0] * x + c[1]) * x + c[2]) * x + c[3]
 }
@@ -408,6 +409,36 @@ impl Filter {
             }
             Shape::Lanczos { tau } => sinc(x) * sinc(x / tau),
             Shape::Sinc => sinc(x),
+        }
+    }
+
+    /// `out[i] = f₁(x0 − i)`: a run of taps one pixel apart (the film's splat loop), with the
+    /// shape dispatched once.
+    #[inline(always)]
+    pub fn evaluate_steps(&self, x0: f64, out: &mut [f64]) {
+        let r = self.radius;
+        match self.shape {
+            Shape::Mitchell { near, far } => {
+                let s = 2.0 / r;
+                for (i, o) in out.iter_mut().enumerate() {
+                    // both pieces, then selects: no unpredictable branch per tap
+                    let t = (x0 - i as f64).abs() * s;
+                    let a = poly(&near, t);
+                    let b = poly(&far, t);
+                    let v = if t < 1.0 { a } else { b };
+                    *o = if t < 2.0 { v } else { 0.0 };
+                }
+            }
+            Shape::Triangle => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = (r - (x0 - i as f64).abs()).max(0.0);
+                }
+            }
+            _ => {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = self.evaluate_1d(x0 - i as f64);
+                }
+            }
         }
     }
 

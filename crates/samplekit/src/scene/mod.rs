@@ -242,7 +242,7 @@ impl Scene {
         let dx = x - self.centre[0];
         let dy = y - self.centre[1];
         match self.kind {
-            Kind::Zoneplate { k } => 0.5 + 0.5 * (k * (dx * dx + dy * dy)).cos(),
+            Kind::Zoneplate { k } => 0.5 + 0.5 * cos_sin(k * (dx * dx + dy * dy)).0,
             Kind::Checkerboard { freq } => {
                 let a = ((2.0 * freq * x).floor() as i64 + (2.0 * freq * y).floor() as i64) & 1;
                 (1 - a) as f64
@@ -276,8 +276,8 @@ impl Scene {
 
     fn factor(&self, f: Factor, t: f64, centre: f64) -> f64 {
         match (f, self.kind) {
-            (Factor::Cos, Kind::Zoneplate { k }) => (k * (t - centre) * (t - centre)).cos(),
-            (Factor::Sin, Kind::Zoneplate { k }) => (k * (t - centre) * (t - centre)).sin(),
+            (Factor::Cos, Kind::Zoneplate { k }) => cos_sin(k * (t - centre) * (t - centre)).0,
+            (Factor::Sin, Kind::Zoneplate { k }) => cos_sin(k * (t - centre) * (t - centre)).1,
             (Factor::Square, Kind::Checkerboard { freq }) => {
                 if (2.0 * freq * t).floor() as i64 & 1 == 0 {
                     1.0
@@ -390,10 +390,90 @@ impl Scene {
 
 impl Signal for Scene {
     fn eval_batch(&self, xy: &[[f64; 2]], out: &mut [f64]) {
-        for (p, o) in xy.iter().zip(out.iter_mut()) {
-            *o = self.eval(p[0], p[1]);
+        match self.kind {
+            Kind::Zoneplate { k } if self.fast_trig(xy) => zoneplate_batch(k, self.centre, xy, out),
+            _ => {
+                for (p, o) in xy.iter().zip(out.iter_mut()) {
+                    *o = self.eval(p[0], p[1]);
+                }
+            }
         }
     }
+}
+
+impl Scene {
+    /// Whether every phase k ρ² of the batch stays where [`cos_sin`] reduces exactly.
+    fn fast_trig(&self, xy: &[[f64; 2]]) -> bool {
+        let Kind::Zoneplate { k } = self.kind else {
+            return false;
+        };
+        xy.iter().all(|p| {
+            let dx = p[0] - self.centre[0];
+            let dy = p[1] - self.centre[1];
+            k * (dx * dx + dy * dy) < 1e6
+        })
+    }
+}
+
+#[inline(always)]
+fn zoneplate_body(k: f64, centre: [f64; 2], xy: &[[f64; 2]], out: &mut [f64]) {
+    for (p, o) in xy.iter().zip(out.iter_mut()) {
+        let dx = p[0] - centre[0];
+        let dy = p[1] - centre[1];
+        *o = 0.5 + 0.5 * reduced_cos_sin(k * (dx * dx + dy * dy)).0;
+    }
+}
+
+crate::simd::dispatch!(zoneplate_batch, zoneplate_body, (k: f64, centre: [f64; 2], xy: &[[f64; 2]], out: &mut [f64]), []);
+
+/// (cos x, sin x) without a libm call: Cody–Waite reduction by π/2 in three parts (fdlibm's
+/// constants; exact products for |x| < 2^20·π/2), then Taylor series on [−π/4, π/4] to x¹⁷
+/// (truncation below 1e-18). Beyond 10⁶ it defers to the standard library.
+#[inline]
+pub fn cos_sin(x: f64) -> (f64, f64) {
+    if !(x.abs() < 1e6) {
+        return (x.cos(), x.sin());
+    }
+    reduced_cos_sin(x)
+}
+
+/// [`cos_sin`] for |x| < 10⁶, branch-free (vectorizes).
+#[inline(always)]
+fn reduced_cos_sin(x: f64) -> (f64, f64) {
+    const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
+    const PIO2_2: f64 = 6.077_100_506_303_965_976_6e-11;
+    const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
+    let qf = x * std::f64::consts::FRAC_2_PI;
+    let q = (qf + if qf >= 0.0 { 0.5 } else { -0.5 }) as i64;
+    let qd = q as f64;
+    let r = ((x - qd * PIO2_1) - qd * PIO2_2) - qd * PIO2_2T;
+    let r2 = r * r;
+    // sin r = r Σ (−1)^n r^{2n}/(2n+1)!, cos r = Σ (−1)^n r^{2n}/(2n)!
+    let s = r
+        * (1.0
+            + r2 * (-1.0 / 6.0
+                + r2 * (1.0 / 120.0
+                    + r2 * (-1.0 / 5040.0
+                        + r2 * (1.0 / 362_880.0
+                            + r2 * (-1.0 / 39_916_800.0
+                                + r2 * (1.0 / 6_227_020_800.0
+                                    + r2 * (-1.0 / 1_307_674_368_000.0
+                                        + r2 * (1.0 / 355_687_428_096_000.0)))))))));
+    let c = 1.0
+        + r2 * (-0.5
+            + r2 * (1.0 / 24.0
+                + r2 * (-1.0 / 720.0
+                    + r2 * (1.0 / 40_320.0
+                        + r2 * (-1.0 / 3_628_800.0
+                            + r2 * (1.0 / 479_001_600.0
+                                + r2 * (-1.0 / 87_178_291_200.0
+                                    + r2 * (1.0 / 20_922_789_888_000.0))))))));
+    // quadrant q: cos x = (c, −s, −c, s)[q mod 4], sin x = (s, c, −s, −c)[q mod 4]
+    let odd = q & 1 != 0;
+    let (cv, sv) = if odd { (s, c) } else { (c, s) };
+    let cneg = (q + 1) & 2 != 0;
+    let sneg = q & 2 != 0;
+    (if cneg { -cv } else { cv }, if sneg { -sv } else { sv })
 }
 
 /// The area of {p : n·p ≥ 0} inside the square of half-width r centred at c (Sutherland–Hodgman
@@ -480,6 +560,19 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn cos_sin_matches_std() {
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            let x = (i as f64 - 100_000.0) * 0.0371 + (i % 7) as f64 * 1e-3;
+            let (c, s) = cos_sin(x);
+            worst = worst.max((c - x.cos()).abs()).max((s - x.sin()).abs());
+        }
+        let big = 98_765.4321;
+        assert!((cos_sin(big).0 - f64::cos(big)).abs() < 1e-11);
+        assert!(worst < 5e-15, "{worst}");
     }
 
     #[test]
