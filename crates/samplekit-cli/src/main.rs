@@ -3,10 +3,12 @@
 //! Errors print one line on stderr and exit with status 2.
 
 mod analyze;
+mod imageio;
 mod input;
 mod json;
 mod output;
 mod plot;
+mod render;
 mod samples;
 
 use clap::{Args, Parser, Subcommand};
@@ -46,6 +48,14 @@ enum Command {
     Samplers,
     /// A tileable void-and-cluster blue-noise texture as .png or .npy
     Bluenoise(samples::BlueNoiseArgs),
+    /// Render a test scene through a sampler, a filter and the film (PNG, EXR, error vs reference)
+    Render(render::RenderArgs),
+    /// Resize an image (.png 8/16-bit, .exr) with a reconstruction filter
+    Resample(render::ResampleArgs),
+    /// List every reconstruction filter with its parameters
+    Filters,
+    /// List every test scene with its options
+    Scenes,
 }
 
 #[derive(Args)]
@@ -159,6 +169,28 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Bluenoise(a) => samples::bluenoise(a),
+        Command::Render(a) => render::render(a),
+        Command::Resample(a) => render::resample(a),
+        Command::Filters => {
+            let mut text = String::new();
+            for f in samplekit::filter::filters() {
+                text += &format!("{}\n    {}\n", f.name, f.summary);
+                text += &list_options("--filter-opt", f.options);
+                text.push('\n');
+            }
+            say(&text);
+            Ok(())
+        }
+        Command::Scenes => {
+            let mut text = String::new();
+            for f in samplekit::scene::scenes() {
+                text += &format!("{}\n    {}\n", f.name, f.summary);
+                text += &list_options("--scene-opt", f.options);
+                text.push('\n');
+            }
+            say(&text);
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -203,7 +235,7 @@ fn generate_with_progress(req: &GenerateRequest) -> Result<samplekit::PointSet, 
 }
 
 /// Prints to stdout; a closed pipe (`| head`) ends the output quietly.
-fn say(text: &str) {
+pub fn say(text: &str) {
     use std::io::Write;
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
@@ -239,7 +271,27 @@ fn list_patterns() -> String {
     s
 }
 
-fn parse_bytes(text: &str) -> Result<u64, String> {
+/// One line per option: flag, type, default, range, help.
+fn list_options(flag: &str, options: &[samplekit::OptionSpec]) -> String {
+    let mut s = String::new();
+    for o in options {
+        let def = if o.default.is_empty() {
+            "derived"
+        } else {
+            o.default
+        };
+        s += &format!(
+            "    {flag} {}=<{}>  default {def}; {}; {}\n",
+            o.name,
+            o.kind.describe(),
+            o.range,
+            o.help
+        );
+    }
+    s
+}
+
+pub fn parse_bytes(text: &str) -> Result<u64, String> {
     let t = text.trim();
     let (num, mul) = match t.chars().last().map(|c| c.to_ascii_uppercase()) {
         Some('K') => (&t[..t.len() - 1], 1u64 << 10),

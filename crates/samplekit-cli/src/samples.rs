@@ -52,7 +52,7 @@ pub struct BlueNoiseArgs {
     pub output: PathBuf,
 }
 
-fn two(text: &str, sep: char, what: &str) -> Result<[u32; 2], String> {
+pub fn two(text: &str, sep: char, what: &str) -> Result<[u32; 2], String> {
     let parts: Vec<&str> = text.split(sep).collect();
     match parts.as_slice() {
         [a, b] => match (a.trim().parse(), b.trim().parse()) {

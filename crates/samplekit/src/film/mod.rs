@@ -425,6 +425,47 @@ impl Film {
     }
 }
 
+/// How a reference image was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reference {
+    /// The closed form of [`Scene::exact`].
+    Exact,
+    /// A splat render with a jittered stratified sampler at this many spp.
+    Sampled(u32),
+}
+
+/// The reference image of `scene` with `filter`: exact where the scene has a closed form for
+/// this filter, otherwise a splat render with `stratified` at `spp` samples per pixel (its
+/// own seed, independent of any render being judged).
+pub fn reference(
+    scene: &crate::scene::Scene,
+    filter: &Filter,
+    spp: u32,
+    memory_limit: u64,
+    cancel: &Cancel,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Image, Reference)> {
+    let [w, h] = scene.size();
+    crate::image::check_shape(w, h, 1, memory_limit)?;
+    if let Some(data) = scene.exact(filter) {
+        return Ok((Image::from_vec(w, h, 1, data)?, Reference::Exact));
+    }
+    let film = Film::new(&Settings {
+        size: [w, h],
+        spp,
+        sampler: "stratified".into(),
+        sampler_options: Options::new(),
+        seed: 0x7265_6665_7265_6e63,
+        filter: filter.clone(),
+        mode: Mode::Splat,
+        memory_limit,
+    })?;
+    Ok((
+        film.render(scene, cancel, progress)?,
+        Reference::Sampled(film.spp()),
+    ))
+}
+
 /// One output tile of a one-channel scene: its source pixels one at a time (samples,
 /// scene values, splats), then the resolved pixel values into `out`.
 #[inline(always)]

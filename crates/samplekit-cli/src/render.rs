@@ -1,0 +1,403 @@
+//! `samplekit render` (a test scene through a sampler, a filter and the film) and
+//! `samplekit resample` (an image file to a new size).
+
+use crate::analyze::parse_options;
+use crate::imageio::{self, Kind, Loaded, Pixels};
+use crate::json::Json;
+use clap::Args;
+use samplekit::film::{self, Film, Mode, Reference, Settings};
+use samplekit::filter::{self, Filter};
+use samplekit::image::{self, resample::Edge, Depth, Image, Space};
+use samplekit::metrics::NEVER;
+use samplekit::sampler;
+use samplekit::scene::{self, Scene};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// Test scene: zoneplate, checkerboard, siemens, disk, edge
+    #[arg(long, default_value = "zoneplate")]
+    pub scene: String,
+    /// Scene option KEY=VALUE (repeatable), e.g. --scene-opt frequency=0.5
+    #[arg(long = "scene-opt", value_name = "KEY=VALUE")]
+    pub scene_opts: Vec<String>,
+    /// Sampler (see `samplekit samplers`)
+    #[arg(long, default_value = "zsobol")]
+    pub sampler: String,
+    /// Sampler option KEY=VALUE (repeatable)
+    #[arg(long = "opt", value_name = "KEY=VALUE")]
+    pub opts: Vec<String>,
+    /// Samples per pixel
+    #[arg(long, default_value_t = 16)]
+    pub spp: u32,
+    /// Reconstruction filter: box, triangle, gaussian, mitchell, catmull-rom, lanczos, sinc
+    #[arg(long, default_value = "mitchell")]
+    pub filter: String,
+    /// Filter option KEY=VALUE (repeatable), e.g. --filter-opt radius=1.5
+    #[arg(long = "filter-opt", value_name = "KEY=VALUE")]
+    pub filter_opts: Vec<String>,
+    /// splat (every pixel in the filter's reach) or importance (filter importance sampling)
+    #[arg(long = "filter-mode", default_value = "splat")]
+    pub mode: String,
+    /// Image size WIDTHxHEIGHT
+    #[arg(long, default_value = "512x512")]
+    pub size: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Output PNG (8-bit sRGB)
+    #[arg(short = 'o', long, default_value = "render.png")]
+    pub output: PathBuf,
+    /// Dither the 8-bit output (±½ code of hashed noise before rounding)
+    #[arg(long)]
+    pub dither: bool,
+    /// Also write the linear image as 32-bit float OpenEXR
+    #[arg(long)]
+    pub exr: Option<PathBuf>,
+    /// Compare with the reference (exact where the scene allows, else sampled): MSE, PSNR
+    #[arg(long)]
+    pub reference: bool,
+    /// Samples per pixel of a sampled reference
+    #[arg(long = "reference-spp", default_value_t = 1024)]
+    pub reference_spp: u32,
+    /// Write |render − reference| × --error-scale as a grey PNG (implies --reference)
+    #[arg(long = "error-map")]
+    pub error_map: Option<PathBuf>,
+    #[arg(long = "error-scale", default_value_t = 4.0)]
+    pub error_scale: f64,
+    /// Print the summary as JSON
+    #[arg(long)]
+    pub json: bool,
+    /// Largest image or sample buffer allowed, in bytes (suffixes K, M, G)
+    #[arg(long, default_value = "8G")]
+    pub memory_limit: String,
+}
+
+#[derive(Args)]
+pub struct ResampleArgs {
+    /// Input image (.png 8/16-bit or .exr)
+    pub input: PathBuf,
+    /// Output image (.png or .exr)
+    #[arg(short = 'o', long)]
+    pub output: PathBuf,
+    /// Output size WIDTHxHEIGHT
+    #[arg(long, conflicts_with = "scale")]
+    pub size: Option<String>,
+    /// Scale factor (0.5 halves each side)
+    #[arg(long)]
+    pub scale: Option<f64>,
+    /// Filter (default lanczos, radius 3)
+    #[arg(long, default_value = "lanczos")]
+    pub filter: String,
+    #[arg(long = "filter-opt", value_name = "KEY=VALUE")]
+    pub filter_opts: Vec<String>,
+    /// Filter in linear light: decode sRGB, filter, encode (the default for PNG input)
+    #[arg(long, conflicts_with = "srgb")]
+    pub linear: bool,
+    /// Filter the stored values as they are (what most tools do)
+    #[arg(long)]
+    pub srgb: bool,
+    /// Beyond the border: clamp, wrap or black
+    #[arg(long, default_value = "clamp")]
+    pub edge: String,
+    /// Bit depth of PNG output: 8 or 16 (default: the input's)
+    #[arg(long)]
+    pub bits: Option<u32>,
+    #[arg(long, default_value = "8G")]
+    pub memory_limit: String,
+}
+
+fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
+    let forced = std::env::var("SAMPLEKIT_PROGRESS").is_ok_and(|v| v == "always");
+    (forced || std::io::stderr().is_terminal()).then(|| {
+        let pb = indicatif::ProgressBar::new(total);
+        if let Ok(style) =
+            indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {percent}% {eta}")
+        {
+            pb.set_style(style);
+        }
+        pb
+    })
+}
+
+fn filter_of(name: &str, opts: &[String]) -> Result<Filter, String> {
+    let info = filter::filter_info(name).map_err(|e| e.to_string())?;
+    let options = parse_options(&format!("filter '{}'", info.name), info.options, opts)?;
+    let f = Filter::new(info.name, &options).map_err(|e| e.to_string())?;
+    for w in f.warnings() {
+        eprintln!("samplekit: warning: {w}");
+    }
+    Ok(f)
+}
+
+fn png_path(path: &PathBuf, what: &str) -> Result<(), String> {
+    match imageio::kind_of(path) {
+        Ok(Kind::Png) => Ok(()),
+        _ => Err(format!("{what} {} must end in .png", path.display())),
+    }
+}
+
+/// Writes a one-channel linear image as 8-bit sRGB grey PNG.
+fn write_srgb_png(path: &PathBuf, img: &Image, dither: Option<u64>) -> Result<(), String> {
+    let codes = image::encode(&img.data, Depth::Eight, 1, None, Space::Linear, dither);
+    imageio::write_png(path, img.width, img.height, 1, &codes, Depth::Eight)
+}
+
+pub fn render(a: RenderArgs) -> Result<(), String> {
+    let size = crate::samples::two(&a.size, 'x', "--size")?;
+    let memory_limit = crate::parse_bytes(&a.memory_limit)?;
+    let sinfo = scene::scenes()
+        .iter()
+        .find(|s| s.name == a.scene)
+        .ok_or_else(|| {
+            let names: Vec<&str> = scene::scenes().iter().map(|s| s.name).collect();
+            samplekit::Error::unknown("scene", &a.scene, &names).to_string()
+        })?;
+    let scene_options = parse_options(
+        &format!("scene '{}'", sinfo.name),
+        sinfo.options,
+        &a.scene_opts,
+    )?;
+    let info = sampler::sampler_info(&a.sampler).map_err(|e| e.to_string())?;
+    let sampler_options =
+        parse_options(&format!("sampler '{}'", info.name), info.options, &a.opts)?;
+    let filter = filter_of(&a.filter, &a.filter_opts)?;
+    let mode = Mode::parse(&a.mode).map_err(|e| e.to_string())?;
+    png_path(&a.output, "-o")?;
+    if let Some(p) = &a.error_map {
+        png_path(p, "--error-map")?;
+    }
+    if let Some(p) = &a.exr {
+        if imageio::kind_of(p) != Ok(Kind::Exr) {
+            return Err(format!("--exr {} must end in .exr", p.display()));
+        }
+    }
+    if !(a.error_scale.is_finite() && a.error_scale > 0.0) {
+        return Err(format!(
+            "--error-scale = {} is out of range: a positive number",
+            a.error_scale
+        ));
+    }
+    let scene = Scene::new(sinfo.name, &scene_options, size).map_err(|e| e.to_string())?;
+    let settings = Settings {
+        size,
+        spp: a.spp,
+        sampler: info.name.to_string(),
+        sampler_options,
+        seed: a.seed,
+        filter: filter.clone(),
+        mode,
+        memory_limit,
+    };
+    let film = Film::new(&settings).map_err(|e| e.to_string())?;
+    if film.spp() != a.spp {
+        eprintln!(
+            "samplekit: warning: {} needs a power-of-two spp; using {}",
+            info.name,
+            film.spp()
+        );
+    }
+    let pb = progress_bar(film.sample_count());
+    if let Some(pb) = &pb {
+        pb.set_message(format!("{} {} spp", info.name, film.spp()));
+    }
+    let t = std::time::Instant::now();
+    let img = film
+        .render(&scene, &NEVER, &|n| {
+            if let Some(pb) = &pb {
+                pb.inc(n)
+            }
+        })
+        .map_err(|e| e.to_string())?;
+    let seconds = t.elapsed().as_secs_f64();
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    let dither = a.dither.then_some(a.seed ^ 0x6469_7468);
+    write_srgb_png(&a.output, &img, dither)?;
+    if let Some(p) = &a.exr {
+        imageio::write_exr(p, img.width, img.height, 1, &img.data)?;
+    }
+    let mut compare = None;
+    if a.reference || a.error_map.is_some() {
+        let spp = sampler::effective_spp(
+            sampler::sampler_info("stratified").map_err(|e| e.to_string())?,
+            a.reference_spp,
+        )
+        .map_err(|e| format!("--reference-spp: {e}"))?;
+        let pb = progress_bar(0);
+        let (reference, kind) = film::reference(&scene, &filter, spp, memory_limit, &NEVER, &|n| {
+            if let Some(pb) = &pb {
+                pb.inc(n)
+            }
+        })
+        .map_err(|e| e.to_string())?;
+        if let Some(pb) = pb {
+            pb.finish_and_clear();
+        }
+        let mse = image::mse(&img, &reference).map_err(|e| e.to_string())?;
+        if let Some(p) = &a.error_map {
+            let mut err = image::error_map(&img, &reference).map_err(|e| e.to_string())?;
+            for v in &mut err.data {
+                *v *= a.error_scale as f32;
+            }
+            let codes = image::encode(&err.data, Depth::Eight, 1, None, Space::Stored, None);
+            imageio::write_png(p, err.width, err.height, 1, &codes, Depth::Eight)?;
+        }
+        compare = Some((mse, kind));
+    }
+    let samples = film.sample_count();
+    if a.json {
+        let reference = match compare {
+            None => Json::Null,
+            Some((mse, kind)) => Json::obj(vec![
+                (
+                    "kind",
+                    Json::Str(match kind {
+                        Reference::Exact => "exact".into(),
+                        Reference::Sampled(_) => "sampled".into(),
+                    }),
+                ),
+                (
+                    "spp",
+                    match kind {
+                        Reference::Exact => Json::Null,
+                        Reference::Sampled(s) => Json::Int(s as i128),
+                    },
+                ),
+                ("mse", Json::Num(mse)),
+                ("psnr", Json::Num(image::psnr(mse))),
+            ]),
+        };
+        let params: Vec<(String, Json)> = filter
+            .params()
+            .iter()
+            .map(|(k, v)| (k.to_string(), Json::Num(*v)))
+            .collect();
+        let out = Json::obj(vec![
+            ("scene", Json::Str(scene.name().into())),
+            ("sampler", Json::Str(info.name.into())),
+            ("spp", Json::Int(film.spp() as i128)),
+            ("filter", Json::Str(filter.name().into())),
+            ("filter_params", Json::Obj(params)),
+            ("mode", Json::Str(mode.name().into())),
+            (
+                "size",
+                Json::Arr(vec![Json::Int(size[0] as i128), Json::Int(size[1] as i128)]),
+            ),
+            ("seed", Json::Int(a.seed as i128)),
+            ("samples", Json::Int(samples as i128)),
+            ("seconds", Json::Num(seconds)),
+            ("samples_per_second", Json::Num(samples as f64 / seconds)),
+            ("output", Json::Str(a.output.display().to_string())),
+            ("reference", reference),
+        ]);
+        crate::say(&(out.render() + "\n"));
+    } else {
+        let mut line = format!(
+            "{} {}x{}: {} at {} spp, {} filter ({}), {} samples in {:.2} s ({:.1} M samples/s) -> {}",
+            scene.name(),
+            size[0],
+            size[1],
+            info.name,
+            film.spp(),
+            filter.name(),
+            mode.name(),
+            samples,
+            seconds,
+            samples as f64 / seconds / 1e6,
+            a.output.display()
+        );
+        if let Some((mse, kind)) = compare {
+            let what = match kind {
+                Reference::Exact => "the exact reference".to_string(),
+                Reference::Sampled(s) => format!("a {s}-spp reference"),
+            };
+            line += &format!(
+                "; MSE {mse:.3e}, PSNR {:.2} dB against {what}",
+                image::psnr(mse)
+            );
+        }
+        crate::say(&(line + "\n"));
+    }
+    Ok(())
+}
+
+pub fn resample(a: ResampleArgs) -> Result<(), String> {
+    let memory_limit = crate::parse_bytes(&a.memory_limit)?;
+    let out_kind = imageio::kind_of(&a.output)?;
+    imageio::kind_of(&a.input)?;
+    let filter = filter_of(&a.filter, &a.filter_opts)?;
+    let edge = Edge::parse(&a.edge).map_err(|e| e.to_string())?;
+    if let Some(b) = a.bits {
+        if b != 8 && b != 16 {
+            return Err(format!("--bits = {b} is out of range: 8 or 16"));
+        }
+    }
+    let size_of = |w: u32, h: u32| -> Result<[u32; 2], String> {
+        match (&a.size, a.scale) {
+            (Some(s), _) => crate::samples::two(s, 'x', "--size"),
+            (None, Some(s)) => {
+                if !(s.is_finite() && s > 0.0) {
+                    return Err(format!("--scale = {s} is out of range: a positive number"));
+                }
+                let side = |v: u32| ((v as f64 * s).round().max(1.0)).min(u32::MAX as f64) as u32;
+                Ok([side(w), side(h)])
+            }
+            (None, None) => Err("give the output size with --size WxH or --scale S".into()),
+        }
+    };
+    let max_pixels = memory_limit / 16;
+    let Loaded {
+        width,
+        height,
+        channels,
+        pixels,
+    } = imageio::read(&a.input, max_pixels)?;
+    let size = size_of(width, height)?;
+    image::check_shape(size[0], size[1], channels, memory_limit).map_err(|e| e.to_string())?;
+    let alpha = imageio::alpha_of(channels);
+    let space = if a.srgb { Space::Stored } else { Space::Linear };
+    let (data, depth) = match &pixels {
+        Pixels::Codes(codes, depth) => (
+            image::decode(codes, *depth, channels, alpha, space),
+            Some(*depth),
+        ),
+        Pixels::Floats(v) => (v.clone(), None),
+    };
+    drop(pixels);
+    let img = Image::from_vec(width, height, channels, data).map_err(|e| e.to_string())?;
+    let out = image::resample::resample(&img, size, &filter, edge, true, memory_limit)
+        .map_err(|e| e.to_string())?;
+    match out_kind {
+        Kind::Exr => {
+            // Floats in EXR are linear light: decode integer input even under --srgb.
+            let data = match (depth, space) {
+                (Some(_), Space::Stored) => out
+                    .data
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| {
+                        if alpha == Some((k % channels as usize) as u32) {
+                            v
+                        } else {
+                            image::srgb_to_linear(v.clamp(0.0, 1.0))
+                        }
+                    })
+                    .collect(),
+                _ => out.data,
+            };
+            imageio::write_exr(&a.output, size[0], size[1], channels, &data)
+        }
+        Kind::Png => {
+            let depth = match a.bits {
+                Some(16) => Depth::Sixteen,
+                Some(_) => Depth::Eight,
+                None => depth.unwrap_or(Depth::Eight),
+            };
+            // Float input is linear: encode it with sRGB unless --srgb asks for the values as they are.
+            let codes = image::encode(&out.data, depth, channels, alpha, space, None);
+            imageio::write_png(&a.output, size[0], size[1], channels, &codes, depth)
+        }
+    }
+}
