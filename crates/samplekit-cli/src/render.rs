@@ -358,6 +358,29 @@ pub fn resample(a: ResampleArgs) -> Result<(), String> {
     image::check_shape(size[0], size[1], channels, memory_limit).map_err(|e| e.to_string())?;
     let alpha = imageio::alpha_of(channels);
     let space = if a.srgb { Space::Stored } else { Space::Linear };
+    if let (Pixels::Codes(codes, depth), Kind::Png) = (&pixels, out_kind) {
+        let same_depth = match a.bits {
+            Some(16) => *depth == Depth::Sixteen,
+            Some(_) => *depth == Depth::Eight,
+            None => true,
+        };
+        if same_depth {
+            // codes to codes in one fused pass
+            let out = image::resample::resample_codes(
+                codes,
+                *depth,
+                [width, height, channels],
+                size,
+                &filter,
+                edge,
+                space,
+                true,
+                memory_limit,
+            )
+            .map_err(|e| e.to_string())?;
+            return imageio::write_png(&a.output, size[0], size[1], channels, &out, *depth);
+        }
+    }
     let (data, depth) = match &pixels {
         Pixels::Codes(codes, depth) => (
             image::decode(codes, *depth, channels, alpha, space),

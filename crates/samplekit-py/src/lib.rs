@@ -9,6 +9,7 @@ use samplekit::points::{self, poisson_disk, Extensibility, GenerateRequest};
 use samplekit::{Error, Options, Value};
 
 mod metrics;
+mod render;
 mod samplers;
 
 pub(crate) fn to_py_err(e: Error) -> PyErr {
@@ -216,6 +217,7 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
     metrics::register(m)?;
     samplers::register(m)?;
+    render::register(m)?;
     m.add("DEFAULT_MEMORY_LIMIT", points::DEFAULT_MEMORY_LIMIT)?;
     m.add(
         "SOBOL_MAX_DIM",

@@ -20,7 +20,7 @@ use std::time::Duration;
 
 /// Runs `f` on its own thread (with `threads` rayon workers, or the global pool), polling
 /// Python signals meanwhile.
-fn run<T: Send>(
+pub(crate) fn run<T: Send>(
     py: Python<'_>,
     threads: Option<usize>,
     f: impl FnOnce(&Cancel) -> samplekit::Result<T> + Send,

@@ -140,6 +140,16 @@ fn lut8() -> &'static [f32; 256] {
     T.get_or_init(|| std::array::from_fn(|k| srgb_to_linear(k as f32 / 255.0)))
 }
 
+/// The linear value of each 16-bit sRGB code.
+fn lut16() -> &'static [f32] {
+    static T: OnceLock<Vec<f32>> = OnceLock::new();
+    T.get_or_init(|| {
+        (0..65536)
+            .map(|k| srgb_to_linear(k as f32 / 65535.0))
+            .collect()
+    })
+}
+
 /// Thresholds in linear light between successive sRGB codes: code k is the number of
 /// thresholds at or below v, which is round(max · srgb(v)) without a power per value.
 fn thresholds(depth: Depth) -> &'static [f32] {
@@ -170,32 +180,47 @@ fn thresholds(depth: Depth) -> &'static [f32] {
 
 /// Integer codes (`Depth`) to f32 in [0, 1]: linear light when `space` is `Linear` (except the
 /// alpha channel `alpha`, which is never encoded), else code / max.
-pub fn decode(
-    codes: &[u16],
+pub fn decode<T: Copy + Into<u32> + Sync>(
+    codes: &[T],
     depth: Depth,
     channels: u32,
     alpha: Option<u32>,
     space: Space,
 ) -> Vec<f32> {
     use rayon::prelude::*;
-    let m = depth.max() as f32;
-    let lut = lut8();
+    let chunk = channels as usize * 4096; // whole pixels per chunk
     let mut out = vec![0f32; codes.len()];
-    out.par_chunks_mut(1 << 16)
-        .zip(codes.par_chunks(1 << 16))
-        .for_each(|(o, c)| {
-            for (k, (o, &c)) in o.iter_mut().zip(c).enumerate() {
-                let is_alpha = alpha == Some((k % channels as usize) as u32);
-                *o = if space == Space::Stored || is_alpha {
-                    c as f32 / m
-                } else if depth == Depth::Eight {
-                    lut[c as usize & 255]
-                } else {
-                    srgb_to_linear(c as f32 / m)
-                };
-            }
-        });
+    out.par_chunks_mut(chunk)
+        .zip(codes.par_chunks(chunk))
+        .for_each(|(o, v)| decode_into(v, o, depth, channels, alpha, space));
     out
+}
+
+/// [`decode`] into `out` (same length, starting on a pixel boundary), on this thread.
+pub fn decode_into<T: Copy + Into<u32>>(
+    codes: &[T],
+    out: &mut [f32],
+    depth: Depth,
+    channels: u32,
+    alpha: Option<u32>,
+    space: Space,
+) {
+    let m = depth.max() as f32;
+    let lut: &[f32] = match depth {
+        Depth::Eight => lut8(),
+        Depth::Sixteen => lut16(),
+    };
+    let mask = m as u32;
+    let c = channels as usize;
+    for (k, (o, &v)) in out.iter_mut().zip(codes).enumerate() {
+        let v: u32 = v.into();
+        let is_alpha = alpha == Some((k % c) as u32);
+        *o = if space == Space::Stored || is_alpha {
+            v as f32 / m
+        } else {
+            lut[(v & mask) as usize]
+        };
+    }
 }
 
 /// f32 values to integer codes, rounding to nearest and clamping to [0, max]; `Linear` encodes
@@ -210,45 +235,68 @@ pub fn encode(
     dither: Option<u64>,
 ) -> Vec<u16> {
     use rayon::prelude::*;
-    let m = depth.max();
-    let th = thresholds(depth);
     let mut out = vec![0u16; values.len()];
-    const CHUNK: usize = 1 << 16;
-    out.par_chunks_mut(CHUNK)
-        .zip(values.par_chunks(CHUNK))
+    let chunk_len = channels as usize * 4096; // whole pixels per chunk
+    out.par_chunks_mut(chunk_len)
+        .zip(values.par_chunks(chunk_len))
         .enumerate()
         .for_each(|(chunk, (o, v))| {
-            for (k, (o, &v)) in o.iter_mut().zip(v).enumerate() {
-                let at = chunk * CHUNK + k;
-                let is_alpha = alpha == Some((at % channels as usize) as u32);
-                let linear = space == Space::Linear && !is_alpha;
-                *o = match dither {
-                    None if linear => {
-                        if v.is_nan() {
-                            0
-                        } else {
-                            th.partition_point(|&t| t <= v) as u16
-                        }
-                    }
-                    _ => {
-                        let e = if linear {
-                            linear_to_srgb(v) as f64
-                        } else {
-                            v as f64
-                        };
-                        let noise =
-                            dither.map_or(0.0, |s| to_unit(hash3(s, at as u64, 0x6469)) - 0.5);
-                        let q = (e * m + noise).round();
-                        if q.is_nan() {
-                            0
-                        } else {
-                            q.clamp(0.0, m) as u16
-                        }
-                    }
-                };
-            }
+            encode_into(
+                v,
+                o,
+                chunk * chunk_len,
+                depth,
+                channels,
+                alpha,
+                space,
+                dither,
+            )
         });
     out
+}
+
+/// [`encode`] of the values at positions `first..` into `out`, on this thread.
+#[allow(clippy::too_many_arguments)]
+pub fn encode_into(
+    values: &[f32],
+    out: &mut [u16],
+    first: usize,
+    depth: Depth,
+    channels: u32,
+    alpha: Option<u32>,
+    space: Space,
+    dither: Option<u64>,
+) {
+    let m = depth.max();
+    let th = thresholds(depth);
+    for (k, (o, &v)) in out.iter_mut().zip(values).enumerate() {
+        let at = first + k;
+        let is_alpha = alpha == Some((at % channels as usize) as u32);
+        let linear = space == Space::Linear && !is_alpha;
+        *o = match dither {
+            None if linear => {
+                if v.is_nan() {
+                    0
+                } else {
+                    th.partition_point(|&t| t <= v) as u16
+                }
+            }
+            _ => {
+                let e = if linear {
+                    linear_to_srgb(v) as f64
+                } else {
+                    v as f64
+                };
+                let noise = dither.map_or(0.0, |s| to_unit(hash3(s, at as u64, 0x6469)) - 0.5);
+                let q = (e * m + noise).round();
+                if q.is_nan() {
+                    0
+                } else {
+                    q.clamp(0.0, m) as u16
+                }
+            }
+        };
+    }
 }
 
 /// Mean squared error between two images of the same shape.

@@ -9,7 +9,7 @@
 //! Alpha (the last channel of 2- and 4-channel images) is premultiplied before filtering and
 //! divided out after, so transparent pixels do not bleed their colour.
 
-use super::Image;
+use super::{Depth, Image, Space};
 use crate::error::{Error, Result};
 use crate::filter::Filter;
 use rayon::prelude::*;
@@ -110,42 +110,115 @@ pub fn resample(
     memory_limit: u64,
 ) -> Result<Image> {
     let c = img.channels as usize;
-    super::check_shape(size[0], size[1], img.channels, memory_limit)?;
-    super::check_shape(size[0], img.height, img.channels, memory_limit)?;
-    let (w0, h0) = (img.width as usize, img.height as usize);
+    let row = img.row_len();
+    let mut out = vec![0f32; size[0] as usize * size[1] as usize * c];
+    run(
+        [img.width, img.height, img.channels],
+        size,
+        filter,
+        edge,
+        alpha,
+        memory_limit,
+        |y, dst| dst.copy_from_slice(&img.data[y * row..(y + 1) * row]),
+        &mut out,
+        |src, dst| dst.copy_from_slice(src),
+    )?;
+    Image::from_vec(size[0], size[1], img.channels, out)
+}
+
+/// Resampling of integer codes (`shape` = [w, h, channels], row-major, interleaved): decoded
+/// row by row ([`super::decode`], sRGB to linear for [`Space::Linear`]), filtered, encoded row
+/// by row ([`super::encode`]); the same depth back. One pass over the input, no full-size
+/// float copy.
+#[allow(clippy::too_many_arguments)]
+pub fn resample_codes<T: Copy + Into<u32> + Sync>(
+    codes: &[T],
+    depth: Depth,
+    shape: [u32; 3],
+    size: [u32; 2],
+    filter: &Filter,
+    edge: Edge,
+    space: Space,
+    alpha: bool,
+    memory_limit: u64,
+) -> Result<Vec<u16>> {
+    let [w, h, c] = shape;
+    super::check_shape(w, h, c, u64::MAX)?;
+    let n = w as usize * h as usize * c as usize;
+    if codes.len() != n {
+        return Err(Error::invalid(
+            "image",
+            format!("{} values for a {w}x{h}x{c} image (needs {n})", codes.len()),
+        ));
+    }
+    let a = (alpha && matches!(c, 2 | 4)).then(|| c - 1);
+    let row = w as usize * c as usize;
+    let mut out = vec![0u16; size[0] as usize * size[1] as usize * c as usize];
+    run(
+        shape,
+        size,
+        filter,
+        edge,
+        alpha,
+        memory_limit,
+        |y, dst| super::decode_into(&codes[y * row..(y + 1) * row], dst, depth, c, a, space),
+        &mut out,
+        |src, dst| super::encode_into(src, dst, 0, depth, c, a, space, None),
+    )?;
+    Ok(out)
+}
+
+/// The two passes: `load(y, row)` fills input row y as f32; `store(row, out)` converts each
+/// finished output row (alpha divided out) into the output type.
+#[allow(clippy::too_many_arguments)]
+fn run<O: Send + Default + Copy>(
+    shape: [u32; 3],
+    size: [u32; 2],
+    filter: &Filter,
+    edge: Edge,
+    alpha: bool,
+    memory_limit: u64,
+    load: impl Fn(usize, &mut [f32]) + Sync,
+    out: &mut [O],
+    store: impl Fn(&[f32], &mut [O]) + Sync,
+) -> Result<()> {
+    let [w0, h0, channels] = shape;
+    let c = channels as usize;
+    super::check_shape(size[0], size[1], channels, memory_limit)?;
+    super::check_shape(size[0], h0, channels, memory_limit)?;
     let (w1, h1) = (size[0] as usize, size[1] as usize);
     let premultiply = alpha && (c == 2 || c == 4);
-    let src: std::borrow::Cow<[f32]> = if premultiply {
-        let mut d = img.data.clone();
-        d.par_chunks_mut(c).for_each(|p| {
-            let a = p[c - 1];
-            for v in &mut p[..c - 1] {
-                *v *= a;
+    // Rows: h0 rows of w0 → w1, each input row loaded (and premultiplied) on the fly.
+    let tx = Taps::new(w0, size[0], filter, edge);
+    let mut mid = vec![0f32; w1 * h0 as usize * c];
+    mid.par_chunks_mut(w1 * c).enumerate().for_each_init(
+        || vec![0f32; w0 as usize * c],
+        |row, (y, dst)| {
+            load(y, row);
+            if premultiply {
+                for p in row.chunks_exact_mut(c) {
+                    let a = p[c - 1];
+                    for v in &mut p[..c - 1] {
+                        *v *= a;
+                    }
+                }
             }
-        });
-        d.into()
-    } else {
-        (&img.data[..]).into()
-    };
-    // Rows: h0 rows of w0 → w1.
-    let tx = Taps::new(img.width, size[0], filter, edge);
-    let mut mid = vec![0f32; w1 * h0 * c];
-    mid.par_chunks_mut(w1 * c)
-        .zip(src.par_chunks(w0 * c))
-        .for_each(|(out, row)| match c {
-            1 => row_pass::<1>(&tx, row, out),
-            3 => row_pass::<3>(&tx, row, out),
-            4 => row_pass::<4>(&tx, row, out),
-            _ => row_pass_any(&tx, row, out, c),
-        });
-    drop(src);
+            match c {
+                1 => row_pass::<1>(&tx, row, dst),
+                3 => row_pass::<3>(&tx, row, dst),
+                4 => row_pass::<4>(&tx, row, dst),
+                _ => row_pass_any(&tx, row, dst, c),
+            }
+        },
+    );
     // Columns: each output row is a weighted sum of whole intermediate rows.
-    let ty = Taps::new(img.height, size[1], filter, edge);
-    let mut out = vec![0f32; w1 * h1 * c];
+    let ty = Taps::new(h0, size[1], filter, edge);
     let stride = w1 * c;
-    out.par_chunks_mut(stride)
-        .enumerate()
-        .for_each(|(y, orow)| {
+    debug_assert_eq!(out.len(), stride * h1);
+    out.par_chunks_mut(stride).enumerate().for_each_init(
+        || vec![0f32; stride],
+        |orow, (y, dst)| {
+            orow.fill(0.0);
             let (idx, wts) = ty.of(y);
             for (&j, &w) in idx.iter().zip(wts) {
                 let r = &mid[j as usize * stride..(j as usize + 1) * stride];
@@ -162,8 +235,10 @@ pub fn resample(
                     }
                 }
             }
-        });
-    Image::from_vec(size[0], size[1], img.channels, out)
+            store(orow, dst);
+        },
+    );
+    Ok(())
 }
 
 fn row_pass<const C: usize>(t: &Taps, row: &[f32], out: &mut [f32]) {
