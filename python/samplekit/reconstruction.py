@@ -161,7 +161,9 @@ def resample(img: Any, size: Any = None, *, scale: float | None = None, filter: 
 
     uint8 and uint16 arrays are sRGB codes: ``space="linear"`` decodes them, filters in linear
     light and encodes again; ``space="srgb"`` filters the stored values (what most tools do).
-    float arrays are filtered as they are. ``edge`` is clamp, wrap or black. With ``alpha``, the
+    float arrays are filtered as they are. ``edge`` is clamp, wrap, black or renormalize (taps
+    outside dropped and the rest renormalized: Pillow's rule, with which ``space="srgb"``
+    matches ``PIL.Image.resize``). With ``alpha``, the
     last channel of 2- and 4-channel images is alpha and colour is premultiplied while filtering."""
     from . import DEFAULT_MEMORY_LIMIT, _count
     arr = np.asarray(img)

@@ -97,7 +97,7 @@ pub struct ResampleArgs {
     /// Filter the stored values as they are (what most tools do)
     #[arg(long)]
     pub srgb: bool,
-    /// Beyond the border: clamp, wrap or black
+    /// Beyond the border: clamp, wrap, black, or renormalize (drop outside taps, as Pillow)
     #[arg(long, default_value = "clamp")]
     pub edge: String,
     /// Bit depth of PNG output: 8 or 16 (default: the input's)

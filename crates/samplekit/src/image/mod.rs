@@ -377,7 +377,7 @@ mod tests {
             vec![0, 65535, 0]
         );
         // the alpha channel stays linear
-        let d = decode(&[128, 128], Depth::Eight, 2, Some(1), Space::Linear);
+        let d = decode(&[128u16, 128], Depth::Eight, 2, Some(1), Space::Linear);
         assert!((d[1] - 128.0 / 255.0).abs() < 1e-7 && d[0] < 0.25);
     }
 

@@ -23,19 +23,23 @@ pub enum Edge {
     Wrap,
     /// Zero (the weights still sum to one over all taps, so borders darken).
     Black,
+    /// No pixels: taps outside are dropped and the rest renormalized to sum to one
+    /// (Pillow's rule).
+    Renormalize,
 }
 
 impl Edge {
-    /// `clamp`, `wrap` or `black`.
+    /// `clamp`, `wrap`, `black` or `renormalize`.
     pub fn parse(name: &str) -> Result<Edge> {
         match name {
             "clamp" => Ok(Edge::Clamp),
             "wrap" => Ok(Edge::Wrap),
             "black" => Ok(Edge::Black),
+            "renormalize" => Ok(Edge::Renormalize),
             _ => Err(Error::unknown(
                 "edge mode",
                 name,
-                &["clamp", "wrap", "black"],
+                &["clamp", "wrap", "black", "renormalize"],
             )),
         }
     }
@@ -69,11 +73,14 @@ impl Taps {
             let start = index.len();
             for j in lo..=hi {
                 let w = filter.evaluate_1d((j as f64 + 0.5 - c) / s);
-                sum += w;
+                let inside = (0..n as i64).contains(&j);
+                if inside || edge != Edge::Renormalize {
+                    sum += w;
+                }
                 let src = match edge {
                     Edge::Clamp => Some(j.clamp(0, n as i64 - 1)),
                     Edge::Wrap => Some(j.rem_euclid(n as i64)),
-                    Edge::Black => (0..n as i64).contains(&j).then_some(j),
+                    Edge::Black | Edge::Renormalize => inside.then_some(j),
                 };
                 if let (Some(src), true) = (src, w != 0.0) {
                     // merge repeated indices (clamped or wrapped taps)
@@ -118,6 +125,7 @@ pub fn resample(
         filter,
         edge,
         alpha,
+        false,
         memory_limit,
         |y, dst| dst.copy_from_slice(&img.data[y * row..(y + 1) * row]),
         &mut out,
@@ -129,7 +137,9 @@ pub fn resample(
 /// Resampling of integer codes (`shape` = [w, h, channels], row-major, interleaved): decoded
 /// row by row ([`super::decode`], sRGB to linear for [`Space::Linear`]), filtered, encoded row
 /// by row ([`super::encode`]); the same depth back. One pass over the input, no full-size
-/// float copy.
+/// float copy. The intermediate (after the row pass) is clamped to the code range [0, 1], as
+/// an integer intermediate would be (Pillow's): ringing at an edge does not add up across the
+/// two passes.
 #[allow(clippy::too_many_arguments)]
 pub fn resample_codes<T: Copy + Into<u32> + Sync>(
     codes: &[T],
@@ -160,6 +170,7 @@ pub fn resample_codes<T: Copy + Into<u32> + Sync>(
         filter,
         edge,
         alpha,
+        true,
         memory_limit,
         |y, dst| super::decode_into(&codes[y * row..(y + 1) * row], dst, depth, c, a, space),
         &mut out,
@@ -169,7 +180,8 @@ pub fn resample_codes<T: Copy + Into<u32> + Sync>(
 }
 
 /// The two passes: `load(y, row)` fills input row y as f32; `store(row, out)` converts each
-/// finished output row (alpha divided out) into the output type.
+/// finished output row (alpha divided out) into the output type; `clamp_mid` clamps the
+/// intermediate to [0, 1].
 #[allow(clippy::too_many_arguments)]
 fn run<O: Send + Default + Copy>(
     shape: [u32; 3],
@@ -177,6 +189,7 @@ fn run<O: Send + Default + Copy>(
     filter: &Filter,
     edge: Edge,
     alpha: bool,
+    clamp_mid: bool,
     memory_limit: u64,
     load: impl Fn(usize, &mut [f32]) + Sync,
     out: &mut [O],
@@ -208,6 +221,11 @@ fn run<O: Send + Default + Copy>(
                 3 => row_pass::<3>(&tx, row, dst),
                 4 => row_pass::<4>(&tx, row, dst),
                 _ => row_pass_any(&tx, row, dst, c),
+            }
+            if clamp_mid {
+                for v in dst.iter_mut() {
+                    *v = v.clamp(0.0, 1.0);
+                }
             }
         },
     );
@@ -278,7 +296,7 @@ mod tests {
     #[test]
     fn weights_sum_to_one_and_stay_in_range() {
         for (n, m) in [(100, 37), (37, 100), (64, 64), (5, 1)] {
-            for edge in [Edge::Clamp, Edge::Wrap] {
+            for edge in [Edge::Clamp, Edge::Wrap, Edge::Renormalize] {
                 let t = Taps::new(n, m, &filter("lanczos"), edge);
                 for i in 0..m as usize {
                     let (idx, w) = t.of(i);
