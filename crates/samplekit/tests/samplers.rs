@@ -266,3 +266,20 @@ fn blue_noise_textures_have_little_low_frequency_power() {
     // white noise: about π/64 ≈ 0.049 of the power below a quarter of Nyquist
     assert!(low < 0.01, "low-frequency fraction {low}");
 }
+
+#[test]
+fn batched_pixel_positions_equal_the_per_sample_ones() {
+    for info in samplekit::sampler::samplers() {
+        for spp in [1u32, 8, 32] {
+            let p = samplekit::sampler::build(&req(info.name, [37, 21], spp, 6)).unwrap();
+            for pixel in [[0u32, 0], [36, 20], [17, 9]] {
+                let mut all = Vec::new();
+                p.pixel_2d_all(pixel, &mut all);
+                let one: Vec<[f32; 2]> = (0..p.spp())
+                    .map(|i| p.pixel_2d(&samplekit::sampler::sample_of(&*p, pixel, i)))
+                    .collect();
+                assert_eq!(all, one, "{} spp {spp} pixel {pixel:?}", info.name);
+            }
+        }
+    }
+}

@@ -95,6 +95,30 @@ impl Rect {
     }
 }
 
+/// Samples splatted together (filter weights vectorized across them).
+const BATCH: usize = 32;
+
+/// Per-pixel sums (channels of w·L, then w) of a tile and an apron around it, with scratch
+/// space for the filter weights of a batch.
+struct Accum {
+    x0: i64,
+    y0: i64,
+    width: usize,
+    c: usize,
+    taps: usize,
+    data: Vec<f64>,
+    /// fw[axis][tap][sample]
+    fw: Vec<Vec<[f64; BATCH]>>,
+}
+
+impl Accum {
+    #[inline(always)]
+    fn cell(&mut self, x: i64, y: i64) -> &mut [f64] {
+        let i = ((y - self.y0) as usize * self.width + (x - self.x0) as usize) * (self.c + 1);
+        &mut self.data[i..i + self.c + 1]
+    }
+}
+
 /// A film ready to take samples: the sampler built for the (enlarged) resolution.
 pub struct Film {
     size: [u32; 2],
@@ -201,9 +225,9 @@ impl Film {
     fn pixel_samples(&self, sx: i64, sy: i64, pos: &mut Vec<[f64; 2]>, weight: &mut Vec<f64>) {
         let m = self.margin;
         let px = [(sx + m) as u32, (sy + m) as u32];
-        for i in 0..self.spp {
-            let s = sampler::sample_of(&*self.pattern, px, i);
-            let u = self.pattern.pixel_2d(&s);
+        let mut us = Vec::with_capacity(self.spp as usize);
+        self.pattern.pixel_2d_all(px, &mut us);
+        for u in us {
             match self.mode {
                 Mode::Splat => {
                     pos.push([sx as f64 + u[0] as f64, sy as f64 + u[1] as f64]);
@@ -221,20 +245,13 @@ impl Film {
         }
     }
 
-    /// Adds the samples of `view` to the accumulators of `tile` (`acc`: per tile pixel,
-    /// `channels` sums of w·L then the sum of w).
+    /// Adds the samples of `view` to `acc` (the accumulators of a tile and its apron).
     #[inline(always)]
-    fn accumulate(&self, tile: Rect, view: &View, acc: &mut [f64]) {
+    fn accumulate(&self, tile: Rect, view: &View, acc: &mut Accum) {
         let c = view.channels;
-        let tw = tile.width();
-        let r = self.filter.radius();
-        let mut fx = [0f64; 72];
-        let mut fy = [0f64; 72];
-        for k in 0..view.pos.len() {
-            let [px, py] = view.pos[k];
-            let vals = &view.values[k * c..(k + 1) * c];
-            match self.mode {
-                Mode::Importance => {
+        match self.mode {
+            Mode::Importance => {
+                for k in 0..view.pos.len() {
                     let pixel = k / view.spp;
                     let sx = view.rect.x0 + (pixel % view.rect.width()) as i64;
                     let sy = view.rect.y0 + (pixel / view.rect.width()) as i64;
@@ -242,63 +259,154 @@ impl Film {
                         continue;
                     }
                     let w = view.weight[k];
-                    let a = &mut acc
-                        [((sy - tile.y0) as usize * tw + (sx - tile.x0) as usize) * (c + 1)..]
-                        [..c + 1];
-                    for (s, v) in a.iter_mut().zip(vals) {
+                    let a = acc.cell(sx, sy);
+                    for (s, v) in a.iter_mut().zip(&view.values[k * c..(k + 1) * c]) {
                         *s += w * v;
                     }
                     a[c] += w;
                 }
-                Mode::Splat => {
-                    // pixels whose centre o + ½ satisfies |p − (o + ½)| < r
-                    let ox0 = ceil(px - 0.5 - r).max(tile.x0);
-                    let ox1 = floor(px - 0.5 + r).min(tile.x1 - 1);
-                    let oy0 = ceil(py - 0.5 - r).max(tile.y0);
-                    let oy1 = floor(py - 0.5 + r).min(tile.y1 - 1);
-                    if ox0 > ox1 || oy0 > oy1 {
-                        continue;
+            }
+            Mode::Splat if c == 1 && acc.taps < 8 => {
+                // one source pixel at a time (spp samples each)
+                for (k0, pos) in view.pos.chunks(view.spp).enumerate() {
+                    let pixel = k0;
+                    let sx = view.rect.x0 + (pixel % view.rect.width()) as i64;
+                    let sy = view.rect.y0 + (pixel / view.rect.width()) as i64;
+                    let vals = &view.values[k0 * view.spp..k0 * view.spp + pos.len()];
+                    self.splat_pixel(sx, sy, pos, vals, acc);
+                }
+            }
+            Mode::Splat => {
+                for (pos, vals) in view.pos.chunks(BATCH).zip(view.values.chunks(BATCH * c)) {
+                    self.splat(pos, vals, acc);
+                }
+            }
+        }
+    }
+
+    /// Splats up to [`BATCH`] samples: for each, the `taps` pixels per axis from the first
+    /// pixel centre past p − r (those beyond the radius get weight 0), filter weights for the
+    /// whole batch per tap (vectorized across samples), then the taps² accumulators in sample
+    /// order. Every pixel's sum has the terms, in the order, of a per-sample loop.
+    #[inline(always)]
+    fn splat(&self, pos: &[[f64; 2]], vals: &[f64], acc: &mut Accum) {
+        let n = pos.len();
+        let c = acc.c;
+        let r = self.filter.radius();
+        let t = acc.taps;
+        let mut o = [[0i64; BATCH]; 2];
+        let mut d = [[0f64; BATCH]; 2];
+        for (k, p) in pos.iter().enumerate() {
+            for axis in 0..2 {
+                let first = floor(p[axis] - 0.5 - r) + 1;
+                o[axis][k] = first;
+                d[axis][k] = p[axis] - first as f64 - 0.5;
+            }
+        }
+        let fw = &mut acc.fw;
+        for axis in 0..2 {
+            for i in 0..t {
+                let xs = &mut fw[axis][i][..n];
+                for (x, &dk) in xs.iter_mut().zip(&d[axis][..n]) {
+                    *x = dk - i as f64;
+                }
+                self.filter.evaluate_many(xs);
+            }
+        }
+        let bw = acc.width;
+        for k in 0..n {
+            let base = ((o[1][k] - acc.y0) as usize * bw + (o[0][k] - acc.x0) as usize) * (c + 1);
+            for j in 0..t {
+                let wy = fw[1][j][k];
+                let row = &mut acc.data[base + j * bw * (c + 1)..][..t * (c + 1)];
+                if c == 1 {
+                    let v = vals[k] * wy;
+                    for (i, a) in row.chunks_exact_mut(2).enumerate() {
+                        let wx = fw[0][i][k];
+                        a[0] += wx * v;
+                        a[1] += wx * wy;
                     }
-                    let nx = (ox1 - ox0 + 1) as usize;
-                    let ny = (oy1 - oy0 + 1) as usize;
-                    self.filter
-                        .evaluate_steps(px - ox0 as f64 - 0.5, &mut fx[..nx]);
-                    self.filter
-                        .evaluate_steps(py - oy0 as f64 - 0.5, &mut fy[..ny]);
-                    let fx = &fx[..nx];
-                    let fy = &fy[..ny];
-                    let x0 = (ox0 - tile.x0) as usize;
-                    for (j, &wy) in fy.iter().enumerate() {
-                        let row = ((oy0 - tile.y0) as usize + j) * tw + x0;
-                        let cells = &mut acc[row * (c + 1)..(row + nx) * (c + 1)];
-                        if c == 1 {
-                            let v = vals[0] * wy;
-                            for (a, &wx) in cells.chunks_exact_mut(2).zip(fx.iter()) {
-                                a[0] += wx * v;
-                                a[1] += wx * wy;
-                            }
-                        } else {
-                            for (a, &wx) in cells.chunks_exact_mut(c + 1).zip(fx.iter()) {
-                                let w = wx * wy;
-                                for (s, v) in a.iter_mut().zip(vals) {
-                                    *s += w * v;
-                                }
-                                a[c] += w;
-                            }
+                } else {
+                    for (i, a) in row.chunks_exact_mut(c + 1).enumerate() {
+                        let w = fw[0][i][k] * wy;
+                        for (s, v) in a.iter_mut().zip(&vals[k * c..(k + 1) * c]) {
+                            *s += w * v;
                         }
+                        a[c] += w;
                     }
                 }
             }
         }
     }
 
-    /// Pixel values Σ w·L / Σ w (0 where no weight arrived).
-    fn resolve(acc: &[f64], c: usize) -> Vec<f32> {
-        let mut out = Vec::with_capacity(acc.len() / (c + 1) * c);
-        for a in acc.chunks_exact(c + 1) {
-            let w = a[c];
-            for v in &a[..c] {
-                out.push(if w != 0.0 { (v / w) as f32 } else { 0.0 });
+    /// Splats the samples of source pixel (sx, sy), one channel, at most 7 taps per axis:
+    /// every sample of the pixel reaches pixels from b = ⌊s − ½ − r⌋ + 1 (s the pixel's corner)
+    /// to b + taps on each axis, so the weights of all 8 offsets b..b+8 are computed per sample
+    /// (zero beyond the radius; vectorized) and summed into an 8 × 8 block, which is added to
+    /// the tile once per source pixel. Sums are in sample order, then block by block.
+    #[inline(always)]
+    fn splat_pixel(&self, sx: i64, sy: i64, pos: &[[f64; 2]], vals: &[f64], acc: &mut Accum) {
+        let r = self.filter.radius();
+        let bx = floor(sx as f64 - 0.5 - r) + 1;
+        let by = floor(sy as f64 - 0.5 - r) + 1;
+        let mut bv = [[0f64; 8]; 8];
+        let mut bw = [[0f64; 8]; 8];
+        let w = acc.taps + 1;
+        for (p, &v) in pos.iter().zip(vals) {
+            let dx = p[0] - bx as f64 - 0.5;
+            let dy = p[1] - by as f64 - 0.5;
+            let mut wx: [f64; 8] = std::array::from_fn(|i| dx - i as f64);
+            let mut wy: [f64; 8] = std::array::from_fn(|j| dy - j as f64);
+            self.filter.evaluate_many(&mut wx);
+            self.filter.evaluate_many(&mut wy);
+            for j in 0..w {
+                let a = v * wy[j];
+                let b = wy[j];
+                for i in 0..8 {
+                    bv[j][i] += wx[i] * a;
+                    bw[j][i] += wx[i] * b;
+                }
+            }
+        }
+        for j in 0..w {
+            let base = ((by + j as i64 - acc.y0) as usize * acc.width + (bx - acc.x0) as usize) * 2;
+            let row = &mut acc.data[base..base + 2 * w];
+            for (i, a) in row.chunks_exact_mut(2).enumerate() {
+                a[0] += bv[j][i];
+                a[1] += bw[j][i];
+            }
+        }
+    }
+
+    /// The accumulators of `tile` with an apron wide enough for every tap of its samples.
+    fn accum(&self, tile: Rect, c: usize) -> Accum {
+        let taps = (2.0 * self.filter.radius()).floor() as usize + 1;
+        let pad = 2 * self.margin + 2;
+        let width = tile.width() + 2 * pad as usize;
+        let height = tile.height() + 2 * pad as usize;
+        Accum {
+            x0: tile.x0 - pad,
+            y0: tile.y0 - pad,
+            width,
+            c,
+            taps,
+            data: vec![0.0; width * height * (c + 1)],
+            fw: vec![vec![[0.0; BATCH]; taps]; 2],
+        }
+    }
+
+    /// The pixel values Σ w·L / Σ w of `tile` (0 where no weight arrived).
+    fn resolve(acc: &Accum, tile: Rect) -> Vec<f32> {
+        let c = acc.c;
+        let mut out = Vec::with_capacity(tile.pixels() * c);
+        for y in tile.y0..tile.y1 {
+            for x in tile.x0..tile.x1 {
+                let i = ((y - acc.y0) as usize * acc.width + (x - acc.x0) as usize) * (c + 1);
+                let a = &acc.data[i..i + c + 1];
+                let w = a[c];
+                for v in &a[..c] {
+                    out.push(if w != 0.0 { (v / w) as f32 } else { 0.0 });
+                }
             }
         }
         out
@@ -398,7 +506,7 @@ impl Film {
             .par_iter()
             .map(|&tile| {
                 let s = self.source(tile);
-                let mut acc = vec![0f64; tile.pixels() * (channels + 1)];
+                let mut acc = self.accum(tile, channels);
                 for sy in s.y0..s.y1 {
                     let first =
                         ((sy - src.y0) as usize * src.width() + (s.x0 - src.x0) as usize) * spp;
@@ -418,7 +526,7 @@ impl Film {
                     };
                     self.accumulate(tile, &view, &mut acc);
                 }
-                Self::resolve(&acc, channels)
+                Self::resolve(&acc, tile)
             })
             .collect();
         self.assemble(&tiles, parts, channels)
@@ -472,7 +580,7 @@ pub fn reference(
 fn render_tile_body(film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>) {
     let src = film.source(tile);
     let spp = film.spp as usize;
-    let mut acc = vec![0f64; tile.pixels() * 2];
+    let mut acc = film.accum(tile, 1);
     let mut pos = Vec::with_capacity(spp);
     let mut weight = Vec::with_capacity(spp);
     let mut values = Vec::with_capacity(spp);
@@ -499,21 +607,16 @@ fn render_tile_body(film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f
             film.accumulate(tile, &view, &mut acc);
         }
     }
-    *out = Film::resolve(&acc, 1);
+    *out = Film::resolve(&acc, tile);
 }
 
 crate::simd::dispatch!(render_tile, render_tile_body, (film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>), []);
 
-/// ⌊x⌋ and ⌈x⌉ for |x| < 2^52 without a libm call.
+/// ⌊x⌋ for |x| < 2^52 without a libm call.
 #[inline]
 fn floor(x: f64) -> i64 {
     let t = x as i64;
     t - i64::from(x < t as f64)
-}
-#[inline]
-fn ceil(x: f64) -> i64 {
-    let t = x as i64;
-    t + i64::from(x > t as f64)
 }
 
 #[cfg(test)]

@@ -412,31 +412,36 @@ impl Filter {
         }
     }
 
-    /// `out[i] = f₁(x0 − i)`: a run of taps one pixel apart (the film's splat loop), with the
-    /// shape dispatched once.
+    /// `xs[k] ← f₁(xs[k])` in place, the shape dispatched once and the common shapes
+    /// branch-free (the loop vectorizes).
     #[inline(always)]
-    pub fn evaluate_steps(&self, x0: f64, out: &mut [f64]) {
+    pub fn evaluate_many(&self, xs: &mut [f64]) {
         let r = self.radius;
         match self.shape {
             Shape::Mitchell { near, far } => {
                 let s = 2.0 / r;
-                for (i, o) in out.iter_mut().enumerate() {
-                    // both pieces, then selects: no unpredictable branch per tap
-                    let t = (x0 - i as f64).abs() * s;
-                    let a = poly(&near, t);
-                    let b = poly(&far, t);
-                    let v = if t < 1.0 { a } else { b };
-                    *o = if t < 2.0 { v } else { 0.0 };
+                let [n0, n1, n2, n3] = near;
+                let [f0, f1, f2, f3] = far;
+                for x in xs.iter_mut() {
+                    // Both pieces, then bit-mask selects: the same values as the branches of
+                    // `evaluate_1d`, but LLVM vectorizes masks where it keeps selects scalar.
+                    let t = f64::from_bits(x.to_bits() & !(1u64 << 63)) * s;
+                    let a = ((n0 * t + n1) * t + n2) * t + n3;
+                    let b = ((f0 * t + f1) * t + f2) * t + f3;
+                    let near_mask = 0u64.wrapping_sub(u64::from(t < 1.0));
+                    let inside = 0u64.wrapping_sub(u64::from(t < 2.0));
+                    let v = (a.to_bits() & near_mask) | (b.to_bits() & !near_mask);
+                    *x = f64::from_bits(v & inside);
                 }
             }
             Shape::Triangle => {
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o = (r - (x0 - i as f64).abs()).max(0.0);
+                for x in xs.iter_mut() {
+                    *x = (r - x.abs()).max(0.0);
                 }
             }
             _ => {
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o = self.evaluate_1d(x0 - i as f64);
+                for x in xs.iter_mut() {
+                    *x = self.evaluate_1d(*x);
                 }
             }
         }

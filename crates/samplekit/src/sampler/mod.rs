@@ -60,6 +60,18 @@ pub trait Pattern: Send + Sync {
     fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
         self.sample_2d(s, dim)[0]
     }
+    /// The film positions of samples 0..spp of `pixel`, appended to `out`: the same values as
+    /// [`Pattern::pixel_2d`] one sample at a time (samplers may share per-pixel work).
+    fn pixel_2d_all(&self, pixel: [u32; 2], out: &mut Vec<[f32; 2]>) {
+        for i in 0..self.spp() {
+            let s = Sample {
+                pixel,
+                index: i,
+                key: self.key(pixel, i),
+            };
+            out.push(self.pixel_2d(&s));
+        }
+    }
 }
 
 /// The [`Sample`] of (pixel, index) for `pattern`.

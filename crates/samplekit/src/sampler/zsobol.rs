@@ -60,11 +60,25 @@ impl ZSobol {
     /// The permuted sequence index of a Morton index for dimension `dim`.
     #[inline]
     fn sequence_index(&self, morton: u64, dim: u32) -> u64 {
+        let split = self.split();
+        self.digits(morton, dim, split, self.base4_digits) | self.low_digits(morton, dim, split)
+    }
+
+    /// The first base-4 digit position (from the bottom) that lies wholly above the sample
+    /// index bits: digits from here up depend on the pixel alone.
+    #[inline]
+    fn split(&self) -> u32 {
+        (self.log2_spp + (self.log2_spp & 1)) / 2
+    }
+
+    /// The permuted base-4 digits t in lo..hi of `morton` (t counted as in the module docs).
+    #[inline]
+    fn digits(&self, morton: u64, dim: u32, lo: u32, hi: u32) -> u64 {
         let odd = self.log2_spp & 1;
         let perms = permutations();
         let salt = dim_hash(self.seed_key, dim);
         let mut out = 0u64;
-        for t in (odd..self.base4_digits).rev() {
+        for t in (lo.max(odd)..hi).rev() {
             let shift = 2 * t - odd;
             let digit = (morton >> shift) & 3;
             let higher = morton >> (shift + 2);
@@ -73,7 +87,15 @@ impl ZSobol {
             let p = (((x >> 32) * 24) >> 32) as usize;
             out |= (perms[p][digit as usize] as u64) << shift;
         }
-        if odd == 1 {
+        out
+    }
+
+    /// The digits below `split`, and the binary digit when log₂ spp is odd.
+    #[inline]
+    fn low_digits(&self, morton: u64, dim: u32, split: u32) -> u64 {
+        let mut out = self.digits(morton, dim, 0, split);
+        if self.log2_spp & 1 == 1 {
+            let salt = dim_hash(self.seed_key, dim);
             let x = ((morton >> 1) ^ salt).wrapping_mul(0xd1b5_4a32_d192_ed03);
             out |= (morton & 1) ^ (x >> 63);
         }
@@ -96,5 +118,16 @@ impl Pattern for ZSobol {
     }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         self.pair(s, dim)
+    }
+    fn pixel_2d_all(&self, pixel: [u32; 2], out: &mut Vec<[f32; 2]>) {
+        // the digits above the sample index are the pixel's: permute them once
+        let split = self.split();
+        let base = morton2(pixel[0], pixel[1]) << self.log2_spp;
+        let high = self.digits(base, 0, split, self.base4_digits);
+        let k = dim_hash(self.seed_key ^ 0x7a30, 0);
+        for i in 0..self.spp as u64 {
+            let j = high | self.low_digits(base | i, 0, split);
+            out.push(owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32));
+        }
     }
 }
