@@ -1,6 +1,6 @@
 """samplekit against scipy.stats.qmc, side by side in one run; prints times and ratios.
 
-Run: .venv/bin/python benches/vs_scipy.py [--quick] [--section all|generators|metrics|samplers]
+Run: .venv/bin/python benches/vs_scipy.py [--quick] [--section all|generators|metrics|samplers|reconstruction]
 Each case is timed as the best of several repetitions (after one warm-up call).
 """
 
@@ -27,7 +27,8 @@ def best(f, reps):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="skip the slow scipy PoissonDisk runs")
-    ap.add_argument("--section", choices=["all", "generators", "metrics", "samplers"], default="all")
+    ap.add_argument("--section", choices=["all", "generators", "metrics", "samplers", "reconstruction"],
+                    default="all")
     args = ap.parse_args()
     N = 2**20
     rows = []
@@ -99,6 +100,31 @@ def main():
             rows.append((f"render_samples {name} 1024^2 x 16 spp x 4 dims: {2**26 / a / 1e6:.0f} M values/s",
                          a, float("nan"), ">= 100 M values/s"))
             print(f"render_samples {name:<14} {2**26 / a / 1e6:6.0f} M values/s", flush=True)
+    if args.section in ("all", "reconstruction"):
+        # Pillow is a test-only peer: installed by scripts/test.sh
+        import numpy as np
+        from PIL import Image
+        rng = np.random.default_rng(0)
+        # a 4K RGB image with smooth structure and noise (content does not change the cost)
+        y, x = np.mgrid[0:2160, 0:3840]
+        base = 0.5 + 0.25 * np.sin(x / 97.0)[..., None] * np.cos(y / 53.0)[..., None]
+        img = np.clip(base + 0.1 * rng.random((2160, 3840, 3)), 0, 1)
+        img8 = (img * 255).astype(np.uint8)
+        pil = Image.fromarray(img8)
+        case("resample RGB 3840x2160 -> 1920x1080 lanczos-3 (srgb) vs Pillow",
+             lambda: samplekit.resample(img8, (1920, 1080), space="srgb", edge="renormalize"),
+             lambda: pil.resize((1920, 1080), Image.LANCZOS), reps=5, target=">= 1x")
+        case("resample RGB 3840x2160 -> 1920x1080 lanczos-3 (linear light) vs Pillow",
+             lambda: samplekit.resample(img8, (1920, 1080)),
+             lambda: pil.resize((1920, 1080), Image.LANCZOS), reps=5)
+        # render throughput: 1024x1024 zone plate, 64 spp, Mitchell, splat (no peer in Python)
+        for name in ("independent", "pmj02bn", "sobol", "zsobol", "stratified", "halton"):
+            n = samplekit._samplekit.Film(1024, 1024, 64, name, {}, 0, samplekit.Filter("mitchell")._f, "splat",
+                                          samplekit.DEFAULT_MEMORY_LIMIT).sample_count
+            a = best(lambda: samplekit.render("zoneplate", size=(1024, 1024), spp=64, sampler=name), 2)
+            rows.append((f"render zoneplate 1024^2 x 64 spp mitchell splat, {name}: {n / a / 1e6:.1f} M samples/s",
+                         a, float("nan"), ">= 20 M samples/s"))
+            print(f"render {name:<12} {n / a / 1e6:6.1f} M samples/s", flush=True)
     print()
     print("| case | samplekit (ms) | other (ms) | ratio | target |")
     print("|---|---:|---:|---:|---|")
