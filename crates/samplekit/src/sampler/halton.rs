@@ -175,4 +175,16 @@ impl Pattern for Halton {
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         [self.dim(s, dim), self.dim(s, dim + 1)]
     }
+    fn pixel_2d_all(&self, pixel: [u32; 2], out: &mut Vec<[f32; 2]>) {
+        // h_i = h₀ + i·2^j·3^k, so h_i ≫ j = (h₀ ≫ j) + i·3^k and h_i div 3^k = (h₀ div 3^k)
+        // + i·2^j exactly: the CRT and the divisions once per pixel
+        let h0 = self.global_index(pixel, 0);
+        let (x0, y0) = (h0 >> self.exp[0], h0 / self.scale[1]);
+        for i in 0..self.spp as u64 {
+            out.push([
+                f64_to_f32(radical_inverse(2, x0 + i * self.scale[1])),
+                f64_to_f32(self.base3.eval(y0 + i * self.scale[0])),
+            ]);
+        }
+    }
 }
