@@ -11,7 +11,7 @@ import numpy as np
 
 from . import _samplekit
 
-__all__ = ["Filter", "render", "reference", "compare", "resample", "filters", "scenes"]
+__all__ = ["Filter", "render", "reference", "compare", "resample", "filters", "scenes", "theory"]
 
 
 class Filter:
@@ -207,3 +207,24 @@ def filters() -> list[dict]:
 def scenes() -> list[dict]:
     """Every test scene: name, summary, options."""
     return _samplekit.scenes()
+
+
+def theory(signal: str = "sine", frequency: float = 40.0, rate: int = 64, *, filter: Any = "sinc",
+           jitter: bool = False, seed: Any = 0) -> dict:
+    """The sampling-theory lab: a periodic signal on [0, 1) s (``sine``, ``chirp`` up to
+    ``frequency`` Hz, ``square``) sampled at ``rate`` Hz (``jitter``: each sample uniform in
+    its interval), reconstructed with ``filter`` (``sinc`` on regular samples: the ideal
+    periodic sinc). Returns the numbers (``dominant_frequency`` of the reconstruction,
+    ``expected_alias`` = |f - R round(f/R)|, ``rmse``, ``rmse_bandlimited``,
+    ``alias_power_fraction``) and the curves (``t``, ``original``, ``reconstructed``,
+    ``bandlimited``, ``sample_t``, ``sample_v``, ``spectrum_freq``, ``spectrum``: |S(nu)| of
+    the samples on [-2R, 2R], showing the replicas at multiples of R)."""
+    from . import _count, _seed
+    if not isinstance(signal, str):
+        raise TypeError(f"signal must be a str, got {type(signal).__name__}")
+    if isinstance(frequency, bool) or not isinstance(frequency, (int, float, np.integer, np.floating)):
+        raise TypeError(f"frequency must be a number, got {type(frequency).__name__}")
+    rate = _count("rate", rate)
+    if not 2 <= rate <= 65536:
+        raise ValueError(f"rate = {rate} is out of range: 2..=65536 samples per second")
+    return _samplekit.theory(signal, float(frequency), rate, _filter(filter)._f, bool(jitter), _seed(seed))

@@ -271,3 +271,41 @@ def test_cli_errors_leave_no_file(cli, tmp_path):
         r = subprocess.run([cli, "render", "--size", "8x8", "--filter-opt", "b=2", "-o", str(tmp_path / "w.png")],
                            capture_output=True, text=True)
     assert r.returncode == 0 and "warning" in r.stderr
+
+
+@pytest.mark.parametrize("f,rate", [(40, 64), (10, 64), (50, 64), (70, 64), (100, 64), (7, 10), (13, 16), (90, 128)])
+def test_theory_aliases_where_theory_puts_them(f, rate):
+    r = sk.theory("sine", f, rate, filter="sinc")
+    alias = abs(f - rate * round(f / rate))
+    assert r["expected_alias"] == alias and r["dominant_frequency"] == alias
+    assert r["aliased"] == (f > rate / 2)
+    if f < rate / 2:
+        assert r["rmse"] < 1e-9  # the ideal filter gives the signal back
+    else:
+        assert r["rmse_bandlimited"] == pytest.approx(np.sqrt(0.5))  # only the alias remains
+
+
+def test_theory_jitter_spreads_the_alias():
+    regular = sk.theory("sine", 40, 64, filter="lanczos")
+    jittered = sk.theory("sine", 40, 64, filter="lanczos", jitter=True, seed=3)
+    assert regular["alias_power_fraction"] > 0.9 > 0.5 > jittered["alias_power_fraction"]
+    assert sk.theory("square", 5, 64, filter="tent")["dominant_frequency"] == 5
+    with pytest.raises(ValueError, match="unknown signal"):
+        sk.theory("triangle-wave")
+    with pytest.raises(ValueError, match="rate = 1"):
+        sk.theory(rate=1)
+    with pytest.raises(ValueError, match="frequency = -1"):
+        sk.theory(frequency=-1)
+
+
+def test_cli_theory_json_matches_python(cli, tmp_path):
+    import json
+    r = subprocess.run([cli, "theory", "--json"], capture_output=True, text=True, check=True)
+    j = json.loads(r.stdout)
+    assert j["dominant_frequency"] == 24.0 and j["frequency"] == 40.0 and j["rate"] == 64
+    py = sk.theory()
+    assert j["rmse"] == py["rmse"] and j["rmse_bandlimited"] == py["rmse_bandlimited"]
+    png = tmp_path / "lab.png"
+    subprocess.run([cli, "theory", "--frequency", "10", "--filter", "mitchell", "--jitter", "--plot", str(png)],
+                   check=True, capture_output=True)
+    assert Image.open(png).size[0] > 100 and (tmp_path / "lab-spectrum.png").exists()

@@ -10,6 +10,7 @@ mod output;
 mod plot;
 mod render;
 mod samples;
+mod theory;
 
 use clap::{Args, Parser, Subcommand};
 use samplekit::points::{self, Extensibility, GenerateRequest};
@@ -56,6 +57,8 @@ enum Command {
     Filters,
     /// List every test scene with its options
     Scenes,
+    /// The sampling-theory lab: a signal through a shah comb, its spectrum, aliasing, reconstruction
+    Theory(theory::TheoryArgs),
 }
 
 #[derive(Args)]
@@ -170,6 +173,7 @@ fn main() -> ExitCode {
         }
         Command::Bluenoise(a) => samples::bluenoise(a),
         Command::Render(a) => render::render(a),
+        Command::Theory(a) => theory::theory(a),
         Command::Resample(a) => render::resample(a),
         Command::Filters => {
             let mut text = String::new();

@@ -410,7 +410,55 @@ fn listing<'py>(
         .collect()
 }
 
+/// theory(signal, frequency, rate, filter, jitter, seed) -> dict of numbers and arrays
+#[pyfunction]
+fn theory<'py>(
+    py: Python<'py>,
+    signal: &str,
+    frequency: f64,
+    rate: u32,
+    filter: &PyFilter,
+    jitter: bool,
+    seed: u64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let lab = samplekit::theory::Lab {
+        signal: samplekit::theory::Signal::parse(signal).map_err(to_py_err)?,
+        frequency,
+        rate,
+        filter: filter.inner.clone(),
+        jitter,
+        seed,
+    };
+    let r = py
+        .allow_threads(|| samplekit::theory::run(&lab))
+        .map_err(to_py_err)?;
+    let d = PyDict::new(py);
+    d.set_item("signal", signal)?;
+    d.set_item("frequency", frequency)?;
+    d.set_item("rate", rate)?;
+    d.set_item("nyquist", rate as f64 / 2.0)?;
+    d.set_item("aliased", frequency > rate as f64 / 2.0)?;
+    d.set_item("filter", filter.inner.name())?;
+    d.set_item("jitter", jitter)?;
+    d.set_item("expected_alias", r.expected_alias)?;
+    d.set_item("dominant_frequency", r.dominant_frequency)?;
+    d.set_item("rmse", r.rmse)?;
+    d.set_item("rmse_bandlimited", r.rmse_bandlimited)?;
+    d.set_item("alias_power_fraction", r.alias_power_fraction)?;
+    d.set_item("sample_t", r.sample_t.into_pyarray(py))?;
+    d.set_item("sample_v", r.sample_v.into_pyarray(py))?;
+    d.set_item("t", r.dense_t.into_pyarray(py))?;
+    d.set_item("original", r.original.into_pyarray(py))?;
+    d.set_item("bandlimited", r.bandlimited.into_pyarray(py))?;
+    d.set_item("reconstructed", r.reconstructed.into_pyarray(py))?;
+    d.set_item("spectrum_freq", r.spectrum_freq.into_pyarray(py))?;
+    d.set_item("spectrum", r.spectrum.into_pyarray(py))?;
+    d.set_item("reconstruction_spectrum", r.recon_spectrum.into_pyarray(py))?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(theory, m)?)?;
     m.add_class::<PyFilter>()?;
     m.add_class::<PyFilm>()?;
     m.add_function(wrap_pyfunction!(reference, m)?)?;

@@ -30,6 +30,7 @@ pub mod points;
 pub mod sampler;
 pub mod scene;
 mod simd;
+pub mod theory;
 
 pub use error::{Error, Result};
 pub use options::{OptionKind, OptionSpec, Options, Value};

@@ -125,8 +125,9 @@ pub fn filters() -> &'static [FilterInfo] {
     FILTERS
 }
 
-/// The filter called `name`.
+/// The filter called `name` (`tent` is another name of `triangle`).
 pub fn filter_info(name: &str) -> Result<&'static FilterInfo> {
+    let name = if name == "tent" { "triangle" } else { name };
     FILTERS.iter().find(|f| f.name == name).ok_or_else(|| {
         let names: Vec<&str> = FILTERS.iter().map(|f| f.name).collect();
         Error::unknown("filter", name, &names)
