@@ -1,6 +1,5 @@
 #!/usr/bin/env bash
-# The main job: for now, generate 1024 Owen-scrambled Sobol' points and plot them.
+# The main job: `samplekit demo` on built-in defaults, writing ./samplekit-report/index.html.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo run --release --quiet -- generate sobol -n 1024 -d 2 --plot sobol.png -o sobol.csv
-echo "wrote sobol.csv and sobol.png"
+cargo run --release --quiet -- demo "$@"

@@ -3,6 +3,7 @@
 //! Errors print one line on stderr and exit with status 2.
 
 mod analyze;
+mod demo;
 mod imageio;
 mod input;
 mod json;
@@ -35,6 +36,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The main job: an HTML report of patterns, metrics, samplers, filters and sampling theory
+    Demo(demo::DemoArgs),
     /// Generate a point set: CSV to stdout, or .csv/.npy/.txt by the extension of -o
     Generate(GenerateArgs),
     /// List every pattern with its options, defaults and ranges
@@ -138,6 +141,7 @@ fn main() -> ExitCode {
         }
     }
     let result = match cli.command {
+        Command::Demo(a) => demo::demo(a),
         Command::Generate(a) => generate(a),
         Command::Patterns => {
             say(&list_patterns());

@@ -5,7 +5,7 @@ use crate::plot::{self, Series};
 use clap::Args;
 use samplekit::filter::{self, Filter};
 use samplekit::theory::{self, Lab, Signal};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct TheoryArgs {
@@ -45,21 +45,16 @@ pub fn theory(a: TheoryArgs) -> Result<(), String> {
         &a.filter_opts,
     )?;
     let filter = Filter::new(info.name, &options).map_err(|e| e.to_string())?;
-    let spectrum_path = match &a.plot {
-        Some(p) => {
-            if p.extension()
-                .and_then(|e| e.to_str())
-                .map(|e| e.to_ascii_lowercase())
-                .as_deref()
-                != Some("png")
-            {
-                return Err(format!("--plot {} must end in .png", p.display()));
-            }
-            let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or("theory");
-            Some(p.with_file_name(format!("{stem}-spectrum.png")))
+    if let Some(p) = &a.plot {
+        if p.extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref()
+            != Some("png")
+        {
+            return Err(format!("--plot {} must end in .png", p.display()));
         }
-        None => None,
-    };
+    }
     let lab = Lab {
         signal,
         frequency: a.frequency,
@@ -70,68 +65,8 @@ pub fn theory(a: TheoryArgs) -> Result<(), String> {
     };
     let r = theory::run(&lab).map_err(|e| e.to_string())?;
     let nyquist = a.rate as f64 / 2.0;
-    if let (Some(p), Some(sp)) = (&a.plot, &spectrum_path) {
-        // four periods of the signal (at least four samples), or the whole second
-        let window = (4.0 / a.frequency).max(4.0 / a.rate as f64).min(1.0);
-        let within = |t: &[f64], v: &[f64]| -> Vec<(f64, f64)> {
-            t.iter()
-                .zip(v)
-                .filter(|(t, _)| **t <= window)
-                .map(|(t, v)| (*t, *v))
-                .collect()
-        };
-        let series = vec![
-            Series {
-                name: "signal".into(),
-                points: within(&r.dense_t, &r.original),
-            },
-            Series {
-                name: format!("reconstruction ({})", lab.filter.name()),
-                points: within(&r.dense_t, &r.reconstructed),
-            },
-            Series {
-                name: "samples".into(),
-                points: within(&r.sample_t, &r.sample_v),
-            },
-        ];
-        let title = format!(
-            "{} {} Hz sampled at {} Hz{}: reconstructs to {} Hz",
-            a.signal,
-            a.frequency,
-            a.rate,
-            if a.jitter { " (jittered)" } else { "" },
-            r.dominant_frequency
-        );
-        plot::lines(p, &title, "t (s)", "value", &series, false)?;
-        let recon: Vec<(f64, f64)> = r
-            .recon_spectrum
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (i as f64, *v))
-            .collect();
-        let spec = vec![
-            Series {
-                name: "|S(nu)| of the samples (replicas every R)".into(),
-                points: r
-                    .spectrum_freq
-                    .iter()
-                    .copied()
-                    .zip(r.spectrum.iter().copied())
-                    .collect(),
-            },
-            Series {
-                name: "amplitude spectrum of the reconstruction".into(),
-                points: recon,
-            },
-        ];
-        plot::lines(
-            sp,
-            &format!("spectra (Nyquist {nyquist} Hz)"),
-            "frequency (Hz)",
-            "amplitude",
-            &spec,
-            false,
-        )?;
+    if let Some(p) = &a.plot {
+        plot_lab(p, &a.signal, &lab, &r)?;
     }
     if a.json {
         let out = Json::obj(vec![
@@ -164,4 +99,75 @@ pub fn theory(a: TheoryArgs) -> Result<(), String> {
         ));
     }
     Ok(())
+}
+
+/// The lab's two figures: the signal, samples and reconstruction over a few periods at `path`,
+/// the spectra at `path` with `-spectrum` before the extension.
+pub fn plot_lab(path: &Path, signal: &str, lab: &Lab, r: &theory::LabResult) -> Result<(), String> {
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("theory");
+    let spectrum_path = path.with_file_name(format!("{stem}-spectrum.png"));
+    let nyquist = lab.rate as f64 / 2.0;
+    // four periods of the signal (at least four samples), or the whole second
+    let window = (4.0 / lab.frequency).max(4.0 / lab.rate as f64).min(1.0);
+    let within = |t: &[f64], v: &[f64]| -> Vec<(f64, f64)> {
+        t.iter()
+            .zip(v)
+            .filter(|(t, _)| **t <= window)
+            .map(|(t, v)| (*t, *v))
+            .collect()
+    };
+    let series = vec![
+        Series {
+            name: "signal".into(),
+            points: within(&r.dense_t, &r.original),
+        },
+        Series {
+            name: format!("reconstruction ({})", lab.filter.name()),
+            points: within(&r.dense_t, &r.reconstructed),
+        },
+        Series {
+            name: "samples".into(),
+            points: within(&r.sample_t, &r.sample_v),
+        },
+    ];
+    let title = format!(
+        "{signal} {} Hz sampled at {} Hz{}: reconstructs to {} Hz",
+        lab.frequency,
+        lab.rate,
+        if lab.jitter { " (jittered)" } else { "" },
+        r.dominant_frequency
+    );
+    plot::lines(path, &title, "t (s)", "value", &series, false)?;
+    let recon: Vec<(f64, f64)> = r
+        .recon_spectrum
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (i as f64, *v))
+        .collect();
+    let spec = vec![
+        Series {
+            name: "|S(nu)| of the samples (replicas every R)".into(),
+            points: r
+                .spectrum_freq
+                .iter()
+                .copied()
+                .zip(r.spectrum.iter().copied())
+                .collect(),
+        },
+        Series {
+            name: "amplitude spectrum of the reconstruction".into(),
+            points: recon,
+        },
+    ];
+    plot::lines(
+        &spectrum_path,
+        &format!("spectra (Nyquist {nyquist} Hz)"),
+        "frequency (Hz)",
+        "amplitude",
+        &spec,
+        false,
+    )
 }
