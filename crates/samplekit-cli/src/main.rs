@@ -180,23 +180,17 @@ fn main() -> ExitCode {
         Command::Theory(a) => theory::theory(a),
         Command::Resample(a) => render::resample(a),
         Command::Filters => {
-            let mut text = String::new();
-            for f in samplekit::filter::filters() {
-                text += &format!("{}\n    {}\n", f.name, f.summary);
-                text += &list_options("--filter-opt", f.options);
-                text.push('\n');
-            }
-            say(&text);
+            let items = samplekit::filter::filters()
+                .iter()
+                .map(|f| (f.name, f.summary, f.options));
+            say(&listing("--filter-opt", items));
             Ok(())
         }
         Command::Scenes => {
-            let mut text = String::new();
-            for f in samplekit::scene::scenes() {
-                text += &format!("{}\n    {}\n", f.name, f.summary);
-                text += &list_options("--scene-opt", f.options);
-                text.push('\n');
-            }
-            say(&text);
+            let items = samplekit::scene::scenes()
+                .iter()
+                .map(|f| (f.name, f.summary, f.options));
+            say(&listing("--scene-opt", items));
             Ok(())
         }
     };
@@ -277,6 +271,20 @@ fn list_patterns() -> String {
         s.push('\n');
     }
     s
+}
+
+/// Name, summary and one line per option of each item.
+fn listing<'a>(
+    flag: &str,
+    items: impl Iterator<Item = (&'a str, &'a str, &'a [samplekit::OptionSpec])>,
+) -> String {
+    let mut text = String::new();
+    for (name, summary, options) in items {
+        text += &format!("{name}\n    {summary}\n");
+        text += &list_options(flag, options);
+        text.push('\n');
+    }
+    text
 }
 
 /// One line per option: flag, type, default, range, help.

@@ -288,53 +288,20 @@ fn resample<'py>(
         }
     };
     let f = &filter.inner;
+    let args = (width, height, f, edge, space, alpha, memory_limit);
     if let Ok(a) = img.downcast::<numpy::PyArray3<u8>>() {
-        let a = a.readonly();
-        let (h, w, c) = dims3(a.shape())?;
-        let codes = a.as_slice()?;
-        let out = py
-            .allow_threads(|| {
-                image::resample::resample_codes(
-                    codes,
-                    Depth::Eight,
-                    [w, h, c],
-                    [width, height],
-                    f,
-                    edge,
-                    space,
-                    alpha,
-                    memory_limit,
-                )
-            })
-            .map_err(to_py_err)?;
+        let out = resample_array(py, a, Depth::Eight, args)?;
         let bytes: Vec<u8> = out.into_iter().map(|v| v as u8).collect();
         return Ok(bytes
             .into_pyarray(py)
-            .reshape([height as usize, width as usize, c as usize])?
+            .reshape([height as usize, width as usize, out_c(a)])?
             .into_any());
     }
     if let Ok(a) = img.downcast::<numpy::PyArray3<u16>>() {
-        let a = a.readonly();
-        let (h, w, c) = dims3(a.shape())?;
-        let codes = a.as_slice()?;
-        let out = py
-            .allow_threads(|| {
-                image::resample::resample_codes(
-                    codes,
-                    Depth::Sixteen,
-                    [w, h, c],
-                    [width, height],
-                    f,
-                    edge,
-                    space,
-                    alpha,
-                    memory_limit,
-                )
-            })
-            .map_err(to_py_err)?;
+        let out = resample_array(py, a, Depth::Sixteen, args)?;
         return Ok(out
             .into_pyarray(py)
-            .reshape([height as usize, width as usize, c as usize])?
+            .reshape([height as usize, width as usize, out_c(a)])?
             .into_any());
     }
     if let Ok(a) = img.downcast::<numpy::PyArray3<f32>>() {
@@ -356,6 +323,38 @@ fn resample<'py>(
     Err(pyo3::exceptions::PyTypeError::new_err(
         "img must be a C-contiguous (h, w, c) array of uint8, uint16 or float32",
     ))
+}
+
+type ResampleArgs<'a> = (u32, u32, &'a Filter, Edge, Space, bool, u64);
+
+fn out_c<T: numpy::Element>(a: &Bound<'_, numpy::PyArray3<T>>) -> usize {
+    a.shape()[2]
+}
+
+/// Resampling of an array of integer codes, the GIL released.
+fn resample_array<T: numpy::Element + Copy + Into<u32> + Sync>(
+    py: Python<'_>,
+    a: &Bound<'_, numpy::PyArray3<T>>,
+    depth: Depth,
+    (width, height, f, edge, space, alpha, memory_limit): ResampleArgs<'_>,
+) -> PyResult<Vec<u16>> {
+    let a = a.readonly();
+    let (h, w, c) = dims3(a.shape())?;
+    let codes = a.as_slice()?;
+    py.allow_threads(|| {
+        image::resample::resample_codes(
+            codes,
+            depth,
+            [w, h, c],
+            [width, height],
+            f,
+            edge,
+            space,
+            alpha,
+            memory_limit,
+        )
+    })
+    .map_err(to_py_err)
 }
 
 fn dims3(shape: &[usize]) -> PyResult<(u32, u32, u32)> {

@@ -229,3 +229,17 @@ fn coerce(spec: &OptionSpec, value: Value) -> Result<Value> {
         (_, v) => return Err(wrong(&v)),
     })
 }
+
+/// An [`OptionSpec`] literal: `opt!(name, kind, default, range, help)`.
+macro_rules! opt {
+    ($name:expr, $kind:expr, $default:expr, $range:expr, $help:expr) => {
+        $crate::options::OptionSpec {
+            name: $name,
+            kind: $kind,
+            default: $default,
+            range: $range,
+            help: $help,
+        }
+    };
+}
+pub(crate) use opt;

@@ -109,17 +109,7 @@ impl PointSet {
 const SCRAMBLE_SOBOL: &[&str] = &["none", "shift", "lms", "owen", "owen-exact"];
 const SCRAMBLE_HALTON: &[&str] = &["none", "permute", "owen"];
 
-macro_rules! opt {
-    ($name:expr, $kind:expr, $default:expr, $range:expr, $help:expr) => {
-        OptionSpec {
-            name: $name,
-            kind: $kind,
-            default: $default,
-            range: $range,
-            help: $help,
-        }
-    };
-}
+use crate::options::opt;
 
 static PATTERNS: &[PatternInfo] = &[
     PatternInfo {

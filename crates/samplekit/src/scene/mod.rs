@@ -27,17 +27,7 @@ pub struct SceneInfo {
     pub options: &'static [OptionSpec],
 }
 
-macro_rules! opt {
-    ($name:expr, $kind:expr, $default:expr, $range:expr, $help:expr) => {
-        OptionSpec {
-            name: $name,
-            kind: $kind,
-            default: $default,
-            range: $range,
-            help: $help,
-        }
-    };
-}
+use crate::options::opt;
 
 static SCENES: &[SceneInfo] = &[
     SceneInfo {
