@@ -41,9 +41,27 @@ struct Page {
     times: Vec<(String, f64)>,
 }
 
-fn step(name: &str) -> Instant {
-    eprintln!("samplekit demo: {name} ...");
-    Instant::now()
+/// A section's start: its time and a progress bar of `total` steps (on a terminal, or with
+/// SAMPLEKIT_PROGRESS=always), else one line on stderr.
+fn step(name: &str, total: u64) -> (Instant, Option<indicatif::ProgressBar>) {
+    let pb = crate::render::progress_bar(total);
+    match &pb {
+        Some(pb) => pb.set_message(name.to_string()),
+        None => eprintln!("samplekit demo: {name} ..."),
+    }
+    (Instant::now(), pb)
+}
+
+fn tick(pb: &Option<indicatif::ProgressBar>) {
+    if let Some(pb) = pb {
+        pb.inc(1);
+    }
+}
+
+fn done(pb: Option<indicatif::ProgressBar>) {
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
 }
 
 pub fn demo(a: DemoArgs) -> Result<(), String> {
@@ -91,7 +109,7 @@ pub fn demo(a: DemoArgs) -> Result<(), String> {
 }
 
 fn gallery(dir: &Path, page: &mut Page) -> Result<(), String> {
-    let t = step("pattern gallery");
+    let (t, pb) = step("pattern gallery", points::patterns().len() as u64);
     let n = 1024usize;
     let mut rows = String::new();
     let mut figs = String::new();
@@ -173,6 +191,7 @@ fn gallery(dir: &Path, page: &mut Page) -> Result<(), String> {
             f("periodogram"),
             f("radial")
         );
+        tick(&pb);
         entries.push(Json::obj(vec![
             ("pattern", Json::Str(info.name.into())),
             ("n", Json::Int(set.n as i128)),
@@ -186,6 +205,7 @@ fn gallery(dir: &Path, page: &mut Page) -> Result<(), String> {
     page.html += &format!(
         "<h2 id=\"gallery\">Patterns</h2><p>Every pattern of <code>samplekit patterns</code> with n = {n} points in 2D (seed 0): the star discrepancy D* (exact), the L2-star and centered L2 discrepancies, and the toroidal minimum distance normalised by the densest packing.</p><table><tr><th>pattern</th><th>n</th><th>D*</th><th>L2-star</th><th>CD</th><th>δ/δ<sub>max</sub></th></tr>{rows}</table>{figs}"
     );
+    done(pb);
     page.json.push(("gallery".into(), Json::Arr(entries)));
     page.times
         .push(("patterns".into(), t.elapsed().as_secs_f64()));
@@ -193,7 +213,7 @@ fn gallery(dir: &Path, page: &mut Page) -> Result<(), String> {
 }
 
 fn convergence(dir: &Path, page: &mut Page) -> Result<(), String> {
-    let t = step("convergence");
+    let (t, pb) = step("convergence", 2 * points::patterns().len() as u64);
     let mut html = String::from("<h2 id=\"convergence\">Integration error</h2><p>RMSE of the integral of a smooth (Gaussian) and a discontinuous (disk) integrand in 2D over 16 randomisations, n = 2^4 … 2^12; fitted log-log slopes in the legends (independent random: −½).</p><div class=\"row\">");
     let mut out = Vec::new();
     for integrand in ["gauss", "disk"] {
@@ -205,6 +225,7 @@ fn convergence(dir: &Path, page: &mut Page) -> Result<(), String> {
                 continue; // a maximal set has its own n: not a sequence of sizes
             }
             let req = GenerateRequest::new(info.name, 1, 2);
+            tick(&pb);
             let Ok(r) = conv::convergence(&req, &f, (4, 12), 16, 0, &NEVER) else {
                 continue;
             };
@@ -233,6 +254,7 @@ fn convergence(dir: &Path, page: &mut Page) -> Result<(), String> {
     }
     html += "</div>";
     page.html += &html;
+    done(pb);
     page.json
         .push(("convergence_slopes".into(), Json::Obj(out)));
     page.times
@@ -246,7 +268,7 @@ fn write_gray(path: &Path, img: &image::Image, space: Space) -> Result<(), Strin
 }
 
 fn renders(dir: &Path, page: &mut Page) -> Result<(), String> {
-    let t = step("zone plate renders");
+    let (t, pb) = step("zone plate renders", 3 * sampler::samplers().len() as u64);
     let size = [256u32, 256];
     let spp = 16;
     let scene = Scene::new("zoneplate", &Options::new(), size).map_err(|e| e.to_string())?;
@@ -306,6 +328,7 @@ fn renders(dir: &Path, page: &mut Page) -> Result<(), String> {
                 f.name()
             );
             psnrs.push((f.name().to_string(), Json::Num(psnr)));
+            tick(&pb);
         }
         table += "</tr>";
         figs += "</div>";
@@ -315,6 +338,7 @@ fn renders(dir: &Path, page: &mut Page) -> Result<(), String> {
         "<h2 id=\"renders\">The zone plate through every sampler</h2><p>{}×{} pixels, {spp} spp, seed 0, splat mode; PSNR against the exact filtered image (the same numbers as <code>samplekit render --sampler S --filter F --spp {spp} --size {}x{} --reference --json</code>).</p><table>{table}</table>{figs}",
         size[0], size[1], size[0], size[1]
     );
+    done(pb);
     page.json.push(("render_psnr".into(), Json::Obj(out)));
     page.times
         .push(("renders".into(), t.elapsed().as_secs_f64()));
@@ -322,7 +346,7 @@ fn renders(dir: &Path, page: &mut Page) -> Result<(), String> {
 }
 
 fn theory_lab(dir: &Path, page: &mut Page) -> Result<(), String> {
-    let t = step("sampling theory");
+    let (t, pb) = step("sampling theory", 11);
     let mut html = String::from("<h2 id=\"theory\">Sampling theory</h2><p>A periodic signal on one second, multiplied by a shah comb of rate R: the spectrum of the samples repeats the signal's at every multiple of R, so a sine above the Nyquist rate R/2 comes back at the alias |f − R·round(f/R)|. Jittered sampling keeps the signal's mean but turns the coherent alias into broadband noise.</p>");
     let mut rows = String::from("<tr><th>signal</th><th>f (Hz)</th><th>R (Hz)</th><th>filter</th><th>jitter</th><th>dominant (Hz)</th><th>theory (Hz)</th><th>RMS error</th><th>alias power</th></tr>");
     let mut out = Vec::new();
@@ -358,6 +382,7 @@ fn theory_lab(dir: &Path, page: &mut Page) -> Result<(), String> {
             let spec = format!("fig/theory-{k}-spectrum.png");
             figs += &format!("<figure style=\"width:420px\"><img src=\"{path}\" alt=\"lab {k}\"></figure><figure style=\"width:420px\"><img src=\"{spec}\" alt=\"lab {k} spectrum\"></figure>");
         }
+        tick(&pb);
         out.push(Json::obj(vec![
             ("signal", Json::Str(name.to_string())),
             ("frequency", Json::Num(*f)),
@@ -400,10 +425,12 @@ fn theory_lab(dir: &Path, page: &mut Page) -> Result<(), String> {
         );
         write_gray(&dir.join(&path), &img, Space::Linear)?;
         two_d += &format!("<figure style=\"width:300px\"><img src=\"{path}\" alt=\"{label}\"><figcaption>{label}</figcaption></figure>");
+        tick(&pb);
     }
     two_d += "</div>";
     html += &format!("<table>{rows}</table>{figs}{two_d}");
     page.html += &html;
+    done(pb);
     page.json.push(("theory".into(), Json::Arr(out)));
     page.times
         .push(("sampling theory".into(), t.elapsed().as_secs_f64()));

@@ -107,7 +107,7 @@ pub struct ResampleArgs {
     pub memory_limit: String,
 }
 
-fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
+pub(crate) fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
     let forced = std::env::var("SAMPLEKIT_PROGRESS").is_ok_and(|v| v == "always");
     (forced || std::io::stderr().is_terminal()).then(|| {
         let pb = indicatif::ProgressBar::new(total);
