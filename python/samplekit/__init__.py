@@ -91,6 +91,19 @@ def _resolution(resolution: Any) -> tuple[int, int]:
     return w, h
 
 
+def _spp(sampler: str, spp: Any, stacklevel: int) -> int:
+    """A checked spp (1..=2**24); warns when the sampler rounds it up to a power of two
+    (``stacklevel`` counted from here: 3 is the caller of a public function calling this)."""
+    spp = _count("spp", spp)
+    if not 1 <= spp <= 2**24:
+        raise ValueError(f"spp = {spp} is out of range: 1..=16777216")
+    eff = _samplekit.effective_spp(sampler, spp)
+    if eff != spp:
+        warnings.warn(f"sampler '{sampler}' needs a power-of-two spp: {spp} rounded up to {eff}",
+                      stacklevel=stacklevel)
+    return spp
+
+
 def render_samples(sampler: str, resolution: Any = (64, 64), spp: int = 16, dims: int = 4, *, seed: Any = 0,
                    memory_limit: int | None = None, **options: Any) -> np.ndarray:
     """Every sample of every pixel as a float32 array ``(height, width, spp, dims)``: dims 0-1
@@ -100,15 +113,10 @@ def render_samples(sampler: str, resolution: Any = (64, 64), spp: int = 16, dims
     if not isinstance(sampler, str):
         raise TypeError(f"sampler must be a str, got {type(sampler).__name__}")
     w, h = _resolution(resolution)
-    spp, dims = _count("spp", spp), _count("dims", dims)
-    if not 1 <= spp <= 2**24:
-        raise ValueError(f"spp = {spp} is out of range: 1..=16777216")
+    spp, dims = _spp(sampler, spp, stacklevel=3), _count("dims", dims)
     if not 1 <= dims <= 2**20:
         raise ValueError(f"dims = {dims} is out of range: 1..=1048576")
     limit = DEFAULT_MEMORY_LIMIT if memory_limit is None else _count("memory_limit", memory_limit)
-    eff = _samplekit.effective_spp(sampler, spp)
-    if eff != spp:
-        warnings.warn(f"sampler '{sampler}' needs a power-of-two spp: {spp} rounded up to {eff}", stacklevel=2)
     return _samplekit.render_samples(sampler, w, h, spp, dims, _seed(seed), dict(options), limit)
 
 

@@ -73,19 +73,14 @@ def _size(size: Any) -> tuple[int, int]:
 
 
 def _film(size, spp, sampler, sampler_options, seed, filter, mode, memory_limit):
-    from . import DEFAULT_MEMORY_LIMIT, _count, _seed
+    from . import DEFAULT_MEMORY_LIMIT, _count, _seed, _spp
     if not isinstance(sampler, str):
         raise TypeError(f"sampler must be a str, got {type(sampler).__name__}")
     if not isinstance(mode, str):
         raise TypeError(f"mode must be 'splat' or 'importance', got {type(mode).__name__}")
     w, h = _size(size)
-    spp = _count("spp", spp)
-    if not 1 <= spp <= 2**24:
-        raise ValueError(f"spp = {spp} is out of range: 1..=16777216")
+    spp = _spp(sampler, spp, stacklevel=4)
     limit = DEFAULT_MEMORY_LIMIT if memory_limit is None else _count("memory_limit", memory_limit)
-    eff = _samplekit.effective_spp(sampler, spp)
-    if eff != spp:
-        warnings.warn(f"sampler '{sampler}' needs a power-of-two spp: {spp} rounded up to {eff}", stacklevel=3)
     return _samplekit.Film(w, h, spp, sampler, dict(sampler_options or {}), _seed(seed), _filter(filter)._f, mode, limit)
 
 

@@ -146,6 +146,15 @@ impl Options {
         Self::from_pairs(what, specs, pairs)
     }
 
+    /// Checks that every set option is one of `specs` (`what` names the owner for messages).
+    pub fn check_names(&self, what: &str, specs: &[OptionSpec]) -> Result<()> {
+        let names: Vec<&str> = specs.iter().map(|s| s.name).collect();
+        match self.map.keys().find(|k| !names.contains(&k.as_str())) {
+            Some(key) => Err(Error::unknown(&format!("option of {what}"), key, &names)),
+            None => Ok(()),
+        }
+    }
+
     /// Sets a value without checks (for internal use by generators composing others).
     pub fn set(&mut self, key: &str, value: Value) {
         self.map.insert(key.to_string(), value);

@@ -214,16 +214,7 @@ impl Filter {
     /// warning in [`Filter::warnings`].
     pub fn new(name: &str, options: &Options) -> Result<Filter> {
         let info = filter_info(name)?;
-        let names: Vec<&str> = info.options.iter().map(|o| o.name).collect();
-        for (key, _) in options.iter() {
-            if !names.contains(&key.as_str()) {
-                return Err(Error::unknown(
-                    &format!("option of filter '{name}'"),
-                    key,
-                    &names,
-                ));
-            }
-        }
+        options.check_names(&format!("filter '{}'", info.name), info.options)?;
         let default_radius = match info.name {
             "box" => 0.5,
             "triangle" => 1.0,

@@ -141,16 +141,7 @@ impl Scene {
             let names: Vec<&str> = SCENES.iter().map(|s| s.name).collect();
             Error::unknown("scene", name, &names)
         })?;
-        let names: Vec<&str> = info.options.iter().map(|o| o.name).collect();
-        for (key, _) in options.iter() {
-            if !names.contains(&key.as_str()) {
-                return Err(Error::unknown(
-                    &format!("option of scene '{name}'"),
-                    key,
-                    &names,
-                ));
-            }
-        }
+        options.check_names(&format!("scene '{}'", info.name), info.options)?;
         crate::sampler::check_resolution(size)?;
         let half = size[0].min(size[1]) as f64 / 2.0;
         let float = |key: &str, default: f64, lo: f64, hi: f64, allowed: &str| -> Result<f64> {
