@@ -213,7 +213,18 @@ def theory(signal: str = "sine", frequency: float = 40.0, rate: int = 64, *, fil
     ``expected_alias`` = |f - R round(f/R)|, ``rmse``, ``rmse_bandlimited``,
     ``alias_power_fraction``) and the curves (``t``, ``original``, ``reconstructed``,
     ``bandlimited``, ``sample_t``, ``sample_v``, ``spectrum_freq``, ``spectrum``: |S(nu)| of
-    the samples on [-2R, 2R], showing the replicas at multiples of R)."""
+    the samples on [-2R, 2R], showing the replicas at multiples of R).
+
+    ``signal="zoneplate"`` runs the 2D lab: cos(2 pi F |x - c|^2) on the unit square
+    sampled on the ``rate`` x ``rate`` lattice (rate <= 1024). It returns ``nyquist_radius``
+    R/(4F) (the half-width of the alias-free square), ``rmse`` and its split
+    ``rmse_alias_free`` / ``rmse_aliased`` (None when a region is empty),
+    ``phantom_centres`` c + R k / (2F) (k != 0, inside the square) with their
+    ``phantom_phases``, ``phantom_correlation`` (of the reconstruction with the first
+    phantom zone plate: near 1 when the alias is coherent, near 0 with ``jitter``), and
+    images: ``samples`` (R, R), ``positions`` (R*R, 2), ``original`` and ``reconstructed``
+    (M, M) on the points i/M, ``spectrum`` and ``sample_spectrum`` (2R, 2R) over the
+    frequencies [-R, R)^2."""
     from . import _count, _seed
     if not isinstance(signal, str):
         raise TypeError(f"signal must be a str, got {type(signal).__name__}")

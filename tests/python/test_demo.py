@@ -48,3 +48,14 @@ def test_theory_rows_alias_where_theory_says(report):
         if row["signal"] == "sine" and not row["jitter"]:
             f, rate = row["frequency"], row["rate"]
             assert row["dominant_frequency"] == abs(f - rate * round(f / rate))
+
+
+def test_theory_2d_rows_match_the_lab(report):
+    summary = json.loads((report / "summary.json").read_text())
+    rows = summary["theory_2d"]
+    assert {(r["filter"], r["jitter"]) for r in rows} >= {("sinc", False), ("lanczos", True)}
+    for row in rows:
+        lab = sk.theory("zoneplate", row["frequency"], row["rate"], filter=row["filter"], jitter=row["jitter"], seed=0)
+        assert row["rmse"] == lab["rmse"] and row["phantom_correlation"] == lab["phantom_correlation"]
+        # regular sampling reproduces the phantom rings; jitter does not
+        assert (row["phantom_correlation"] > 0.9) == (not row["jitter"])

@@ -309,3 +309,46 @@ def test_cli_theory_json_matches_python(cli, tmp_path):
     subprocess.run([cli, "theory", "--frequency", "10", "--filter", "mitchell", "--jitter", "--plot", str(png)],
                    check=True, capture_output=True)
     assert Image.open(png).size[0] > 100 and (tmp_path / "lab-spectrum.png").exists()
+
+
+def test_theory_zone_plate_phantoms_where_theory_puts_them():
+    F, R = 64, 64
+    r = sk.theory("zoneplate", F, R, filter="sinc")
+    assert r["nyquist_radius"] == R / (4 * F) and r["aliased"]
+    # Phantom centres c + R k / (2F), k != 0, inside the unit square: here c + k/2 with |k|_inf <= 1.
+    expected = {(0.5 + kx / 2, 0.5 + ky / 2) for kx in (-1, 0, 1) for ky in (-1, 0, 1) if (kx, ky) != (0, 0)}
+    got = {tuple(c) for c in r["phantom_centres"].tolist()}
+    assert got == expected
+    # The samples are the zone plate at the lattice, and equal every phantom (with its phase) there.
+    j = np.arange(R) / R
+    x, y = np.meshgrid(j, j)  # row = y
+    zp = np.cos(2 * np.pi * F * ((x - 0.5) ** 2 + (y - 0.5) ** 2))
+    np.testing.assert_allclose(r["samples"], zp, atol=1e-12)
+    for (cx, cy), phi in zip(r["phantom_centres"], r["phantom_phases"]):
+        np.testing.assert_allclose(np.cos(2 * np.pi * F * ((x - cx) ** 2 + (y - cy) ** 2) + phi), zp, atol=1e-6)
+    m = r["original"].shape[0]
+    g = np.arange(m) / m
+    gx, gy = np.meshgrid(g, g)
+    np.testing.assert_allclose(r["original"], np.cos(2 * np.pi * F * ((gx - 0.5) ** 2 + (gy - 0.5) ** 2)), atol=1e-12)
+    # Coherent alias on the lattice; jitter turns it into noise.
+    assert r["phantom_correlation"] > 0.95 and r["rmse_alias_free"] < 0.3 < 0.5 < r["rmse_aliased"]
+    jit = sk.theory("zoneplate", F, R, filter="lanczos", jitter=True, seed=1)
+    assert abs(jit["phantom_correlation"]) < 0.3
+    # Below Nyquist everywhere (local frequency 2F|x - c| <= F sqrt 2 < R/2): the ideal filter nearly gives it back.
+    low = sk.theory("zoneplate", 12, 64, filter="sinc")
+    assert not low["aliased"] and low["rmse_aliased"] is None and low["rmse"] < 0.05
+    with pytest.raises(ValueError, match="rate = 2048"):
+        sk.theory("zoneplate", 10, 2048)
+
+
+def test_cli_theory_zone_plate_matches_python(cli, tmp_path):
+    import json
+    png = tmp_path / "zp.png"
+    r = subprocess.run([cli, "theory", "--signal", "zoneplate", "--frequency", "64", "--rate", "64", "--json",
+                        "--plot", str(png)], capture_output=True, text=True, check=True)
+    j = json.loads(r.stdout)
+    py = sk.theory("zoneplate", 64, 64)
+    for key in ("rmse", "rmse_alias_free", "rmse_aliased", "phantom_correlation", "nyquist_radius"):
+        assert j[key] == py[key], key
+    assert [list(c) for c in py["phantom_centres"].tolist()] == j["phantom_centres"]
+    assert Image.open(png).size[0] > 300 and (tmp_path / "zp-spectrum.png").exists()

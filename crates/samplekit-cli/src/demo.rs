@@ -346,7 +346,7 @@ fn renders(dir: &Path, page: &mut Page) -> Result<(), String> {
 }
 
 fn theory_lab(dir: &Path, page: &mut Page) -> Result<(), String> {
-    let (t, pb) = step("sampling theory", 11);
+    let (t, pb) = step("sampling theory", 15);
     let mut html = String::from("<h2 id=\"theory\">Sampling theory</h2><p>A periodic signal on one second, multiplied by a shah comb of rate R: the spectrum of the samples repeats the signal's at every multiple of R, so a sine above the Nyquist rate R/2 comes back at the alias |f − R·round(f/R)|. Jittered sampling keeps the signal's mean but turns the coherent alias into broadband noise.</p>");
     let mut rows = String::from("<tr><th>signal</th><th>f (Hz)</th><th>R (Hz)</th><th>filter</th><th>jitter</th><th>dominant (Hz)</th><th>theory (Hz)</th><th>RMS error</th><th>alias power</th></tr>");
     let mut out = Vec::new();
@@ -428,11 +428,87 @@ fn theory_lab(dir: &Path, page: &mut Page) -> Result<(), String> {
         tick(&pb);
     }
     two_d += "</div>";
-    html += &format!("<table>{rows}</table>{figs}{two_d}");
+    let (lab_2d, json_2d) = theory_lab_2d(dir, &pb)?;
+    html += &format!("<table>{rows}</table>{figs}{two_d}{lab_2d}");
+    page.json.push(("theory_2d".into(), json_2d));
     page.html += &html;
     done(pb);
     page.json.push(("theory".into(), Json::Arr(out)));
     page.times
         .push(("sampling theory".into(), t.elapsed().as_secs_f64()));
     Ok(())
+}
+
+/// The 2D lab: the zone plate sampled on a 64×64 lattice, ideal and practical filters, regular
+/// and jittered; the phantom zone plates the theory predicts and how well each run matches them.
+fn theory_lab_2d(
+    dir: &Path,
+    pb: &Option<indicatif::ProgressBar>,
+) -> Result<(String, Json), String> {
+    let (f, rate) = (64.0, 64u32);
+    let mut html = format!("<h3>In 2D: the zone plate cos(2πF|x − c|²) on a {rate}×{rate} lattice, F = {f}</h3><p>Its local frequency 2F|x − c| passes the Nyquist limit R/2 at R/(4F) = {:.3} from the centre. Outside that square the samples are exactly those of phantom zone plates centred at c + R k/(2F): regular sampling reconstructs their rings; jitter leaves noise.</p>", rate as f64 / (4.0 * f));
+    let mut rows = String::from("<tr><th>filter</th><th>jitter</th><th>RMS error</th><th>alias-free region</th><th>aliased region</th><th>correlation with the phantom</th></tr>");
+    let mut figs = String::from("<div class=\"row\">");
+    let mut out = Vec::new();
+    let fmt = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4}"));
+    for (k, (filter, jitter)) in [
+        ("sinc", false),
+        ("mitchell", false),
+        ("lanczos", true),
+        ("box", true),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let lab = Lab {
+            signal: Signal::ZonePlate,
+            frequency: f,
+            rate,
+            filter: Filter::new(filter, &Options::new()).map_err(|e| e.to_string())?,
+            jitter,
+            seed: 0,
+        };
+        let r = theory::run_2d(&lab).map_err(|e| e.to_string())?;
+        rows += &format!(
+            "<tr><td>{filter}</td><td>{jitter}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            r.rmse,
+            fmt(r.rmse_alias_free),
+            fmt(r.rmse_aliased),
+            fmt(r.phantom_correlation)
+        );
+        if k < 3 {
+            let path = format!("fig/theory-2d-{k}.png");
+            crate::theory::plot_lab_2d(&dir.join(&path), &r)?;
+            let caption = format!(
+                "{filter}{}: original | reconstruction | error",
+                if jitter { ", jittered" } else { "" }
+            );
+            figs += &format!("<figure style=\"width:860px\"><img src=\"{path}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>");
+            if k == 0 {
+                let spec = format!("fig/theory-2d-{k}-spectrum.png");
+                figs += &format!("<figure style=\"width:860px\"><img src=\"{spec}\" alt=\"zone plate spectra\"><figcaption>spectrum of the zone plate and of its samples: replicas at multiples of R</figcaption></figure>");
+            }
+        }
+        tick(pb);
+        out.push(Json::obj(vec![
+            ("frequency", Json::Num(f)),
+            ("rate", Json::Int(rate as i128)),
+            ("filter", Json::Str(filter.to_string())),
+            ("jitter", Json::Bool(jitter)),
+            ("nyquist_radius", Json::Num(r.nyquist_radius)),
+            ("rmse", Json::Num(r.rmse)),
+            (
+                "rmse_alias_free",
+                r.rmse_alias_free.map_or(Json::Null, Json::Num),
+            ),
+            ("rmse_aliased", r.rmse_aliased.map_or(Json::Null, Json::Num)),
+            (
+                "phantom_correlation",
+                r.phantom_correlation.map_or(Json::Null, Json::Num),
+            ),
+        ]));
+    }
+    figs += "</div>";
+    html += &format!("<table>{rows}</table>{figs}");
+    Ok((html, Json::Arr(out)))
 }

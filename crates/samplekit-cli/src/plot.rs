@@ -119,6 +119,42 @@ pub fn periodogram_image(path: &Path, size: usize, values: &[f64]) -> Result<(),
     write_png(path, &rgb, side as u32, side as u32)
 }
 
+/// One square image panel: row-major values (row 0 at the top), mapped from [lo, hi] (of
+/// log₁₀ v when `log`) to grey or to the colour ramp.
+pub struct Panel<'a> {
+    pub values: &'a [f64],
+    pub side: usize,
+    pub lo: f64,
+    pub hi: f64,
+    pub log: bool,
+    pub colour: bool,
+}
+
+/// Panels side by side, each resampled (nearest) to `px` pixels square, 8 px apart, as PNG.
+pub fn panels(path: &Path, panels: &[Panel], px: usize) -> Result<(), String> {
+    let gap = 8;
+    let w = panels.len() * px + (panels.len().saturating_sub(1)) * gap;
+    let mut rgb = vec![255u8; w * px * 3];
+    for (k, p) in panels.iter().enumerate() {
+        for y in 0..px {
+            let sy = y * p.side / px;
+            for x in 0..px {
+                let v = p.values[sy * p.side + x * p.side / px];
+                let v = if p.log { v.max(1e-300).log10() } else { v };
+                let t = ((v - p.lo) / (p.hi - p.lo)).clamp(0.0, 1.0);
+                let c = if p.colour {
+                    colormap(t)
+                } else {
+                    [(t * 255.0).round() as u8; 3]
+                };
+                let at = (y * w + k * (px + gap) + x) * 3;
+                rgb[at..at + 3].copy_from_slice(&c);
+            }
+        }
+    }
+    write_png(path, &rgb, w as u32, px as u32)
+}
+
 /// A perceptually ordered dark-blue → yellow ramp.
 fn colormap(t: f64) -> [u8; 3] {
     let stops = [

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct TheoryArgs {
-    /// Signal: sine, chirp (0 to F Hz over the second) or square
+    /// Signal: sine, chirp (0 to F Hz over the second), square, or zoneplate (2D: cos 2πF|x − c|²
+    /// on the unit square, sampled on an R×R lattice)
     #[arg(long, default_value = "sine")]
     pub signal: String,
     /// Signal frequency F in Hz
@@ -63,6 +64,9 @@ pub fn theory(a: TheoryArgs) -> Result<(), String> {
         jitter: a.jitter,
         seed: a.seed,
     };
+    if signal == Signal::ZonePlate {
+        return zone_plate(&a, &lab);
+    }
     let r = theory::run(&lab).map_err(|e| e.to_string())?;
     let nyquist = a.rate as f64 / 2.0;
     if let Some(p) = &a.plot {
@@ -170,4 +174,116 @@ pub fn plot_lab(path: &Path, signal: &str, lab: &Lab, r: &theory::LabResult) -> 
         &spec,
         false,
     )
+}
+
+fn opt_num(v: Option<f64>) -> Json {
+    v.map_or(Json::Null, Json::Num)
+}
+
+/// The 2D lab: text or JSON, and the images (original | reconstruction | |error|) and spectra
+/// (original | samples: the replicas) when plotting.
+fn zone_plate(a: &TheoryArgs, lab: &Lab) -> Result<(), String> {
+    let r = theory::run_2d(lab).map_err(|e| e.to_string())?;
+    if let Some(p) = &a.plot {
+        plot_lab_2d(p, &r)?;
+    }
+    let nyquist = a.rate as f64 / 2.0;
+    if a.json {
+        let centres = r
+            .phantom_centres
+            .iter()
+            .map(|c| Json::Arr(vec![Json::Num(c[0]), Json::Num(c[1])]))
+            .collect();
+        let out = Json::obj(vec![
+            ("signal", Json::Str("zoneplate".into())),
+            ("frequency", Json::Num(a.frequency)),
+            ("rate", Json::Int(a.rate as i128)),
+            ("nyquist", Json::Num(nyquist)),
+            ("aliased", Json::Bool(a.frequency > nyquist)),
+            ("filter", Json::Str(lab.filter.name().into())),
+            ("jitter", Json::Bool(a.jitter)),
+            ("nyquist_radius", Json::Num(r.nyquist_radius)),
+            ("phantom_centres", Json::Arr(centres)),
+            ("rmse", Json::Num(r.rmse)),
+            ("rmse_alias_free", opt_num(r.rmse_alias_free)),
+            ("rmse_aliased", opt_num(r.rmse_aliased)),
+            ("phantom_correlation", opt_num(r.phantom_correlation)),
+        ]);
+        crate::say(&(out.render() + "\n"));
+    } else {
+        let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
+        crate::say(&format!(
+            "zone plate, {} cycles/unit at the edges, sampled {}×{}{} (Nyquist {nyquist}), {} reconstruction: alias-free within {:.4} of the centre; {} phantom centres; RMS error {:.4} ({} alias-free, {} aliased); correlation with the first phantom {}\n",
+            a.frequency,
+            a.rate,
+            a.rate,
+            if a.jitter { ", jittered" } else { "" },
+            lab.filter.name(),
+            r.nyquist_radius,
+            r.phantom_centres.len(),
+            r.rmse,
+            fmt(r.rmse_alias_free),
+            fmt(r.rmse_aliased),
+            fmt(r.phantom_correlation)
+        ));
+    }
+    Ok(())
+}
+
+/// The 2D lab's figures: `path` (original | reconstruction | |error| × 2) and `path` with
+/// `-spectrum` (log |DFT| of the original and of the samples over [−R, R)²).
+pub fn plot_lab_2d(path: &Path, r: &theory::Lab2dResult) -> Result<(), String> {
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("theory");
+    let spectrum_path = path.with_file_name(format!("{stem}-spectrum.png"));
+    let flip = |v: &[f64], side: usize| -> Vec<f64> {
+        // row 0 of the panel is the top: y grows upwards as in the plots
+        (0..side * side)
+            .map(|i| v[(side - 1 - i / side) * side + i % side])
+            .collect()
+    };
+    let m = r.dense;
+    let err: Vec<f64> = r
+        .reconstructed
+        .iter()
+        .zip(&r.original)
+        .map(|(a, b)| (a - b).abs())
+        .collect();
+    let (o, rec, e) = (
+        flip(&r.original, m),
+        flip(&r.reconstructed, m),
+        flip(&err, m),
+    );
+    fn grey(values: &[f64], side: usize, lo: f64, hi: f64) -> plot::Panel<'_> {
+        plot::Panel {
+            values,
+            side,
+            lo,
+            hi,
+            log: false,
+            colour: false,
+        }
+    }
+    plot::panels(
+        path,
+        &[
+            grey(&o, m, -1.0, 1.0),
+            grey(&rec, m, -1.0, 1.0),
+            grey(&e, m, 0.0, 1.0),
+        ],
+        384,
+    )?;
+    let side = 2 * r.rate;
+    let (s1, s2) = (flip(&r.spectrum, side), flip(&r.sample_spectrum, side));
+    let spec = |values| plot::Panel {
+        values,
+        side,
+        lo: -6.0,
+        hi: -1.0,
+        log: true,
+        colour: true,
+    };
+    plot::panels(&spectrum_path, &[spec(&s1[..]), spec(&s2[..])], 384)
 }

@@ -428,6 +428,9 @@ fn theory<'py>(
         jitter,
         seed,
     };
+    if lab.signal == samplekit::theory::Signal::ZonePlate {
+        return theory_2d(py, &lab, filter.inner.name());
+    }
     let r = py
         .allow_threads(|| samplekit::theory::run(&lab))
         .map_err(to_py_err)?;
@@ -453,6 +456,47 @@ fn theory<'py>(
     d.set_item("spectrum_freq", r.spectrum_freq.into_pyarray(py))?;
     d.set_item("spectrum", r.spectrum.into_pyarray(py))?;
     d.set_item("reconstruction_spectrum", r.recon_spectrum.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// The 2D zone-plate lab as a dict: numbers, and images as (M, M) / (2R, 2R) / (R, R) arrays.
+fn theory_2d<'py>(
+    py: Python<'py>,
+    lab: &samplekit::theory::Lab,
+    filter: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let r = py
+        .allow_threads(|| samplekit::theory::run_2d(lab))
+        .map_err(to_py_err)?;
+    let image = |v: Vec<f64>, n: usize| -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        Ok(v.into_pyarray(py).reshape([n, n])?)
+    };
+    let pairs = |v: &[[f64; 2]]| -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+        let flat: Vec<f64> = v.iter().flatten().copied().collect();
+        Ok(flat.into_pyarray(py).reshape([v.len(), 2])?)
+    };
+    let (m, rate) = (r.dense, r.rate);
+    let d = PyDict::new(py);
+    d.set_item("signal", "zoneplate")?;
+    d.set_item("frequency", lab.frequency)?;
+    d.set_item("rate", lab.rate)?;
+    d.set_item("nyquist", lab.rate as f64 / 2.0)?;
+    d.set_item("aliased", r.nyquist_radius < 0.5)?;
+    d.set_item("filter", filter)?;
+    d.set_item("jitter", lab.jitter)?;
+    d.set_item("nyquist_radius", r.nyquist_radius)?;
+    d.set_item("rmse", r.rmse)?;
+    d.set_item("rmse_alias_free", r.rmse_alias_free)?;
+    d.set_item("rmse_aliased", r.rmse_aliased)?;
+    d.set_item("phantom_correlation", r.phantom_correlation)?;
+    d.set_item("phantom_centres", pairs(&r.phantom_centres)?)?;
+    d.set_item("phantom_phases", r.phantom_phases.into_pyarray(py))?;
+    d.set_item("positions", pairs(&r.positions)?)?;
+    d.set_item("samples", image(r.samples, rate)?)?;
+    d.set_item("original", image(r.original, m)?)?;
+    d.set_item("reconstructed", image(r.reconstructed, m)?)?;
+    d.set_item("spectrum", image(r.spectrum, 2 * rate)?)?;
+    d.set_item("sample_spectrum", image(r.sample_spectrum, 2 * rate)?)?;
     Ok(d)
 }
 

@@ -3,8 +3,10 @@
 //! (k + u_k)/R), whose spectrum is the signal's spectrum repeated at every multiple of R; a
 //! component at f above the Nyquist rate R/2 overlaps a replica and comes back at the alias
 //! |f − R·round(f/R)|. Reconstruction convolves the samples with a filter (in sample units:
-//! f₁((t − t_k)·R), weights normalised as the film does); jitter turns the coherent alias into
-//! noise spread over all frequencies.
+//! f₁((t − t_k)·R); on the regular comb the weights are normalised as the film does, jittered
+//! samples are divided by ∫f₁ instead, the unbiased estimator: with one sample per interval the
+//! expected sum of weights is ∫f₁, while the ratio of random sums of a filter with negative lobes
+//! can blow up); jitter turns the coherent alias into noise spread over all frequencies.
 //!
 //! Frequencies are in Hz (cycles per T). Distances wrap around T (the signal is periodic),
 //! so integer frequencies give exact spectra. With regular samples the `sinc` filter is the
@@ -17,6 +19,9 @@ use crate::math::hash::{hash2, to_unit};
 use rustfft::{num_complex::Complex64, FftPlanner};
 use std::f64::consts::PI;
 
+mod zoneplate;
+pub use zoneplate::{run_2d, zone_plate, Lab2dResult};
+
 /// The signals of the lab.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Signal {
@@ -26,6 +31,8 @@ pub enum Signal {
     Chirp,
     /// sign(sin 2πft): odd harmonics f, 3f, 5f, … with amplitudes 4/(πk).
     Square,
+    /// The 2D zone plate cos(2πF|x − c|²) of [`run_2d`]; in 1D, its row through the centre.
+    ZonePlate,
 }
 
 impl Signal {
@@ -35,7 +42,12 @@ impl Signal {
             "sine" => Ok(Signal::Sine),
             "chirp" => Ok(Signal::Chirp),
             "square" => Ok(Signal::Square),
-            _ => Err(Error::unknown("signal", name, &["sine", "chirp", "square"])),
+            "zoneplate" => Ok(Signal::ZonePlate),
+            _ => Err(Error::unknown(
+                "signal",
+                name,
+                &["sine", "chirp", "square", "zoneplate"],
+            )),
         }
     }
     /// The signal's value at t (seconds).
@@ -43,6 +55,7 @@ impl Signal {
         match self {
             Signal::Sine => (2.0 * PI * f * t).sin(),
             Signal::Chirp => (PI * f * t * t).sin(),
+            Signal::ZonePlate => zone_plate(f, t, 0.5),
             Signal::Square => {
                 let s = (2.0 * PI * f * t).sin();
                 if s > 0.0 {
@@ -101,6 +114,12 @@ pub struct LabResult {
 
 /// Runs the lab.
 pub fn run(lab: &Lab) -> Result<LabResult> {
+    if lab.signal == Signal::ZonePlate {
+        return Err(Error::invalid(
+            "signal",
+            "the zone plate is a 2D signal: use run_2d",
+        ));
+    }
     let f = lab.frequency;
     if !(f > 0.0 && f <= 1e5) {
         return Err(Error::range("frequency", f, "0 < frequency <= 100000 Hz"));
@@ -175,7 +194,9 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
                     num += w * sample_v[kk];
                     den += w;
                 }
-                if den != 0.0 {
+                if lab.jitter {
+                    num / lab.filter.integral_1d()
+                } else if den != 0.0 {
                     num / den
                 } else {
                     0.0
