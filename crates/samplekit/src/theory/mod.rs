@@ -50,6 +50,15 @@ impl Signal {
             )),
         }
     }
+    /// The name [`Signal::parse`] reads.
+    pub fn name(self) -> &'static str {
+        match self {
+            Signal::Sine => "sine",
+            Signal::Chirp => "chirp",
+            Signal::Square => "square",
+            Signal::ZonePlate => "zoneplate",
+        }
+    }
     /// The signal's value at t (seconds).
     pub fn eval(self, f: f64, t: f64) -> f64 {
         match self {
