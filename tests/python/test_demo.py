@@ -59,3 +59,74 @@ def test_theory_2d_rows_match_the_lab(report):
         assert row["rmse"] == lab["rmse"] and row["phantom_correlation"] == lab["phantom_correlation"]
         # regular sampling reproduces the phantom rings; jitter does not
         assert (row["phantom_correlation"] > 0.9) == (not row["jitter"])
+
+
+REPORT = """title = "Sobol' against Halton"
+seed = 3
+
+[gallery]
+patterns = ["sobol", { name = "halton", scramble = "permute" }]
+n = 256
+metrics = ["star", "wd", "mindist"]
+
+[convergence]
+integrands = ["product"]
+log2_n = [4, 9]
+randomizations = 8
+
+[renders]
+samplers = [{ name = "halton", scramble = "owen" }]
+filters = [{ name = "gaussian", sigma = 0.5 }]
+size = [64, 48]
+spp = 4
+
+[theory]
+cases = [{ signal = "sine", frequency = 40, rate = 64 }]
+"""
+
+
+def test_report_follows_its_config(cli, tmp_path):
+    cfg = tmp_path / "r.toml"
+    cfg.write_text(REPORT)
+    out = tmp_path / "rep"
+    subprocess.run([cli, "report", str(cfg), "-o", str(out)], check=True, capture_output=True)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["title"] == "Sobol' against Halton" and summary["seed"] == 3
+    assert [g["pattern"] for g in summary["gallery"]] == ["sobol", "halton(scramble=permute)"]
+    g = summary["gallery"][1]
+    assert set(g) == {"pattern", "n", "star", "star_exact", "wd", "normalized_min_distance"}
+    x = sk.generate("halton", 256, 2, seed=3, scramble="permute")
+    assert g["star"] == pytest.approx(float(sk.metrics.star_discrepancy(x)), rel=1e-12)
+    assert g["wd"] == pytest.approx(sk.metrics.discrepancy(x, "wd"), rel=1e-12)
+    assert g["normalized_min_distance"] == pytest.approx(sk.metrics.normalized_min_distance(x, toroidal=True), rel=1e-12)
+    slope = sk.metrics.convergence("sobol", "product", 2, log2_n=(4, 9), seeds=8, seed=3)["slope"]
+    assert summary["convergence_slopes"]["product"]["sobol"] == pytest.approx(slope, rel=1e-12)
+    r = subprocess.run([cli, "render", "--sampler", "halton", "--opt", "scramble=owen", "--filter", "gaussian",
+                        "--filter-opt", "sigma=0.5", "--size", "64x48", "--spp", "4", "--seed", "3", "--reference",
+                        "--json", "-o", str(tmp_path / "check.png")], capture_output=True, text=True, check=True)
+    psnr = json.loads(r.stdout)["reference"]["psnr"]
+    assert summary["render_psnr"]["halton(scramble=owen)"]["gaussian"] == pytest.approx(psnr, abs=1e-9)
+    assert summary["theory"][0]["dominant_frequency"] == 24 and summary["theory_2d"] == []
+    html = (out / "index.html").read_text()
+    assert "Sobol&#x27; against Halton" in html or "Sobol' against Halton" in html
+    assert 'id="convergence"' in html and 'id="gallery"' in html
+
+
+@pytest.mark.parametrize("text,message", [
+    ('titel = "x"\n', "r.toml:1: unknown field `titel`, expected one of `title`"),
+    ('[gallery]\npatterns = ["sobol"]\nsize = 3\n', "r.toml:3: unknown field `size`"),
+    ('seed = 1\n\n[gallery]\npatterns = [{ name = "sobol", scrambel = "owen" }]\n',
+     "r.toml:4: unknown option of pattern 'sobol' 'scrambel' (did you mean 'scramble'?)"),
+    ('[renders]\nsamplers = ["zsobol"]\nspp = 0\n', "r.toml:3: renders.spp = 0 is out of range: 1..=4096"),
+    ('[gallery]\npatterns = ["soboll"]\n', "r.toml:2: unknown pattern 'soboll'"),
+    ('[gallery]\npatterns = ["sobol", "sobol"]\n', "r.toml:2: pattern sobol is listed twice"),
+    ('[convergence]\nintegrands = ["gauss"]\n', "r.toml:1: [convergence] needs patterns"),
+    ('[theory]\ncases = [{ signal = "zoneplate", frequency = 8, rate = 2048 }]\n', "r.toml:2: rate = 2048 is out of range: 2..=1024"),
+    ('seed = 1\n', "r.toml: nothing to report"),
+])
+def test_report_rejects_bad_config_with_its_line(cli, tmp_path, text, message):
+    cfg = tmp_path / "r.toml"
+    cfg.write_text(text)
+    r = subprocess.run([cli, "report", str(cfg), "-o", str(tmp_path / "rep")], capture_output=True, text=True)
+    assert r.returncode == 2 and not (tmp_path / "rep").exists()
+    assert r.stderr.count("\n") == 1 and message in r.stderr, r.stderr

@@ -227,7 +227,7 @@ fn step(name: &str, total: u64) -> (Instant, Option<indicatif::ProgressBar>) {
     let pb = crate::render::progress_bar(total);
     match &pb {
         Some(pb) => pb.set_message(name.to_string()),
-        None => eprintln!("samplekit demo: {name} ..."),
+        None => eprintln!("samplekit: {name} ..."),
     }
     (Instant::now(), pb)
 }

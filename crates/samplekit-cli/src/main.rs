@@ -10,6 +10,7 @@ mod json;
 mod output;
 mod plot;
 mod render;
+mod report;
 mod samples;
 mod theory;
 
@@ -38,6 +39,8 @@ struct Cli {
 enum Command {
     /// The main job: an HTML report of patterns, metrics, samplers, filters and sampling theory
     Demo(demo::DemoArgs),
+    /// The demo's HTML report for your own patterns, metrics, samplers, filters and scenes (TOML)
+    Report(report::ReportArgs),
     /// Generate a point set: CSV to stdout, or .csv/.npy/.txt by the extension of -o
     Generate(GenerateArgs),
     /// List every pattern with its options, defaults and ranges
@@ -142,6 +145,7 @@ fn main() -> ExitCode {
     }
     let result = match cli.command {
         Command::Demo(a) => demo::demo(a),
+        Command::Report(a) => report::report(a),
         Command::Generate(a) => generate(a),
         Command::Patterns => {
             say(&list_patterns());

@@ -1,0 +1,519 @@
+//! `samplekit report CONFIG.toml [-o DIR]`: the demo's page for the user's own choice of
+//! patterns, metrics, samplers, filters, scenes and theory cases. The file is read into a
+//! [`Plan`] and checked completely before anything runs; every error names the key, the
+//! allowed values and the line (`CONFIG.toml:LINE: message`). The schema is in the README.
+
+use crate::demo::{
+    self, Choice, ConvergencePlan, GalleryPlan, Plan, RenderPlan, TheoryCase, TheoryPlan,
+};
+use clap::Args;
+use samplekit::filter::{self, Filter};
+use samplekit::metrics::integrands;
+use samplekit::theory::Signal;
+use samplekit::OptionSpec;
+use samplekit::{points, sampler, scene, Options, Value};
+use serde::Deserialize;
+use std::ops::Range;
+use std::path::PathBuf;
+use toml::Spanned;
+
+#[derive(Args)]
+pub struct ReportArgs {
+    /// The report's description (TOML; the README lists its keys)
+    pub config: PathBuf,
+    /// Output directory (default: the config's `output`, else ./samplekit-report)
+    #[arg(short = 'o', long)]
+    pub output: Option<PathBuf>,
+}
+
+type S<T> = Spanned<T>;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Config {
+    title: Option<String>,
+    seed: Option<S<i64>>,
+    output: Option<String>,
+    gallery: Option<S<GalleryCfg>>,
+    convergence: Option<S<ConvergenceCfg>>,
+    renders: Option<S<RendersCfg>>,
+    theory: Option<S<TheoryCfg>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GalleryCfg {
+    patterns: Vec<S<toml::Value>>,
+    n: Option<S<i64>>,
+    metrics: Option<Vec<S<String>>>,
+    spectrum_seeds: Option<S<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConvergenceCfg {
+    patterns: Option<Vec<S<toml::Value>>>,
+    integrands: Option<Vec<S<String>>>,
+    dim: Option<S<i64>>,
+    log2_n: Option<S<Vec<i64>>>,
+    randomizations: Option<S<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RendersCfg {
+    samplers: Vec<S<toml::Value>>,
+    filters: Option<Vec<S<toml::Value>>>,
+    scene: Option<S<toml::Value>>,
+    size: Option<S<Vec<i64>>>,
+    spp: Option<S<i64>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TheoryCfg {
+    cases: Option<Vec<S<CaseCfg>>>,
+    one_spp: Option<bool>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CaseCfg {
+    signal: S<String>,
+    frequency: S<f64>,
+    rate: Option<S<i64>>,
+    filter: Option<S<String>>,
+    jitter: Option<bool>,
+}
+
+/// Turns byte spans into `FILE:LINE: ` prefixes.
+struct Source<'a> {
+    file: String,
+    text: &'a str,
+}
+
+impl Source<'_> {
+    fn at(&self, span: Range<usize>, msg: impl std::fmt::Display) -> String {
+        let line = self.text[..span.start.min(self.text.len())]
+            .matches('\n')
+            .count()
+            + 1;
+        format!("{}:{line}: {msg}", self.file)
+    }
+}
+
+/// An integer key in `lo..=hi`.
+fn int_in(
+    src: &Source,
+    key: &str,
+    v: &Option<S<i64>>,
+    default: i64,
+    lo: i64,
+    hi: i64,
+) -> Result<i64, String> {
+    match v {
+        None => Ok(default),
+        Some(s) if (lo..=hi).contains(s.get_ref()) => Ok(*s.get_ref()),
+        Some(s) => Err(src.at(
+            s.span(),
+            format!("{key} = {} is out of range: {lo}..={hi}", s.get_ref()),
+        )),
+    }
+}
+
+fn option_value(
+    src: &Source,
+    span: Range<usize>,
+    key: &str,
+    v: &toml::Value,
+) -> Result<Value, String> {
+    Ok(match v {
+        toml::Value::Boolean(b) => Value::Bool(*b),
+        toml::Value::Integer(i) => Value::Int(*i),
+        toml::Value::Float(x) => Value::Float(*x),
+        toml::Value::String(s) => Value::Str(s.clone()),
+        toml::Value::Array(items) => Value::IntList(
+            items
+                .iter()
+                .map(|i| i.as_integer())
+                .collect::<Option<Vec<i64>>>()
+                .ok_or_else(|| {
+                    src.at(
+                        span.clone(),
+                        format!("option {key}: a list must hold integers"),
+                    )
+                })?,
+        ),
+        other => {
+            return Err(src.at(
+                span,
+                format!(
+                    "option {key} is a {}: not a bool, number, string or list of integers",
+                    other.type_str()
+                ),
+            ))
+        }
+    })
+}
+
+/// `"name"` or `{ name = "...", option = value, ... }`, checked against the owner's listing.
+fn choice(
+    src: &Source,
+    what: &str,
+    entry: &S<toml::Value>,
+    lookup: impl Fn(&str) -> Result<(&'static str, &'static [OptionSpec]), samplekit::Error>,
+) -> Result<Choice, String> {
+    let span = entry.span();
+    let (name, table) = match entry.get_ref() {
+        toml::Value::String(s) => (s.clone(), None),
+        toml::Value::Table(t) => match t.get("name") {
+            Some(toml::Value::String(s)) => (s.clone(), Some(t)),
+            _ => return Err(src.at(span, format!("a {what} table needs name = \"...\""))),
+        },
+        other => {
+            return Err(src.at(
+                span,
+                format!(
+                    "a {what} is a name or a table with a name, not a {}",
+                    other.type_str()
+                ),
+            ))
+        }
+    };
+    let (name, specs) = lookup(&name).map_err(|e| src.at(span.clone(), e))?;
+    let mut pairs = Vec::new();
+    for (k, v) in table.into_iter().flatten().filter(|(k, _)| *k != "name") {
+        pairs.push((k.clone(), option_value(src, span.clone(), k, v)?));
+    }
+    let options = Options::from_pairs(&format!("{what} '{name}'"), specs, pairs)
+        .map_err(|e| src.at(span, e))?;
+    Ok(Choice::with_options(name, options))
+}
+
+fn pattern_choice(src: &Source, e: &S<toml::Value>) -> Result<Choice, String> {
+    choice(src, "pattern", e, |n| {
+        points::pattern(n).map(|i| (i.name, i.options))
+    })
+}
+
+fn no_duplicates(
+    src: &Source,
+    what: &str,
+    entries: &[S<toml::Value>],
+    choices: &[Choice],
+) -> Result<(), String> {
+    for (i, c) in choices.iter().enumerate() {
+        if choices[..i].iter().any(|d| d.label == c.label) {
+            return Err(src.at(
+                entries[i].span(),
+                format!("{what} {} is listed twice", c.label),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn gallery(src: &Source, g: &GalleryCfg) -> Result<GalleryPlan, String> {
+    let patterns = g
+        .patterns
+        .iter()
+        .map(|e| pattern_choice(src, e))
+        .collect::<Result<Vec<_>, _>>()?;
+    no_duplicates(src, "pattern", &g.patterns, &patterns)?;
+    let metrics = match &g.metrics {
+        None => vec![
+            "star".into(),
+            "l2star".into(),
+            "cd".into(),
+            "mindist".into(),
+        ],
+        Some(list) => list
+            .iter()
+            .map(|m| {
+                if demo::GALLERY_METRICS.contains(&m.get_ref().as_str()) {
+                    Ok(m.get_ref().clone())
+                } else {
+                    Err(src.at(
+                        m.span(),
+                        samplekit::Error::unknown("metric", m.get_ref(), demo::GALLERY_METRICS),
+                    ))
+                }
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    Ok(GalleryPlan {
+        patterns,
+        n: int_in(src, "gallery.n", &g.n, 1024, 2, 1 << 16)? as u64,
+        metrics,
+        spectrum_seeds: int_in(src, "gallery.spectrum_seeds", &g.spectrum_seeds, 4, 1, 64)?
+            as usize,
+    })
+}
+
+fn convergence(
+    src: &Source,
+    c: &S<ConvergenceCfg>,
+    gallery: Option<&GalleryPlan>,
+) -> Result<ConvergencePlan, String> {
+    let cfg = c.get_ref();
+    let patterns = match (&cfg.patterns, gallery) {
+        (Some(list), _) => {
+            let p = list
+                .iter()
+                .map(|e| pattern_choice(src, e))
+                .collect::<Result<Vec<_>, _>>()?;
+            no_duplicates(src, "pattern", list, &p)?;
+            p
+        }
+        (None, Some(g)) => g.patterns.clone(),
+        (None, None) => {
+            return Err(src.at(
+                c.span(),
+                "[convergence] needs patterns = [...] (or a [gallery] to take them from)",
+            ))
+        }
+    };
+    let integrands = match &cfg.integrands {
+        None => vec!["gauss".into(), "disk".into()],
+        Some(list) => list
+            .iter()
+            .map(|i| {
+                if integrands::NAMES.contains(&i.get_ref().as_str()) {
+                    Ok(i.get_ref().clone())
+                } else {
+                    Err(src.at(
+                        i.span(),
+                        samplekit::Error::unknown("integrand", i.get_ref(), integrands::NAMES),
+                    ))
+                }
+            })
+            .collect::<Result<_, _>>()?,
+    };
+    let log2_n = match &cfg.log2_n {
+        None => (4, 12),
+        Some(v) => match v.get_ref()[..] {
+            [a, b] if 0 <= a && a <= b && b <= 20 => (a as u32, b as u32),
+            _ => {
+                return Err(src.at(
+                    v.span(),
+                    format!(
+                        "log2_n = {:?} is out of range: [a, b] with 0 <= a <= b <= 20",
+                        v.get_ref()
+                    ),
+                ))
+            }
+        },
+    };
+    Ok(ConvergencePlan {
+        patterns,
+        integrands,
+        dim: int_in(src, "convergence.dim", &cfg.dim, 2, 1, 64)? as usize,
+        log2_n,
+        randomizations: int_in(
+            src,
+            "convergence.randomizations",
+            &cfg.randomizations,
+            16,
+            2,
+            256,
+        )? as usize,
+    })
+}
+
+fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, String> {
+    let samplers = r
+        .samplers
+        .iter()
+        .map(|e| {
+            choice(src, "sampler", e, |n| {
+                sampler::sampler_info(n).map(|i| (i.name, i.options))
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    no_duplicates(src, "sampler", &r.samplers, &samplers)?;
+    let filters = match &r.filters {
+        None => ["box", "mitchell", "lanczos"]
+            .iter()
+            .map(|f| Filter::new(f, &Options::new()).map_err(|e| e.to_string()))
+            .collect::<Result<Vec<_>, _>>()?,
+        Some(list) => {
+            let choices = list
+                .iter()
+                .map(|e| {
+                    choice(src, "filter", e, |n| {
+                        filter::filter_info(n).map(|i| (i.name, i.options))
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            no_duplicates(src, "filter", list, &choices)?;
+            choices
+                .iter()
+                .zip(list)
+                .map(|(c, e)| Filter::new(&c.name, &c.options).map_err(|err| src.at(e.span(), err)))
+                .collect::<Result<_, _>>()?
+        }
+    };
+    let scene = match &r.scene {
+        None => Choice::plain("zoneplate"),
+        Some(e) => choice(src, "scene", e, |n| {
+            scene::scenes()
+                .iter()
+                .find(|s| s.name == n)
+                .map(|s| (s.name, s.options))
+                .ok_or_else(|| {
+                    let names: Vec<&str> = scene::scenes().iter().map(|s| s.name).collect();
+                    samplekit::Error::unknown("scene", n, &names)
+                })
+        })?,
+    };
+    let size = match &r.size {
+        None => [256, 256],
+        Some(v) => match v.get_ref()[..] {
+            [w, h] if (1..=4096).contains(&w) && (1..=4096).contains(&h) => [w as u32, h as u32],
+            _ => {
+                return Err(src.at(
+                    v.span(),
+                    format!(
+                        "size = {:?} is out of range: [width, height], each 1..=4096",
+                        v.get_ref()
+                    ),
+                ))
+            }
+        },
+    };
+    Ok(RenderPlan {
+        samplers,
+        filters,
+        scene,
+        size,
+        spp: int_in(src, "renders.spp", &r.spp, 16, 1, 4096)? as u32,
+    })
+}
+
+fn theory(src: &Source, t: &TheoryCfg) -> Result<TheoryPlan, String> {
+    let cases = match &t.cases {
+        None => demo::Plan::default()
+            .theory
+            .map(|p| p.cases)
+            .unwrap_or_default(),
+        Some(list) => list
+            .iter()
+            .map(|c| {
+                let cfg = c.get_ref();
+                let signal = Signal::parse(cfg.signal.get_ref())
+                    .map_err(|e| src.at(cfg.signal.span(), e))?;
+                let max_rate = if signal == Signal::ZonePlate {
+                    1024
+                } else {
+                    65536
+                };
+                let frequency = *cfg.frequency.get_ref();
+                if !(frequency.is_finite() && frequency > 0.0 && frequency <= 4096.0) {
+                    return Err(src.at(
+                        cfg.frequency.span(),
+                        format!("frequency = {frequency} is out of range: 0 < frequency <= 4096"),
+                    ));
+                }
+                let filter = match &cfg.filter {
+                    None => "sinc".to_string(),
+                    Some(f) => {
+                        Filter::new(f.get_ref(), &Options::new())
+                            .map_err(|e| src.at(f.span(), e))?;
+                        f.get_ref().clone()
+                    }
+                };
+                Ok(TheoryCase {
+                    signal,
+                    frequency,
+                    rate: int_in(src, "rate", &cfg.rate, 64, 2, max_rate)? as u32,
+                    filter,
+                    jitter: cfg.jitter.unwrap_or(false),
+                    plot: true,
+                })
+            })
+            .collect::<Result<_, String>>()?,
+    };
+    if cases.len() > 32 {
+        return Err(format!(
+            "{}: theory.cases has {} cases: at most 32",
+            src.file,
+            cases.len()
+        ));
+    }
+    Ok(TheoryPlan {
+        cases,
+        one_spp: t.one_spp.unwrap_or(false),
+    })
+}
+
+/// Reads and checks a report description. `file` names it in messages.
+pub fn parse(file: &str, text: &str) -> Result<(Plan, Option<PathBuf>), String> {
+    let src = Source {
+        file: file.to_string(),
+        text,
+    };
+    let cfg: Config = toml::from_str(text).map_err(|e| match e.span() {
+        Some(span) => src.at(span, e.message()),
+        None => format!("{file}: {}", e.message()),
+    })?;
+    let seed = match &cfg.seed {
+        Some(s) if *s.get_ref() < 0 => {
+            return Err(src.at(
+                s.span(),
+                format!("seed = {} is out of range: 0..=2^63-1", s.get_ref()),
+            ))
+        }
+        Some(s) => *s.get_ref() as u64,
+        None => 0,
+    };
+    let gallery = cfg
+        .gallery
+        .as_ref()
+        .map(|g| gallery(&src, g.get_ref()))
+        .transpose()?;
+    let convergence = cfg
+        .convergence
+        .as_ref()
+        .map(|c| convergence(&src, c, gallery.as_ref()))
+        .transpose()?;
+    let renders = cfg
+        .renders
+        .as_ref()
+        .map(|r| renders(&src, r.get_ref()))
+        .transpose()?;
+    let theory = cfg
+        .theory
+        .as_ref()
+        .map(|t| theory(&src, t.get_ref()))
+        .transpose()?;
+    if gallery.is_none() && convergence.is_none() && renders.is_none() && theory.is_none() {
+        return Err(format!("{file}: nothing to report: add a [gallery], [convergence], [renders] or [theory] section"));
+    }
+    let title = cfg.title.unwrap_or_else(|| "report".into());
+    let settings = format!(
+        "Settings from <code>{}</code> (seed {seed}):</p><pre>{}</pre><p>",
+        demo::esc(file),
+        demo::esc(text.trim_end())
+    );
+    let plan = Plan {
+        title,
+        settings,
+        seed,
+        gallery,
+        convergence,
+        renders,
+        theory,
+    };
+    Ok((plan, cfg.output.map(PathBuf::from)))
+}
+
+pub fn report(a: ReportArgs) -> Result<(), String> {
+    let text = std::fs::read_to_string(&a.config)
+        .map_err(|e| format!("cannot read {}: {e}", a.config.display()))?;
+    let (plan, output) = parse(&a.config.display().to_string(), &text)?;
+    let dir = a
+        .output
+        .or(output)
+        .unwrap_or_else(|| PathBuf::from("samplekit-report"));
+    demo::build(&dir, &plan)
+}
