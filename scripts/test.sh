@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test, Rust and Python, on a fresh machine: creates its own venv, installs maturin,
-# numpy, scipy, pytest and Pillow (a test-only peer) into it, builds the extension, then runs cargo test and pytest.
+# numpy, scipy, pytest, Pillow (a test-only peer) and matplotlib (for samplekit.plot) into it, builds the extension, then runs cargo test and pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV="${SAMPLEKIT_VENV:-.venv}"
@@ -8,7 +8,7 @@ if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi
 "$VENV/bin/python" -m pip install --quiet --upgrade pip >/dev/null
-"$VENV/bin/python" -m pip install --quiet "maturin>=1.5,<2" "numpy>=1.22" "scipy>=1.11" pytest pillow
+"$VENV/bin/python" -m pip install --quiet "maturin>=1.5,<2" "numpy>=1.22" "scipy>=1.11" pytest pillow "matplotlib>=3.5"
 # Rust: core and CLI (the PyO3 crate is exercised through pytest).
 cargo test --release
 # Python: build the extension into the venv, then run the suite.
