@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test, Rust and Python, on a fresh machine: creates its own venv, installs maturin,
-# numpy, scipy, pytest, Pillow (a test-only peer) and matplotlib (for samplekit.plot) into it, builds the extension, then runs cargo test and pytest.
+# numpy, scipy, pytest, Pillow (a test-only peer), matplotlib (samplekit.plot) and
+# websocket-client (the browser test's DevTools client) into it, installs Debian's chromium
+# when missing, builds the extension, then runs cargo test and pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV="${SAMPLEKIT_VENV:-.venv}"
@@ -8,7 +10,15 @@ if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi
 "$VENV/bin/python" -m pip install --quiet --upgrade pip >/dev/null
-"$VENV/bin/python" -m pip install --quiet "maturin>=1.5,<2" "numpy>=1.22" "scipy>=1.11" pytest pillow "matplotlib>=3.5"
+"$VENV/bin/python" -m pip install --quiet "maturin>=1.5,<2" "numpy>=1.22" "scipy>=1.11" pytest pillow "matplotlib>=3.5" \
+    websocket-client
+# The browser test needs headless Chromium: Debian's package, installed when missing.
+if ! command -v chromium >/dev/null 2>&1; then
+    SUDO=""
+    if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+    $SUDO apt-get update -qq >/dev/null
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends chromium >/dev/null
+fi
 # Rust: core and CLI (the PyO3 crate is exercised through pytest).
 cargo test --release
 # Python: build the extension into the venv, then run the suite.

@@ -14,3 +14,12 @@ def cli():
     if not os.path.exists(path):
         subprocess.run(["cargo", "build", "--release", "-p", "samplekit-cli"], cwd=ROOT, check=True)
     return path
+
+
+@pytest.fixture(scope="session")
+def report(cli, tmp_path_factory):
+    """A `samplekit demo` report on built-in defaults (one per test session)."""
+    out = tmp_path_factory.mktemp("report")
+    r = subprocess.run([cli, "demo", "-o", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    return out

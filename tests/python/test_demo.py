@@ -9,14 +9,6 @@ import pytest
 import samplekit as sk
 
 
-@pytest.fixture(scope="module")
-def report(cli, tmp_path_factory):
-    out = tmp_path_factory.mktemp("report")
-    r = subprocess.run([cli, "demo", "-o", str(out)], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
-    return out
-
-
 def test_gallery_has_every_pattern(report):
     summary = json.loads((report / "summary.json").read_text())
     names = [p["name"] for p in sk.patterns()]
