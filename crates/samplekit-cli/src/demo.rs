@@ -18,7 +18,7 @@ use samplekit::metrics::{distance, spectrum, Points, NEVER};
 use samplekit::points::{self, GenerateRequest};
 use samplekit::scene::Scene;
 use samplekit::theory::{self, Lab, Signal};
-use samplekit::{sampler, Options};
+use samplekit::{sampler, Choice, Options};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -29,49 +29,18 @@ pub struct DemoArgs {
     pub output: PathBuf,
 }
 
-/// A pattern, sampler or scene with its options, and the label the page shows.
-#[derive(Clone, Debug)]
-pub struct Choice {
-    pub name: String,
-    pub options: Options,
-    pub label: String,
-}
-
-impl Choice {
-    pub fn plain(name: &str) -> Self {
-        Choice {
-            name: name.into(),
-            options: Options::new(),
-            label: name.into(),
-        }
-    }
-    /// `name` alone, or `name(k=v, ...)` when options are set.
-    pub fn with_options(name: &str, options: Options) -> Self {
-        let set: Vec<String> = options.iter().map(|(k, v)| format!("{k}={v}")).collect();
-        let label = if set.is_empty() {
-            name.to_string()
-        } else {
-            format!("{name}({})", set.join(", "))
-        };
-        Choice {
-            name: name.into(),
-            options,
-            label,
-        }
-    }
-    /// The label as a file-name stem.
-    fn slug(&self) -> String {
-        self.label
-            .chars()
-            .map(|c| {
-                if c.is_ascii_alphanumeric() || c == '-' {
-                    c
-                } else {
-                    '_'
-                }
-            })
-            .collect()
-    }
+/// The label of a choice as a file-name stem.
+fn slug(c: &Choice) -> String {
+    c.label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
 }
 
 /// The metrics the gallery can tabulate.
@@ -418,7 +387,7 @@ fn gallery(dir: &Path, plan: &GalleryPlan, seed: u64, page: &mut Page) -> Result
         let per =
             spectrum::pattern_periodogram(&req, &seeds, 64, &NEVER).map_err(|e| e.to_string())?;
         let rad = spectrum::radial(&per);
-        let slug = choice.slug();
+        let slug = slug(choice);
         let f = |s: &str| format!("fig/{slug}-{s}.png");
         plot::scatter(
             &dir.join(f("scatter")),
@@ -617,7 +586,7 @@ fn renders(dir: &Path, plan: &RenderPlan, seed: u64, page: &mut Page) -> Result<
             for v in &mut err.data {
                 *v *= 4.0;
             }
-            let base = format!("fig/render-{}-{}", choice.slug(), f.name());
+            let base = format!("fig/render-{}-{}", slug(choice), f.name());
             write_gray(&dir.join(format!("{base}.png")), &img, Space::Linear)?;
             write_gray(&dir.join(format!("{base}-error.png")), &err, Space::Stored)?;
             table += &format!("<td>{psnr:.2}</td>");

@@ -11,7 +11,7 @@ use samplekit::filter::{self, Filter};
 use samplekit::metrics::integrands;
 use samplekit::theory::Signal;
 use samplekit::OptionSpec;
-use samplekit::{points, sampler, scene, Options, Value};
+use samplekit::{points, sampler, scene, Choice, Options, Value};
 use serde::Deserialize;
 use std::ops::Range;
 use std::path::PathBuf;

@@ -30,8 +30,9 @@ pub mod points;
 pub mod sampler;
 pub mod scene;
 mod simd;
+pub mod study;
 pub mod theory;
 
 pub use error::{Error, Result};
-pub use options::{OptionKind, OptionSpec, Options, Value};
+pub use options::{Choice, OptionKind, OptionSpec, Options, Value};
 pub use points::{generate, patterns, GenerateRequest, PatternInfo, PointSet};

@@ -252,3 +252,33 @@ macro_rules! opt {
     };
 }
 pub(crate) use opt;
+
+/// A named pattern, sampler, filter or scene with its options, and the label a report or a
+/// study shows for it: `name` alone, or `name(k=v, ...)` when options are set.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Choice {
+    pub name: String,
+    pub options: Options,
+    pub label: String,
+}
+
+impl Choice {
+    /// `name` with no options.
+    pub fn plain(name: &str) -> Self {
+        Self::with_options(name, Options::new())
+    }
+    /// `name` with `options` (already checked by the caller).
+    pub fn with_options(name: &str, options: Options) -> Self {
+        let set: Vec<String> = options.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        let label = if set.is_empty() {
+            name.to_string()
+        } else {
+            format!("{name}({})", set.join(", "))
+        };
+        Choice {
+            name: name.into(),
+            options,
+            label,
+        }
+    }
+}

@@ -27,6 +27,22 @@ pub struct Convergence {
     pub slope_se: f64,
 }
 
+/// For `stratified` without explicit strata and a power-of-two n = 2^m: 2^m strata split as
+/// evenly as possible over the axes (2^⌈m/d⌉ on the first m mod d axes, 2^⌊m/d⌋ on the rest).
+pub fn split_strata(req: &mut GenerateRequest) {
+    if req.pattern != "stratified"
+        || req.options.get("strata").is_some()
+        || !req.n.is_power_of_two()
+    {
+        return;
+    }
+    let (m, d) = (req.n.trailing_zeros(), req.d as u32);
+    let strata: Vec<i64> = (0..d)
+        .map(|k| 1i64 << (m / d + u32::from(k < m % d)))
+        .collect();
+    req.options.set("strata", crate::Value::IntList(strata));
+}
+
 /// RMSE of `integrand` estimated with `pattern` (`req` gives pattern, d and options; its n and
 /// seed are replaced) at n = 2^a..=2^b over `seeds` randomisations.
 pub fn convergence(
@@ -57,14 +73,7 @@ pub fn convergence(
             cancel.check()?;
             let mut r = req.clone();
             r.n = 1u64 << m;
-            if r.pattern == "stratified" && r.options.get("strata").is_none() {
-                // 2^m strata split as evenly as possible over the axes
-                let d = r.d as u32;
-                let strata: Vec<i64> = (0..d)
-                    .map(|k| 1i64 << (m / d + u32::from(k < m % d)))
-                    .collect();
-                r.options.set("strata", crate::Value::IntList(strata));
-            }
+            split_strata(&mut r);
             r.seed = mix64(seed ^ k as u64);
             let set = generate(&r)?;
             Ok(integrand.estimate(&set.data) - exact)

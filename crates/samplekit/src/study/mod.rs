@@ -1,0 +1,447 @@
+//! Studies at scale: the Cartesian product of patterns × dimensions × sizes × seeds ×
+//! (integrands and metrics), cut into chunks that a driver runs anywhere (this process, or
+//! Dask workers) and stores as they finish.
+//!
+//! A [`Spec`] is checked completely by [`Spec::validate`] before anything runs. Task `i` is a
+//! pure function of the spec and `i` (the product in the order pattern, d, measure, n, seed),
+//! so its value is bit-identical wherever and whenever it runs. Chunk `k` of `C` holds the
+//! tasks `k, k + C, k + 2C, …`: strided, so every chunk mixes small and large n and the
+//! chunks cost about the same. [`run_chunk`] returns the chunk's rows as CSV lines
+//! ([`CSV_HEADER`]); a task that fails is a row with its error, not a failed chunk.
+//!
+//! [`summarize`] gives, per pattern × d × measure, the RMSE over seeds of the integration
+//! error (integrands) or the mean value (metrics) at each n, and the fitted log-log slope
+//! with its standard error and a 95% confidence interval (Student's t with k − 2 degrees of
+//! freedom over the k sizes).
+
+mod csv;
+
+pub use csv::{parse_rows, summary_csv, CSV_HEADER, SUMMARY_HEADER};
+
+use crate::error::{Error, Result};
+use crate::metrics::distance;
+use crate::metrics::integrands::{self, Integrand};
+use crate::metrics::l2::{l2_discrepancy, Algorithm, L2Kind};
+use crate::metrics::star::{star_discrepancy, StarOptions};
+use crate::metrics::{fit_line, Points, NEVER};
+use crate::options::Choice;
+use crate::points::{self, GenerateRequest};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// The metrics a study can measure: the L2 family by name, the star discrepancy (its lower
+/// bound when it is not exact), and the Euclidean and toroidal minimum distances.
+pub const METRICS: &[&str] = &[
+    "l2star",
+    "cd",
+    "wd",
+    "md",
+    "sd",
+    "periodic",
+    "star",
+    "mindist",
+    "mindist-torus",
+];
+
+/// Largest number of tasks in one study.
+pub const MAX_TASKS: u64 = 10_000_000;
+/// Largest n of one task.
+pub const MAX_N: u64 = 1 << 24;
+/// Largest n·d of one task (the points are held in memory: 8 bytes each).
+pub const MAX_VALUES: u64 = 1 << 27;
+
+/// A study: every combination of its lists is one task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spec {
+    pub patterns: Vec<Choice>,
+    pub dims: Vec<usize>,
+    pub sizes: Vec<u64>,
+    pub seeds: Vec<u64>,
+    pub integrands: Vec<String>,
+    pub metrics: Vec<String>,
+    /// Tasks per chunk; 0 picks clamp(⌈tasks / 8⌉, 1, 256).
+    pub chunk_size: usize,
+}
+
+/// What a task measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Integrand,
+    Metric,
+}
+
+/// One task of a study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Task<'a> {
+    pub index: u64,
+    pub pattern: &'a Choice,
+    pub d: usize,
+    pub measure: &'a str,
+    pub kind: Kind,
+    pub n: u64,
+    pub seed: u64,
+}
+
+/// The result of one task. `exact` and `error` are set for integrands; `failure` holds the
+/// message of a task that could not run (then `value` is NaN).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub task: u64,
+    pub value: f64,
+    pub exact: Option<f64>,
+    pub error: Option<f64>,
+    pub seconds: f64,
+    pub failure: Option<String>,
+}
+
+/// One line of the summary: the statistic at one n of a pattern × d × measure, with the
+/// group's fitted slope.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SummaryRow {
+    pub pattern: String,
+    pub d: usize,
+    pub measure: String,
+    pub n: u64,
+    /// `rmse` (integrands) or `mean` (metrics).
+    pub statistic: &'static str,
+    pub value: f64,
+    /// Rows that went into it (failed tasks are left out).
+    pub count: usize,
+    pub slope: f64,
+    pub slope_se: f64,
+    pub slope_low: f64,
+    pub slope_high: f64,
+}
+
+fn duplicates<T: PartialEq + std::fmt::Debug>(key: &str, v: &[T]) -> Result<()> {
+    for (i, x) in v.iter().enumerate() {
+        if v[..i].contains(x) {
+            return Err(Error::invalid(key, format!("{x:?} is listed twice")));
+        }
+    }
+    Ok(())
+}
+
+impl Spec {
+    /// Checks every name, option, size and combination; nothing runs before this passes.
+    pub fn validate(&self) -> Result<()> {
+        if self.patterns.is_empty() {
+            return Err(Error::invalid("patterns", "at least one pattern is needed"));
+        }
+        let labels: Vec<&str> = self.patterns.iter().map(|p| p.label.as_str()).collect();
+        duplicates("patterns", &labels)?;
+        if self.dims.is_empty() {
+            return Err(Error::invalid("dims", "at least one dimension is needed"));
+        }
+        duplicates("dims", &self.dims)?;
+        if self.sizes.is_empty() {
+            return Err(Error::invalid("n", "at least one size is needed"));
+        }
+        duplicates("n", &self.sizes)?;
+        if self.seeds.is_empty() || self.seeds.len() > 100_000 {
+            return Err(Error::range("seeds", self.seeds.len(), "1..=100000 seeds"));
+        }
+        duplicates("seeds", &self.seeds)?;
+        if self.integrands.is_empty() && self.metrics.is_empty() {
+            return Err(Error::invalid(
+                "integrands",
+                "a study needs integrands or metrics (or both)",
+            ));
+        }
+        duplicates("integrands", &self.integrands)?;
+        duplicates("metrics", &self.metrics)?;
+        for m in &self.metrics {
+            if !METRICS.contains(&m.as_str()) {
+                return Err(Error::unknown("metric", m, METRICS));
+            }
+        }
+        for &n in &self.sizes {
+            if n == 0 || n > MAX_N {
+                return Err(Error::range("n", n, format!("1..={MAX_N}")));
+            }
+        }
+        for p in &self.patterns {
+            let info = points::pattern(&p.name)?;
+            p.options
+                .check_names(&format!("pattern '{}'", info.name), info.options)?;
+            for &d in &self.dims {
+                if d == 0 || d > info.max_dim {
+                    return Err(Error::range(
+                        "dims",
+                        d,
+                        format!("1..={} for {}", info.max_dim, info.name),
+                    ));
+                }
+            }
+        }
+        for &d in &self.dims {
+            for &n in &self.sizes {
+                if n.saturating_mul(d as u64) > MAX_VALUES {
+                    return Err(Error::range(
+                        "n × d",
+                        format!("{n} × {d}"),
+                        format!("at most {MAX_VALUES} coordinates per task"),
+                    ));
+                }
+            }
+            for name in &self.integrands {
+                Integrand::new(name, d)?;
+            }
+        }
+        if self.chunk_size > 1 << 20 {
+            return Err(Error::range(
+                "chunk_size",
+                self.chunk_size,
+                "0 (auto) or 1..=1048576",
+            ));
+        }
+        let total = self.task_count_wide();
+        if total > MAX_TASKS as u128 {
+            return Err(Error::range("tasks", total, format!("at most {MAX_TASKS}")));
+        }
+        Ok(())
+    }
+
+    fn measures(&self) -> usize {
+        self.integrands.len() + self.metrics.len()
+    }
+
+    fn task_count_wide(&self) -> u128 {
+        [
+            self.patterns.len(),
+            self.dims.len(),
+            self.measures(),
+            self.sizes.len(),
+            self.seeds.len(),
+        ]
+        .iter()
+        .map(|&v| v as u128)
+        .product()
+    }
+
+    /// The number of tasks (of a validated spec).
+    pub fn task_count(&self) -> u64 {
+        self.task_count_wide() as u64
+    }
+
+    /// Tasks per chunk.
+    pub fn tasks_per_chunk(&self) -> u64 {
+        if self.chunk_size > 0 {
+            self.chunk_size as u64
+        } else {
+            self.task_count().div_ceil(8).clamp(1, 256)
+        }
+    }
+
+    /// The number of chunks.
+    pub fn chunk_count(&self) -> u64 {
+        self.task_count().div_ceil(self.tasks_per_chunk())
+    }
+
+    /// The task indices of chunk `k`: k, k + C, k + 2C, … below the task count.
+    pub fn chunk_tasks(&self, k: u64) -> Result<Vec<u64>> {
+        let c = self.chunk_count();
+        if k >= c {
+            return Err(Error::range("chunk", k, format!("0..{c}")));
+        }
+        Ok((k..self.task_count()).step_by(c as usize).collect())
+    }
+
+    /// Task `i` (of a validated spec; `i < task_count()`).
+    pub fn task(&self, i: u64) -> Task<'_> {
+        let seeds = self.seeds.len() as u64;
+        let sizes = self.sizes.len() as u64;
+        let measures = self.measures() as u64;
+        let dims = self.dims.len() as u64;
+        let s = i % seeds;
+        let ni = (i / seeds) % sizes;
+        let m = (i / (seeds * sizes)) % measures;
+        let di = (i / (seeds * sizes * measures)) % dims;
+        let p = i / (seeds * sizes * measures * dims);
+        let (measure, kind) = match self.integrands.get(m as usize) {
+            Some(name) => (name.as_str(), Kind::Integrand),
+            None => (
+                self.metrics[m as usize - self.integrands.len()].as_str(),
+                Kind::Metric,
+            ),
+        };
+        Task {
+            index: i,
+            pattern: &self.patterns[p as usize],
+            d: self.dims[di as usize],
+            measure,
+            kind,
+            n: self.sizes[ni as usize],
+            seed: self.seeds[s as usize],
+        }
+    }
+
+    /// A canonical one-line description: equal for equal studies, so a driver can tell
+    /// whether stored chunks belong to this study.
+    pub fn describe(&self) -> String {
+        let labels: Vec<&str> = self.patterns.iter().map(|p| p.label.as_str()).collect();
+        format!(
+            "samplekit study v1; patterns {labels:?}; dims {:?}; n {:?}; seeds {:?}; integrands {:?}; metrics {:?}; chunk {}",
+            self.dims,
+            self.sizes,
+            self.seeds,
+            self.integrands,
+            self.metrics,
+            self.tasks_per_chunk()
+        )
+    }
+}
+
+/// The generation request of a task: `stratified` without explicit strata splits a
+/// power-of-two n as evenly as possible over the axes (as the convergence study does).
+fn request(task: &Task) -> GenerateRequest {
+    let mut req = GenerateRequest::new(&task.pattern.name, task.n, task.d);
+    req.options = task.pattern.options.clone();
+    req.seed = task.seed;
+    crate::metrics::convergence::split_strata(&mut req);
+    req
+}
+
+fn measure(task: &Task) -> Result<(f64, Option<f64>)> {
+    let set = points::generate(&request(task))?;
+    if task.kind == Kind::Integrand {
+        let f = Integrand::new(task.measure, task.d)?;
+        return Ok((f.estimate(&set.data), Some(f.integral())));
+    }
+    let p = Points::new(&set.data, set.n, set.d)?;
+    let value = match task.measure {
+        "star" => star_discrepancy(&p, &StarOptions::default(), &NEVER)?.lower,
+        "mindist" => distance::min_distance(&p, false, &NEVER)?.distance,
+        "mindist-torus" => distance::min_distance(&p, true, &NEVER)?.distance,
+        name => l2_discrepancy(&p, L2Kind::from_name(name)?, Algorithm::Auto, &NEVER)?,
+    };
+    Ok((value, None))
+}
+
+/// Runs one task; a failure becomes a row with its message.
+pub fn run_task(task: &Task) -> Row {
+    let t = Instant::now();
+    let result = measure(task);
+    let seconds = t.elapsed().as_secs_f64();
+    match result {
+        Ok((value, exact)) => Row {
+            task: task.index,
+            value,
+            exact,
+            error: exact.map(|e| value - e),
+            seconds,
+            failure: None,
+        },
+        Err(e) => Row {
+            task: task.index,
+            value: f64::NAN,
+            exact: None,
+            error: None,
+            seconds,
+            failure: Some(e.to_string()),
+        },
+    }
+}
+
+/// Runs chunk `k` of a validated spec (its tasks in parallel) and returns its rows as CSV
+/// lines, in task order.
+pub fn run_chunk(spec: &Spec, k: u64) -> Result<String> {
+    let tasks = spec.chunk_tasks(k)?;
+    let rows: Vec<Row> = tasks.par_iter().map(|&i| run_task(&spec.task(i))).collect();
+    Ok(csv::rows_csv(spec, &rows))
+}
+
+/// Student's t quantile t_{0.975, df}: the published table for df ≤ 30, the Cornish–Fisher
+/// expansion in 1/df beyond (error below 1e-4 there).
+pub fn t975(df: usize) -> f64 {
+    const TABLE: [f64; 30] = [
+        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+        2.052, 2.048, 2.045, 2.042,
+    ];
+    match df {
+        0 => f64::NAN,
+        1..=30 => TABLE[df - 1],
+        _ => {
+            let z: f64 = 1.959_963_984_540_054;
+            let v = df as f64;
+            z + (z.powi(3) + z) / (4.0 * v)
+                + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * v * v)
+        }
+    }
+}
+
+/// The summary of a study's rows (any order, any subset; failed rows are left out).
+pub fn summarize(spec: &Spec, rows: &[Row]) -> Vec<SummaryRow> {
+    let per_group = spec.sizes.len() * spec.seeds.len();
+    let groups = spec.task_count() as usize / per_group.max(1);
+    // sums[g][size] = (sum, sum of squares of the error, count)
+    let mut acc = vec![vec![(0.0f64, 0.0f64, 0usize); spec.sizes.len()]; groups];
+    for r in rows {
+        if r.failure.is_some() || r.task >= spec.task_count() {
+            continue;
+        }
+        let g = (r.task / per_group as u64) as usize;
+        let ni = ((r.task / spec.seeds.len() as u64) % spec.sizes.len() as u64) as usize;
+        let a = &mut acc[g][ni];
+        let e = r.error.unwrap_or(r.value);
+        a.0 += r.value;
+        a.1 += e * e;
+        a.2 += 1;
+    }
+    let mut out = Vec::new();
+    for (g, sizes) in acc.iter().enumerate() {
+        let t = spec.task((g * per_group) as u64);
+        let integrand = t.kind == Kind::Integrand;
+        let stats: Vec<(u64, f64, usize)> = sizes
+            .iter()
+            .zip(&spec.sizes)
+            .filter(|(a, _)| a.2 > 0)
+            .map(|(a, &n)| {
+                let v = if integrand {
+                    (a.1 / a.2 as f64).sqrt()
+                } else {
+                    a.0 / a.2 as f64
+                };
+                (n, v, a.2)
+            })
+            .collect();
+        let fit: Vec<(f64, f64)> = stats
+            .iter()
+            .filter(|s| s.1 > 0.0 && s.1.is_finite())
+            .map(|s| ((s.0 as f64).log2(), s.1.log2()))
+            .collect();
+        let (slope, se) = if fit.len() >= 2 {
+            let (x, y): (Vec<f64>, Vec<f64>) = fit.iter().copied().unzip();
+            let (s, _, se) = fit_line(&x, &y);
+            (s, if fit.len() > 2 { se } else { f64::NAN })
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        let half = t975(fit.len().saturating_sub(2)) * se;
+        for (n, value, count) in stats {
+            out.push(SummaryRow {
+                pattern: t.pattern.label.clone(),
+                d: t.d,
+                measure: t.measure.to_string(),
+                n,
+                statistic: if integrand { "rmse" } else { "mean" },
+                value,
+                count,
+                slope,
+                slope_se: se,
+                slope_low: slope - half,
+                slope_high: slope + half,
+            });
+        }
+    }
+    out
+}
+
+/// The names of the integrands a study can use.
+pub fn integrand_names() -> &'static [&'static str] {
+    integrands::NAMES
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,245 @@
+use super::*;
+use crate::Value;
+
+fn spec() -> Spec {
+    let mut owen = Options::new();
+    owen.set("scramble", Value::Str("owen".into()));
+    Spec {
+        patterns: vec![
+            Choice::plain("sobol"),
+            Choice::with_options("halton", owen),
+            Choice::plain("random"),
+        ],
+        dims: vec![2, 3],
+        sizes: vec![16, 64, 256],
+        seeds: vec![0, 1, 2, 3],
+        integrands: vec!["product".into(), "disk".into()],
+        metrics: vec!["l2star".into(), "mindist".into()],
+        chunk_size: 0,
+    }
+}
+use crate::options::Options;
+
+#[test]
+fn tasks_are_the_product_in_order_and_chunks_partition_them() {
+    let s = spec();
+    s.validate().unwrap();
+    assert_eq!(s.task_count(), 3 * 2 * 4 * 3 * 4);
+    let mut i = 0;
+    for p in &s.patterns {
+        for &d in &s.dims {
+            for m in s.integrands.iter().chain(&s.metrics) {
+                for &n in &s.sizes {
+                    for &seed in &s.seeds {
+                        let t = s.task(i);
+                        assert_eq!(
+                            (t.pattern, t.d, t.measure, t.n, t.seed),
+                            (p, d, m.as_str(), n, seed)
+                        );
+                        assert_eq!(t.kind == Kind::Integrand, s.integrands.contains(m));
+                        i += 1;
+                    }
+                }
+            }
+        }
+    }
+    let mut seen = vec![0u32; s.task_count() as usize];
+    for k in 0..s.chunk_count() {
+        for t in s.chunk_tasks(k).unwrap() {
+            seen[t as usize] += 1;
+        }
+    }
+    assert!(seen.iter().all(|&c| c == 1));
+    assert_eq!(s.tasks_per_chunk(), 36); // ceil(288 / 8)
+    assert!(s.chunk_tasks(s.chunk_count()).is_err());
+}
+
+#[test]
+fn a_chunk_is_its_tasks_and_reads_back_bit_for_bit() {
+    let s = spec();
+    let text = run_chunk(&s, 3).unwrap();
+    let rows = parse_rows(&s, &text).unwrap();
+    let tasks = s.chunk_tasks(3).unwrap();
+    assert_eq!(rows.iter().map(|r| r.task).collect::<Vec<_>>(), tasks);
+    for r in &rows {
+        let t = s.task(r.task);
+        let alone = run_task(&t);
+        assert_eq!(alone.value.to_bits(), r.value.to_bits());
+        let set = points::generate(&request(&t)).unwrap();
+        if t.kind == Kind::Integrand {
+            let f = Integrand::new(t.measure, t.d).unwrap();
+            assert_eq!(r.value, f.estimate(&set.data));
+            assert_eq!(r.error, Some(r.value - f.integral()));
+        } else if t.measure == "mindist" {
+            // brute force over all pairs
+            let d = t.d;
+            let mut best = f64::INFINITY;
+            for a in 0..set.n {
+                for b in 0..a {
+                    let q: f64 = (0..d)
+                        .map(|k| (set.data[a * d + k] - set.data[b * d + k]).powi(2))
+                        .sum();
+                    best = best.min(q.sqrt());
+                }
+            }
+            assert!(
+                (r.value - best).abs() <= 1e-15 * best.max(1.0),
+                "{} vs {best}",
+                r.value
+            );
+        }
+    }
+    // the same on one thread
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    assert_eq!(
+        pool.install(|| run_chunk(&s, 3).unwrap())
+            .lines()
+            .map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string())
+            .collect::<Vec<_>>(),
+        text.lines()
+            .map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string())
+            .collect::<Vec<_>>()
+    );
+}
+
+#[test]
+fn failures_and_awkward_labels_round_trip() {
+    let s = spec();
+    let row = Row {
+        task: 5,
+        value: f64::NAN,
+        exact: None,
+        error: None,
+        seconds: 0.25,
+        failure: Some("bad, \"quoted\"\nline".into()),
+    };
+    let ok = Row {
+        task: 6,
+        value: 0.1 + 0.2,
+        exact: Some(1.0),
+        error: Some(0.1 + 0.2 - 1.0),
+        seconds: 0.0,
+        failure: None,
+    };
+    let text = format!(
+        "{CSV_HEADER}\n{}",
+        csv::rows_csv(&s, &[row.clone(), ok.clone()])
+    );
+    let back = parse_rows(&s, &text).unwrap();
+    assert_eq!(back[0].failure, row.failure);
+    assert!(back[0].value.is_nan());
+    assert_eq!(back[1], ok);
+    let halton = csv::rows_csv(
+        &s,
+        &[Row {
+            task: 96,
+            ..ok.clone()
+        }],
+    );
+    assert!(halton.contains("halton(scramble=owen)"), "{halton}");
+    let other = Spec {
+        seeds: vec![9, 8, 7, 6],
+        ..spec()
+    };
+    assert!(parse_rows(&other, &text)
+        .unwrap_err()
+        .to_string()
+        .contains("another study"));
+}
+
+#[test]
+fn summary_fits_slopes_with_intervals() {
+    let s = Spec {
+        patterns: vec![Choice::plain("random")],
+        dims: vec![2],
+        integrands: vec!["product".into()],
+        metrics: vec![],
+        sizes: vec![16, 64, 256, 1024],
+        seeds: vec![0, 1],
+        chunk_size: 0,
+    };
+    // errors ±n^-1 exactly: RMSE n^-1, slope -1 with zero standard error
+    let rows: Vec<Row> = (0..s.task_count())
+        .map(|i| {
+            let t = s.task(i);
+            let e = (t.n as f64).recip() * if t.seed == 0 { 1.0 } else { -1.0 };
+            Row {
+                task: i,
+                value: 1.0 + e,
+                exact: Some(1.0),
+                error: Some(e),
+                seconds: 0.0,
+                failure: None,
+            }
+        })
+        .collect();
+    let sum = summarize(&s, &rows);
+    assert_eq!(sum.len(), 4);
+    for r in &sum {
+        assert_eq!(r.statistic, "rmse");
+        assert!((r.value - (r.n as f64).recip()).abs() < 1e-15);
+        assert!((r.slope + 1.0).abs() < 1e-12 && r.slope_se.abs() < 1e-12 && r.count == 2);
+    }
+    assert_eq!(t975(1), 12.706);
+    assert!((t975(40) - 2.021).abs() < 1e-3 && (t975(120) - 1.980).abs() < 1e-3);
+    // the slopes of a real study: Sobol' -1.5, random -0.5 on the smooth product
+    let real = Spec {
+        patterns: vec![Choice::plain("sobol"), Choice::plain("random")],
+        sizes: (4..=12).map(|m| 1u64 << m).collect(),
+        seeds: (0..32).collect(),
+        ..s
+    };
+    let rows: Vec<Row> = (0..real.chunk_count())
+        .flat_map(|k| parse_rows(&real, &run_chunk(&real, k).unwrap()).unwrap())
+        .collect();
+    let sum = summarize(&real, &rows);
+    let sobol = sum.iter().find(|r| r.pattern == "sobol").unwrap();
+    let random = sum.iter().find(|r| r.pattern == "random").unwrap();
+    assert!(
+        (sobol.slope + 1.5).abs() < 0.15
+            && sobol.slope_low < sobol.slope
+            && sobol.slope < sobol.slope_high,
+        "{sobol:?}"
+    );
+    assert!((random.slope + 0.5).abs() < 0.15, "{random:?}");
+}
+
+#[test]
+fn bad_specs_name_the_key() {
+    let bad = |f: &dyn Fn(&mut Spec), want: &str| {
+        let mut s = spec();
+        f(&mut s);
+        let e = s.validate().unwrap_err().to_string();
+        assert!(e.contains(want), "{e} lacks {want}");
+    };
+    bad(&|s| s.metrics.push("l3".into()), "unknown metric 'l3'");
+    bad(&|s| s.dims.push(0), "dims = 0");
+    bad(&|s| s.sizes.push(16), "n: 16 is listed twice");
+    bad(&|s| s.patterns.clear(), "patterns");
+    bad(
+        &|s| {
+            s.integrands.clear();
+            s.metrics.clear()
+        },
+        "integrands or metrics",
+    );
+    bad(
+        &|s| s.integrands.push("gaussian".into()),
+        "unknown integrand 'gaussian'",
+    );
+    bad(&|s| s.sizes.push(1 << 25), "n = 33554432");
+    bad(
+        &|s| s.patterns.push(Choice::plain("sobolev")),
+        "unknown pattern 'sobolev'",
+    );
+    bad(
+        &|s| {
+            s.dims = vec![1];
+            s.integrands = vec!["disk".into()]
+        },
+        "at least 2 for disk",
+    );
+}
