@@ -3,6 +3,7 @@
 //! Errors print one line on stderr and exit with status 2.
 
 mod analyze;
+mod config;
 mod demo;
 mod imageio;
 mod input;
@@ -12,6 +13,7 @@ mod plot;
 mod render;
 mod report;
 mod samples;
+mod study;
 mod theory;
 
 use clap::{Args, Parser, Subcommand};
@@ -41,6 +43,8 @@ enum Command {
     Demo(demo::DemoArgs),
     /// The demo's HTML report for your own patterns, metrics, samplers, filters and scenes (TOML)
     Report(report::ReportArgs),
+    /// A study: patterns × dims × sizes × seeds × integrands/metrics, locally or on Dask (TOML)
+    Study(study::StudyArgs),
     /// Generate a point set: CSV to stdout, or .csv/.npy/.txt by the extension of -o
     Generate(GenerateArgs),
     /// List every pattern with its options, defaults and ranges
@@ -146,6 +150,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Demo(a) => demo::demo(a),
         Command::Report(a) => report::report(a),
+        Command::Study(a) => study::study(a),
         Command::Generate(a) => generate(a),
         Command::Patterns => {
             say(&list_patterns());

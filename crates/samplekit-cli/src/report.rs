@@ -3,19 +3,15 @@
 //! [`Plan`] and checked completely before anything runs; every error names the key, the
 //! allowed values and the line (`CONFIG.toml:LINE: message`). The schema is in the README.
 
-use crate::demo::{
-    self, Choice, ConvergencePlan, GalleryPlan, Plan, RenderPlan, TheoryCase, TheoryPlan,
-};
+use crate::config::{choice, int_in, no_duplicates, pattern_choice, Source, S};
+use crate::demo::{self, ConvergencePlan, GalleryPlan, Plan, RenderPlan, TheoryCase, TheoryPlan};
 use clap::Args;
 use samplekit::filter::{self, Filter};
 use samplekit::metrics::integrands;
 use samplekit::theory::Signal;
-use samplekit::OptionSpec;
-use samplekit::{points, sampler, scene, Choice, Options, Value};
+use samplekit::{sampler, scene, Choice, Options};
 use serde::Deserialize;
-use std::ops::Range;
 use std::path::PathBuf;
-use toml::Spanned;
 
 #[derive(Args)]
 pub struct ReportArgs {
@@ -25,8 +21,6 @@ pub struct ReportArgs {
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
 }
-
-type S<T> = Spanned<T>;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -84,133 +78,6 @@ struct CaseCfg {
     rate: Option<S<i64>>,
     filter: Option<S<String>>,
     jitter: Option<bool>,
-}
-
-/// Turns byte spans into `FILE:LINE: ` prefixes.
-struct Source<'a> {
-    file: String,
-    text: &'a str,
-}
-
-impl Source<'_> {
-    fn at(&self, span: Range<usize>, msg: impl std::fmt::Display) -> String {
-        let line = self.text[..span.start.min(self.text.len())]
-            .matches('\n')
-            .count()
-            + 1;
-        format!("{}:{line}: {msg}", self.file)
-    }
-}
-
-/// An integer key in `lo..=hi`.
-fn int_in(
-    src: &Source,
-    key: &str,
-    v: &Option<S<i64>>,
-    default: i64,
-    lo: i64,
-    hi: i64,
-) -> Result<i64, String> {
-    match v {
-        None => Ok(default),
-        Some(s) if (lo..=hi).contains(s.get_ref()) => Ok(*s.get_ref()),
-        Some(s) => Err(src.at(
-            s.span(),
-            format!("{key} = {} is out of range: {lo}..={hi}", s.get_ref()),
-        )),
-    }
-}
-
-fn option_value(
-    src: &Source,
-    span: Range<usize>,
-    key: &str,
-    v: &toml::Value,
-) -> Result<Value, String> {
-    Ok(match v {
-        toml::Value::Boolean(b) => Value::Bool(*b),
-        toml::Value::Integer(i) => Value::Int(*i),
-        toml::Value::Float(x) => Value::Float(*x),
-        toml::Value::String(s) => Value::Str(s.clone()),
-        toml::Value::Array(items) => Value::IntList(
-            items
-                .iter()
-                .map(|i| i.as_integer())
-                .collect::<Option<Vec<i64>>>()
-                .ok_or_else(|| {
-                    src.at(
-                        span.clone(),
-                        format!("option {key}: a list must hold integers"),
-                    )
-                })?,
-        ),
-        other => {
-            return Err(src.at(
-                span,
-                format!(
-                    "option {key} is a {}: not a bool, number, string or list of integers",
-                    other.type_str()
-                ),
-            ))
-        }
-    })
-}
-
-/// `"name"` or `{ name = "...", option = value, ... }`, checked against the owner's listing.
-fn choice(
-    src: &Source,
-    what: &str,
-    entry: &S<toml::Value>,
-    lookup: impl Fn(&str) -> Result<(&'static str, &'static [OptionSpec]), samplekit::Error>,
-) -> Result<Choice, String> {
-    let span = entry.span();
-    let (name, table) = match entry.get_ref() {
-        toml::Value::String(s) => (s.clone(), None),
-        toml::Value::Table(t) => match t.get("name") {
-            Some(toml::Value::String(s)) => (s.clone(), Some(t)),
-            _ => return Err(src.at(span, format!("a {what} table needs name = \"...\""))),
-        },
-        other => {
-            return Err(src.at(
-                span,
-                format!(
-                    "a {what} is a name or a table with a name, not a {}",
-                    other.type_str()
-                ),
-            ))
-        }
-    };
-    let (name, specs) = lookup(&name).map_err(|e| src.at(span.clone(), e))?;
-    let mut pairs = Vec::new();
-    for (k, v) in table.into_iter().flatten().filter(|(k, _)| *k != "name") {
-        pairs.push((k.clone(), option_value(src, span.clone(), k, v)?));
-    }
-    let options = Options::from_pairs(&format!("{what} '{name}'"), specs, pairs)
-        .map_err(|e| src.at(span, e))?;
-    Ok(Choice::with_options(name, options))
-}
-
-fn pattern_choice(src: &Source, e: &S<toml::Value>) -> Result<Choice, String> {
-    choice(src, "pattern", e, |n| {
-        points::pattern(n).map(|i| (i.name, i.options))
-    })
-}
-
-fn no_duplicates(
-    src: &Source,
-    what: &str,
-    entries: &[S<toml::Value>],
-    choices: &[Choice],
-) -> Result<(), String> {
-    for (i, c) in choices.iter().enumerate() {
-        if choices[..i].iter().any(|d| d.label == c.label) {
-            return Err(src.at(
-                entries[i].span(),
-                format!("{what} {} is listed twice", c.label),
-            ));
-        }
-    }
-    Ok(())
 }
 
 fn gallery(src: &Source, g: &GalleryCfg) -> Result<GalleryPlan, String> {
@@ -452,10 +319,7 @@ pub fn parse(file: &str, text: &str) -> Result<(Plan, Option<PathBuf>), String> 
         file: file.to_string(),
         text,
     };
-    let cfg: Config = toml::from_str(text).map_err(|e| match e.span() {
-        Some(span) => src.at(span, e.message()),
-        None => format!("{file}: {}", e.message()),
-    })?;
+    let cfg: Config = crate::config::parse(&src, text)?;
     let seed = match &cfg.seed {
         Some(s) if *s.get_ref() < 0 => {
             return Err(src.at(

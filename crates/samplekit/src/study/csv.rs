@@ -33,7 +33,7 @@ fn opt(v: Option<f64>) -> String {
 }
 
 /// The rows as CSV lines (no header), each ending in a newline.
-pub(super) fn rows_csv(spec: &Spec, rows: &[Row]) -> String {
+pub fn rows_csv(spec: &Spec, rows: &[Row]) -> String {
     let mut out = String::new();
     for r in rows {
         let t = spec.task(r.task);

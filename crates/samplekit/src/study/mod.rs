@@ -16,7 +16,7 @@
 
 mod csv;
 
-pub use csv::{parse_rows, summary_csv, CSV_HEADER, SUMMARY_HEADER};
+pub use csv::{parse_rows, rows_csv, summary_csv, CSV_HEADER, SUMMARY_HEADER};
 
 use crate::error::{Error, Result};
 use crate::metrics::distance;
