@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs every test, Rust and Python, on a fresh machine: creates its own venv, installs maturin,
-# numpy, scipy, pytest, Pillow (a test-only peer), matplotlib (samplekit.plot) and
-# websocket-client (the browser test's DevTools client) into it, installs Debian's chromium
-# when missing, builds the extension, then runs cargo test and pytest.
+# numpy, scipy, pytest, Pillow (a test-only peer), matplotlib (samplekit.plot), websocket-client
+# (the browser test's DevTools client), pandas, dask[distributed] and pyarrow (studies on a
+# LocalCluster) into it, installs Debian's chromium when missing, builds the extension, then
+# runs cargo test and pytest.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV="${SAMPLEKIT_VENV:-.venv}"
@@ -11,7 +12,7 @@ if [ ! -x "$VENV/bin/python" ]; then
 fi
 "$VENV/bin/python" -m pip install --quiet --upgrade pip >/dev/null
 "$VENV/bin/python" -m pip install --quiet "maturin>=1.5,<2" "numpy>=1.22" "scipy>=1.11" pytest pillow "matplotlib>=3.5" \
-    websocket-client
+    websocket-client pandas "dask[distributed]" pyarrow
 # The browser test needs headless Chromium: Debian's package, installed when missing.
 if ! command -v chromium >/dev/null 2>&1; then
     SUDO=""

@@ -17,7 +17,7 @@ from . import _samplekit
 
 __version__ = _samplekit.__version__
 __all__ = ["generate", "patterns", "metrics", "render_samples", "samplers", "blue_noise_texture",
-           "Filter", "render", "reference", "compare", "resample", "filters", "scenes", "theory",
+           "Filter", "render", "reference", "compare", "resample", "filters", "scenes", "theory", "study",
            "DEFAULT_MEMORY_LIMIT"]
 
 DEFAULT_MEMORY_LIMIT: int = _samplekit.DEFAULT_MEMORY_LIMIT
@@ -132,3 +132,4 @@ def blue_noise_texture(size: int = 64, seed: Any = 0) -> np.ndarray:
 
 from . import metrics  # noqa: E402  (needs _seed above)
 from .reconstruction import Filter, compare, filters, reference, render, resample, scenes, theory  # noqa: E402
+from .studies import study  # noqa: E402  (pandas, and Dask for a cluster, are imported when it runs)

@@ -22,7 +22,7 @@ pub struct StudyArgs {
     #[arg(short = 'o', long, default_value = "results.csv")]
     pub output: PathBuf,
     /// A Dask scheduler (tcp://host:port): run the chunks there, through `python -m
-    /// samplekit.study` (SAMPLEKIT_PYTHON names the interpreter; default python3)
+    /// samplekit.studies` (SAMPLEKIT_PYTHON names the interpreter; default python3)
     #[arg(long)]
     pub scheduler: Option<String>,
 }
@@ -264,20 +264,19 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
         pb.finish_and_clear();
     }
     let all: String = done.into_iter().flatten().collect();
-    let mut rows = study::parse_rows(&spec, &all).map_err(|e| e.to_string())?;
-    rows.sort_by_key(|r| r.task);
-    if rows.len() as u64 != spec.task_count()
-        || rows.iter().enumerate().any(|(i, r)| r.task != i as u64)
-    {
-        return Err("the stored chunks do not hold every task exactly once".into());
+    let merged = study::merge(&spec, &all).map_err(|e| e.to_string())?;
+    if merged.missing > 0 {
+        return Err(format!(
+            "{} tasks have no row after every chunk ran",
+            merged.missing
+        ));
     }
-    let merged = format!("{}\n{}", study::CSV_HEADER, study::rows_csv(&spec, &rows));
     crate::output::atomic_write(&a.output, |w| {
-        std::io::Write::write_all(w, merged.as_bytes())
+        std::io::Write::write_all(w, merged.csv.as_bytes())
     })?;
-    let summary = study::summarize(&spec, &rows);
+    let (rows, summary) = (&merged.rows, &merged.summary);
     let sum_path = summary_path(&a.output);
-    let csv = study::summary_csv(&summary);
+    let csv = study::summary_csv(summary);
     crate::output::atomic_write(&sum_path, |w| std::io::Write::write_all(w, csv.as_bytes()))?;
     let failed = rows.iter().filter(|r| r.failure.is_some()).count();
     let mut report = format!(
@@ -287,7 +286,7 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
         sum_path.display()
     );
     let mut last = String::new();
-    for s in &summary {
+    for s in summary {
         let key = format!("{} d={} {}", s.pattern, s.d, s.measure);
         if key != last {
             report += &format!(
@@ -304,7 +303,7 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
 fn through_python(a: &StudyArgs) -> Result<(), String> {
     let python = std::env::var("SAMPLEKIT_PYTHON").unwrap_or_else(|_| "python3".into());
     let mut cmd = std::process::Command::new(&python);
-    cmd.args(["-m", "samplekit.study"])
+    cmd.args(["-m", "samplekit.studies"])
         .arg(&a.config)
         .arg("-o")
         .arg(&a.output);
@@ -312,7 +311,7 @@ fn through_python(a: &StudyArgs) -> Result<(), String> {
         cmd.args(["--scheduler", s]);
     }
     let status = cmd.status().map_err(|e| {
-        format!("cannot start {python} -m samplekit.study (pip install samplekit[dask]): {e}")
+        format!("cannot start {python} -m samplekit.studies (pip install samplekit[dask]): {e}")
     })?;
     if !status.success() {
         // the Python driver has printed its one-line error

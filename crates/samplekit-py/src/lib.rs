@@ -11,6 +11,7 @@ use samplekit::{Error, Options, Value};
 mod metrics;
 mod render;
 mod samplers;
+mod study;
 
 pub(crate) fn to_py_err(e: Error) -> PyErr {
     match e {
@@ -218,6 +219,7 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     metrics::register(m)?;
     samplers::register(m)?;
     render::register(m)?;
+    study::register(m)?;
     m.add("DEFAULT_MEMORY_LIMIT", points::DEFAULT_MEMORY_LIMIT)?;
     m.add(
         "SOBOL_MAX_DIM",

@@ -351,6 +351,57 @@ pub fn run_chunk(spec: &Spec, k: u64) -> Result<String> {
     Ok(csv::rows_csv(spec, &rows))
 }
 
+/// The rows of chunk `k` when it could not run at all (its worker raised on every try):
+/// each task records `message`.
+pub fn failed_chunk(spec: &Spec, k: u64, message: &str) -> Result<String> {
+    let rows: Vec<Row> = spec
+        .chunk_tasks(k)?
+        .into_iter()
+        .map(|task| Row {
+            task,
+            value: f64::NAN,
+            exact: None,
+            error: None,
+            seconds: 0.0,
+            failure: Some(message.to_string()),
+        })
+        .collect();
+    Ok(rows_csv(spec, &rows))
+}
+
+/// A study's stored rows put together: every row once, in task order.
+#[derive(Debug, Clone)]
+pub struct Merged {
+    /// The CSV text with its header.
+    pub csv: String,
+    pub rows: Vec<Row>,
+    pub summary: Vec<SummaryRow>,
+    /// Tasks with no row yet (a complete study has none).
+    pub missing: u64,
+}
+
+/// Merges the CSV rows of any chunks (any order) into task order with the summary; a task
+/// stored twice is an error.
+pub fn merge(spec: &Spec, text: &str) -> Result<Merged> {
+    let mut rows = parse_rows(spec, text)?;
+    rows.sort_by_key(|r| r.task);
+    if let Some(w) = rows.windows(2).find(|w| w[0].task == w[1].task) {
+        return Err(Error::invalid(
+            "results",
+            format!("task {} is stored twice", w[0].task),
+        ));
+    }
+    let csv = format!("{CSV_HEADER}\n{}", rows_csv(spec, &rows));
+    let summary = summarize(spec, &rows);
+    let missing = spec.task_count() - rows.len() as u64;
+    Ok(Merged {
+        csv,
+        rows,
+        summary,
+        missing,
+    })
+}
+
 /// Student's t quantile t_{0.975, df}: the published table for df ≤ 30, the Cornish–Fisher
 /// expansion in 1/df beyond (error below 1e-4 there).
 pub fn t975(df: usize) -> f64 {

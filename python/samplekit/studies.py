@@ -1,0 +1,243 @@
+"""Studies at scale: every pattern x dimension x size x seed x integrand/metric, run on the
+local cores or on a Dask cluster, with results that are the same either way and never lost.
+
+A study is a dict with the keys of the TOML description (see the README)::
+
+    {"patterns": ["sobol", {"name": "halton", "scramble": "owen"}, "random"],
+     "dims": 2, "log2_n": [4, 14], "seeds": 30,
+     "integrands": ["product", "gauss"], "metrics": ["l2star"]}
+
+It is checked completely before anything runs. Its tasks are cut into chunks; with ``out``,
+each chunk is stored as it finishes (one part file, written to a temporary name and renamed)
+in ``OUT.parts/``, the same layout as ``samplekit study``, so running the same study with the
+same ``out`` again runs only the missing chunks, whichever of the two ran it first. Every
+value is a pure function of the study and the task, so the local runner, any number of Dask
+workers and a resumed run give bit-identical values.
+
+``python -m samplekit.studies CONFIG.toml [-o results.csv|.parquet] [--scheduler tcp://...]``
+is the command line of the same (``samplekit study --scheduler`` calls it).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import pathlib
+import sys
+from typing import Any
+
+from . import _samplekit
+
+__all__ = ["study", "load", "summary_text"]
+
+
+def load(spec: Any) -> dict:
+    """A study dict from a dict (returned as is) or the path of a TOML file."""
+    if isinstance(spec, dict):
+        return spec
+    if isinstance(spec, (str, os.PathLike)):
+        try:
+            import tomllib
+        except ImportError:  # Python < 3.11
+            import tomli as tomllib
+        path = pathlib.Path(spec)
+        with open(path, "rb") as f:
+            try:
+                return tomllib.load(f)
+            except tomllib.TOMLDecodeError as e:
+                raise ValueError(f"{path}: {e}") from None
+    raise TypeError(f"spec must be a dict or the path of a TOML file, got {type(spec).__name__}")
+
+
+def _run_chunk(spec: dict, k: int) -> str:
+    """Runs chunk k (on a worker: it imports samplekit and rebuilds the spec)."""
+    return _samplekit.StudySpec(spec).run_chunk(k)
+
+
+def _atomic_write(path: pathlib.Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        with open(tmp, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+class _Store:
+    """OUT.parts/: study.txt (the study's description) and chunk-NNNNNN.csv per chunk."""
+
+    def __init__(self, spec, out: pathlib.Path):
+        self.dir = out.with_name(out.name + ".parts")
+        self.dir.mkdir(parents=True, exist_ok=True)
+        stamp = self.dir / "study.txt"
+        describe = spec.describe() + "\n"
+        if stamp.exists():
+            if stamp.read_text() != describe:
+                raise ValueError(f"{self.dir} holds the chunks of another study: remove it or choose another out")
+        else:
+            _atomic_write(stamp, describe.encode())
+
+    def path(self, k: int) -> pathlib.Path:
+        return self.dir / f"chunk-{k:06d}.csv"
+
+    def load(self, spec) -> dict:
+        done = {}
+        for k in range(spec.chunk_count):
+            p = self.path(k)
+            if p.exists():
+                text = p.read_text()
+                spec.row_tasks(text)  # raises if the part is not this study's
+                done[k] = text
+        return done
+
+    def save(self, k: int, text: str) -> None:
+        _atomic_write(self.path(k), text.encode())
+
+
+class _Progress:
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.done, self.enabled = total, 0, enabled and total > 0
+
+    def step(self) -> None:
+        self.done += 1
+        if self.enabled:
+            width = 40
+            filled = width * self.done // self.total
+            sys.stderr.write(f"\rsamplekit study [{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} chunks")
+            if self.done == self.total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _client(client: Any):
+    if isinstance(client, str):
+        try:
+            from dask.distributed import Client
+        except ImportError as e:
+            raise ImportError("a Dask scheduler needs dask[distributed]: pip install samplekit[dask]") from e
+        return Client(client), True
+    return client, False
+
+
+def _read_csv(text: str, dtype: dict):
+    """CSV text to a DataFrame with every float read back exactly (pandas 3 does by default;
+    older pandas needs the round-trip parser)."""
+    import pandas as pd
+
+    extra = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    return pd.read_csv(io.StringIO(text), dtype=dtype, **extra)
+
+
+def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, progress: bool | None = None):
+    """Runs a study and returns its rows as a pandas DataFrame (one row per pattern, options,
+    d, n, seed and integrand or metric: ``value``, ``exact`` and ``error`` for integrands,
+    ``seconds``, and ``failure``: the message of a task that could not run, else "").
+    ``df.attrs["summary"]`` holds the summary (RMSE per n or mean per n, fitted log-log slope
+    with its standard error and 95% interval), also written to ``OUT-stem.summary.csv``.
+
+    ``client``: None runs on the local cores; a ``dask.distributed.Client`` or a scheduler
+    address submits the chunks there (each chunk retried ``retries`` times if its worker
+    dies). ``out``: a ``.csv`` or ``.parquet`` path to store and resume into (parquet needs
+    pyarrow); None keeps everything in memory. ``progress``: a bar on stderr (default: when
+    stderr is a terminal)."""
+    import pandas as pd
+
+    plain = load(spec)
+    s = _samplekit.StudySpec(plain)
+    if out is not None:
+        out = pathlib.Path(out)
+        if out.suffix.lower() not in (".csv", ".parquet"):
+            raise ValueError(f"out = {str(out)!r} has an unknown extension: use .csv or .parquet")
+        store = _Store(s, out)
+        done = store.load(s)
+    else:
+        store, done = None, {}
+    todo = [k for k in range(s.chunk_count) if k not in done]
+    bar = _Progress(len(todo), sys.stderr.isatty() if progress is None else progress)
+
+    def finish(k: int, text: str) -> None:
+        if store is not None:
+            store.save(k, text)
+        done[k] = text
+        bar.step()
+
+    if client is None:
+        for k in todo:
+            finish(k, s.run_chunk(k))
+    else:
+        from dask.distributed import as_completed
+
+        client, own = _client(client)
+        try:
+            tag = f"{abs(hash(s.describe())):x}"
+            futures = {client.submit(_run_chunk, plain, k, key=f"samplekit-study-{tag}-{k}", retries=retries,
+                                     pure=False): k for k in todo}
+            for fut in as_completed(futures):
+                k = futures[fut]
+                try:
+                    text = fut.result()
+                except Exception as e:  # the chunk raised on every try: its tasks record why
+                    text = s.failed_chunk(k, f"{type(e).__name__}: {e}")
+                finish(k, text)
+        finally:
+            if own:
+                client.close()
+    merged, summary, missing = s.merge("".join(done[k] for k in sorted(done)))
+    if missing:
+        raise RuntimeError(f"{missing} tasks have no row after every chunk ran")
+    df = _read_csv(merged, {"failure": str, "pattern": str, "measure": str, "kind": str})
+    df["failure"] = df["failure"].fillna("")
+    summary_df = _read_csv(summary, {"pattern": str, "measure": str})
+    if out is not None:
+        if out.suffix.lower() == ".csv":
+            _atomic_write(out, merged.encode())
+        else:
+            tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+            try:
+                df.to_parquet(tmp, index=False)
+                os.replace(tmp, out)
+            finally:
+                if tmp.exists():
+                    tmp.unlink()
+        _atomic_write(out.with_name(out.stem + ".summary.csv"), summary.encode())
+    df.attrs["summary"] = summary_df  # after the parquet file: its metadata holds no frames
+    return df
+
+
+def summary_text(df) -> str:
+    """One line per pattern x d x measure: the fitted slope and its 95% interval."""
+    lines = []
+    s = df.attrs["summary"]
+    for (pattern, d, measure), g in s.groupby(["pattern", "d", "measure"], sort=False):
+        r = g.iloc[0]
+        lines.append(f"{pattern} d={d} {measure}: {r['statistic']} ∝ n^{r['slope']:.3f} "
+                     f"(95% CI [{r['slope_low']:.3f}, {r['slope_high']:.3f}])")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m samplekit.studies", description=__doc__.splitlines()[0])
+    parser.add_argument("config", help="the study (TOML)")
+    parser.add_argument("-o", "--output", default="results.csv", help="results: .csv or .parquet")
+    parser.add_argument("--scheduler", help="a Dask scheduler address (tcp://host:port)")
+    a = parser.parse_args(argv)
+    try:
+        df = study(a.config, client=a.scheduler, out=a.output)
+    except (ValueError, TypeError, ImportError, OSError) as e:
+        print(f"samplekit study: {e}", file=sys.stderr)
+        return 2
+    failed = int((df["failure"] != "").sum())
+    out = pathlib.Path(a.output)
+    print(f"wrote {out} ({len(df)} rows, {failed} failed) and {out.with_name(out.stem + '.summary.csv')}")
+    print(summary_text(df))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
