@@ -24,6 +24,7 @@ import io
 import os
 import pathlib
 import sys
+import uuid
 from typing import Any
 
 from . import _samplekit
@@ -173,7 +174,7 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
 
         client, own = _client(client)
         try:
-            tag = f"{abs(hash(s.describe())):x}"
+            tag = uuid.uuid4().hex  # one run's keys: never a result left on the cluster by another run
             futures = {client.submit(_run_chunk, plain, k, key=f"samplekit-study-{tag}-{k}", retries=retries,
                                      pure=False): k for k in todo}
             for fut in as_completed(futures):
