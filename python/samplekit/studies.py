@@ -138,7 +138,8 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
     d, n, seed and integrand or metric: ``value``, ``exact`` and ``error`` for integrands,
     ``seconds``, and ``failure``: the message of a task that could not run, else "").
     ``df.attrs["summary"]`` holds the summary (RMSE per n or mean per n, fitted log-log slope
-    with its standard error and 95% interval), also written to ``OUT-stem.summary.csv``.
+    with its standard error and 95% interval), also written beside ``out`` (``results.summary.csv``
+    for ``results.csv``).
 
     ``client``: None runs on the local cores; a ``dask.distributed.Client`` or a scheduler
     address submits the chunks there (each chunk retried ``retries`` times if its worker

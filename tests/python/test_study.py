@@ -83,9 +83,14 @@ def test_cli_local_and_scheduler_runs_agree(cluster, local_small, cli, tmp_path)
     cfg = tmp_path / "s.toml"
     cfg.write_text('patterns = ["sobol", { name = "halton", scramble = "owen" }, "random"]\ndims = [2, 3]\n'
                    'log2_n = [4, 9]\nseeds = 4\nintegrands = ["product", "disk"]\nmetrics = ["l2star", "mindist"]\n')
-    r = subprocess.run([cli, "study", str(cfg), "-o", str(tmp_path / "cli.csv")], capture_output=True, text=True)
+    r = subprocess.run([cli, "study", str(cfg), "-o", str(tmp_path / "cli.csv"), "--report", str(tmp_path / "rep")],
+                       capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "sobol d=2 product: rmse" in r.stdout
+    # the report: one plot per measure x d, the summary's rows in its table
+    html = (tmp_path / "rep" / "index.html").read_text()
+    assert html.count("<img ") == 4 * 2 and all((tmp_path / "rep" / "fig" / f"study-{k}.png").exists() for k in range(8))
+    assert html.count("<tr>") == 1 + len(local_small.attrs["summary"])
     same_values(st._read_csv((tmp_path / "cli.csv").read_text(), {"failure": str}).fillna({"failure": ""}), local_small)
     env = dict(os.environ, SAMPLEKIT_PYTHON=sys.executable)
     r = subprocess.run([cli, "study", str(cfg), "-o", str(tmp_path / "dask.csv"), "--scheduler",

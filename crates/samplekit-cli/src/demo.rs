@@ -219,6 +219,15 @@ pub fn demo(a: DemoArgs) -> Result<(), String> {
 
 /// Writes DIR/index.html, DIR/summary.json and DIR/fig/*.png for `plan`.
 pub fn build(dir: &Path, plan: &Plan) -> Result<(), String> {
+    build_with(dir, plan, |_, _| Ok(()))
+}
+
+/// [`build`], with `extra` adding sections after the plan's.
+fn build_with(
+    dir: &Path,
+    plan: &Plan,
+    extra: impl FnOnce(&Path, &mut Page) -> Result<(), String>,
+) -> Result<(), String> {
     std::fs::create_dir_all(dir.join("fig"))
         .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let total = Instant::now();
@@ -243,6 +252,11 @@ pub fn build(dir: &Path, plan: &Plan) -> Result<(), String> {
     if let Some(t) = &plan.theory {
         theory_lab(dir, t, plan.seed, &mut page)?;
         links.push("<a href=\"#theory\">sampling theory</a>");
+    }
+    let before = page.html.len();
+    extra(dir, &mut page)?;
+    if page.html.len() > before {
+        links.push("<a href=\"#study\">results</a>");
     }
     let seconds = total.elapsed().as_secs_f64();
     let mut times = String::from("<table><tr><th>section</th><th>seconds</th></tr>");
@@ -767,4 +781,80 @@ fn one_spp_zone_plates(dir: &Path, pb: &Option<indicatif::ProgressBar>) -> Resul
     }
     two_d += "</div>";
     Ok(two_d)
+}
+
+/// The page of a study: one log-log plot per measure × d (a curve per pattern, its fitted
+/// slope and 95% interval in the legend) and the summary table.
+pub fn study_page(
+    dir: &Path,
+    config: &str,
+    config_text: &str,
+    summary: &[samplekit::study::SummaryRow],
+) -> Result<(), String> {
+    let plan = Plan {
+        title: "study".into(),
+        settings: format!(
+            "Study <code>{}</code>:</p><pre>{}</pre><p>",
+            esc(config),
+            esc(config_text.trim_end())
+        ),
+        seed: 0,
+        gallery: None,
+        convergence: None,
+        renders: None,
+        theory: None,
+    };
+    build_with(dir, &plan, |dir, page| {
+        let t = Instant::now();
+        let mut html = String::from("<h2 id=\"study\">Results</h2><div class=\"row\">");
+        let mut groups: Vec<(usize, &str)> = Vec::new();
+        for r in summary {
+            if !groups.contains(&(r.d, r.measure.as_str())) {
+                groups.push((r.d, r.measure.as_str()));
+            }
+        }
+        for (k, &(d, measure)) in groups.iter().enumerate() {
+            let rows: Vec<_> = summary
+                .iter()
+                .filter(|r| r.d == d && r.measure == measure)
+                .collect();
+            let mut series: Vec<Series> = Vec::new();
+            for r in &rows {
+                let name = format!(
+                    "{} ({:.2} [{:.2}, {:.2}])",
+                    r.pattern, r.slope, r.slope_low, r.slope_high
+                );
+                match series.iter_mut().find(|s| s.name == name) {
+                    Some(s) => s.points.push((r.n as f64, r.value)),
+                    None => series.push(Series {
+                        name,
+                        points: vec![(r.n as f64, r.value)],
+                    }),
+                }
+            }
+            let statistic = rows.first().map_or("value", |r| r.statistic);
+            let path = format!("fig/study-{k}.png");
+            plot::lines(
+                &dir.join(&path),
+                &format!("{statistic}, {measure}, {d}D"),
+                "n",
+                statistic,
+                &series,
+                true,
+            )?;
+            html += &format!("<figure style=\"width:640px\"><img src=\"{path}\" alt=\"{measure} {d}D\"></figure>");
+        }
+        html += "</div><table><tr><th>pattern</th><th>d</th><th>measure</th><th>n</th><th>statistic</th><th>value</th><th>count</th><th>slope</th><th>95% interval</th></tr>";
+        for r in summary {
+            html += &format!(
+                "<tr><td style=\"text-align:left\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4e}</td><td>{}</td><td>{:.3}</td><td>[{:.3}, {:.3}]</td></tr>",
+                esc(&r.pattern), r.d, esc(&r.measure), r.n, r.statistic, r.value, r.count, r.slope, r.slope_low, r.slope_high
+            );
+        }
+        html += "</table>";
+        page.html += &html;
+        page.times
+            .push(("study plots".into(), t.elapsed().as_secs_f64()));
+        Ok(())
+    })
 }

@@ -5,7 +5,7 @@
 //! renamed) in `OUT.parts/`, beside a `study.txt` that names the study; running the same
 //! study with the same output again runs only the missing chunks. When every chunk is there
 //! the rows are merged in task order into OUT and the summary is written to
-//! `OUT-stem.summary.csv` and printed.
+//! `STEM.summary.csv` beside it (`results.summary.csv` for `results.csv`) and printed.
 
 use crate::config::{choice, int_in, Source, S};
 use clap::Args;
@@ -25,6 +25,9 @@ pub struct StudyArgs {
     /// samplekit.studies` (SAMPLEKIT_PYTHON names the interpreter; default python3)
     #[arg(long)]
     pub scheduler: Option<String>,
+    /// Also write an HTML report of the results (log-log plots per measure, the summary) here
+    #[arg(long)]
+    pub report: Option<PathBuf>,
 }
 
 #[derive(Deserialize)]
@@ -236,7 +239,15 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
         ));
     }
     if a.scheduler.is_some() || ext == "parquet" {
-        return through_python(&a);
+        through_python(&a)?;
+        // the Python driver stored the chunks in the same layout: read them for the report
+        if let Some(dir) = &a.report {
+            let parts = parts_dir(&spec, &a.output)?;
+            let all: String = read_parts(&spec, &parts)?.into_iter().flatten().collect();
+            let merged = study::merge(&spec, &all).map_err(|e| e.to_string())?;
+            crate::demo::study_page(dir, &a.config.display().to_string(), &text, &merged.summary)?;
+        }
+        return Ok(());
     }
     let parts = parts_dir(&spec, &a.output)?;
     let mut done = read_parts(&spec, &parts)?;
@@ -297,6 +308,9 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
         }
     }
     crate::say(&report);
+    if let Some(dir) = &a.report {
+        crate::demo::study_page(dir, &a.config.display().to_string(), &text, summary)?;
+    }
     Ok(())
 }
 
