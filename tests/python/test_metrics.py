@@ -269,7 +269,7 @@ def test_bad_input_errors():
 
 def test_ctrl_c_interrupts_a_long_computation():
     code = ("import numpy as np, samplekit.metrics as m\n"
-            "x = np.random.default_rng(0).random((60000, 8))\n"
+            "x = np.random.default_rng(0).random((250000, 8))\n"
             "print('start', flush=True)\n"
             "m.discrepancy(x, 'cd')\n")
     p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -279,7 +279,7 @@ def test_ctrl_c_interrupts_a_long_computation():
     p.send_signal(signal.SIGINT)
     _, err = p.communicate(timeout=30)
     assert "KeyboardInterrupt" in err
-    # a full run takes many seconds; the interrupt lands within a block of work
+    # a full run is 3·10¹⁰ pairs (tens of seconds); the interrupt lands within a block of work
     assert time.monotonic() - t < 5
 
 

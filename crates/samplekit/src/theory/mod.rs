@@ -203,13 +203,7 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
                     num += w * sample_v[kk];
                     den += w;
                 }
-                if lab.jitter {
-                    num / lab.filter.integral_1d()
-                } else if den != 0.0 {
-                    num / den
-                } else {
-                    0.0
-                }
+                reconstruct(num, den, lab.jitter, lab.filter.integral_1d())
             })
             .collect()
     };
@@ -289,6 +283,19 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
         original_dominant,
         expected_alias,
     })
+}
+
+/// The reconstruction at a point from Σ w·s (`num`) and Σ w (`den`): regular samples are
+/// normalised by the weights, as the film does; jittered ones divided by ∫f (`integral`), the
+/// unbiased estimator (the weights of random positions do not sum to a constant).
+pub(crate) fn reconstruct(num: f64, den: f64, jitter: bool, integral: f64) -> f64 {
+    if jitter {
+        num / integral
+    } else if den != 0.0 {
+        num / den
+    } else {
+        0.0
+    }
 }
 
 #[cfg(test)]

@@ -201,13 +201,7 @@ pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
                         den += w;
                     }
                 }
-                if lab.jitter {
-                    num / lab.filter.integral()
-                } else if den != 0.0 {
-                    num / den
-                } else {
-                    0.0
-                }
+                super::reconstruct(num, den, lab.jitter, lab.filter.integral())
             })
             .collect()
     };
