@@ -175,6 +175,16 @@ impl Pattern for Halton {
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         [self.dim(s, dim), self.dim(s, dim + 1)]
     }
+    fn samples_all(&self, pixel: [u32; 2], out: &mut Vec<Sample>) {
+        // h_i = h₀ + i·2^j·3^k: the CRT once per pixel
+        let h0 = self.global_index(pixel, 0);
+        let stride = self.stride();
+        out.extend((0..self.spp).map(|i| Sample {
+            pixel,
+            index: i,
+            key: h0 + i as u64 * stride,
+        }));
+    }
     fn pixel_2d_all(&self, pixel: [u32; 2], out: &mut Vec<[f32; 2]>) {
         // h_i = h₀ + i·2^j·3^k, so h_i ≫ j = (h₀ ≫ j) + i·3^k and h_i div 3^k = (h₀ div 3^k)
         // + i·2^j exactly: the CRT and the divisions once per pixel

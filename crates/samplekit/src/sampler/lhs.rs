@@ -4,7 +4,7 @@
 //! (McKay, Beckman & Conover 1979; pbrt's padding in every dimension). `jitter=false` puts
 //! each sample at its stratum's centre. Cost: one permutation and one hash per value.
 
-use super::{pixel_hash, stratum_1d, Pattern, Sample, SamplerRequest};
+use super::{dim_hash, pixel_hash, stratum_1d, stratum_of, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
 use std::sync::Arc;
 
@@ -37,5 +37,17 @@ impl Pattern for Lhs {
     }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         [self.sample_1d(s, dim), self.sample_1d(s, dim + 1)]
+    }
+    fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
+        // the key is the pixel's: one hash per pixel and dimension
+        if let Some(first) = samples.first() {
+            let (h0, h1) = (dim_hash(first.key, dim), dim_hash(first.key, dim + 1));
+            for (o, s) in out.iter_mut().zip(samples) {
+                *o = [
+                    stratum_of(h0, s.index, self.spp, self.jitter),
+                    stratum_of(h1, s.index, self.spp, self.jitter),
+                ];
+            }
+        }
     }
 }

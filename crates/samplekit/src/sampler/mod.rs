@@ -72,15 +72,32 @@ pub trait Pattern: Send + Sync {
             out.push(self.pixel_2d(&s));
         }
     }
+    /// The samples 0..spp of `pixel`, appended to `out` (samplers may share per-pixel work
+    /// between their keys).
+    fn samples_all(&self, pixel: [u32; 2], out: &mut Vec<Sample>) {
+        out.extend((0..self.spp()).map(|i| sample_of_dyn(self, pixel, i)));
+    }
+    /// Dimensions `dim` and `dim + 1` (dim ≥ 2) of `samples`, all of one pixel (from
+    /// [`Pattern::samples_all`]), into `out`: the same values as [`Pattern::sample_2d`] one
+    /// sample at a time (samplers may share per-pixel, per-dimension work).
+    fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
+        for (o, s) in out.iter_mut().zip(samples) {
+            *o = self.sample_2d(s, dim);
+        }
+    }
 }
 
-/// The [`Sample`] of (pixel, index) for `pattern`.
-pub fn sample_of(pattern: &dyn Pattern, pixel: [u32; 2], index: u32) -> Sample {
+fn sample_of_dyn<P: Pattern + ?Sized>(pattern: &P, pixel: [u32; 2], index: u32) -> Sample {
     Sample {
         pixel,
         index,
         key: pattern.key(pixel, index),
     }
+}
+
+/// The [`Sample`] of (pixel, index) for `pattern`.
+pub fn sample_of(pattern: &dyn Pattern, pixel: [u32; 2], index: u32) -> Sample {
+    sample_of_dyn(pattern, pixel, index)
 }
 
 /// A pixel's 64-bit hash, the usual key of per-pixel samplers.
@@ -168,7 +185,12 @@ pub fn f64_to_f32(x: f64) -> f32 {
 /// (`jitter=false`: stratum centres). Used by `stratified` and `lhs`, and as the padding of
 /// samplers that run out of their construction: independent of every other dimension.
 pub fn stratum_1d(pixel_key: u64, index: u32, dim: u32, spp: u32, jitter: bool) -> f32 {
-    let h = dim_hash(pixel_key, dim);
+    stratum_of(dim_hash(pixel_key, dim), index, spp, jitter)
+}
+
+/// [`stratum_1d`] given the (pixel key, dimension) hash `h`: shared by a pixel's samples.
+#[inline]
+pub fn stratum_of(h: u64, index: u32, spp: u32, jitter: bool) -> f32 {
     let stratum = permute(index as u64, spp as u64, h);
     let u = if jitter {
         (mix64(h ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)) >> 40) as f64
@@ -368,8 +390,10 @@ pub fn check_pixel(pixel: [u32; 2], resolution: [u32; 2]) -> Result<()> {
 }
 
 /// Every sample of every pixel: `[y][x][sample][dim]` as f32, dims 0–1 from `get_pixel_2d`
-/// and the rest from successive `get_2d` calls (a trailing `get_1d` for odd `dims`). Rows in
-/// parallel, each with its own cursor: the same bits on any number of threads.
+/// and the rest from successive `get_2d` calls (a trailing `get_1d` for odd `dims`), computed
+/// a pixel and a dimension pair at a time through [`Pattern::samples_all`] and
+/// [`Pattern::pairs_all`] (the same values). Rows in parallel: the same bits on any number of
+/// threads.
 pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Result<Vec<f32>> {
     let pattern = build(req)?;
     let spp = pattern.spp();
@@ -386,30 +410,38 @@ pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Res
     }
     let row_len = w as usize * spp as usize * dims as usize;
     let mut out = vec![0f32; total as usize];
+    let (spp, dims) = (spp as usize, dims as usize);
+    // a pixel at a time, a dimension pair at a time: the pattern shares per-pixel work
     out.par_chunks_mut(row_len)
         .enumerate()
         .for_each(|(y, row)| {
-            let mut s = Cursor::new(pattern.clone());
-            let mut at = 0;
-            for x in 0..w {
-                for i in 0..spp {
-                    s.start_pixel_sample([x, y as u32], i, 0);
-                    let p = s.get_pixel_2d();
-                    row[at] = p[0];
-                    if dims > 1 {
-                        row[at + 1] = p[1];
+            let mut samples = Vec::with_capacity(spp);
+            let mut pairs = Vec::with_capacity(spp);
+            for (x, block) in row.chunks_exact_mut(spp * dims).enumerate() {
+                let pixel = [x as u32, y as u32];
+                samples.clear();
+                pattern.samples_all(pixel, &mut samples);
+                pairs.clear();
+                pattern.pixel_2d_all(pixel, &mut pairs);
+                let mut put = |k: usize, pairs: &[[f32; 2]]| {
+                    for (v, p) in block.chunks_exact_mut(dims).zip(pairs) {
+                        v[k] = p[0];
+                        if k + 1 < dims {
+                            v[k + 1] = p[1];
+                        }
                     }
-                    let mut k = 2;
-                    while k + 1 < dims {
-                        let v = s.get_2d();
-                        row[at + k as usize] = v[0];
-                        row[at + k as usize + 1] = v[1];
-                        k += 2;
+                };
+                put(0, &pairs);
+                let mut k = 2;
+                while k + 1 < dims {
+                    pattern.pairs_all(&samples, k as u32, &mut pairs);
+                    put(k, &pairs);
+                    k += 2;
+                }
+                if k < dims {
+                    for (v, s) in block.chunks_exact_mut(dims).zip(&samples) {
+                        v[k] = pattern.sample_1d(s, k as u32);
                     }
-                    if k < dims {
-                        row[at + k as usize] = s.get_1d();
-                    }
-                    at += dims as usize;
                 }
             }
         });
@@ -442,18 +474,40 @@ mod tests {
                 .unwrap();
             let b = one.install(|| render_samples(&r, 7, 1 << 30).unwrap());
             assert_eq!(a, b, "{}", s.name);
-            // one sample alone
-            let mut c = sampler(&r).unwrap();
-            c.start_pixel_sample([5, 3], 6, 0);
-            let p = c.get_pixel_2d();
-            let q = c.get_2d();
-            let at = ((3 * 13 + 5) * 8 + 6) * 7;
-            assert_eq!(
-                [a[at], a[at + 1], a[at + 2], a[at + 3]],
-                [p[0], p[1], q[0], q[1]],
-                "{}",
-                s.name
-            );
+            // every sample re-rendered alone through the cursor (the batch paths of
+            // render_samples must give the same bits), also for an spp that is not a power
+            // of two and for one dimension
+            for (spp, dims) in [(8u32, 7u32), (6, 5), (1, 4), (4, 1)] {
+                let r = req(s.name, [13, 7], spp);
+                let a = render_samples(&r, dims, 1 << 30).unwrap();
+                let mut c = sampler(&r).unwrap();
+                let spp = c.samples_per_pixel();
+                let mut at = 0;
+                for y in 0..7 {
+                    for x in 0..13 {
+                        for i in 0..spp {
+                            c.start_pixel_sample([x, y], i, 0);
+                            let p = c.get_pixel_2d();
+                            let mut want = vec![p[0], p[1]];
+                            while want.len() + 1 < dims as usize {
+                                want.extend(c.get_2d());
+                            }
+                            if want.len() < dims as usize {
+                                want.push(c.get_1d());
+                            }
+                            want.truncate(dims as usize);
+                            let got = &a[at..at + dims as usize];
+                            assert_eq!(
+                                got,
+                                &want[..],
+                                "{} spp {spp} pixel {x},{y} sample {i}",
+                                s.name
+                            );
+                            at += dims as usize;
+                        }
+                    }
+                }
+            }
         }
     }
 

@@ -45,11 +45,27 @@ impl Pattern for Stratified {
         stratum_1d(s.key, s.index, dim, self.spp, self.jitter)
     }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
-        let h = dim_hash(s.key, dim) ^ 0x3241;
-        let st = permute(s.index as u64, self.spp as u64, h) as u32;
+        self.pair_with(dim_hash(s.key, dim) ^ 0x3241, s.index)
+    }
+    fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
+        // the key is the pixel's: one hash per pixel and dimension
+        if let Some(first) = samples.first() {
+            let h = dim_hash(first.key, dim) ^ 0x3241;
+            for (o, s) in out.iter_mut().zip(samples) {
+                *o = self.pair_with(h, s.index);
+            }
+        }
+    }
+}
+
+impl Stratified {
+    /// Sample `index`'s pair given the (pixel, dimension) hash `h`.
+    #[inline]
+    fn pair_with(&self, h: u64, index: u32) -> [f32; 2] {
+        let st = permute(index as u64, self.spp as u64, h) as u32;
         let (sx, sy) = (st % self.nx, st / self.nx);
         let (jx, jy) = if self.jitter {
-            let r = mix64(h ^ (s.index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
+            let r = mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));
             (
                 (r >> 40) as f64 / 16_777_216.0,
                 ((r >> 16) & 0xff_ffff) as f64 / 16_777_216.0,

@@ -120,14 +120,36 @@ impl Pattern for ZSobol {
         self.pair(s, dim)
     }
     fn pixel_2d_all(&self, pixel: [u32; 2], out: &mut Vec<[f32; 2]>) {
-        // the digits above the sample index are the pixel's: permute them once
+        let start = out.len();
+        out.resize(start + self.spp as usize, [0.0; 2]);
+        self.pairs_of_pixel(pixel, 0, &mut out[start..]);
+    }
+    fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
+        match samples.first() {
+            // samples_all gives indices 0..spp in order, which pairs_of_pixel assumes
+            Some(s) if samples.len() == self.spp as usize && s.index == 0 => {
+                self.pairs_of_pixel(s.pixel, dim, out)
+            }
+            _ => {
+                for (o, s) in out.iter_mut().zip(samples) {
+                    *o = self.pair(s, dim);
+                }
+            }
+        }
+    }
+}
+
+impl ZSobol {
+    /// Dimensions dim, dim + 1 of samples 0..spp of `pixel`: the digits above the sample
+    /// index are the pixel's, so they are permuted once.
+    fn pairs_of_pixel(&self, pixel: [u32; 2], dim: u32, out: &mut [[f32; 2]]) {
         let split = self.split();
         let base = morton2(pixel[0], pixel[1]) << self.log2_spp;
-        let high = self.digits(base, 0, split, self.base4_digits);
-        let k = dim_hash(self.seed_key ^ 0x7a30, 0);
-        for i in 0..self.spp as u64 {
-            let j = high | self.low_digits(base | i, 0, split);
-            out.push(owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32));
+        let high = self.digits(base, dim, split, self.base4_digits);
+        let k = dim_hash(self.seed_key ^ 0x7a30, dim);
+        for (i, o) in out.iter_mut().enumerate().take(self.spp as usize) {
+            let j = high | self.low_digits(base | i as u64, dim, split);
+            *o = owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32);
         }
     }
 }
