@@ -141,3 +141,25 @@ pub fn no_duplicates(
     }
     Ok(())
 }
+
+/// Names from a list, each one of `allowed` (else the error names it, its line and the
+/// valid ones).
+pub fn names_in(
+    src: &Source,
+    what: &str,
+    list: &[S<String>],
+    allowed: &[&str],
+) -> Result<Vec<String>, String> {
+    list.iter()
+        .map(|m| {
+            if allowed.contains(&m.get_ref().as_str()) {
+                Ok(m.get_ref().clone())
+            } else {
+                Err(src.at(
+                    m.span(),
+                    samplekit::Error::unknown(what, m.get_ref(), allowed),
+                ))
+            }
+        })
+        .collect()
+}

@@ -3,7 +3,7 @@
 //! [`Plan`] and checked completely before anything runs; every error names the key, the
 //! allowed values and the line (`CONFIG.toml:LINE: message`). The schema is in the README.
 
-use crate::config::{choice, int_in, no_duplicates, pattern_choice, Source, S};
+use crate::config::{choice, int_in, names_in, no_duplicates, pattern_choice, Source, S};
 use crate::demo::{self, ConvergencePlan, GalleryPlan, Plan, RenderPlan, TheoryCase, TheoryPlan};
 use clap::Args;
 use samplekit::filter::{self, Filter};
@@ -94,19 +94,7 @@ fn gallery(src: &Source, g: &GalleryCfg) -> Result<GalleryPlan, String> {
             "cd".into(),
             "mindist".into(),
         ],
-        Some(list) => list
-            .iter()
-            .map(|m| {
-                if demo::GALLERY_METRICS.contains(&m.get_ref().as_str()) {
-                    Ok(m.get_ref().clone())
-                } else {
-                    Err(src.at(
-                        m.span(),
-                        samplekit::Error::unknown("metric", m.get_ref(), demo::GALLERY_METRICS),
-                    ))
-                }
-            })
-            .collect::<Result<_, _>>()?,
+        Some(list) => names_in(src, "metric", list, demo::GALLERY_METRICS)?,
     };
     Ok(GalleryPlan {
         patterns,
@@ -142,19 +130,7 @@ fn convergence(
     };
     let integrands = match &cfg.integrands {
         None => vec!["gauss".into(), "disk".into()],
-        Some(list) => list
-            .iter()
-            .map(|i| {
-                if integrands::NAMES.contains(&i.get_ref().as_str()) {
-                    Ok(i.get_ref().clone())
-                } else {
-                    Err(src.at(
-                        i.span(),
-                        samplekit::Error::unknown("integrand", i.get_ref(), integrands::NAMES),
-                    ))
-                }
-            })
-            .collect::<Result<_, _>>()?,
+        Some(list) => names_in(src, "integrand", list, integrands::NAMES)?,
     };
     let log2_n = match &cfg.log2_n {
         None => (4, 12),
