@@ -143,8 +143,9 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
 
     ``client``: None runs on the local cores; a ``dask.distributed.Client`` or a scheduler
     address submits the chunks there (each chunk retried ``retries`` times if its worker
-    dies). ``out``: a ``.csv`` or ``.parquet`` path to store and resume into (parquet needs
-    pyarrow); None keeps everything in memory. ``progress``: a bar on stderr (default: when
+    dies; a chunk that raises on every try is stored with the error in each of its rows:
+    delete its part file to run it again). ``out``: a ``.csv`` or ``.parquet`` path to store
+    and resume into (parquet needs pyarrow); None keeps everything in memory. ``progress``: a bar on stderr (default: when
     stderr is a terminal)."""
     import pandas as pd
 
