@@ -268,7 +268,9 @@ def test_bad_input_errors():
 
 
 def test_ctrl_c_interrupts_a_long_computation():
-    code = ("import numpy as np, samplekit.metrics as m\n"
+    # Python keeps SIGINT ignored when its parent ignored it (a background job): restore it
+    code = ("import signal, numpy as np, samplekit.metrics as m\n"
+            "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
             "x = np.random.default_rng(0).random((250000, 8))\n"
             "print('start', flush=True)\n"
             "m.discrepancy(x, 'cd')\n")
