@@ -30,7 +30,7 @@ def main():
 
     tasks = sk._samplekit.StudySpec(SPEC).task_count
     chunks = sk._samplekit.StudySpec(SPEC).chunk_count
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                       host="127.0.0.1") as cluster, Client(cluster) as client:
         local = timed(lambda: sk.study(SPEC))
         dask = timed(lambda: sk.study(SPEC, client=client))

@@ -40,7 +40,7 @@ def same_values(a, b):
 @pytest.fixture(scope="module")
 def cluster():
     from distributed import Client, LocalCluster
-    c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+    c = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                      host="127.0.0.1")
     client = Client(c)
     yield client
@@ -73,7 +73,7 @@ def test_cluster_equals_local_and_one_worker(cluster, local_small, tmp_path):
     same_values(sk.study(SMALL, client=cluster), local_small)
     # through the scheduler's address, with one worker retired: still the same values
     from distributed import Client, LocalCluster
-    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0",
                       host="127.0.0.1") as one:
         same_values(st.study(SMALL, client=one.scheduler_address, out=tmp_path / "one.parquet"), local_small)
     same_values(pd.read_parquet(tmp_path / "one.parquet"), local_small)

@@ -265,7 +265,7 @@ fn build_with(
     }
     times += "</table>";
     let html = format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>samplekit: {title}</title>\n<style>body{{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em}}img{{max-width:100%}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px;text-align:right}}th{{background:#eee}}.row{{display:flex;gap:8px;flex-wrap:wrap}}.row figure{{margin:0;width:300px}}figcaption{{font-size:90%}}pre{{background:#f6f6f6;padding:0.5em}}</style></head><body>\n<h1>samplekit {} — {title}</h1>\n<p>{}</p><p>Generated in {seconds:.1} s. Sections: {}.</p>\n{}\n<h2>Timing</h2>{times}</body></html>\n",
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><link rel=\"icon\" href=\"data:,\"><title>samplekit: {title}</title>\n<style>body{{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em}}img{{max-width:100%}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px;text-align:right}}th{{background:#eee}}.row{{display:flex;gap:8px;flex-wrap:wrap}}.row figure{{margin:0;width:300px}}figcaption{{font-size:90%}}pre{{background:#f6f6f6;padding:0.5em}}</style></head><body>\n<h1>samplekit {} — {title}</h1>\n<p>{}</p><p>Generated in {seconds:.1} s. Sections: {}.</p>\n{}\n<h2>Timing</h2>{times}</body></html>\n",
         env!("CARGO_PKG_VERSION"),
         plan.settings,
         links.join(", "),
