@@ -32,7 +32,7 @@ def same_values(a, b):
     for col in VALUES:
         x, y = a[col].to_numpy(), b[col].to_numpy()
         if x.dtype.kind == "f":
-            assert np.array_equal(x.view(np.uint64), y.view(np.uint64)) or np.array_equal(x, y, equal_nan=True), col
+            assert np.array_equal(x.view(np.uint64), y.view(np.uint64)), col  # the same bits, NaN included
         else:
             assert (x == y).all(), col
 

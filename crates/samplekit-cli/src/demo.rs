@@ -101,12 +101,62 @@ pub struct Plan {
     pub theory: Option<TheoryPlan>,
 }
 
-impl Default for Plan {
+fn every_pattern() -> Vec<Choice> {
+    points::patterns()
+        .iter()
+        .map(|p| Choice::plain(p.name))
+        .collect()
+}
+
+impl Default for GalleryPlan {
     fn default() -> Self {
-        let patterns: Vec<Choice> = points::patterns()
-            .iter()
-            .map(|p| Choice::plain(p.name))
-            .collect();
+        GalleryPlan {
+            patterns: every_pattern(),
+            n: 1024,
+            metrics: ["star", "l2star", "cd", "mindist"]
+                .map(String::from)
+                .to_vec(),
+            spectrum_seeds: 4,
+        }
+    }
+}
+
+impl Default for ConvergencePlan {
+    fn default() -> Self {
+        ConvergencePlan {
+            // a maximal Poisson-disk set has its own n: not a sequence of sizes
+            patterns: every_pattern()
+                .into_iter()
+                .filter(|p| p.name != "poisson")
+                .collect(),
+            integrands: vec!["gauss".into(), "disk".into()],
+            dim: 2,
+            log2_n: (4, 12),
+            randomizations: 16,
+        }
+    }
+}
+
+impl Default for RenderPlan {
+    fn default() -> Self {
+        RenderPlan {
+            samplers: sampler::samplers()
+                .iter()
+                .map(|s| Choice::plain(s.name))
+                .collect(),
+            filters: ["box", "mitchell", "lanczos"]
+                .iter()
+                .map(|f| Filter::new(f, &Options::new()).expect("built-in filter"))
+                .collect(),
+            scene: Choice::plain("zoneplate"),
+            size: [256, 256],
+            spp: 16,
+        }
+    }
+}
+
+impl Default for TheoryPlan {
+    fn default() -> Self {
         let case = |signal, frequency, filter: &str, jitter, plot| TheoryCase {
             signal,
             frequency,
@@ -134,46 +184,23 @@ impl Default for Plan {
         ] {
             cases.push(case(Signal::ZonePlate, 64.0, filter, jitter, plot));
         }
+        TheoryPlan {
+            cases,
+            one_spp: true,
+        }
+    }
+}
+
+impl Default for Plan {
+    fn default() -> Self {
         Plan {
             title: "sampling and reconstruction report".into(),
             settings: "Built-in defaults (seed 0).".into(),
             seed: 0,
-            gallery: Some(GalleryPlan {
-                patterns: patterns.clone(),
-                n: 1024,
-                metrics: ["star", "l2star", "cd", "mindist"]
-                    .map(String::from)
-                    .to_vec(),
-                spectrum_seeds: 4,
-            }),
-            convergence: Some(ConvergencePlan {
-                // a maximal Poisson-disk set has its own n: not a sequence of sizes
-                patterns: patterns
-                    .into_iter()
-                    .filter(|p| p.name != "poisson")
-                    .collect(),
-                integrands: vec!["gauss".into(), "disk".into()],
-                dim: 2,
-                log2_n: (4, 12),
-                randomizations: 16,
-            }),
-            renders: Some(RenderPlan {
-                samplers: sampler::samplers()
-                    .iter()
-                    .map(|s| Choice::plain(s.name))
-                    .collect(),
-                filters: ["box", "mitchell", "lanczos"]
-                    .iter()
-                    .map(|f| Filter::new(f, &Options::new()).expect("built-in filter"))
-                    .collect(),
-                scene: Choice::plain("zoneplate"),
-                size: [256, 256],
-                spp: 16,
-            }),
-            theory: Some(TheoryPlan {
-                cases,
-                one_spp: true,
-            }),
+            gallery: Some(GalleryPlan::default()),
+            convergence: Some(ConvergencePlan::default()),
+            renders: Some(RenderPlan::default()),
+            theory: Some(TheoryPlan::default()),
         }
     }
 }

@@ -9,7 +9,7 @@ use clap::Args;
 use samplekit::filter::{self, Filter};
 use samplekit::metrics::integrands;
 use samplekit::theory::Signal;
-use samplekit::{sampler, scene, Choice, Options};
+use samplekit::{sampler, scene, Options};
 use serde::Deserialize;
 use std::path::PathBuf;
 
@@ -87,21 +87,23 @@ fn gallery(src: &Source, g: &GalleryCfg) -> Result<GalleryPlan, String> {
         .map(|e| pattern_choice(src, e))
         .collect::<Result<Vec<_>, _>>()?;
     no_duplicates(src, "pattern", &g.patterns, &patterns)?;
+    let def = GalleryPlan::default();
     let metrics = match &g.metrics {
-        None => vec![
-            "star".into(),
-            "l2star".into(),
-            "cd".into(),
-            "mindist".into(),
-        ],
+        None => def.metrics,
         Some(list) => names_in(src, "metric", list, demo::GALLERY_METRICS)?,
     };
     Ok(GalleryPlan {
         patterns,
-        n: int_in(src, "gallery.n", &g.n, 1024, 2, 1 << 16)? as u64,
+        n: int_in(src, "gallery.n", &g.n, def.n as i64, 2, 1 << 16)? as u64,
         metrics,
-        spectrum_seeds: int_in(src, "gallery.spectrum_seeds", &g.spectrum_seeds, 4, 1, 64)?
-            as usize,
+        spectrum_seeds: int_in(
+            src,
+            "gallery.spectrum_seeds",
+            &g.spectrum_seeds,
+            def.spectrum_seeds as i64,
+            1,
+            64,
+        )? as usize,
     })
 }
 
@@ -111,6 +113,7 @@ fn convergence(
     gallery: Option<&GalleryPlan>,
 ) -> Result<ConvergencePlan, String> {
     let cfg = c.get_ref();
+    let def = ConvergencePlan::default();
     let patterns = match (&cfg.patterns, gallery) {
         (Some(list), _) => {
             let p = list
@@ -129,11 +132,11 @@ fn convergence(
         }
     };
     let integrands = match &cfg.integrands {
-        None => vec!["gauss".into(), "disk".into()],
+        None => def.integrands,
         Some(list) => names_in(src, "integrand", list, integrands::NAMES)?,
     };
     let log2_n = match &cfg.log2_n {
-        None => (4, 12),
+        None => def.log2_n,
         Some(v) => match v.get_ref()[..] {
             [a, b] if 0 <= a && a <= b && b <= 20 => (a as u32, b as u32),
             _ => {
@@ -150,13 +153,13 @@ fn convergence(
     Ok(ConvergencePlan {
         patterns,
         integrands,
-        dim: int_in(src, "convergence.dim", &cfg.dim, 2, 1, 64)? as usize,
+        dim: int_in(src, "convergence.dim", &cfg.dim, def.dim as i64, 1, 64)? as usize,
         log2_n,
         randomizations: int_in(
             src,
             "convergence.randomizations",
             &cfg.randomizations,
-            16,
+            def.randomizations as i64,
             2,
             256,
         )? as usize,
@@ -164,6 +167,7 @@ fn convergence(
 }
 
 fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, String> {
+    let def = RenderPlan::default();
     let samplers = r
         .samplers
         .iter()
@@ -175,10 +179,7 @@ fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, String> {
         .collect::<Result<Vec<_>, _>>()?;
     no_duplicates(src, "sampler", &r.samplers, &samplers)?;
     let filters = match &r.filters {
-        None => ["box", "mitchell", "lanczos"]
-            .iter()
-            .map(|f| Filter::new(f, &Options::new()).map_err(|e| e.to_string()))
-            .collect::<Result<Vec<_>, _>>()?,
+        None => def.filters,
         Some(list) => {
             let choices = list
                 .iter()
@@ -197,7 +198,7 @@ fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, String> {
         }
     };
     let scene = match &r.scene {
-        None => Choice::plain("zoneplate"),
+        None => def.scene,
         Some(e) => choice(src, "scene", e, |n| {
             scene::scenes()
                 .iter()
@@ -210,7 +211,7 @@ fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, String> {
         })?,
     };
     let size = match &r.size {
-        None => [256, 256],
+        None => def.size,
         Some(v) => match v.get_ref()[..] {
             [w, h] if (1..=4096).contains(&w) && (1..=4096).contains(&h) => [w as u32, h as u32],
             _ => {
@@ -229,16 +230,13 @@ fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, String> {
         filters,
         scene,
         size,
-        spp: int_in(src, "renders.spp", &r.spp, 16, 1, 4096)? as u32,
+        spp: int_in(src, "renders.spp", &r.spp, def.spp as i64, 1, 4096)? as u32,
     })
 }
 
 fn theory(src: &Source, t: &TheoryCfg) -> Result<TheoryPlan, String> {
     let cases = match &t.cases {
-        None => demo::Plan::default()
-            .theory
-            .map(|p| p.cases)
-            .unwrap_or_default(),
+        None => TheoryPlan::default().cases,
         Some(list) => list
             .iter()
             .map(|c| {
