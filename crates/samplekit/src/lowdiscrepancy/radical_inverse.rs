@@ -185,7 +185,13 @@ pub struct RadicalInverseTable {
     block: u64,
     /// ⌊2^64 / block⌋ + 1: q·block ≤ x needs at most one correction of ⌊x·magic / 2^64⌋.
     magic: u64,
-    tables: Vec<Vec<f64>>,
+    /// The value of chunk c in block j at `tables[j·block + c]` (one flat array, so a lookup is
+    /// one load).
+    tables: Vec<f64>,
+    nblocks: usize,
+    /// (block^j, its magic) for j = 1..=nblocks, (0, 0) once block^j exceeds a u64: every
+    /// ⌊i / block^j⌋ straight from i, so the chunks of an index do not wait on each other.
+    powers: Vec<(u64, u64)>,
     /// tail[j] = value of blocks j.. all zero, Horner-combined
     tail: Vec<f64>,
     inv_block: f64,
@@ -196,6 +202,7 @@ impl RadicalInverseTable {
     pub fn new(base: u32, perms: Option<&DigitPermutations>) -> Self {
         let permuted = perms.is_some();
         let (k, block, nblocks) = block_layout(base, permuted);
+        assert!(nblocks <= 16, "base {base}: {nblocks} blocks exceed horner_from's 16");
         let ndigits = digits_for_f64(base);
         let pd = |pos: u32, digit: u32| perms.map_or(digit, |p| p.apply(pos, digit));
         let tables: Vec<Vec<f64>> = (0..nblocks)
@@ -213,26 +220,36 @@ impl RadicalInverseTable {
         RadicalInverseTable {
             block,
             magic: (u64::MAX / block).wrapping_add(1),
-            tables,
+            tables: tables.concat(),
+            nblocks: nblocks as usize,
+            powers: (1..=nblocks)
+                .map(|j| match block.checked_pow(j) {
+                    Some(p) => (p, (u64::MAX / p).wrapping_add(1)),
+                    None => (0, 0),
+                })
+                .collect(),
             tail,
             inv_block,
         }
     }
 
     /// Horner evaluation of the blocks j0.. holding the base-c digits of q.
-    #[inline]
+    #[inline(always)]
     fn horner_from(&self, j0: usize, mut q: u64) -> f64 {
-        let mut chunks = [0u32; 64];
+        // the table entries first (independent loads), then the Horner chain; a block holds
+        // at least 6 bits (block ≥ 65 unless the base is smaller), so 11 blocks cover a u64
+        let mut entries = [0.0f64; 16];
         let mut n = j0;
-        while q > 0 && n < self.tables.len() {
+        let block = self.block as usize;
+        while q > 0 && n < self.nblocks.min(16) {
             let next = self.div(q);
-            chunks[n] = (q - next * self.block) as u32;
+            entries[n] = self.tables[n * block + (q - next * self.block) as usize];
             q = next;
             n += 1;
         }
         let mut v = self.tail[n];
-        for j in (j0..n).rev() {
-            v = v * self.inv_block + self.tables[j][chunks[j] as usize];
+        for &e in entries[j0..n].iter().rev() {
+            v = v * self.inv_block + e;
         }
         v
     }
@@ -255,11 +272,67 @@ impl RadicalInverseTable {
         self.horner_from(0, i).min(ONE_MINUS_EPS)
     }
 
+    /// The number of blocks that hold every index up to `max_index` (at least 1), for
+    /// [`Self::eval_blocks`].
+    pub fn blocks_for(&self, max_index: u64) -> usize {
+        let mut n = 1;
+        let mut q = max_index / self.block;
+        while q > 0 && n < self.nblocks {
+            q /= self.block;
+            n += 1;
+        }
+        n
+    }
+
+    /// [`Self::eval`] for i up to the index `blocks` came from ([`Self::blocks_for`]), always
+    /// through that many blocks: a loop of fixed length, so nothing mispredicts. The same bits
+    /// as `eval` — a block of zero digits continues the Horner chain exactly as `tail` was
+    /// built.
+    #[inline(always)]
+    pub fn eval_blocks(&self, i: u64, blocks: usize) -> f64 {
+        // unrolled for the usual counts, so the entries stay in registers
+        match blocks.min(self.nblocks) {
+            1 => self.eval_n::<1>(i),
+            2 => self.eval_n::<2>(i),
+            3 => self.eval_n::<3>(i),
+            4 => self.eval_n::<4>(i),
+            5 => self.eval_n::<5>(i),
+            6 => self.eval_n::<6>(i),
+            _ => self.eval(i),
+        }
+    }
+
+    /// [`Self::eval_blocks`] through exactly N blocks (N ≤ nblocks).
+    #[inline(always)]
+    fn eval_n<const N: usize>(&self, i: u64) -> f64 {
+        let block = self.block as usize;
+        let powers: &[(u64, u64); N] = self.powers[..N].try_into().expect("N blocks");
+        let mut entries = [0.0f64; N];
+        let mut q = i;
+        for (j, e) in entries.iter_mut().enumerate() {
+            // ⌊i / block^(j+1)⌋ from i itself (see `div`), not from the previous quotient
+            let (p, magic) = powers[j];
+            let next = if p == 0 {
+                0
+            } else {
+                let est = ((i as u128 * magic as u128) >> 64) as u64;
+                est - (est as u128 * p as u128 > i as u128) as u64
+            };
+            *e = self.tables[j * block + (q - next * self.block) as usize];
+            q = next;
+        }
+        let mut v = self.tail[N];
+        for &e in entries.iter().rev() {
+            v = v * self.inv_block + e;
+        }
+        v.min(ONE_MINUS_EPS)
+    }
+
     /// Φ_b(first + r) into out[r], with the same bits as [`Self::eval`]: the blocks above the
     /// lowest are evaluated once per bᵏ consecutive indices, so each value costs one lookup,
     /// one multiply and one add.
     pub fn fill(&self, first: u64, out: &mut [f64]) {
-        let t0 = &self.tables[0];
+        let t0 = &self.tables[..self.block as usize];
         let mut q = first / self.block;
         let mut c = (first - q * self.block) as usize;
         let mut h = self.horner_from(1, q);
@@ -280,6 +353,23 @@ impl RadicalInverseTable {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fixed_block_evaluation_equals_eval() {
+        for base in [3u32, 5, 7, 67, 4093] {
+            for perms in [None, Some(DigitPermutations::new(base, 9, 4))] {
+                let t = RadicalInverseTable::new(base, perms.as_ref());
+                for max in [0u64, 1, 5000, 1 << 25, u64::MAX] {
+                    let nb = t.blocks_for(max);
+                    let mut i = 0u64;
+                    while i <= max {
+                        assert_eq!(t.eval_blocks(i, nb).to_bits(), t.eval(i).to_bits());
+                        i = if i >= max / 2 { if i == max { break } else { max } } else { i * 3 + 1 };
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn table_division_is_exact() {

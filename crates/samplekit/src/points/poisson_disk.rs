@@ -15,7 +15,10 @@
 //!    throws one dart into every live cell (kept if it is farther than r from all samples),
 //!    then splits every live cell into 2^d children and keeps the children not yet covered.
 //!    The live region shrinks geometrically; cells smaller than r·2^-24 are dropped (such a
-//!    cell can only be a measure-zero sliver where disk boundaries meet).
+//!    cell can only be a measure-zero sliver where disk boundaries meet). In d ≤ 3 without
+//!    wrap-around the first live cells (side h/2) are found from the samples' side: each
+//!    sample marks the cells of its bounding box its disk contains (about 40 tests in 2D),
+//!    rather than every cell scanning its neighbourhood.
 //!
 //! The background grid has cells of side r/√d (at most one point per cell) for d ≤ 3 and r
 //! for d ≥ 4 (3^d neighbour cells instead of (2⌈√d⌉+1)^d), stored densely when that is small
@@ -25,7 +28,9 @@
 //! 2r apart) run Bridson in parallel with their own streams and are merged in order; the darts
 //! are sequential; the coverage tests of the cells run in parallel and keep their order, so the
 //! result is the same for a seed on any number of
-//! threads. Cost here, 2D, r = 0.01: about 13 ms for the ~6,950 points on 2 threads.
+//! threads. The neighbour tests of the dense grids (d = 2, 3) scan rows of eight cells
+//! branch-free, compiled for AVX2 or AVX-512 when the CPU has them. Cost here, 2D, r = 0.01:
+//! about 8 ms for the ~6,950 points on 2 threads.
 
 use super::{count, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
@@ -68,7 +73,7 @@ impl PoissonConfig {
     }
 }
 
-struct Rng(u64);
+pub(crate) struct Rng(u64);
 impl Rng {
     fn next(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -88,7 +93,7 @@ impl Rng {
 const EMPTY: u32 = u32::MAX;
 
 /// The background grid, generic over the dimension so every loop over coordinates unrolls.
-struct Grid<const D: usize> {
+pub(crate) struct Grid<const D: usize> {
     lower: [f64; D],
     upper: [f64; D],
     len: [f64; D],
@@ -101,9 +106,14 @@ struct Grid<const D: usize> {
     /// Dense grids: the head of each cell's list of points (EMPTY when none).
     dense: Option<Vec<u32>>,
     sparse: HashMap<u64, u32>,
-    /// Dense grids whose cells hold at most one point (d ≤ 3): that point's coordinates, NaN
-    /// when the cell is empty, so neighbour tests need no branch on emptiness.
-    coords: Vec<[f64; D]>,
+    /// Dense grids whose cells hold at most one point (d ≤ 3): that point's coordinates, one
+    /// array per axis, NaN when the cell is empty, so neighbour tests need no branch on
+    /// emptiness.
+    coords: [Vec<f64>; D],
+    /// With `coords` and a neighbour range of 2 (d = 2, 3): the linear offsets of the rows of
+    /// 5 consecutive cells (along the last axis) that make up the neighbourhood, so a test
+    /// scans them branch-free.
+    rows: Vec<i64>,
     /// Neighbour offsets that can hold a point within r of the centre cell, nearest first,
     /// with their linear (dense-index) offsets.
     offsets: Vec<([i64; D], i64)>,
@@ -134,11 +144,14 @@ impl<const D: usize> Grid<D> {
             toroidal: cfg.toroidal,
             dense: dense.then(|| vec![EMPTY; cells as usize]),
             sparse: HashMap::new(),
-            coords: if dense && single {
-                vec![[f64::NAN; D]; cells as usize]
-            } else {
-                Vec::new()
-            },
+            coords: std::array::from_fn(|_| {
+                if dense && single {
+                    vec![f64::NAN; cells as usize + 3]
+                } else {
+                    Vec::new()
+                }
+            }),
+            rows: Vec::new(),
             offsets: Vec::new(),
             lins: Vec::new(),
             next: Vec::new(),
@@ -170,10 +183,25 @@ impl<const D: usize> Grid<D> {
         all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.2.cmp(&b.2)));
         g.offsets = all.into_iter().map(|(_, o, l)| (o, l)).collect();
         g.lins = g.offsets.iter().map(|o| o.1).collect();
+        if dense && single && range == 2 && D >= 2 {
+            // every offset in the first d − 1 axes within the range, the row from −2 on
+            let rows = 5usize.pow(D as u32 - 1);
+            g.rows = (0..rows)
+                .map(|k| {
+                    let mut rest = k;
+                    let mut lin = -2;
+                    for &stride in &strides[..D - 1] {
+                        lin += ((rest % 5) as i64 - 2) * stride;
+                        rest /= 5;
+                    }
+                    lin
+                })
+                .collect();
+        }
         g
     }
 
-    #[inline]
+    #[inline(always)]
     fn cell_of(&self, p: &[f64; D]) -> [i64; D] {
         // points lie in the domain, so the offset is ≥ 0 and truncation is the floor
         std::array::from_fn(|j| {
@@ -181,7 +209,7 @@ impl<const D: usize> Grid<D> {
         })
     }
 
-    #[inline]
+    #[inline(always)]
     fn key(&self, c: &[i64; D]) -> u64 {
         (0..D).map(|j| c[j] * self.strides[j]).sum::<i64>() as u64
     }
@@ -198,8 +226,10 @@ impl<const D: usize> Grid<D> {
         let idx = self.pts.len() as u32;
         self.pts.push(p);
         let key = self.key(&self.cell_of(&p));
-        if !self.coords.is_empty() {
-            self.coords[key as usize] = p;
+        if !self.coords[0].is_empty() {
+            for (j, c) in self.coords.iter_mut().enumerate() {
+                c[key as usize] = p[j];
+            }
         }
         let old = match &mut self.dense {
             Some(v) => std::mem::replace(&mut v[key as usize], idx),
@@ -208,18 +238,82 @@ impl<const D: usize> Grid<D> {
         self.next.push(old);
     }
 
+    /// The dense index of p's cell when the branch-free row scan applies (a grid with `rows`
+    /// and the 5^d block inside the grid).
+    #[inline(always)]
+    fn row_base(&self, p: &[f64; D]) -> Option<i64> {
+        if self.rows.is_empty() {
+            return None;
+        }
+        let c = self.cell_of(p);
+        (0..D)
+            .all(|j| c[j] >= 2 && c[j] + 2 < self.dims[j])
+            .then(|| self.key(&c) as i64)
+    }
+
+    /// Whether `accept(Σⱼ term(j, sⱼ))` holds for a sample s in the 5^d block of cells around
+    /// `base`, scanned branch-free eight cells at a time (see `rows`): the three cells past
+    /// offset +2 of each row are at least 2h > r away along it, so the exact predicates used
+    /// here never accept them, and an empty cell holds NaN, which no predicate accepts. Written
+    /// lane by lane so that it vectorizes across the cells.
+    #[inline(always)]
+    fn rows_any(
+        &self,
+        base: i64,
+        term: impl Fn(usize, f64) -> f64,
+        accept: impl Fn(f64) -> bool,
+    ) -> bool {
+        let mut hit = [false; 8];
+        for &row in &self.rows {
+            let s = (base + row) as usize;
+            let mut sum = [0.0f64; 8];
+            for (j, col) in self.coords.iter().enumerate() {
+                let cells: &[f64; 8] = col[s..s + 8].try_into().expect("eight cells");
+                for l in 0..8 {
+                    sum[l] += term(j, cells[l]);
+                }
+            }
+            for l in 0..8 {
+                hit[l] |= accept(sum[l]);
+            }
+        }
+        hit.iter().fold(false, |a, &b| a | b)
+    }
+
     /// Whether `f` holds for some sample in the neighbour cells of p's cell.
     #[inline(always)]
     fn any_near(&self, p: &[f64; D], mut f: impl FnMut(&[f64; D]) -> bool) -> bool {
         let c = self.cell_of(p);
         let interior = (0..D).all(|j| c[j] >= self.range && c[j] + self.range < self.dims[j]);
-        if interior && !self.coords.is_empty() {
+        if interior && !self.rows.is_empty() {
+            // every cell of the 5^d block, branch-free (the few corner cells out of reach are
+            // tested too, harmlessly); an empty cell holds NaN, for which every comparison in
+            // `f` is false
+            let base = self.key(&c) as i64;
+            let mut hit = false;
+            for &row in &self.rows {
+                // eight cells from offset −2 fill a vector; the three past +2 are at least
+                // 2h > r away along the row, so the exact predicates never accept them (the
+                // arrays carry three NaN cells of padding at the end)
+                let s = (base + row) as usize;
+                let cells: [&[f64; 8]; D] = std::array::from_fn(|j| {
+                    self.coords[j][s..s + 8].try_into().expect("eight cells")
+                });
+                let mut any = [false; 8];
+                for (c, a) in any.iter_mut().enumerate() {
+                    *a = f(&std::array::from_fn(|j| cells[j][c]));
+                }
+                hit |= any.iter().fold(false, |x, &y| x | y);
+            }
+            return hit;
+        }
+        if interior && !self.coords[0].is_empty() {
             let base = self.key(&c) as i64;
             // an empty cell holds NaN, for which every comparison in `f` is false
-            return self
-                .offsets
-                .iter()
-                .any(|&(_, lin)| f(&self.coords[(base + lin) as usize]));
+            return self.offsets.iter().any(|&(_, lin)| {
+                let k = (base + lin) as usize;
+                f(&std::array::from_fn(|j| self.coords[j][k]))
+            });
         }
         let visit = |key: u64, f: &mut dyn FnMut(&[f64; D]) -> bool| {
             let mut q = self.head(key);
@@ -254,7 +348,7 @@ impl<const D: usize> Grid<D> {
         })
     }
 
-    #[inline]
+    #[inline(always)]
     fn axis_dist(&self, j: usize, a: f64, b: f64) -> f64 {
         let dx = (a - b).abs();
         if self.toroidal {
@@ -275,6 +369,13 @@ impl<const D: usize> Grid<D> {
                     .sum::<f64>()
                     < r2
             })
+        } else if let Some(base) = self.row_base(p) {
+            // the sample in p's own cell, if any, is nearly always within r (the cell's
+            // diagonal is r): one exact test rejects most candidates without the scan
+            let own: f64 = (0..D)
+                .map(|j| (p[j] - self.coords[j][base as usize]).powi(2))
+                .sum();
+            own < r2 || self.rows_any(base, |j, s| (p[j] - s) * (p[j] - s), |d2| d2 < r2)
         } else {
             self.any_near(p, |s| {
                 (0..D).map(|j| (p[j] - s[j]) * (p[j] - s[j])).sum::<f64>() < r2
@@ -285,14 +386,23 @@ impl<const D: usize> Grid<D> {
     /// Whether the box [lo, hi] lies entirely within distance r of one sample: its farthest
     /// point from the sample (per axis the farther end, or half the period when toroidal and
     /// the antipode is inside) is within r.
-    #[inline]
+    #[inline(always)]
     fn covered(&self, lo: &[f64; D], hi: &[f64; D]) -> bool {
         let centre: [f64; D] = std::array::from_fn(|j| 0.5 * (lo[j] + hi[j]));
         let r2 = self.r2;
         if !self.toroidal {
+            // (a NaN coordinate, an empty cell, makes the sum NaN and the test false)
+            let far = |a: f64, b: f64| if a > b { a } else { b };
+            if let Some(base) = self.row_base(&centre) {
+                return self.rows_any(
+                    base,
+                    |j, s| far((s - lo[j]).abs(), (hi[j] - s).abs()).powi(2),
+                    |d2| d2 <= r2,
+                );
+            }
             return self.any_near(&centre, |s| {
                 (0..D)
-                    .map(|j| (s[j] - lo[j]).abs().max((hi[j] - s[j]).abs()).powi(2))
+                    .map(|j| far((s[j] - lo[j]).abs(), (hi[j] - s[j]).abs()).powi(2))
                     .sum::<f64>()
                     <= r2
             });
@@ -398,18 +508,18 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
         ));
     }
     let pts = match d {
-        1 => flatten(sample::<1>(cfg, est)),
-        2 => flatten(sample::<2>(cfg, est)),
-        3 => flatten(sample::<3>(cfg, est)),
-        4 => flatten(sample::<4>(cfg, est)),
-        5 => flatten(sample::<5>(cfg, est)),
-        _ => flatten(sample::<6>(cfg, est)),
+        1 => flatten::<1>(cfg, est),
+        2 => flatten::<2>(cfg, est),
+        3 => flatten::<3>(cfg, est),
+        4 => flatten::<4>(cfg, est),
+        5 => flatten::<5>(cfg, est),
+        _ => flatten::<6>(cfg, est),
     };
     Ok(pts)
 }
 
-fn flatten<const D: usize>(pts: Vec<[f64; D]>) -> Vec<f64> {
-    pts.into_iter().flatten().collect()
+fn flatten<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<f64> {
+    sample::<D>(cfg, est).into_iter().flatten().collect()
 }
 
 /// cos and sin of 2πk/4096, k < 4096, computed once.
@@ -446,7 +556,8 @@ fn direction<const D: usize>(rng: &mut Rng) -> [f64; D] {
 
 /// Bridson's algorithm in the slab slab.0 ≤ x₀ < slab.1 of the domain, into `grid`, until it
 /// holds `target` points (see the module docs).
-fn bridson<const D: usize>(
+#[inline(always)]
+fn bridson_body<const D: usize>(
     grid: &mut Grid<D>,
     cfg: &PoissonConfig,
     slab: (f64, f64),
@@ -529,6 +640,150 @@ fn bridson<const D: usize>(
     }
 }
 
+// The hot loops compiled for the widest instruction set (the neighbour scans vectorize); the
+// same IEEE operations in the same order on every variant, so the same points.
+crate::simd::dispatch!(bridson, bridson_body, (grid: &mut Grid<D>, cfg: &PoissonConfig, slab: (f64, f64), rng: &mut Rng, target: u64), [const D: usize]);
+crate::simd::dispatch!(uncovered_cells, uncovered_cells_body, (grid: &Grid<D>, cells: std::ops::Range<i64>, h: [f64; D], out: &mut Vec<[f64; D]>), [const D: usize]);
+crate::simd::dispatch!(uncovered_children, uncovered_children_body, (grid: &Grid<D>, cells: &[[f64; D]], half: [f64; D], out: &mut Vec<[f64; D]>), [const D: usize]);
+crate::simd::dispatch!(darts, darts_body, (grid: &mut Grid<D>, cells: &[[f64; D]], side: [f64; D], rng: &mut Rng, target: u64), [const D: usize]);
+
+/// The lower corners of the cells k ∈ `cells` of the background grid (side h) that no
+/// sample covers, in order.
+#[inline(always)]
+fn uncovered_cells_body<const D: usize>(
+    g: &Grid<D>,
+    cells: std::ops::Range<i64>,
+    h: [f64; D],
+    out: &mut Vec<[f64; D]>,
+) {
+    for k in cells {
+        let lo: [f64; D] =
+            std::array::from_fn(|j| g.lower[j] + ((k / g.strides[j]) % g.dims[j]) as f64 * h[j]);
+        let hi: [f64; D] = std::array::from_fn(|j| (lo[j] + h[j]).min(g.upper[j]));
+        if !g.covered(&lo, &hi) {
+            out.push(lo);
+        }
+    }
+}
+
+/// The children (side `half`) of `cells` that no sample covers, in order.
+#[inline(always)]
+fn uncovered_children_body<const D: usize>(
+    g: &Grid<D>,
+    cells: &[[f64; D]],
+    half: [f64; D],
+    out: &mut Vec<[f64; D]>,
+) {
+    for lo in cells {
+        for child in 0..(1usize << D) {
+            let clo: [f64; D] =
+                std::array::from_fn(|j| lo[j] + if child >> j & 1 == 1 { half[j] } else { 0.0 });
+            if (0..D).any(|j| clo[j] >= g.upper[j]) {
+                continue;
+            }
+            let chi: [f64; D] = std::array::from_fn(|j| (clo[j] + half[j]).min(g.upper[j]));
+            if !g.covered(&clo, &chi) {
+                out.push(clo);
+            }
+        }
+    }
+}
+
+/// One dart into each of `cells` (side `side`), kept when no sample is within r, until the
+/// grid holds `target` points.
+#[inline(always)]
+fn darts_body<const D: usize>(
+    grid: &mut Grid<D>,
+    cells: &[[f64; D]],
+    side: [f64; D],
+    rng: &mut Rng,
+    target: u64,
+) {
+    for lo in cells {
+        let p: [f64; D] = std::array::from_fn(|j| {
+            let top = (lo[j] + side[j]).min(grid.upper[j]);
+            let v = lo[j] + rng.unit() * (top - lo[j]);
+            if v >= grid.upper[j] {
+                grid.upper[j].next_down()
+            } else {
+                v
+            }
+        });
+        if !grid.conflicts(&p) {
+            grid.insert(p);
+            if grid.pts.len() as u64 >= target {
+                break;
+            }
+        }
+    }
+}
+
+/// The lower corners, in index order, of the cells [lower + k·side, lower + (k + 1)·side)
+/// (clipped to the domain) that no sample's disk contains — the same cells, by the same
+/// test, as [`Grid::covered`] finds, but marked from each sample's bounding box.
+fn uncovered_halves<const D: usize>(g: &Grid<D>, side: [f64; D]) -> Vec<[f64; D]> {
+    let dims: [i64; D] = std::array::from_fn(|j| {
+        let mut k = ((g.len[j] / side[j]).ceil() as i64).max(1);
+        while k > 1 && g.lower[j] + (k - 1) as f64 * side[j] >= g.upper[j] {
+            k -= 1;
+        }
+        k
+    });
+    let mut strides = [1i64; D];
+    for j in (0..D.saturating_sub(1)).rev() {
+        strides[j] = strides[j + 1] * dims[j + 1];
+    }
+    let total: i64 = dims.iter().product();
+    let corner = |j: usize, k: i64| g.lower[j] + k as f64 * side[j];
+    let marks: Vec<std::sync::atomic::AtomicBool> = (0..total)
+        .map(|_| std::sync::atomic::AtomicBool::new(false))
+        .collect();
+    let r = g.r2.sqrt();
+    g.pts.par_chunks(CHUNK).for_each(|pts| {
+        for s in pts {
+            let first: [i64; D] = std::array::from_fn(|j| {
+                (((s[j] - r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1)
+            });
+            let last: [i64; D] = std::array::from_fn(|j| {
+                (((s[j] + r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1)
+            });
+            let mut k = first;
+            'odometer: loop {
+                let mut d2 = 0.0;
+                for j in 0..D {
+                    let lo = corner(j, k[j]);
+                    let hi = (lo + side[j]).min(g.upper[j]);
+                    let a = (s[j] - lo).abs();
+                    let b = (hi - s[j]).abs();
+                    let far = if a > b { a } else { b };
+                    d2 += far * far;
+                }
+                if d2 <= g.r2 {
+                    let idx: i64 = (0..D).map(|j| k[j] * strides[j]).sum();
+                    marks[idx as usize].store(true, std::sync::atomic::Ordering::Relaxed);
+                }
+                for j in (0..D).rev() {
+                    k[j] += 1;
+                    if k[j] <= last[j] {
+                        continue 'odometer;
+                    }
+                    k[j] = first[j];
+                }
+                break;
+            }
+        }
+    });
+    marks
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| !m.load(std::sync::atomic::Ordering::Relaxed))
+        .map(|(i, _)| std::array::from_fn(|j| corner(j, (i as i64 / strides[j]) % dims[j])))
+        .collect()
+}
+
+/// Work items per parallel job of the gap filling.
+const CHUNK: usize = 1024;
+
 /// Bridson, then gap filling (see the module docs), for an already validated configuration.
 fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
     let r = cfg.radius;
@@ -592,37 +847,29 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
     if cfg.maximal && count(&grid) < target {
         let g = &grid;
         let ncells: i64 = dims.iter().product();
-        let mut live: Vec<[f64; D]> = (0..ncells)
-            .into_par_iter()
-            .filter_map(|k| {
-                let lo: [f64; D] = std::array::from_fn(|j| {
-                    g.lower[j] + ((k / g.strides[j]) % dims[j]) as f64 * h[j]
-                });
-                let hi: [f64; D] = std::array::from_fn(|j| (lo[j] + h[j]).min(g.upper[j]));
-                (!g.covered(&lo, &hi)).then_some(lo)
-            })
-            .collect();
-        let mut side = h;
-        let mut level = 0;
+        let scatter = !cfg.toroidal && D <= 3 && (ncells << D) as f64 <= (1u64 << 22) as f64 + 16.0 * est;
+        let (mut live, mut side, mut level) = if scatter {
+            // the first level's cells (side h/2) marked covered from the samples' side: each
+            // sample tests the few cells of its bounding box, instead of every cell scanning
+            // its neighbourhood
+            let half = h.map(|x| x / 2.0);
+            (uncovered_halves(g, half), half, 1)
+        } else {
+            let jobs = (ncells as usize).div_ceil(CHUNK) as i64;
+            let live = (0..jobs)
+                .into_par_iter()
+                .map(|b| {
+                    let mut out = Vec::new();
+                    let cells = b * CHUNK as i64..((b + 1) * CHUNK as i64).min(ncells);
+                    uncovered_cells(g, cells, h, &mut out);
+                    out
+                })
+                .collect::<Vec<_>>()
+                .concat();
+            (live, h, 0)
+        };
         while !live.is_empty() && count(&grid) < target {
-            // one dart per live cell
-            for lo in &live {
-                let p: [f64; D] = std::array::from_fn(|j| {
-                    let top = (lo[j] + side[j]).min(grid.upper[j]);
-                    let v = lo[j] + rng.unit() * (top - lo[j]);
-                    if v >= grid.upper[j] {
-                        grid.upper[j].next_down()
-                    } else {
-                        v
-                    }
-                });
-                if !grid.conflicts(&p) {
-                    grid.insert(p);
-                    if count(&grid) >= target {
-                        break;
-                    }
-                }
-            }
+            darts(&mut grid, &live, side, &mut rng, target);
             if count(&grid) >= target || level >= 24 {
                 break;
             }
@@ -631,21 +878,14 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
             let half = side.map(|s| s / 2.0);
             let g = &grid;
             live = live
-                .par_iter()
-                .flat_map_iter(|lo| {
-                    (0..(1usize << D)).filter_map(move |child| {
-                        let clo: [f64; D] = std::array::from_fn(|j| {
-                            lo[j] + if child >> j & 1 == 1 { half[j] } else { 0.0 }
-                        });
-                        if (0..D).any(|j| clo[j] >= g.upper[j]) {
-                            return None;
-                        }
-                        let chi: [f64; D] =
-                            std::array::from_fn(|j| (clo[j] + half[j]).min(g.upper[j]));
-                        (!g.covered(&clo, &chi)).then_some(clo)
-                    })
+                .par_chunks(CHUNK / (1 << D))
+                .map(|cells| {
+                    let mut out = Vec::new();
+                    uncovered_children(g, cells, half, &mut out);
+                    out
                 })
-                .collect();
+                .collect::<Vec<_>>()
+                .concat();
             side = half;
             level += 1;
         }
@@ -702,3 +942,4 @@ pub fn dart_throwing(d: usize, radius: f64, seed: u64, max_failures: u32) -> Vec
     }
     pts
 }
+

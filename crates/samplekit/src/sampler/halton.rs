@@ -37,6 +37,8 @@ pub struct Halton {
     kind: Kind,
     /// Tabulated (permuted) radical inverses of dimensions 2..2 + TABLE_DIMS (none, permute).
     tables: Vec<RadicalInverseTable>,
+    /// Blocks each table needs for the largest global index (stride · spp − 1).
+    blocks: Vec<usize>,
     /// 2^j and 3^k, and their exponents.
     scale: [u64; 2],
     exp: [u32; 2],
@@ -86,7 +88,10 @@ impl Halton {
                 })
                 .collect()
         };
+        let max_index = (scale[0] * scale[1]).saturating_mul(req.spp.max(1) as u64) - 1;
+        let blocks = tables.iter().map(|t| t.blocks_for(max_index)).collect();
         Halton {
+            blocks,
             spp: req.spp,
             seed: req.seed,
             kind,
@@ -134,10 +139,11 @@ impl Halton {
         ]
     }
 
+    #[inline(always)]
     fn dim(&self, s: &Sample, dim: u32) -> f32 {
         let h = s.key;
         if let Some(t) = self.tables.get(dim as usize - 2) {
-            return f64_to_f32(t.eval(h));
+            return f64_to_f32(t.eval_blocks(h, self.blocks[dim as usize - 2]));
         }
         let Some(base) = prime(dim as usize) else {
             return padded_1d(s, dim, self.spp, self.seed);

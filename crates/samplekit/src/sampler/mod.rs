@@ -177,7 +177,9 @@ pub fn to_f32(bits: u32) -> f32 {
 /// An f64 in [0, 1) as an f32 in [0, 1) (rounded down to 24 bits, never up to 1).
 #[inline]
 pub fn f64_to_f32(x: f64) -> f32 {
-    to_f32(((x * 4_294_967_296.0) as u64).min(u32::MAX as u64) as u32)
+    // = to_f32 of the 32-bit fraction ⌊x·2³²⌋: ⌊⌊x·2³²⌋/2⁸⌋ = ⌊x·2²⁴⌋, both scalings exact;
+    // the clamp keeps x ≥ 1 (never passed) below 1 as the 32-bit path's saturation did
+    ((x * 16_777_216.0) as i32).clamp(0, (1 << 24) - 1) as f32 * (1.0 / 16_777_216.0)
 }
 
 /// One stratified dimension: stratum `permute(index, spp)` of `spp` strata, permutation and
