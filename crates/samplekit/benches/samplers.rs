@@ -9,16 +9,32 @@ fn get_2d(c: &mut Criterion) {
     let mut g = c.benchmark_group("get_2d");
     g.sample_size(20);
     g.throughput(Throughput::Elements(8 * 1024));
-    for info in samplers() {
+    // every sampler with its defaults, then the other scramblings of the global ones
+    let mut cases: Vec<(String, Options)> = samplers()
+        .iter()
+        .map(|info| (info.name.to_string(), Options::new()))
+        .collect();
+    for (name, scramble) in [
+        ("sobol", "none"),
+        ("sobol", "shift"),
+        ("sobol", "owen-exact"),
+        ("halton", "none"),
+        ("halton", "owen"),
+    ] {
+        let mut o = Options::new();
+        o.set("scramble", samplekit::options::Value::Str(scramble.into()));
+        cases.push((format!("{name}:{scramble}"), o));
+    }
+    for (label, options) in cases {
         let req = SamplerRequest {
-            sampler: info.name.into(),
+            sampler: label.split(':').next().expect("name").into(),
             resolution: [1024, 1024],
             spp: 16,
             seed: 1,
-            options: Options::new(),
+            options,
         };
         let mut s = sampler(&req).expect("sampler");
-        g.bench_function(info.name, |b| {
+        g.bench_function(&label, |b| {
             let mut k = 0u32;
             b.iter(|| {
                 let mut acc = 0.0f32;

@@ -88,9 +88,14 @@ fn owen_bits(index: u64, dim: usize, key: u32) -> u32 {
 
 /// Owen-scrambled dimensions 0 and 1 of the (0,2)-sequence at `index`, with keys k0 and k1:
 /// the same bits as `owen32(sobol_bits(index, d), k_d)` with one bit reversal fewer.
+/// Dimension 0 is the van der Corput sequence, whose reversed table is the identity on the
+/// index's low 32 bits, and one 64-bit reversal reverses both words.
 #[inline]
 pub fn owen_pair(index: u64, k0: u32, k1: u32) -> [u32; 2] {
-    [owen_bits(index, 0, k0), owen_bits(index, 1, k1)]
+    let a = lk_permute32(index as u32, k0) as u64;
+    let b = lk_permute32(xor_bytes(&reversed_tables()[1], index), k1) as u64;
+    let r = (b << 32 | a).reverse_bits();
+    [(r >> 32) as u32, r as u32]
 }
 
 /// The unscrambled Sobol' coordinate of `index` in dimension `dim` (< 21,201), as a 32-bit

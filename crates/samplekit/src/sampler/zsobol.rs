@@ -75,19 +75,27 @@ impl ZSobol {
     #[inline]
     fn digits(&self, morton: u64, dim: u32, lo: u32, hi: u32) -> u64 {
         let odd = self.log2_spp & 1;
+        let first = lo.max(odd);
+        if first >= hi {
+            return 0;
+        }
         let perms = permutations();
         let salt = dim_hash(self.seed_key, dim);
+        // from the lowest digit up, with constant shifts: m holds the digits from t on, and
+        // each permuted digit enters `out` at the top, which one shift puts in place at the end
+        // (digit t at bit 2t − odd; hi ≤ 28, so the top digit's bit 2(hi − 1) − odd ≤ 62)
+        let mut m = morton >> (2 * first - odd);
         let mut out = 0u64;
-        for t in (lo.max(odd)..hi).rev() {
-            let shift = 2 * t - odd;
-            let digit = (morton >> shift) & 3;
-            let higher = morton >> (shift + 2);
+        for _ in first..hi {
+            let digit = m & 3;
+            let higher = m >> 2;
             // one multiply hashes (higher digits, dimension) to a permutation in 0..24
             let x = (higher ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ salt;
             let p = (((x >> 32) * 24) >> 32) as usize;
-            out |= (perms[p][digit as usize] as u64) << shift;
+            out = (out >> 2) | ((perms[p][digit as usize] as u64) << 62);
+            m = higher;
         }
-        out
+        out >> (62 - (2 * (hi - 1) - odd))
     }
 
     /// The digits below `split`, and the binary digit when log₂ spp is odd.
@@ -150,6 +158,51 @@ impl ZSobol {
         for (i, o) in out.iter_mut().enumerate().take(self.spp as usize) {
             let j = high | self.low_digits(base | i as u64, dim, split);
             *o = owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The digit permutation as the module docs define it, digit by digit from the top.
+    fn digits_by_definition(z: &ZSobol, morton: u64, dim: u32, lo: u32, hi: u32) -> u64 {
+        let odd = z.log2_spp & 1;
+        let salt = dim_hash(z.seed_key, dim);
+        let mut out = 0u64;
+        for t in (lo.max(odd)..hi).rev() {
+            let shift = 2 * t - odd;
+            let digit = (morton >> shift) & 3;
+            let higher = morton >> (shift + 2);
+            let x = (higher ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ salt;
+            let p = (((x >> 32) * 24) >> 32) as usize;
+            out |= (permutations()[p][digit as usize] as u64) << shift;
+        }
+        out
+    }
+
+    #[test]
+    fn shifted_digit_loop_equals_the_definition() {
+        for (side, spp) in [(1u32, 1u32), (64, 2), (1024, 16), (65536, 1 << 11), (65536, 1 << 24)] {
+            let z = ZSobol {
+                spp,
+                log2_spp: spp.trailing_zeros(),
+                base4_digits: side.trailing_zeros() + spp.trailing_zeros().div_ceil(2),
+                seed_key: mix64(3 ^ 0x7a73_6f62),
+            };
+            let mut m = 0x1234_5678_9abc_def1u64;
+            for dim in 0..20 {
+                m = mix64(m) >> (64 - 2 * z.base4_digits.max(1));
+                let split = z.split();
+                for (lo, hi) in [(0, split), (split, z.base4_digits), (0, z.base4_digits)] {
+                    assert_eq!(
+                        z.digits(m, dim, lo, hi),
+                        digits_by_definition(&z, m, dim, lo, hi),
+                        "side {side} spp {spp} dim {dim} lo {lo} hi {hi}"
+                    );
+                }
+            }
         }
     }
 }
