@@ -102,7 +102,6 @@ def main():
             print(f"render_samples {name:<14} {2**26 / a / 1e6:6.0f} M values/s", flush=True)
     if args.section in ("all", "reconstruction"):
         # Pillow is a test-only peer: installed by scripts/test.sh
-        import numpy as np
         from PIL import Image
         rng = np.random.default_rng(0)
         # a 4K RGB image with smooth structure and noise (content does not change the cost)

@@ -29,8 +29,9 @@
 //! are sequential; the coverage tests of the cells run in parallel and keep their order, so the
 //! result is the same for a seed on any number of
 //! threads. The neighbour tests of the dense grids (d = 2, 3) scan rows of eight cells
-//! branch-free, compiled for AVX2 or AVX-512 when the CPU has them. Cost here, 2D, r = 0.01:
-//! about 8 ms for the ~6,950 points on 2 threads.
+//! branch-free, compiled for AVX2 or AVX-512 when the CPU has them; in 2D, Bridson tests the
+//! 30 candidates of an active point against the samples within 3r of it, gathered once. Cost
+//! here, 2D, r = 0.01: about 7.5 ms for the ~6,950 points on 2 threads.
 
 use super::{count, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
@@ -426,6 +427,92 @@ impl<const D: usize> Grid<D> {
     }
 }
 
+/// The samples near one active point, by axis, padded with NaN to whole vectors of eight.
+struct Near<const D: usize> {
+    coords: [Vec<f64>; D],
+    len: usize,
+}
+
+impl<const D: usize> Default for Near<D> {
+    fn default() -> Self {
+        Near {
+            coords: std::array::from_fn(|_| Vec::new()),
+            len: 0,
+        }
+    }
+}
+
+impl<const D: usize> Near<D> {
+    fn clear(&mut self) {
+        self.len = 0;
+        for c in &mut self.coords {
+            c.clear();
+        }
+    }
+
+    fn push(&mut self, p: &[f64; D]) {
+        if self.len % 8 == 0 {
+            for c in &mut self.coords {
+                c.extend_from_slice(&[f64::NAN; 8]);
+            }
+        }
+        for (c, &v) in self.coords.iter_mut().zip(p) {
+            c[self.len] = v;
+        }
+        self.len += 1;
+    }
+
+    /// Whether a listed sample lies closer than r (r2 = r²) to p: the same test as
+    /// [`Grid::conflicts`], branch-free over the list (NaN padding never conflicts).
+    #[inline(always)]
+    fn conflicts(&self, p: &[f64; D], r2: f64) -> bool {
+        let mut hit = [false; 8];
+        for k in (0..self.coords[0].len()).step_by(8) {
+            let mut sum = [0.0f64; 8];
+            for (j, col) in self.coords.iter().enumerate() {
+                let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
+                for l in 0..8 {
+                    sum[l] += (p[j] - c[l]) * (p[j] - c[l]);
+                }
+            }
+            for l in 0..8 {
+                hit[l] |= sum[l] < r2;
+            }
+        }
+        hit.iter().fold(false, |a, &b| a | b)
+    }
+}
+
+impl<const D: usize> Grid<D> {
+    /// Fills `near` with the samples within 3r (and a hair: candidates lie within 2r up to
+    /// rounding) of `centre`, when the grid is a dense 2D one-point-per-cell grid without
+    /// wrap-around; returns whether it did (else the caller tests against the grid).
+    fn gather_near(&self, centre: &[f64; D], near: &mut Near<D>) -> bool {
+        if D != 2 || self.toroidal || self.rows.is_empty() {
+            return false;
+        }
+        near.clear();
+        let reach2 = 9.0 * self.r2 * (1.0 + 1e-9);
+        let c = self.cell_of(centre);
+        // 3r is under 4.25 cells of side r/√2
+        let span = 5i64;
+        let (x0, x1) = ((c[0] - span).max(0), (c[0] + span).min(self.dims[0] - 1));
+        let (y0, y1) = ((c[1] - span).max(0), (c[1] + span).min(self.dims[1] - 1));
+        for cx in x0..=x1 {
+            let row = (cx * self.strides[0]) as usize;
+            for cy in y0..=y1 {
+                let k = row + cy as usize;
+                let q: [f64; D] = std::array::from_fn(|j| self.coords[j][k]);
+                let d2: f64 = (0..D).map(|j| (q[j] - centre[j]) * (q[j] - centre[j])).sum();
+                if d2 <= reach2 {
+                    near.push(&q);
+                }
+            }
+        }
+        true
+    }
+}
+
 /// Unit-ball volume in d dimensions.
 fn ball_volume(d: usize, r: f64) -> f64 {
     let pi = std::f64::consts::PI;
@@ -577,9 +664,14 @@ fn bridson_body<const D: usize>(
     grid.insert(first);
     let mut active: Vec<u32> = vec![0];
     let shell = (1u64 << D) as f64 - 1.0;
+    let mut near = Near::<D>::default();
     while !active.is_empty() && count(&grid) < target {
         let a = crate::math::hash::below(rng.next(), active.len() as u64) as usize;
         let centre = grid.pts[active[a] as usize];
+        // every candidate lies within 2r of the centre, so only samples within 3r can
+        // conflict with it: gathered once per active point (2D dense grids), each candidate
+        // is tested against that short list instead of its cell neighbourhood
+        let local = grid.gather_near(&centre, &mut near);
         for _ in 0..cfg.ncandidates {
             // offset = direction · ρ, with ρ uniform in the annulus volume: ρ^d uniform in
             // [r^d, (2r)^d] (2D: one square root for both the direction and ρ)
@@ -628,7 +720,15 @@ fn bridson_body<const D: usize>(
                     v
                 }
             });
-            if inside && !grid.conflicts(&cand) {
+            let conflict = if local {
+                near.conflicts(&cand, grid.r2)
+            } else {
+                grid.conflicts(&cand)
+            };
+            if inside && !conflict {
+                if local {
+                    near.push(&cand);
+                }
                 grid.insert(cand);
                 active.push((count(&grid) - 1) as u32);
                 if count(&grid) >= target {
