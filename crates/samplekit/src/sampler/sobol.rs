@@ -283,7 +283,36 @@ impl Pattern for GlobalSobol {
         self.value(s, dim)
     }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
-        [self.value(s, dim), self.value(s, dim + 1)]
+        let d = dim as usize;
+        if d + 1 >= TABLE_DIMS {
+            return [self.value(s, dim), self.value(s, dim + 1)];
+        }
+        // both dimensions tabulated: the tables and keys looked up once, no per-value checks
+        let (k0, k1) = (self.keys[d], self.keys[d + 1]);
+        match self.scrambler {
+            Scrambler::Owen => {
+                let r = reversed_tables();
+                [
+                    to_f32(lk_permute32(xor_bytes(&r[d], s.key), k0 as u32).reverse_bits()),
+                    to_f32(lk_permute32(xor_bytes(&r[d + 1], s.key), k1 as u32).reverse_bits()),
+                ]
+            }
+            Scrambler::None | Scrambler::Shift => {
+                let t = tables();
+                let shift = |k: u64| {
+                    if self.scrambler == Scrambler::Shift {
+                        (k >> 32) as u32
+                    } else {
+                        0
+                    }
+                };
+                [
+                    to_f32(xor_bytes(&t[d], s.key) ^ shift(k0)),
+                    to_f32(xor_bytes(&t[d + 1], s.key) ^ shift(k1)),
+                ]
+            }
+            Scrambler::OwenExact => [self.value(s, dim), self.value(s, dim + 1)],
+        }
     }
 }
 
@@ -291,6 +320,33 @@ impl Pattern for GlobalSobol {
 mod tests {
     use super::*;
     use crate::lowdiscrepancy::sobol_matrices::columns32;
+
+    #[test]
+    fn fused_pairs_equal_the_values_one_at_a_time() {
+        for scramble in ["none", "shift", "owen", "owen-exact"] {
+            let mut options = crate::options::Options::new();
+            options.set("scramble", crate::options::Value::Str(scramble.into()));
+            let g = GlobalSobol::new(&SamplerRequest {
+                sampler: "sobol".into(),
+                resolution: [37, 20],
+                spp: 8,
+                seed: 5,
+                options,
+            });
+            for (pixel, index) in [([0u32, 0u32], 0u32), ([36, 19], 7), ([5, 11], 3)] {
+                let s = Sample {
+                    pixel,
+                    index,
+                    key: g.key(pixel, index),
+                };
+                for dim in 2..70 {
+                    let pair = g.sample_2d(&s, dim);
+                    let one = [g.value(&s, dim), g.value(&s, dim + 1)];
+                    assert_eq!(pair.map(f32::to_bits), one.map(f32::to_bits), "{scramble} {dim}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn fast_paths_equal_the_definition() {
