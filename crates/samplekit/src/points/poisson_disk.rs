@@ -1043,3 +1043,73 @@ pub fn dart_throwing(d: usize, radius: f64, seed: u64, max_failures: u32) -> Vec
     pts
 }
 
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 2D run's grid after Bridson, for the neighbour-test comparisons below.
+    fn grid_after_bridson(r: f64, seed: u64) -> (PoissonConfig, Grid<2>) {
+        let cfg = PoissonConfig::unit(2, r, seed);
+        let h = [r / 2f64.sqrt(); 2];
+        let side = (1.0 / h[0]).ceil() as i64;
+        let mut grid = Grid::<2>::new(&cfg, h, [side, side], true, true);
+        let mut rng = Rng(hash2(seed, 1));
+        bridson(&mut grid, &cfg, (0.0, 1.0), &mut rng, u64::MAX);
+        (cfg, grid)
+    }
+
+    #[test]
+    fn gathered_neighbours_decide_conflicts_as_the_grid_does() {
+        // candidates at distance r..2r (and a hair past 2r) from samples, as Bridson draws
+        // them: the list gathered around the sample gives the grid's own answer every time
+        let (cfg, grid) = grid_after_bridson(0.02, 4);
+        let r = cfg.radius;
+        let mut rng = Rng(77);
+        let mut near = Near::<2>::default();
+        let (mut conflicts, mut free) = (0, 0);
+        for (k, centre) in grid.pts.iter().enumerate().step_by(3) {
+            assert!(grid.gather_near(centre, &mut near), "sample {k}");
+            for _ in 0..40 {
+                let angle = std::f64::consts::TAU * rng.unit();
+                let rho = r * (1.0 + 1.0000001 * rng.unit());
+                let p = [centre[0] + rho * angle.cos(), centre[1] + rho * angle.sin()];
+                if !(0.0..1.0).contains(&p[0]) || !(0.0..1.0).contains(&p[1]) {
+                    continue;
+                }
+                let expected = grid.conflicts(&p);
+                assert_eq!(near.conflicts(&p, grid.r2), expected, "{p:?} near {centre:?}");
+                if expected {
+                    conflicts += 1;
+                } else {
+                    free += 1;
+                }
+            }
+        }
+        // Bridson left gaps, so both answers occur
+        assert!(conflicts > 1000 && free > 10, "{conflicts} {free}");
+    }
+
+    #[test]
+    fn marking_from_the_samples_finds_the_cells_the_grid_scan_finds() {
+        let (_, grid) = grid_after_bridson(0.02, 9);
+        let half = [0.02 / 2f64.sqrt() / 2.0; 2];
+        let marked = uncovered_halves(&grid, half);
+        let side = (1.0 / half[0]).ceil() as i64;
+        let mut scanned = Vec::new();
+        for i in 0..side {
+            for j in 0..side {
+                let lo = [i as f64 * half[0], j as f64 * half[1]];
+                if lo[0] >= 1.0 || lo[1] >= 1.0 {
+                    continue;
+                }
+                let hi = [(lo[0] + half[0]).min(1.0), (lo[1] + half[1]).min(1.0)];
+                if !grid.covered(&lo, &hi) {
+                    scanned.push(lo);
+                }
+            }
+        }
+        assert!(!scanned.is_empty());
+        assert_eq!(marked, scanned);
+    }
+}
