@@ -457,7 +457,8 @@ fn row_lanes_body(
 }
 
 /// Adds Πₖ f(xᵢₖ, bᵢₖ, xⱼₖ, aⱼₖ) for start ≤ j < end into the lanes (`start` a multiple of
-/// `W`): `W` values of j at a time held in registers across all k, then the tail one by one.
+/// `W`): `W` values of j at a time held in registers across all k, the last partial block
+/// masked.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn pairs_range<F: Fn(f64, f64, f64, f64) -> f64>(
@@ -471,43 +472,57 @@ fn pairs_range<F: Fn(f64, f64, f64, f64) -> f64>(
     f: F,
 ) {
     let d = xi.len();
+    // the products of the block at jb: eight separate vectors, so they live in registers
+    // across the k loop (a macro, not a closure: returned arrays would be spilled)
+    macro_rules! block {
+        ($jb:expr) => {{
+            let base = ($jb / W) * d * W;
+            let ys = &cols.data[base..base + d * W];
+            let es = &auxs.data[base..base + d * W];
+            let (mut p0, mut p1, mut p2, mut p3) =
+                ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
+            let (mut p4, mut p5, mut p6, mut p7) =
+                ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
+            for ((y, e), (&x, &b)) in ys
+                .chunks_exact(W)
+                .zip(es.chunks_exact(W))
+                .zip(xi.iter().zip(bi))
+            {
+                for l in 0..8 {
+                    p0[l] *= f(x, b, y[l], e[l]);
+                    p1[l] *= f(x, b, y[8 + l], e[8 + l]);
+                    p2[l] *= f(x, b, y[16 + l], e[16 + l]);
+                    p3[l] *= f(x, b, y[24 + l], e[24 + l]);
+                    p4[l] *= f(x, b, y[32 + l], e[32 + l]);
+                    p5[l] *= f(x, b, y[40 + l], e[40 + l]);
+                    p6[l] *= f(x, b, y[48 + l], e[48 + l]);
+                    p7[l] *= f(x, b, y[56 + l], e[56 + l]);
+                }
+            }
+            [p0, p1, p2, p3, p4, p5, p6, p7]
+        }};
+    }
     let mut jb = start;
     while jb + W <= end {
-        let base = (jb / W) * d * W;
-        let ys = &cols.data[base..base + d * W];
-        let es = &auxs.data[base..base + d * W];
-        // eight separate vectors of products, so they live in registers across the k loop
-        let (mut p0, mut p1, mut p2, mut p3) = ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
-        let (mut p4, mut p5, mut p6, mut p7) = ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
-        for ((y, e), (&x, &b)) in ys
-            .chunks_exact(W)
-            .zip(es.chunks_exact(W))
-            .zip(xi.iter().zip(bi))
-        {
+        let p = block!(jb);
+        for m in 0..4 {
             for l in 0..8 {
-                p0[l] *= f(x, b, y[l], e[l]);
-                p1[l] *= f(x, b, y[8 + l], e[8 + l]);
-                p2[l] *= f(x, b, y[16 + l], e[16 + l]);
-                p3[l] *= f(x, b, y[24 + l], e[24 + l]);
-                p4[l] *= f(x, b, y[32 + l], e[32 + l]);
-                p5[l] *= f(x, b, y[40 + l], e[40 + l]);
-                p6[l] *= f(x, b, y[48 + l], e[48 + l]);
-                p7[l] *= f(x, b, y[56 + l], e[56 + l]);
+                lanes.acc[8 * m + l] += p[m][l] + p[m + 4][l];
             }
-        }
-        for l in 0..8 {
-            lanes.acc[l] += p0[l] + p4[l];
-            lanes.acc[8 + l] += p1[l] + p5[l];
-            lanes.acc[16 + l] += p2[l] + p6[l];
-            lanes.acc[24 + l] += p3[l] + p7[l];
         }
         jb += W;
     }
-    for j in jb..end {
-        let v: f64 = (0..d)
-            .map(|k| f(xi[k], bi[k], cols.get(j, k), auxs.get(j, k)))
-            .product();
-        lanes.acc[j % 32] += v;
+    if jb < end {
+        // the last, partial block the same way, the lanes at or past `end` dropped (the
+        // zero padding of `Tiled` gives finite values in every kernel)
+        let p = block!(jb);
+        let keep = |lane: usize, v: f64| if jb + lane < end { v } else { 0.0 };
+        for m in 0..4 {
+            for l in 0..8 {
+                lanes.acc[8 * m + l] +=
+                    keep(8 * m + l, p[m][l]) + keep(32 + 8 * m + l, p[m + 4][l]);
+            }
+        }
     }
 }
 
