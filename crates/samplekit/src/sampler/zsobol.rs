@@ -43,25 +43,58 @@ struct ZSobol {
     log2_spp: u32,
     base4_digits: u32,
     seed_key: u64,
+    /// [`ZSobol::keys_of`] of the first `KEYED_DIMS` dimensions, computed once.
+    keys: Vec<(u64, u64)>,
 }
+
+/// Dimensions whose hash keys are tabulated.
+const KEYED_DIMS: u32 = 64;
 
 pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
     let side = req.resolution[0].max(req.resolution[1]).next_power_of_two();
     let log2_spp = req.spp.trailing_zeros();
-    Ok(Arc::new(ZSobol {
-        spp: req.spp,
-        log2_spp,
-        base4_digits: side.trailing_zeros() + log2_spp.div_ceil(2),
-        seed_key: mix64(req.seed ^ 0x7a73_6f62),
-    }))
+    Ok(Arc::new(ZSobol::new(
+        req.spp,
+        side.trailing_zeros() + log2_spp.div_ceil(2),
+        mix64(req.seed ^ 0x7a73_6f62),
+    )))
 }
 
 impl ZSobol {
-    /// The permuted sequence index of a Morton index for dimension `dim`.
+    fn new(spp: u32, base4_digits: u32, seed_key: u64) -> ZSobol {
+        let mut z = ZSobol {
+            spp,
+            log2_spp: spp.trailing_zeros(),
+            base4_digits,
+            seed_key,
+            keys: Vec::new(),
+        };
+        z.keys = (0..KEYED_DIMS).map(|d| z.keys_of(d)).collect();
+        z
+    }
+
+    /// The digit-permutation salt and the Owen scrambling keys of dimension `dim`.
     #[inline]
-    fn sequence_index(&self, morton: u64, dim: u32) -> u64 {
+    fn keys_of(&self, dim: u32) -> (u64, u64) {
+        (
+            dim_hash(self.seed_key, dim),
+            dim_hash(self.seed_key ^ 0x7a30, dim),
+        )
+    }
+
+    #[inline]
+    fn keys(&self, dim: u32) -> (u64, u64) {
+        match self.keys.get(dim as usize) {
+            Some(&k) => k,
+            None => self.keys_of(dim),
+        }
+    }
+
+    /// The permuted sequence index of a Morton index for the dimension of `salt`.
+    #[inline]
+    fn sequence_index(&self, morton: u64, salt: u64) -> u64 {
         let split = self.split();
-        self.digits(morton, dim, split, self.base4_digits) | self.low_digits(morton, dim, split)
+        self.digits(morton, salt, split, self.base4_digits) | self.low_digits(morton, salt, split)
     }
 
     /// The first base-4 digit position (from the bottom) that lies wholly above the sample
@@ -71,16 +104,16 @@ impl ZSobol {
         (self.log2_spp + (self.log2_spp & 1)) / 2
     }
 
-    /// The permuted base-4 digits t in lo..hi of `morton` (t counted as in the module docs).
+    /// The permuted base-4 digits t in lo..hi of `morton` (t counted as in the module docs),
+    /// for the dimension whose salt is `salt`.
     #[inline]
-    fn digits(&self, morton: u64, dim: u32, lo: u32, hi: u32) -> u64 {
+    fn digits(&self, morton: u64, salt: u64, lo: u32, hi: u32) -> u64 {
         let odd = self.log2_spp & 1;
         let first = lo.max(odd);
         if first >= hi {
             return 0;
         }
         let perms = permutations();
-        let salt = dim_hash(self.seed_key, dim);
         // from the lowest digit up, with constant shifts: m holds the digits from t on, and
         // each permuted digit enters `out` at the top, which one shift puts in place at the end
         // (digit t at bit 2t − odd; hi ≤ 28, so the top digit's bit 2(hi − 1) − odd ≤ 62)
@@ -100,10 +133,9 @@ impl ZSobol {
 
     /// The digits below `split`, and the binary digit when log₂ spp is odd.
     #[inline]
-    fn low_digits(&self, morton: u64, dim: u32, split: u32) -> u64 {
-        let mut out = self.digits(morton, dim, 0, split);
+    fn low_digits(&self, morton: u64, salt: u64, split: u32) -> u64 {
+        let mut out = self.digits(morton, salt, 0, split);
         if self.log2_spp & 1 == 1 {
-            let salt = dim_hash(self.seed_key, dim);
             let x = ((morton >> 1) ^ salt).wrapping_mul(0xd1b5_4a32_d192_ed03);
             out |= (morton & 1) ^ (x >> 63);
         }
@@ -111,8 +143,8 @@ impl ZSobol {
     }
 
     fn pair(&self, s: &Sample, dim: u32) -> [f32; 2] {
-        let j = self.sequence_index(s.key, dim);
-        let k = dim_hash(self.seed_key ^ 0x7a30, dim);
+        let (salt, k) = self.keys(dim);
+        let j = self.sequence_index(s.key, salt);
         owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32)
     }
 }
@@ -153,10 +185,10 @@ impl ZSobol {
     fn pairs_of_pixel(&self, pixel: [u32; 2], dim: u32, out: &mut [[f32; 2]]) {
         let split = self.split();
         let base = morton2(pixel[0], pixel[1]) << self.log2_spp;
-        let high = self.digits(base, dim, split, self.base4_digits);
-        let k = dim_hash(self.seed_key ^ 0x7a30, dim);
+        let (salt, k) = self.keys(dim);
+        let high = self.digits(base, salt, split, self.base4_digits);
         for (i, o) in out.iter_mut().enumerate().take(self.spp as usize) {
-            let j = high | self.low_digits(base | i as u64, dim, split);
+            let j = high | self.low_digits(base | i as u64, salt, split);
             *o = owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32);
         }
     }
@@ -185,19 +217,18 @@ mod tests {
     #[test]
     fn shifted_digit_loop_equals_the_definition() {
         for (side, spp) in [(1u32, 1u32), (64, 2), (1024, 16), (65536, 1 << 11), (65536, 1 << 24)] {
-            let z = ZSobol {
+            let z = ZSobol::new(
                 spp,
-                log2_spp: spp.trailing_zeros(),
-                base4_digits: side.trailing_zeros() + spp.trailing_zeros().div_ceil(2),
-                seed_key: mix64(3 ^ 0x7a73_6f62),
-            };
+                side.trailing_zeros() + spp.trailing_zeros().div_ceil(2),
+                mix64(3 ^ 0x7a73_6f62),
+            );
             let mut m = 0x1234_5678_9abc_def1u64;
             for dim in 0..20 {
                 m = mix64(m) >> (64 - 2 * z.base4_digits.max(1));
                 let split = z.split();
                 for (lo, hi) in [(0, split), (split, z.base4_digits), (0, z.base4_digits)] {
                     assert_eq!(
-                        z.digits(m, dim, lo, hi),
+                        z.digits(m, z.keys(dim).0, lo, hi),
                         digits_by_definition(&z, m, dim, lo, hi),
                         "side {side} spp {spp} dim {dim} lo {lo} hi {hi}"
                     );
