@@ -286,28 +286,6 @@ impl<const D: usize> Grid<D> {
     fn any_near(&self, p: &[f64; D], mut f: impl FnMut(&[f64; D]) -> bool) -> bool {
         let c = self.cell_of(p);
         let interior = (0..D).all(|j| c[j] >= self.range && c[j] + self.range < self.dims[j]);
-        if interior && !self.rows.is_empty() {
-            // every cell of the 5^d block, branch-free (the few corner cells out of reach are
-            // tested too, harmlessly); an empty cell holds NaN, for which every comparison in
-            // `f` is false
-            let base = self.key(&c) as i64;
-            let mut hit = false;
-            for &row in &self.rows {
-                // eight cells from offset −2 fill a vector; the three past +2 are at least
-                // 2h > r away along the row, so the exact predicates never accept them (the
-                // arrays carry three NaN cells of padding at the end)
-                let s = (base + row) as usize;
-                let cells: [&[f64; 8]; D] = std::array::from_fn(|j| {
-                    self.coords[j][s..s + 8].try_into().expect("eight cells")
-                });
-                let mut any = [false; 8];
-                for (c, a) in any.iter_mut().enumerate() {
-                    *a = f(&std::array::from_fn(|j| cells[j][c]));
-                }
-                hit |= any.iter().fold(false, |x, &y| x | y);
-            }
-            return hit;
-        }
         if interior && !self.coords[0].is_empty() {
             let base = self.key(&c) as i64;
             // an empty cell holds NaN, for which every comparison in `f` is false
@@ -371,12 +349,7 @@ impl<const D: usize> Grid<D> {
                     < r2
             })
         } else if let Some(base) = self.row_base(p) {
-            // the sample in p's own cell, if any, is nearly always within r (the cell's
-            // diagonal is r): one exact test rejects most candidates without the scan
-            let own: f64 = (0..D)
-                .map(|j| (p[j] - self.coords[j][base as usize]).powi(2))
-                .sum();
-            own < r2 || self.rows_any(base, |j, s| (p[j] - s) * (p[j] - s), |d2| d2 < r2)
+            self.rows_any(base, |j, s| (p[j] - s) * (p[j] - s), |d2| d2 < r2)
         } else {
             self.any_near(p, |s| {
                 (0..D).map(|j| (p[j] - s[j]) * (p[j] - s[j])).sum::<f64>() < r2
