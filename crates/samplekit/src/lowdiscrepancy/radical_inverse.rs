@@ -202,7 +202,10 @@ impl RadicalInverseTable {
     pub fn new(base: u32, perms: Option<&DigitPermutations>) -> Self {
         let permuted = perms.is_some();
         let (k, block, nblocks) = block_layout(base, permuted);
-        assert!(nblocks <= 16, "base {base}: {nblocks} blocks exceed horner_from's 16");
+        assert!(
+            nblocks <= 16,
+            "base {base}: {nblocks} blocks exceed horner_from's 16"
+        );
         let ndigits = digits_for_f64(base);
         let pd = |pos: u32, digit: u32| perms.map_or(digit, |p| p.apply(pos, digit));
         let tables: Vec<Vec<f64>> = (0..nblocks)
@@ -361,10 +364,10 @@ mod tests {
                 let t = RadicalInverseTable::new(base, perms.as_ref());
                 for max in [0u64, 1, 5000, 1 << 25, u64::MAX] {
                     let nb = t.blocks_for(max);
-                    let mut i = 0u64;
-                    while i <= max {
-                        assert_eq!(t.eval_blocks(i, nb).to_bits(), t.eval(i).to_bits());
-                        i = if i >= max / 2 { if i == max { break } else { max } } else { i * 3 + 1 };
+                    // small indices, then evenly spread ones up to max itself
+                    let probes = (0..50u64.min(max + 1)).chain((1..=200).map(|k| max / 200 * k));
+                    for i in probes.chain([max]) {
+                        assert_eq!(t.eval_blocks(i, nb).to_bits(), t.eval(i).to_bits(), "{i}");
                     }
                 }
             }

@@ -476,7 +476,9 @@ impl<const D: usize> Grid<D> {
             for cy in y0..=y1 {
                 let k = row + cy as usize;
                 let q: [f64; D] = std::array::from_fn(|j| self.coords[j][k]);
-                let d2: f64 = (0..D).map(|j| (q[j] - centre[j]) * (q[j] - centre[j])).sum();
+                let d2: f64 = (0..D)
+                    .map(|j| (q[j] - centre[j]) * (q[j] - centre[j]))
+                    .sum();
                 if d2 <= reach2 {
                     near.push(&q);
                 }
@@ -920,7 +922,8 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
     if cfg.maximal && count(&grid) < target {
         let g = &grid;
         let ncells: i64 = dims.iter().product();
-        let scatter = !cfg.toroidal && D <= 3 && (ncells << D) as f64 <= (1u64 << 22) as f64 + 16.0 * est;
+        let scatter =
+            !cfg.toroidal && D <= 3 && (ncells << D) as f64 <= (1u64 << 22) as f64 + 16.0 * est;
         let (mut live, mut side, mut level) = if scatter {
             // the first level's cells (side h/2) marked covered from the samples' side: each
             // sample tests the few cells of its bounding box, instead of every cell scanning
@@ -1016,7 +1019,6 @@ pub fn dart_throwing(d: usize, radius: f64, seed: u64, max_failures: u32) -> Vec
     pts
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1051,7 +1053,11 @@ mod tests {
                     continue;
                 }
                 let expected = grid.conflicts(&p);
-                assert_eq!(near.conflicts(&p, grid.r2), expected, "{p:?} near {centre:?}");
+                assert_eq!(
+                    near.conflicts(&p, grid.r2),
+                    expected,
+                    "{p:?} near {centre:?}"
+                );
                 if expected {
                     conflicts += 1;
                 } else {

@@ -342,7 +342,11 @@ mod tests {
                 for dim in 2..70 {
                     let pair = g.sample_2d(&s, dim);
                     let one = [g.value(&s, dim), g.value(&s, dim + 1)];
-                    assert_eq!(pair.map(f32::to_bits), one.map(f32::to_bits), "{scramble} {dim}");
+                    assert_eq!(
+                        pair.map(f32::to_bits),
+                        one.map(f32::to_bits),
+                        "{scramble} {dim}"
+                    );
                 }
             }
         }

@@ -216,7 +216,13 @@ mod tests {
 
     #[test]
     fn shifted_digit_loop_equals_the_definition() {
-        for (side, spp) in [(1u32, 1u32), (64, 2), (1024, 16), (65536, 1 << 11), (65536, 1 << 24)] {
+        for (side, spp) in [
+            (1u32, 1u32),
+            (64, 2),
+            (1024, 16),
+            (65536, 1 << 11),
+            (65536, 1 << 24),
+        ] {
             let z = ZSobol::new(
                 spp,
                 side.trailing_zeros() + spp.trailing_zeros().div_ceil(2),
