@@ -293,6 +293,10 @@ impl RadicalInverseTable {
     /// built.
     #[inline(always)]
     pub fn eval_blocks(&self, i: u64, blocks: usize) -> f64 {
+        debug_assert!(
+            blocks >= self.blocks_for(i),
+            "index {i} needs more than {blocks} blocks"
+        );
         // unrolled for the usual counts, so the entries stay in registers
         match blocks.min(self.nblocks) {
             1 => self.eval_n::<1>(i),
