@@ -391,9 +391,12 @@ const W: usize = 64;
 /// Columns stored by blocks of `W` points, the d coordinates of a block one after another
 /// (`data[(b·d + k)·W + l]` is coordinate k of point b·W + l), so the pair loop walks one
 /// pointer with no bounds checks; the last partial block is padded with zeros.
+/// The values start `off` elements into the allocation, at a 64-byte boundary, so that no
+/// 512-bit load of the pair loop straddles two cache lines.
 pub(crate) struct Tiled {
     d: usize,
-    data: Vec<f64>,
+    buf: Vec<f64>,
+    off: usize,
 }
 
 impl Tiled {
@@ -401,16 +404,22 @@ impl Tiled {
         let d = cols.len();
         let n = cols[0].len();
         let blocks = n.div_ceil(W);
-        let mut data = vec![0.0; blocks * d * W];
+        let mut buf = vec![0.0; blocks * d * W + 7];
+        let off = buf.as_ptr().align_offset(64).min(7);
+        let data = &mut buf[off..];
         for (k, c) in cols.iter().enumerate() {
             for (i, &v) in c.iter().enumerate() {
                 data[((i / W) * d + k) * W + i % W] = v;
             }
         }
-        Tiled { d, data }
+        Tiled { d, buf, off }
+    }
+    #[inline(always)]
+    fn data(&self) -> &[f64] {
+        &self.buf[self.off..]
     }
     fn get(&self, i: usize, k: usize) -> f64 {
-        self.data[((i / W) * self.d + k) * W + i % W]
+        self.data()[((i / W) * self.d + k) * W + i % W]
     }
     fn point(&self, i: usize) -> Vec<f64> {
         (0..self.d).map(|k| self.get(i, k)).collect()
@@ -477,8 +486,8 @@ fn pairs_range<F: Fn(f64, f64, f64, f64) -> f64>(
     macro_rules! block {
         ($jb:expr) => {{
             let base = ($jb / W) * d * W;
-            let ys = &cols.data[base..base + d * W];
-            let es = &auxs.data[base..base + d * W];
+            let ys = &cols.data()[base..base + d * W];
+            let es = &auxs.data()[base..base + d * W];
             let (mut p0, mut p1, mut p2, mut p3) =
                 ([1.0f64; 8], [1.0f64; 8], [1.0f64; 8], [1.0f64; 8]);
             let (mut p4, mut p5, mut p6, mut p7) =
