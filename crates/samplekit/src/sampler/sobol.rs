@@ -290,13 +290,10 @@ impl Pattern for GlobalSobol {
         // both dimensions tabulated: the tables and keys looked up once, no per-value checks
         let (k0, k1) = (self.keys[d], self.keys[d + 1]);
         match self.scrambler {
-            Scrambler::Owen => {
-                let r = reversed_tables();
-                [
-                    to_f32(lk_permute32(xor_bytes(&r[d], s.key), k0 as u32).reverse_bits()),
-                    to_f32(lk_permute32(xor_bytes(&r[d + 1], s.key), k1 as u32).reverse_bits()),
-                ]
-            }
+            Scrambler::Owen => [
+                to_f32(owen_bits(s.key, d, k0 as u32)),
+                to_f32(owen_bits(s.key, d + 1, k1 as u32)),
+            ],
             Scrambler::None | Scrambler::Shift => {
                 let t = tables();
                 let shift = |k: u64| {
