@@ -3,6 +3,7 @@
 //! randomization kinds as values.
 
 pub mod digit_permutation;
+pub mod nested_affine;
 pub mod owen;
 pub mod radical_inverse;
 pub mod scramble;

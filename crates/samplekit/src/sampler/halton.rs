@@ -5,16 +5,19 @@
 //! indices of a pixel (x, y) are h₀ + i·(2^j 3^k), where h₀ solves h₀ ≡ rev₂(x) (mod 2^j) and
 //! h₀ ≡ rev₃(y) (mod 3^k) by the Chinese remainder theorem (rev: the digit reversal that
 //! inverts the radical inverse). Dimensions 2, 3, … use the next primes with `scramble`
-//! `none`, `permute` (random digit permutations, the default) or `owen`; the pixel dimensions
-//! are left unscrambled so they stay in the pixel. Past the 10,000th prime, dimensions are
-//! padded (see the module docs). Cost: the global index once per sample; per value a blocked
-//! table lookup (dimensions below 32, `none`/`permute`) or a digit loop.
+//! `none`, `permute` (random digit permutations, the default) or `owen` (nested random affine
+//! digit permutations at f32 precision, [`NestedAffine`]: the same pair law as Owen's uniform
+//! permutations, all digits computed in parallel); the pixel dimensions are left unscrambled so
+//! they stay in the pixel. Past the 10,000th prime, dimensions are padded (see the module docs).
+//! Cost: the global index once per sample; per value a blocked table lookup (dimensions below
+//! 32, `none`/`permute`), one or two vectors of digits (`owen`), or a digit loop.
 
 use super::{f64_to_f32, padded_1d, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
 use crate::lowdiscrepancy::digit_permutation::DigitPermutations;
+use crate::lowdiscrepancy::nested_affine::NestedAffine;
 use crate::lowdiscrepancy::radical_inverse::{
-    owen_radical_inverse, permuted_radical_inverse, radical_inverse, RadicalInverseTable,
+    permuted_radical_inverse, radical_inverse, RadicalInverseTable,
 };
 
 /// Dimensions (from 2) with tabulated radical inverses.
@@ -37,6 +40,8 @@ pub struct Halton {
     kind: Kind,
     /// Tabulated (permuted) radical inverses of dimensions 2..2 + TABLE_DIMS (none, permute).
     tables: Vec<RadicalInverseTable>,
+    /// The Owen scrambles of dimensions 2..2 + TABLE_DIMS (owen).
+    owen: Vec<NestedAffine>,
     /// Blocks each table needs for the largest global index (stride · spp − 1).
     blocks: Vec<usize>,
     /// 2^j and 3^k, and their exponents.
@@ -88,6 +93,11 @@ impl Halton {
                 })
                 .collect()
         };
+        let owen = if kind == Kind::Owen {
+            (2..2 + TABLE_DIMS as u32).map(|d| owen_scramble(req.seed, d)).collect()
+        } else {
+            Vec::new()
+        };
         let max_index = (scale[0] * scale[1]).saturating_mul(req.spp.max(1) as u64) - 1;
         let blocks = tables.iter().map(|t| t.blocks_for(max_index)).collect();
         Halton {
@@ -96,6 +106,7 @@ impl Halton {
             seed: req.seed,
             kind,
             tables,
+            owen,
             scale,
             exp,
             inv2,
@@ -145,16 +156,24 @@ impl Halton {
         if let Some(t) = self.tables.get(dim as usize - 2) {
             return f64_to_f32(t.eval_blocks(h, self.blocks[dim as usize - 2]));
         }
+        if let Some(o) = self.owen.get(dim as usize - 2) {
+            return o.eval(h);
+        }
         let Some(base) = prime(dim as usize) else {
             return padded_1d(s, dim, self.spp, self.seed);
         };
         let v = match self.kind {
             Kind::None => radical_inverse(base, h),
             Kind::Permute => permuted_radical_inverse(base, h, self.seed, dim as u64),
-            Kind::Owen => owen_radical_inverse(base, h, hash2(self.seed, dim as u64)),
+            Kind::Owen => return owen_scramble(self.seed, dim).eval(h),
         };
         f64_to_f32(v)
     }
+}
+
+/// The Owen scramble of dimension `dim` (a prime base below the table's end).
+fn owen_scramble(seed: u64, dim: u32) -> NestedAffine {
+    NestedAffine::new(prime(dim as usize).unwrap_or(2), hash2(seed, dim as u64))
 }
 
 pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
