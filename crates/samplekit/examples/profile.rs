@@ -18,6 +18,9 @@ fn main() {
     if let Ok(r) = std::env::var("RADIUS") {
         req.options.set("radius", Value::Float(r.parse().unwrap()));
     }
+    if let Ok(k) = std::env::var("NCANDIDATES") {
+        req.options.set("ncandidates", Value::Int(k.parse().unwrap()));
+    }
     let reps: usize = get(5, "20").parse().unwrap();
     let t = std::time::Instant::now();
     let mut sum = 0.0;

@@ -50,8 +50,7 @@ fn affine(h: u64, b: u64) -> (u64, u64) {
 pub struct NestedAffine {
     base: u64,
     digits: usize,
-    /// b^K as f64 (exact), and 2^24/b^K rounded.
-    scale: f64,
+    /// 2^24/b^K, rounded.
     to_24: f64,
     key: [u64; MAX_DIGITS],
     /// b^k for k = 0..=K (1.0 past K), and 1/b^k rounded.
@@ -76,7 +75,6 @@ impl NestedAffine {
         let mut s = NestedAffine {
             base: b,
             digits,
-            scale: scale as f64,
             to_24: 16_777_216.0 / scale as f64,
             key: [0; MAX_DIGITS],
             pow: [1.0; MAX_DIGITS + 1],
@@ -221,7 +219,7 @@ mod tests {
             let n = (base as u64).pow(m);
             let mut seen = vec![false; n as usize];
             for i in 0..n {
-                let v = s.numerator(i) as f64 / s.scale;
+                let v = s.numerator(i) as f64 / (base as f64).powi(s.digits as i32);
                 let cell = (v * n as f64) as usize;
                 assert!(!seen[cell], "base {base}: cell {cell} twice");
                 seen[cell] = true;

@@ -63,10 +63,95 @@ pub fn owen_exact64(x: u64, seed: u64, bits: u32) -> u64 {
     out
 }
 
-/// Exact Owen scrambling of a 32-bit fraction (see [`owen_exact64`]).
+/// Exact Owen scrambling of a 32-bit fraction: the bit at position p (from the least
+/// significant, p = 31 − t) is flipped by the top bit of a 32-bit hash of the bits above it,
+/// `x >> (p + 1)`, xor a key of its own, k_p = key + (p + 1)·⌊2^32/φ⌋ with key from `seed`.
+/// The hash is Wellons' `lowbias32` (xorshift–multiply rounds, bijective; "Hash function
+/// prospector", 2018). The 32 bits are independent work: with AVX-512 they are hashed in
+/// two vectors of 16 lanes, and the flips gathered from the lanes' sign bits.
 #[inline]
 pub fn owen_exact32(x: u32, seed: u64) -> u32 {
-    (owen_exact64((x as u64) << 32, seed, 32) >> 32) as u32
+    owen_exact32_n([x], [seed])[0]
+}
+
+/// [`owen_exact32`] of two fractions with their own seeds, in one call.
+#[inline]
+pub fn owen_exact32_pair(x: [u32; 2], seeds: [u64; 2]) -> [u32; 2] {
+    owen_exact32_n(x, seeds)
+}
+
+#[inline(always)]
+fn owen_exact32_n<const N: usize>(x: [u32; N], seeds: [u64; N]) -> [u32; N] {
+    let keys = seeds.map(|s| (s ^ (s >> 32)) as u32);
+    #[cfg(target_arch = "x86_64")]
+    if exact32_simd() {
+        // SAFETY: the kernel's features were detected.
+        return unsafe { owen_exact32_avx512(x, keys) };
+    }
+    std::array::from_fn(|c| owen_exact32_scalar(x[c], keys[c]))
+}
+
+/// Wellons' lowbias32.
+#[inline(always)]
+fn lowbias32(mut v: u32) -> u32 {
+    v ^= v >> 16;
+    v = v.wrapping_mul(0x7feb_352d);
+    v ^= v >> 15;
+    v = v.wrapping_mul(0x846c_a68b);
+    v ^ (v >> 16)
+}
+
+const BIT_KEY_STEP: u32 = 0x9e37_79b9;
+
+/// The definition of [`owen_exact32`], one bit at a time.
+fn owen_exact32_scalar(x: u32, key: u32) -> u32 {
+    let mut flips = 0u32;
+    for p in 0..32u32 {
+        let above = x.checked_shr(p + 1).unwrap_or(0);
+        let k = key.wrapping_add((p + 1).wrapping_mul(BIT_KEY_STEP));
+        flips |= (lowbias32(above ^ k) >> 31) << p;
+    }
+    x ^ flips
+}
+
+#[cfg(target_arch = "x86_64")]
+fn exact32_simd() -> bool {
+    static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *HAS.get_or_init(|| {
+        std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512dq")
+    })
+}
+
+/// [`owen_exact32_scalar`] of N fractions, bit positions 0..16 and 16..32 of each in the
+/// lanes of two vectors.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+unsafe fn owen_exact32_avx512<const N: usize>(x: [u32; N], key: [u32; N]) -> [u32; N] {
+    use std::arch::x86_64::*;
+    let m1 = _mm512_set1_epi32(0x7feb_352d);
+    let m2 = _mm512_set1_epi32(0x846c_a68bu32 as i32);
+    let mut out = x;
+    for half in 0..2i32 {
+        // p + 1 for the 16 positions of this half, and (p + 1)·step
+        let p1 = _mm512_add_epi32(
+            _mm512_setr_epi32(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16),
+            _mm512_set1_epi32(16 * half),
+        );
+        let steps = _mm512_mullo_epi32(p1, _mm512_set1_epi32(BIT_KEY_STEP as i32));
+        for c in 0..N {
+            let k = _mm512_add_epi32(_mm512_set1_epi32(key[c] as i32), steps);
+            // a shift by 32 (p = 31) gives 0, as the definition's
+            let mut v = _mm512_xor_si512(_mm512_srlv_epi32(_mm512_set1_epi32(x[c] as i32), p1), k);
+            v = _mm512_xor_si512(v, _mm512_srli_epi32::<16>(v));
+            v = _mm512_mullo_epi32(v, m1);
+            v = _mm512_xor_si512(v, _mm512_srli_epi32::<15>(v));
+            v = _mm512_mullo_epi32(v, m2);
+            // the top bit of v ^ (v >> 16) is the top bit of v
+            out[c] ^= (_mm512_movepi32_mask(v) as u32) << (16 * half);
+        }
+    }
+    out
 }
 
 /// A per-dimension seed for base-2 scrambling, derived from the user seed and dimension.
@@ -96,6 +181,20 @@ mod tests {
                 image.len(),
                 "not injective on intervals at m={m}"
             );
+        }
+    }
+    #[test]
+    fn exact32_vector_kernel_equals_the_definition() {
+        for t in 0..20_000u64 {
+            let x = (mix64(t) >> 7) as u32 ^ (t as u32) << 29;
+            let seed = mix64(t ^ 0x5eed);
+            let key = (seed ^ (seed >> 32)) as u32;
+            assert_eq!(owen_exact32(x, seed), owen_exact32_scalar(x, key), "x {x:#x}");
+        }
+        for x in [0u32, 1, u32::MAX, 1 << 31] {
+            assert_eq!(owen_exact32(x, 5), owen_exact32_scalar(x, 5));
+            let pair = owen_exact32_pair([x, !x], [5, 9 << 32]);
+            assert_eq!(pair, [owen_exact32_scalar(x, 5), owen_exact32_scalar(!x, 9)]);
         }
     }
     #[test]

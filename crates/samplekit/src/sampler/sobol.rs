@@ -13,7 +13,7 @@
 
 use super::{dim_hash, padded_1d, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
-use crate::lowdiscrepancy::owen::{lk_permute32, owen32, owen_exact32};
+use crate::lowdiscrepancy::owen::{lk_permute32, owen32, owen_exact32, owen_exact32_pair};
 use crate::lowdiscrepancy::sobol_matrices::{columns64, SOBOL_MAX_DIM};
 use std::sync::{Arc, OnceLock};
 
@@ -308,7 +308,11 @@ impl Pattern for GlobalSobol {
                     to_f32(xor_bytes(&t[d + 1], s.key) ^ shift(k1)),
                 ]
             }
-            Scrambler::OwenExact => [self.value(s, dim), self.value(s, dim + 1)],
+            Scrambler::OwenExact => {
+                let t = tables();
+                let bits = [xor_bytes(&t[d], s.key), xor_bytes(&t[d + 1], s.key)];
+                owen_exact32_pair(bits, [k0, k1]).map(to_f32)
+            }
         }
     }
 }
