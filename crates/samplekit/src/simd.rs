@@ -39,6 +39,22 @@ macro_rules! dispatch {
 }
 pub(crate) use dispatch;
 
+/// Whether the CPU has AVX-512 F and DQ, for the kernels written with intrinsics (checked once).
+pub(crate) fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        *HAS.get_or_init(|| {
+            std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 #[inline(always)]
 fn xor_map_body<F: Fn(u32) -> u32>(
     hi: u32,

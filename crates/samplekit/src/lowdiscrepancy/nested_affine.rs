@@ -80,7 +80,7 @@ impl NestedAffine {
             pow: [1.0; MAX_DIGITS + 1],
             inv_pow: [1.0; MAX_DIGITS + 1],
             weight: [0.0; MAX_DIGITS],
-            simd: simd_available(),
+            simd: crate::simd::has_avx512(),
         };
         let mut p = 1u64;
         for k in 0..=digits {
@@ -174,18 +174,6 @@ impl NestedAffine {
             acc = _mm512_fmadd_pd(m, _mm512_loadu_pd(self.weight.as_ptr().add(v)), acc);
         }
         _mm512_reduce_add_pd(acc)
-    }
-}
-
-/// Whether [`NestedAffine`]'s AVX-512 kernel can run here.
-fn simd_available() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
     }
 }
 

@@ -84,7 +84,7 @@ pub fn owen_exact32_pair(x: [u32; 2], seeds: [u64; 2]) -> [u32; 2] {
 fn owen_exact32_n<const N: usize>(x: [u32; N], seeds: [u64; N]) -> [u32; N] {
     let keys = seeds.map(|s| (s ^ (s >> 32)) as u32);
     #[cfg(target_arch = "x86_64")]
-    if exact32_simd() {
+    if crate::simd::has_avx512() {
         // SAFETY: the kernel's features were detected.
         return unsafe { owen_exact32_avx512(x, keys) };
     }
@@ -114,16 +114,6 @@ fn owen_exact32_scalar(x: u32, key: u32) -> u32 {
     x ^ flips
 }
 
-#[cfg(target_arch = "x86_64")]
-fn exact32_simd() -> bool {
-    static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *HAS.get_or_init(|| {
-        std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512dq")
-    })
-}
-
-/// [`owen_exact32_scalar`] of N fractions, bit positions 0..16 and 16..32 of each in the
 /// lanes of two vectors.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq")]

@@ -92,10 +92,33 @@ fn owen_bits(index: u64, dim: usize, key: u32) -> u32 {
 /// index's low 32 bits, and one 64-bit reversal reverses both words.
 #[inline]
 pub fn owen_pair(index: u64, k0: u32, k1: u32) -> [u32; 2] {
+    owen_pair_with(index, k0, k1, u64::reverse_bits)
+}
+
+/// [`owen_pair`] with the 64-bit reversal given.
+#[inline(always)]
+pub(crate) fn owen_pair_with(
+    index: u64,
+    k0: u32,
+    k1: u32,
+    reverse: impl Fn(u64) -> u64,
+) -> [u32; 2] {
     let a = lk_permute32(index as u32, k0) as u64;
     let b = lk_permute32(xor_bytes(&reversed_tables()[1], index), k1) as u64;
-    let r = (b << 32 | a).reverse_bits();
+    let r = reverse(b << 32 | a);
     [(r >> 32) as u32, r as u32]
+}
+
+/// `x.reverse_bits()` in three instructions: GFNI reverses the bits of every byte (the affine
+/// map whose matrix has row j = bit j), then the bytes are swapped.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "gfni,sse2")]
+#[inline]
+pub(crate) unsafe fn reverse_bits_gfni(x: u64) -> u64 {
+    use std::arch::x86_64::*;
+    let v = _mm_cvtsi64_si128(x as i64);
+    let r = _mm_gf2p8affine_epi64_epi8::<0>(v, _mm_set1_epi64x(0x8040_2010_0804_0201u64 as i64));
+    (_mm_cvtsi128_si64(r) as u64).swap_bytes()
 }
 
 /// The unscrambled Sobol' coordinate of `index` in dimension `dim` (< 21,201), as a 32-bit
@@ -321,6 +344,18 @@ impl Pattern for GlobalSobol {
 mod tests {
     use super::*;
     use crate::lowdiscrepancy::sobol_matrices::columns32;
+
+    #[test]
+    fn gfni_reversal_equals_reverse_bits() {
+        if !std::arch::is_x86_feature_detected!("gfni") {
+            return;
+        }
+        for t in 0..10_000u64 {
+            let x = crate::math::hash::mix64(t);
+            // SAFETY: GFNI was detected above.
+            assert_eq!(unsafe { reverse_bits_gfni(x) }, x.reverse_bits());
+        }
+    }
 
     #[test]
     fn fused_pairs_equal_the_values_one_at_a_time() {

@@ -9,33 +9,38 @@
 //! share their high digits) remain an aligned block of the sequence, a (0, log₂ spp, 2)-net
 //! in every dimension pair. spp must be a power of two (rounded up).
 
-use super::sobol::owen_pair;
+use super::sobol::{owen_pair, owen_pair_with, reverse_bits_gfni};
 use super::{dim_hash, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
 use crate::math::bits::morton2;
 use crate::math::hash::mix64;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
 /// The 24 permutations of {0, 1, 2, 3}, in lexicographic order.
-fn permutations() -> &'static [[u8; 4]; 24] {
-    static P: OnceLock<[[u8; 4]; 24]> = OnceLock::new();
-    P.get_or_init(|| {
-        let mut out = [[0u8; 4]; 24];
-        let mut k = 0;
-        for a in 0..4u8 {
-            for b in 0..4u8 {
-                for c in 0..4u8 {
-                    for d in 0..4u8 {
-                        if a != b && a != c && a != d && b != c && b != d && c != d {
-                            out[k] = [a, b, c, d];
-                            k += 1;
-                        }
-                    }
-                }
-            }
+const PERMUTATIONS: [[u8; 4]; 24] = {
+    let mut out = [[0u8; 4]; 24];
+    let mut k = 0;
+    let mut c = 0u32;
+    // c = a·64 + b·16 + c·4 + d runs through the 4-tuples in lexicographic order
+    while c < 256 {
+        let t = [(c >> 6) as u8, (c >> 4 & 3) as u8, (c >> 2 & 3) as u8, (c & 3) as u8];
+        let seen = 1u32 << t[0] | 1 << t[1] | 1 << t[2] | 1 << t[3];
+        if seen == 15 {
+            out[k] = t;
+            k += 1;
         }
-        out
-    })
+        c += 1;
+    }
+    out
+};
+
+/// The permutation (an index into [`PERMUTATIONS`]) of a digit whose higher digits are
+/// `higher`, for the dimension of `salt`: ⌊24·h/2^64⌋ for the multiplicative hash
+/// h = (higher ⊕ salt)·⌊2^64/φ⌋.
+#[inline(always)]
+fn digit_permutation(higher: u64, salt: u64) -> usize {
+    let x = (higher ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    ((x as u128 * 24) >> 64) as usize
 }
 
 struct ZSobol {
@@ -45,6 +50,8 @@ struct ZSobol {
     seed_key: u64,
     /// [`ZSobol::keys_of`] of the first `KEYED_DIMS` dimensions, computed once.
     keys: Vec<(u64, u64)>,
+    /// Whether the CPU has BMI1, BMI2 and GFNI (for [`ZSobol::pair`]).
+    bmi2: bool,
 }
 
 /// Dimensions whose hash keys are tabulated.
@@ -68,6 +75,12 @@ impl ZSobol {
             base4_digits,
             seed_key,
             keys: Vec::new(),
+            #[cfg(target_arch = "x86_64")]
+            bmi2: std::arch::is_x86_feature_detected!("bmi1")
+                && std::arch::is_x86_feature_detected!("bmi2")
+                && std::arch::is_x86_feature_detected!("gfni"),
+            #[cfg(not(target_arch = "x86_64"))]
+            bmi2: false,
         };
         z.keys = (0..KEYED_DIMS).map(|d| z.keys_of(d)).collect();
         z
@@ -82,7 +95,7 @@ impl ZSobol {
         )
     }
 
-    #[inline]
+    #[inline(always)]
     fn keys(&self, dim: u32) -> (u64, u64) {
         match self.keys.get(dim as usize) {
             Some(&k) => k,
@@ -91,48 +104,45 @@ impl ZSobol {
     }
 
     /// The permuted sequence index of a Morton index for the dimension of `salt`.
-    #[inline]
+    #[inline(always)]
     fn sequence_index(&self, morton: u64, salt: u64) -> u64 {
-        let split = self.split();
-        self.digits(morton, salt, split, self.base4_digits) | self.low_digits(morton, salt, split)
+        // the digits below and above `split` in one loop, and the binary digit
+        self.digits(morton, salt, 0, self.base4_digits) | self.low_digits(morton, salt, 0)
     }
 
     /// The first base-4 digit position (from the bottom) that lies wholly above the sample
     /// index bits: digits from here up depend on the pixel alone.
-    #[inline]
+    #[inline(always)]
     fn split(&self) -> u32 {
         (self.log2_spp + (self.log2_spp & 1)) / 2
     }
 
     /// The permuted base-4 digits t in lo..hi of `morton` (t counted as in the module docs),
     /// for the dimension whose salt is `salt`.
-    #[inline]
+    #[inline(always)]
     fn digits(&self, morton: u64, salt: u64, lo: u32, hi: u32) -> u64 {
         let odd = self.log2_spp & 1;
         let first = lo.max(odd);
         if first >= hi {
             return 0;
         }
-        let perms = permutations();
-        // from the lowest digit up, with constant shifts: m holds the digits from t on, and
-        // each permuted digit enters `out` at the top, which one shift puts in place at the end
-        // (digit t at bit 2t − odd; hi ≤ 28, so the top digit's bit 2(hi − 1) − odd ≤ 62)
+        // from the lowest digit up: m holds the digits from t on, and each permuted digit is
+        // or-ed in at bit 2t − odd
         let mut m = morton >> (2 * first - odd);
         let mut out = 0u64;
+        let mut pos = 2 * first - odd;
         for _ in first..hi {
-            let digit = m & 3;
             let higher = m >> 2;
-            // one multiply hashes (higher digits, dimension) to a permutation in 0..24
-            let x = (higher ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ salt;
-            let p = (((x >> 32) * 24) >> 32) as usize;
-            out = (out >> 2) | ((perms[p][digit as usize] as u64) << 62);
+            let p = digit_permutation(higher, salt);
+            out |= (PERMUTATIONS[p][(m & 3) as usize] as u64) << pos;
+            pos += 2;
             m = higher;
         }
-        out >> (62 - (2 * (hi - 1) - odd))
+        out
     }
 
     /// The digits below `split`, and the binary digit when log₂ spp is odd.
-    #[inline]
+    #[inline(always)]
     fn low_digits(&self, morton: u64, salt: u64, split: u32) -> u64 {
         let mut out = self.digits(morton, salt, 0, split);
         if self.log2_spp & 1 == 1 {
@@ -143,6 +153,28 @@ impl ZSobol {
     }
 
     fn pair(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        #[cfg(target_arch = "x86_64")]
+        if self.bmi2 {
+            // SAFETY: the features were detected when the sampler was built.
+            return unsafe { self.pair_bmi2(s, dim) };
+        }
+        self.pair_body(s, dim)
+    }
+
+    /// [`Self::pair_body`] compiled with BMI2 (one-instruction variable shifts) and the bit
+    /// reversal by GFNI.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "bmi1,bmi2,gfni,sse2")]
+    unsafe fn pair_bmi2(&self, s: &Sample, dim: u32) -> [f32; 2] {
+        let (salt, k) = self.keys(dim);
+        let j = self.sequence_index(s.key, salt);
+        // SAFETY: GFNI is among the detected features.
+        owen_pair_with(j, k as u32, (k >> 32) as u32, |x| unsafe { reverse_bits_gfni(x) })
+            .map(to_f32)
+    }
+
+    #[inline(always)]
+    fn pair_body(&self, s: &Sample, dim: u32) -> [f32; 2] {
         let (salt, k) = self.keys(dim);
         let j = self.sequence_index(s.key, salt);
         owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32)
@@ -206,12 +238,24 @@ mod tests {
         for t in (lo.max(odd)..hi).rev() {
             let shift = 2 * t - odd;
             let digit = (morton >> shift) & 3;
-            let higher = morton >> (shift + 2);
-            let x = (higher ^ salt).wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ salt;
-            let p = (((x >> 32) * 24) >> 32) as usize;
-            out |= (permutations()[p][digit as usize] as u64) << shift;
+            let p = digit_permutation(morton >> (shift + 2), salt);
+            out |= (PERMUTATIONS[p][digit as usize] as u64) << shift;
         }
         out
+    }
+
+    #[test]
+    fn permutation_table_is_the_24_permutations_in_order() {
+        let mut lex = Vec::new();
+        for c in 0..256u32 {
+            let t = [c >> 6, c >> 4 & 3, c >> 2 & 3, c & 3].map(|v| v as u8);
+            if t.iter().collect::<std::collections::HashSet<_>>().len() == 4 {
+                lex.push(t);
+            }
+        }
+        assert_eq!(lex.len(), 24);
+        assert_eq!(PERMUTATIONS.to_vec(), lex);
+        assert!(lex.windows(2).all(|w| w[0] < w[1]));
     }
 
     #[test]
