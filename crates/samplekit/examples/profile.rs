@@ -19,7 +19,8 @@ fn main() {
         req.options.set("radius", Value::Float(r.parse().unwrap()));
     }
     if let Ok(k) = std::env::var("NCANDIDATES") {
-        req.options.set("ncandidates", Value::Int(k.parse().unwrap()));
+        req.options
+            .set("ncandidates", Value::Int(k.parse().unwrap()));
     }
     let reps: usize = get(5, "20").parse().unwrap();
     let t = std::time::Instant::now();

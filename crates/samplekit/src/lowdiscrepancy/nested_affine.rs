@@ -190,8 +190,16 @@ mod tests {
             let s = NestedAffine::new(base, hash2(7, d as u64));
             for t in 0..2000u64 {
                 // small indices, and large ones up to 2^53 (the vector path takes i < 2^50)
-                let i = if t < 1000 { t } else { hash2(t, 3) >> (11 + t % 40) };
-                let i = if t % 7 == 0 { (1 << 50) - 1 - (t >> 3) } else { i };
+                let i = if t < 1000 {
+                    t
+                } else {
+                    hash2(t, 3) >> (11 + t % 40)
+                };
+                let i = if t % 7 == 0 {
+                    (1 << 50) - 1 - (t >> 3)
+                } else {
+                    i
+                };
                 let exact = s.finish(s.numerator(i) as f64);
                 assert_eq!(s.eval(i).to_bits(), exact.to_bits(), "base {base}, i {i}");
             }

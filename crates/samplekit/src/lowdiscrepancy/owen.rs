@@ -179,12 +179,19 @@ mod tests {
             let x = (mix64(t) >> 7) as u32 ^ (t as u32) << 29;
             let seed = mix64(t ^ 0x5eed);
             let key = (seed ^ (seed >> 32)) as u32;
-            assert_eq!(owen_exact32(x, seed), owen_exact32_scalar(x, key), "x {x:#x}");
+            assert_eq!(
+                owen_exact32(x, seed),
+                owen_exact32_scalar(x, key),
+                "x {x:#x}"
+            );
         }
         for x in [0u32, 1, u32::MAX, 1 << 31] {
             assert_eq!(owen_exact32(x, 5), owen_exact32_scalar(x, 5));
             let pair = owen_exact32_pair([x, !x], [5, 9 << 32]);
-            assert_eq!(pair, [owen_exact32_scalar(x, 5), owen_exact32_scalar(!x, 9)]);
+            assert_eq!(
+                pair,
+                [owen_exact32_scalar(x, 5), owen_exact32_scalar(!x, 9)]
+            );
         }
     }
     #[test]

@@ -94,7 +94,9 @@ impl Halton {
                 .collect()
         };
         let owen = if kind == Kind::Owen {
-            (2..2 + TABLE_DIMS as u32).map(|d| owen_scramble(req.seed, d)).collect()
+            (2..2 + TABLE_DIMS as u32)
+                .map(|d| owen_scramble(req.seed, d))
+                .collect()
         } else {
             Vec::new()
         };

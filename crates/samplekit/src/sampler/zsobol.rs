@@ -23,7 +23,12 @@ const PERMUTATIONS: [[u8; 4]; 24] = {
     let mut c = 0u32;
     // c = a·64 + b·16 + c·4 + d runs through the 4-tuples in lexicographic order
     while c < 256 {
-        let t = [(c >> 6) as u8, (c >> 4 & 3) as u8, (c >> 2 & 3) as u8, (c & 3) as u8];
+        let t = [
+            (c >> 6) as u8,
+            (c >> 4 & 3) as u8,
+            (c >> 2 & 3) as u8,
+            (c & 3) as u8,
+        ];
         let seen = 1u32 << t[0] | 1 << t[1] | 1 << t[2] | 1 << t[3];
         if seen == 15 {
             out[k] = t;
@@ -169,8 +174,10 @@ impl ZSobol {
         let (salt, k) = self.keys(dim);
         let j = self.sequence_index(s.key, salt);
         // SAFETY: GFNI is among the detected features.
-        owen_pair_with(j, k as u32, (k >> 32) as u32, |x| unsafe { reverse_bits_gfni(x) })
-            .map(to_f32)
+        owen_pair_with(j, k as u32, (k >> 32) as u32, |x| unsafe {
+            reverse_bits_gfni(x)
+        })
+        .map(to_f32)
     }
 
     #[inline(always)]
