@@ -128,8 +128,9 @@ impl NestedAffine {
     }
 
     /// [`Self::numerator`] eight digits per vector, for i < 2^50: with x = i as f64,
-    /// r_k = i mod b^k = x − b^k·⌊x/b^k⌋ (the quotient from the rounded reciprocal, see `rem`), d_k = (r_(k+1) − r_k)/b^k, and (a·d + c) mod b likewise; all
-    /// exact integers below 2^53, so the sum is exact in any order.
+    /// r_k = i mod b^k = x − b^k·⌊x/b^k⌋ (the quotient from the rounded reciprocal, see `rem`),
+    /// d_k = (r_(k+1) − r_k)/b^k, and (a·d + c) mod b likewise; all exact integers below 2^53,
+    /// so the sum is exact in any order.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512dq")]
     unsafe fn numerator_avx512(&self, i: u64) -> f64 {

@@ -114,6 +114,7 @@ fn owen_exact32_scalar(x: u32, key: u32) -> u32 {
     x ^ flips
 }
 
+/// [`owen_exact32_scalar`] of N fractions, bit positions 0..16 and 16..32 of each in the
 /// lanes of two vectors.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx512dq")]

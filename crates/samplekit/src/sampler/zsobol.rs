@@ -20,21 +20,21 @@ use std::sync::Arc;
 const PERMUTATIONS: [[u8; 4]; 24] = {
     let mut out = [[0u8; 4]; 24];
     let mut k = 0;
-    let mut c = 0u32;
-    // c = a·64 + b·16 + c·4 + d runs through the 4-tuples in lexicographic order
-    while c < 256 {
+    let mut code = 0u32;
+    // code = 64·t₀ + 16·t₁ + 4·t₂ + t₃ runs through the 4-tuples t in lexicographic order
+    while code < 256 {
         let t = [
-            (c >> 6) as u8,
-            (c >> 4 & 3) as u8,
-            (c >> 2 & 3) as u8,
-            (c & 3) as u8,
+            (code >> 6) as u8,
+            (code >> 4 & 3) as u8,
+            (code >> 2 & 3) as u8,
+            (code & 3) as u8,
         ];
         let seen = 1u32 << t[0] | 1 << t[1] | 1 << t[2] | 1 << t[3];
         if seen == 15 {
             out[k] = t;
             k += 1;
         }
-        c += 1;
+        code += 1;
     }
     out
 };
