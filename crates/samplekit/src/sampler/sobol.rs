@@ -345,6 +345,7 @@ mod tests {
     use super::*;
     use crate::lowdiscrepancy::sobol_matrices::columns32;
 
+    #[cfg(target_arch = "x86_64")]
     #[test]
     fn gfni_reversal_equals_reverse_bits() {
         if !std::arch::is_x86_feature_detected!("gfni") {
