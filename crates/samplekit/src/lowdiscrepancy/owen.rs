@@ -93,7 +93,7 @@ fn owen_exact32_n<const N: usize>(x: [u32; N], seeds: [u64; N]) -> [u32; N] {
 
 /// Wellons' lowbias32.
 #[inline(always)]
-fn lowbias32(mut v: u32) -> u32 {
+pub(crate) fn lowbias32(mut v: u32) -> u32 {
     v ^= v >> 16;
     v = v.wrapping_mul(0x7feb_352d);
     v ^= v >> 15;

@@ -12,10 +12,10 @@
 //! Cost: the global index once per sample; per value a blocked table lookup (dimensions below
 //! 32, `none`/`permute`), one or two vectors of digits (`owen`), or a digit loop.
 
-use super::{f64_to_f32, padded_1d, Pattern, Sample, SamplerRequest};
+use super::{f64_to_f32, padded_1d, Pattern, Sample, SamplerRequest, BLOCK};
 use crate::error::Result;
 use crate::lowdiscrepancy::digit_permutation::DigitPermutations;
-use crate::lowdiscrepancy::nested_affine::NestedAffine;
+use crate::lowdiscrepancy::nested_affine::{AffineBlock, NestedAffine};
 use crate::lowdiscrepancy::radical_inverse::{
     permuted_radical_inverse, radical_inverse, RadicalInverseTable,
 };
@@ -40,8 +40,10 @@ pub struct Halton {
     kind: Kind,
     /// Tabulated (permuted) radical inverses of dimensions 2..2 + TABLE_DIMS (none, permute).
     tables: Vec<RadicalInverseTable>,
-    /// The Owen scrambles of dimensions 2..2 + TABLE_DIMS (owen).
+    /// The Owen scrambles of dimensions 2..2 + TABLE_DIMS (owen), and the blocks of BLOCK of
+    /// them from dimension 2 on (dimensions 2..10, 10..18, …).
     owen: Vec<NestedAffine>,
+    owen_blocks: Vec<AffineBlock>,
     /// Blocks each table needs for the largest global index (stride · spp − 1).
     blocks: Vec<usize>,
     /// 2^j and 3^k, and their exponents.
@@ -100,6 +102,10 @@ impl Halton {
         } else {
             Vec::new()
         };
+        let owen_blocks = owen
+            .chunks_exact(BLOCK)
+            .map(|c| AffineBlock::new(c.try_into().expect("a block")))
+            .collect();
         let max_index = (scale[0] * scale[1]).saturating_mul(req.spp.max(1) as u64) - 1;
         let blocks = tables.iter().map(|t| t.blocks_for(max_index)).collect();
         Halton {
@@ -109,6 +115,7 @@ impl Halton {
             kind,
             tables,
             owen,
+            owen_blocks,
             scale,
             exp,
             inv2,
@@ -198,6 +205,18 @@ impl Pattern for Halton {
     }
     fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
         self.dim(s, dim)
+    }
+    fn blocks(&self) -> bool {
+        self.kind == Kind::Owen
+    }
+    fn block(&self, s: &Sample, dim: u32, out: &mut [f32; BLOCK]) -> Option<u32> {
+        let q = (dim as usize - 2) / BLOCK;
+        let b = self.owen_blocks.get(q)?;
+        let dims = self.owen[q * BLOCK..(q + 1) * BLOCK]
+            .try_into()
+            .expect("a block");
+        b.eval(dims, s.key, out);
+        Some((2 + q * BLOCK) as u32)
     }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         [self.dim(s, dim), self.dim(s, dim + 1)]

@@ -34,6 +34,8 @@ use std::sync::Arc;
 pub const MAX_RESOLUTION: u32 = 1 << 16;
 /// Largest number of samples per pixel (2^24).
 pub const MAX_SPP: u32 = 1 << 24;
+/// Dimensions per [`Pattern::block`].
+pub const BLOCK: usize = 8;
 
 /// One sample of one pixel, with the per-sample state its pattern computed once
 /// ([`Pattern::key`]: a global index, a pixel hash) so that each dimension costs little.
@@ -55,6 +57,18 @@ pub trait Pattern: Send + Sync {
     /// The film position inside the pixel (dimensions 0 and 1); by default the pair at 0.
     fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
         self.sample_2d(s, 0)
+    }
+    /// The [`BLOCK`] dimensions of the sampler's block that holds `dim`, into `out`, when the
+    /// sampler computes them faster together (the same values as [`Pattern::sample_1d`] one
+    /// at a time): returns the block's first dimension, or None when `dim` is in no block.
+    /// The cursor of a sampler whose [`Pattern::blocks`] is true fills a block at the first
+    /// dimension it lacks and serves the others from it.
+    fn block(&self, _s: &Sample, _dim: u32, _out: &mut [f32; BLOCK]) -> Option<u32> {
+        None
+    }
+    /// Whether [`Pattern::block`] can fill.
+    fn blocks(&self) -> bool {
+        false
     }
     /// Dimension `dim` (≥ 2); by default the first value of the pair at `dim`.
     fn sample_1d(&self, s: &Sample, dim: u32) -> f32 {
@@ -130,16 +144,45 @@ pub struct Cursor {
     pattern: Arc<dyn Pattern>,
     sample: Sample,
     dim: u32,
+    /// Whether the pattern fills blocks, and the block of dimensions lo..hi of this sample.
+    blocks: bool,
+    block: [f32; BLOCK],
+    lo: u32,
+    hi: u32,
 }
 
 impl Cursor {
     pub fn new(pattern: Arc<dyn Pattern>) -> Self {
         let sample = sample_of(pattern.as_ref(), [0, 0], 0);
         Cursor {
+            blocks: pattern.blocks(),
             pattern,
             sample,
             dim: 2,
+            block: [0.0; BLOCK],
+            lo: 0,
+            hi: 0,
         }
+    }
+
+    /// Where dimensions dim .. dim + n lie in the block, filling the block that holds `dim`
+    /// when it is not held; None when the pattern has no block there or the n dimensions
+    /// straddle two blocks.
+    #[inline]
+    fn from_block(&mut self, n: u32) -> Option<usize> {
+        if !self.blocks {
+            return None;
+        }
+        let d = self.dim;
+        if d < self.lo || d + n > self.hi {
+            let lo = self.pattern.block(&self.sample, d, &mut self.block)?;
+            (self.lo, self.hi) = (lo, lo + BLOCK as u32);
+            if d + n > self.hi {
+                // a pair straddling two blocks
+                return None;
+            }
+        }
+        Some((d - self.lo) as usize)
     }
 }
 
@@ -152,14 +195,21 @@ impl Sampler for Cursor {
         let index = index % self.pattern.spp().max(1);
         self.sample = sample_of(self.pattern.as_ref(), pixel, index);
         self.dim = dimension.max(2);
+        (self.lo, self.hi) = (0, 0);
     }
     fn get_1d(&mut self) -> f32 {
-        let v = self.pattern.sample_1d(&self.sample, self.dim);
+        let v = match self.from_block(1) {
+            Some(o) => self.block[o],
+            None => self.pattern.sample_1d(&self.sample, self.dim),
+        };
         self.dim += 1;
         v
     }
     fn get_2d(&mut self) -> [f32; 2] {
-        let v = self.pattern.sample_2d(&self.sample, self.dim);
+        let v = match self.from_block(2) {
+            Some(o) => [self.block[o], self.block[o + 1]],
+            None => self.pattern.sample_2d(&self.sample, self.dim),
+        };
         self.dim += 2;
         v
     }
@@ -508,6 +558,48 @@ mod tests {
                             at += dims as usize;
                         }
                     }
+                }
+            }
+        }
+    }
+
+    /// A cursor that serves dimensions from blocks (Halton `owen`) gives the pattern's values
+    /// one at a time, for any mix of 1D and 2D calls: pairs inside a block, pairs straddling
+    /// two blocks (which the cursor computes alone), dimensions past the last block, and a
+    /// start in the middle of a block.
+    #[test]
+    fn block_served_dimensions_equal_the_values_one_at_a_time() {
+        let mut r = req("halton", [37, 20], 16);
+        r.options
+            .set("scramble", crate::options::Value::Str("owen".into()));
+        let pattern = build(&r).unwrap();
+        assert!(pattern.blocks());
+        let mut c = sampler(&r).unwrap();
+        // the call pattern: 1 = get_1d, 2 = get_2d
+        for (start, calls) in [
+            (
+                0u32,
+                vec![2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2],
+            ),
+            (
+                0,
+                vec![1, 2, 2, 2, 2, 1, 2, 2, 2, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2],
+            ),
+            (5, vec![2, 2, 2, 1, 2, 2]),
+        ] {
+            for (pixel, index) in [([0u32, 0u32], 0u32), ([36, 19], 15), ([7, 3], 9)] {
+                c.start_pixel_sample(pixel, index, start);
+                let s = sample_of(pattern.as_ref(), pixel, index);
+                let mut dim = start.max(2);
+                for &k in &calls {
+                    if k == 1 {
+                        assert_eq!(c.get_1d(), pattern.sample_1d(&s, dim), "dim {dim}");
+                    } else {
+                        let want = [pattern.sample_1d(&s, dim), pattern.sample_1d(&s, dim + 1)];
+                        assert_eq!(c.get_2d(), want, "dim {dim}");
+                        assert_eq!(pattern.sample_2d(&s, dim), want, "dim {dim}");
+                    }
+                    dim += k;
                 }
             }
         }
