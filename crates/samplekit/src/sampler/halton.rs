@@ -10,7 +10,9 @@
 //! permutations, all digits computed in parallel); the pixel dimensions are left unscrambled so
 //! they stay in the pixel. Past the 10,000th prime, dimensions are padded (see the module docs).
 //! Cost: the global index once per sample; per value a blocked table lookup (dimensions below
-//! 32, `none`/`permute`), one or two vectors of digits (`owen`), or a digit loop.
+//! 32, `none`/`permute`) or a digit loop; with `owen`, dimensions 2 … 25 come in blocks of
+//! eight evaluated together ([`AffineBlock`]), which the cursor computes at the first of them
+//! a renderer asks for.
 
 use super::{f64_to_f32, padded_1d, Pattern, Sample, SamplerRequest, BLOCK};
 use crate::error::Result;
