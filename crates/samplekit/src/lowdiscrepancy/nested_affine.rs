@@ -344,9 +344,8 @@ impl AffineBlock {
         );
         let idx = _mm512_add_epi64(_mm512_cvtpd_epu64(lead), ldi(&self.offset));
         let mut acc = _mm512_i64gather_pd::<8>(idx, self.tables.as_ptr());
-        for j in 0..n {
-            let m = rem(t[j], bf, inv_b, half_b);
-            acc = _mm512_fmadd_pd(m, ld(&self.weight[j]), acc);
+        for (tj, w) in t.iter().zip(&self.weight).take(n) {
+            acc = _mm512_fmadd_pd(rem(*tj, bf, inv_b, half_b), ld(w), acc);
         }
         // ⌊N·2^24/b^K⌋ clamped to 2^24 − 1, times 2^-24 (the floor of a value ≥ 0 below 2^31
         // by truncation)

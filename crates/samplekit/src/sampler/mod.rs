@@ -169,7 +169,7 @@ impl Cursor {
     /// when it is not held; None when the pattern has no block there or the n dimensions
     /// straddle two blocks.
     #[inline]
-    fn from_block(&mut self, n: u32) -> Option<usize> {
+    fn block_slot(&mut self, n: u32) -> Option<usize> {
         if !self.blocks {
             return None;
         }
@@ -198,7 +198,7 @@ impl Sampler for Cursor {
         (self.lo, self.hi) = (0, 0);
     }
     fn get_1d(&mut self) -> f32 {
-        let v = match self.from_block(1) {
+        let v = match self.block_slot(1) {
             Some(o) => self.block[o],
             None => self.pattern.sample_1d(&self.sample, self.dim),
         };
@@ -206,7 +206,7 @@ impl Sampler for Cursor {
         v
     }
     fn get_2d(&mut self) -> [f32; 2] {
-        let v = match self.from_block(2) {
+        let v = match self.block_slot(2) {
             Some(o) => [self.block[o], self.block[o + 1]],
             None => self.pattern.sample_2d(&self.sample, self.dim),
         };
