@@ -21,7 +21,8 @@
 //! their part of N is tabulated. The other K − L digits (3 to 6 for the bases 5 … 61) are
 //! independent work, since unlike a chained hash (digit k's permutation hashed from digit
 //! k − 1's) every prefix i mod b^k is known at once. [`AffineBlock`] lays the remaining digits
-//! of up to eight dimensions side by side in the lanes of at most five AVX-512 vectors and
+//! of eight dimensions side by side in the lanes of at most twelve AVX-512 vectors (six for
+//! the bases from 5 on) and
 //! works on all of them at once, with exact f64 integer arithmetic (every quantity is an
 //! integer below 2^53), so it gives the bits of the integer definition. One dimension alone
 //! would be a chain of about 150 cycles that the out-of-order core barely overlaps with the
@@ -44,24 +45,15 @@ fn affine(y: u32, b: u64) -> (u64, u64) {
     (1 + (((t & 0xffff_ffff) * (b - 1)) >> 32), t >> 32)
 }
 
-/// ⌊i / d⌋ for i < 2^50 with inv = 1/d rounded: ⌊(i + ½)·inv⌋ is exact, because i + ½ lies
-/// at least ½/d from every multiple of d and the rounding errs by less.
-#[inline(always)]
-fn quotient(i: u64, inv: f64) -> u64 {
-    // below 2^50, so the signed conversion is exact and needs no saturation fix-up
-    ((i as f64 + 0.5) * inv) as i64 as u64
-}
-
 /// One scrambled dimension: its base, digit count, per-digit keys and the table of its
 /// leading digits.
 #[derive(Clone, Debug)]
 pub struct NestedAffine {
     base: u64,
     digits: usize,
-    /// L, b^L and 1/b^L.
+    /// L and b^L.
     lead: usize,
     lead_pow: u64,
-    lead_inv: f64,
     /// 2^24/b^K, rounded.
     to_24: f64,
     key: [u32; MAX_DIGITS],
@@ -72,8 +64,19 @@ pub struct NestedAffine {
 }
 
 impl NestedAffine {
-    /// The scramble of base `base` (a prime, 2 ≤ b < 2^20) keyed by `seed`.
+    /// The scramble of base `base` (a prime, 2 ≤ b < 2^20) keyed by `seed`, with its leading
+    /// digits tabulated (up to 4096 entries, built once).
     pub fn new(base: u32, seed: u64) -> NestedAffine {
+        Self::with_table_limit(base, seed, TABLE_LIMIT)
+    }
+
+    /// The same scramble without a table, for a dimension evaluated now and then: the same
+    /// values, at the cost of every digit per evaluation but none up front.
+    pub fn untabulated(base: u32, seed: u64) -> NestedAffine {
+        Self::with_table_limit(base, seed, 1)
+    }
+
+    fn with_table_limit(base: u32, seed: u64, limit: u64) -> NestedAffine {
         assert!((2..1 << 20).contains(&base), "base {base} outside 2..2^20");
         let b = base as u64;
         let (mut digits, mut scale) = (0usize, 1u64);
@@ -82,7 +85,7 @@ impl NestedAffine {
             digits += 1;
         }
         let (mut lead, mut lead_pow) = (0usize, 1u64);
-        while lead_pow * b <= TABLE_LIMIT && lead + 1 < digits {
+        while lead_pow * b <= limit && lead + 1 < digits {
             lead_pow *= b;
             lead += 1;
         }
@@ -91,7 +94,6 @@ impl NestedAffine {
             digits,
             lead,
             lead_pow,
-            lead_inv: 1.0 / lead_pow as f64,
             to_24: 16_777_216.0 / scale as f64,
             key: [0; MAX_DIGITS],
             weight: [0; MAX_DIGITS],
@@ -134,12 +136,7 @@ impl NestedAffine {
     /// The tabulated part of N.
     #[inline(always)]
     fn lead_part(&self, i: u64) -> f64 {
-        let r = if i < 1 << 50 {
-            i - quotient(i, self.lead_inv) * self.lead_pow
-        } else {
-            i % self.lead_pow
-        };
-        self.table[r as usize]
+        self.table[(i % self.lead_pow) as usize]
     }
 
     /// The scrambled Φ_b(i) as an f32 in [0, 1), one dimension alone (integer arithmetic;

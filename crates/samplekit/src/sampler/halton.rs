@@ -99,7 +99,9 @@ impl Halton {
         };
         let owen = if kind == Kind::Owen {
             (2..2 + TABLE_DIMS as u32)
-                .map(|d| owen_scramble(req.seed, d))
+                .map(|d| {
+                    NestedAffine::new(prime(d as usize).unwrap_or(2), hash2(req.seed, d as u64))
+                })
                 .collect()
         } else {
             Vec::new()
@@ -176,15 +178,13 @@ impl Halton {
         let v = match self.kind {
             Kind::None => radical_inverse(base, h),
             Kind::Permute => permuted_radical_inverse(base, h, self.seed, dim as u64),
-            Kind::Owen => return owen_scramble(self.seed, dim).eval(h),
+            // past the tabulated dimensions: no table built per value
+            Kind::Owen => {
+                return NestedAffine::untabulated(base, hash2(self.seed, dim as u64)).eval(h)
+            }
         };
         f64_to_f32(v)
     }
-}
-
-/// The Owen scramble of dimension `dim` (a prime base below the table's end).
-fn owen_scramble(seed: u64, dim: u32) -> NestedAffine {
-    NestedAffine::new(prime(dim as usize).unwrap_or(2), hash2(seed, dim as u64))
 }
 
 pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {

@@ -163,28 +163,23 @@ impl ZSobol {
             // SAFETY: the features were detected when the sampler was built.
             return unsafe { self.pair_bmi2(s, dim) };
         }
-        self.pair_body(s, dim)
+        self.pair_with(s, dim, u64::reverse_bits)
     }
 
-    /// [`Self::pair_body`] compiled with BMI2 (one-instruction variable shifts) and the bit
+    /// [`Self::pair_with`] compiled with BMI2 (one-instruction variable shifts) and the bit
     /// reversal by GFNI.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "bmi1,bmi2,gfni,sse2")]
     unsafe fn pair_bmi2(&self, s: &Sample, dim: u32) -> [f32; 2] {
-        let (salt, k) = self.keys(dim);
-        let j = self.sequence_index(s.key, salt);
         // SAFETY: GFNI is among the detected features.
-        owen_pair_with(j, k as u32, (k >> 32) as u32, |x| unsafe {
-            reverse_bits_gfni(x)
-        })
-        .map(to_f32)
+        self.pair_with(s, dim, |x| unsafe { reverse_bits_gfni(x) })
     }
 
     #[inline(always)]
-    fn pair_body(&self, s: &Sample, dim: u32) -> [f32; 2] {
+    fn pair_with(&self, s: &Sample, dim: u32, reverse: impl Fn(u64) -> u64) -> [f32; 2] {
         let (salt, k) = self.keys(dim);
         let j = self.sequence_index(s.key, salt);
-        owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32)
+        owen_pair_with(j, k as u32, (k >> 32) as u32, reverse).map(to_f32)
     }
 }
 
