@@ -134,7 +134,7 @@ fn single(kind: L2Kind, x: f64) -> f64 {
 
 /// The pair factor K(x, y); `a`, `b` are |x − ½|, |y − ½|.
 #[inline(always)]
-fn pair(kind: L2Kind, x: f64, a: f64, y: f64, b: f64) -> f64 {
+pub(super) fn pair(kind: L2Kind, x: f64, a: f64, y: f64, b: f64) -> f64 {
     let t = (x - y).abs();
     match kind {
         L2Kind::L2Star => 1.0 - x.max(y),
@@ -322,6 +322,15 @@ fn base(kind: L2Kind, x: f64) -> f64 {
 /// the earlier points a tile at a time; per-row results are merged in row order, so the value
 /// does not depend on the thread count.
 fn pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
+    #[cfg(target_arch = "x86_64")]
+    if super::l2_vector::available(points.d()) {
+        return super::l2_vector::pair_sum(points, kind, cancel);
+    }
+    portable_pair_sum(points, kind, cancel)
+}
+
+/// [`pair_sum`] without AVX-512: the kernels of [`value`], auto-vectorised.
+pub(super) fn portable_pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
     let n = points.n();
     let d = points.d();
     let raw: Vec<Vec<f64>> = (0..d).map(|k| points.column(k)).collect();
@@ -386,7 +395,7 @@ fn pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
 }
 
 /// Points per register block of the pair loop.
-const W: usize = 64;
+pub(super) const W: usize = 64;
 
 /// Columns stored by blocks of `W` points, the d coordinates of a block one after another
 /// (`data[(b·d + k)·W + l]` is coordinate k of point b·W + l), so the pair loop walks one
@@ -401,21 +410,27 @@ pub(crate) struct Tiled {
 
 impl Tiled {
     fn new(cols: &[Vec<f64>]) -> Tiled {
-        let d = cols.len();
-        let n = cols[0].len();
-        let blocks = n.div_ceil(W);
-        let mut buf = vec![0.0; blocks * d * W + 7];
-        let off = buf.as_ptr().align_offset(64).min(7);
-        let data = &mut buf[off..];
+        let mut t = Tiled::zeros(cols[0].len(), cols.len());
         for (k, c) in cols.iter().enumerate() {
             for (i, &v) in c.iter().enumerate() {
-                data[((i / W) * d + k) * W + i % W] = v;
+                t.set(i, k, v);
             }
         }
+        t
+    }
+    /// n points of d zero coordinates.
+    pub(super) fn zeros(n: usize, d: usize) -> Tiled {
+        let buf = vec![0.0; n.div_ceil(W) * d * W + 7];
+        let off = buf.as_ptr().align_offset(64).min(7);
         Tiled { d, buf, off }
     }
+    /// Sets coordinate k of point i.
     #[inline(always)]
-    fn data(&self) -> &[f64] {
+    pub(super) fn set(&mut self, i: usize, k: usize, v: f64) {
+        self.buf[self.off + ((i / W) * self.d + k) * W + i % W] = v;
+    }
+    #[inline(always)]
+    pub(super) fn data(&self) -> &[f64] {
         &self.buf[self.off..]
     }
     fn get(&self, i: usize, k: usize) -> f64 {

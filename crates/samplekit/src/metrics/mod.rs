@@ -13,6 +13,7 @@ pub mod convergence;
 pub mod distance;
 pub mod integrands;
 pub mod l2;
+mod l2_vector;
 pub mod nufft;
 pub mod pcf;
 pub mod spectrum;
