@@ -18,8 +18,9 @@ use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
-/// Runs `f` on its own thread (with `threads` rayon workers, or the global pool), polling
-/// Python signals meanwhile.
+/// Runs `f` as a task of the rayon pool (`threads` workers, or the global pool) while this
+/// thread, with the GIL released, waits for its result and polls Python signals (no thread is
+/// started per call).
 pub(crate) fn run<T: Send>(
     py: Python<'_>,
     threads: Option<usize>,
@@ -37,34 +38,36 @@ pub(crate) fn run<T: Send>(
             None => rx.recv().map_err(|_| RecvTimeoutError::Disconnected),
         }
     };
-    std::thread::scope(|s| {
-        let cancel = &cancel;
-        let pool = &pool;
-        s.spawn(move || {
-            let r = match pool {
-                Some(p) => p.install(|| f(cancel)),
-                None => f(cancel),
-            };
-            let _ = tx.send(r);
-        });
-        loop {
-            match py.allow_threads(|| recv(Some(Duration::from_millis(50)))) {
-                Ok(r) => return r.map_err(to_py_err),
-                Err(RecvTimeoutError::Timeout) => {
-                    if let Err(e) = py.check_signals() {
-                        cancel.cancel();
-                        let _ = py.allow_threads(|| recv(None));
-                        return Err(e);
+    let cancel = &cancel;
+    // a macro, not a closure: each scope infers its own lifetime
+    macro_rules! body {
+        ($s:expr) => {{
+            $s.spawn(move |_| {
+                let _ = tx.send(f(cancel));
+            });
+            loop {
+                match py.allow_threads(|| recv(Some(Duration::from_millis(50)))) {
+                    Ok(r) => return r.map_err(to_py_err),
+                    Err(RecvTimeoutError::Timeout) => {
+                        if let Err(e) = py.check_signals() {
+                            cancel.cancel();
+                            let _ = py.allow_threads(|| recv(None));
+                            return Err(e);
+                        }
+                    }
+                    Err(RecvTimeoutError::Disconnected) => {
+                        return Err(PyRuntimeError::new_err(
+                            "the metric task ended without a result",
+                        ))
                     }
                 }
-                Err(RecvTimeoutError::Disconnected) => {
-                    return Err(PyRuntimeError::new_err(
-                        "the metric thread ended without a result",
-                    ))
-                }
             }
-        }
-    })
+        }};
+    }
+    match &pool {
+        Some(p) => p.in_place_scope(|s| body!(s)),
+        None => rayon::in_place_scope(|s| body!(s)),
+    }
 }
 
 /// A rayon pool of `t` threads, built once per size and kept.
