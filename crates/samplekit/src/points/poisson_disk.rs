@@ -74,10 +74,15 @@ impl PoissonConfig {
     }
 }
 
+/// The increment of [`Rng`]'s counter.
+const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// splitmix64: word t of the stream started at s is mix64(s + t·GOLDEN), so the stream can
+/// be entered at any position.
 pub(crate) struct Rng(u64);
 impl Rng {
     fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        self.0 = self.0.wrapping_add(GOLDEN);
         mix64(self.0)
     }
     fn unit(&mut self) -> f64 {
@@ -92,6 +97,17 @@ impl Rng {
 }
 
 const EMPTY: u32 = u32::MAX;
+
+/// `std::array::from_fn`, always inlined: the std one can be left out of line, and is then
+/// called without the vector features of the dispatched loops around it.
+#[inline(always)]
+fn arr<T: Copy + Default, const D: usize>(mut f: impl FnMut(usize) -> T) -> [T; D] {
+    let mut a = [T::default(); D];
+    for (j, v) in a.iter_mut().enumerate() {
+        *v = f(j);
+    }
+    a
+}
 
 /// The background grid, generic over the dimension so every loop over coordinates unrolls.
 pub(crate) struct Grid<const D: usize> {
@@ -134,10 +150,10 @@ impl<const D: usize> Grid<D> {
         let r = cfg.radius;
         let range = (0..D).map(|j| (r / h[j]).ceil() as i64).max().unwrap_or(1);
         let mut g = Grid {
-            lower: std::array::from_fn(|j| cfg.lower[j]),
-            upper: std::array::from_fn(|j| cfg.upper[j]),
-            len: std::array::from_fn(|j| cfg.upper[j] - cfg.lower[j]),
-            inv_h: std::array::from_fn(|j| 1.0 / h[j]),
+            lower: arr(|j| cfg.lower[j]),
+            upper: arr(|j| cfg.upper[j]),
+            len: arr(|j| cfg.upper[j] - cfg.lower[j]),
+            inv_h: arr(|j| 1.0 / h[j]),
             dims,
             strides,
             range,
@@ -205,9 +221,7 @@ impl<const D: usize> Grid<D> {
     #[inline(always)]
     fn cell_of(&self, p: &[f64; D]) -> [i64; D] {
         // points lie in the domain, so the offset is ≥ 0 and truncation is the floor
-        std::array::from_fn(|j| {
-            (((p[j] - self.lower[j]) * self.inv_h[j]) as i64).clamp(0, self.dims[j] - 1)
-        })
+        arr(|j| (((p[j] - self.lower[j]) * self.inv_h[j]) as i64).clamp(0, self.dims[j] - 1))
     }
 
     #[inline(always)]
@@ -281,6 +295,48 @@ impl<const D: usize> Grid<D> {
         hit.iter().fold(false, |a, &b| a | b)
     }
 
+    /// [`Grid::conflicts`] on the block of `base` ([`Grid::rows_any`] with the same
+    /// operations): a row of eight cells per vector.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn rows_conflict_avx512(&self, base: i64, p: &[f64; D]) -> bool {
+        use std::arch::x86_64::*;
+        let (pv, r2) = (p.map(|x| _mm512_set1_pd(x)), _mm512_set1_pd(self.r2));
+        let mut hit: __mmask8 = 0;
+        for &row in &self.rows {
+            let s = (base + row) as usize;
+            let mut sum = _mm512_setzero_pd();
+            for j in 0..D {
+                let c = &self.coords[j][s..s + 8];
+                let t = _mm512_sub_pd(pv[j], _mm512_loadu_pd(c.as_ptr()));
+                sum = _mm512_add_pd(sum, _mm512_mul_pd(t, t));
+            }
+            hit |= _mm512_cmp_pd_mask::<_CMP_LT_OQ>(sum, r2);
+        }
+        hit != 0
+    }
+
+    /// [`Grid::covered`] on the block of `base`, likewise.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn rows_cover_avx512(&self, base: i64, lo: &[f64; D], hi: &[f64; D]) -> bool {
+        use std::arch::x86_64::*;
+        let (lv, hv) = (lo.map(|x| _mm512_set1_pd(x)), hi.map(|x| _mm512_set1_pd(x)));
+        let r2 = _mm512_set1_pd(self.r2);
+        let mut hit: __mmask8 = 0;
+        for &row in &self.rows {
+            let s = (base + row) as usize;
+            let mut sum = _mm512_setzero_pd();
+            for j in 0..D {
+                let c = _mm512_loadu_pd(self.coords[j][s..s + 8].as_ptr());
+                let f = far_avx512(c, lv[j], hv[j]);
+                sum = _mm512_add_pd(sum, _mm512_mul_pd(f, f));
+            }
+            hit |= _mm512_cmp_pd_mask::<_CMP_LE_OQ>(sum, r2);
+        }
+        hit != 0
+    }
+
     /// Whether `f` holds for some sample in the neighbour cells of p's cell.
     #[inline(always)]
     fn any_near(&self, p: &[f64; D], mut f: impl FnMut(&[f64; D]) -> bool) -> bool {
@@ -291,7 +347,7 @@ impl<const D: usize> Grid<D> {
             // an empty cell holds NaN, for which every comparison in `f` is false
             return self.offsets.iter().any(|&(_, lin)| {
                 let k = (base + lin) as usize;
-                f(&std::array::from_fn(|j| self.coords[j][k]))
+                f(&arr(|j| self.coords[j][k]))
             });
         }
         let visit = |key: u64, f: &mut dyn FnMut(&[f64; D]) -> bool| {
@@ -349,6 +405,11 @@ impl<const D: usize> Grid<D> {
                     < r2
             })
         } else if let Some(base) = self.row_base(p) {
+            #[cfg(target_arch = "x86_64")]
+            if crate::simd::has_avx512() {
+                // SAFETY: AVX-512 F is present; `row_base` checked the block is in the grid.
+                return unsafe { self.rows_conflict_avx512(base, p) };
+            }
             self.rows_any(base, |j, s| (p[j] - s) * (p[j] - s), |d2| d2 < r2)
         } else {
             self.any_near(p, |s| {
@@ -362,12 +423,17 @@ impl<const D: usize> Grid<D> {
     /// the antipode is inside) is within r.
     #[inline(always)]
     fn covered(&self, lo: &[f64; D], hi: &[f64; D]) -> bool {
-        let centre: [f64; D] = std::array::from_fn(|j| 0.5 * (lo[j] + hi[j]));
+        let centre: [f64; D] = arr(|j| 0.5 * (lo[j] + hi[j]));
         let r2 = self.r2;
         if !self.toroidal {
             // (a NaN coordinate, an empty cell, makes the sum NaN and the test false)
             let far = |a: f64, b: f64| if a > b { a } else { b };
             if let Some(base) = self.row_base(&centre) {
+                #[cfg(target_arch = "x86_64")]
+                if crate::simd::has_avx512() {
+                    // SAFETY: as in `conflicts`.
+                    return unsafe { self.rows_cover_avx512(base, lo, hi) };
+                }
                 return self.rows_any(
                     base,
                     |j, s| far((s - lo[j]).abs(), (hi[j] - s).abs()).powi(2),
@@ -400,6 +466,22 @@ impl<const D: usize> Grid<D> {
     }
 }
 
+/// The farther of |s − lo| and |hi − s| per lane, as `far` of [`Grid::covered`] computes it
+/// (the second when the first is not greater, NaN included).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn far_avx512(
+    s: std::arch::x86_64::__m512d,
+    lo: std::arch::x86_64::__m512d,
+    hi: std::arch::x86_64::__m512d,
+) -> std::arch::x86_64::__m512d {
+    use std::arch::x86_64::*;
+    let a = _mm512_abs_pd(_mm512_sub_pd(s, lo));
+    let b = _mm512_abs_pd(_mm512_sub_pd(hi, s));
+    _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, b), b, a)
+}
+
 /// The samples near one active point, by axis, padded with NaN to whole vectors of eight.
 struct Near<const D: usize> {
     coords: [Vec<f64>; D],
@@ -418,21 +500,118 @@ impl<const D: usize> Default for Near<D> {
 impl<const D: usize> Near<D> {
     fn clear(&mut self) {
         self.len = 0;
+    }
+
+    /// The listed samples and the NaN after them: whole vectors of eight.
+    #[inline(always)]
+    fn padded(&self) -> usize {
+        self.len.div_ceil(8) * 8
+    }
+
+    /// Makes the buffers (kept between uses, values past `padded` stale) hold `n` values.
+    fn reserve(&mut self, n: usize) {
         for c in &mut self.coords {
-            c.clear();
+            if c.len() < n {
+                c.resize(n.div_ceil(8) * 8, f64::NAN);
+            }
         }
     }
 
     fn push(&mut self, p: &[f64; D]) {
-        if self.len % 8 == 0 {
-            for c in &mut self.coords {
-                c.extend_from_slice(&[f64::NAN; 8]);
-            }
-        }
+        self.reserve(self.len + 8);
         for (c, &v) in self.coords.iter_mut().zip(p) {
+            if self.len % 8 == 0 {
+                c[self.len..self.len + 8].fill(f64::NAN);
+            }
             c[self.len] = v;
         }
         self.len += 1;
+    }
+
+    /// Replaces the list by the samples, in order, of the runs (start, count ≤ 8) of
+    /// consecutive cells of a dense grid (`coords`, NaN when empty) within squared distance
+    /// `reach2` of `centre`.
+    #[inline(always)]
+    fn gather(
+        &mut self,
+        coords: &[Vec<f64>; D],
+        runs: impl Iterator<Item = (usize, usize)> + Clone,
+        centre: &[f64; D],
+        reach2: f64,
+    ) {
+        self.clear();
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::has_avx512() {
+            // SAFETY: AVX-512 F is present; `gather_avx512` checks the bounds.
+            return unsafe { self.gather_avx512(coords, runs, centre, reach2) };
+        }
+        for (start, count) in runs {
+            for k in start..start + count {
+                let q: [f64; D] = arr(|j| coords[j][k]);
+                let d2: f64 = (0..D)
+                    .map(|j| (q[j] - centre[j]) * (q[j] - centre[j]))
+                    .sum();
+                if d2 <= reach2 {
+                    self.push(&q);
+                }
+            }
+        }
+    }
+
+    /// [`Near::gather`] by a masked load, a compare and a compression per axis and run.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,popcnt")]
+    unsafe fn gather_avx512(
+        &mut self,
+        coords: &[Vec<f64>; D],
+        runs: impl Iterator<Item = (usize, usize)> + Clone,
+        centre: &[f64; D],
+        reach2: f64,
+    ) {
+        use std::arch::x86_64::*;
+        let mut room = 8;
+        for (start, count) in runs.clone() {
+            assert!(count <= 8 && coords.iter().all(|c| start + count <= c.len()));
+            room += count;
+        }
+        // every kept sample, plus a whole vector written past the last
+        self.reserve(room);
+        let nan = _mm512_set1_pd(f64::NAN);
+        let (c0, r2) = (centre.map(|c| _mm512_set1_pd(c)), _mm512_set1_pd(reach2));
+        for (start, count) in runs {
+            let m = ((1u32 << count) - 1) as __mmask8;
+            let mut d2 = _mm512_setzero_pd();
+            let mut q = [nan; D];
+            for j in 0..D {
+                q[j] = _mm512_maskz_loadu_pd(m, coords[j].as_ptr().add(start));
+                let t = _mm512_sub_pd(q[j], c0[j]);
+                d2 = _mm512_add_pd(d2, _mm512_mul_pd(t, t));
+            }
+            // ordered compare: an empty cell (NaN) is never kept
+            let keep = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(m, d2, r2);
+            for (c, &v) in self.coords.iter_mut().zip(&q) {
+                // the kept lanes first, then NaN: the padding stays NaN
+                let packed = _mm512_mask_compress_pd(nan, keep, v);
+                _mm512_storeu_pd(c.as_mut_ptr().add(self.len), packed);
+            }
+            self.len += keep.count_ones() as usize;
+        }
+        for c in &mut self.coords {
+            _mm512_storeu_pd(c.as_mut_ptr().add(self.len), nan);
+        }
+    }
+
+    /// Whether a sample listed at or after `from` lies closer than r to p (the predicate of
+    /// [`Near::conflicts`], one sample at a time: few are checked).
+    #[inline(always)]
+    fn conflicts_after(&self, from: usize, p: &[f64; D], r2: f64) -> bool {
+        (from..self.len).any(|k| {
+            let mut sum = 0.0;
+            for (j, col) in self.coords.iter().enumerate() {
+                sum += (p[j] - col[k]) * (p[j] - col[k]);
+            }
+            sum < r2
+        })
     }
 
     /// Whether a listed sample lies closer than r (r2 = r²) to p: the same test as
@@ -440,7 +619,7 @@ impl<const D: usize> Near<D> {
     #[inline(always)]
     fn conflicts(&self, p: &[f64; D], r2: f64) -> bool {
         let mut hit = [false; 8];
-        for k in (0..self.coords[0].len()).step_by(8) {
+        for k in (0..self.padded()).step_by(8) {
             let mut sum = [0.0f64; 8];
             for (j, col) in self.coords.iter().enumerate() {
                 let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
@@ -456,7 +635,118 @@ impl<const D: usize> Near<D> {
     }
 }
 
+impl<const D: usize> Near<D> {
+    /// Whether one listed sample's disk contains the box [lo, hi]: the predicate of
+    /// [`Grid::covered`] (without wrap-around), with the same operations.
+    #[inline(always)]
+    fn covers(&self, lo: &[f64; D], hi: &[f64; D], r2: f64) -> bool {
+        let far = |a: f64, b: f64| if a > b { a } else { b };
+        let mut hit = [false; 8];
+        for k in (0..self.padded()).step_by(8) {
+            let mut sum = [0.0f64; 8];
+            for (j, col) in self.coords.iter().enumerate() {
+                let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
+                for l in 0..8 {
+                    sum[l] += far((c[l] - lo[j]).abs(), (hi[j] - c[l]).abs()).powi(2);
+                }
+            }
+            for l in 0..8 {
+                hit[l] |= sum[l] <= r2;
+            }
+        }
+        hit.iter().fold(false, |a, &b| a | b)
+    }
+}
+
 impl<const D: usize> Grid<D> {
+    /// Fills `near` with every sample that can contain a child (side `half`) of the cell with
+    /// lower corner `lo` — those within r plus a quarter of the cell's diagonal of its centre
+    /// (a sample containing a box is within r of the box's centre) — when the cell lies inside
+    /// one background cell whose 5^d block `rows` scans; returns whether it did.
+    fn gather_covering(&self, lo: &[f64; D], half: [f64; D], near: &mut Near<D>) -> bool {
+        let centre: [f64; D] = arr(|j| lo[j] + half[j]);
+        let Some(base) = self.row_base(&centre) else {
+            return false;
+        };
+        let quarter2: f64 = half.iter().map(|h| 0.25 * h * h).sum();
+        let reach = self.r2.sqrt() + quarter2.sqrt();
+        let reach2 = reach * reach * (1.0 + 1e-9);
+        let runs = self.rows.iter().map(|&row| ((base + row) as usize, 8));
+        near.gather(&self.coords, runs, &centre, reach2);
+        true
+    }
+
+    /// The uncovered children of the cell `lo` as [`uncovered_children_body`] finds them
+    /// through [`Grid::gather_covering`] and [`Near::covers`], in one pass: the block's rows
+    /// compressed into a list on the stack, then each child tested against it, by the same
+    /// operations. Returns false (nothing done) where `gather_covering` does not apply.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,popcnt")]
+    unsafe fn children_avx512(
+        &self,
+        lo: &[f64; D],
+        half: [f64; D],
+        out: &mut Vec<[f64; D]>,
+    ) -> bool {
+        use std::arch::x86_64::*;
+        const CAP: usize = 5 * 8 + 8;
+        let centre: [f64; D] = arr(|j| lo[j] + half[j]);
+        if self.rows.len() * 8 + 8 > CAP {
+            return false;
+        }
+        let Some(base) = self.row_base(&centre) else {
+            return false;
+        };
+        let quarter2: f64 = half.iter().map(|h| 0.25 * h * h).sum();
+        let reach = self.r2.sqrt() + quarter2.sqrt();
+        let reach2 = _mm512_set1_pd(reach * reach * (1.0 + 1e-9));
+        let nan = _mm512_set1_pd(f64::NAN);
+        let c0 = centre.map(|c| _mm512_set1_pd(c));
+        let mut list = [[0.0f64; CAP]; D];
+        let mut len = 0;
+        for &row in &self.rows {
+            let s = (base + row) as usize;
+            let mut d2 = _mm512_setzero_pd();
+            let mut q = [nan; D];
+            for j in 0..D {
+                q[j] = _mm512_loadu_pd(self.coords[j][s..s + 8].as_ptr());
+                let t = _mm512_sub_pd(q[j], c0[j]);
+                d2 = _mm512_add_pd(d2, _mm512_mul_pd(t, t));
+            }
+            let keep = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(d2, reach2);
+            for j in 0..D {
+                let packed = _mm512_mask_compress_pd(nan, keep, q[j]);
+                _mm512_storeu_pd(list[j].as_mut_ptr().add(len), packed);
+            }
+            len += keep.count_ones() as usize;
+        }
+        for l in &mut list {
+            _mm512_storeu_pd(l.as_mut_ptr().add(len), nan);
+        }
+        let r2 = _mm512_set1_pd(self.r2);
+        for child in 0..(1usize << D) {
+            let clo: [f64; D] = arr(|j| lo[j] + if child >> j & 1 == 1 { half[j] } else { 0.0 });
+            if (0..D).any(|j| clo[j] >= self.upper[j]) {
+                continue;
+            }
+            let chi: [f64; D] = arr(|j| (clo[j] + half[j]).min(self.upper[j]));
+            let mut hit: __mmask8 = 0;
+            for k in (0..len).step_by(8) {
+                let mut sum = _mm512_setzero_pd();
+                for j in 0..D {
+                    let c = _mm512_loadu_pd(list[j].as_ptr().add(k));
+                    let f = far_avx512(c, _mm512_set1_pd(clo[j]), _mm512_set1_pd(chi[j]));
+                    sum = _mm512_add_pd(sum, _mm512_mul_pd(f, f));
+                }
+                hit |= _mm512_cmp_pd_mask::<_CMP_LE_OQ>(sum, r2);
+            }
+            if hit == 0 {
+                out.push(clo);
+            }
+        }
+        true
+    }
+
     /// Fills `near` with the samples within 3r (and a hair: candidates lie within 2r up to
     /// rounding) of `centre`, when the grid is a dense 2D one-point-per-cell grid without
     /// wrap-around; returns whether it did (else the caller tests against the grid).
@@ -464,26 +754,20 @@ impl<const D: usize> Grid<D> {
         if D != 2 || self.toroidal || self.rows.is_empty() {
             return false;
         }
-        near.clear();
         let reach2 = 9.0 * self.r2 * (1.0 + 1e-9);
-        let c = self.cell_of(centre);
-        // 3r is under 4.25 cells of side r/√2
-        let span = 5i64;
-        let (x0, x1) = ((c[0] - span).max(0), (c[0] + span).min(self.dims[0] - 1));
-        let (y0, y1) = ((c[1] - span).max(0), (c[1] + span).min(self.dims[1] - 1));
-        for cx in x0..=x1 {
-            let row = (cx * self.strides[0]) as usize;
-            for cy in y0..=y1 {
-                let k = row + cy as usize;
-                let q: [f64; D] = std::array::from_fn(|j| self.coords[j][k]);
-                let d2: f64 = (0..D)
-                    .map(|j| (q[j] - centre[j]) * (q[j] - centre[j]))
-                    .sum();
-                if d2 <= reach2 {
-                    near.push(&q);
-                }
-            }
-        }
+        // the cells the disk of radius 3r (and a margin) touches: at most 10 per axis
+        let reach = 3.0 * self.r2.sqrt() * (1.0 + 1e-6);
+        let lo = self.cell_of(&arr(|j| centre[j] - reach));
+        let hi = self.cell_of(&arr(|j| centre[j] + reach));
+        let ((x0, x1), (y0, y1)) = ((lo[0], hi[0]), (lo[1], hi[1]));
+        let cells = (y1 - y0 + 1) as usize;
+        let runs = (x0..=x1).flat_map(|cx| {
+            let row = (cx * self.strides[0] + y0) as usize;
+            (0..cells)
+                .step_by(8)
+                .map(move |at| (row + at, (cells - at).min(8)))
+        });
+        near.gather(&self.coords, runs, centre, reach2);
         true
     }
 }
@@ -607,11 +891,11 @@ fn direction<const D: usize>(rng: &mut Rng) -> [f64; D] {
             let q = x * x + y * y;
             if q <= 1.0 && q > 1e-12 {
                 let s = 1.0 / q.sqrt();
-                return std::array::from_fn(|j| if j == 0 { x * s } else { y * s });
+                return arr(|j| if j == 0 { x * s } else { y * s });
             }
         }
     }
-    let v: [f64; D] = std::array::from_fn(|_| rng.normal());
+    let v: [f64; D] = arr(|_| rng.normal());
     let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt().max(1e-300);
     v.map(|x| x / norm)
 }
@@ -627,9 +911,9 @@ fn bridson_body<const D: usize>(
     target: u64,
 ) {
     let r = cfg.radius;
-    let len: [f64; D] = std::array::from_fn(|j| cfg.upper[j] - cfg.lower[j]);
+    let len: [f64; D] = arr(|j| cfg.upper[j] - cfg.lower[j]);
     let count = |g: &Grid<D>| g.pts.len() as u64;
-    let first: [f64; D] = std::array::from_fn(|j| {
+    let first: [f64; D] = arr(|j| {
         if j == 0 {
             slab.0 + rng.unit() * (slab.1 - slab.0)
         } else {
@@ -640,32 +924,71 @@ fn bridson_body<const D: usize>(
     let mut active: Vec<u32> = vec![0];
     let shell = (1u64 << D) as f64 - 1.0;
     let mut near = Near::<D>::default();
-    while !active.is_empty() && count(&grid) < target {
+    let (lower, upper, r2) = (grid.lower, grid.upper, grid.r2);
+    // the candidate at `step` from `centre`, and whether it lies in the slab
+    let place = |centre: &[f64; D], step: &[f64; D]| -> ([f64; D], bool) {
+        let mut inside = true;
+        let cand: [f64; D] = arr(|j| {
+            let v = centre[j] + step[j];
+            if cfg.toroidal {
+                let w = (v - lower[j]).rem_euclid(len[j]) + lower[j];
+                if w >= upper[j] {
+                    lower[j]
+                } else {
+                    w
+                }
+            } else {
+                let (lo, hi) = if j == 0 { slab } else { (lower[j], upper[j]) };
+                inside &= v >= lo && v < hi;
+                v
+            }
+        });
+        (cand, inside)
+    };
+    while !active.is_empty() && count(grid) < target {
         let a = crate::math::hash::below(rng.next(), active.len() as u64) as usize;
         let centre = grid.pts[active[a] as usize];
         // every candidate lies within 2r of the centre, so only samples within 3r can
         // conflict with it: gathered once per active point (2D dense grids), each candidate
         // is tested against that short list instead of its cell neighbourhood
         let local = grid.gather_near(&centre, &mut near);
+        if local && D == 2 && !cfg.surface {
+            // one random word per candidate, so a batch of candidates can be drawn and tested
+            // against the list at once; the few that pass are then taken in order, each also
+            // tested against those taken before it in the batch: the candidates one at a time
+            let mut left = cfg.ncandidates as usize;
+            'batches: while left > 0 {
+                let m = left.min(BATCH);
+                left -= m;
+                let mut cand = [[0.0f64; D]; BATCH];
+                let mut ok = [false; BATCH];
+                for c in 0..m {
+                    let step = annulus_step::<D>(rng.next(), r);
+                    (cand[c], ok[c]) = place(&centre, &step);
+                }
+                for c in 0..m {
+                    ok[c] &= !near.conflicts(&cand[c], r2);
+                }
+                let taken = near.len;
+                for c in 0..m {
+                    if ok[c] && !near.conflicts_after(taken, &cand[c], r2) {
+                        near.push(&cand[c]);
+                        grid.insert(cand[c]);
+                        active.push((count(grid) - 1) as u32);
+                        if count(grid) >= target {
+                            break 'batches;
+                        }
+                    }
+                }
+            }
+            active.swap_remove(a);
+            continue;
+        }
         for _ in 0..cfg.ncandidates {
             // offset = direction · ρ, with ρ uniform in the annulus volume: ρ^d uniform in
-            // [r^d, (2r)^d] (2D: one square root for both the direction and ρ)
+            // [r^d, (2r)^d]
             let step: [f64; D] = if D == 2 && !cfg.surface {
-                // one random word: 12 bits pick a tabulated angle, 26 bits rotate within its
-                // 2π/4096 step (sin/cos by their 3rd-order series, error < 1e-12), 26 bits give
-                // the radius
-                let bits = rng.next();
-                let [c0, s0] = unit_circle()[(bits >> 52) as usize];
-                let delta = ((bits >> 26) & 0x3ff_ffff) as f64
-                    * (std::f64::consts::TAU / 4096.0 / 67_108_864.0);
-                let (cd, sd) = (
-                    1.0 - 0.5 * delta * delta,
-                    delta - delta * delta * delta / 6.0,
-                );
-                let u = (bits & 0x3ff_ffff) as f64 * (1.0 / 67_108_864.0);
-                let rho = r * (1.0 + 3.0 * u).sqrt();
-                let (x, y) = (c0 * cd - s0 * sd, s0 * cd + c0 * sd);
-                std::array::from_fn(|j| if j == 0 { x * rho } else { y * rho })
+                annulus_step::<D>(rng.next(), r)
             } else {
                 let dir = direction::<D>(rng);
                 let rho = if cfg.surface {
@@ -675,28 +998,9 @@ fn bridson_body<const D: usize>(
                 };
                 dir.map(|x| x * rho)
             };
-            let mut inside = true;
-            let cand: [f64; D] = std::array::from_fn(|j| {
-                let v = centre[j] + step[j];
-                if cfg.toroidal {
-                    let w = (v - grid.lower[j]).rem_euclid(len[j]) + grid.lower[j];
-                    if w >= grid.upper[j] {
-                        grid.lower[j]
-                    } else {
-                        w
-                    }
-                } else {
-                    let (lo, hi) = if j == 0 {
-                        slab
-                    } else {
-                        (grid.lower[j], grid.upper[j])
-                    };
-                    inside &= v >= lo && v < hi;
-                    v
-                }
-            });
+            let (cand, inside) = place(&centre, &step);
             let conflict = if local {
-                near.conflicts(&cand, grid.r2)
+                near.conflicts(&cand, r2)
             } else {
                 grid.conflicts(&cand)
             };
@@ -705,8 +1009,8 @@ fn bridson_body<const D: usize>(
                     near.push(&cand);
                 }
                 grid.insert(cand);
-                active.push((count(&grid) - 1) as u32);
-                if count(&grid) >= target {
+                active.push((count(grid) - 1) as u32);
+                if count(grid) >= target {
                     break;
                 }
             }
@@ -715,12 +1019,35 @@ fn bridson_body<const D: usize>(
     }
 }
 
+/// Candidates drawn and tested together by [`bridson_body`] in 2D.
+const BATCH: usize = 32;
+
+/// Rotation per unit of the 26 angle bits of [`annulus_step`].
+const ANGLE_STEP: f64 = std::f64::consts::TAU / 4096.0 / 67_108_864.0;
+
+/// A 2D offset uniform in the annulus [r, 2r] from one random word: 12 bits pick a tabulated
+/// angle, 26 bits rotate within its 2π/4096 step (sin/cos by their 3rd-order series, error
+/// below 1e-12), 26 bits give the radius ρ = r·√(1 + 3u) (ρ² uniform in [r², 4r²]).
+#[inline(always)]
+fn annulus_step<const D: usize>(bits: u64, r: f64) -> [f64; D] {
+    let [c0, s0] = unit_circle()[(bits >> 52) as usize];
+    let delta = ((bits >> 26) & 0x3ff_ffff) as f64 * ANGLE_STEP;
+    let (cd, sd) = (
+        1.0 - 0.5 * delta * delta,
+        delta - delta * delta * delta / 6.0,
+    );
+    let u = (bits & 0x3ff_ffff) as f64 * (1.0 / 67_108_864.0);
+    let rho = r * (1.0 + 3.0 * u).sqrt();
+    let (x, y) = (c0 * cd - s0 * sd, s0 * cd + c0 * sd);
+    arr(|j| if j == 0 { x * rho } else { y * rho })
+}
+
 // The hot loops compiled for the widest instruction set (the neighbour scans vectorize); the
 // same IEEE operations in the same order on every variant, so the same points.
 crate::simd::dispatch!(bridson, bridson_body, (grid: &mut Grid<D>, cfg: &PoissonConfig, slab: (f64, f64), rng: &mut Rng, target: u64), [const D: usize]);
 crate::simd::dispatch!(uncovered_cells, uncovered_cells_body, (grid: &Grid<D>, cells: std::ops::Range<i64>, h: [f64; D], out: &mut Vec<[f64; D]>), [const D: usize]);
 crate::simd::dispatch!(uncovered_children, uncovered_children_body, (grid: &Grid<D>, cells: &[[f64; D]], half: [f64; D], out: &mut Vec<[f64; D]>), [const D: usize]);
-crate::simd::dispatch!(darts, darts_body, (grid: &mut Grid<D>, cells: &[[f64; D]], side: [f64; D], rng: &mut Rng, target: u64), [const D: usize]);
+crate::simd::dispatch!(dart_conflicts, dart_conflicts_body, (grid: &Grid<D>, cells: &[[f64; D]], side: [f64; D], rng: Rng, out: &mut Vec<bool>), [const D: usize]);
 
 /// The lower corners of the cells k ∈ `cells` of the background grid (side h) that no
 /// sample covers, in order.
@@ -732,9 +1059,8 @@ fn uncovered_cells_body<const D: usize>(
     out: &mut Vec<[f64; D]>,
 ) {
     for k in cells {
-        let lo: [f64; D] =
-            std::array::from_fn(|j| g.lower[j] + ((k / g.strides[j]) % g.dims[j]) as f64 * h[j]);
-        let hi: [f64; D] = std::array::from_fn(|j| (lo[j] + h[j]).min(g.upper[j]));
+        let lo: [f64; D] = arr(|j| g.lower[j] + ((k / g.strides[j]) % g.dims[j]) as f64 * h[j]);
+        let hi: [f64; D] = arr(|j| (lo[j] + h[j]).min(g.upper[j]));
         if !g.covered(&lo, &hi) {
             out.push(lo);
         }
@@ -749,41 +1075,99 @@ fn uncovered_children_body<const D: usize>(
     half: [f64; D],
     out: &mut Vec<[f64; D]>,
 ) {
+    let mut near = Near::<D>::default();
+    let wide = cfg!(target_arch = "x86_64") && D == 2 && crate::simd::has_avx512();
     for lo in cells {
-        for child in 0..(1usize << D) {
-            let clo: [f64; D] =
-                std::array::from_fn(|j| lo[j] + if child >> j & 1 == 1 { half[j] } else { 0.0 });
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: AVX-512 F is present.
+        if wide && unsafe { g.children_avx512(lo, half, out) } {
+            continue;
+        }
+        let child_box = |child: usize| -> Option<([f64; D], [f64; D])> {
+            let clo: [f64; D] = arr(|j| lo[j] + if child >> j & 1 == 1 { half[j] } else { 0.0 });
             if (0..D).any(|j| clo[j] >= g.upper[j]) {
-                continue;
+                return None;
             }
-            let chi: [f64; D] = std::array::from_fn(|j| (clo[j] + half[j]).min(g.upper[j]));
-            if !g.covered(&clo, &chi) {
-                out.push(clo);
+            Some((clo, arr(|j| (clo[j] + half[j]).min(g.upper[j]))))
+        };
+        // the children lie in their parent's grid cell, so they share its neighbourhood: the
+        // samples that can cover any of them are gathered once, then each child is tested
+        // against that short list by the predicate of `Grid::covered`
+        if g.gather_covering(lo, half, &mut near) {
+            for child in 0..(1usize << D) {
+                if let Some((clo, chi)) = child_box(child) {
+                    if !near.covers(&clo, &chi, g.r2) {
+                        out.push(clo);
+                    }
+                }
+            }
+            continue;
+        }
+        for child in 0..(1usize << D) {
+            if let Some((clo, chi)) = child_box(child) {
+                if !g.covered(&clo, &chi) {
+                    out.push(clo);
+                }
             }
         }
     }
 }
 
-/// One dart into each of `cells` (side `side`), kept when no sample is within r, until the
-/// grid holds `target` points.
+/// The dart of cell `lo` (side `side`), from the D random words at `rng`.
 #[inline(always)]
-fn darts_body<const D: usize>(
+fn dart<const D: usize>(grid: &Grid<D>, lo: &[f64; D], side: [f64; D], rng: &mut Rng) -> [f64; D] {
+    arr(|j| {
+        let top = (lo[j] + side[j]).min(grid.upper[j]);
+        let v = lo[j] + rng.unit() * (top - lo[j]);
+        if v >= grid.upper[j] {
+            grid.upper[j].next_down()
+        } else {
+            v
+        }
+    })
+}
+
+/// Whether the darts of `cells` conflict with the samples so far (`rng` at the first one's
+/// words; each dart takes D words).
+#[inline(always)]
+fn dart_conflicts_body<const D: usize>(
+    grid: &Grid<D>,
+    cells: &[[f64; D]],
+    side: [f64; D],
+    rng: Rng,
+    out: &mut Vec<bool>,
+) {
+    let mut rng = rng;
+    for lo in cells {
+        let p = dart(grid, lo, side, &mut rng);
+        out.push(grid.conflicts(&p));
+    }
+}
+
+/// One dart into each of `cells` (side `side`), kept when no sample is within r, until the
+/// grid holds `target` points. The darts are tested against the samples placed before them
+/// in parallel; the few that pass are tested again, in order, as they are placed (a sample
+/// is never removed, so a dart rejected by the first test is rejected by the sequential
+/// one): the same points as throwing them one by one.
+fn darts<const D: usize>(
     grid: &mut Grid<D>,
     cells: &[[f64; D]],
     side: [f64; D],
     rng: &mut Rng,
     target: u64,
 ) {
-    for lo in cells {
-        let p: [f64; D] = std::array::from_fn(|j| {
-            let top = (lo[j] + side[j]).min(grid.upper[j]);
-            let v = lo[j] + rng.unit() * (top - lo[j]);
-            if v >= grid.upper[j] {
-                grid.upper[j].next_down()
-            } else {
-                v
-            }
-        });
+    let per = CHUNK;
+    let at = |rng: &Rng, k: usize| Rng(rng.0.wrapping_add(GOLDEN.wrapping_mul((k * D) as u64)));
+    let g = &*grid;
+    let start = rng.0;
+    let rejected = by_chunks(cells, per, |b, c, out| {
+        dart_conflicts(g, c, side, at(&Rng(start), b * per), out)
+    });
+    for (k, lo) in cells.iter().enumerate() {
+        if rejected[k] {
+            continue;
+        }
+        let p = dart(grid, lo, side, &mut at(&Rng(start), k));
         if !grid.conflicts(&p) {
             grid.insert(p);
             if grid.pts.len() as u64 >= target {
@@ -791,13 +1175,14 @@ fn darts_body<const D: usize>(
             }
         }
     }
+    *rng = at(&Rng(start), cells.len());
 }
 
 /// The lower corners, in index order, of the cells [lower + k·side, lower + (k + 1)·side)
 /// (clipped to the domain) that no sample's disk contains — the same cells, by the same
 /// test, as [`Grid::covered`] finds, but marked from each sample's bounding box.
 fn uncovered_halves<const D: usize>(g: &Grid<D>, side: [f64; D]) -> Vec<[f64; D]> {
-    let dims: [i64; D] = std::array::from_fn(|j| {
+    let dims: [i64; D] = arr(|j| {
         let mut k = ((g.len[j] / side[j]).ceil() as i64).max(1);
         while k > 1 && g.lower[j] + (k - 1) as f64 * side[j] >= g.upper[j] {
             k -= 1;
@@ -810,34 +1195,45 @@ fn uncovered_halves<const D: usize>(g: &Grid<D>, side: [f64; D]) -> Vec<[f64; D]
     }
     let total: i64 = dims.iter().product();
     let corner = |j: usize, k: i64| g.lower[j] + k as f64 * side[j];
-    let marks: Vec<std::sync::atomic::AtomicBool> = (0..total)
-        .map(|_| std::sync::atomic::AtomicBool::new(false))
-        .collect();
     let r = g.r2.sqrt();
-    g.pts.par_chunks(CHUNK).for_each(|pts| {
+    // each job marks into its own map of the cells (a byte per cell, branch-free), the maps
+    // are or-ed: a cell is marked when some sample's disk contains it
+    let mark = |mut marks: Vec<u8>, pts: &[[f64; D]]| -> Vec<u8> {
         for s in pts {
-            let first: [i64; D] = std::array::from_fn(|j| {
-                (((s[j] - r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1)
-            });
-            let last: [i64; D] = std::array::from_fn(|j| {
-                (((s[j] + r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1)
-            });
-            let mut k = first;
-            'odometer: loop {
-                let mut d2 = 0.0;
-                for j in 0..D {
-                    let lo = corner(j, k[j]);
+            let first: [i64; D] =
+                arr(|j| (((s[j] - r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1));
+            let last: [i64; D] =
+                arr(|j| (((s[j] + r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1));
+            // the far distance along each axis to each cell of the box, squared, computed
+            // once per axis (a box spans at most 2r/side + 2 cells per axis)
+            const SPAN: usize = 16;
+            let mut far2 = [[0.0f64; SPAN]; D];
+            for j in 0..D {
+                assert!(last[j] - first[j] < SPAN as i64, "cells of side ≥ r/8");
+                for k in first[j]..=last[j] {
+                    let lo = corner(j, k);
                     let hi = (lo + side[j]).min(g.upper[j]);
                     let a = (s[j] - lo).abs();
                     let b = (hi - s[j]).abs();
                     let far = if a > b { a } else { b };
-                    d2 += far * far;
+                    far2[j][(k - first[j]) as usize] = far * far;
                 }
-                if d2 <= g.r2 {
-                    let idx: i64 = (0..D).map(|j| k[j] * strides[j]).sum();
-                    marks[idx as usize].store(true, std::sync::atomic::Ordering::Relaxed);
+            }
+            // the odometer over all axes but the last, the last axis a branch-free run
+            let (run, tail) = (first[D - 1], (last[D - 1] - first[D - 1] + 1) as usize);
+            let mut k = first;
+            'odometer: loop {
+                let mut d2 = 0.0;
+                let mut idx = run;
+                for j in 0..D - 1 {
+                    d2 += far2[j][(k[j] - first[j]) as usize];
+                    idx += k[j] * strides[j];
                 }
-                for j in (0..D).rev() {
+                let row = &mut marks[idx as usize..idx as usize + tail];
+                for (m, &f) in row.iter_mut().zip(&far2[D - 1][..tail]) {
+                    *m |= u8::from(d2 + f <= g.r2);
+                }
+                for j in (0..D - 1).rev() {
                     k[j] += 1;
                     if k[j] <= last[j] {
                         continue 'odometer;
@@ -847,17 +1243,55 @@ fn uncovered_halves<const D: usize>(g: &Grid<D>, side: [f64; D]) -> Vec<[f64; D]
                 break;
             }
         }
-    });
+        marks
+    };
+    let or = |mut a: Vec<u8>, b: Vec<u8>| {
+        for (x, y) in a.iter_mut().zip(&b) {
+            *x |= y;
+        }
+        a
+    };
+    let cells = total as usize;
+    let marks = g
+        .pts
+        .par_chunks(CHUNK)
+        .fold(|| vec![0u8; cells], mark)
+        .reduce(|| vec![0u8; cells], or);
     marks
         .iter()
         .enumerate()
-        .filter(|(_, m)| !m.load(std::sync::atomic::Ordering::Relaxed))
-        .map(|(i, _)| std::array::from_fn(|j| corner(j, (i as i64 / strides[j]) % dims[j])))
+        .filter(|(_, &m)| m == 0)
+        .map(|(i, _)| arr(|j| corner(j, (i as i64 / strides[j]) % dims[j])))
         .collect()
 }
 
 /// Work items per parallel job of the gap filling.
 const CHUNK: usize = 1024;
+
+/// The outputs of `f(chunk index, chunk, out)` over the chunks of `per` items, concatenated
+/// in order; in parallel when there is more than one chunk (a single one runs here, without
+/// the hand-off to the pool).
+fn by_chunks<T: Sync, R: Send + Clone>(
+    items: &[T],
+    per: usize,
+    f: impl Fn(usize, &[T], &mut Vec<R>) + Sync,
+) -> Vec<R> {
+    if items.len() <= per {
+        let mut out = Vec::with_capacity(items.len());
+        f(0, items, &mut out);
+        return out;
+    }
+    items
+        .par_chunks(per)
+        .enumerate()
+        .map(|(b, c)| {
+            let mut out = Vec::with_capacity(c.len());
+            f(b, c, &mut out);
+            out
+        })
+        .collect::<Vec<_>>()
+        .concat()
+}
 
 /// Bridson, then gap filling (see the module docs), for an already validated configuration.
 fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
@@ -866,12 +1300,12 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
     if target == 0 {
         return Vec::new();
     }
-    let len: [f64; D] = std::array::from_fn(|j| cfg.upper[j] - cfg.lower[j]);
+    let len: [f64; D] = arr(|j| cfg.upper[j] - cfg.lower[j]);
     // Background grid: side r/√d (one point per cell) for d ≤ 3, r for d ≥ 4; toroidal grids
     // shrink the side so the cells tile the period exactly.
     let base_h = if D <= 3 { r / (D as f64).sqrt() } else { r };
-    let dims: [i64; D] = std::array::from_fn(|j| ((len[j] / base_h).ceil() as i64).max(1));
-    let h: [f64; D] = std::array::from_fn(|j| {
+    let dims: [i64; D] = arr(|j| ((len[j] / base_h).ceil() as i64).max(1));
+    let h: [f64; D] = arr(|j| {
         if cfg.toroidal {
             len[j] / dims[j] as f64
         } else {
@@ -953,15 +1387,9 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
             // (read-only on the grid, so in parallel; the order of `live` is kept)
             let half = side.map(|s| s / 2.0);
             let g = &grid;
-            live = live
-                .par_chunks(CHUNK / (1 << D))
-                .map(|cells| {
-                    let mut out = Vec::new();
-                    uncovered_children(g, cells, half, &mut out);
-                    out
-                })
-                .collect::<Vec<_>>()
-                .concat();
+            live = by_chunks(&live, CHUNK >> D, |_, cells, out| {
+                uncovered_children(g, cells, half, out)
+            });
             side = half;
             level += 1;
         }
