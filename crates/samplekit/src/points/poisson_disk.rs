@@ -1519,4 +1519,90 @@ mod tests {
         assert!(!scanned.is_empty());
         assert_eq!(marked, scanned);
     }
+
+    #[test]
+    fn children_tested_against_one_list_are_the_ones_the_grid_keeps() {
+        let (_, grid) = grid_after_bridson(0.02, 5);
+        let half = [0.02 / 2f64.sqrt() / 2.0; 2];
+        let live = uncovered_halves(&grid, half);
+        let mut cells = live.clone();
+        let mut side = half;
+        // three levels down, each against the per-child test of the grid
+        for _ in 0..3 {
+            let quarter = side.map(|x| x / 2.0);
+            let mut fast = Vec::new();
+            uncovered_children(&grid, &cells, quarter, &mut fast);
+            let mut slow = Vec::new();
+            for lo in &cells {
+                for child in 0..4 {
+                    let clo = [
+                        lo[0] + if child & 1 == 1 { quarter[0] } else { 0.0 },
+                        lo[1] + if child & 2 == 2 { quarter[1] } else { 0.0 },
+                    ];
+                    if clo[0] >= 1.0 || clo[1] >= 1.0 {
+                        continue;
+                    }
+                    let chi = [
+                        (clo[0] + quarter[0]).min(1.0),
+                        (clo[1] + quarter[1]).min(1.0),
+                    ];
+                    let by_rows = grid
+                        .row_base(&[clo[0] + quarter[0] / 2.0, clo[1] + quarter[1] / 2.0])
+                        .map(|base| {
+                            let far = |a: f64, b: f64| if a > b { a } else { b };
+                            grid.rows_any(
+                                base,
+                                |j, s| far((s - clo[j]).abs(), (chi[j] - s).abs()).powi(2),
+                                |d2| d2 <= grid.r2,
+                            )
+                        });
+                    let covered = grid.covered(&clo, &chi);
+                    if let Some(b) = by_rows {
+                        assert_eq!(b, covered, "{clo:?}");
+                    }
+                    if !covered {
+                        slow.push(clo);
+                    }
+                }
+            }
+            assert!(!slow.is_empty() && slow.len() < 4 * cells.len());
+            assert_eq!(fast, slow);
+            cells = fast;
+            side = quarter;
+        }
+    }
+
+    /// The points of the algorithm as first written — one candidate, one dart and one child at
+    /// a time, no vector kernels (FNV-1a of the coordinates' bits): the batched and vectorised
+    /// code must give them bit for bit on every instruction set.
+    #[test]
+    fn the_points_are_those_of_the_one_at_a_time_algorithm() {
+        let fnv = |p: &[f64]| {
+            p.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
+                (h ^ v.to_bits()).wrapping_mul(0x100_0000_01b3)
+            })
+        };
+        let mut limited = PoissonConfig::unit(2, 0.01, 5);
+        limited.max_points = Some(3000);
+        let mut torus = PoissonConfig::unit(2, 0.02, 3);
+        torus.toroidal = true;
+        let mut surface = PoissonConfig::unit(2, 0.01, 5);
+        surface.surface = true;
+        let cases = [
+            (
+                PoissonConfig::unit(2, 0.01, 1),
+                6953,
+                0x724d_a8ea_4817_e322u64,
+            ),
+            (PoissonConfig::unit(2, 0.05, 7), 297, 0x236d_9c69_5b39_a742),
+            (PoissonConfig::unit(3, 0.05, 1), 6525, 0x2c40_e47b_258c_b5b4),
+            (limited, 3000, 0x00b9_448d_62bc_9439),
+            (torus, 1706, 0x696f_77b2_914d_215f),
+            (surface, 8365, 0xd471_eb8a_e823_cf42),
+        ];
+        for (cfg, n, hash) in cases {
+            let p = poisson_disk(&cfg).unwrap();
+            assert_eq!((p.len() / cfg.lower.len(), fnv(&p)), (n, hash), "{cfg:?}");
+        }
+    }
 }
