@@ -689,9 +689,8 @@ impl<const D: usize> Grid<D> {
         out: &mut Vec<[f64; D]>,
     ) -> bool {
         use std::arch::x86_64::*;
-        const CAP: usize = 5 * 8 + 8;
         let centre: [f64; D] = arr(|j| lo[j] + half[j]);
-        if self.rows.len() * 8 + 8 > CAP {
+        if self.rows.len() != 5 {
             return false;
         }
         let Some(base) = self.row_base(&centre) else {
@@ -702,26 +701,30 @@ impl<const D: usize> Grid<D> {
         let reach2 = _mm512_set1_pd(reach * reach * (1.0 + 1e-9));
         let nan = _mm512_set1_pd(f64::NAN);
         let c0 = centre.map(|c| _mm512_set1_pd(c));
-        let mut list = [[0.0f64; CAP]; D];
+        // the kept samples packed into one vector per axis (NaN past them) while they fit,
+        // in registers: each row's kept lanes expanded behind those before
+        let mut packed = [nan; D];
         let mut len = 0;
-        for &row in &self.rows {
+        let mut rows = [[nan; D]; 5];
+        let mut keeps = [0 as __mmask8; 5];
+        for (r, &row) in self.rows.iter().enumerate() {
             let s = (base + row) as usize;
             let mut d2 = _mm512_setzero_pd();
-            let mut q = [nan; D];
             for j in 0..D {
-                q[j] = _mm512_loadu_pd(self.coords[j][s..s + 8].as_ptr());
-                let t = _mm512_sub_pd(q[j], c0[j]);
+                rows[r][j] = _mm512_loadu_pd(self.coords[j][s..s + 8].as_ptr());
+                let t = _mm512_sub_pd(rows[r][j], c0[j]);
                 d2 = _mm512_add_pd(d2, _mm512_mul_pd(t, t));
             }
-            let keep = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(d2, reach2);
-            for j in 0..D {
-                let packed = _mm512_mask_compress_pd(nan, keep, q[j]);
-                _mm512_storeu_pd(list[j].as_mut_ptr().add(len), packed);
+            keeps[r] = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(d2, reach2);
+            let k = keeps[r].count_ones() as usize;
+            if keeps[r] != 0 && len + k <= 8 {
+                let into = (((1u32 << k) - 1) << len) as __mmask8;
+                for j in 0..D {
+                    let c = _mm512_maskz_compress_pd(keeps[r], rows[r][j]);
+                    packed[j] = _mm512_mask_expand_pd(packed[j], into, c);
+                }
             }
-            len += keep.count_ones() as usize;
-        }
-        for l in &mut list {
-            _mm512_storeu_pd(l.as_mut_ptr().add(len), nan);
+            len += k;
         }
         let r2 = _mm512_set1_pd(self.r2);
         for child in 0..(1usize << D) {
@@ -730,17 +733,25 @@ impl<const D: usize> Grid<D> {
                 continue;
             }
             let chi: [f64; D] = arr(|j| (clo[j] + half[j]).min(self.upper[j]));
-            let mut hit: __mmask8 = 0;
-            for k in (0..len).step_by(8) {
+            let (cl, ch) = (
+                clo.map(|x| _mm512_set1_pd(x)),
+                chi.map(|x| _mm512_set1_pd(x)),
+            );
+            let test = |v: &[__m512d; D], m: __mmask8| -> bool {
                 let mut sum = _mm512_setzero_pd();
                 for j in 0..D {
-                    let c = _mm512_loadu_pd(list[j].as_ptr().add(k));
-                    let f = far_avx512(c, _mm512_set1_pd(clo[j]), _mm512_set1_pd(chi[j]));
+                    let f = far_avx512(v[j], cl[j], ch[j]);
                     sum = _mm512_add_pd(sum, _mm512_mul_pd(f, f));
                 }
-                hit |= _mm512_cmp_pd_mask::<_CMP_LE_OQ>(sum, r2);
-            }
-            if hit == 0 {
+                _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(m, sum, r2) != 0
+            };
+            let hit = if len <= 8 {
+                test(&packed, 0xff)
+            } else {
+                // too many to pack: the kept lanes of each row
+                (0..self.rows.len()).any(|r| keeps[r] != 0 && test(&rows[r], keeps[r]))
+            };
+            if !hit {
                 out.push(clo);
             }
         }
@@ -1178,6 +1189,67 @@ fn darts<const D: usize>(
     *rng = at(&Rng(start), cells.len());
 }
 
+/// Marks (sets to 1) in `marks` the cells of side `side` (grid `dims`, `strides`) that the
+/// disk of one of `pts` contains, by the test of [`Grid::covered`].
+#[inline(always)]
+fn mark_disks_body<const D: usize>(
+    g: &Grid<D>,
+    pts: &[[f64; D]],
+    side: [f64; D],
+    dims: [i64; D],
+    strides: [i64; D],
+    marks: &mut Vec<u8>,
+) {
+    let corner = |j: usize, k: i64| g.lower[j] + k as f64 * side[j];
+    let r = g.r2.sqrt();
+    for s in pts {
+        let first: [i64; D] =
+            arr(|j| (((s[j] - r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1));
+        let last: [i64; D] =
+            arr(|j| (((s[j] + r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1));
+        // the far distance along each axis to each cell of the box, squared, computed
+        // once per axis (a box spans at most 2r/side + 2 cells per axis)
+        const SPAN: usize = 16;
+        let mut far2 = [[0.0f64; SPAN]; D];
+        for j in 0..D {
+            assert!(last[j] - first[j] < SPAN as i64, "cells of side ≥ r/8");
+            for k in first[j]..=last[j] {
+                let lo = corner(j, k);
+                let hi = (lo + side[j]).min(g.upper[j]);
+                let a = (s[j] - lo).abs();
+                let b = (hi - s[j]).abs();
+                let far = if a > b { a } else { b };
+                far2[j][(k - first[j]) as usize] = far * far;
+            }
+        }
+        // the odometer over all axes but the last, the last axis a branch-free run
+        let (run, tail) = (first[D - 1], (last[D - 1] - first[D - 1] + 1) as usize);
+        let mut k = first;
+        'odometer: loop {
+            let mut d2 = 0.0;
+            let mut idx = run;
+            for j in 0..D - 1 {
+                d2 += far2[j][(k[j] - first[j]) as usize];
+                idx += k[j] * strides[j];
+            }
+            let row = &mut marks[idx as usize..idx as usize + tail];
+            for (m, &f) in row.iter_mut().zip(&far2[D - 1][..tail]) {
+                *m |= u8::from(d2 + f <= g.r2);
+            }
+            for j in (0..D - 1).rev() {
+                k[j] += 1;
+                if k[j] <= last[j] {
+                    continue 'odometer;
+                }
+                k[j] = first[j];
+            }
+            break;
+        }
+    }
+}
+
+crate::simd::dispatch!(mark_disks, mark_disks_body, (g: &Grid<D>, pts: &[[f64; D]], side: [f64; D], dims: [i64; D], strides: [i64; D], marks: &mut Vec<u8>), [const D: usize]);
+
 /// The lower corners, in index order, of the cells [lower + k·side, lower + (k + 1)·side)
 /// (clipped to the domain) that no sample's disk contains — the same cells, by the same
 /// test, as [`Grid::covered`] finds, but marked from each sample's bounding box.
@@ -1195,54 +1267,10 @@ fn uncovered_halves<const D: usize>(g: &Grid<D>, side: [f64; D]) -> Vec<[f64; D]
     }
     let total: i64 = dims.iter().product();
     let corner = |j: usize, k: i64| g.lower[j] + k as f64 * side[j];
-    let r = g.r2.sqrt();
     // each job marks into its own map of the cells (a byte per cell, branch-free), the maps
     // are or-ed: a cell is marked when some sample's disk contains it
     let mark = |mut marks: Vec<u8>, pts: &[[f64; D]]| -> Vec<u8> {
-        for s in pts {
-            let first: [i64; D] =
-                arr(|j| (((s[j] - r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1));
-            let last: [i64; D] =
-                arr(|j| (((s[j] + r - g.lower[j]) / side[j]).floor() as i64).clamp(0, dims[j] - 1));
-            // the far distance along each axis to each cell of the box, squared, computed
-            // once per axis (a box spans at most 2r/side + 2 cells per axis)
-            const SPAN: usize = 16;
-            let mut far2 = [[0.0f64; SPAN]; D];
-            for j in 0..D {
-                assert!(last[j] - first[j] < SPAN as i64, "cells of side ≥ r/8");
-                for k in first[j]..=last[j] {
-                    let lo = corner(j, k);
-                    let hi = (lo + side[j]).min(g.upper[j]);
-                    let a = (s[j] - lo).abs();
-                    let b = (hi - s[j]).abs();
-                    let far = if a > b { a } else { b };
-                    far2[j][(k - first[j]) as usize] = far * far;
-                }
-            }
-            // the odometer over all axes but the last, the last axis a branch-free run
-            let (run, tail) = (first[D - 1], (last[D - 1] - first[D - 1] + 1) as usize);
-            let mut k = first;
-            'odometer: loop {
-                let mut d2 = 0.0;
-                let mut idx = run;
-                for j in 0..D - 1 {
-                    d2 += far2[j][(k[j] - first[j]) as usize];
-                    idx += k[j] * strides[j];
-                }
-                let row = &mut marks[idx as usize..idx as usize + tail];
-                for (m, &f) in row.iter_mut().zip(&far2[D - 1][..tail]) {
-                    *m |= u8::from(d2 + f <= g.r2);
-                }
-                for j in (0..D - 1).rev() {
-                    k[j] += 1;
-                    if k[j] <= last[j] {
-                        continue 'odometer;
-                    }
-                    k[j] = first[j];
-                }
-                break;
-            }
-        }
+        mark_disks(g, pts, side, dims, strides, &mut marks);
         marks
     };
     let or = |mut a: Vec<u8>, b: Vec<u8>| {
@@ -1314,35 +1342,38 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
     });
     let total_cells: f64 = dims.iter().map(|&g| g as f64).product();
     let dense = total_cells <= (1u64 << 24) as f64 || total_cells <= 4.0 * est;
-    let mut grid = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
     let mut rng = Rng(hash2(cfg.seed, 0x706f_6973));
     let count = |g: &Grid<D>| g.pts.len() as u64;
 
     // 1. Bridson. Without wrap-around, the two halves x < mid − r and x ≥ mid + r cannot
     // interact, so they run in parallel with their own random streams and are merged in a fixed
     // order (the strip between them is left to the gap filling): the same points on any
-    // number of threads, and a count limit still gives a prefix of the unlimited run.
-    if !cfg.toroidal && len[0] > 8.0 * r {
+    // number of threads, and a count limit still gives a prefix of the unlimited run. The
+    // first half's grid, holding its points in order, takes the second half's.
+    let mut grid = if !cfg.toroidal && len[0] > 8.0 * r {
         let mid = cfg.lower[0] + 0.5 * len[0];
         let slabs = [(cfg.lower[0], mid - r), (mid + r, cfg.upper[0])];
-        let parts: Vec<Vec<[f64; D]>> = slabs
+        let mut parts: Vec<Grid<D>> = slabs
             .par_iter()
             .enumerate()
             .map(|(k, &slab)| {
                 let mut g = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
                 let mut rng = Rng(hash2(hash2(cfg.seed, 0x706f_6973), k as u64 + 1));
                 bridson(&mut g, cfg, slab, &mut rng, target);
-                g.pts
+                g
             })
             .collect();
-        for p in parts
-            .into_iter()
-            .flatten()
-            .take(target.min(usize::MAX as u64) as usize)
-        {
+        let second = parts.pop().expect("two slabs");
+        let mut grid = parts.pop().expect("two slabs");
+        for &p in &second.pts {
+            if count(&grid) >= target {
+                break;
+            }
             grid.insert(p);
         }
+        grid
     } else {
+        let mut grid = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
         bridson(
             &mut grid,
             cfg,
@@ -1350,7 +1381,8 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
             &mut rng,
             target,
         );
-    }
+        grid
+    };
 
     // 2. Gap filling, on the background grid's cells (side h).
     if cfg.maximal && count(&grid) < target {
