@@ -502,6 +502,11 @@ impl<const D: usize> Near<D> {
         self.len = 0;
     }
 
+    /// The first and last coordinates of the list (the two of a 2D list).
+    fn coords_2d(&self) -> (&[f64], &[f64]) {
+        (&self.coords[0], &self.coords[D - 1])
+    }
+
     /// The listed samples and the NaN after them: whole vectors of eight.
     #[inline(always)]
     fn padded(&self) -> usize {
@@ -936,6 +941,7 @@ fn bridson_body<const D: usize>(
     let shell = (1u64 << D) as f64 - 1.0;
     let mut near = Near::<D>::default();
     let (lower, upper, r2) = (grid.lower, grid.upper, grid.r2);
+    let wide = cfg!(target_arch = "x86_64") && D == 2 && crate::simd::has_avx512();
     // the candidate at `step` from `centre`, and whether it lies in the slab
     let place = |centre: &[f64; D], step: &[f64; D]| -> ([f64; D], bool) {
         let mut inside = true;
@@ -965,20 +971,38 @@ fn bridson_body<const D: usize>(
         let local = grid.gather_near(&centre, &mut near);
         if local && D == 2 && !cfg.surface {
             // one random word per candidate, so a batch of candidates can be drawn and tested
-            // against the list at once; the few that pass are then taken in order, each also
-            // tested against those taken before it in the batch: the candidates one at a time
+            // against the list at once (with AVX-512 eight candidates per vector); the few that
+            // pass are then taken in order, each also tested against those taken before it in
+            // the batch: the candidates one at a time
             let mut left = cfg.ncandidates as usize;
             'batches: while left > 0 {
                 let m = left.min(BATCH);
                 left -= m;
                 let mut cand = [[0.0f64; D]; BATCH];
                 let mut ok = [false; BATCH];
-                for c in 0..m {
-                    let step = annulus_step::<D>(rng.next(), r);
-                    (cand[c], ok[c]) = place(&centre, &step);
-                }
-                for c in 0..m {
-                    ok[c] &= !near.conflicts(&cand[c], r2);
+                if wide {
+                    #[cfg(target_arch = "x86_64")]
+                    {
+                        let bounds = [slab, (lower[D - 1], upper[D - 1])];
+                        let ends = [centre[0], centre[D - 1]];
+                        // SAFETY: AVX-512 F and DQ are present (`wide`).
+                        let (cx, cy, free) = unsafe {
+                            batch_avx512(rng.0, m, r, ends, bounds, near.coords_2d(), near.len, r2)
+                        };
+                        rng.0 = rng.0.wrapping_add(GOLDEN.wrapping_mul(m as u64));
+                        for c in 0..m {
+                            cand[c] = arr(|j| if j == 0 { cx[c] } else { cy[c] });
+                            ok[c] = free >> c & 1 == 1;
+                        }
+                    }
+                } else {
+                    for c in 0..m {
+                        let step = annulus_step::<D>(rng.next(), r);
+                        (cand[c], ok[c]) = place(&centre, &step);
+                    }
+                    for c in 0..m {
+                        ok[c] &= !near.conflicts(&cand[c], r2);
+                    }
                 }
                 let taken = near.len;
                 for c in 0..m {
@@ -1032,6 +1056,88 @@ fn bridson_body<const D: usize>(
 
 /// Candidates drawn and tested together by [`bridson_body`] in 2D.
 const BATCH: usize = 32;
+
+/// The 2D candidates of [`bridson_body`] from the next `m` ≤ `BATCH` words at `state`, by
+/// the operations of [`annulus_step`] and its `place`, eight at a time, and the mask of those
+/// inside `bounds` (per axis, [lo, hi)) with no listed sample closer than r; the candidates
+/// in lanes, the `len` listed samples broadcast one by one.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx512dq")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn batch_avx512(
+    state: u64,
+    m: usize,
+    r: f64,
+    centre: [f64; 2],
+    bounds: [(f64, f64); 2],
+    near: (&[f64], &[f64]),
+    len: usize,
+    r2: f64,
+) -> ([f64; BATCH], [f64; BATCH], u32) {
+    use std::arch::x86_64::*;
+    const V: usize = BATCH / 8;
+    assert!(m <= BATCH && len <= near.0.len() && len <= near.1.len());
+    let table = unit_circle().as_ptr() as *const f64;
+    let f = _mm512_set1_pd;
+    let (c1, c2) = (
+        _mm512_set1_epi64(0xbf58_476d_1ce4_e5b9u64 as i64),
+        _mm512_set1_epi64(0x94d0_49bb_1331_11ebu64 as i64),
+    );
+    let low26 = _mm512_set1_epi64(0x3ff_ffff);
+    let lane = _mm512_set_epi64(8, 7, 6, 5, 4, 3, 2, 1);
+    let (mut cx, mut cy) = ([f(0.0); V], [f(0.0); V]);
+    let mut inside = [0 as __mmask8; V];
+    for v in 0..V {
+        // word t = mix64(state + t·GOLDEN), t = 8v + 1 … 8v + 8
+        let t = _mm512_add_epi64(lane, _mm512_set1_epi64(8 * v as i64));
+        let g = _mm512_mullo_epi64(t, _mm512_set1_epi64(GOLDEN as i64));
+        let mut x = _mm512_add_epi64(_mm512_set1_epi64(state as i64), g);
+        x = _mm512_xor_si512(x, _mm512_srli_epi64::<30>(x));
+        x = _mm512_mullo_epi64(x, c1);
+        x = _mm512_xor_si512(x, _mm512_srli_epi64::<27>(x));
+        x = _mm512_mullo_epi64(x, c2);
+        x = _mm512_xor_si512(x, _mm512_srli_epi64::<31>(x));
+        let idx = _mm512_slli_epi64::<1>(_mm512_srli_epi64::<52>(x));
+        let c0 = _mm512_i64gather_pd::<8>(idx, table);
+        let s0 = _mm512_i64gather_pd::<8>(_mm512_add_epi64(idx, _mm512_set1_epi64(1)), table);
+        let bits = |w: __m512i| _mm512_cvtepi64_pd(_mm512_and_si512(w, low26));
+        let delta = _mm512_mul_pd(bits(_mm512_srli_epi64::<26>(x)), f(ANGLE_STEP));
+        let cd = _mm512_sub_pd(f(1.0), _mm512_mul_pd(_mm512_mul_pd(f(0.5), delta), delta));
+        let cube = _mm512_mul_pd(_mm512_mul_pd(delta, delta), delta);
+        let sd = _mm512_sub_pd(delta, _mm512_div_pd(cube, f(6.0)));
+        let u = _mm512_mul_pd(bits(x), f(1.0 / 67_108_864.0));
+        let rho = _mm512_mul_pd(
+            f(r),
+            _mm512_sqrt_pd(_mm512_add_pd(f(1.0), _mm512_mul_pd(f(3.0), u))),
+        );
+        let px = _mm512_sub_pd(_mm512_mul_pd(c0, cd), _mm512_mul_pd(s0, sd));
+        let py = _mm512_add_pd(_mm512_mul_pd(s0, cd), _mm512_mul_pd(c0, sd));
+        cx[v] = _mm512_add_pd(f(centre[0]), _mm512_mul_pd(px, rho));
+        cy[v] = _mm512_add_pd(f(centre[1]), _mm512_mul_pd(py, rho));
+        let within = |p: __m512d, (lo, hi): (f64, f64)| {
+            _mm512_cmp_pd_mask::<_CMP_GE_OQ>(p, f(lo)) & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(p, f(hi))
+        };
+        inside[v] = within(cx[v], bounds[0]) & within(cy[v], bounds[1]);
+    }
+    let mut hit = [0 as __mmask8; V];
+    for k in 0..len {
+        let (sx, sy) = (f(*near.0.get_unchecked(k)), f(*near.1.get_unchecked(k)));
+        for v in 0..V {
+            let (tx, ty) = (_mm512_sub_pd(cx[v], sx), _mm512_sub_pd(cy[v], sy));
+            let d2 = _mm512_add_pd(_mm512_mul_pd(tx, tx), _mm512_mul_pd(ty, ty));
+            hit[v] |= _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d2, f(r2));
+        }
+    }
+    let (mut ox, mut oy) = ([0.0; BATCH], [0.0; BATCH]);
+    let mut free = 0u32;
+    for v in 0..V {
+        _mm512_storeu_pd(ox.as_mut_ptr().add(8 * v), cx[v]);
+        _mm512_storeu_pd(oy.as_mut_ptr().add(8 * v), cy[v]);
+        free |= u32::from(inside[v] & !hit[v]) << (8 * v);
+    }
+    let all = if m == 32 { u32::MAX } else { (1u32 << m) - 1 };
+    (ox, oy, free & all)
+}
 
 /// Rotation per unit of the 26 angle bits of [`annulus_step`].
 const ANGLE_STEP: f64 = std::f64::consts::TAU / 4096.0 / 67_108_864.0;
