@@ -33,9 +33,10 @@ def main():
     N = 2**20
     rows = []
 
-    def case(name, ours, theirs, reps=7, target=None):
+    def case(name, ours, theirs, reps=7, target=None, their_reps=None):
         a = best(ours, reps)
-        b = best(theirs, max(1, reps // 3)) if theirs is not None else float("nan")
+        their_reps = max(1, reps // 3) if their_reps is None else their_reps
+        b = best(theirs, their_reps) if theirs is not None else float("nan")
         rows.append((name, a, b, target))
         print(f"{name:<44} samplekit {a * 1e3:9.2f} ms   other {b * 1e3:9.2f} ms   ratio {b / a:8.1f}x"
               + (f"   (target {target})" if target else ""), flush=True)
@@ -61,7 +62,8 @@ def main():
         for r in [0.01, 0.005]:
             theirs = None if args.quick else (lambda: sq.PoissonDisk(2, radius=r, seed=1).fill_space())
             case(f"PoissonDisk d=2 r={r} maximal vs scipy fill_space",
-                 lambda: qmc.PoissonDisk(2, radius=r, seed=1).fill_space(), theirs, reps=3, target=">= 500x")
+                 lambda: qmc.PoissonDisk(2, radius=r, seed=1).fill_space(), theirs, reps=15, their_reps=2,
+                 target=">= 500x")
     if args.section in ("all", "metrics"):
         # metrics: both on one thread (scipy's workers=1 default), then samplekit on every core
         x8 = samplekit.generate("sobol", 4096, 8, seed=1)
