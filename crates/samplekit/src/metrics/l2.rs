@@ -134,7 +134,7 @@ fn single(kind: L2Kind, x: f64) -> f64 {
 
 /// The pair factor K(x, y); `a`, `b` are |x − ½|, |y − ½|.
 #[inline(always)]
-pub(super) fn pair(kind: L2Kind, x: f64, a: f64, y: f64, b: f64) -> f64 {
+fn pair(kind: L2Kind, x: f64, a: f64, y: f64, b: f64) -> f64 {
     let t = (x - y).abs();
     match kind {
         L2Kind::L2Star => 1.0 - x.max(y),
@@ -342,49 +342,63 @@ pub(super) fn portable_pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) 
     let cols = Tiled::new(&per(value));
     let auxs = Tiled::new(&per(aux));
     let bases = per(base);
-    // later jobs have more work: hand them out first
-    let jobs = n.div_ceil(ROWS);
-    let per_job: Vec<Result<Sum>> = (0..jobs)
+    by_row_jobs(n, ROWS, cancel, |rows| {
+        let at = |m: &[Vec<f64>], i: usize| -> Vec<f64> { m.iter().map(|c| c[i]).collect() };
+        let xs: Vec<Vec<f64>> = rows.clone().map(|i| cols.point(i)).collect();
+        let bs: Vec<Vec<f64>> = rows.clone().map(|i| at(&bases, i)).collect();
+        let mut lanes = vec![Lanes::default(); rows.len()];
+        let mut start = 0;
+        while start < rows.end {
+            let stop = (start + JTILE).min(rows.end);
+            for (r, i) in rows.clone().enumerate() {
+                let end = stop.min(i);
+                if end > start {
+                    row_lanes(
+                        kind,
+                        &xs[r],
+                        &bs[r],
+                        &cols,
+                        &auxs,
+                        start,
+                        end,
+                        &mut lanes[r],
+                    );
+                }
+            }
+            start = stop;
+        }
+        let mut acc = Sum::default();
+        for (r, l) in lanes.iter().enumerate() {
+            let s = l.total();
+            acc = acc.merge(s).merge(s); // 2 Σ_{j<i}
+            acc.add(diagonal(kind, &at(&raw, rows.start + r)));
+        }
+        Ok(acc)
+    })
+}
+
+/// K(xᵢ, xᵢ), the diagonal term of point x.
+pub(super) fn diagonal(kind: L2Kind, x: &[f64]) -> f64 {
+    x.iter()
+        .map(|&x| pair(kind, x, (x - 0.5).abs(), x, (x - 0.5).abs()))
+        .product()
+}
+
+/// The sum over jobs of `per` consecutive rows of n of `f(rows)`, in parallel (the later
+/// jobs, which have more work, handed out first), merged in row order so that the value does
+/// not depend on the thread count; `cancel` is polled before each job.
+pub(super) fn by_row_jobs(
+    n: usize,
+    per: usize,
+    cancel: &Cancel,
+    f: impl Fn(std::ops::Range<usize>) -> Result<Sum> + Sync,
+) -> Result<Sum> {
+    let per_job: Vec<Result<Sum>> = (0..n.div_ceil(per))
         .into_par_iter()
         .rev()
         .map(|job| {
             cancel.check()?;
-            let rows = job * ROWS..((job + 1) * ROWS).min(n);
-            let at = |m: &[Vec<f64>], i: usize| -> Vec<f64> { m.iter().map(|c| c[i]).collect() };
-            let xs: Vec<Vec<f64>> = rows.clone().map(|i| cols.point(i)).collect();
-            let bs: Vec<Vec<f64>> = rows.clone().map(|i| at(&bases, i)).collect();
-            let mut lanes = vec![Lanes::default(); rows.len()];
-            let mut start = 0;
-            while start < rows.end {
-                let stop = (start + JTILE).min(rows.end);
-                for (r, i) in rows.clone().enumerate() {
-                    let end = stop.min(i);
-                    if end > start {
-                        row_lanes(
-                            kind,
-                            &xs[r],
-                            &bs[r],
-                            &cols,
-                            &auxs,
-                            start,
-                            end,
-                            &mut lanes[r],
-                        );
-                    }
-                }
-                start = stop;
-            }
-            let mut acc = Sum::default();
-            for (r, l) in lanes.iter().enumerate() {
-                let s = l.total();
-                acc = acc.merge(s).merge(s); // 2 Σ_{j<i}
-                let diag: f64 = at(&raw, rows.start + r)
-                    .iter()
-                    .map(|&x| pair(kind, x, (x - 0.5).abs(), x, (x - 0.5).abs()))
-                    .product();
-                acc.add(diag);
-            }
-            Ok(acc)
+            f(job * per..((job + 1) * per).min(n))
         })
         .collect();
     let mut total = Sum::default();

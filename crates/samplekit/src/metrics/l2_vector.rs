@@ -24,10 +24,9 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use super::l2::{pair, L2Kind, Tiled, W};
+use super::l2::{by_row_jobs, diagonal, L2Kind, Tiled, W};
 use super::{Cancel, Points, Sum};
 use crate::error::Result;
-use rayon::prelude::*;
 use std::arch::x86_64::*;
 
 const ROWS: usize = 32;
@@ -199,55 +198,35 @@ fn sum<K: Kernel>(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum>
             }
         }
     }
-    let jobs = n.div_ceil(ROWS);
-    // later jobs have more work: hand them out first
-    let per_job: Vec<Result<Sum>> = (0..jobs)
-        .into_par_iter()
-        .rev()
-        .map(|job| {
-            cancel.check()?;
-            let rows = job * ROWS..((job + 1) * ROWS).min(n);
-            let mine = &sorted[rows.start * d..rows.end * d];
-            let rowv: Vec<[f64; RV]> = mine
-                .iter()
-                .enumerate()
-                .map(|(c, &x)| K::row(x, c % d == 0))
-                .collect();
-            let mut lanes = vec![[0.0f64; 32]; rows.len()];
-            // SAFETY: `available` checked AVX-512 F and DQ.
-            unsafe { job_lanes::<K>(&cols, &rowv, d, rows.clone(), &mut lanes) };
-            let mut acc = Sum::default();
-            for (p, l) in mine.chunks_exact(d).zip(&lanes) {
-                let w = if K::WEIGHTED {
-                    K::row(p[0], true)[0]
-                } else {
-                    1.0
-                };
-                // plain sums of the 32 lanes (a few ulps of a row's total), by halves
-                let mut v = *l;
-                for h in [16, 8, 4, 2, 1] {
-                    for q in 0..h {
-                        v[q] += v[q + h];
-                    }
+    by_row_jobs(n, ROWS, cancel, |rows| {
+        let mine = &sorted[rows.start * d..rows.end * d];
+        let rowv: Vec<[f64; RV]> = mine
+            .iter()
+            .enumerate()
+            .map(|(c, &x)| K::row(x, c % d == 0))
+            .collect();
+        let mut lanes = vec![[0.0f64; 32]; rows.len()];
+        // SAFETY: `available` checked AVX-512 F and DQ.
+        unsafe { job_lanes::<K>(&cols, &rowv, d, rows.clone(), &mut lanes) };
+        let mut acc = Sum::default();
+        for (p, l) in mine.chunks_exact(d).zip(&lanes) {
+            let w = if K::WEIGHTED {
+                K::row(p[0], true)[0]
+            } else {
+                1.0
+            };
+            // plain sums of the 32 lanes (a few ulps of a row's total), by halves
+            let mut v = *l;
+            for h in [16, 8, 4, 2, 1] {
+                for q in 0..h {
+                    v[q] += v[q + h];
                 }
-                acc.add(2.0 * w * v[0]); // 2 Σ_{j<i}
-                let diag: f64 = p
-                    .iter()
-                    .map(|&x| {
-                        let a = (x - 0.5).abs();
-                        pair(kind, x, a, x, a)
-                    })
-                    .product();
-                acc.add(diag);
             }
-            Ok(acc)
-        })
-        .collect();
-    let mut total = Sum::default();
-    for s in per_job.into_iter().rev() {
-        total = total.merge(s?);
-    }
-    Ok(total)
+            acc.add(2.0 * w * v[0]); // 2 Σ_{j<i}
+            acc.add(diagonal(kind, p));
+        }
+        Ok(acc)
+    })
 }
 
 /// The rows of one job (`rowv`: their row values, d per row) against every earlier point:

@@ -24,14 +24,29 @@
 //! for d ≥ 4 (3^d neighbour cells instead of (2⌈√d⌉+1)^d), stored densely when that is small
 //! and in a hash map otherwise, so memory stays O(n). `toroidal` wraps distances around the
 //! domain. The points come in insertion order; a count limit stops early (the first n points
-//! of the same run). Without wrap-around the two halves of the domain (split across axis 0,
-//! 2r apart) run Bridson in parallel with their own streams and are merged in order; the darts
-//! are sequential; the coverage tests of the cells run in parallel and keep their order, so the
-//! result is the same for a seed on any number of
-//! threads. The neighbour tests of the dense grids (d = 2, 3) scan rows of eight cells
-//! branch-free, compiled for AVX2 or AVX-512 when the CPU has them; in 2D, Bridson tests the
-//! 30 candidates of an active point against the samples within 3r of it, gathered once. Cost
-//! here, 2D, r = 0.01: about 7.5 ms for the ~6,950 points on 2 threads.
+//! of the same run).
+//!
+//! Parallel and vector work, none of which changes a point (a test pins the points of the
+//! one-at-a-time code):
+//! * Without wrap-around the two halves of the domain (split across axis 0, 2r apart) run
+//!   Bridson in parallel with their own streams and are merged in order.
+//! * In 2D, Bridson gathers the samples within 3r of an active point once (masked compare and
+//!   compress, AVX-512) and draws its candidates in batches of 32 (one random word each, so
+//!   the stream position of every candidate is known): all are tested against the list at
+//!   once (eight candidates per vector), and the few that pass are taken in order, each tested
+//!   against those taken before it.
+//! * The darts of a level are tested in parallel against the samples before the level (the
+//!   stream is entered at each dart's position); those that pass are tested again in order as
+//!   they are placed (samples are never removed, so a rejected dart stays rejected).
+//! * The children of a live cell lie in its background cell: the samples that can contain one
+//!   are gathered once and each child tested against them; the level-1 marks are made per job
+//!   into byte maps that are or-ed. Both run in parallel and keep their order.
+//!
+//! The neighbour tests of the dense grids (d = 2, 3) scan rows of eight cells branch-free,
+//! compiled for AVX2 or AVX-512 when the CPU has them, with the same IEEE operations in the
+//! same order on every variant, so the result is the same for a seed on any machine and any
+//! number of threads. Cost here, 2D, r = 0.01: about 3.9 ms for the ~6,950 points on 2
+//! threads (r = 0.005: 15 ms for ~27,500).
 
 use super::{count, GenerateRequest, PointSet};
 use crate::error::{Error, Result};
@@ -619,24 +634,31 @@ impl<const D: usize> Near<D> {
         })
     }
 
-    /// Whether a listed sample lies closer than r (r2 = r²) to p: the same test as
-    /// [`Grid::conflicts`], branch-free over the list (NaN padding never conflicts).
+    /// Whether `accept(Σⱼ term(j, sⱼ))` holds for a listed sample s, branch-free over the
+    /// list (the NaN padding is accepted by none of the predicates used).
     #[inline(always)]
-    fn conflicts(&self, p: &[f64; D], r2: f64) -> bool {
+    fn any_listed(&self, term: impl Fn(usize, f64) -> f64, accept: impl Fn(f64) -> bool) -> bool {
         let mut hit = [false; 8];
         for k in (0..self.padded()).step_by(8) {
             let mut sum = [0.0f64; 8];
             for (j, col) in self.coords.iter().enumerate() {
                 let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
                 for l in 0..8 {
-                    sum[l] += (p[j] - c[l]) * (p[j] - c[l]);
+                    sum[l] += term(j, c[l]);
                 }
             }
             for l in 0..8 {
-                hit[l] |= sum[l] < r2;
+                hit[l] |= accept(sum[l]);
             }
         }
         hit.iter().fold(false, |a, &b| a | b)
+    }
+
+    /// Whether a listed sample lies closer than r (r2 = r²) to p: the same test as
+    /// [`Grid::conflicts`].
+    #[inline(always)]
+    fn conflicts(&self, p: &[f64; D], r2: f64) -> bool {
+        self.any_listed(|j, s| (p[j] - s) * (p[j] - s), |d2| d2 < r2)
     }
 }
 
@@ -646,20 +668,10 @@ impl<const D: usize> Near<D> {
     #[inline(always)]
     fn covers(&self, lo: &[f64; D], hi: &[f64; D], r2: f64) -> bool {
         let far = |a: f64, b: f64| if a > b { a } else { b };
-        let mut hit = [false; 8];
-        for k in (0..self.padded()).step_by(8) {
-            let mut sum = [0.0f64; 8];
-            for (j, col) in self.coords.iter().enumerate() {
-                let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
-                for l in 0..8 {
-                    sum[l] += far((c[l] - lo[j]).abs(), (hi[j] - c[l]).abs()).powi(2);
-                }
-            }
-            for l in 0..8 {
-                hit[l] |= sum[l] <= r2;
-            }
-        }
-        hit.iter().fold(false, |a, &b| a | b)
+        self.any_listed(
+            |j, s| far((s - lo[j]).abs(), (hi[j] - s).abs()).powi(2),
+            |d2| d2 <= r2,
+        )
     }
 }
 
