@@ -310,48 +310,6 @@ impl<const D: usize> Grid<D> {
         hit.iter().fold(false, |a, &b| a | b)
     }
 
-    /// [`Grid::conflicts`] on the block of `base` ([`Grid::rows_any`] with the same
-    /// operations): a row of eight cells per vector.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn rows_conflict_avx512(&self, base: i64, p: &[f64; D]) -> bool {
-        use std::arch::x86_64::*;
-        let (pv, r2) = (p.map(|x| _mm512_set1_pd(x)), _mm512_set1_pd(self.r2));
-        let mut hit: __mmask8 = 0;
-        for &row in &self.rows {
-            let s = (base + row) as usize;
-            let mut sum = _mm512_setzero_pd();
-            for j in 0..D {
-                let c = &self.coords[j][s..s + 8];
-                let t = _mm512_sub_pd(pv[j], _mm512_loadu_pd(c.as_ptr()));
-                sum = _mm512_add_pd(sum, _mm512_mul_pd(t, t));
-            }
-            hit |= _mm512_cmp_pd_mask::<_CMP_LT_OQ>(sum, r2);
-        }
-        hit != 0
-    }
-
-    /// [`Grid::covered`] on the block of `base`, likewise.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn rows_cover_avx512(&self, base: i64, lo: &[f64; D], hi: &[f64; D]) -> bool {
-        use std::arch::x86_64::*;
-        let (lv, hv) = (lo.map(|x| _mm512_set1_pd(x)), hi.map(|x| _mm512_set1_pd(x)));
-        let r2 = _mm512_set1_pd(self.r2);
-        let mut hit: __mmask8 = 0;
-        for &row in &self.rows {
-            let s = (base + row) as usize;
-            let mut sum = _mm512_setzero_pd();
-            for j in 0..D {
-                let c = _mm512_loadu_pd(self.coords[j][s..s + 8].as_ptr());
-                let f = far_avx512(c, lv[j], hv[j]);
-                sum = _mm512_add_pd(sum, _mm512_mul_pd(f, f));
-            }
-            hit |= _mm512_cmp_pd_mask::<_CMP_LE_OQ>(sum, r2);
-        }
-        hit != 0
-    }
-
     /// Whether `f` holds for some sample in the neighbour cells of p's cell.
     #[inline(always)]
     fn any_near(&self, p: &[f64; D], mut f: impl FnMut(&[f64; D]) -> bool) -> bool {
@@ -420,11 +378,6 @@ impl<const D: usize> Grid<D> {
                     < r2
             })
         } else if let Some(base) = self.row_base(p) {
-            #[cfg(target_arch = "x86_64")]
-            if crate::simd::has_avx512() {
-                // SAFETY: AVX-512 F is present; `row_base` checked the block is in the grid.
-                return unsafe { self.rows_conflict_avx512(base, p) };
-            }
             self.rows_any(base, |j, s| (p[j] - s) * (p[j] - s), |d2| d2 < r2)
         } else {
             self.any_near(p, |s| {
@@ -444,11 +397,6 @@ impl<const D: usize> Grid<D> {
             // (a NaN coordinate, an empty cell, makes the sum NaN and the test false)
             let far = |a: f64, b: f64| if a > b { a } else { b };
             if let Some(base) = self.row_base(&centre) {
-                #[cfg(target_arch = "x86_64")]
-                if crate::simd::has_avx512() {
-                    // SAFETY: as in `conflicts`.
-                    return unsafe { self.rows_cover_avx512(base, lo, hi) };
-                }
                 return self.rows_any(
                     base,
                     |j, s| far((s - lo[j]).abs(), (hi[j] - s).abs()).powi(2),
@@ -482,7 +430,7 @@ impl<const D: usize> Grid<D> {
 }
 
 /// The farther of |s − lo| and |hi − s| per lane, as `far` of [`Grid::covered`] computes it
-/// (the second when the first is not greater, NaN included).
+/// (the second when the first is not greater, NaN included), for [`Grid::children_avx512`].
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 #[inline]
