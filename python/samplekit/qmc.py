@@ -373,7 +373,50 @@ PMJ02 = _engine("PMJ02", "pmj02", True, "Progressive multi-jittered (0,2) sequen
 Hammersley = _engine("Hammersley", "hammersley", False, "Hammersley set (fresh set per call); options: scramble.")
 CMJ = _engine("CMJ", "cmj", False, "Correlated multi-jittered set (Kensler 2013); options: correlated.")
 Stratified = _engine("Stratified", "stratified", False, "Jittered grid; options: strata, jitter, padding.")
-Lattice = _engine("Lattice", "lattice", False, "Rank-1 lattice with Cranley-Patterson shift; options: generator, shift.")
+
+
+def _check_bool(name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be a bool, got {type(value).__name__}")
+    return bool(value)
+
+
+class Lattice(_CoreEngine):
+    """Rank-1 lattice engine.
+
+    By default the extensible lattice sequence (embedded CBC, weights j^-2): ``random(n)``
+    continues the sequence and every power-of-two prefix is a lattice, as Sobol'
+    prefixes are nets. ``construction="cbc"``, ``"korobov"`` or ``"fibonacci"``, or
+    ``generator=[...]``, build a rule for the n of each call instead (a fresh shift per call,
+    as scipy's LatinHypercube draws a fresh set). ``scramble=True`` (default) applies a random
+    Cranley–Patterson shift drawn from ``rng``; ``baker=True`` the baker's (tent) transform,
+    for non-periodic integrands. ``weights``, ``weight_decay`` and ``alpha`` select the figure
+    of merit of ``cbc`` and ``korobov``. Independent replications are engines with
+    independent ``rng`` (or ``samplekit.generate("lattice", n, d, replications=R)``).
+    """
+
+    _pattern = "lattice"
+
+    @_transition_to_rng("seed", replace_doc=False)
+    def __init__(self, d, *, scramble=True, baker=False, construction=None, generator=None,
+                 weights=None, weight_decay=None, alpha=None, optimization=None, rng=None):
+        self._init_quad = {"d": d, "scramble": True, "baker": baker, "construction": construction,
+                           "generator": generator, "weights": weights, "weight_decay": weight_decay,
+                           "alpha": alpha, "optimization": optimization}
+        super()._initialize(d=d, optimization=optimization, rng=rng)
+        self.scramble = _check_bool("scramble", scramble)
+        self.baker = _check_bool("baker", baker)
+        if construction is not None and construction not in ("sequence", "cbc", "korobov", "fibonacci"):
+            raise ValueError(f"{construction!r} is not a valid construction. It must be one of "
+                             "{'sequence', 'cbc', 'korobov', 'fibonacci'}")
+        self._sequence = generator is None and construction in (None, "sequence")
+        self._setup(shift=self.scramble, baker=self.baker, construction=construction,
+                    generator=None if generator is None else np.asarray(generator).tolist(),
+                    weights=None if weights is None else np.asarray(weights).tolist(),
+                    weight_decay=weight_decay, alpha=alpha)
+        if self._sequence:
+            # check the options once, now, rather than on the first call
+            self._core(0, 0, self._seed)
 
 # Keep the scipy module reachable for users who want the originals side by side.
 scipy_qmc = _scipy_qmc

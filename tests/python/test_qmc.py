@@ -7,6 +7,7 @@ import pytest
 from scipy.integrate import qmc_quad
 from scipy.stats import qmc as sq
 
+import samplekit
 from samplekit import qmc
 
 
@@ -165,3 +166,44 @@ def test_optimization_keyword_is_applied():
     x = qmc.LatinHypercube(2, optimization="random-cd", seed=3).random(64)
     y = qmc.LatinHypercube(2, seed=3).random(64)
     assert sq.discrepancy(x) <= sq.discrepancy(y)
+
+
+def test_lattice_engine_is_an_extensible_sequence():
+    a = qmc.Lattice(4, seed=3)
+    first, rest = a.random(64), a.random(64)
+    assert np.array_equal(np.vstack([first, rest]), qmc.Lattice(4, seed=3).random(128))
+    # unshifted, every power-of-two prefix is a lattice: closed under addition mod 1
+    x = qmc.Lattice(4, scramble=False).random(256)
+    for k in (4, 6, 8):
+        n = 2**k
+        pts = {tuple(r) for r in np.rint(x[:n] * n).astype(np.int64) % n}
+        assert len(pts) == n
+        for i in range(0, n, 5):
+            for j in range(0, n, 3):
+                s = tuple((np.rint((x[i] + x[j]) * n).astype(np.int64)) % n)
+                assert s in pts
+
+
+def test_lattice_engine_rules_and_options():
+    e = qmc.Lattice(3, construction="cbc", weights=np.array([1.0, 0.5, 0.25]), seed=1)
+    a, b = e.random(1021), e.random(1021)
+    assert a.shape == (1021, 3) and not np.array_equal(a, b)
+    # the same rule with another shift: the differences of consecutive points agree mod 1
+    da, db = np.diff(a, axis=0) % 1.0, np.diff(b, axis=0) % 1.0
+    assert np.allclose(np.minimum(np.abs(da - db), 1 - np.abs(da - db)), 0, atol=1e-12)
+    x = samplekit.generate("lattice", 101, 3, construction="cbc", weights=[1, 2, 3], shift=False)
+    assert np.array_equal(x[0], [0, 0, 0]) and x[1, 0] == 1 / 101
+    assert samplekit.generate("lattice", 64, 2, seed=1, replications=4).shape == (256, 2)
+    baked = samplekit.generate("lattice", 64, 2, seed=1, baker=True)
+    plain = samplekit.generate("lattice", 64, 2, seed=1)
+    assert np.array_equal(baked, 1 - np.abs(2 * plain - 1))
+    with pytest.raises(TypeError, match="scramble must be a bool"):
+        qmc.Lattice(2, scramble="no")
+    with pytest.raises(ValueError, match="construction"):
+        qmc.Lattice(2, construction="cbd")
+    with pytest.raises(ValueError, match="construction = cbc"):
+        qmc.Lattice(2, weights=[1.0, 0.5])
+    with pytest.raises(ValueError, match=r"generator entry = 0 is out of range"):
+        samplekit.generate("lattice", 8, 2, generator=[0, 3])
+    with pytest.raises(ValueError, match="alpha"):
+        samplekit.generate("lattice", 64, 2, construction="cbc", alpha=3)

@@ -61,15 +61,18 @@ pub fn option_value(
         toml::Value::Integer(i) => Value::Int(*i),
         toml::Value::Float(x) => Value::Float(*x),
         toml::Value::String(s) => Value::Str(s.clone()),
-        toml::Value::Array(items) => Value::IntList(
+        toml::Value::Array(items) if items.iter().all(|i| i.is_integer()) => {
+            Value::IntList(items.iter().filter_map(|i| i.as_integer()).collect())
+        }
+        toml::Value::Array(items) => Value::FloatList(
             items
                 .iter()
-                .map(|i| i.as_integer())
-                .collect::<Option<Vec<i64>>>()
+                .map(|i| i.as_float().or_else(|| i.as_integer().map(|x| x as f64)))
+                .collect::<Option<Vec<f64>>>()
                 .ok_or_else(|| {
                     src.at(
                         span.clone(),
-                        format!("option {key}: a list must hold integers"),
+                        format!("option {key}: a list must hold numbers"),
                     )
                 })?,
         ),
@@ -77,7 +80,7 @@ pub fn option_value(
             return Err(src.at(
                 span,
                 format!(
-                    "option {key} is a {}: not a bool, number, string or list of integers",
+                    "option {key} is a {}: not a bool, number, string or list of numbers",
                     other.type_str()
                 ),
             ))

@@ -36,17 +36,11 @@ fn to_value(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         return Ok(Value::Str(obj.extract()?));
     }
     if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
-        let mut v = Vec::new();
-        for item in obj.try_iter()? {
-            let item = item?;
-            if item.is_instance_of::<PyBool>() || !item.is_instance_of::<PyInt>() {
-                return Err(PyTypeError::new_err(format!(
-                    "{key} must be a list of integers, got an element {item}"
-                )));
-            }
-            v.push(item.extract::<i64>()?);
-        }
-        return Ok(Value::IntList(v));
+        return list_value(key, obj);
+    }
+    // numpy arrays: as the list of their elements
+    if obj.hasattr("ndim")? && obj.getattr("ndim")?.extract::<usize>()? == 1 {
+        return list_value(key, &obj.call_method0("tolist")?);
     }
     // numpy scalars and other numbers: ints first, then floats
     if let Ok(i) = obj
@@ -62,6 +56,38 @@ fn to_value(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         "option {key} has an unsupported type {}",
         obj.get_type().name()?
     )))
+}
+
+/// A list of integers (IntList) or of numbers with at least one float (FloatList).
+fn list_value(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
+    let (mut ints, mut floats, mut all_int) = (Vec::new(), Vec::new(), true);
+    for item in obj.try_iter()? {
+        let item = item?;
+        if item.is_instance_of::<PyBool>() {
+            return Err(PyTypeError::new_err(format!(
+                "{key} must be a list of numbers, got an element {item}"
+            )));
+        }
+        if item.is_instance_of::<PyInt>() {
+            let i = item.extract::<i64>().map_err(|_| {
+                PyValueError::new_err(format!("{key}: element {item} is out of range: a 64-bit integer"))
+            })?;
+            ints.push(i);
+            floats.push(i as f64);
+        } else if item.is_instance_of::<PyFloat>() {
+            all_int = false;
+            floats.push(item.extract::<f64>()?);
+        } else {
+            return Err(PyTypeError::new_err(format!(
+                "{key} must be a list of numbers, got an element {item}"
+            )));
+        }
+    }
+    Ok(if all_int {
+        Value::IntList(ints)
+    } else {
+        Value::FloatList(floats)
+    })
 }
 
 fn check_count(name: &str, v: i128) -> PyResult<u64> {

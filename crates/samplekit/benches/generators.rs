@@ -33,6 +33,7 @@ fn bulk(c: &mut Criterion) {
         ("halton-permute-2x2^20", req("halton", 1 << 20, 2, &[])),
         ("lhs-2x2^20", req("lhs", 1 << 20, 2, &[])),
         ("random-2x2^20", req("random", 1 << 20, 2, &[])),
+        ("lattice-sequence-8x2^20", req("lattice", 1 << 20, 8, &[])),
         (
             "poisson-r0.01",
             req("poisson", u64::MAX, 2, &[("radius", Value::Float(0.01))]),
@@ -77,5 +78,21 @@ fn owen_single_point(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bulk, owen_single_point);
+/// Fast CBC constructions (product weights j^-2, alpha = 2).
+fn lattice_cbc(c: &mut Criterion) {
+    use samplekit::points::lattice::cbc;
+    let mut g = c.benchmark_group("lattice_cbc");
+    g.sample_size(10);
+    for (name, n, d) in [
+        ("2^20-d32", 1u64 << 20, 32usize),
+        ("2^16-d1000", 1 << 16, 1000),
+        ("prime-1048573-d32", 1_048_573, 32),
+    ] {
+        let w: Vec<f64> = (1..=d).map(|j| 1.0 / (j * j) as f64).collect();
+        g.bench_function(name, |b| b.iter(|| cbc::cbc(black_box(n), d, &w, 2).unwrap()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bulk, owen_single_point, lattice_cbc);
 criterion_main!(benches);

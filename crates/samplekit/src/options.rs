@@ -14,6 +14,8 @@ pub enum OptionKind {
     Choice(&'static [&'static str]),
     /// A list of integers (e.g. strata per axis).
     IntList,
+    /// A list of numbers (e.g. weights per axis).
+    FloatList,
 }
 
 impl OptionKind {
@@ -25,6 +27,7 @@ impl OptionKind {
             OptionKind::Float => "float".into(),
             OptionKind::Choice(c) => format!("one of {}", c.join("|")),
             OptionKind::IntList => "list of int".into(),
+            OptionKind::FloatList => "list of float".into(),
         }
     }
 }
@@ -49,6 +52,7 @@ pub enum Value {
     Float(f64),
     Str(String),
     IntList(Vec<i64>),
+    FloatList(Vec<f64>),
 }
 
 impl std::fmt::Display for Value {
@@ -59,6 +63,10 @@ impl std::fmt::Display for Value {
             Value::Float(x) => write!(f, "{x}"),
             Value::Str(s) => write!(f, "{s}"),
             Value::IntList(v) => {
+                let s: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+                write!(f, "{}", s.join(","))
+            }
+            Value::FloatList(v) => {
                 let s: Vec<String> = v.iter().map(|x| x.to_string()).collect();
                 write!(f, "{}", s.join(","))
             }
@@ -91,6 +99,18 @@ impl Value {
                     );
                 }
                 Value::IntList(v)
+            }
+            OptionKind::FloatList => {
+                let t = t.trim_start_matches('[').trim_end_matches(']');
+                let mut v = Vec::new();
+                for part in t.split(',') {
+                    v.push(
+                        part.trim()
+                            .parse()
+                            .map_err(|_| bad("a list of numbers such as 1,0.25"))?,
+                    );
+                }
+                Value::FloatList(v)
             }
         })
     }
@@ -206,6 +226,14 @@ impl Options {
         }
     }
 
+    /// A float-list option, if set.
+    pub fn float_list(&self, key: &str) -> Option<&[f64]> {
+        match self.map.get(key) {
+            Some(Value::FloatList(v)) => Some(v),
+            _ => None,
+        }
+    }
+
     /// Iterates over the set options.
     pub fn iter(&self) -> impl Iterator<Item = (&String, &Value)> {
         self.map.iter()
@@ -235,6 +263,12 @@ fn coerce(spec: &OptionSpec, value: Value) -> Result<Value> {
         }
         (OptionKind::IntList, Value::IntList(v)) => Value::IntList(v),
         (OptionKind::IntList, Value::Int(i)) => Value::IntList(vec![i]),
+        (OptionKind::FloatList, Value::FloatList(v)) => Value::FloatList(v),
+        (OptionKind::FloatList, Value::IntList(v)) => {
+            Value::FloatList(v.into_iter().map(|i| i as f64).collect())
+        }
+        (OptionKind::FloatList, Value::Float(x)) => Value::FloatList(vec![x]),
+        (OptionKind::FloatList, Value::Int(i)) => Value::FloatList(vec![i as f64]),
         (_, v) => return Err(wrong(&v)),
     })
 }

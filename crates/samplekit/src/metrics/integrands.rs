@@ -3,6 +3,7 @@
 //! | name | f(x) | ∫ f | needs |
 //! |---|---|---|---|
 //! | `product` | Πₖ (1 + (xₖ − ½)) | 1 | smooth, additive-dominated |
+//! | `korobov` | Πₖ (1 + γₖ·2π² B₂(xₖ)), γₖ = k⁻² (k = 1, 2, …), B₂(x) = x² − x + 1/6 | 1 | smooth, periodic: the kernel of the weighted Korobov space (α = 2), whose error for a lattice is its worst-case error |
 //! | `gauss` | Πₖ exp(−9(xₖ − ½)²) | Πₖ (√π/3) erf(3/2) | smooth bump |
 //! | `halfplane` | 1[(x₀ − ½)cos 1 + (x₁ − ½) sin 1 > 0] | ½ (point symmetry) | d ≥ 2, discontinuous |
 //! | `disk` | 1[(x₀ − ½)² + (x₁ − ½)² < 0.4²] | 0.16π | d ≥ 2, discontinuous |
@@ -24,6 +25,7 @@ use std::f64::consts::PI;
 /// Every integrand name.
 pub const NAMES: &[&str] = &[
     "product",
+    "korobov",
     "gauss",
     "halfplane",
     "disk",
@@ -95,6 +97,13 @@ impl Integrand {
         let (a, u) = (&self.a, &self.u);
         match self.name {
             "product" => x.iter().map(|&v| 0.5 + v).product(),
+            "korobov" => x
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| {
+                    1.0 + 2.0 * PI * PI * (v * v - v + 1.0 / 6.0) / ((k + 1) * (k + 1)) as f64
+                })
+                .product(),
             "gauss" => (-9.0 * x.iter().map(|&v| (v - 0.5) * (v - 0.5)).sum::<f64>()).exp(),
             "halfplane" => f64::from((x[0] - 0.5) * 1f64.cos() + (x[1] - 0.5) * 1f64.sin() > 0.0),
             "disk" => f64::from((x[0] - 0.5).powi(2) + (x[1] - 0.5).powi(2) < 0.16),
@@ -132,7 +141,7 @@ impl Integrand {
     pub fn integral(&self) -> f64 {
         let (a, u) = (&self.a, &self.u);
         match self.name {
-            "product" => 1.0,
+            "product" | "korobov" => 1.0,
             "gauss" => ((PI.sqrt() / 3.0) * erf(1.5)).powi(self.d as i32),
             "halfplane" => 0.5,
             "disk" => 0.16 * PI,
