@@ -64,6 +64,13 @@ def main():
             case(f"PoissonDisk d=2 r={r} maximal vs scipy fill_space",
                  lambda: qmc.PoissonDisk(2, radius=r, seed=1).fill_space(), theirs, reps=15, their_reps=2,
                  target=">= 500x")
+        # scipy has no lattice rules: numpy's fill of the same shape is the yardstick
+        case("lattice sequence d=8 2^20 vs numpy fill (np.ones)", lambda: samplekit.generate("lattice", N, 8, seed=1),
+             lambda: np.ones((N, 8)), target="< 20 ms")
+        case("qmc.Lattice d=8 2^20 vs numpy fill (np.ones)", lambda: qmc.Lattice(8, seed=1).random(N),
+             lambda: np.ones((N, 8)))
+        case("lattice fast CBC n=2^20 d=32 (+ points) vs np.ones", lambda: samplekit.generate(
+             "lattice", N, 32, seed=1, construction="cbc"), lambda: np.ones((N, 32)), reps=3, target="< 3 s")
     if args.section in ("all", "metrics"):
         # metrics: both on one thread (scipy's workers=1 default), then samplekit on every core
         x8 = samplekit.generate("sobol", 4096, 8, seed=1)

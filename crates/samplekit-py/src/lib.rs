@@ -70,7 +70,9 @@ fn list_value(key: &str, obj: &Bound<'_, PyAny>) -> PyResult<Value> {
         }
         if item.is_instance_of::<PyInt>() {
             let i = item.extract::<i64>().map_err(|_| {
-                PyValueError::new_err(format!("{key}: element {item} is out of range: a 64-bit integer"))
+                PyValueError::new_err(format!(
+                    "{key}: element {item} is out of range: a 64-bit integer"
+                ))
             })?;
             ints.push(i);
             floats.push(i as f64);

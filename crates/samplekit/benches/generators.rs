@@ -89,7 +89,9 @@ fn lattice_cbc(c: &mut Criterion) {
         ("prime-1048573-d32", 1_048_573, 32),
     ] {
         let w: Vec<f64> = (1..=d).map(|j| 1.0 / (j * j) as f64).collect();
-        g.bench_function(name, |b| b.iter(|| cbc::cbc(black_box(n), d, &w, 2).unwrap()));
+        g.bench_function(name, |b| {
+            b.iter(|| cbc::cbc(black_box(n), d, &w, 2).unwrap())
+        });
     }
     g.finish();
 }

@@ -10,14 +10,20 @@ use std::time::Instant;
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
-    let d: usize = args.get(1).map_or(1024, |s| s.parse().expect("DIMS is a number"));
+    let d: usize = args
+        .get(1)
+        .map_or(1024, |s| s.parse().expect("DIMS is a number"));
     let out = args.get(2).cloned().unwrap_or_else(|| {
-        concat!(env!("CARGO_MANIFEST_DIR"), "/src/points/lattice/sequence.rs").to_string()
+        concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/src/points/lattice/sequence.rs"
+        )
+        .to_string()
     });
     let weights: Vec<f64> = (1..=d).map(|j| 1.0 / (j * j) as f64).collect();
     let t = Instant::now();
-    let (rule, levels) = cbc::embedded(sequence::M, sequence::K_MIN, d, &weights, 2)
-        .expect("valid parameters");
+    let (rule, levels) =
+        cbc::embedded(sequence::M, sequence::K_MIN, d, &weights, 2).expect("valid parameters");
     eprintln!("{d} components in {:.1} s", t.elapsed().as_secs_f64());
     let last = levels.last().expect("d >= 1");
     for (k, e) in (sequence::K_MIN..=sequence::M).zip(last) {

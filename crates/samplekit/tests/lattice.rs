@@ -11,7 +11,14 @@ fn weights(d: usize) -> Vec<f64> {
     (1..=d).map(|j| 1.0 / (j * j) as f64).collect()
 }
 
-fn study(pattern: &str, d: usize, opts: &[(&str, Value)], f: &str, log2: (u32, u32), k: usize) -> Convergence {
+fn study(
+    pattern: &str,
+    d: usize,
+    opts: &[(&str, Value)],
+    f: &str,
+    log2: (u32, u32),
+    k: usize,
+) -> Convergence {
     let mut req = GenerateRequest::new(pattern, 1, d);
     for (key, v) in opts {
         req.options.set(key, v.clone());
@@ -30,12 +37,17 @@ fn the_table_is_what_the_embedded_cbc_builds() {
         let nk = 1u64 << k;
         let zk: Vec<u64> = table.iter().map(|z| z % nk).collect();
         let direct = cbc::worst_case_error2(nk, &zk, &weights(d), 2);
-        assert!((direct - e).abs() <= 1e-9 * direct + 1e-14, "k = {k}: {direct} vs {e}");
+        assert!(
+            (direct - e).abs() <= 1e-9 * direct + 1e-14,
+            "k = {k}: {direct} vs {e}"
+        );
     }
     // odd (a unit mod every 2^k), canonical, and no component repeated
     let all: std::collections::HashSet<u32> = sequence::GENERATOR.iter().copied().collect();
     assert_eq!(all.len(), sequence::GENERATOR.len());
-    assert!(sequence::GENERATOR.iter().all(|&z| z % 2 == 1 && z < 1 << 19));
+    assert!(sequence::GENERATOR
+        .iter()
+        .all(|&z| z % 2 == 1 && z < 1 << 19));
 }
 
 #[test]
@@ -50,7 +62,10 @@ fn embedded_prefixes_are_close_to_their_own_cbc() {
         let seq = cbc::worst_case_error2(nk, &zk, &weights(d), 2);
         let own = cbc::cbc(nk, d, &weights(d), 2).unwrap().e2[d - 1];
         assert!(seq <= 1.5 * 1.5 * own, "k = {k}: {seq} vs {own}");
-        assert!(own <= seq * (1.0 + 1e-12), "CBC is the greedy optimum at its own n");
+        assert!(
+            own <= seq * (1.0 + 1e-12),
+            "CBC is the greedy optimum at its own n"
+        );
     }
 }
 
@@ -74,8 +89,20 @@ fn the_bakers_transform_speeds_up_non_periodic_integrands() {
     // 0.05–0.18.
     for d in [2usize, 4] {
         let plain = study("lattice", d, &[], "genz-gaussian", (8, 16), 16);
-        let baked = study("lattice", d, &[("baker", Value::Bool(true))], "genz-gaussian", (8, 16), 16);
-        assert!(baked.slope <= -1.4, "d = {d}: baker slope {} ± {}", baked.slope, baked.slope_se);
+        let baked = study(
+            "lattice",
+            d,
+            &[("baker", Value::Bool(true))],
+            "genz-gaussian",
+            (8, 16),
+            16,
+        );
+        assert!(
+            baked.slope <= -1.4,
+            "d = {d}: baker slope {} ± {}",
+            baked.slope,
+            baked.slope_se
+        );
         assert!(
             (-1.25..=-0.75).contains(&plain.slope),
             "d = {d}: plain slope {} ± {}",
@@ -91,7 +118,12 @@ fn the_lattice_sequence_beats_scrambled_sobol_on_the_korobov_integrand() {
     for d in (2..=32).step_by(3).chain([32]) {
         let lat = study("lattice", d, &[], "korobov", (12, 12), 32);
         let sob = study("sobol", d, &[], "korobov", (12, 12), 32);
-        assert!(lat.rmse[0] <= sob.rmse[0], "d = {d}: lattice {} vs sobol {}", lat.rmse[0], sob.rmse[0]);
+        assert!(
+            lat.rmse[0] <= sob.rmse[0],
+            "d = {d}: lattice {} vs sobol {}",
+            lat.rmse[0],
+            sob.rmse[0]
+        );
     }
 }
 
@@ -104,7 +136,12 @@ fn korobov_search_is_not_degenerate() {
     let kor = cbc::korobov(4096, 8, &w, 2).unwrap();
     let c = cbc::cbc(4096, 8, &w, 2).unwrap();
     assert_ne!(kor.z[1], 3);
-    assert!(kor.e2[7] < 2.0 * c.e2[7], "korobov {} vs cbc {}", kor.e2[7], c.e2[7]);
+    assert!(
+        kor.e2[7] < 2.0 * c.e2[7],
+        "korobov {} vs cbc {}",
+        kor.e2[7],
+        c.e2[7]
+    );
     let bad = cbc::worst_case_error2(4096, &cbc::korobov_vector(3, 4096, 8), &w, 2);
     assert!(bad > 10.0 * kor.e2[7]);
 }

@@ -204,7 +204,7 @@ static PATTERNS: &[PatternInfo] = &[
         counts: "the sequence: start + n <= 2^32, d <= 1024; rules: n <= 2^26 (cbc: prime or power of two n fast, others by the naive search up to a work limit)",
         options: &[
             opt!("construction", OptionKind::Choice(&["sequence", "cbc", "korobov", "fibonacci"]), "sequence", "sequence|cbc|korobov|fibonacci", "sequence: tabulated embedded lattice sequence (every 2^k prefix a lattice); cbc/korobov: a rule built for this n; fibonacci: d = 2, n a Fibonacci number"),
-            opt!("generator", OptionKind::IntList, "", "d integers in 1..n", "explicit generating vector (a rule for n)"),
+            opt!("generator", OptionKind::IntList, "", "d integers in 1..=n-1", "explicit generating vector (a rule for n)"),
             opt!("weights", OptionKind::FloatList, "", "d numbers > 0", "product weights of the figure of merit (cbc, korobov)"),
             opt!("weight_decay", OptionKind::Float, "2", "0..=16", "weights j^-decay when weights is not given (cbc, korobov)"),
             opt!("alpha", OptionKind::Int, "2", "2, 4 or 6", "smoothness of the Korobov space of the figure of merit (cbc, korobov)"),
@@ -483,11 +483,39 @@ pub(crate) fn allocate_filled(
     check_output_size(n, d, limit)?;
     let len = n as usize * d;
     let mut v: Vec<f64> = Vec::with_capacity(len);
+    advise_huge_pages(&mut v);
     fill(&mut v.spare_capacity_mut()[..len]);
     // SAFETY: the callers' fills (fill_blocked, Sobol::fill_uninit) write every element of
     // the first `len`: each row of every chunk, every dimension 0..d.
     unsafe { v.set_len(len) };
     Ok(v)
+}
+
+/// Asks Linux to back a large fresh output with transparent huge pages: a 64 MiB array is then
+/// 32 page faults instead of 16,384, which otherwise cost more than filling it (2^20 × 8 values:
+/// about 25 ms of faults against 5 ms of work on this project's machine). Only a hint: where
+/// huge pages are off, nothing changes.
+fn advise_huge_pages(v: &mut Vec<f64>) {
+    const HUGE: usize = 2 << 20;
+    let bytes = v.capacity() * std::mem::size_of::<f64>();
+    if bytes < 2 * HUGE {
+        return;
+    }
+    #[cfg(target_os = "linux")]
+    {
+        // the whole 2 MiB pages inside the allocation
+        let start = v.as_mut_ptr() as usize;
+        let first = start.next_multiple_of(HUGE);
+        let end = (start + bytes) / HUGE * HUGE;
+        if end > first {
+            // SAFETY: [first, end) lies inside the allocation of `v`, which we own and which
+            // holds no value yet; madvise(MADV_HUGEPAGE) only changes how the kernel backs those
+            // pages, never their contents or the mapping, and its failure is harmless.
+            unsafe {
+                libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
 }
 
 /// Views an initialized slice as possibly-uninitialized, for fills that only write.

@@ -563,7 +563,9 @@ pub fn embedded(
                 .map(|i| (fast.candidate(i), Pow2Cbc::level_sum(&blocks, c2, c1, m, i)))
                 .collect();
             let (c, _) = select(&vals, &z, prods.tolerance());
-            (0..count).find(|&i| fast.candidate(i) == c).expect("chosen")
+            (0..count)
+                .find(|&i| fast.candidate(i) == c)
+                .expect("chosen")
         } else {
             // the smallest increase of e² each level can get, then per candidate the largest
             // ratio of its increase to that
@@ -587,7 +589,9 @@ pub fn embedded(
                 })
                 .collect();
             let (c, _) = select(&vals, &z, RATIO_TIE);
-            (0..count).find(|&i| fast.candidate(i) == c).expect("chosen")
+            (0..count)
+                .find(|&i| fast.candidate(i) == c)
+                .expect("chosen")
         };
         let c = fast.candidate(chosen);
         let lv: Vec<f64> = (k_min..=m).map(|k| err(k, chosen)).collect();
@@ -640,7 +644,11 @@ pub fn embedded_naive(
             let levels_n = (m - k_min + 1) as usize;
             let before = levels.last().expect("s > 0");
             let best: Vec<f64> = (0..levels_n)
-                .map(|l| errs.iter().map(|e| e[l] - before[l]).fold(f64::INFINITY, f64::min))
+                .map(|l| {
+                    errs.iter()
+                        .map(|e| e[l] - before[l])
+                        .fold(f64::INFINITY, f64::min)
+                })
                 .collect();
             let vals: Vec<(u64, f64)> = cands
                 .iter()
@@ -774,7 +782,11 @@ mod tests {
             let rule = cbc(n, d, &w, 2).unwrap();
             for s in 1..=d {
                 let e = worst_case_error2(n, &rule.z[..s], &w[..s], 2);
-                assert!((e - rule.e2[s - 1]).abs() <= 1e-9 * e + 1e-14, "{n} {s}: {e} vs {}", rule.e2[s - 1]);
+                assert!(
+                    (e - rule.e2[s - 1]).abs() <= 1e-9 * e + 1e-14,
+                    "{n} {s}: {e} vs {}",
+                    rule.e2[s - 1]
+                );
             }
         }
     }

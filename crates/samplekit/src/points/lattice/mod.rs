@@ -83,7 +83,11 @@ fn rule_vector(req: &GenerateRequest, construction: &str) -> Result<Vec<u64>> {
         }
         let top = n.max(2) - 1;
         if let Some(bad) = g.iter().find(|&&x| x < 1 || x as u64 > top) {
-            return Err(Error::range("generator entry", bad, format!("1..={top} (n = {n})")));
+            return Err(Error::range(
+                "generator entry",
+                bad,
+                format!("1..={top} (n = {n})"),
+            ));
         }
         return Ok(g.iter().map(|&x| x as u64).collect());
     }
@@ -100,7 +104,9 @@ fn rule_vector(req: &GenerateRequest, construction: &str) -> Result<Vec<u64>> {
             let f = fibonacci_predecessor(n).filter(|_| d == 2).ok_or_else(|| {
                 Error::invalid(
                     "construction",
-                    format!("fibonacci needs d = 2 and n a Fibonacci number >= 3, got d = {d}, n = {n}"),
+                    format!(
+                        "fibonacci needs d = 2 and n a Fibonacci number >= 3, got d = {d}, n = {n}"
+                    ),
                 )
             })?;
             Ok(vec![1, f])
@@ -126,7 +132,7 @@ struct Map {
 }
 
 impl Map {
-    #[inline]
+    #[inline(always)]
     fn apply(self, x: f64) -> f64 {
         let mut y = x + self.shift;
         if y >= 1.0 {
@@ -137,6 +143,13 @@ impl Map {
         }
         y
     }
+}
+
+/// u / 2^32, exactly, through a signed conversion (which every x86-64 level has in its vector
+/// units).
+#[inline(always)]
+fn u32_to_unit(u: u32) -> f64 {
+    ((u ^ 0x8000_0000) as i32 as f64 + 2147483648.0) * (1.0 / 4294967296.0)
 }
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
@@ -176,7 +189,10 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
             return Err(Error::range(
                 "d",
                 d,
-                format!("1..={} for the lattice sequence (construction = cbc goes further)", sequence::GENERATOR.len()),
+                format!(
+                    "1..={} for the lattice sequence (construction = cbc goes further)",
+                    sequence::GENERATOR.len()
+                ),
             ));
         }
         if req.start.saturating_add(n) > 1 << 32 {
@@ -192,7 +208,9 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
             format!("construction = {construction} builds a rule for its n; only the sequence can be fast-forwarded"),
         ));
     }
-    let rows = n.checked_mul(reps).ok_or_else(|| Error::range("n * replications", n, "fits in memory"))?;
+    let rows = n
+        .checked_mul(reps)
+        .ok_or_else(|| Error::range("n * replications", n, "fits in memory"))?;
     super::check_output_size(rows, d, req.memory_limit)?;
     let z: Vec<u64> = if sequence {
         sequence::GENERATOR[..d].iter().map(|&x| x as u64).collect()
@@ -230,11 +248,10 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
                 let out = &mut buf[k..k + run];
                 if sequence {
                     let zj = z[j] as u32;
-                    let i0 = start + off;
-                    for (t, x) in out.iter_mut().enumerate() {
-                        let u = ((i0 + t as u64) as u32).reverse_bits().wrapping_mul(zj);
-                        *x = map.apply(u as f64 * (1.0 / 4294967296.0));
-                    }
+                    crate::simd::index_map(start + off, out, move |i| {
+                        let u = (i as u32).reverse_bits().wrapping_mul(zj);
+                        map.apply(u32_to_unit(u))
+                    });
                 } else {
                     let zj = z[j] % nn;
                     let mut v = ((off as u128 * zj as u128) % nn as u128) as u64;
@@ -304,8 +321,13 @@ mod tests {
         }
         // points of the prefix equal {i z mod 2^k / 2^k} as sets
         let nk = 1u64 << 9;
-        let z: Vec<u64> = sequence::GENERATOR[..d].iter().map(|&x| x as u64 % nk).collect();
-        let mut want: Vec<Vec<u64>> = (0..nk).map(|i| z.iter().map(|&zj| i * zj % nk).collect()).collect();
+        let z: Vec<u64> = sequence::GENERATOR[..d]
+            .iter()
+            .map(|&x| x as u64 % nk)
+            .collect();
+        let mut want: Vec<Vec<u64>> = (0..nk)
+            .map(|i| z.iter().map(|&zj| i * zj % nk).collect())
+            .collect();
         let mut got: Vec<Vec<u64>> = (0..nk as usize)
             .map(|i| all.row(i).iter().map(|&x| (x * nk as f64) as u64).collect())
             .collect();
@@ -352,10 +374,26 @@ mod tests {
 
     #[test]
     fn constructions_and_their_errors() {
-        let fib = gen(89, 2, &[("construction", Value::Str("fibonacci".into())), ("shift", Value::Bool(false))]).unwrap();
+        let fib = gen(
+            89,
+            2,
+            &[
+                ("construction", Value::Str("fibonacci".into())),
+                ("shift", Value::Bool(false)),
+            ],
+        )
+        .unwrap();
         assert_eq!(fib.row(1), &[1.0 / 89.0, 55.0 / 89.0]);
         assert!(gen(90, 2, &[("construction", Value::Str("fibonacci".into()))]).is_err());
-        let c = gen(1021, 4, &[("construction", Value::Str("cbc".into())), ("shift", Value::Bool(false))]).unwrap();
+        let c = gen(
+            1021,
+            4,
+            &[
+                ("construction", Value::Str("cbc".into())),
+                ("shift", Value::Bool(false)),
+            ],
+        )
+        .unwrap();
         let w: Vec<f64> = (1..=4).map(|j| 1.0 / (j * j) as f64).collect();
         let rule = cbc::cbc(1021, 4, &w, 2).unwrap();
         for j in 0..4 {
@@ -363,8 +401,14 @@ mod tests {
         }
         let bad = |opts: &[(&str, Value)]| gen(64, 2, opts).unwrap_err().to_string();
         assert!(bad(&[("generator", Value::IntList(vec![0, 3]))]).contains("1..=63"));
-        assert!(bad(&[("weights", Value::FloatList(vec![1.0, 0.5]))]).contains("construction = cbc"));
-        assert!(bad(&[("construction", Value::Str("cbc".into())), ("alpha", Value::Int(3))]).contains("alpha"));
+        assert!(
+            bad(&[("weights", Value::FloatList(vec![1.0, 0.5]))]).contains("construction = cbc")
+        );
+        assert!(bad(&[
+            ("construction", Value::Str("cbc".into())),
+            ("alpha", Value::Int(3))
+        ])
+        .contains("alpha"));
         assert!(bad(&[
             ("construction", Value::Str("cbc".into())),
             ("weights", Value::FloatList(vec![1.0, -1.0]))
@@ -373,6 +417,9 @@ mod tests {
         let mut req = GenerateRequest::new("lattice", 64, 2);
         req.options.set("construction", Value::Str("cbc".into()));
         req.start = 3;
-        assert!(generate(&req).unwrap_err().to_string().contains("fast-forwarded"));
+        assert!(generate(&req)
+            .unwrap_err()
+            .to_string()
+            .contains("fast-forwarded"));
     }
 }
