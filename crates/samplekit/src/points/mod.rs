@@ -498,7 +498,9 @@ pub(crate) fn allocate_filled(
 fn advise_huge_pages(v: &mut Vec<f64>) {
     const HUGE: usize = 2 << 20;
     let bytes = v.capacity() * std::mem::size_of::<f64>();
-    if bytes < 2 * HUGE {
+    // below glibc's largest mmap threshold (32 MiB) a repeated allocation is served from the
+    // heap, already faulted in: the hint is for the outputs that come fresh from mmap
+    if bytes < 32 << 20 {
         return;
     }
     #[cfg(target_os = "linux")]
