@@ -741,12 +741,12 @@ mod tests {
         }
     }
 
-    #[test]
-    fn fast_cbc_equals_naive_for_primes() {
-        for n in [3u64, 5, 7, 31, 101, 257, 1009] {
-            for alpha in [2u32, 4] {
-                let d = 20;
-                let w = weights(d);
+    /// The fast CBC returns the naive CBC's vector and errors for every n and alpha given.
+    fn fast_equals_naive(ns: &[u64], alphas: &[u32]) {
+        let d = 20;
+        let w = weights(d);
+        for &n in ns {
+            for &alpha in alphas {
                 let fast = cbc(n, d, &w, alpha).unwrap();
                 let slow = cbc_naive(n, d, &w, alpha).unwrap();
                 assert_eq!(fast.z, slow.z, "n = {n}, alpha = {alpha}");
@@ -758,20 +758,13 @@ mod tests {
     }
 
     #[test]
+    fn fast_cbc_equals_naive_for_primes() {
+        fast_equals_naive(&[3, 5, 7, 31, 101, 257, 1009], &[2, 4]);
+    }
+
+    #[test]
     fn fast_cbc_equals_naive_for_powers_of_two() {
-        for m in [3u32, 4, 6, 8, 10] {
-            let n = 1u64 << m;
-            for alpha in [2u32, 6] {
-                let d = 20;
-                let w = weights(d);
-                let fast = cbc(n, d, &w, alpha).unwrap();
-                let slow = cbc_naive(n, d, &w, alpha).unwrap();
-                assert_eq!(fast.z, slow.z, "n = {n}, alpha = {alpha}");
-                for (a, b) in fast.e2.iter().zip(&slow.e2) {
-                    assert!((a - b).abs() <= 1e-9 * b + 1e-14, "{a} {b}");
-                }
-            }
-        }
+        fast_equals_naive(&[8, 16, 64, 256, 1024], &[2, 6]);
     }
 
     #[test]

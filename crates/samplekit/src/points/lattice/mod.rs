@@ -310,12 +310,10 @@ mod tests {
                     assert!(ints.contains(&sum), "k = {k}: {i} + {l}");
                 }
             }
-            for (i, row) in (0..nk).map(|i| all.row(i as usize)).enumerate() {
-                let _ = i;
-                for (j, &x) in row.iter().enumerate() {
-                    let xi = (x * nk as f64) as u64;
-                    assert_eq!(x, xi as f64 / nk as f64, "on the grid 1/2^k");
-                    let _ = j;
+            // every coordinate of the prefix lies on the grid 1/2^k
+            for i in 0..nk as usize {
+                for &x in all.row(i) {
+                    assert_eq!(x, ((x * nk as f64) as u64) as f64 / nk as f64);
                 }
             }
         }
