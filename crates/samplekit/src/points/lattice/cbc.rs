@@ -77,8 +77,21 @@ pub fn omega(alpha: u32, x: f64) -> f64 {
     }
 }
 
-/// Checks α and the weights of a construction.
-pub fn check(alpha: u32, weights: &[f64]) -> Result<()> {
+/// Checks n, α and the weights (at least d of them) of a construction.
+pub fn check(n: u64, d: usize, alpha: u32, weights: &[f64]) -> Result<()> {
+    if n < 2 {
+        return Err(Error::range(
+            "n",
+            n,
+            "at least 2 for a lattice construction",
+        ));
+    }
+    if weights.len() < d {
+        return Err(Error::invalid(
+            "weights",
+            format!("has {} entries, d = {d}", weights.len()),
+        ));
+    }
     if !ALPHAS.contains(&alpha) {
         return Err(Error::range("alpha", alpha, "2, 4 or 6"));
     }
@@ -258,7 +271,7 @@ pub const NAIVE_BUDGET: u128 = 1 << 35;
 /// CBC by direct sums (O(n² d / 2)); the oracle of the fast construction, and the method for
 /// n neither prime nor a power of two.
 pub fn cbc_naive(n: u64, d: usize, weights: &[f64], alpha: u32) -> Result<Rule> {
-    check(alpha, weights)?;
+    check(n, d, alpha, weights)?;
     let cands = canonical_units(n);
     guard_naive(n, cands.len() as u64, d, "the naive CBC")?;
     let nf = n as f64;
@@ -485,7 +498,7 @@ impl Pow2Cbc {
 
 /// The fast CBC (prime n or n = 2^m); other n go to [`cbc_naive`].
 pub fn cbc(n: u64, d: usize, weights: &[f64], alpha: u32) -> Result<Rule> {
-    check(alpha, weights)?;
+    check(n, d, alpha, weights)?;
     if n.is_power_of_two() && n >= 8 {
         let m = n.trailing_zeros();
         return embedded(m, m, d, weights, alpha).map(|(rule, _)| rule);
@@ -526,7 +539,7 @@ pub fn embedded(
     weights: &[f64],
     alpha: u32,
 ) -> Result<(Rule, LevelErrors)> {
-    check(alpha, weights)?;
+    check(1u64 << m.min(62), d, alpha, weights)?;
     if !(3..=30).contains(&m) || k_min > m {
         return Err(Error::range(
             "m",
@@ -612,7 +625,7 @@ pub fn embedded_naive(
     weights: &[f64],
     alpha: u32,
 ) -> Result<(Rule, LevelErrors)> {
-    check(alpha, weights)?;
+    check(1u64 << m.min(62), d, alpha, weights)?;
     let n = 1u64 << m;
     let cands = canonical_units(n);
     guard_naive(n, cands.len() as u64, d, "the naive embedded CBC")?;
@@ -684,7 +697,7 @@ pub fn korobov_vector(a: u64, n: u64, d: usize) -> Vec<u64> {
 /// The Korobov rule whose multiplier a (a unit, up to sign) minimises e²: exhaustive search,
 /// O(n² d / 2), smallest a among ties.
 pub fn korobov(n: u64, d: usize, weights: &[f64], alpha: u32) -> Result<Rule> {
-    check(alpha, weights)?;
+    check(n, d, alpha, weights)?;
     let cands = canonical_units(n);
     guard_naive(n, cands.len() as u64, d, "the Korobov search")?;
     let w = &weights[..d];

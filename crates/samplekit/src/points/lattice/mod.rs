@@ -99,6 +99,10 @@ fn rule_vector(req: &GenerateRequest, construction: &str) -> Result<Vec<u64>> {
         ));
     }
     let alpha = alpha_of(req)?;
+    if n <= 1 {
+        // no choice to make: the one point is the origin
+        return Ok(vec![1; d]);
+    }
     match construction {
         "fibonacci" => {
             let f = fibonacci_predecessor(n).filter(|_| d == 2).ok_or_else(|| {
@@ -412,6 +416,21 @@ mod tests {
             ("weights", Value::FloatList(vec![1.0, -1.0]))
         ])
         .contains("weight"));
+        for n in [0u64, 1] {
+            let cbc = Value::Str("cbc".into());
+            let set = gen(
+                n,
+                3,
+                &[("construction", cbc), ("shift", Value::Bool(false))],
+            )
+            .unwrap();
+            assert_eq!(set.data, vec![0.0; n as usize * 3]);
+        }
+        assert!(cbc::cbc(64, 3, &[1.0], 2)
+            .unwrap_err()
+            .to_string()
+            .contains("d = 3"));
+        assert!(cbc::cbc(0, 3, &[1.0; 3], 2).is_err());
         let mut req = GenerateRequest::new("lattice", 64, 2);
         req.options.set("construction", Value::Str("cbc".into()));
         req.start = 3;
