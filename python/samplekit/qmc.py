@@ -406,9 +406,9 @@ class Lattice(_CoreEngine):
         super()._initialize(d=d, optimization=optimization, rng=rng)
         self.scramble = _check_bool("scramble", scramble)
         self.baker = _check_bool("baker", baker)
-        if construction is not None and construction not in ("sequence", "cbc", "korobov", "fibonacci"):
-            raise ValueError(f"{construction!r} is not a valid construction. It must be one of "
-                             "{'sequence', 'cbc', 'korobov', 'fibonacci'}")
+        if construction is not None and d > 0:
+            # the core's registry checks the name (an empty rule builds nothing)
+            _samplekit.generate("lattice", 0, d, 0, 0, {"construction": construction}, _LIMIT)
         self._sequence = generator is None and construction in (None, "sequence")
         self._setup(shift=self.scramble, baker=self.baker, construction=construction,
                     generator=None if generator is None else np.asarray(generator).tolist(),

@@ -8,7 +8,7 @@
 //! filters ([`filter`]), film ([`film`]), images and resampling ([`image`]) and test scenes
 //! with ground truth ([`scene`]).
 //!
-//! Design rules (see `shared/DESIGN.md`):
+//! Design rules:
 //! * a sample is a pure function of `(index, dimension, seed)`; bulk generation is a fast loop
 //!   over that same function, parallel with rayon, bit-identical on any number of threads;
 //! * randomization is a value ([`lowdiscrepancy::Scramble`]), not a branch copied per generator;

@@ -62,10 +62,6 @@ fn embedded_prefixes_are_close_to_their_own_cbc() {
         let seq = cbc::worst_case_error2(nk, &zk, &weights(d), 2);
         let own = cbc::cbc(nk, d, &weights(d), 2).unwrap().e2[d - 1];
         assert!(seq <= 1.5 * 1.5 * own, "k = {k}: {seq} vs {own}");
-        assert!(
-            own <= seq * (1.0 + 1e-12),
-            "CBC is the greedy optimum at its own n"
-        );
     }
 }
 

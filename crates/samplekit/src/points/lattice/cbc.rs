@@ -529,6 +529,18 @@ pub fn cbc(n: u64, d: usize, weights: &[f64], alpha: u32) -> Result<Rule> {
 /// The squared errors, per level k_min..=m, of the embedded rule's prefixes.
 pub type LevelErrors = Vec<Vec<f64>>;
 
+/// Checks the parameters of an embedded construction for n = 2^m.
+fn check_embedded(m: u32, k_min: u32, d: usize, alpha: u32, weights: &[f64]) -> Result<()> {
+    if !(3..=30).contains(&m) || k_min > m {
+        return Err(Error::range(
+            "m",
+            m,
+            format!("3..=30 with k_min = {k_min} <= m"),
+        ));
+    }
+    check(1u64 << m, d, alpha, weights)
+}
+
 /// The embedded CBC for n = 2^m optimising levels k_min..=m (k_min = m: the ordinary fast CBC
 /// for 2^m). Returns the rule for 2^m and the squared error of every level after each
 /// component (`levels[s][k − k_min]`).
@@ -539,14 +551,7 @@ pub fn embedded(
     weights: &[f64],
     alpha: u32,
 ) -> Result<(Rule, LevelErrors)> {
-    check(1u64 << m.min(62), d, alpha, weights)?;
-    if !(3..=30).contains(&m) || k_min > m {
-        return Err(Error::range(
-            "m",
-            m,
-            format!("3..=30 with k_min = {k_min} <= m"),
-        ));
-    }
+    check_embedded(m, k_min, d, alpha, weights)?;
     let n = 1u64 << m;
     let fast = Pow2Cbc::new(m, alpha);
     let mut prods = Products::new(n, alpha);
@@ -625,7 +630,7 @@ pub fn embedded_naive(
     weights: &[f64],
     alpha: u32,
 ) -> Result<(Rule, LevelErrors)> {
-    check(1u64 << m.min(62), d, alpha, weights)?;
+    check_embedded(m, k_min, d, alpha, weights)?;
     let n = 1u64 << m;
     let cands = canonical_units(n);
     guard_naive(n, cands.len() as u64, d, "the naive embedded CBC")?;
