@@ -67,6 +67,8 @@ enum Command {
     Filters,
     /// List every test scene with its options
     Scenes,
+    /// The instruction-set levels this CPU supports and the one in use (set by SAMPLEKIT_ISA)
+    Isa,
     /// The sampling-theory lab: a signal through a shah comb, its spectrum, aliasing, reconstruction
     Theory(theory::TheoryArgs),
 }
@@ -147,7 +149,18 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     }
+    if let Err(e) = samplekit::simd::isa() {
+        eprintln!("samplekit: {e}");
+        return ExitCode::from(2);
+    }
     let result = match cli.command {
+        Command::Isa => {
+            let names: Vec<&str> = samplekit::simd::available().iter().map(|l| l.name()).collect();
+            // isa() was checked above
+            let used = samplekit::simd::isa().map(|l| l.name()).unwrap_or("portable");
+            say(&format!("in use: {used}\navailable: {}\n", names.join(" ")));
+            Ok(())
+        }
         Command::Demo(a) => demo::demo(a),
         Command::Report(a) => report::report(a),
         Command::Study(a) => study::study(a),

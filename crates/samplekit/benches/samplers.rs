@@ -2,7 +2,7 @@
 //! draws 8 dimension pairs (the start is amortised over them, as in a renderer).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use samplekit::sampler::{sampler, samplers, Sampler, SamplerRequest};
+use samplekit::sampler::{render_samples, sampler, samplers, Sampler, SamplerRequest};
 use samplekit::Options;
 
 fn get_2d(c: &mut Criterion) {
@@ -53,5 +53,39 @@ fn get_2d(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, get_2d);
+/// `render_samples` of a 512² image at 16 spp and 8 dimensions (on every core): the bulk path
+/// a renderer or Python takes, for the scramblings whose cost ratios the docs track.
+fn render_samples_512(c: &mut Criterion) {
+    let mut g = c.benchmark_group("render_samples_512x512x16x8");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(512 * 512 * 16 * 8));
+    for (name, scramble) in [
+        ("halton", "none"),
+        ("halton", "permute"),
+        ("halton", "owen"),
+        ("sobol", "none"),
+        ("sobol", "owen"),
+        ("sobol", "owen-exact"),
+        ("zsobol", ""),
+        ("pmj02bn", ""),
+    ] {
+        let mut options = Options::new();
+        if !scramble.is_empty() {
+            options.set("scramble", samplekit::options::Value::Str(scramble.into()));
+        }
+        let req = SamplerRequest {
+            sampler: name.into(),
+            resolution: [512, 512],
+            spp: 16,
+            seed: 1,
+            options,
+        };
+        g.bench_function(format!("{name}:{scramble}"), |b| {
+            b.iter(|| black_box(render_samples(&req, 8, 1 << 32).expect("samples").len()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, get_2d, render_samples_512);
 criterion_main!(benches);

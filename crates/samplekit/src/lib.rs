@@ -18,6 +18,8 @@
 //! The entry point for "give me n points of pattern P in d dimensions" is
 //! [`points::generate`]; [`points::patterns`] lists every pattern with its options.
 
+#![deny(unsafe_op_in_unsafe_fn)]
+
 pub mod error;
 pub mod film;
 pub mod filter;
@@ -29,7 +31,7 @@ pub mod options;
 pub mod points;
 pub mod sampler;
 pub mod scene;
-mod simd;
+pub mod simd;
 pub mod study;
 pub mod theory;
 

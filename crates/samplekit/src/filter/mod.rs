@@ -213,6 +213,7 @@ impl Filter {
     /// [`filters`]). Unusual Mitchell parameters (B or C outside [0, 1]) are accepted with a
     /// warning in [`Filter::warnings`].
     pub fn new(name: &str, options: &Options) -> Result<Filter> {
+        crate::simd::isa()?;
         let info = filter_info(name)?;
         options.check_names(&format!("filter '{}'", info.name), info.options)?;
         let default_radius = match info.name {

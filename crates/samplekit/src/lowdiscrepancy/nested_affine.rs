@@ -153,37 +153,36 @@ impl NestedAffine {
 }
 
 /// Untabulated digits a block dimension may have (base 2: 24 − 12).
-const DEPTH: usize = 12;
+pub(crate) const DEPTH: usize = 12;
 
 /// Eight [`NestedAffine`] dimensions evaluated together: dimension c in lane c of every
 /// vector, vector j holding its untabulated digit L_c + j (weight 0 past its last), the
 /// tables of the eight concatenated so that one gather reads all leading parts.
 #[derive(Clone, Debug)]
 pub struct AffineBlock {
-    depth: usize,
+    pub(crate) depth: usize,
     /// Per vector j and lane c: b^k, 1/b^k, ½/b^k − ½ and the same for b^(k+1), the digit
     /// key and the weight b^(K−1−k) of digit k = L_c + j.
-    pow: [[f64; 8]; DEPTH],
-    inv: [[f64; 8]; DEPTH],
-    half: [[f64; 8]; DEPTH],
-    pow1: [[f64; 8]; DEPTH],
-    inv1: [[f64; 8]; DEPTH],
-    half1: [[f64; 8]; DEPTH],
-    key: [[u64; 8]; DEPTH],
-    weight: [[f64; 8]; DEPTH],
+    pub(crate) pow: [[f64; 8]; DEPTH],
+    pub(crate) inv: [[f64; 8]; DEPTH],
+    pub(crate) half: [[f64; 8]; DEPTH],
+    pub(crate) pow1: [[f64; 8]; DEPTH],
+    pub(crate) inv1: [[f64; 8]; DEPTH],
+    pub(crate) half1: [[f64; 8]; DEPTH],
+    pub(crate) key: [[u64; 8]; DEPTH],
+    pub(crate) weight: [[f64; 8]; DEPTH],
     /// Per lane: b, 1/b, ½/b − ½, b as an integer; b^L, 1/b^L, ½/b^L − ½; the lane's table
     /// offset; 2^24/b^K.
-    base: [f64; 8],
-    inv_base: [f64; 8],
-    half_base: [f64; 8],
-    base_u: [u64; 8],
-    lead_pow: [f64; 8],
-    lead_inv: [f64; 8],
-    lead_half: [f64; 8],
-    offset: [u64; 8],
-    to_24: [f64; 8],
-    tables: Vec<f64>,
-    simd: bool,
+    pub(crate) base: [f64; 8],
+    pub(crate) inv_base: [f64; 8],
+    pub(crate) half_base: [f64; 8],
+    pub(crate) base_u: [u64; 8],
+    pub(crate) lead_pow: [f64; 8],
+    pub(crate) lead_inv: [f64; 8],
+    pub(crate) lead_half: [f64; 8],
+    pub(crate) offset: [u64; 8],
+    pub(crate) to_24: [f64; 8],
+    pub(crate) tables: Vec<f64>,
 }
 
 impl AffineBlock {
@@ -214,7 +213,6 @@ impl AffineBlock {
             offset: [0; 8],
             to_24: [0.0; 8],
             tables: Vec::new(),
-            simd: crate::simd::has_avx512(),
         };
         for (c, s) in dims.iter().enumerate() {
             let b = s.base as f64;
@@ -238,123 +236,89 @@ impl AffineBlock {
 
     /// `out[c] = dims[c].eval(i)` for the eight dimensions the block was built from.
     pub fn eval(&self, dims: &[NestedAffine; 8], i: u64, out: &mut [f32; 8]) {
-        #[cfg(target_arch = "x86_64")]
-        if self.simd && i < 1 << 50 {
-            // SAFETY: `simd` is set only when the kernel's features were detected.
-            unsafe { self.eval_avx512(i, out) };
+        if i < 1 << 50 {
+            match crate::simd::level() {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: level() is Avx512 only when every feature of that level was detected.
+                crate::simd::Isa::Avx512 => unsafe { crate::simd::x86::affine::eval(self, i, out) },
+                crate::simd::Isa::Avx2 => *out = block_lanes(self, i),
+                _ => out.iter_mut().zip(dims).for_each(|(o, d)| *o = d.eval(i)),
+            }
             return;
         }
         for (o, d) in out.iter_mut().zip(dims) {
             *o = d.eval(i);
         }
     }
-
-    /// [`AffineBlock::eval`] for i < 2^50. With x = i as f64, r_k = i mod b^k =
-    /// x − b^k·⌊x/b^k⌋, d_k = (r_(k+1) − r_k)/b^k, and (a·d + c) mod b likewise, all exact
-    /// integers below 2^53, so N = table part + Σ_j parts is exact; then the value as in
-    /// [`NestedAffine::finish`]. Each step runs over all the vectors before the next, so
-    /// their chains interleave.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    unsafe fn eval_avx512(&self, i: u64, out: &mut [f32; 8]) {
-        use std::arch::x86_64::*;
-        // ⌊y⌋ for y = (x + ½)/p, which lies at least ½/p from every integer (and for x < 2^50
-        // the fused x·(1/p) + (½/p − ½) errs by less), is y − ½ rounded to nearest: added to
-        // and taken from 1.5·2^52, on either FP port (vrndscalepd needs two micro-ops on the
-        // port the integer work uses)
-        #[target_feature(enable = "avx512f")]
-        #[inline]
-        unsafe fn rem(x: __m512d, pw: __m512d, inv: __m512d, half: __m512d) -> __m512d {
-            let magic = _mm512_set1_pd(6_755_399_441_055_744.0);
-            let q = _mm512_sub_pd(_mm512_add_pd(_mm512_fmadd_pd(x, inv, half), magic), magic);
-            _mm512_fnmadd_pd(q, pw, x)
-        }
-        // vpmuludq by hand: on operands it can prove zero-extended, LLVM turns the intrinsic
-        // into the 64-bit vpmullq, several times slower here
-        #[target_feature(enable = "avx512f")]
-        #[inline]
-        unsafe fn mul32(a: __m512i, b: __m512i) -> __m512i {
-            let r: __m512i;
-            std::arch::asm!("vpmuludq {r}, {a}, {b}", r = lateout(zmm_reg) r, a = in(zmm_reg) a,
-                b = in(zmm_reg) b, options(pure, nomem, nostack));
-            r
-        }
-        let ld = |a: &[f64; 8]| _mm512_loadu_pd(a.as_ptr());
-        let ldi = |a: &[u64; 8]| _mm512_loadu_si512(a.as_ptr() as *const _);
-        // converted in the vector unit: a scalar u64 → f64 conversion merges into a register
-        // LLVM believes idle, which can be the previous call's late temporary, and so would
-        // chain every call to the one before
-        let x = _mm512_cvtepu64_pd(_mm512_set1_epi64(i as i64));
-        let magic = _mm512_set1_pd(6_755_399_441_055_744.0);
-        let low = _mm512_set1_epi64(0xffff_ffff);
-        let one = _mm512_srli_epi64::<31>(low);
-        let (m1, m2) = (
-            _mm512_set1_epi64(0x7feb_352d),
-            _mm512_set1_epi64(0x846c_a68b),
-        );
-        let (b, bf) = (ldi(&self.base_u), ld(&self.base));
-        let (inv_b, half_b) = (ld(&self.inv_base), ld(&self.half_base));
-        let b1 = _mm512_sub_epi64(b, one);
-        let n = self.depth;
-        let zero = _mm512_setzero_pd();
-        let (mut r0, mut d, mut t) = ([zero; DEPTH], [zero; DEPTH], [zero; DEPTH]);
-        let mut h = [_mm512_setzero_si512(); DEPTH];
-        for j in 0..n {
-            let inv = ld(&self.inv[j]);
-            r0[j] = rem(x, ld(&self.pow[j]), inv, ld(&self.half[j]));
-            let r1 = rem(x, ld(&self.pow1[j]), ld(&self.inv1[j]), ld(&self.half1[j]));
-            // (r1 − r0)/b^k is an integer up to rounding: nearest by the same 1.5·2^52
-            let q = _mm512_mul_pd(_mm512_sub_pd(r1, r0[j]), inv);
-            d[j] = _mm512_sub_pd(_mm512_add_pd(q, magic), magic);
-        }
-        // lowbias32 of prefix ⊕ key in the low words of the lanes (both below 2^32)
-        for j in 0..n {
-            let y = _mm512_xor_si512(_mm512_cvtpd_epu64(r0[j]), ldi(&self.key[j]));
-            h[j] = _mm512_xor_si512(y, _mm512_srli_epi64::<16>(y));
-        }
-        for hj in h.iter_mut().take(n) {
-            *hj = _mm512_and_si512(mul32(*hj, m1), low);
-            *hj = _mm512_xor_si512(*hj, _mm512_srli_epi64::<15>(*hj));
-        }
-        for hj in h.iter_mut().take(n) {
-            *hj = _mm512_and_si512(mul32(*hj, m2), low);
-            *hj = _mm512_xor_si512(*hj, _mm512_srli_epi64::<16>(*hj));
-        }
-        for j in 0..n {
-            let tv = mul32(h[j], b);
-            let c = _mm512_srli_epi64::<32>(tv);
-            // a − 1; the 1 enters as (a − 1)·d + (d + c), exact (LLVM builds an integer 1 from
-            // an all-ones vpternlogd, a false dependency on an old register)
-            let a1 = _mm512_srli_epi64::<32>(mul32(tv, b1));
-            t[j] = _mm512_fmadd_pd(
-                _mm512_cvtepu64_pd(a1),
-                d[j],
-                _mm512_add_pd(d[j], _mm512_cvtepu64_pd(c)),
-            );
-        }
-        // the leading digits' part, gathered from the tables at offset + i mod b^L
-        let lead = rem(
-            x,
-            ld(&self.lead_pow),
-            ld(&self.lead_inv),
-            ld(&self.lead_half),
-        );
-        let idx = _mm512_add_epi64(_mm512_cvtpd_epu64(lead), ldi(&self.offset));
-        let mut acc = _mm512_i64gather_pd::<8>(idx, self.tables.as_ptr());
-        for (tj, w) in t.iter().zip(&self.weight).take(n) {
-            acc = _mm512_fmadd_pd(rem(*tj, bf, inv_b, half_b), ld(w), acc);
-        }
-        // ⌊N·2^24/b^K⌋ clamped to 2^24 − 1, times 2^-24 (the floor of a value ≥ 0 below 2^31
-        // by truncation)
-        let v = _mm512_min_pd(
-            _mm512_mul_pd(acc, ld(&self.to_24)),
-            _mm512_set1_pd(16_777_215.0),
-        );
-        let v = _mm512_cvttpd_epi32(v);
-        let f = _mm256_mul_ps(_mm256_cvtepi32_ps(v), _mm256_set1_ps(1.0 / 16_777_216.0));
-        _mm256_storeu_ps(out.as_mut_ptr(), f);
-    }
 }
+
+/// 1.5·2^52: added to and taken from a value below 2^51 in magnitude, rounds it to an integer.
+const ROUND: f64 = 6_755_399_441_055_744.0;
+/// 2^52: the exponent of the doubles whose low 52 bits are an integer below 2^52.
+const TWO52: f64 = 4_503_599_627_370_496.0;
+
+/// An integer-valued double in [0, 2^52) as an integer (its low mantissa bits after adding
+/// 2^52; no conversion instruction needed).
+#[inline(always)]
+fn to_u64(v: f64) -> u64 {
+    (v + TWO52).to_bits() & ((1 << 52) - 1)
+}
+
+/// An integer below 2^52 as a double (by its bits, as [`to_u64`] backwards).
+#[inline(always)]
+fn to_f64(v: u64) -> f64 {
+    f64::from_bits(v | TWO52.to_bits()) - TWO52
+}
+
+/// x mod p for an integer-valued x < 2^50 and p = b^k, given 1/p and ½/p − ½: the quotient
+/// ⌊x/p⌋ is y − ½ rounded to nearest for y = (x + ½)/p, which lies at least ½/p from every
+/// integer (the fused x·(1/p) + (½/p − ½) errs by less), and x − q·p is exact (fused).
+#[inline(always)]
+fn rem8(x: [f64; 8], p: &[f64; 8], inv: &[f64; 8], half: &[f64; 8]) -> [f64; 8] {
+    std::array::from_fn(|c| {
+        let q = (x[c].mul_add(inv[c], half[c]) + ROUND) - ROUND;
+        (-q).mul_add(p[c], x[c])
+    })
+}
+
+/// [`AffineBlock::eval`] in lanes of eight, for i < 2^50: the operations of the AVX-512
+/// kernel (`simd::x86::affine`), written as plain loops for the vector units of any level
+/// with FMA. Every quantity is an integer below 2^53, so it equals the integer definition.
+#[inline(always)]
+fn block_lanes_body(b: &AffineBlock, i: u64) -> [f32; 8] {
+    let x = [i as f64; 8];
+    let n = b.depth;
+    let mut acc: [f64; 8] = {
+        let lead = rem8(x, &b.lead_pow, &b.lead_inv, &b.lead_half);
+        std::array::from_fn(|c| b.tables[(to_u64(lead[c]) + b.offset[c]) as usize])
+    };
+    for j in 0..n {
+        let r0 = rem8(x, &b.pow[j], &b.inv[j], &b.half[j]);
+        let r1 = rem8(x, &b.pow1[j], &b.inv1[j], &b.half1[j]);
+        let mut t = [0.0f64; 8];
+        for c in 0..8 {
+            // digit k of i, an integer up to rounding: nearest by the same 1.5·2^52
+            let d = ((r1[c] - r0[c]) * b.inv[j][c] + ROUND) - ROUND;
+            let h = lowbias32(to_u64(r0[c]) as u32 ^ b.key[j][c] as u32) as u64;
+            // 32 × 32 → 64-bit products (b < 2^20), which the vector units multiply directly
+            let base = b.base_u[c] as u32 as u64;
+            let tv = h * base;
+            let a1 = ((tv & 0xffff_ffff) * (base - 1)) >> 32;
+            // (a − 1)·d + (d + c) = a·d + c, exact
+            t[c] = to_f64(a1).mul_add(d, d + to_f64(tv >> 32));
+        }
+        let digit = rem8(t, &b.base, &b.inv_base, &b.half_base);
+        for c in 0..8 {
+            acc[c] = digit[c].mul_add(b.weight[j][c], acc[c]);
+        }
+    }
+    std::array::from_fn(|c| {
+        let v = (acc[c] * b.to_24[c]).min(16_777_215.0);
+        (v as i32) as f32 * (1.0 / 16_777_216.0)
+    })
+}
+
+crate::simd::dispatch!(block_lanes, block_lanes_body, (b: &AffineBlock, i: u64) -> [f32; 8], []);
 
 #[cfg(test)]
 mod tests {
@@ -363,7 +327,13 @@ mod tests {
     use crate::math::primes::prime;
 
     #[test]
-    fn tables_and_blocks_equal_the_integer_definition() {
+    fn tables_and_blocks_equal_the_integer_definition_on_every_level() {
+        for level in crate::simd::available() {
+            crate::simd::with_level(level, || blocks_equal_the_definition());
+        }
+    }
+
+    fn blocks_equal_the_definition() {
         let dims: Vec<NestedAffine> = (0..40)
             .map(|d| NestedAffine::new(prime(d).unwrap(), hash2(7, d as u64)))
             .collect();
@@ -396,8 +366,9 @@ mod tests {
                     assert_eq!(
                         out[c].to_bits(),
                         exact.to_bits(),
-                        "dim {}, i {i}",
-                        first + c
+                        "dim {}, i {i}, {}",
+                        first + c,
+                        crate::simd::level()
                     );
                 }
             }

@@ -84,12 +84,31 @@ pub fn owen_exact32_pair(x: [u32; 2], seeds: [u64; 2]) -> [u32; 2] {
 fn owen_exact32_n<const N: usize>(x: [u32; N], seeds: [u64; N]) -> [u32; N] {
     let keys = seeds.map(|s| (s ^ (s >> 32)) as u32);
     #[cfg(target_arch = "x86_64")]
-    if crate::simd::has_avx512() {
-        // SAFETY: the kernel's features were detected.
-        return unsafe { owen_exact32_avx512(x, keys) };
+    if crate::simd::avx512() {
+        // SAFETY: avx512() holds only when every feature of the AVX-512 level was detected.
+        return unsafe { crate::simd::x86::owen::owen_exact32(x, keys) };
     }
-    std::array::from_fn(|c| owen_exact32_scalar(x[c], keys[c]))
+    exact32_lanes(x, keys)
 }
+
+/// [`owen_exact32_scalar`] of N fractions written for the vector units: the 32 positions of a
+/// fraction are 32 lanes (shifts below 32 only), the flips collected from the lanes' top bits.
+#[inline(always)]
+fn exact32_lanes_body<const N: usize>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
+    let mut out = x;
+    for c in 0..N {
+        let mut flips = 0u32;
+        for p in 0..32u32 {
+            let above = (x[c] >> p) >> 1;
+            let k = keys[c].wrapping_add((p + 1).wrapping_mul(BIT_KEY_STEP));
+            flips |= (lowbias32(above ^ k) >> 31) << p;
+        }
+        out[c] ^= flips;
+    }
+    out
+}
+
+crate::simd::dispatch!(exact32_lanes, exact32_lanes_body, (x: [u32; N], keys: [u32; N]) -> [u32; N], [const N: usize]);
 
 /// Wellons' lowbias32.
 #[inline(always)]
@@ -101,9 +120,10 @@ pub(crate) fn lowbias32(mut v: u32) -> u32 {
     v ^ (v >> 16)
 }
 
-const BIT_KEY_STEP: u32 = 0x9e37_79b9;
+pub(crate) const BIT_KEY_STEP: u32 = 0x9e37_79b9;
 
-/// The definition of [`owen_exact32`], one bit at a time.
+/// The definition of [`owen_exact32`], one bit at a time (the tests' oracle).
+#[cfg(test)]
 fn owen_exact32_scalar(x: u32, key: u32) -> u32 {
     let mut flips = 0u32;
     for p in 0..32u32 {
@@ -112,37 +132,6 @@ fn owen_exact32_scalar(x: u32, key: u32) -> u32 {
         flips |= (lowbias32(above ^ k) >> 31) << p;
     }
     x ^ flips
-}
-
-/// [`owen_exact32_scalar`] of N fractions, bit positions 0..16 and 16..32 of each in the
-/// lanes of two vectors.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512dq")]
-unsafe fn owen_exact32_avx512<const N: usize>(x: [u32; N], key: [u32; N]) -> [u32; N] {
-    use std::arch::x86_64::*;
-    let m1 = _mm512_set1_epi32(0x7feb_352d);
-    let m2 = _mm512_set1_epi32(0x846c_a68bu32 as i32);
-    let mut out = x;
-    for half in 0..2i32 {
-        // p + 1 for the 16 positions of this half, and (p + 1)·step
-        let p1 = _mm512_add_epi32(
-            _mm512_setr_epi32(1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16),
-            _mm512_set1_epi32(16 * half),
-        );
-        let steps = _mm512_mullo_epi32(p1, _mm512_set1_epi32(BIT_KEY_STEP as i32));
-        for c in 0..N {
-            let k = _mm512_add_epi32(_mm512_set1_epi32(key[c] as i32), steps);
-            // a shift by 32 (p = 31) gives 0, as the definition's
-            let mut v = _mm512_xor_si512(_mm512_srlv_epi32(_mm512_set1_epi32(x[c] as i32), p1), k);
-            v = _mm512_xor_si512(v, _mm512_srli_epi32::<16>(v));
-            v = _mm512_mullo_epi32(v, m1);
-            v = _mm512_xor_si512(v, _mm512_srli_epi32::<15>(v));
-            v = _mm512_mullo_epi32(v, m2);
-            // the top bit of v ^ (v >> 16) is the top bit of v
-            out[c] ^= (_mm512_movepi32_mask(v) as u32) << (16 * half);
-        }
-    }
-    out
 }
 
 /// A per-dimension seed for base-2 scrambling, derived from the user seed and dimension.

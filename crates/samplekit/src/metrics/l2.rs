@@ -323,14 +323,14 @@ fn base(kind: L2Kind, x: f64) -> f64 {
 /// does not depend on the thread count.
 fn pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
     #[cfg(target_arch = "x86_64")]
-    if super::l2_vector::available(points.d()) {
-        return super::l2_vector::pair_sum(points, kind, cancel);
+    if crate::simd::x86::l2::available(points.d()) {
+        return crate::simd::x86::l2::pair_sum(points, kind, cancel);
     }
     portable_pair_sum(points, kind, cancel)
 }
 
 /// [`pair_sum`] without AVX-512: the kernels of [`value`], auto-vectorised.
-pub(super) fn portable_pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
+pub(crate) fn portable_pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
     let n = points.n();
     let d = points.d();
     let raw: Vec<Vec<f64>> = (0..d).map(|k| points.column(k)).collect();
@@ -378,7 +378,7 @@ pub(super) fn portable_pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) 
 }
 
 /// K(xᵢ, xᵢ), the diagonal term of point x.
-pub(super) fn diagonal(kind: L2Kind, x: &[f64]) -> f64 {
+pub(crate) fn diagonal(kind: L2Kind, x: &[f64]) -> f64 {
     x.iter()
         .map(|&x| pair(kind, x, (x - 0.5).abs(), x, (x - 0.5).abs()))
         .product()
@@ -387,7 +387,7 @@ pub(super) fn diagonal(kind: L2Kind, x: &[f64]) -> f64 {
 /// The sum over jobs of `per` consecutive rows of n of `f(rows)`, in parallel (the later
 /// jobs, which have more work, handed out first), merged in row order so that the value does
 /// not depend on the thread count; `cancel` is polled before each job.
-pub(super) fn by_row_jobs(
+pub(crate) fn by_row_jobs(
     n: usize,
     per: usize,
     cancel: &Cancel,
@@ -409,7 +409,7 @@ pub(super) fn by_row_jobs(
 }
 
 /// Points per register block of the pair loop.
-pub(super) const W: usize = 64;
+pub(crate) const W: usize = 64;
 
 /// Columns stored by blocks of `W` points, the d coordinates of a block one after another
 /// (`data[(b·d + k)·W + l]` is coordinate k of point b·W + l), so the pair loop walks one
@@ -433,18 +433,18 @@ impl Tiled {
         t
     }
     /// n points of d zero coordinates.
-    pub(super) fn zeros(n: usize, d: usize) -> Tiled {
+    pub(crate) fn zeros(n: usize, d: usize) -> Tiled {
         let buf = vec![0.0; n.div_ceil(W) * d * W + 7];
         let off = buf.as_ptr().align_offset(64).min(7);
         Tiled { d, buf, off }
     }
     /// Sets coordinate k of point i.
     #[inline(always)]
-    pub(super) fn set(&mut self, i: usize, k: usize, v: f64) {
+    pub(crate) fn set(&mut self, i: usize, k: usize, v: f64) {
         self.buf[self.off + ((i / W) * self.d + k) * W + i % W] = v;
     }
     #[inline(always)]
-    pub(super) fn data(&self) -> &[f64] {
+    pub(crate) fn data(&self) -> &[f64] {
         &self.buf[self.off..]
     }
     fn get(&self, i: usize, k: usize) -> f64 {

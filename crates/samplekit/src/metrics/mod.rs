@@ -13,7 +13,6 @@ pub mod convergence;
 pub mod distance;
 pub mod integrands;
 pub mod l2;
-mod l2_vector;
 pub mod nufft;
 pub mod pcf;
 pub mod spectrum;
@@ -36,6 +35,7 @@ impl<'a> Points<'a> {
     /// Checks shape and values: `data.len() == n·d`, d ≥ 1, every value finite and in [0, 1].
     /// The error names the first bad row and column.
     pub fn new(data: &'a [f64], n: usize, d: usize) -> Result<Self> {
+        crate::simd::isa()?;
         if d == 0 {
             return Err(Error::range("d", 0, "at least 1 coordinate per point"));
         }

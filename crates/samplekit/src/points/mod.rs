@@ -257,6 +257,7 @@ pub fn pattern(name: &str) -> Result<&'static PatternInfo> {
 /// Generates the points of `req`: validates the pattern, dimension, count, options and memory
 /// before allocating, then fills in parallel.
 pub fn generate(req: &GenerateRequest) -> Result<PointSet> {
+    crate::simd::isa()?;
     let info = pattern(&req.pattern)?;
     if req.d == 0 || req.d > info.max_dim {
         return Err(Error::range(

@@ -417,6 +417,7 @@ pub fn check_resolution(resolution: [u32; 2]) -> Result<()> {
 
 /// Builds the pattern of a request (checked: resolution 1..=2^16 per axis, spp 1..=2^24).
 pub fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+    crate::simd::isa()?;
     let info = sampler_info(&req.sampler)?;
     check_resolution(req.resolution)?;
     let spp = effective_spp(info, req.spp)?;
@@ -444,8 +445,8 @@ pub fn check_pixel(pixel: [u32; 2], resolution: [u32; 2]) -> Result<()> {
 /// Every sample of every pixel: `[y][x][sample][dim]` as f32, dims 0–1 from `get_pixel_2d`
 /// and the rest from successive `get_2d` calls (a trailing `get_1d` for odd `dims`), computed
 /// a pixel and a dimension pair at a time through [`Pattern::samples_all`] and
-/// [`Pattern::pairs_all`] (the same values). Rows in parallel: the same bits on any number of
-/// threads.
+/// [`Pattern::pairs_all`], or a block at a time through [`Pattern::block`] (the same values).
+/// Rows in parallel: the same bits on any number of threads.
 pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Result<Vec<f32>> {
     let pattern = build(req)?;
     let spp = pattern.spp();
@@ -469,13 +470,14 @@ pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Res
         .for_each(|(y, row)| {
             let mut samples = Vec::with_capacity(spp);
             let mut pairs = Vec::with_capacity(spp);
+            let mut buf = [0f32; BLOCK];
             for (x, block) in row.chunks_exact_mut(spp * dims).enumerate() {
                 let pixel = [x as u32, y as u32];
                 samples.clear();
                 pattern.samples_all(pixel, &mut samples);
                 pairs.clear();
                 pattern.pixel_2d_all(pixel, &mut pairs);
-                let mut put = |k: usize, pairs: &[[f32; 2]]| {
+                let put = |block: &mut [f32], k: usize, pairs: &[[f32; 2]]| {
                     for (v, p) in block.chunks_exact_mut(dims).zip(pairs) {
                         v[k] = p[0];
                         if k + 1 < dims {
@@ -483,11 +485,25 @@ pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Res
                         }
                     }
                 };
-                put(0, &pairs);
+                put(block, 0, &pairs);
                 let mut k = 2;
+                // blocks of dimensions where the pattern computes them together
+                while pattern.blocks() && k < dims {
+                    let Some(lo) = pattern.block(&samples[0], k as u32, &mut buf) else {
+                        break;
+                    };
+                    let (lo, hi) = (lo as usize, (lo as usize + BLOCK).min(dims));
+                    for (i, (v, s)) in block.chunks_exact_mut(dims).zip(&samples).enumerate() {
+                        if i > 0 {
+                            pattern.block(s, k as u32, &mut buf);
+                        }
+                        v[k..hi].copy_from_slice(&buf[k - lo..hi - lo]);
+                    }
+                    k = hi;
+                }
                 while k + 1 < dims {
                     pattern.pairs_all(&samples, k as u32, &mut pairs);
-                    put(k, &pairs);
+                    put(block, k, &pairs);
                     k += 2;
                 }
                 if k < dims {

@@ -109,18 +109,6 @@ pub(crate) fn owen_pair_with(
     [(r >> 32) as u32, r as u32]
 }
 
-/// `x.reverse_bits()` in three instructions: GFNI reverses the bits of every byte (the affine
-/// map whose matrix has row j = bit j), then the bytes are swapped.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "gfni,sse2")]
-#[inline]
-pub(crate) unsafe fn reverse_bits_gfni(x: u64) -> u64 {
-    use std::arch::x86_64::*;
-    let v = _mm_cvtsi64_si128(x as i64);
-    let r = _mm_gf2p8affine_epi64_epi8::<0>(v, _mm_set1_epi64x(0x8040_2010_0804_0201u64 as i64));
-    (_mm_cvtsi128_si64(r) as u64).swap_bytes()
-}
-
 /// The unscrambled Sobol' coordinate of `index` in dimension `dim` (< 21,201), as a 32-bit
 /// fraction.
 #[inline]
@@ -348,12 +336,13 @@ mod tests {
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn gfni_reversal_equals_reverse_bits() {
-        if !std::arch::is_x86_feature_detected!("gfni") {
+        use crate::simd::x86::gfni::reverse_bits_gfni;
+        if !crate::simd::gfni() {
             return;
         }
         for t in 0..10_000u64 {
             let x = crate::math::hash::mix64(t);
-            // SAFETY: GFNI was detected above.
+            // SAFETY: simd::gfni() held: GFNI was detected.
             assert_eq!(unsafe { reverse_bits_gfni(x) }, x.reverse_bits());
         }
     }

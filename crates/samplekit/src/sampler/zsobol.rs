@@ -9,7 +9,9 @@
 //! share their high digits) remain an aligned block of the sequence, a (0, log₂ spp, 2)-net
 //! in every dimension pair. spp must be a power of two (rounded up).
 
-use super::sobol::{owen_pair, owen_pair_with, reverse_bits_gfni};
+use super::sobol::{owen_pair, owen_pair_with};
+#[cfg(target_arch = "x86_64")]
+use crate::simd::x86::gfni::reverse_bits_gfni;
 use super::{dim_hash, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
 use crate::math::bits::morton2;
@@ -81,9 +83,8 @@ impl ZSobol {
             seed_key,
             keys: Vec::new(),
             #[cfg(target_arch = "x86_64")]
-            bmi2: std::arch::is_x86_feature_detected!("bmi1")
-                && std::arch::is_x86_feature_detected!("bmi2")
-                && std::arch::is_x86_feature_detected!("gfni"),
+            // gfni(): GFNI detected and a level with BMI1 and BMI2 (detected) in use
+            bmi2: crate::simd::gfni(),
             #[cfg(not(target_arch = "x86_64"))]
             bmi2: false,
         };
@@ -160,7 +161,8 @@ impl ZSobol {
     fn pair(&self, s: &Sample, dim: u32) -> [f32; 2] {
         #[cfg(target_arch = "x86_64")]
         if self.bmi2 {
-            // SAFETY: the features were detected when the sampler was built.
+            // SAFETY: `bmi2` is simd::gfni() at construction: GFNI detected, and a level at
+            // or above AVX2, whose detection includes BMI1 and BMI2.
             return unsafe { self.pair_bmi2(s, dim) };
         }
         self.pair_with(s, dim, u64::reverse_bits)
@@ -171,8 +173,7 @@ impl ZSobol {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "bmi1,bmi2,gfni,sse2")]
     unsafe fn pair_bmi2(&self, s: &Sample, dim: u32) -> [f32; 2] {
-        // SAFETY: GFNI is among the detected features.
-        self.pair_with(s, dim, |x| unsafe { reverse_bits_gfni(x) })
+        self.pair_with(s, dim, |x| reverse_bits_gfni(x))
     }
 
     #[inline(always)]

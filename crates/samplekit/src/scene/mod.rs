@@ -137,6 +137,7 @@ enum Factor {
 impl Scene {
     /// Scene `name` on an image of `size` = [w, h] pixels.
     pub fn new(name: &str, options: &Options, size: [u32; 2]) -> Result<Scene> {
+        crate::simd::isa()?;
         let info = SCENES.iter().find(|s| s.name == name).ok_or_else(|| {
             let names: Vec<&str> = SCENES.iter().map(|s| s.name).collect();
             Error::unknown("scene", name, &names)

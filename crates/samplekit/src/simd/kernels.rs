@@ -1,36 +1,32 @@
-//! Runtime CPU dispatch for the hot loops. Each kernel is one generic `#[inline(always)]` loop,
-//! compiled three times — baseline x86-64 (SSE2), AVX2+FMA, AVX-512 — and the widest one the
-//! CPU supports is called. The compiler auto-vectorizes the same scalar code, so every variant
-//! gives the same bits (integer arithmetic, and the same IEEE operations in the same order).
+//! The dispatch macro and the small loops that several generators share.
 
-/// Calls `body` compiled for the best instruction set available.
+/// Defines `$name`, which calls `$body` compiled for the level in use
+/// ([`crate::simd::level`]): the body is `#[inline(always)]`, so each variant is the same
+/// source vectorized for its instruction set.
 macro_rules! dispatch {
     ($name:ident, $body:ident, ($($arg:ident : $ty:ty),*), [$($gen:tt)*]) => {
+        $crate::simd::dispatch!($name, $body, ($($arg: $ty),*) -> (), [$($gen)*]);
+    };
+    ($name:ident, $body:ident, ($($arg:ident : $ty:ty),*) -> $ret:ty, [$($gen:tt)*]) => {
         #[allow(clippy::too_many_arguments)]
-        pub(crate) fn $name<$($gen)*>($($arg: $ty),*) {
+        #[inline]
+        pub(crate) fn $name<$($gen)*>($($arg: $ty),*) -> $ret {
             #[cfg(target_arch = "x86_64")]
             {
-                #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,gfni,avx2,fma,bmi2")]
+                #[target_feature(enable = "avx512f,avx512vl,avx512dq,avx512bw,gfni,avx2,fma,bmi1,bmi2,popcnt")]
                 #[allow(clippy::too_many_arguments)]
-                unsafe fn wide<$($gen)*>($($arg: $ty),*) { $body($($arg),*) }
-                #[target_feature(enable = "avx2,fma,bmi2")]
+                unsafe fn wide<$($gen)*>($($arg: $ty),*) -> $ret { $body($($arg),*) }
+                #[target_feature(enable = "avx2,fma,bmi1,bmi2,popcnt")]
                 #[allow(clippy::too_many_arguments)]
-                unsafe fn avx2<$($gen)*>($($arg: $ty),*) { $body($($arg),*) }
-                if std::arch::is_x86_feature_detected!("avx512f")
-                    && std::arch::is_x86_feature_detected!("avx512vl")
-                    && std::arch::is_x86_feature_detected!("avx512dq")
-                    && std::arch::is_x86_feature_detected!("avx512bw")
-                    && std::arch::is_x86_feature_detected!("gfni")
-                {
-                    // SAFETY: the features this variant is compiled for were detected above.
-                    return unsafe { wide($($arg),*) };
-                }
-                if std::arch::is_x86_feature_detected!("avx2")
-                    && std::arch::is_x86_feature_detected!("fma")
-                    && std::arch::is_x86_feature_detected!("bmi2")
-                {
-                    // SAFETY: as above.
-                    return unsafe { avx2($($arg),*) };
+                unsafe fn avx2<$($gen)*>($($arg: $ty),*) -> $ret { $body($($arg),*) }
+                match $crate::simd::level() {
+                    // SAFETY: level() is Avx512 only when Isa::Avx512.supported() detected
+                    // every feature `wide` enables.
+                    $crate::simd::Isa::Avx512 => return unsafe { wide($($arg),*) },
+                    // SAFETY: level() is Avx2 only when Isa::Avx2.supported() detected every
+                    // feature `avx2` enables.
+                    $crate::simd::Isa::Avx2 => return unsafe { avx2($($arg),*) },
+                    $crate::simd::Isa::Portable => {}
                 }
             }
             $body($($arg),*)
@@ -38,22 +34,6 @@ macro_rules! dispatch {
     };
 }
 pub(crate) use dispatch;
-
-/// Whether the CPU has AVX-512 F and DQ, for the kernels written with intrinsics (checked once).
-pub(crate) fn has_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        static HAS: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-        *HAS.get_or_init(|| {
-            std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-        })
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
-    }
-}
 
 #[inline(always)]
 fn xor_map_body<F: Fn(u32) -> u32>(

@@ -1,5 +1,5 @@
 //! The double sum Σᵢ Σⱼ Πₖ K(xᵢₖ, xⱼₖ) of the L2 discrepancies with AVX-512: the same value
-//! as the portable kernel of [`super::l2`], with fewer operations per pair and coordinate.
+//! as the portable kernel of [`crate::metrics::l2`], with fewer operations per pair and coordinate.
 //!
 //! * **Sorted by the first coordinate.** For j before i in that order xⱼ₀ ≤ xᵢ₀, so the first
 //!   factor needs no min, max or |·|: for `l2star` it is 1 − xᵢ₀ for every j (a weight of the
@@ -22,10 +22,8 @@
 //! [`JTILE`] at a time (the tile stays in L1) and its rows' sums are merged in row order, so
 //! the value does not depend on the thread count.
 
-#![cfg(target_arch = "x86_64")]
-
-use super::l2::{by_row_jobs, diagonal, L2Kind, Tiled, W};
-use super::{Cancel, Points, Sum};
+use crate::metrics::l2::{by_row_jobs, diagonal, L2Kind, Tiled, W};
+use crate::metrics::{Cancel, Points, Sum};
 use crate::error::Result;
 use std::arch::x86_64::*;
 
@@ -63,11 +61,17 @@ impl Kernel for L2StarK {
     }
     #[inline(always)]
     unsafe fn first(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
-        Self::rest(r, y)
+        // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
+        unsafe {
+            Self::rest(r, y)
+        }
     }
     #[inline(always)]
     unsafe fn rest(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
-        _mm512_min_pd(r[0], y[0])
+        // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
+        unsafe {
+            _mm512_min_pd(r[0], y[0])
+        }
     }
 }
 
@@ -95,11 +99,17 @@ impl<const SYM: bool> Kernel for SumMinK<SYM> {
     }
     #[inline(always)]
     unsafe fn first(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
-        _mm512_add_pd(r[1], y[0])
+        // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
+        unsafe {
+            _mm512_add_pd(r[1], y[0])
+        }
     }
     #[inline(always)]
     unsafe fn rest(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
-        _mm512_add_pd(_mm512_add_pd(r[1], y[1]), _mm512_min_pd(r[0], y[0]))
+        // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
+        unsafe {
+            _mm512_add_pd(_mm512_add_pd(r[1], y[1]), _mm512_min_pd(r[0], y[0]))
+        }
     }
 }
 
@@ -117,14 +127,20 @@ impl<const C: i32> Kernel for TorusK<C> {
     }
     #[inline(always)]
     unsafe fn first(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
-        let v = _mm512_sub_pd(r[0], y[0]);
-        _mm512_fmadd_pd(v, v, _mm512_set1_pd(C as f64 * 0.25))
+        // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
+        unsafe {
+            let v = _mm512_sub_pd(r[0], y[0]);
+            _mm512_fmadd_pd(v, v, _mm512_set1_pd(C as f64 * 0.25))
+        }
     }
     #[inline(always)]
     unsafe fn rest(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
-        // imm 0: keep no fraction bits, round to nearest
-        let v = _mm512_reduce_pd::<0>(_mm512_sub_pd(r[0], y[0]));
-        _mm512_fmadd_pd(v, v, _mm512_set1_pd(C as f64 * 0.25))
+        // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
+        unsafe {
+            // imm 0: keep no fraction bits, round to nearest
+            let v = _mm512_reduce_pd::<0>(_mm512_sub_pd(r[0], y[0]));
+            _mm512_fmadd_pd(v, v, _mm512_set1_pd(C as f64 * 0.25))
+        }
     }
 }
 
@@ -148,26 +164,32 @@ impl Kernel for MixtureK {
     }
     #[inline(always)]
     unsafe fn first(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
-        _mm512_add_pd(r[2], _mm512_fnmadd_pd(r[1], y[1], y[2]))
+        // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
+        unsafe {
+            _mm512_add_pd(r[2], _mm512_fnmadd_pd(r[1], y[1], y[2]))
+        }
     }
     #[inline(always)]
     unsafe fn rest(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
-        let s = _mm512_add_pd(
-            _mm512_fnmadd_pd(r[1], y[1], y[2]),
-            _mm512_min_pd(r[0], y[0]),
-        );
-        _mm512_add_pd(s, r[2])
+        // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
+        unsafe {
+            let s = _mm512_add_pd(
+                _mm512_fnmadd_pd(r[1], y[1], y[2]),
+                _mm512_min_pd(r[0], y[0]),
+            );
+            _mm512_add_pd(s, r[2])
+        }
     }
 }
 
 /// Whether this module computes the sum (AVX-512 present, d ≥ 2).
-pub(super) fn available(d: usize) -> bool {
-    d >= 2 && crate::simd::has_avx512()
+pub(crate) fn available(d: usize) -> bool {
+    d >= 2 && crate::simd::avx512()
 }
 
 /// Σᵢ Σⱼ Πₖ K(xᵢₖ, xⱼₖ) over all ordered pairs, diagonal included. Call only when
 /// [`available`].
-pub(super) fn pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
+pub(crate) fn pair_sum(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum> {
     match kind {
         L2Kind::L2Star => sum::<L2StarK>(points, kind, cancel),
         L2Kind::Centered => sum::<SumMinK<false>>(points, kind, cancel),
@@ -206,7 +228,7 @@ fn sum<K: Kernel>(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum>
             .map(|(c, &x)| K::row(x, c % d == 0))
             .collect();
         let mut lanes = vec![[0.0f64; 32]; rows.len()];
-        // SAFETY: `available` checked AVX-512 F and DQ.
+        // SAFETY: `available` checked simd::avx512(), every feature of the AVX-512 level.
         unsafe { job_lanes::<K>(&cols, &rowv, d, rows.clone(), &mut lanes) };
         let mut acc = Sum::default();
         for (p, l) in mine.chunks_exact(d).zip(&lanes) {
@@ -240,112 +262,119 @@ unsafe fn job_lanes<K: Kernel>(
     rows: std::ops::Range<usize>,
     lanes: &mut [[f64; 32]],
 ) {
-    debug_assert_eq!(cols.len(), K::LOADS);
-    debug_assert_eq!(rowv.len(), rows.len() * d);
-    let data: Vec<*const f64> = cols.iter().map(|t| t.data().as_ptr()).collect();
-    let zero = _mm512_setzero_pd();
-    let rowv = rowv.as_ptr();
-    // the row values of the job's row r at coordinate k (r < rows.len(), k < d)
-    let bcast = |r: usize, k: usize| -> [__m512d; RV] {
-        let p = &*rowv.add(r * d + k);
-        [
-            _mm512_set1_pd(p[0]),
-            _mm512_set1_pd(p[1]),
-            _mm512_set1_pd(p[2]),
-        ]
-    };
-    let k0 = usize::from(K::WEIGHTED);
-    let mut start = 0;
-    while start < rows.end {
-        let stop = (start + JTILE).min(rows.end);
-        let mut r = 0;
-        while r < rows.len() {
-            // the second row: the next one, or (odd count) row r again with every lane masked
-            let pair_ok = r + 1 < rows.len();
-            let rb = if pair_ok { r + 1 } else { r };
-            let ia = rows.start + r;
-            let (enda, endb) = (stop.min(ia), if pair_ok { stop.min(ia + 1) } else { 0 });
-            let (mut acca, mut accb) = ([zero; 4], [zero; 4]);
-            let mut jb = start;
-            while jb < enda.max(endb) {
-                let base = (jb / W) * d * W;
-                let load = |k: usize, m: usize| -> [__m512d; RV] {
-                    let o = base + k * W + 8 * m;
-                    let mut y = [zero; RV];
-                    for (s, v) in y.iter_mut().enumerate().take(K::LOADS) {
-                        *v = _mm512_load_pd(data[s].add(o));
-                    }
-                    y
-                };
-                let (ra, rbv) = (bcast(r, k0), bcast(rb, k0));
-                let mut pa = [zero; V];
-                let mut pb = [zero; V];
-                for m in 0..V {
-                    let y = load(k0, m);
-                    pa[m] = K::first(&ra, &y);
-                    pb[m] = K::first(&rbv, &y);
-                }
-                // the last factor multiplies into the accumulators (one FMA); `keep` masks
-                // the lanes at or past each row's end in the diagonal block (the zero padding
-                // of `Tiled` gives finite values in every kernel)
-                let keep = |end: usize, m: usize| -> __mmask8 {
-                    let c = end.saturating_sub(jb + 8 * m).min(8);
-                    ((1u32 << c) - 1) as __mmask8
-                };
-                let last = d - 1;
-                for k in k0 + 1..last {
-                    let (ra, rbv) = (bcast(r, k), bcast(rb, k));
+    // SAFETY: the caller checked simd::avx512() (this fn's features). Loads read 8 values at
+    // data[s] + base + k·W + 8m with jb < n, k < d and m < V: inside the n.div_ceil(W)·d·W
+    // values of a `Tiled`, whose data starts 64-byte aligned (so the aligned load); `rowv`
+    // is read at r·d + k with r < rows.len() and k < d, inside its rows.len()·d entries;
+    // the stores write lanes[r + q] (r + q < rows.len()), 32 values = 4 vectors.
+    unsafe {
+        debug_assert_eq!(cols.len(), K::LOADS);
+        debug_assert_eq!(rowv.len(), rows.len() * d);
+        let data: Vec<*const f64> = cols.iter().map(|t| t.data().as_ptr()).collect();
+        let zero = _mm512_setzero_pd();
+        let rowv = rowv.as_ptr();
+        // the row values of the job's row r at coordinate k (r < rows.len(), k < d)
+        let bcast = |r: usize, k: usize| -> [__m512d; RV] {
+            let p = &*rowv.add(r * d + k);
+            [
+                _mm512_set1_pd(p[0]),
+                _mm512_set1_pd(p[1]),
+                _mm512_set1_pd(p[2]),
+            ]
+        };
+        let k0 = usize::from(K::WEIGHTED);
+        let mut start = 0;
+        while start < rows.end {
+            let stop = (start + JTILE).min(rows.end);
+            let mut r = 0;
+            while r < rows.len() {
+                // the second row: the next one, or (odd count) row r again with every lane masked
+                let pair_ok = r + 1 < rows.len();
+                let rb = if pair_ok { r + 1 } else { r };
+                let ia = rows.start + r;
+                let (enda, endb) = (stop.min(ia), if pair_ok { stop.min(ia + 1) } else { 0 });
+                let (mut acca, mut accb) = ([zero; 4], [zero; 4]);
+                let mut jb = start;
+                while jb < enda.max(endb) {
+                    let base = (jb / W) * d * W;
+                    let load = |k: usize, m: usize| -> [__m512d; RV] {
+                        let o = base + k * W + 8 * m;
+                        let mut y = [zero; RV];
+                        for (s, v) in y.iter_mut().enumerate().take(K::LOADS) {
+                            *v = _mm512_load_pd(data[s].add(o));
+                        }
+                        y
+                    };
+                    let (ra, rbv) = (bcast(r, k0), bcast(rb, k0));
+                    let mut pa = [zero; V];
+                    let mut pb = [zero; V];
                     for m in 0..V {
-                        let y = load(k, m);
-                        pa[m] = _mm512_mul_pd(pa[m], K::rest(&ra, &y));
-                        pb[m] = _mm512_mul_pd(pb[m], K::rest(&rbv, &y));
+                        let y = load(k0, m);
+                        pa[m] = K::first(&ra, &y);
+                        pb[m] = K::first(&rbv, &y);
                     }
-                }
-                let full = jb + W <= enda && jb + W <= endb;
-                if last > k0 {
-                    let (ra, rbv) = (bcast(r, last), bcast(rb, last));
-                    for m in 0..V {
-                        let y = load(last, m);
-                        let (a, b) = (&mut acca[m % 4], &mut accb[m % 4]);
-                        let (fa, fb) = (K::rest(&ra, &y), K::rest(&rbv, &y));
-                        if full {
-                            *a = _mm512_fmadd_pd(pa[m], fa, *a);
-                            *b = _mm512_fmadd_pd(pb[m], fb, *b);
-                        } else {
-                            let (ma, mb) = (keep(enda, m), keep(endb, m));
-                            *a = _mm512_mask3_fmadd_pd(pa[m], fa, *a, ma);
-                            *b = _mm512_mask3_fmadd_pd(pb[m], fb, *b, mb);
+                    // the last factor multiplies into the accumulators (one FMA); `keep` masks
+                    // the lanes at or past each row's end in the diagonal block (the zero padding
+                    // of `Tiled` gives finite values in every kernel)
+                    let keep = |end: usize, m: usize| -> __mmask8 {
+                        let c = end.saturating_sub(jb + 8 * m).min(8);
+                        ((1u32 << c) - 1) as __mmask8
+                    };
+                    let last = d - 1;
+                    for k in k0 + 1..last {
+                        let (ra, rbv) = (bcast(r, k), bcast(rb, k));
+                        for m in 0..V {
+                            let y = load(k, m);
+                            pa[m] = _mm512_mul_pd(pa[m], K::rest(&ra, &y));
+                            pb[m] = _mm512_mul_pd(pb[m], K::rest(&rbv, &y));
                         }
                     }
-                } else {
-                    for m in 0..V {
-                        let (ma, mb) = (keep(enda, m), keep(endb, m));
-                        let (a, b) = (&mut acca[m % 4], &mut accb[m % 4]);
-                        *a = _mm512_mask_add_pd(*a, ma, *a, pa[m]);
-                        *b = _mm512_mask_add_pd(*b, mb, *b, pb[m]);
+                    let full = jb + W <= enda && jb + W <= endb;
+                    if last > k0 {
+                        let (ra, rbv) = (bcast(r, last), bcast(rb, last));
+                        for m in 0..V {
+                            let y = load(last, m);
+                            let (a, b) = (&mut acca[m % 4], &mut accb[m % 4]);
+                            let (fa, fb) = (K::rest(&ra, &y), K::rest(&rbv, &y));
+                            if full {
+                                *a = _mm512_fmadd_pd(pa[m], fa, *a);
+                                *b = _mm512_fmadd_pd(pb[m], fb, *b);
+                            } else {
+                                let (ma, mb) = (keep(enda, m), keep(endb, m));
+                                *a = _mm512_mask3_fmadd_pd(pa[m], fa, *a, ma);
+                                *b = _mm512_mask3_fmadd_pd(pb[m], fb, *b, mb);
+                            }
+                        }
+                    } else {
+                        for m in 0..V {
+                            let (ma, mb) = (keep(enda, m), keep(endb, m));
+                            let (a, b) = (&mut acca[m % 4], &mut accb[m % 4]);
+                            *a = _mm512_mask_add_pd(*a, ma, *a, pa[m]);
+                            *b = _mm512_mask_add_pd(*b, mb, *b, pb[m]);
+                        }
+                    }
+                    jb += W;
+                }
+                for (q, a) in [acca, accb]
+                    .iter()
+                    .enumerate()
+                    .take(if pair_ok { 2 } else { 1 })
+                {
+                    for (l, &v) in lanes[r + q].chunks_exact_mut(8).zip(a) {
+                        let p = l.as_mut_ptr();
+                        _mm512_storeu_pd(p, _mm512_add_pd(_mm512_loadu_pd(p), v));
                     }
                 }
-                jb += W;
+                r += 2;
             }
-            for (q, a) in [acca, accb]
-                .iter()
-                .enumerate()
-                .take(if pair_ok { 2 } else { 1 })
-            {
-                for (l, &v) in lanes[r + q].chunks_exact_mut(8).zip(a) {
-                    let p = l.as_mut_ptr();
-                    _mm512_storeu_pd(p, _mm512_add_pd(_mm512_loadu_pd(p), v));
-                }
-            }
-            r += 2;
+            start = stop;
         }
-        start = stop;
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::l2::portable_pair_sum;
+    use crate::metrics::l2::portable_pair_sum;
     use super::*;
     use crate::math::hash::uniform;
     use crate::metrics::NEVER;
@@ -403,18 +432,18 @@ mod tests {
             .unwrap();
         for (kind, name) in L2Kind::ALL {
             let a = one.install(|| {
-                super::super::l2::l2_discrepancy(
+                crate::metrics::l2::l2_discrepancy(
                     &p,
                     kind,
-                    super::super::l2::Algorithm::Warnock,
+                    crate::metrics::l2::Algorithm::Warnock,
                     &NEVER,
                 )
                 .unwrap()
             });
-            let b = super::super::l2::l2_discrepancy(
+            let b = crate::metrics::l2::l2_discrepancy(
                 &p,
                 kind,
-                super::super::l2::Algorithm::Warnock,
+                crate::metrics::l2::Algorithm::Warnock,
                 &NEVER,
             )
             .unwrap();

@@ -1,0 +1,548 @@
+//! Maximal Poisson disk sampling in 1 to 6 dimensions: no two points closer than r, and —
+//! when `maximal` — no point of the domain farther than r from every sample, so no further
+//! point could be added.
+//!
+//! 1. Bridson (2007, "Fast Poisson Disk Sampling in Arbitrary Dimensions"): from a random first
+//!    point, a random active point proposes `ncandidates` points in the annulus [r, 2r]
+//!    (uniform in its volume, or on the sphere of radius r for `hypersphere = surface`); every
+//!    candidate with no sample within r is kept and becomes active, and the proposing point
+//!    retires (the variant scipy uses: each point proposes once). O(n·ncandidates). In 2D a
+//!    direction costs one random word: a tabulated angle of 2π/4096 steps plus a random
+//!    rotation inside the step by the sine/cosine series (error below 1e-12).
+//! 2. Gap filling (Ebeida, Mitchell, Patney, Davidson & Owens 2012, "A Simple Algorithm for
+//!    Maximal Poisson-Disk Sampling in High Dimensions"): Bridson leaves gaps. Every cell of a
+//!    background grid that is not entirely inside one sample's disk stays "live"; each round
+//!    throws one dart into every live cell (kept if it is farther than r from all samples),
+//!    then splits every live cell into 2^d children and keeps the children not yet covered.
+//!    The live region shrinks geometrically; cells smaller than r·2^-24 are dropped (such a
+//!    cell can only be a measure-zero sliver where disk boundaries meet). In d ≤ 3 without
+//!    wrap-around the first live cells (side h/2) are found from the samples' side: each
+//!    sample marks the cells of its bounding box its disk contains (about 40 tests in 2D),
+//!    rather than every cell scanning its neighbourhood.
+//!
+//! The background grid has cells of side r/√d (at most one point per cell) for d ≤ 3 and r
+//! for d ≥ 4 (3^d neighbour cells instead of (2⌈√d⌉+1)^d), stored densely when that is small
+//! and in a hash map otherwise, so memory stays O(n). `toroidal` wraps distances around the
+//! domain. The points come in insertion order; a count limit stops early (the first n points
+//! of the same run).
+//!
+//! Parallel and vector work, none of which changes a point (a test pins the points of the
+//! one-at-a-time code):
+//! * Without wrap-around the two halves of the domain (split across axis 0, 2r apart) run
+//!   Bridson in parallel with their own streams and are merged in order.
+//! * In 2D, Bridson gathers the samples within 3r of an active point once (masked compare and
+//!   compress, AVX-512) and draws its candidates in batches of 32 (one random word each, so
+//!   the stream position of every candidate is known): all are tested against the list at
+//!   once (eight candidates per vector), and the few that pass are taken in order, each tested
+//!   against those taken before it.
+//! * The darts of a level are tested in parallel against the samples before the level (the
+//!   stream is entered at each dart's position); those that pass are tested again in order as
+//!   they are placed (samples are never removed, so a rejected dart stays rejected).
+//! * The children of a live cell lie in its background cell: the samples that can contain one
+//!   are gathered once and each child tested against them; the level-1 marks are made per job
+//!   into byte maps that are or-ed. Both run in parallel and keep their order.
+//!
+//! The neighbour tests of the dense grids (d = 2, 3) scan rows of eight cells branch-free,
+//! compiled for AVX2 or AVX-512 when the CPU has them, with the same IEEE operations in the
+//! same order on every variant, so the result is the same for a seed on any machine and any
+//! number of threads. Cost here, 2D, r = 0.01: about 3.9 ms for the ~6,950 points on 2
+//! threads (r = 0.005: 15 ms for ~27,500).
+
+pub(crate) mod bridson;
+pub(crate) mod gaps;
+pub(crate) mod grid;
+pub(crate) mod near;
+
+use super::{count, GenerateRequest, PointSet};
+use crate::error::{Error, Result};
+use crate::math::hash::{hash2, mix64, to_unit};
+use gaps::{by_chunks, darts, uncovered_cells, uncovered_children, uncovered_halves, CHUNK};
+use grid::Grid;
+use rayon::prelude::*;
+
+/// The configuration of a Poisson disk run.
+#[derive(Debug, Clone)]
+pub struct PoissonConfig {
+    pub radius: f64,
+    pub lower: Vec<f64>,
+    pub upper: Vec<f64>,
+    pub toroidal: bool,
+    pub ncandidates: u32,
+    /// Bridson candidates on the sphere of radius r instead of the annulus volume.
+    pub surface: bool,
+    pub maximal: bool,
+    /// Stop after this many points.
+    pub max_points: Option<u64>,
+    pub seed: u64,
+    pub memory_limit: u64,
+}
+
+impl PoissonConfig {
+    /// Unit cube [0,1)^d with radius r and defaults (30 candidates, volume, maximal).
+    pub fn unit(d: usize, radius: f64, seed: u64) -> Self {
+        PoissonConfig {
+            radius,
+            lower: vec![0.0; d],
+            upper: vec![1.0; d],
+            toroidal: false,
+            ncandidates: 30,
+            surface: false,
+            maximal: true,
+            max_points: None,
+            seed,
+            memory_limit: super::DEFAULT_MEMORY_LIMIT,
+        }
+    }
+}
+
+/// The increment of [`Rng`]'s counter.
+pub(crate) const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// splitmix64: word t of the stream started at s is mix64(s + t·GOLDEN), so the stream can
+/// be entered at any position.
+pub(crate) struct Rng(pub(crate) u64);
+impl Rng {
+    pub(crate) fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(GOLDEN);
+        mix64(self.0)
+    }
+    pub(crate) fn unit(&mut self) -> f64 {
+        to_unit(self.next())
+    }
+    pub(crate) fn normal(&mut self) -> f64 {
+        // Box-Muller
+        let u1 = 1.0 - self.unit();
+        let u2 = self.unit();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+pub(crate) const EMPTY: u32 = u32::MAX;
+
+/// `std::array::from_fn`, always inlined: the std one can be left out of line, and is then
+/// called without the vector features of the dispatched loops around it.
+#[inline(always)]
+pub(crate) fn arr<T: Copy + Default, const D: usize>(mut f: impl FnMut(usize) -> T) -> [T; D] {
+    let mut a = [T::default(); D];
+    for (j, v) in a.iter_mut().enumerate() {
+        *v = f(j);
+    }
+    a
+}
+
+
+/// Unit-ball volume in d dimensions.
+fn ball_volume(d: usize, r: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let mut v = [
+        1.0,
+        2.0,
+        pi,
+        4.0 / 3.0 * pi,
+        pi * pi / 2.0,
+        8.0 / 15.0 * pi * pi,
+        pi * pi * pi / 6.0,
+    ][d.min(6)];
+    v *= r.powi(d as i32);
+    v
+}
+
+/// An upper bound on the number of points: disjoint balls of radius r/2 in the domain grown by
+/// r/2 on every side.
+pub fn max_count(cfg: &PoissonConfig) -> f64 {
+    let d = cfg.lower.len();
+    let grow = if cfg.toroidal { 0.0 } else { cfg.radius };
+    let vol: f64 = (0..d).map(|j| cfg.upper[j] - cfg.lower[j] + grow).product();
+    (vol / ball_volume(d, cfg.radius / 2.0)).ceil() + 1.0
+}
+
+/// Runs Poisson disk sampling; returns the points row-major (count × d).
+pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
+    let d = cfg.lower.len();
+    if !(1..=6).contains(&d) {
+        return Err(Error::range("d", d, "1..=6 for poisson"));
+    }
+    if cfg.upper.len() != d {
+        return Err(Error::invalid(
+            "u_bounds",
+            format!("has {} entries, l_bounds has {d}", cfg.upper.len()),
+        ));
+    }
+    let r = cfg.radius;
+    if !(r.is_finite() && r > 0.0) {
+        return Err(Error::range("radius", r, "a finite number > 0"));
+    }
+    for j in 0..d {
+        if !(cfg.lower[j].is_finite() && cfg.upper[j].is_finite() && cfg.lower[j] < cfg.upper[j]) {
+            return Err(Error::invalid(
+                "bounds",
+                format!(
+                    "axis {j}: l_bounds = {} must be below u_bounds = {}, both finite",
+                    cfg.lower[j], cfg.upper[j]
+                ),
+            ));
+        }
+    }
+    if cfg.ncandidates == 0 || cfg.ncandidates > 10_000 {
+        return Err(Error::range("ncandidates", cfg.ncandidates, "1..=10000"));
+    }
+    let len: Vec<f64> = (0..d).map(|j| cfg.upper[j] - cfg.lower[j]).collect();
+    if cfg.toroidal && len.iter().any(|&l| r >= l / 2.0) {
+        return Err(Error::range(
+            "radius",
+            r,
+            "below half of every side of the domain when toroidal",
+        ));
+    }
+    let est = max_count(cfg);
+    let cap = cfg.max_points.map_or(est, |m| est.min(m as f64));
+    let needed = cap * d as f64 * 8.0 * 3.0; // points + grid links + working set
+    if needed > cfg.memory_limit as f64 || !needed.is_finite() {
+        return Err(Error::MemoryLimit {
+            needed: needed.min(u128::MAX as f64) as u128,
+            limit: cfg.memory_limit,
+        });
+    }
+    let base_h = if d <= 3 { r / (d as f64).sqrt() } else { r };
+    let cells: f64 = len.iter().map(|l| (l / base_h).ceil().max(1.0)).product();
+    if cells >= 9.0e18 {
+        return Err(Error::range(
+            "radius",
+            r,
+            "large enough that the background grid has fewer than 2^63 cells",
+        ));
+    }
+    let pts = match d {
+        1 => flatten::<1>(cfg, est),
+        2 => flatten::<2>(cfg, est),
+        3 => flatten::<3>(cfg, est),
+        4 => flatten::<4>(cfg, est),
+        5 => flatten::<5>(cfg, est),
+        _ => flatten::<6>(cfg, est),
+    };
+    Ok(pts)
+}
+
+fn flatten<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<f64> {
+    sample::<D>(cfg, est).into_iter().flatten().collect()
+}
+
+/// Bridson, then gap filling (see the module docs), for an already validated configuration.
+fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
+    let r = cfg.radius;
+    let target = cfg.max_points.unwrap_or(u64::MAX);
+    if target == 0 {
+        return Vec::new();
+    }
+    let len: [f64; D] = arr(|j| cfg.upper[j] - cfg.lower[j]);
+    // Background grid: side r/√d (one point per cell) for d ≤ 3, r for d ≥ 4; toroidal grids
+    // shrink the side so the cells tile the period exactly.
+    let base_h = if D <= 3 { r / (D as f64).sqrt() } else { r };
+    let dims: [i64; D] = arr(|j| ((len[j] / base_h).ceil() as i64).max(1));
+    let h: [f64; D] = arr(|j| {
+        if cfg.toroidal {
+            len[j] / dims[j] as f64
+        } else {
+            base_h
+        }
+    });
+    let total_cells: f64 = dims.iter().map(|&g| g as f64).product();
+    let dense = total_cells <= (1u64 << 24) as f64 || total_cells <= 4.0 * est;
+    let mut rng = Rng(hash2(cfg.seed, 0x706f_6973));
+    let count = |g: &Grid<D>| g.pts.len() as u64;
+
+    // 1. Bridson. Without wrap-around, the two halves x < mid − r and x ≥ mid + r cannot
+    // interact, so they run in parallel with their own random streams and are merged in a fixed
+    // order (the strip between them is left to the gap filling): the same points on any
+    // number of threads, and a count limit still gives a prefix of the unlimited run. The
+    // first half's grid, holding its points in order, takes the second half's.
+    let mut grid = if !cfg.toroidal && len[0] > 8.0 * r {
+        let mid = cfg.lower[0] + 0.5 * len[0];
+        let slabs = [(cfg.lower[0], mid - r), (mid + r, cfg.upper[0])];
+        let mut parts: Vec<Grid<D>> = slabs
+            .par_iter()
+            .enumerate()
+            .map(|(k, &slab)| {
+                let mut g = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
+                let mut rng = Rng(hash2(hash2(cfg.seed, 0x706f_6973), k as u64 + 1));
+                bridson::bridson(&mut g, cfg, slab, &mut rng, target);
+                g
+            })
+            .collect();
+        let second = parts.pop().expect("two slabs");
+        let mut grid = parts.pop().expect("two slabs");
+        for &p in &second.pts {
+            if count(&grid) >= target {
+                break;
+            }
+            grid.insert(p);
+        }
+        grid
+    } else {
+        let mut grid = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
+        bridson::bridson(
+            &mut grid,
+            cfg,
+            (cfg.lower[0], cfg.upper[0]),
+            &mut rng,
+            target,
+        );
+        grid
+    };
+
+    // 2. Gap filling, on the background grid's cells (side h).
+    if cfg.maximal && count(&grid) < target {
+        let g = &grid;
+        let ncells: i64 = dims.iter().product();
+        let scatter =
+            !cfg.toroidal && D <= 3 && (ncells << D) as f64 <= (1u64 << 22) as f64 + 16.0 * est;
+        let (mut live, mut side, mut level) = if scatter {
+            // the first level's cells (side h/2) marked covered from the samples' side: each
+            // sample tests the few cells of its bounding box, instead of every cell scanning
+            // its neighbourhood
+            let half = h.map(|x| x / 2.0);
+            (uncovered_halves(g, half), half, 1)
+        } else {
+            let jobs = (ncells as usize).div_ceil(CHUNK) as i64;
+            let live = (0..jobs)
+                .into_par_iter()
+                .map(|b| {
+                    let mut out = Vec::new();
+                    let cells = b * CHUNK as i64..((b + 1) * CHUNK as i64).min(ncells);
+                    uncovered_cells(g, cells, h, &mut out);
+                    out
+                })
+                .collect::<Vec<_>>()
+                .concat();
+            (live, h, 0)
+        };
+        while !live.is_empty() && count(&grid) < target {
+            darts(&mut grid, &live, side, &mut rng, target);
+            if count(&grid) >= target || level >= 24 {
+                break;
+            }
+            // split every live cell into 2^d children and keep the uncovered ones
+            // (read-only on the grid, so in parallel; the order of `live` is kept)
+            let half = side.map(|s| s / 2.0);
+            let g = &grid;
+            live = by_chunks(&live, CHUNK >> D, |_, cells, out| {
+                uncovered_children(g, cells, half, out)
+            });
+            side = half;
+            level += 1;
+        }
+    }
+    grid.pts
+}
+
+pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+    count(req.n)?;
+    let radius = req.options.float_or("radius", 0.05);
+    let ncand = req.options.int_or("ncandidates", 30);
+    if !(1..=10_000).contains(&ncand) {
+        return Err(Error::range("ncandidates", ncand, "1..=10000"));
+    }
+    let mut cfg = PoissonConfig::unit(req.d, radius, req.seed);
+    cfg.toroidal = req.options.bool_or("toroidal", false);
+    cfg.ncandidates = ncand as u32;
+    cfg.surface = req.options.str_or("hypersphere", "volume") == "surface";
+    cfg.maximal = req.options.bool_or("maximal", true);
+    cfg.max_points = Some(req.n);
+    cfg.memory_limit = req.memory_limit;
+    let data = poisson_disk(&cfg)?;
+    Ok(PointSet {
+        n: data.len() / req.d,
+        d: req.d,
+        data,
+    })
+}
+
+/// Slow reference: dart throwing with a fixed number of consecutive failures before stopping
+/// (Cook 1986). Used by tests to compare densities. O(n² · tries).
+pub fn dart_throwing(d: usize, radius: f64, seed: u64, max_failures: u32) -> Vec<f64> {
+    let mut rng = Rng(hash2(seed, 0x6461_7274));
+    let mut pts: Vec<f64> = Vec::new();
+    let mut fails = 0;
+    let mut p = vec![0.0; d];
+    while fails < max_failures {
+        for x in p.iter_mut() {
+            *x = rng.unit();
+        }
+        let ok = pts.chunks(d).all(|s| {
+            s.iter()
+                .zip(&p)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                >= radius * radius
+        });
+        if ok {
+            pts.extend_from_slice(&p);
+            fails = 0;
+        } else {
+            fails += 1;
+        }
+    }
+    pts
+}
+
+#[cfg(test)]
+mod tests {
+    use super::near::Near;
+    use super::*;
+
+    /// A 2D run's grid after Bridson, for the neighbour-test comparisons below.
+    fn grid_after_bridson(r: f64, seed: u64) -> (PoissonConfig, Grid<2>) {
+        let cfg = PoissonConfig::unit(2, r, seed);
+        let h = [r / 2f64.sqrt(); 2];
+        let side = (1.0 / h[0]).ceil() as i64;
+        let mut grid = Grid::<2>::new(&cfg, h, [side, side], true, true);
+        let mut rng = Rng(hash2(seed, 1));
+        bridson::bridson(&mut grid, &cfg, (0.0, 1.0), &mut rng, u64::MAX);
+        (cfg, grid)
+    }
+
+    #[test]
+    fn gathered_neighbours_decide_conflicts_as_the_grid_does() {
+        // candidates at distance r..2r (and a hair past 2r) from samples, as Bridson draws
+        // them: the list gathered around the sample gives the grid's own answer every time
+        let (cfg, grid) = grid_after_bridson(0.02, 4);
+        let r = cfg.radius;
+        let mut rng = Rng(77);
+        let mut near = Near::<2>::default();
+        let (mut conflicts, mut free) = (0, 0);
+        for (k, centre) in grid.pts.iter().enumerate().step_by(3) {
+            assert!(grid.gather_near(centre, &mut near), "sample {k}");
+            for _ in 0..40 {
+                let angle = std::f64::consts::TAU * rng.unit();
+                let rho = r * (1.0 + 1.0000001 * rng.unit());
+                let p = [centre[0] + rho * angle.cos(), centre[1] + rho * angle.sin()];
+                if !(0.0..1.0).contains(&p[0]) || !(0.0..1.0).contains(&p[1]) {
+                    continue;
+                }
+                let expected = grid.conflicts(&p);
+                assert_eq!(
+                    near.conflicts(&p, grid.r2),
+                    expected,
+                    "{p:?} near {centre:?}"
+                );
+                if expected {
+                    conflicts += 1;
+                } else {
+                    free += 1;
+                }
+            }
+        }
+        // Bridson left gaps, so both answers occur
+        assert!(conflicts > 1000 && free > 10, "{conflicts} {free}");
+    }
+
+    #[test]
+    fn marking_from_the_samples_finds_the_cells_the_grid_scan_finds() {
+        let (_, grid) = grid_after_bridson(0.02, 9);
+        let half = [0.02 / 2f64.sqrt() / 2.0; 2];
+        let marked = uncovered_halves(&grid, half);
+        let side = (1.0 / half[0]).ceil() as i64;
+        let mut scanned = Vec::new();
+        for i in 0..side {
+            for j in 0..side {
+                let lo = [i as f64 * half[0], j as f64 * half[1]];
+                if lo[0] >= 1.0 || lo[1] >= 1.0 {
+                    continue;
+                }
+                let hi = [(lo[0] + half[0]).min(1.0), (lo[1] + half[1]).min(1.0)];
+                if !grid.covered(&lo, &hi) {
+                    scanned.push(lo);
+                }
+            }
+        }
+        assert!(!scanned.is_empty());
+        assert_eq!(marked, scanned);
+    }
+
+    #[test]
+    fn children_tested_against_one_list_are_the_ones_the_grid_keeps() {
+        let (_, grid) = grid_after_bridson(0.02, 5);
+        let half = [0.02 / 2f64.sqrt() / 2.0; 2];
+        let live = uncovered_halves(&grid, half);
+        let mut cells = live.clone();
+        let mut side = half;
+        // three levels down, each against the per-child test of the grid
+        for _ in 0..3 {
+            let quarter = side.map(|x| x / 2.0);
+            let mut fast = Vec::new();
+            uncovered_children(&grid, &cells, quarter, &mut fast);
+            let mut slow = Vec::new();
+            for lo in &cells {
+                for child in 0..4 {
+                    let clo = [
+                        lo[0] + if child & 1 == 1 { quarter[0] } else { 0.0 },
+                        lo[1] + if child & 2 == 2 { quarter[1] } else { 0.0 },
+                    ];
+                    if clo[0] >= 1.0 || clo[1] >= 1.0 {
+                        continue;
+                    }
+                    let chi = [
+                        (clo[0] + quarter[0]).min(1.0),
+                        (clo[1] + quarter[1]).min(1.0),
+                    ];
+                    let by_rows = grid
+                        .row_base(&[clo[0] + quarter[0] / 2.0, clo[1] + quarter[1] / 2.0])
+                        .map(|base| {
+                            let far = |a: f64, b: f64| if a > b { a } else { b };
+                            grid.rows_any(
+                                base,
+                                |j, s| far((s - clo[j]).abs(), (chi[j] - s).abs()).powi(2),
+                                |d2| d2 <= grid.r2,
+                            )
+                        });
+                    let covered = grid.covered(&clo, &chi);
+                    if let Some(b) = by_rows {
+                        assert_eq!(b, covered, "{clo:?}");
+                    }
+                    if !covered {
+                        slow.push(clo);
+                    }
+                }
+            }
+            assert!(!slow.is_empty() && slow.len() < 4 * cells.len());
+            assert_eq!(fast, slow);
+            cells = fast;
+            side = quarter;
+        }
+    }
+
+    /// The points of the algorithm as first written — one candidate, one dart and one child at
+    /// a time, no vector kernels (FNV-1a of the coordinates' bits): the batched and vectorised
+    /// code must give them bit for bit on every instruction set.
+    #[test]
+    fn the_points_are_those_of_the_one_at_a_time_algorithm() {
+        let fnv = |p: &[f64]| {
+            p.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, v| {
+                (h ^ v.to_bits()).wrapping_mul(0x100_0000_01b3)
+            })
+        };
+        let mut limited = PoissonConfig::unit(2, 0.01, 5);
+        limited.max_points = Some(3000);
+        let mut torus = PoissonConfig::unit(2, 0.02, 3);
+        torus.toroidal = true;
+        let mut surface = PoissonConfig::unit(2, 0.01, 5);
+        surface.surface = true;
+        let cases = [
+            (
+                PoissonConfig::unit(2, 0.01, 1),
+                6953,
+                0x724d_a8ea_4817_e322u64,
+            ),
+            (PoissonConfig::unit(2, 0.05, 7), 297, 0x236d_9c69_5b39_a742),
+            (PoissonConfig::unit(3, 0.05, 1), 6525, 0x2c40_e47b_258c_b5b4),
+            (limited, 3000, 0x00b9_448d_62bc_9439),
+            (torus, 1706, 0x696f_77b2_914d_215f),
+            (surface, 8365, 0xd471_eb8a_e823_cf42),
+        ];
+        for (cfg, n, hash) in cases {
+            let p = poisson_disk(&cfg).unwrap();
+            assert_eq!((p.len() / cfg.lower.len(), fnv(&p)), (n, hash), "{cfg:?}");
+        }
+    }
+}
+
