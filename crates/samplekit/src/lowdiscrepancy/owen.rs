@@ -71,34 +71,55 @@ pub fn owen_exact64(x: u64, seed: u64, bits: u32) -> u64 {
 /// two vectors of 16 lanes, and the flips gathered from the lanes' sign bits.
 #[inline]
 pub fn owen_exact32(x: u32, seed: u64) -> u32 {
-    owen_exact32_n([x], [seed])[0]
+    owen_exact32_n::<1, 0>([x], [seed])[0]
 }
 
 /// [`owen_exact32`] of two fractions with their own seeds, in one call.
 #[inline]
 pub fn owen_exact32_pair(x: [u32; 2], seeds: [u64; 2]) -> [u32; 2] {
-    owen_exact32_n(x, seeds)
+    owen_exact32_n::<2, 0>(x, seeds)
 }
 
+/// The top 24 bits of [`owen_exact32_pair`] (the low 8 bits as given): what an f32 in [0, 1)
+/// keeps, for a quarter less work.
+#[inline]
+pub fn owen_exact32_pair_top24(x: [u32; 2], seeds: [u64; 2]) -> [u32; 2] {
+    owen_exact32_n::<2, 8>(x, seeds)
+}
+
+/// The top 24 bits of [`owen_exact32`] (the low 8 bits as given).
+#[inline]
+pub fn owen_exact32_top24(x: u32, seed: u64) -> u32 {
+    owen_exact32_n::<1, 8>([x], [seed])[0]
+}
+
+/// Positions LOW..32 of [`owen_exact32`] for N fractions (LOW = 0: all of them).
 #[inline(always)]
-fn owen_exact32_n<const N: usize>(x: [u32; N], seeds: [u64; N]) -> [u32; N] {
+fn owen_exact32_n<const N: usize, const LOW: u32>(x: [u32; N], seeds: [u64; N]) -> [u32; N] {
     let keys = seeds.map(|s| (s ^ (s >> 32)) as u32);
     #[cfg(target_arch = "x86_64")]
     if crate::simd::avx512() {
         // SAFETY: avx512() holds only when every feature of the AVX-512 level was detected.
-        return unsafe { crate::simd::x86::owen::owen_exact32(x, keys) };
+        let all = unsafe { crate::simd::x86::owen::owen_exact32(x, keys) };
+        let low = (1u32 << LOW) - 1;
+        return std::array::from_fn(|c| all[c] & !low | x[c] & low);
     }
-    exact32_lanes(x, keys)
+    if LOW == 0 {
+        exact32_lanes(x, keys)
+    } else {
+        exact32_top24_lanes(x, keys)
+    }
 }
 
-/// [`owen_exact32_scalar`] of N fractions written for the vector units: the 32 positions of a
-/// fraction are 32 lanes (shifts below 32 only), the flips collected from the lanes' top bits.
+/// [`owen_exact32_scalar`] at positions LOW..32 of N fractions, written for the vector units:
+/// the positions of a fraction are lanes (shifts below 32 only), the flips collected from the
+/// lanes' top bits.
 #[inline(always)]
-fn exact32_lanes_body<const N: usize>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
+fn exact32_positions<const N: usize, const LOW: u32>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
     let mut out = x;
     for c in 0..N {
         let mut flips = 0u32;
-        for p in 0..32u32 {
+        for p in LOW..32u32 {
             let above = (x[c] >> p) >> 1;
             let k = keys[c].wrapping_add((p + 1).wrapping_mul(BIT_KEY_STEP));
             flips |= (lowbias32(above ^ k) >> 31) << p;
@@ -108,7 +129,18 @@ fn exact32_lanes_body<const N: usize>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
     out
 }
 
-crate::simd::dispatch!(exact32_lanes, exact32_lanes_body, (x: [u32; N], keys: [u32; N]) -> [u32; N], [const N: usize]);
+#[inline(always)]
+fn exact32_body<const N: usize>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
+    exact32_positions::<N, 0>(x, keys)
+}
+
+#[inline(always)]
+fn exact32_top24_body<const N: usize>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
+    exact32_positions::<N, 8>(x, keys)
+}
+
+crate::simd::dispatch!(exact32_lanes, exact32_body, (x: [u32; N], keys: [u32; N]) -> [u32; N], [const N: usize]);
+crate::simd::dispatch!(exact32_top24_lanes, exact32_top24_body, (x: [u32; N], keys: [u32; N]) -> [u32; N], [const N: usize]);
 
 /// Wellons' lowbias32.
 #[inline(always)]
@@ -164,24 +196,30 @@ mod tests {
         }
     }
     #[test]
-    fn exact32_vector_kernel_equals_the_definition() {
+    fn exact32_kernels_equal_the_definition_on_every_level() {
+        for level in crate::simd::available() {
+            crate::simd::with_level(level, exact32_equals_the_definition);
+        }
+    }
+
+    fn exact32_equals_the_definition() {
+        let top = |v: u32| v & !0xff;
         for t in 0..20_000u64 {
             let x = (mix64(t) >> 7) as u32 ^ (t as u32) << 29;
             let seed = mix64(t ^ 0x5eed);
             let key = (seed ^ (seed >> 32)) as u32;
-            assert_eq!(
-                owen_exact32(x, seed),
-                owen_exact32_scalar(x, key),
-                "x {x:#x}"
-            );
+            let exact = owen_exact32_scalar(x, key);
+            let level = crate::simd::level();
+            assert_eq!(owen_exact32(x, seed), exact, "x {x:#x}, {level}");
+            let t24 = owen_exact32_top24(x, seed);
+            assert_eq!((top(t24), t24 & 0xff), (top(exact), x & 0xff), "{level}");
         }
         for x in [0u32, 1, u32::MAX, 1 << 31] {
             assert_eq!(owen_exact32(x, 5), owen_exact32_scalar(x, 5));
-            let pair = owen_exact32_pair([x, !x], [5, 9 << 32]);
-            assert_eq!(
-                pair,
-                [owen_exact32_scalar(x, 5), owen_exact32_scalar(!x, 9)]
-            );
+            let want = [owen_exact32_scalar(x, 5), owen_exact32_scalar(!x, 9)];
+            assert_eq!(owen_exact32_pair([x, !x], [5, 9 << 32]), want);
+            let t24 = owen_exact32_pair_top24([x, !x], [5, 9 << 32]);
+            assert_eq!(t24.map(top), want.map(top));
         }
     }
     #[test]

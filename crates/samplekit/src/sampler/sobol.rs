@@ -13,7 +13,7 @@
 
 use super::{dim_hash, padded_1d, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
-use crate::lowdiscrepancy::owen::{lk_permute32, owen32, owen_exact32, owen_exact32_pair};
+use crate::lowdiscrepancy::owen::{lk_permute32, owen32, owen_exact32_pair_top24, owen_exact32_top24};
 use crate::lowdiscrepancy::sobol_matrices::{columns64, SOBOL_MAX_DIM};
 use std::sync::{Arc, OnceLock};
 
@@ -154,7 +154,8 @@ impl Scrambler {
             Scrambler::None => x,
             Scrambler::Shift => x ^ (key >> 32) as u32,
             Scrambler::Owen => owen32(x, key as u32),
-            Scrambler::OwenExact => owen_exact32(x, key),
+            // the sampler's values are f32 (`to_f32` keeps the top 24 bits)
+            Scrambler::OwenExact => owen_exact32_top24(x, key),
         }
     }
 }
@@ -322,7 +323,7 @@ impl Pattern for GlobalSobol {
             Scrambler::OwenExact => {
                 let t = tables();
                 let bits = [xor_bytes(&t[d], s.key), xor_bytes(&t[d + 1], s.key)];
-                owen_exact32_pair(bits, [k0, k1]).map(to_f32)
+                owen_exact32_pair_top24(bits, [k0, k1]).map(to_f32)
             }
         }
     }
