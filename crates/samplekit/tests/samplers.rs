@@ -19,7 +19,7 @@ fn req(name: &str, res: [u32; 2], spp: u32, seed: u64) -> SamplerRequest {
 #[test]
 fn halton_maps_indices_to_pixels_one_to_one() {
     for res in [[7u32, 5u32], [200, 3], [130, 90]] {
-        let h = Halton::new(&req("halton", res, 4, 0));
+        let h = Halton::new(&req("halton", res, 4, 0)).unwrap();
         let stride = h.stride();
         assert!(stride >= (res[0] * res[1]) as u64);
         let mut seen = std::collections::HashMap::new();
@@ -44,13 +44,10 @@ fn halton_maps_indices_to_pixels_one_to_one() {
         assert_eq!(inside, seen.len());
     }
     // wider than 128 pixels: no repeat (pbrt-v4 caps the scale at 128)
-    let h = Halton::new(&req("halton", [300, 1], 1, 0));
-    let mut c = Cursor::new(std::sync::Arc::new(Halton::new(&req(
-        "halton",
-        [300, 1],
-        1,
-        0,
-    ))));
+    let h = Halton::new(&req("halton", [300, 1], 1, 0)).unwrap();
+    let mut c = Cursor::new(std::sync::Arc::new(
+        Halton::new(&req("halton", [300, 1], 1, 0)).unwrap(),
+    ));
     let mut row = Vec::new();
     for x in 0..300 {
         c.start_pixel_sample([x, 0], 0, 0);
@@ -281,5 +278,20 @@ fn batched_pixel_positions_equal_the_per_sample_ones() {
                 assert_eq!(all, one, "{} spp {spp} pixel {pixel:?}", info.name);
             }
         }
+    }
+}
+
+/// An unknown scrambling is an error naming the valid ones, never a silent default.
+#[test]
+fn unknown_scramblings_are_errors() {
+    for (sampler, valid) in [
+        ("sobol", "none, shift, owen, owen-exact"),
+        ("halton", "none, permute, owen"),
+    ] {
+        let mut r = req(sampler, [8, 8], 4, 0);
+        r.options
+            .set("scramble", samplekit::options::Value::Str("owne".into()));
+        let e = samplekit::sampler::build(&r).err().expect("an error").to_string();
+        assert!(e.contains("'owne'") && e.contains(valid), "{e}");
     }
 }

@@ -18,6 +18,7 @@ use super::{f64_to_f32, padded_1d, Pattern, Sample, SamplerRequest, BLOCK};
 use crate::error::Result;
 use crate::lowdiscrepancy::digit_permutation::DigitPermutations;
 use crate::lowdiscrepancy::nested_affine::{AffineBlock, NestedAffine};
+use crate::lowdiscrepancy::Scramble;
 use crate::lowdiscrepancy::radical_inverse::{
     permuted_radical_inverse, radical_inverse, RadicalInverseTable,
 };
@@ -28,18 +29,14 @@ use crate::math::hash::hash2;
 use crate::math::primes::prime;
 use std::sync::Arc;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    None,
-    Permute,
-    Owen,
-}
+/// The scramblings of the Halton sampler.
+const SCRAMBLES: [Scramble; 3] = [Scramble::None, Scramble::Permute, Scramble::Owen];
 
 /// The global Halton sampler (public for its index arithmetic, which the tests check).
 pub struct Halton {
     spp: u32,
     seed: u64,
-    kind: Kind,
+    kind: Scramble,
     /// Tabulated (permuted) radical inverses of dimensions 2..2 + TABLE_DIMS (none, permute).
     tables: Vec<RadicalInverseTable>,
     /// The Owen scrambles of dimensions 2..2 + TABLE_DIMS (owen), and the blocks of BLOCK of
@@ -70,7 +67,7 @@ fn inverse_mod(a: u64, m: u64) -> u64 {
 }
 
 impl Halton {
-    pub fn new(req: &SamplerRequest) -> Halton {
+    pub fn new(req: &SamplerRequest) -> Result<Halton> {
         let mut scale = [1u64, 1u64];
         let mut exp = [0u32, 0u32];
         for (axis, base) in [2u64, 3].into_iter().enumerate() {
@@ -80,24 +77,24 @@ impl Halton {
             }
         }
         let inv2 = inverse_mod(scale[0] % scale[1], scale[1]);
-        let kind = match req.options.str_or("scramble", "permute") {
-            "none" => Kind::None,
-            "owen" => Kind::Owen,
-            _ => Kind::Permute,
-        };
-        let tables = if kind == Kind::Owen {
+        let kind = Scramble::parse(
+            req.options.str_or("scramble", "permute"),
+            "the halton sampler",
+            &SCRAMBLES,
+        )?;
+        let tables = if kind == Scramble::Owen {
             Vec::new()
         } else {
             (2..2 + TABLE_DIMS as u64)
                 .map(|d| {
                     let base = prime(d as usize).unwrap_or(2);
                     let perms =
-                        (kind == Kind::Permute).then(|| DigitPermutations::new(base, req.seed, d));
+                        (kind == Scramble::Permute).then(|| DigitPermutations::new(base, req.seed, d));
                     RadicalInverseTable::new(base, perms.as_ref())
                 })
                 .collect()
         };
-        let owen = if kind == Kind::Owen {
+        let owen = if kind == Scramble::Owen {
             (2..2 + TABLE_DIMS as u32)
                 .map(|d| {
                     NestedAffine::new(prime(d as usize).unwrap_or(2), hash2(req.seed, d as u64))
@@ -112,7 +109,7 @@ impl Halton {
             .collect();
         let max_index = (scale[0] * scale[1]).saturating_mul(req.spp.max(1) as u64) - 1;
         let blocks = tables.iter().map(|t| t.blocks_for(max_index)).collect();
-        Halton {
+        Ok(Halton {
             blocks,
             spp: req.spp,
             seed: req.seed,
@@ -124,7 +121,7 @@ impl Halton {
             exp,
             inv2,
             base3: RadicalInverseTable::new(3, None),
-        }
+        })
     }
 
     /// The number of consecutive indices that visit every pixel once: 2^j·3^k.
@@ -176,10 +173,13 @@ impl Halton {
             return padded_1d(s, dim, self.spp, self.seed);
         };
         let v = match self.kind {
-            Kind::None => radical_inverse(base, h),
-            Kind::Permute => permuted_radical_inverse(base, h, self.seed, dim as u64),
+            // (only None, Permute and Owen pass `new`)
+            Scramble::None | Scramble::Shift | Scramble::Lms | Scramble::OwenExact => {
+                radical_inverse(base, h)
+            }
+            Scramble::Permute => permuted_radical_inverse(base, h, self.seed, dim as u64),
             // past the tabulated dimensions: no table built per value
-            Kind::Owen => {
+            Scramble::Owen => {
                 return NestedAffine::untabulated(base, hash2(self.seed, dim as u64)).eval(h)
             }
         };
@@ -188,7 +188,7 @@ impl Halton {
 }
 
 pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
-    Ok(Arc::new(Halton::new(req)))
+    Ok(Arc::new(Halton::new(req)?))
 }
 
 impl Pattern for Halton {
@@ -209,7 +209,7 @@ impl Pattern for Halton {
         self.dim(s, dim)
     }
     fn blocks(&self) -> bool {
-        self.kind == Kind::Owen
+        self.kind == Scramble::Owen
     }
     fn block(&self, s: &Sample, dim: u32, out: &mut [f32; BLOCK]) -> Option<u32> {
         let q = (dim as usize - 2) / BLOCK;

@@ -15,6 +15,7 @@ use super::{dim_hash, padded_1d, to_f32, Pattern, Sample, SamplerRequest};
 use crate::error::Result;
 use crate::lowdiscrepancy::owen::{lk_permute32, owen32, owen_exact32_pair_top24, owen_exact32_top24};
 use crate::lowdiscrepancy::sobol_matrices::{columns64, SOBOL_MAX_DIM};
+use crate::lowdiscrepancy::Scramble;
 use std::sync::{Arc, OnceLock};
 
 /// Dimensions with byte tables.
@@ -130,33 +131,23 @@ pub fn sobol_bits(index: u64, dim: usize) -> u32 {
     (x >> 32) as u32
 }
 
-/// A base-2 scrambling of a 32-bit fraction, keyed per dimension.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Scrambler {
-    None,
-    Shift,
-    Owen,
-    OwenExact,
-}
+/// The scramblings of the global Sobol' sampler (dimensions 2 and up).
+pub(crate) const SCRAMBLES: [Scramble; 4] = [
+    Scramble::None,
+    Scramble::Shift,
+    Scramble::Owen,
+    Scramble::OwenExact,
+];
 
-impl Scrambler {
-    pub(crate) fn parse(name: &str) -> Scrambler {
-        match name {
-            "none" => Scrambler::None,
-            "shift" => Scrambler::Shift,
-            "owen-exact" => Scrambler::OwenExact,
-            _ => Scrambler::Owen,
-        }
-    }
-    #[inline]
-    pub(crate) fn apply(self, x: u32, key: u64) -> u32 {
-        match self {
-            Scrambler::None => x,
-            Scrambler::Shift => x ^ (key >> 32) as u32,
-            Scrambler::Owen => owen32(x, key as u32),
-            // the sampler's values are f32 (`to_f32` keeps the top 24 bits)
-            Scrambler::OwenExact => owen_exact32_top24(x, key),
-        }
+/// `x` scrambled by `kind` (one of [`SCRAMBLES`]) with the dimension's `key`; the exact Owen
+/// scrambling of the 24 bits an f32 keeps.
+#[inline]
+pub(crate) fn scramble32(kind: Scramble, x: u32, key: u64) -> u32 {
+    match kind {
+        Scramble::Shift => x ^ (key >> 32) as u32,
+        Scramble::Owen => owen32(x, key as u32),
+        Scramble::OwenExact => owen_exact32_top24(x, key),
+        _ => x,
     }
 }
 
@@ -167,13 +158,13 @@ pub struct GlobalSobol {
     /// Scramble keys of the tabulated dimensions.
     keys: Vec<u64>,
     m: u32,
-    scrambler: Scrambler,
+    scrambler: Scramble,
     /// M⁻¹ applied to each byte of the 2m-bit target: inverse[b][v].
     inverse: Vec<[u64; 256]>,
 }
 
 impl GlobalSobol {
-    pub fn new(req: &SamplerRequest) -> GlobalSobol {
+    pub fn new(req: &SamplerRequest) -> Result<GlobalSobol> {
         let side = req.resolution[0].max(req.resolution[1]);
         let m = side.next_power_of_two().trailing_zeros();
         let cols = invert(&forward_matrix(m), 2 * m);
@@ -192,16 +183,16 @@ impl GlobalSobol {
                 t
             })
             .collect();
-        GlobalSobol {
+        Ok(GlobalSobol {
             spp: req.spp,
             seed: req.seed,
             keys: (0..TABLE_DIMS as u32)
                 .map(|d| dim_hash(req.seed, d))
                 .collect(),
             m,
-            scrambler: Scrambler::parse(req.options.str_or("scramble", "owen")),
+            scrambler: Scramble::parse(req.options.str_or("scramble", "owen"), "the sobol sampler", &SCRAMBLES)?,
             inverse,
-        }
+        })
     }
 
     /// The global index of sample `index` of `pixel`.
@@ -227,13 +218,13 @@ impl GlobalSobol {
         }
         let d = dim as usize;
         if let Some(&key) = self.keys.get(d) {
-            if self.scrambler == Scrambler::Owen {
+            if self.scrambler == Scramble::Owen {
                 return to_f32(owen_bits(s.key, d, key as u32));
             }
-            return to_f32(self.scrambler.apply(sobol_bits(s.key, d), key));
+            return to_f32(scramble32(self.scrambler, sobol_bits(s.key, d), key));
         }
         let key = dim_hash(self.seed, dim);
-        to_f32(self.scrambler.apply(sobol_bits(s.key, d), key))
+        to_f32(scramble32(self.scrambler, sobol_bits(s.key, d), key))
     }
 }
 
@@ -276,7 +267,7 @@ fn invert(cols: &[u64], k: u32) -> Vec<u64> {
 }
 
 pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
-    Ok(Arc::new(GlobalSobol::new(req)))
+    Ok(Arc::new(GlobalSobol::new(req)?))
 }
 
 impl Pattern for GlobalSobol {
@@ -302,14 +293,15 @@ impl Pattern for GlobalSobol {
         // both dimensions tabulated: the tables and keys looked up once, no per-value checks
         let (k0, k1) = (self.keys[d], self.keys[d + 1]);
         match self.scrambler {
-            Scrambler::Owen => [
+            Scramble::Owen => [
                 to_f32(owen_bits(s.key, d, k0 as u32)),
                 to_f32(owen_bits(s.key, d + 1, k1 as u32)),
             ],
-            Scrambler::None | Scrambler::Shift => {
+            Scramble::None | Scramble::Shift | Scramble::Lms | Scramble::Permute => {
+                // (Lms and Permute are refused by `new`)
                 let t = tables();
                 let shift = |k: u64| {
-                    if self.scrambler == Scrambler::Shift {
+                    if self.scrambler == Scramble::Shift {
                         (k >> 32) as u32
                     } else {
                         0
@@ -320,7 +312,7 @@ impl Pattern for GlobalSobol {
                     to_f32(xor_bytes(&t[d + 1], s.key) ^ shift(k1)),
                 ]
             }
-            Scrambler::OwenExact => {
+            Scramble::OwenExact => {
                 let t = tables();
                 let bits = [xor_bytes(&t[d], s.key), xor_bytes(&t[d + 1], s.key)];
                 owen_exact32_pair_top24(bits, [k0, k1]).map(to_f32)
@@ -359,7 +351,8 @@ mod tests {
                 spp: 8,
                 seed: 5,
                 options,
-            });
+            })
+            .unwrap();
             for (pixel, index) in [([0u32, 0u32], 0u32), ([36, 19], 7), ([5, 11], 3)] {
                 let s = Sample {
                     pixel,
