@@ -8,7 +8,7 @@ use clap::Args;
 use samplekit::film::{self, Film, Mode, Reference, Settings};
 use samplekit::filter::{self, Filter};
 use samplekit::image::{self, resample::Edge, Depth, Image, Space};
-use samplekit::metrics::NEVER;
+use samplekit::cancel::NEVER;
 use samplekit::sampler;
 use samplekit::scene::{self, Scene};
 use std::io::IsTerminal;

@@ -6,7 +6,7 @@ use samplekit::film::{Film, Mode, Settings};
 use samplekit::filter::Filter;
 use samplekit::image::resample::{resample_codes, Edge};
 use samplekit::image::{Depth, Space};
-use samplekit::metrics::NEVER;
+use samplekit::cancel::NEVER;
 use samplekit::scene::Scene;
 use samplekit::Options;
 

@@ -32,7 +32,7 @@ pub enum Error {
     /// The output would exceed the configured memory limit.
     #[error("the output needs {needed} bytes, more than the memory limit of {limit} bytes; raise memory_limit or ask for fewer points")]
     MemoryLimit { needed: u128, limit: u64 },
-    /// A long computation was stopped through its [`crate::metrics::Cancel`] token.
+    /// A long computation was stopped through its [`crate::cancel::Cancel`] token.
     #[error("interrupted")]
     Cancelled,
 }

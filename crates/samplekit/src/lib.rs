@@ -20,6 +20,7 @@
 
 #![deny(unsafe_op_in_unsafe_fn)]
 
+pub mod cancel;
 pub mod error;
 pub mod film;
 pub mod filter;

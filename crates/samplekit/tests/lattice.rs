@@ -2,7 +2,7 @@
 
 use samplekit::metrics::convergence::{convergence, Convergence};
 use samplekit::metrics::integrands::Integrand;
-use samplekit::metrics::NEVER;
+use samplekit::cancel::NEVER;
 use samplekit::points::lattice::{cbc, sequence};
 use samplekit::points::GenerateRequest;
 use samplekit::Value;

@@ -5,7 +5,7 @@ use samplekit::filter::{filters, Filter};
 use samplekit::image::resample::{resample, Edge};
 use samplekit::image::{self, Image};
 use samplekit::math::hash::{hash2, to_unit};
-use samplekit::metrics::NEVER;
+use samplekit::cancel::NEVER;
 use samplekit::scene::Scene;
 use samplekit::{Options, Value};
 

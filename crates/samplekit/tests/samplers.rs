@@ -222,7 +222,7 @@ fn per_pixel_mse_falls_at_the_expected_rate() {
             xs.push(m as f64);
             ys.push(mse.log2());
         }
-        let (slope, _, _) = samplekit::metrics::fit_line(&xs, &ys);
+        let (slope, _, _) = samplekit::math::fit::fit_line(&xs, &ys);
         eprintln!("{name}: MSE slope {slope:.2}");
         assert!(
             (slope - rate).abs() < tol,

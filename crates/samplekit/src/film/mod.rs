@@ -20,7 +20,7 @@
 use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::image::Image;
-use crate::metrics::Cancel;
+use crate::cancel::Cancel;
 use crate::options::Options;
 use crate::sampler::{self, Pattern, SamplerRequest};
 use crate::scene::Signal;
@@ -622,7 +622,7 @@ fn floor(x: f64) -> i64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::NEVER;
+    use crate::cancel::NEVER;
     use crate::scene::Scene;
 
     fn settings(filter: &str, mode: Mode, spp: u32, sampler: &str) -> Settings {

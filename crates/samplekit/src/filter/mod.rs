@@ -27,7 +27,7 @@
 
 use crate::error::{Error, Result};
 use crate::math::quadrature::Rule;
-use crate::metrics::integrands::erf;
+use crate::math::special::erf;
 use crate::options::{OptionKind, OptionSpec, Options};
 use std::f64::consts::{PI, SQRT_2};
 

@@ -10,7 +10,8 @@
 //! result is the same on any number of threads.
 
 use super::integrands::Integrand;
-use super::{fit_line, Cancel};
+use super::Cancel;
+use crate::math::fit::fit_line;
 use crate::error::{Error, Result};
 use crate::math::hash::mix64;
 use crate::points::{generate, GenerateRequest};

@@ -316,7 +316,7 @@ pub fn mean_nearest_neighbour(points: &Points, toroidal: bool, cancel: &Cancel) 
             })
             .collect()
     };
-    Ok(nn.iter().copied().sum::<super::Sum>().value() / n as f64)
+    Ok(nn.iter().copied().sum::<crate::math::sum::Sum>().value() / n as f64)
 }
 
 /// The mean edge length of the Euclidean minimum spanning tree, edges of length 0 (duplicate
@@ -327,7 +327,7 @@ pub fn mst_mean_edge(points: &Points, cancel: &Cancel) -> Result<f64> {
     // Prim: best[j] = squared distance from j to the tree
     let mut best = vec![f64::INFINITY; n];
     let mut in_tree = vec![false; n];
-    let mut total = super::Sum::default();
+    let mut total = crate::math::sum::Sum::default();
     let mut edges = 0usize;
     let mut cur = 0usize;
     in_tree[0] = true;

@@ -19,6 +19,7 @@
 //! order), and shifts uₖ = frac((k + 1)·0.618…) (the golden ratio, so no discontinuity falls on a
 //! dyadic grid line).
 
+use crate::math::special::erf;
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
@@ -163,7 +164,7 @@ impl Integrand {
                 let d = self.d;
                 let fact: f64 = (1..=d).map(|k| k as f64).product();
                 let prod_a: f64 = a.iter().product();
-                let mut s = super::Sum::default();
+                let mut s = crate::math::sum::Sum::default();
                 for v in 0u32..(1 << d) {
                     let dot: f64 = (0..d).filter(|&k| v >> k & 1 == 1).map(|k| a[k]).sum();
                     let sign = if v.count_ones() % 2 == 0 { 1.0 } else { -1.0 };
@@ -197,35 +198,13 @@ impl Integrand {
     /// The mean of f over the n points of `data` (row-major, d per row), compensated.
     pub fn estimate(&self, data: &[f64]) -> f64 {
         let rows = data.len() / self.d;
-        let s: super::Sum = data.chunks_exact(self.d).map(|x| self.eval(x)).sum();
+        let s: crate::math::sum::Sum = data.chunks_exact(self.d).map(|x| self.eval(x)).sum();
         s.value() / rows as f64
     }
 }
 
 fn dot(a: &[f64], x: &[f64]) -> f64 {
     a.iter().zip(x).map(|(p, q)| p * q).sum()
-}
-
-/// The error function, from the series erf x = (2/√π) e^{−x²} Σₙ 2ⁿ x^{2n+1} / (1·3·…·(2n+1))
-/// (all terms positive: no cancellation; Abramowitz & Stegun 7.1.6), ±1 beyond |x| = 6 where
-/// 1 − erf is below 10⁻¹⁶.
-pub fn erf(x: f64) -> f64 {
-    if x.is_nan() {
-        return f64::NAN;
-    }
-    if x.abs() >= 6.0 {
-        return x.signum();
-    }
-    let x2 = x * x;
-    let mut term = x;
-    let mut sum = x;
-    let mut k = 0.0;
-    while term.abs() > 1e-17 * sum.abs() {
-        k += 1.0;
-        term *= 2.0 * x2 / (2.0 * k + 1.0);
-        sum += term;
-    }
-    2.0 / PI.sqrt() * (-x2).exp() * sum
 }
 
 #[cfg(test)]

@@ -25,7 +25,8 @@
 //! fewer; one dimension left is a sorted sweep. [`Algorithm::Auto`] picks it when it is
 //! cheaper. All sums are compensated, so the two algorithms agree to a few ulps of the sum.
 
-use super::{Cancel, Dd, Points, Sum};
+use super::{Cancel, Points};
+use crate::math::sum::{Dd, Sum};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 

@@ -12,7 +12,8 @@
 //! ulps), the product is blocked over frequency rows and run in parallel. O(n K²) exact; for
 //! many points [`super::nufft`] gives the same to a stated accuracy in O(n + K² log K).
 
-use super::{Cancel, Points, Sum};
+use super::{Cancel, Points};
+use crate::math::sum::Sum;
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 use std::f64::consts::TAU;

@@ -23,7 +23,9 @@
 //! the value does not depend on the thread count.
 
 use crate::metrics::l2::{by_row_jobs, diagonal, L2Kind, Tiled, W};
-use crate::metrics::{Cancel, Points, Sum};
+use crate::math::sum::Sum;
+use crate::cancel::Cancel;
+use crate::metrics::Points;
 use crate::error::Result;
 use std::arch::x86_64::*;
 
