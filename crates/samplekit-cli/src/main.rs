@@ -155,9 +155,14 @@ fn main() -> ExitCode {
     }
     let result = match cli.command {
         Command::Isa => {
-            let names: Vec<&str> = samplekit::simd::available().iter().map(|l| l.name()).collect();
+            let names: Vec<&str> = samplekit::simd::available()
+                .iter()
+                .map(|l| l.name())
+                .collect();
             // isa() was checked above
-            let used = samplekit::simd::isa().map(|l| l.name()).unwrap_or("portable");
+            let used = samplekit::simd::isa()
+                .map(|l| l.name())
+                .unwrap_or("portable");
             say(&format!("in use: {used}\navailable: {}\n", names.join(" ")));
             Ok(())
         }

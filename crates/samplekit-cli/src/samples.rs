@@ -74,7 +74,7 @@ pub fn samples(a: SamplesArgs) -> Result<(), String> {
     let options = parse_options(&format!("sampler '{}'", info.name), info.options, &a.opts)?;
     let resolution = two(&a.resolution, 'x', "--resolution")?;
     let pixel = two(&a.pixel, ',', "--pixel")?;
-    sampler::check_resolution(resolution).map_err(|e| e.to_string())?;
+    samplekit::image::check_resolution(resolution).map_err(|e| e.to_string())?;
     sampler::check_pixel(pixel, resolution).map_err(|e| e.to_string())?;
     if a.dims == 0 || a.dims > 1 << 16 {
         return Err(format!("--dims = {} is out of range: 1..=65536", a.dims));

@@ -2,11 +2,11 @@
 //! filter (splat), and Lanczos-3 resampling of a 4K RGB image to 1080p.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
+use samplekit::cancel::NEVER;
 use samplekit::film::{Film, Mode, Settings};
 use samplekit::filter::Filter;
 use samplekit::image::resample::{resample_codes, Edge};
 use samplekit::image::{Depth, Space};
-use samplekit::cancel::NEVER;
 use samplekit::scene::Scene;
 use samplekit::Options;
 

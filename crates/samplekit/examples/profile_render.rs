@@ -1,7 +1,7 @@
 //! Times one render: `cargo run --release --example profile_render -- [sampler] [spp] [size] [filter] [mode]`.
+use samplekit::cancel::NEVER;
 use samplekit::film::{Film, Mode, Settings};
 use samplekit::filter::Filter;
-use samplekit::cancel::NEVER;
 use samplekit::scene::Scene;
 use samplekit::Options;
 

@@ -1,8 +1,8 @@
 //! Lattice rules and the lattice sequence against theory, their own construction and Sobol'.
 
+use samplekit::cancel::NEVER;
 use samplekit::metrics::convergence::{convergence, Convergence};
 use samplekit::metrics::integrands::Integrand;
-use samplekit::cancel::NEVER;
 use samplekit::points::lattice::{cbc, sequence};
 use samplekit::points::GenerateRequest;
 use samplekit::Value;

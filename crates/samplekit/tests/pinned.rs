@@ -60,7 +60,10 @@ struct Pins(BTreeMap<String, String>);
 
 impl Pins {
     fn put(&mut self, key: String, value: String) {
-        assert!(self.0.insert(key.clone(), value).is_none(), "{key} pinned twice");
+        assert!(
+            self.0.insert(key.clone(), value).is_none(),
+            "{key} pinned twice"
+        );
     }
     /// The hash of a result, or its error's message.
     fn result<T>(&mut self, key: String, r: samplekit::Result<T>, f: impl FnOnce(&T, &mut Hash)) {
@@ -115,9 +118,7 @@ fn pin_patterns(p: &mut Pins) {
                 if poisson && d == 3 {
                     opts.set("radius", Value::Float(0.15));
                 }
-                let req = GenerateRequest::new(info.name, n, d)
-                    .seed(7)
-                    .options(opts);
+                let req = GenerateRequest::new(info.name, n, d).seed(7).options(opts);
                 p.result(
                     format!("pattern {} {label} n={n} d={d}", info.name),
                     generate(&req),
@@ -131,9 +132,11 @@ fn pin_patterns(p: &mut Pins) {
         if info.extensibility == samplekit::points::Extensibility::Sequence {
             let mut req = GenerateRequest::new(info.name, 100, 3).seed(3);
             req.start = 1000;
-            p.result(format!("pattern {} start=1000", info.name), generate(&req), |s, h| {
-                h.f64s(&s.data)
-            });
+            p.result(
+                format!("pattern {} start=1000", info.name),
+                generate(&req),
+                |s, h| h.f64s(&s.data),
+            );
         }
     }
     p.result(
@@ -181,11 +184,15 @@ fn pin_metrics(p: &mut Pins) {
             iterations: 300,
             ..StarOptions::default()
         };
-        p.result(key("star"), star_discrepancy(&pts, &star, &NEVER), |s, h| {
-            h.f64s(&[s.lower, s.upper]);
-            h.f64s(&s.corner);
-            h.bytes(&[s.exact as u8, s.closed as u8]);
-        });
+        p.result(
+            key("star"),
+            star_discrepancy(&pts, &star, &NEVER),
+            |s, h| {
+                h.f64s(&[s.lower, s.upper]);
+                h.f64s(&s.corner);
+                h.bytes(&[s.exact as u8, s.closed as u8]);
+            },
+        );
         for (kind, kname) in L2Kind::ALL {
             for (alg, aname) in [
                 (Algorithm::Auto, "auto"),
@@ -216,12 +223,16 @@ fn pin_metrics(p: &mut Pins) {
                 |v, h| h.f64s(&[*v]),
             );
         }
-        p.result(key("mst"), mst_mean_edge(&pts, &NEVER), |v, h| h.f64s(&[*v]));
+        p.result(key("mst"), mst_mean_edge(&pts, &NEVER), |v, h| {
+            h.f64s(&[*v])
+        });
         let radii: Vec<f64> = (1..40).map(|i| i as f64 * 0.01).collect();
         let sigma = metrics::pcf::default_sigma(set.n, set.d);
-        p.result(key("pcf"), metrics::pcf::pcf(&pts, &radii, sigma, &NEVER), |v, h| {
-            h.f64s(v)
-        });
+        p.result(
+            key("pcf"),
+            metrics::pcf::pcf(&pts, &radii, sigma, &NEVER),
+            |v, h| h.f64s(v),
+        );
         p.result(
             key("periodogram"),
             metrics::spectrum::periodogram_2d(&pts, (0, 1), 32, &NEVER),
@@ -244,13 +255,17 @@ fn pin_metrics(p: &mut Pins) {
             metrics::spectrum::periodogram_1d(&pts, &dir, 40, &NEVER),
             |v, h| h.f64s(v),
         );
-        p.result(key("t-value"), metrics::tvalue::t_value_of_points(&pts), |t, h| {
-            h.u64s(&[*t as u64])
-        });
+        p.result(
+            key("t-value"),
+            metrics::tvalue::t_value_of_points(&pts),
+            |t, h| h.u64s(&[*t as u64]),
+        );
         for &integrand in INTEGRANDS {
-            p.result(key(&format!("integrand {integrand}")), Integrand::new(integrand, set.d), |f, h| {
-                h.f64s(&[f.estimate(&set.data), f.integral()])
-            });
+            p.result(
+                key(&format!("integrand {integrand}")),
+                Integrand::new(integrand, set.d),
+                |f, h| h.f64s(&[f.estimate(&set.data), f.integral()]),
+            );
         }
     }
     for pattern in ["sobol", "random", "stratified", "lattice"] {
@@ -315,7 +330,11 @@ fn pin_renders(p: &mut Pins) {
             };
             let img = Film::new(&s).and_then(|f| f.render(&scene, &NEVER, &|_| {}));
             p.result(
-                format!("render {} {sampler} {filter_name} {}", scene_info.name, mode.name()),
+                format!(
+                    "render {} {sampler} {filter_name} {}",
+                    scene_info.name,
+                    mode.name()
+                ),
                 img,
                 |img, h| h.f32s(&img.data),
             );
@@ -334,7 +353,11 @@ fn pin_images(p: &mut Pins) {
         .collect();
     let img = Image::from_vec(20, 12, 3, data).unwrap();
     for name in ["box", "gaussian", "mitchell", "lanczos"] {
-        for (edge, ename) in [(Edge::Clamp, "clamp"), (Edge::Wrap, "wrap"), (Edge::Black, "black")] {
+        for (edge, ename) in [
+            (Edge::Clamp, "clamp"),
+            (Edge::Wrap, "wrap"),
+            (Edge::Black, "black"),
+        ] {
             for size in [[7u32, 5u32], [45, 31]] {
                 p.result(
                     format!("resample {name} {ename} {}x{}", size[0], size[1]),
@@ -361,18 +384,22 @@ fn pin_labs(p: &mut Pins) {
                 jitter,
                 seed: 4,
             };
-            p.result(format!("lab {sname} jitter={jitter}"), theory::run(&lab), |r, h| {
-                for v in [
-                    &r.sample_t,
-                    &r.sample_v,
-                    &r.reconstructed,
-                    &r.spectrum,
-                    &r.recon_spectrum,
-                ] {
-                    h.f64s(v);
-                }
-                h.f64s(&[r.dominant_frequency, r.rmse, r.alias_power_fraction]);
-            });
+            p.result(
+                format!("lab {sname} jitter={jitter}"),
+                theory::run(&lab),
+                |r, h| {
+                    for v in [
+                        &r.sample_t,
+                        &r.sample_v,
+                        &r.reconstructed,
+                        &r.spectrum,
+                        &r.recon_spectrum,
+                    ] {
+                        h.f64s(v);
+                    }
+                    h.f64s(&[r.dominant_frequency, r.rmse, r.alias_power_fraction]);
+                },
+            );
         }
     }
 }
@@ -400,7 +427,11 @@ fn pin_study(p: &mut Pins) {
         h.u64s(&[row.task]);
         // 12 significant digits: the L2 metrics' vector sums differ from the portable ones
         // by a few ulps (pinned bit for bit elsewhere for every other measure)
-        for v in [row.value, row.exact.unwrap_or(-1.0), row.error.unwrap_or(-1.0)] {
+        for v in [
+            row.value,
+            row.exact.unwrap_or(-1.0),
+            row.error.unwrap_or(-1.0),
+        ] {
             h.bytes(format!("{v:.11e}").as_bytes());
         }
         h.bytes(row.failure.as_deref().unwrap_or("").as_bytes());
@@ -429,10 +460,7 @@ fn outputs_are_pinned() {
         return;
     }
     let stored = std::fs::read_to_string(path).expect("tests/pinned.txt");
-    let stored: BTreeMap<&str, &str> = stored
-        .lines()
-        .filter_map(|l| l.split_once('\t'))
-        .collect();
+    let stored: BTreeMap<&str, &str> = stored.lines().filter_map(|l| l.split_once('\t')).collect();
     let mut diffs = Vec::new();
     for (k, v) in &pins.0 {
         match stored.get(k.as_str()) {
@@ -446,5 +474,10 @@ fn outputs_are_pinned() {
             diffs.push(format!("{k}: pinned but no longer produced"));
         }
     }
-    assert!(diffs.is_empty(), "{} outputs changed:\n{}", diffs.len(), diffs.join("\n"));
+    assert!(
+        diffs.is_empty(),
+        "{} outputs changed:\n{}",
+        diffs.len(),
+        diffs.join("\n")
+    );
 }

@@ -1,11 +1,11 @@
 //! Reconstruction: filter importance sampling, film convergence, aliasing, resampling.
 
+use samplekit::cancel::NEVER;
 use samplekit::film::{self, Film, Mode, Settings};
 use samplekit::filter::{filters, Filter};
 use samplekit::image::resample::{resample, Edge};
 use samplekit::image::{self, Image};
 use samplekit::math::hash::{hash2, to_unit};
-use samplekit::cancel::NEVER;
 use samplekit::scene::Scene;
 use samplekit::{Options, Value};
 

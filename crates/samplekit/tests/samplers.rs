@@ -291,7 +291,10 @@ fn unknown_scramblings_are_errors() {
         let mut r = req(sampler, [8, 8], 4, 0);
         r.options
             .set("scramble", samplekit::options::Value::Str("owne".into()));
-        let e = samplekit::sampler::build(&r).err().expect("an error").to_string();
+        let e = samplekit::sampler::build(&r)
+            .err()
+            .expect("an error")
+            .to_string();
         assert!(e.contains("'owne'") && e.contains(valid), "{e}");
     }
 }

@@ -17,12 +17,12 @@
 //! the samples of its own source pixels in a fixed order, so every pixel's sum has the same
 //! terms in the same order on any number of threads.
 
+use crate::cancel::Cancel;
 use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::image::Image;
-use crate::cancel::Cancel;
 use crate::options::Options;
-use crate::sampler::{self, Pattern, SamplerRequest};
+use crate::sampler::{self, SamplerRequest, StatelessSampler};
 use crate::scene::Signal;
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -124,7 +124,7 @@ pub struct Film {
     size: [u32; 2],
     spp: u32,
     margin: i64,
-    pattern: Arc<dyn Pattern>,
+    pattern: Arc<dyn StatelessSampler>,
     filter: Filter,
     mode: Mode,
     memory_limit: u64,
@@ -144,7 +144,7 @@ struct View<'a> {
 impl Film {
     /// Checks the settings and builds the sampler.
     pub fn new(s: &Settings) -> Result<Film> {
-        sampler::check_resolution(s.size)?;
+        crate::image::check_resolution(s.size)?;
         crate::image::check_shape(s.size[0], s.size[1], 1, s.memory_limit)?;
         let margin = match s.mode {
             Mode::Splat => (s.filter.radius() - 0.5).ceil().max(0.0) as i64,

@@ -24,6 +24,16 @@ pub struct Image {
 pub const MAX_SIDE: u32 = 1 << 16;
 pub const MAX_CHANNELS: u32 = 64;
 
+/// Checks an image resolution: 1..=2^16 pixels per axis.
+pub fn check_resolution(resolution: [u32; 2]) -> Result<()> {
+    for (axis, &r) in ["width", "height"].iter().zip(&resolution) {
+        if r == 0 || r > MAX_SIDE {
+            return Err(Error::range(axis, r, format!("1..={MAX_SIDE} pixels")));
+        }
+    }
+    Ok(())
+}
+
 /// Checks an image shape and that it fits in `memory_limit` bytes as f32 (before allocating).
 pub fn check_shape(width: u32, height: u32, channels: u32, memory_limit: u64) -> Result<()> {
     for (name, v) in [("width", width), ("height", height)] {

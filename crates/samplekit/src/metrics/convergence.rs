@@ -11,8 +11,8 @@
 
 use super::integrands::Integrand;
 use super::Cancel;
-use crate::math::fit::fit_line;
 use crate::error::{Error, Result};
+use crate::math::fit::fit_line;
 use crate::math::hash::mix64;
 use crate::points::{generate, GenerateRequest};
 use rayon::prelude::*;

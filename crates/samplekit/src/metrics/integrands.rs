@@ -19,8 +19,8 @@
 //! order), and shifts uₖ = frac((k + 1)·0.618…) (the golden ratio, so no discontinuity falls on a
 //! dyadic grid line).
 
-use crate::math::special::erf;
 use crate::error::{Error, Result};
+use crate::math::special::erf;
 use std::f64::consts::PI;
 
 /// Every integrand name.

@@ -26,8 +26,8 @@
 //! cheaper. All sums are compensated, so the two algorithms agree to a few ulps of the sum.
 
 use super::{Cancel, Points};
-use crate::math::sum::{Dd, Sum};
 use crate::error::{Error, Result};
+use crate::math::sum::{Dd, Sum};
 use rayon::prelude::*;
 
 /// Which L2 discrepancy.

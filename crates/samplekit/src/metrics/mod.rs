@@ -19,8 +19,8 @@ pub mod spectrum;
 pub mod star;
 pub mod tvalue;
 
-use crate::error::{Error, Result};
 pub use crate::cancel::{Cancel, NEVER};
+use crate::error::{Error, Result};
 
 /// A read-only view of n points in d dimensions, row-major, every coordinate finite and in
 /// `[0, 1]` (closed: scipy's convention, so a centred grid touching 1 is accepted).
@@ -117,5 +117,4 @@ mod tests {
         assert!(Points::new(&[0.0; 3], 2, 2).is_err());
         assert!(Points::new(&[], 0, 0).is_err());
     }
-
 }

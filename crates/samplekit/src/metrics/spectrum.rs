@@ -13,8 +13,8 @@
 //! many points [`super::nufft`] gives the same to a stated accuracy in O(n + K² log K).
 
 use super::{Cancel, Points};
-use crate::math::sum::Sum;
 use crate::error::{Error, Result};
+use crate::math::sum::Sum;
 use rayon::prelude::*;
 use std::f64::consts::TAU;
 

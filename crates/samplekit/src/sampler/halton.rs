@@ -14,14 +14,14 @@
 //! eight evaluated together ([`AffineBlock`]), which the cursor computes at the first of them
 //! a renderer asks for.
 
-use super::{f64_to_f32, padded_1d, Pattern, Sample, SamplerRequest, BLOCK};
+use super::{f64_to_f32, padded_1d, Sample, SamplerRequest, StatelessSampler, BLOCK};
 use crate::error::Result;
 use crate::lowdiscrepancy::digit_permutation::DigitPermutations;
 use crate::lowdiscrepancy::nested_affine::{AffineBlock, NestedAffine};
-use crate::lowdiscrepancy::Scramble;
 use crate::lowdiscrepancy::radical_inverse::{
     permuted_radical_inverse, radical_inverse, RadicalInverseTable,
 };
+use crate::lowdiscrepancy::Scramble;
 
 /// Dimensions (from 2) with tabulated radical inverses.
 const TABLE_DIMS: usize = 30;
@@ -88,8 +88,8 @@ impl Halton {
             (2..2 + TABLE_DIMS as u64)
                 .map(|d| {
                     let base = prime(d as usize).unwrap_or(2);
-                    let perms =
-                        (kind == Scramble::Permute).then(|| DigitPermutations::new(base, req.seed, d));
+                    let perms = (kind == Scramble::Permute)
+                        .then(|| DigitPermutations::new(base, req.seed, d));
                     RadicalInverseTable::new(base, perms.as_ref())
                 })
                 .collect()
@@ -187,11 +187,11 @@ impl Halton {
     }
 }
 
-pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     Ok(Arc::new(Halton::new(req)?))
 }
 
-impl Pattern for Halton {
+impl StatelessSampler for Halton {
     fn spp(&self) -> u32 {
         self.spp
     }

@@ -2,7 +2,7 @@
 //! (seed, pixel, sample index) mixed with the dimension. The baseline: no stratification,
 //! error O(n^-½), white-noise error across pixels. Cost: one 64-bit mix per 2D value.
 
-use super::{dim_hash, to_f32, Pattern, Sample, SamplerRequest};
+use super::{dim_hash, to_f32, Sample, SamplerRequest, StatelessSampler};
 use crate::error::Result;
 use crate::math::hash::hash3;
 use std::sync::Arc;
@@ -12,14 +12,14 @@ struct Independent {
     seed: u64,
 }
 
-pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     Ok(Arc::new(Independent {
         spp: req.spp,
         seed: req.seed,
     }))
 }
 
-impl Pattern for Independent {
+impl StatelessSampler for Independent {
     fn spp(&self) -> u32 {
         self.spp
     }

@@ -4,7 +4,9 @@
 //! (McKay, Beckman & Conover 1979; pbrt's padding in every dimension). `jitter=false` puts
 //! each sample at its stratum's centre. Cost: one permutation and one hash per value.
 
-use super::{dim_hash, pixel_hash, stratum_1d, stratum_of, Pattern, Sample, SamplerRequest};
+use super::{
+    dim_hash, pixel_hash, stratum_1d, stratum_of, Sample, SamplerRequest, StatelessSampler,
+};
 use crate::error::Result;
 use std::sync::Arc;
 
@@ -14,7 +16,7 @@ struct Lhs {
     jitter: bool,
 }
 
-pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     Ok(Arc::new(Lhs {
         spp: req.spp,
         seed: req.seed,
@@ -22,7 +24,7 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
     }))
 }
 
-impl Pattern for Lhs {
+impl StatelessSampler for Lhs {
     fn spp(&self) -> u32 {
         self.spp
     }

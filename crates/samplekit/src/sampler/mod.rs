@@ -4,7 +4,7 @@
 //! * [`Sampler`] is the stateful interface a renderer holds per thread: `start_pixel_sample`,
 //!   then `get_pixel_2d` (the film position inside the pixel: dimensions 0 and 1) and any
 //!   number of `get_1d` / `get_2d` calls, which consume dimensions 2, 3, … in order.
-//! * Each sampler is a [`Pattern`]: a stateless, `Sync` function of (pixel, sample index,
+//! * Each sampler is a [`StatelessSampler`]: a stateless, `Sync` function of (pixel, sample index,
 //!   dimension, seed). [`Cursor`] turns any pattern into a [`Sampler`]; cloning one is an `Arc`
 //!   copy, so a sampler per thread costs nothing, and any single sample can be re-rendered
 //!   alone with `start_pixel_sample` and comes out bit-identical.
@@ -30,15 +30,13 @@ use crate::options::{OptionKind, OptionSpec, Options};
 use rayon::prelude::*;
 use std::sync::Arc;
 
-/// Largest image side accepted (2^16 pixels per axis).
-pub const MAX_RESOLUTION: u32 = 1 << 16;
 /// Largest number of samples per pixel (2^24).
 pub const MAX_SPP: u32 = 1 << 24;
-/// Dimensions per [`Pattern::block`].
+/// Dimensions per [`StatelessSampler::block`].
 pub const BLOCK: usize = 8;
 
 /// One sample of one pixel, with the per-sample state its pattern computed once
-/// ([`Pattern::key`]: a global index, a pixel hash) so that each dimension costs little.
+/// ([`StatelessSampler::key`]: a global index, a pixel hash) so that each dimension costs little.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Sample {
     pub pixel: [u32; 2],
@@ -47,7 +45,7 @@ pub struct Sample {
 }
 
 /// A sampler as a pure function of (pixel, sample index, dimension).
-pub trait Pattern: Send + Sync {
+pub trait StatelessSampler: Send + Sync {
     /// Samples per pixel.
     fn spp(&self) -> u32;
     /// The per-sample state of (pixel, index), a pure function of them and the seed.
@@ -59,14 +57,14 @@ pub trait Pattern: Send + Sync {
         self.sample_2d(s, 0)
     }
     /// The [`BLOCK`] dimensions of the sampler's block that holds `dim`, into `out`, when the
-    /// sampler computes them faster together (the same values as [`Pattern::sample_1d`] one
+    /// sampler computes them faster together (the same values as [`StatelessSampler::sample_1d`] one
     /// at a time): returns the block's first dimension, or None when `dim` is in no block.
-    /// The cursor of a sampler whose [`Pattern::blocks`] is true fills a block at the first
+    /// The cursor of a sampler whose [`StatelessSampler::blocks`] is true fills a block at the first
     /// dimension it lacks and serves the others from it.
     fn block(&self, _s: &Sample, _dim: u32, _out: &mut [f32; BLOCK]) -> Option<u32> {
         None
     }
-    /// Whether [`Pattern::block`] can fill.
+    /// Whether [`StatelessSampler::block`] can fill.
     fn blocks(&self) -> bool {
         false
     }
@@ -75,7 +73,7 @@ pub trait Pattern: Send + Sync {
         self.sample_2d(s, dim)[0]
     }
     /// The film positions of samples 0..spp of `pixel`, appended to `out`: the same values as
-    /// [`Pattern::pixel_2d`] one sample at a time (samplers may share per-pixel work).
+    /// [`StatelessSampler::pixel_2d`] one sample at a time (samplers may share per-pixel work).
     fn pixel_2d_all(&self, pixel: [u32; 2], out: &mut Vec<[f32; 2]>) {
         for i in 0..self.spp() {
             let s = Sample {
@@ -92,7 +90,7 @@ pub trait Pattern: Send + Sync {
         out.extend((0..self.spp()).map(|i| sample_of_dyn(self, pixel, i)));
     }
     /// Dimensions `dim` and `dim + 1` (dim ≥ 2) of `samples`, all of one pixel (from
-    /// [`Pattern::samples_all`]), into `out`: the same values as [`Pattern::sample_2d`] one
+    /// [`StatelessSampler::samples_all`]), into `out`: the same values as [`StatelessSampler::sample_2d`] one
     /// sample at a time (samplers may share per-pixel, per-dimension work).
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
         for (o, s) in out.iter_mut().zip(samples) {
@@ -101,7 +99,7 @@ pub trait Pattern: Send + Sync {
     }
 }
 
-fn sample_of_dyn<P: Pattern + ?Sized>(pattern: &P, pixel: [u32; 2], index: u32) -> Sample {
+fn sample_of_dyn<P: StatelessSampler + ?Sized>(pattern: &P, pixel: [u32; 2], index: u32) -> Sample {
     Sample {
         pixel,
         index,
@@ -110,7 +108,7 @@ fn sample_of_dyn<P: Pattern + ?Sized>(pattern: &P, pixel: [u32; 2], index: u32) 
 }
 
 /// The [`Sample`] of (pixel, index) for `pattern`.
-pub fn sample_of(pattern: &dyn Pattern, pixel: [u32; 2], index: u32) -> Sample {
+pub fn sample_of(pattern: &dyn StatelessSampler, pixel: [u32; 2], index: u32) -> Sample {
     sample_of_dyn(pattern, pixel, index)
 }
 
@@ -138,10 +136,10 @@ pub trait Sampler: Send {
     fn get_pixel_2d(&mut self) -> [f32; 2];
 }
 
-/// A [`Pattern`] with a position: the [`Sampler`] a renderer holds.
+/// A [`StatelessSampler`] with a position: the [`Sampler`] a renderer holds.
 #[derive(Clone)]
 pub struct Cursor {
-    pattern: Arc<dyn Pattern>,
+    pattern: Arc<dyn StatelessSampler>,
     sample: Sample,
     dim: u32,
     /// Whether the pattern fills blocks, and the block of dimensions lo..hi of this sample.
@@ -152,7 +150,7 @@ pub struct Cursor {
 }
 
 impl Cursor {
-    pub fn new(pattern: Arc<dyn Pattern>) -> Self {
+    pub fn new(pattern: Arc<dyn StatelessSampler>) -> Self {
         let sample = sample_of(pattern.as_ref(), [0, 0], 0);
         Cursor {
             blocks: pattern.blocks(),
@@ -283,7 +281,7 @@ pub struct SamplerInfo {
     /// Whether spp must be a power of two (other values are rounded up, with a warning).
     pub power_of_two: bool,
     pub options: &'static [OptionSpec],
-    build: fn(&SamplerRequest) -> Result<Arc<dyn Pattern>>,
+    build: fn(&SamplerRequest) -> Result<Arc<dyn StatelessSampler>>,
 }
 
 const JITTER: OptionSpec = OptionSpec {
@@ -401,25 +399,11 @@ pub fn effective_spp(info: &SamplerInfo, spp: u32) -> Result<u32> {
     })
 }
 
-/// Checks an image resolution: 1..=2^16 pixels per axis.
-pub fn check_resolution(resolution: [u32; 2]) -> Result<()> {
-    for (axis, &r) in ["width", "height"].iter().zip(&resolution) {
-        if r == 0 || r > MAX_RESOLUTION {
-            return Err(Error::range(
-                axis,
-                r,
-                format!("1..={MAX_RESOLUTION} pixels"),
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// Builds the pattern of a request (checked: resolution 1..=2^16 per axis, spp 1..=2^24).
-pub fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     crate::simd::isa()?;
     let info = sampler_info(&req.sampler)?;
-    check_resolution(req.resolution)?;
+    crate::image::check_resolution(req.resolution)?;
     let spp = effective_spp(info, req.spp)?;
     let req = SamplerRequest { spp, ..req.clone() };
     (info.build)(&req)
@@ -444,8 +428,8 @@ pub fn check_pixel(pixel: [u32; 2], resolution: [u32; 2]) -> Result<()> {
 
 /// Every sample of every pixel: `[y][x][sample][dim]` as f32, dims 0–1 from `get_pixel_2d`
 /// and the rest from successive `get_2d` calls (a trailing `get_1d` for odd `dims`), computed
-/// a pixel and a dimension pair at a time through [`Pattern::samples_all`] and
-/// [`Pattern::pairs_all`], or a block at a time through [`Pattern::block`] (the same values).
+/// a pixel and a dimension pair at a time through [`StatelessSampler::samples_all`] and
+/// [`StatelessSampler::pairs_all`], or a block at a time through [`StatelessSampler::block`] (the same values).
 /// Rows in parallel: the same bits on any number of threads.
 pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Result<Vec<f32>> {
     let pattern = build(req)?;

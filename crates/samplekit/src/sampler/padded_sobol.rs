@@ -8,7 +8,7 @@
 //! hashed from (pixel, dimension, seed). spp must be a power of two (rounded up).
 
 use super::sobol::owen_pair;
-use super::{dim_hash, pixel_hash, to_f32, Pattern, Sample, SamplerRequest};
+use super::{dim_hash, pixel_hash, to_f32, Sample, SamplerRequest, StatelessSampler};
 use crate::error::Result;
 use crate::lowdiscrepancy::owen::owen32;
 use std::sync::Arc;
@@ -19,7 +19,7 @@ struct PaddedSobol {
     seed: u64,
 }
 
-pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     Ok(Arc::new(PaddedSobol {
         spp: req.spp,
         m: req.spp.trailing_zeros(),
@@ -41,7 +41,7 @@ impl PaddedSobol {
     }
 }
 
-impl Pattern for PaddedSobol {
+impl StatelessSampler for PaddedSobol {
     fn spp(&self) -> u32 {
         self.spp
     }

@@ -11,7 +11,7 @@
 //! stays a (0, k, 2)-net; neighbouring pixels get well-spread shifts, so the error is a blue
 //! noise across pixels. spp must be a power of two (rounded up), at most 2^16.
 
-use super::{dim_hash, to_f32, Pattern, Sample, SamplerRequest};
+use super::{dim_hash, to_f32, Sample, SamplerRequest, StatelessSampler};
 use crate::error::{Error, Result};
 use crate::math::hash::{hash3, mix64};
 use crate::points::blue_noise::blue_noise_texture;
@@ -49,7 +49,7 @@ struct Pmj02Bn {
     sets: Vec<Vec<[u32; 2]>>,
 }
 
-pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     if req.spp > MAX_SPP {
         return Err(Error::range(
             "spp",
@@ -109,7 +109,7 @@ impl Pmj02Bn {
     }
 }
 
-impl Pattern for Pmj02Bn {
+impl StatelessSampler for Pmj02Bn {
     fn spp(&self) -> u32 {
         self.spp
     }

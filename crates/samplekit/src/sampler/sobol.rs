@@ -11,9 +11,11 @@
 //! samplers: byte-indexed tables of the 64-bit-index columns for the first 64 dimensions (one
 //! xor per nonzero index byte), a loop over index bits above that.
 
-use super::{dim_hash, padded_1d, to_f32, Pattern, Sample, SamplerRequest};
+use super::{dim_hash, padded_1d, to_f32, Sample, SamplerRequest, StatelessSampler};
 use crate::error::Result;
-use crate::lowdiscrepancy::owen::{lk_permute32, owen32, owen_exact32_pair_top24, owen_exact32_top24};
+use crate::lowdiscrepancy::owen::{
+    lk_permute32, owen32, owen_exact32_pair_top24, owen_exact32_top24,
+};
 use crate::lowdiscrepancy::sobol_matrices::{columns64, SOBOL_MAX_DIM};
 use crate::lowdiscrepancy::Scramble;
 use std::sync::{Arc, OnceLock};
@@ -190,7 +192,11 @@ impl GlobalSobol {
                 .map(|d| dim_hash(req.seed, d))
                 .collect(),
             m,
-            scrambler: Scramble::parse(req.options.str_or("scramble", "owen"), "the sobol sampler", &SCRAMBLES)?,
+            scrambler: Scramble::parse(
+                req.options.str_or("scramble", "owen"),
+                "the sobol sampler",
+                &SCRAMBLES,
+            )?,
             inverse,
         })
     }
@@ -266,11 +272,11 @@ fn invert(cols: &[u64], k: u32) -> Vec<u64> {
         .collect()
 }
 
-pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     Ok(Arc::new(GlobalSobol::new(req)?))
 }
 
-impl Pattern for GlobalSobol {
+impl StatelessSampler for GlobalSobol {
     fn spp(&self) -> u32 {
         self.spp
     }

@@ -5,7 +5,9 @@
 //! is jittered inside its stratum (`jitter=false`: the centre). Error O(n^-¾) for 2D
 //! discontinuities, O(n^-1) for smooth 2D integrands (Mitchell 1996).
 
-use super::{dim_hash, f64_to_f32, pixel_hash, stratum_1d, Pattern, Sample, SamplerRequest};
+use super::{
+    dim_hash, f64_to_f32, pixel_hash, stratum_1d, Sample, SamplerRequest, StatelessSampler,
+};
 use crate::error::Result;
 use crate::math::hash::mix64;
 use crate::math::permutation::permute;
@@ -19,7 +21,7 @@ struct Stratified {
     jitter: bool,
 }
 
-pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     let spp = req.spp;
     let mut nx = (spp as f64).sqrt() as u32;
     while spp % nx != 0 {
@@ -34,7 +36,7 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
     }))
 }
 
-impl Pattern for Stratified {
+impl StatelessSampler for Stratified {
     fn spp(&self) -> u32 {
         self.spp
     }

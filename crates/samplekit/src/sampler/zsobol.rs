@@ -10,12 +10,12 @@
 //! in every dimension pair. spp must be a power of two (rounded up).
 
 use super::sobol::{owen_pair, owen_pair_with};
-#[cfg(target_arch = "x86_64")]
-use crate::simd::x86::gfni::reverse_bits_gfni;
-use super::{dim_hash, to_f32, Pattern, Sample, SamplerRequest};
+use super::{dim_hash, to_f32, Sample, SamplerRequest, StatelessSampler};
 use crate::error::Result;
 use crate::math::bits::morton2;
 use crate::math::hash::mix64;
+#[cfg(target_arch = "x86_64")]
+use crate::simd::x86::gfni::reverse_bits_gfni;
 use std::sync::Arc;
 
 /// The 24 permutations of {0, 1, 2, 3}, in lexicographic order.
@@ -64,7 +64,7 @@ struct ZSobol {
 /// Dimensions whose hash keys are tabulated.
 const KEYED_DIMS: u32 = 64;
 
-pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn Pattern>> {
+pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     let side = req.resolution[0].max(req.resolution[1]).next_power_of_two();
     let log2_spp = req.spp.trailing_zeros();
     Ok(Arc::new(ZSobol::new(
@@ -184,7 +184,7 @@ impl ZSobol {
     }
 }
 
-impl Pattern for ZSobol {
+impl StatelessSampler for ZSobol {
     fn spp(&self) -> u32 {
         self.spp
     }

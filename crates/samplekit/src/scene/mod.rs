@@ -143,7 +143,7 @@ impl Scene {
             Error::unknown("scene", name, &names)
         })?;
         options.check_names(&format!("scene '{}'", info.name), info.options)?;
-        crate::sampler::check_resolution(size)?;
+        crate::image::check_resolution(size)?;
         let half = size[0].min(size[1]) as f64 / 2.0;
         let float = |key: &str, default: f64, lo: f64, hi: f64, allowed: &str| -> Result<f64> {
             let v = options.float_or(key, default);

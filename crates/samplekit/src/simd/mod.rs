@@ -184,11 +184,17 @@ mod tests {
             assert_eq!(parse(&l.name().to_ascii_uppercase()).unwrap(), l);
         }
         let e = parse("sse9").unwrap_err().to_string();
-        assert!(e.contains("sse9") && e.contains("portable, avx2, avx512"), "{e}");
+        assert!(
+            e.contains("sse9") && e.contains("portable, avx2, avx512"),
+            "{e}"
+        );
         for l in Isa::ALL {
             if !l.supported() {
                 let e = parse(l.name()).unwrap_err().to_string();
-                assert!(e.contains(l.name()) && e.contains("available: portable"), "{e}");
+                assert!(
+                    e.contains(l.name()) && e.contains("available: portable"),
+                    "{e}"
+                );
             }
         }
         assert_eq!(available()[0], Isa::Portable);

@@ -18,13 +18,13 @@ mod csv;
 
 pub use csv::{parse_rows, rows_csv, summary_csv, CSV_HEADER, SUMMARY_HEADER};
 
+use crate::cancel::NEVER;
 use crate::error::{Error, Result};
+use crate::math::fit::fit_line;
 use crate::metrics::distance;
 use crate::metrics::integrands::{self, Integrand};
 use crate::metrics::l2::{l2_discrepancy, Algorithm, L2Kind};
 use crate::metrics::star::{star_discrepancy, StarOptions};
-use crate::math::fit::fit_line;
-use crate::cancel::NEVER;
 use crate::metrics::Points;
 use crate::options::Choice;
 use crate::points::{self, GenerateRequest};

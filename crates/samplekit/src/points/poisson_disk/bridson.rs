@@ -108,7 +108,16 @@ pub(crate) fn bridson_body<const D: usize>(
                         // SAFETY: `wide` includes simd::avx512(): every feature of the AVX-512
                         // level was detected.
                         let (cx, cy, free) = unsafe {
-                            crate::simd::x86::poisson::batch(rng.0, m, r, ends, bounds, near.coords_2d(), near.len, r2)
+                            crate::simd::x86::poisson::batch(
+                                rng.0,
+                                m,
+                                r,
+                                ends,
+                                bounds,
+                                near.coords_2d(),
+                                near.len,
+                                r2,
+                            )
                         };
                         rng.0 = rng.0.wrapping_add(GOLDEN.wrapping_mul(m as u64));
                         for c in 0..m {

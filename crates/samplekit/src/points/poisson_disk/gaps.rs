@@ -77,7 +77,12 @@ pub(crate) fn uncovered_children_body<const D: usize>(
 
 /// The dart of cell `lo` (side `side`), from the D random words at `rng`.
 #[inline(always)]
-pub(crate) fn dart<const D: usize>(grid: &Grid<D>, lo: &[f64; D], side: [f64; D], rng: &mut Rng) -> [f64; D] {
+pub(crate) fn dart<const D: usize>(
+    grid: &Grid<D>,
+    lo: &[f64; D],
+    side: [f64; D],
+    rng: &mut Rng,
+) -> [f64; D] {
     arr(|j| {
         let top = (lo[j] + side[j]).min(grid.upper[j]);
         let v = lo[j] + rng.unit() * (top - lo[j]);

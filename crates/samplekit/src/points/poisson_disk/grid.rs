@@ -1,8 +1,8 @@
 //! The background grid of the Poisson disk sampler: cells of side r/√d (d ≤ 3) or r, dense
 //! or hashed, with the neighbour and coverage tests of Bridson and the gap filling.
 
-use super::{arr, PoissonConfig, EMPTY};
 use super::near::Near;
+use super::{arr, PoissonConfig, EMPTY};
 use std::collections::HashMap;
 
 /// The background grid, generic over the dimension so every loop over coordinates unrolls.
@@ -37,7 +37,13 @@ pub(crate) struct Grid<const D: usize> {
 }
 
 impl<const D: usize> Grid<D> {
-    pub(crate) fn new(cfg: &PoissonConfig, h: [f64; D], dims: [i64; D], dense: bool, single: bool) -> Self {
+    pub(crate) fn new(
+        cfg: &PoissonConfig,
+        h: [f64; D],
+        dims: [i64; D],
+        dense: bool,
+        single: bool,
+    ) -> Self {
         let mut strides = [1i64; D];
         for j in (0..D.saturating_sub(1)).rev() {
             strides[j] = strides[j + 1] * dims[j + 1];
@@ -315,7 +321,12 @@ impl<const D: usize> Grid<D> {
     /// lower corner `lo` — those within r plus a quarter of the cell's diagonal of its centre
     /// (a sample containing a box is within r of the box's centre) — when the cell lies inside
     /// one background cell whose 5^d block `rows` scans; returns whether it did.
-    pub(crate) fn gather_covering(&self, lo: &[f64; D], half: [f64; D], near: &mut Near<D>) -> bool {
+    pub(crate) fn gather_covering(
+        &self,
+        lo: &[f64; D],
+        half: [f64; D],
+        near: &mut Near<D>,
+    ) -> bool {
         let centre: [f64; D] = arr(|j| lo[j] + half[j]);
         let Some(base) = self.row_base(&centre) else {
             return false;
@@ -352,4 +363,3 @@ impl<const D: usize> Grid<D> {
         true
     }
 }
-

@@ -130,7 +130,6 @@ pub(crate) fn arr<T: Copy + Default, const D: usize>(mut f: impl FnMut(usize) ->
     a
 }
 
-
 /// Unit-ball volume in d dimensions.
 fn ball_volume(d: usize, r: f64) -> f64 {
     let pi = std::f64::consts::PI;
@@ -545,4 +544,3 @@ mod tests {
         }
     }
 }
-

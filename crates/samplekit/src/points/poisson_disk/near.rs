@@ -70,7 +70,9 @@ impl<const D: usize> Near<D> {
         if crate::simd::avx512() {
             // SAFETY: avx512() held (every feature of the AVX-512 level, POPCNT included, was
             // detected); the kernel checks the runs' bounds itself.
-            return unsafe { crate::simd::x86::poisson::gather(self, coords, runs, centre, reach2) };
+            return unsafe {
+                crate::simd::x86::poisson::gather(self, coords, runs, centre, reach2)
+            };
         }
         for (start, count) in runs {
             for k in start..start + count {
@@ -84,7 +86,6 @@ impl<const D: usize> Near<D> {
             }
         }
     }
-
 
     /// Whether a sample listed at or after `from` lies closer than r to p (the predicate of
     /// [`Near::conflicts`], one sample at a time: few are checked).
@@ -102,7 +103,11 @@ impl<const D: usize> Near<D> {
     /// Whether `accept(Σⱼ term(j, sⱼ))` holds for a listed sample s, branch-free over the
     /// list (the NaN padding is accepted by none of the predicates used).
     #[inline(always)]
-    pub(crate) fn any_listed(&self, term: impl Fn(usize, f64) -> f64, accept: impl Fn(f64) -> bool) -> bool {
+    pub(crate) fn any_listed(
+        &self,
+        term: impl Fn(usize, f64) -> f64,
+        accept: impl Fn(f64) -> bool,
+    ) -> bool {
         let mut hit = [false; 8];
         for k in (0..self.padded()).step_by(8) {
             let mut sum = [0.0f64; 8];
@@ -139,4 +144,3 @@ impl<const D: usize> Near<D> {
         )
     }
 }
-

@@ -29,8 +29,10 @@ pub(crate) unsafe fn eval(block: &AffineBlock, i: u64, out: &mut [f32; 8]) {
     fn mul32(a: __m512i, b: __m512i) -> __m512i {
         let r: __m512i;
         // SAFETY: one register-to-register instruction of AVX-512 F (enabled here); no memory.
-        unsafe { std::arch::asm!("vpmuludq {r}, {a}, {b}", r = lateout(zmm_reg) r, a = in(zmm_reg) a,
-            b = in(zmm_reg) b, options(pure, nomem, nostack)) };
+        unsafe {
+            std::arch::asm!("vpmuludq {r}, {a}, {b}", r = lateout(zmm_reg) r, a = in(zmm_reg) a,
+            b = in(zmm_reg) b, options(pure, nomem, nostack))
+        };
         r
     }
     // SAFETY (both loads): 64 bytes read from an array of eight 8-byte lanes.
@@ -57,7 +59,12 @@ pub(crate) unsafe fn eval(block: &AffineBlock, i: u64, out: &mut [f32; 8]) {
     for j in 0..n {
         let inv = ld(&block.inv[j]);
         r0[j] = rem(x, ld(&block.pow[j]), inv, ld(&block.half[j]));
-        let r1 = rem(x, ld(&block.pow1[j]), ld(&block.inv1[j]), ld(&block.half1[j]));
+        let r1 = rem(
+            x,
+            ld(&block.pow1[j]),
+            ld(&block.inv1[j]),
+            ld(&block.half1[j]),
+        );
         // (r1 − r0)/b^k is an integer up to rounding: nearest by the same 1.5·2^52
         let q = _mm512_mul_pd(_mm512_sub_pd(r1, r0[j]), inv);
         d[j] = _mm512_sub_pd(_mm512_add_pd(q, magic), magic);

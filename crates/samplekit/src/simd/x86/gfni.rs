@@ -11,4 +11,3 @@ pub(crate) fn reverse_bits_gfni(x: u64) -> u64 {
     let r = _mm_gf2p8affine_epi64_epi8::<0>(v, _mm_set1_epi64x(0x8040_2010_0804_0201u64 as i64));
     (_mm_cvtsi128_si64(r) as u64).swap_bytes()
 }
-

@@ -22,11 +22,11 @@
 //! [`JTILE`] at a time (the tile stays in L1) and its rows' sums are merged in row order, so
 //! the value does not depend on the thread count.
 
-use crate::metrics::l2::{by_row_jobs, diagonal, L2Kind, Tiled, W};
-use crate::math::sum::Sum;
 use crate::cancel::Cancel;
-use crate::metrics::Points;
 use crate::error::Result;
+use crate::math::sum::Sum;
+use crate::metrics::l2::{by_row_jobs, diagonal, L2Kind, Tiled, W};
+use crate::metrics::Points;
 use std::arch::x86_64::*;
 
 const ROWS: usize = 32;
@@ -64,16 +64,12 @@ impl Kernel for L2StarK {
     #[inline(always)]
     unsafe fn first(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
         // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
-        unsafe {
-            Self::rest(r, y)
-        }
+        unsafe { Self::rest(r, y) }
     }
     #[inline(always)]
     unsafe fn rest(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
         // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
-        unsafe {
-            _mm512_min_pd(r[0], y[0])
-        }
+        unsafe { _mm512_min_pd(r[0], y[0]) }
     }
 }
 
@@ -102,16 +98,12 @@ impl<const SYM: bool> Kernel for SumMinK<SYM> {
     #[inline(always)]
     unsafe fn first(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
         // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
-        unsafe {
-            _mm512_add_pd(r[1], y[0])
-        }
+        unsafe { _mm512_add_pd(r[1], y[0]) }
     }
     #[inline(always)]
     unsafe fn rest(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
         // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
-        unsafe {
-            _mm512_add_pd(_mm512_add_pd(r[1], y[1]), _mm512_min_pd(r[0], y[0]))
-        }
+        unsafe { _mm512_add_pd(_mm512_add_pd(r[1], y[1]), _mm512_min_pd(r[0], y[0])) }
     }
 }
 
@@ -167,9 +159,7 @@ impl Kernel for MixtureK {
     #[inline(always)]
     unsafe fn first(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
         // SAFETY: AVX-512 register operations; only `job_lanes` calls this, with them enabled.
-        unsafe {
-            _mm512_add_pd(r[2], _mm512_fnmadd_pd(r[1], y[1], y[2]))
-        }
+        unsafe { _mm512_add_pd(r[2], _mm512_fnmadd_pd(r[1], y[1], y[2])) }
     }
     #[inline(always)]
     unsafe fn rest(r: &[__m512d; RV], y: &[__m512d; RV]) -> __m512d {
@@ -376,9 +366,9 @@ unsafe fn job_lanes<K: Kernel>(
 
 #[cfg(test)]
 mod tests {
-    use crate::metrics::l2::portable_pair_sum;
     use super::*;
     use crate::math::hash::uniform;
+    use crate::metrics::l2::portable_pair_sum;
     use crate::metrics::NEVER;
 
     /// The sums are of positive terms, so both kernels agree to a few ulps however their

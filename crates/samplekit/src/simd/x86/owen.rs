@@ -32,5 +32,3 @@ pub(crate) unsafe fn owen_exact32<const N: usize>(x: [u32; N], key: [u32; N]) ->
     }
     out
 }
-
-

@@ -13,11 +13,7 @@ use std::arch::x86_64::*;
 /// (the second when the first is not greater, NaN included), for [`children`].
 #[target_feature(enable = "avx512f")]
 #[inline]
-pub(crate) fn far(
-    s: __m512d,
-    lo: __m512d,
-    hi: __m512d,
-) -> __m512d {
+pub(crate) fn far(s: __m512d, lo: __m512d, hi: __m512d) -> __m512d {
     let a = _mm512_abs_pd(_mm512_sub_pd(s, lo));
     let b = _mm512_abs_pd(_mm512_sub_pd(hi, s));
     _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(a, b), b, a)
