@@ -130,7 +130,7 @@ fn filter_of(name: &str, opts: &[String]) -> Result<Filter, String> {
     Ok(f)
 }
 
-fn png_path(path: &PathBuf, what: &str) -> Result<(), String> {
+fn png_path(path: &std::path::Path, what: &str) -> Result<(), String> {
     match imageio::kind_of(path) {
         Ok(Kind::Png) => Ok(()),
         _ => Err(format!("{what} {} must end in .png", path.display())),
@@ -138,7 +138,7 @@ fn png_path(path: &PathBuf, what: &str) -> Result<(), String> {
 }
 
 /// Writes a one-channel linear image as 8-bit sRGB grey PNG.
-fn write_srgb_png(path: &PathBuf, img: &Image, dither: Option<u64>) -> Result<(), String> {
+fn write_srgb_png(path: &std::path::Path, img: &Image, dither: Option<u64>) -> Result<(), String> {
     let codes = image::encode(&img.data, Depth::Eight, 1, None, Space::Linear, dither);
     imageio::write_png(path, img.width, img.height, 1, &codes, Depth::Eight)
 }

@@ -122,6 +122,7 @@ pub(crate) fn options_for(
 /// generate(pattern, n, d, seed, start, options, memory_limit) -> ndarray (n, d) float64
 #[pyfunction]
 #[pyo3(signature = (pattern, n, d, seed, start, options, memory_limit))]
+#[allow(clippy::too_many_arguments)] // Python's keyword arguments, one by one
 fn generate<'py>(
     py: Python<'py>,
     pattern: &str,
@@ -192,7 +193,7 @@ fn poisson<'py>(
     let data = py
         .allow_threads(|| poisson_disk::poisson_disk(&cfg))
         .map_err(to_py_err)?;
-    let rows = if d == 0 { 0 } else { data.len() / d };
+    let rows = data.len().checked_div(d).unwrap_or(0);
     data.into_pyarray(py).reshape([rows, d])
 }
 

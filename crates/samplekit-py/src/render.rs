@@ -18,6 +18,11 @@ use samplekit::sampler;
 use samplekit::scene::{self, Scene};
 
 /// A reconstruction filter of the core (wrapped by `samplekit.Filter`).
+/// A reference image, how it was made (`exact` or `sampled`) and the spp when sampled.
+type ReferenceImage<'py> = (Bound<'py, PyArray2<f32>>, &'static str, Option<u32>);
+/// Sample positions (n × 2) and their filter weights (n).
+type Positions<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
+
 #[pyclass(name = "Filter", module = "samplekit._samplekit", frozen)]
 pub struct PyFilter {
     pub inner: Filter,
@@ -93,7 +98,7 @@ impl PyFilter {
         &self,
         py: Python<'py>,
         u: PyReadonlyArray2<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+    ) -> PyResult<Positions<'py>> {
         let u = u.as_array();
         if u.ncols() != 2 {
             return Err(PyValueError::new_err(format!(
@@ -185,10 +190,7 @@ impl PyFilm {
         image_2d(py, img)
     }
     /// Every sample position (n, 2) and filter weight (n,), in the order `develop` expects.
-    fn positions<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>)> {
+    fn positions<'py>(&self, py: Python<'py>) -> PyResult<Positions<'py>> {
         let (pos, w) = py
             .allow_threads(|| self.inner.positions())
             .map_err(to_py_err)?;
@@ -248,7 +250,7 @@ fn reference<'py>(
     filter: &PyFilter,
     spp: u32,
     memory_limit: u64,
-) -> PyResult<(Bound<'py, PyArray2<f32>>, &'static str, Option<u32>)> {
+) -> PyResult<ReferenceImage<'py>> {
     let scene = scene_of(scene, options, [width, height])?;
     let (img, kind) = run(py, None, |cancel| {
         film::reference(&scene, &filter.inner, spp, memory_limit, cancel, &|_| {})
@@ -469,11 +471,11 @@ fn theory_2d<'py>(
         .allow_threads(|| samplekit::theory::run_2d(lab))
         .map_err(to_py_err)?;
     let image = |v: Vec<f64>, n: usize| -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
-        Ok(v.into_pyarray(py).reshape([n, n])?)
+        v.into_pyarray(py).reshape([n, n])
     };
     let pairs = |v: &[[f64; 2]]| -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
         let flat: Vec<f64> = v.iter().flatten().copied().collect();
-        Ok(flat.into_pyarray(py).reshape([v.len(), 2])?)
+        flat.into_pyarray(py).reshape([v.len(), 2])
     };
     let (m, rate) = (r.dense, r.rate);
     let d = PyDict::new(py);

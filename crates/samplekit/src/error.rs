@@ -78,7 +78,7 @@ pub fn closest<'a>(name: &str, valid: &[&'a str]) -> Option<&'a str> {
     let mut best: Option<(usize, &str)> = None;
     for &v in valid {
         let dist = levenshtein(&lname, &v.to_ascii_lowercase());
-        if best.map_or(true, |(d, _)| dist < d) {
+        if best.is_none_or(|(d, _)| dist < d) {
             best = Some((dist, v));
         }
     }

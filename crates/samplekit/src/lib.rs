@@ -19,6 +19,9 @@
 //! [`points::generate`]; [`points::patterns`] lists every pattern with its options.
 
 #![deny(unsafe_op_in_unsafe_fn)]
+// The numeric kernels index several arrays with one loop variable: that reads as the
+// formula and vectorizes; iterator chains over zipped slices would hide both.
+#![allow(clippy::needless_range_loop)]
 
 pub mod cancel;
 pub mod error;

@@ -107,7 +107,7 @@ fn stratified_has_one_point_per_cell() {
                 ("jitter", Value::Bool(jitter)),
             ],
         );
-        let mut seen = vec![false; 120];
+        let mut seen = [false; 120];
         for i in 0..120 {
             let r = p.row(i);
             let c = ((r[0] * 6.0) as usize * 4 + (r[1] * 4.0) as usize) * 5 + (r[2] * 5.0) as usize;
@@ -122,7 +122,7 @@ fn stratified_has_one_point_per_cell() {
     let n = 64u64;
     let p = gen("stratified", n, 5, 2, &[("padding", Value::Int(2))]);
     for (a, b) in [(0usize, 1usize), (2, 3)] {
-        let mut seen = vec![false; 64];
+        let mut seen = [false; 64];
         for i in 0..64 {
             let r = p.row(i);
             let c = (r[a] * 8.0) as usize * 8 + (r[b] * 8.0) as usize;
@@ -130,7 +130,7 @@ fn stratified_has_one_point_per_cell() {
             seen[c] = true;
         }
     }
-    let mut seen = vec![false; 64];
+    let mut seen = [false; 64];
     for i in 0..64 {
         let c = (p.row(i)[4] * 64.0) as usize;
         assert!(!seen[c]);
@@ -163,7 +163,7 @@ fn lhs_and_cmj_stratify_their_projections() {
     assert_latin(&p, "oa-lhs");
     for a in 0..8 {
         for b in a + 1..8 {
-            let mut seen = vec![false; 49];
+            let mut seen = [false; 49];
             for i in 0..49 {
                 let r = p.row(i);
                 let c = (r[a] * 7.0) as usize * 7 + (r[b] * 7.0) as usize;
@@ -227,13 +227,13 @@ fn poisson_disk_is_separated_and_maximal() {
             assert!(p.row(i).iter().all(|&x| (0.0..1.0).contains(&x)));
         }
         // maximality on a probe grid: every probe within r of a sample
-        let probes_per_axis = match d {
+        let probes_per_axis: usize = match d {
             2 => 200,
             3 => 40,
             4 => 12,
             _ => 6,
         };
-        let total = (probes_per_axis as usize).pow(d as u32);
+        let total = probes_per_axis.pow(d as u32);
         let mut q = vec![0.0; d];
         for t in 0..total {
             let mut rest = t;

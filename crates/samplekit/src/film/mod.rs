@@ -536,7 +536,7 @@ impl Film {
 /// How a reference image was obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Reference {
-    /// The closed form of [`Scene::exact`].
+    /// The closed form of [`crate::scene::Scene::exact`].
     Exact,
     /// A splat render with a jittered stratified sampler at this many spp.
     Sampled(u32),

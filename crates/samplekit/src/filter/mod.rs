@@ -18,7 +18,7 @@
 //! below 1e-12), never per call.
 //!
 //! **Importance sampling** ([`Filter::sample`]) maps u ∈ [0,1)² to an offset drawn with density
-//! p ∝ |f| and the weight f/p, so that E[weight] = ∫f and negative lobes give negative weights.
+//! p ∝ |f| and the weight f/p, so that E\[weight\] = ∫f and negative lobes give negative weights.
 //! `box`, `triangle` and `gaussian` are inverted analytically (the Gaussian's CDF by a
 //! safeguarded Newton iteration) and have the constant weight ∫f; the others draw from a
 //! piecewise-constant table of |f₁| averaged over 64 cells per pixel of radius. For a separable
@@ -509,7 +509,7 @@ impl Filter {
         x
     }
 
-    /// An offset drawn with density ∝ |f| and its weight f/p (E[weight] = [`Filter::integral`]).
+    /// An offset drawn with density ∝ |f| and its weight f/p (E\[weight\] = [`Filter::integral`]).
     pub fn sample(&self, u: [f64; 2]) -> FilterSample {
         let (x, wx) = self.sample_1d(u[0]);
         let (y, wy) = self.sample_1d(u[1]);

@@ -329,7 +329,7 @@ mod tests {
     #[test]
     fn tables_and_blocks_equal_the_integer_definition_on_every_level() {
         for level in crate::simd::available() {
-            crate::simd::with_level(level, || blocks_equal_the_definition());
+            crate::simd::with_level(level, blocks_equal_the_definition);
         }
     }
 

@@ -335,7 +335,7 @@ impl RadicalInverseTable {
         v.min(ONE_MINUS_EPS)
     }
 
-    /// Φ_b(first + r) into out[r], with the same bits as [`Self::eval`]: the blocks above the
+    /// Φ_b(first + r) into out\[r\], with the same bits as [`Self::eval`]: the blocks above the
     /// lowest are evaluated once per bᵏ consecutive indices, so each value costs one lookup,
     /// one multiply and one add.
     pub fn fill(&self, first: u64, out: &mut [f64]) {

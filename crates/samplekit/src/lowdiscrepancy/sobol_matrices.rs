@@ -3,7 +3,7 @@
 //! Data: S. Joe and F. Y. Kuo, "Constructing Sobol sequences with better two-dimensional
 //! projections", SIAM J. Sci. Comput. 30 (2008) 2635–2654; file `new-joe-kuo-6.21201`
 //! (primitive polynomials and initial direction numbers for dimensions 2..21201, published at
-//! https://web.maths.unsw.edu.au/~fkuo/sobol/), stored gzip-compressed in `data/`.
+//! <https://web.maths.unsw.edu.au/~fkuo/sobol/>), stored gzip-compressed in `data/`.
 //!
 //! Dimension 1 is the van der Corput sequence (all mₖ = 1). For dimension j with a primitive
 //! polynomial x^s + a₁x^(s−1) + … + a_(s−1)x + 1 (the file's `a` holds a₁…a_(s−1), a₁ the most

@@ -51,6 +51,8 @@ impl From<f64> for Dd {
     }
 }
 
+// add/mul/div by name: the double-double arithmetic stays visible where it is used
+#[allow(clippy::should_implement_trait)]
 impl Dd {
     fn renorm(a: f64, b: f64) -> Dd {
         let s = a + b;

@@ -257,8 +257,8 @@ pub fn max_min_distance(n: usize, d: usize) -> Result<f64> {
 pub fn unit_ball_volume(d: usize) -> f64 {
     use std::f64::consts::PI;
     // V_d = 2π/d · V_{d−2}, V_0 = 1, V_1 = 2
-    let mut v = if d % 2 == 0 { 1.0 } else { 2.0 };
-    let mut k = if d % 2 == 0 { 2 } else { 3 };
+    let mut v = if d.is_multiple_of(2) { 1.0 } else { 2.0 };
+    let mut k = if d.is_multiple_of(2) { 2 } else { 3 };
     while k <= d {
         v *= 2.0 * PI / k as f64;
         k += 2;

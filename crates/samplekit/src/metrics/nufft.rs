@@ -23,7 +23,7 @@ use std::f64::consts::PI;
 
 /// Spreading half-width for a tolerance.
 pub fn spread_width(tolerance: f64) -> Result<usize> {
-    if !(tolerance >= 1e-14 && tolerance < 1.0) {
+    if !(1e-14..1.0).contains(&tolerance) {
         return Err(Error::range(
             "tolerance",
             tolerance,

@@ -7,7 +7,7 @@
 //! of k and 0 elsewhere.
 //!
 //! The 2D periodogram on a K×K grid is the complex matrix product S = Bᵀ A with
-//! A[j][f] = e^{−2πi f xⱼ}, B[j][g] = e^{−2πi g yⱼ}: the exponentials come from one sin/cos per
+//! A\[j\]\[f\] = e^{−2πi f xⱼ}, B\[j\]\[g\] = e^{−2πi g yⱼ}: the exponentials come from one sin/cos per
 //! point and a running product (re-anchored every 32 frequencies, so the error stays near 10
 //! ulps), the product is blocked over frequency rows and run in parallel. O(n K²) exact; for
 //! many points [`super::nufft`] gives the same to a stated accuracy in O(n + K² log K).
@@ -60,7 +60,7 @@ fn exponentials(x: f64, f0: i64, re: &mut [f64], im: &mut [f64]) {
 }
 
 pub(crate) fn check_size(size: usize) -> Result<()> {
-    if size < 2 || size % 2 != 0 || size > MAX_SIZE {
+    if size < 2 || !size.is_multiple_of(2) || size > MAX_SIZE {
         return Err(Error::range(
             "size",
             size,

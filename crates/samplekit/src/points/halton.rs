@@ -156,6 +156,7 @@ impl Column {
 
 /// Fills columns of a row-major array with radical inverses: column j uses base `bases[j]`
 /// and key dimension `keys[j]`, indices start.. .
+#[allow(clippy::too_many_arguments)] // the generator's whole description, passed through
 pub(crate) fn fill_radical(
     n: u64,
     d: usize,

@@ -17,7 +17,10 @@ use crate::math::hash::{hash3, stream_bits, stream_key, to_unit, uniform};
 use crate::math::permutation::{permute, Permutation};
 
 fn is_prime(p: u64) -> bool {
-    p >= 2 && (2..).take_while(|d| d * d <= p).all(|d| p % d != 0)
+    p >= 2
+        && (2..)
+            .take_while(|d| d * d <= p)
+            .all(|d| !p.is_multiple_of(d))
 }
 
 /// Column values (π(i) + u_i)/n for i = first.. in passes the compiler vectorizes: one round
@@ -86,7 +89,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
         1 => {
             let make = |j: usize| {
                 (
-                    Permutation::new(n, hash3(seed, j as u64, 0x6c68_73)),
+                    Permutation::new(n, hash3(seed, j as u64, 0x6c6873)),
                     stream_key(seed, j as u64),
                 )
             };

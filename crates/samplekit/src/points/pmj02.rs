@@ -38,7 +38,7 @@ struct Occupancy {
 
 impl Occupancy {
     fn new(k: u32) -> Self {
-        let words = ((1usize << k) + 63) / 64;
+        let words = (1usize << k).div_ceil(64);
         Occupancy {
             k,
             occ: vec![vec![0u64; words]; k as usize + 1],
@@ -141,7 +141,7 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
                 )
             };
             // the candidate sub-cells, in the order to try, and whether each flips x
-            let alternatives: Vec<(u64, u64, bool)> = if k % 2 == 0 {
+            let alternatives: Vec<(u64, u64, bool)> = if k.is_multiple_of(2) {
                 let (bx, by) = sub(&pts[i - old]);
                 vec![(bx ^ 1, by ^ 1, false)]
             } else {

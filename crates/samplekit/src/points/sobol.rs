@@ -27,9 +27,9 @@ use crate::lowdiscrepancy::sobol_matrices::{columns32, columns64, SOBOL_MAX_DIM}
 use crate::lowdiscrepancy::Scramble;
 use crate::math::hash::hash3;
 
-const SALT_SHIFT: u64 = 0x7368_6966_74;
+const SALT_SHIFT: u64 = 0x7368696674;
 const SALT_OWEN: u64 = 0x6f77_656e;
-const SALT_LMS: u64 = 0x6c6d_73;
+const SALT_LMS: u64 = 0x6c6d73;
 const SALT_SHUFFLE: u64 = 0x7368_7566;
 
 /// The scramble kinds Sobol' accepts.

@@ -22,12 +22,7 @@ pub fn exact_root(n: u64, p: u32) -> Option<u64> {
         return None;
     }
     let guess = (n as f64).powf(1.0 / p as f64).round() as u64;
-    for k in guess.saturating_sub(1)..=guess + 1 {
-        if k.checked_pow(p) == Some(n) {
-            return Some(k);
-        }
-    }
-    None
+    (guess.saturating_sub(1)..=guess + 1).find(|k| k.checked_pow(p) == Some(n))
 }
 
 fn root_error(n: u64, p: usize) -> Error {

@@ -29,7 +29,7 @@ impl StatelessSampler for Lhs {
         self.spp
     }
     fn key(&self, pixel: [u32; 2], _index: u32) -> u64 {
-        pixel_hash(self.seed, pixel, 0x6c68_73)
+        pixel_hash(self.seed, pixel, 0x6c6873)
     }
     fn pixel_2d(&self, s: &Sample) -> [f32; 2] {
         [self.sample_1d(s, 0), self.sample_1d(s, 1)]

@@ -60,7 +60,7 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     let mut sets = Vec::with_capacity(SETS);
     for k in 0..SETS as u64 {
         let p = generate(
-            &GenerateRequest::new("pmj02", req.spp as u64, 2).seed(hash3(req.seed, k, 0x706d_6a)),
+            &GenerateRequest::new("pmj02", req.spp as u64, 2).seed(hash3(req.seed, k, 0x706d6a)),
         )?;
         sets.push(
             (0..p.n)

@@ -24,7 +24,7 @@ struct Stratified {
 pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     let spp = req.spp;
     let mut nx = (spp as f64).sqrt() as u32;
-    while spp % nx != 0 {
+    while !spp.is_multiple_of(nx) {
         nx -= 1;
     }
     Ok(Arc::new(Stratified {

@@ -117,6 +117,9 @@ enum Kind {
     },
 }
 
+/// A separable scene: the constant term and (coefficient, x factor, y factor) terms.
+type Separable = (f64, Vec<(f64, Factor, Factor)>);
+
 /// A scene bound to an image size.
 #[derive(Debug, Clone)]
 pub struct Scene {
@@ -242,7 +245,7 @@ impl Scene {
     }
 
     /// The constant term and (coefficient, x factor, y factor) of a separable scene.
-    fn separable(&self) -> Option<(f64, Vec<(f64, Factor, Factor)>)> {
+    fn separable(&self) -> Option<Separable> {
         match self.kind {
             Kind::Zoneplate { .. } => Some((
                 0.5,
@@ -413,6 +416,8 @@ crate::simd::dispatch!(zoneplate_batch, zoneplate_body, (k: f64, centre: [f64; 2
 /// (truncation below 1e-18). Beyond 10⁶ it defers to the standard library.
 #[inline]
 pub fn cos_sin(x: f64) -> (f64, f64) {
+    // NaN fails the comparison and goes to the standard library too
+    #[allow(clippy::neg_cmp_op_on_partial_ord)]
     if !(x.abs() < 1e6) {
         return (x.cos(), x.sin());
     }
@@ -422,9 +427,9 @@ pub fn cos_sin(x: f64) -> (f64, f64) {
 /// [`cos_sin`] for |x| < 10⁶, branch-free (vectorizes).
 #[inline(always)]
 fn reduced_cos_sin(x: f64) -> (f64, f64) {
-    const PIO2_1: f64 = 1.570_796_326_734_125_614_17;
-    const PIO2_2: f64 = 6.077_100_506_303_965_976_6e-11;
-    const PIO2_2T: f64 = 2.022_266_248_795_950_631_54e-21;
+    const PIO2_1: f64 = 1.570_796_326_734_125_6;
+    const PIO2_2: f64 = 6.077_100_506_303_966e-11;
+    const PIO2_2T: f64 = 2.022_266_248_795_950_6e-21;
     let qf = x * std::f64::consts::FRAC_2_PI;
     let q = (qf + if qf >= 0.0 { 0.5 } else { -0.5 }) as i64;
     let qd = q as f64;
@@ -552,7 +557,7 @@ mod tests {
             let (c, s) = cos_sin(x);
             worst = worst.max((c - x.cos()).abs()).max((s - x.sin()).abs());
         }
-        let big = 98_765.4321;
+        let big = 98_765.432_1;
         assert!((cos_sin(big).0 - f64::cos(big)).abs() < 1e-11);
         assert!(worst < 5e-15, "{worst}");
     }

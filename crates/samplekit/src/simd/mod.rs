@@ -11,13 +11,14 @@
 //! [`crate::scene::Scene::new`].
 //!
 //! Kernels are written once, in plain Rust over small arrays (`#[inline(always)]` bodies), and
-//! [`dispatch`] compiles each body for every level and calls the one chosen; the compiler
-//! vectorizes the same code for each, so every level gives the same bits (integer arithmetic,
-//! or the same IEEE operations in the same order, fused where the body says `mul_add`). The
-//! few kernels written with AVX-512 intrinsics (where the compiler's vectorization was
-//! measurably slower) live in [`x86`], each beside the portable body it must equal, and are
-//! reached only through [`level`] = `Avx512`. Tests compare every level the host has with the
-//! portable one bit for bit, and `scripts/test.sh` runs the core's suite under each.
+//! the `dispatch!` macro compiles each body for every level and calls the one in use; the
+//! compiler vectorizes the same code for each, so every level gives the same bits (integer
+//! arithmetic, or the same IEEE operations in the same order, fused where the body says
+//! `mul_add`). The kernels written with AVX-512 intrinsics (where the compiler's vectorization
+//! was measurably slower) live in `simd::x86`, each naming the portable code it must equal,
+//! and run only when the level in use is `Avx512`. Tests compare every level the host has
+//! with the portable one (bit for bit; the L2 pair sums, which add in another order, to a few
+//! ulps), and `scripts/test.sh` runs the core's suite under each.
 
 mod kernels;
 #[cfg(target_arch = "x86_64")]

@@ -90,7 +90,7 @@ fn records(text: &str) -> Vec<String> {
     let mut cur = String::new();
     for line in text.split_inclusive('\n') {
         cur += line;
-        if cur.matches('"').count() % 2 == 0 {
+        if cur.matches('"').count().is_multiple_of(2) {
             let rec = cur.trim_end_matches(['\n', '\r']).to_string();
             if !rec.is_empty() {
                 out.push(rec);

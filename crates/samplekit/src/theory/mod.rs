@@ -179,7 +179,7 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
             } else {
                 b as i64 - n as i64
             };
-            if n % 2 == 0 && b == n / 2 {
+            if n.is_multiple_of(2) && b == n / 2 {
                 // the Nyquist bin is shared between +R/2 and −R/2
                 big[n / 2] += c * 0.5;
                 big[m - n / 2] += c * 0.5;

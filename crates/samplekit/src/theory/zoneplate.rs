@@ -86,7 +86,7 @@ fn fft2(planner: &mut FftPlanner<f64>, buf: &mut [Complex64], n: usize, inverse:
 /// Where DFT bin `b` of an n-point signal goes in an m-point one, with its weight (the Nyquist
 /// bin of an even n is split between +n/2 and −n/2).
 fn padded_bins(b: usize, n: usize, m: usize) -> Vec<(usize, f64)> {
-    if n % 2 == 0 && b == n / 2 {
+    if n.is_multiple_of(2) && b == n / 2 {
         vec![(n / 2, 0.5), (m - n / 2, 0.5)]
     } else if b <= n / 2 {
         vec![(b, 1.0)]
@@ -242,7 +242,7 @@ pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
             }
         }
     }
-    phantoms.sort_by(|a, b| a.0.cmp(&b.0));
+    phantoms.sort_by_key(|a| a.0);
     let phantom_correlation = phantoms.first().and_then(|&(_, c, phase)| {
         let radius = 0.8 * nyquist_radius;
         let (mut a, mut b) = (Vec::new(), Vec::new());

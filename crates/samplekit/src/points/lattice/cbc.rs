@@ -212,7 +212,7 @@ pub fn is_prime(n: u64) -> bool {
     }
     let mut q = 2u64;
     while q * q <= n {
-        if n % q == 0 {
+        if n.is_multiple_of(q) {
             return false;
         }
         q += 1;

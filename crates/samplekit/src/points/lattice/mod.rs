@@ -362,7 +362,7 @@ mod tests {
                     let a = one.data[(i + 1) * 3 + j] - one.data[i * 3 + j];
                     let b = three.data[(r * 64 + i + 1) * 3 + j] - three.data[(r * 64 + i) * 3 + j];
                     let diff = (a - b).rem_euclid(1.0);
-                    assert!(diff < 1e-12 || diff > 1.0 - 1e-12);
+                    assert!(!(1e-12..=1.0 - 1e-12).contains(&diff));
                 }
             }
         }

@@ -154,7 +154,7 @@ pub(crate) fn mark_disks_body<const D: usize>(
     side: [f64; D],
     dims: [i64; D],
     strides: [i64; D],
-    marks: &mut Vec<u8>,
+    marks: &mut [u8],
 ) {
     let corner = |j: usize, k: i64| g.lower[j] + k as f64 * side[j];
     let r = g.r2.sqrt();
@@ -204,7 +204,7 @@ pub(crate) fn mark_disks_body<const D: usize>(
     }
 }
 
-crate::simd::dispatch!(mark_disks, mark_disks_body, (g: &Grid<D>, pts: &[[f64; D]], side: [f64; D], dims: [i64; D], strides: [i64; D], marks: &mut Vec<u8>), [const D: usize]);
+crate::simd::dispatch!(mark_disks, mark_disks_body, (g: &Grid<D>, pts: &[[f64; D]], side: [f64; D], dims: [i64; D], strides: [i64; D], marks: &mut [u8]), [const D: usize]);
 
 /// The lower corners, in index order, of the cells [lower + k·side, lower + (k + 1)·side)
 /// (clipped to the domain) that no sample's disk contains — the same cells, by the same

@@ -46,7 +46,7 @@ impl<const D: usize> Near<D> {
     pub(crate) fn push(&mut self, p: &[f64; D]) {
         self.reserve(self.len + 8);
         for (c, &v) in self.coords.iter_mut().zip(p) {
-            if self.len % 8 == 0 {
+            if self.len.is_multiple_of(8) {
                 c[self.len..self.len + 8].fill(f64::NAN);
             }
             c[self.len] = v;
