@@ -141,3 +141,20 @@ fn korobov_search_is_not_degenerate() {
     let bad = cbc::worst_case_error2(4096, &cbc::korobov_vector(3, 4096, 8), &w, 2);
     assert!(bad > 10.0 * kor.e2[7]);
 }
+
+/// The tabulated sequence accepts its own figure of merit stated explicitly (the listed
+/// defaults) and refuses any other, pointing to cbc.
+#[test]
+fn the_sequence_refuses_other_weights() {
+    for (key, value) in [
+        ("weight_decay", Value::Float(3.0)),
+        ("alpha", Value::Int(4)),
+        ("weights", Value::FloatList(vec![1.0, 0.5])),
+    ] {
+        let mut o = samplekit::Options::new();
+        o.set(key, value);
+        let req = GenerateRequest::new("lattice", 64, 2).options(o);
+        let e = samplekit::generate(&req).unwrap_err().to_string();
+        assert!(e.contains(key) && e.contains("construction = cbc"), "{e}");
+    }
+}

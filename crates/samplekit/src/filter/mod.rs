@@ -83,13 +83,13 @@ static FILTERS: &[FilterInfo] = &[
             opt!("radius", "2", RADIUS_RANGE, "half-width in pixels"),
             opt!(
                 "b",
-                "0.333333333333333",
+                "0.3333333333333333",
                 "usually 0 <= b <= 1",
                 "blur parameter B"
             ),
             opt!(
                 "c",
-                "0.333333333333333",
+                "0.3333333333333333",
                 "usually 0 <= c <= 1",
                 "ringing parameter C"
             ),

@@ -181,8 +181,14 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let baker = o.bool_or("baker", false);
     let sequence = construction == "sequence";
     if sequence {
-        for key in ["weights", "weight_decay", "alpha"] {
-            if o.get(key).is_some() {
+        // the table's own figure of merit (the listed defaults) may be stated; others not
+        let differs = [
+            ("weights", o.get("weights").is_some()),
+            ("weight_decay", o.float_or("weight_decay", 2.0) != 2.0),
+            ("alpha", o.int_or("alpha", 2) != 2),
+        ];
+        for (key, differs) in differs {
+            if differs {
                 return Err(Error::invalid(
                     key,
                     "the lattice sequence is tabulated for weights j^-2 and alpha = 2; use construction = cbc for other weights",

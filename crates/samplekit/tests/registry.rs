@@ -1,0 +1,130 @@
+//! The registries are the single source of names and defaults: every name is registered once,
+//! and every option's listed default (`OptionSpec::default`) is what a call without the
+//! option uses — the output with the default set explicitly equals the output without it.
+
+use samplekit::cancel::NEVER;
+use samplekit::film::{Film, Mode, Settings};
+use samplekit::filter::{filters, Filter};
+use samplekit::options::{OptionSpec, Value};
+use samplekit::points::{generate, patterns, GenerateRequest};
+use samplekit::sampler::{render_samples, samplers, SamplerRequest};
+use samplekit::scene::{scenes, Scene};
+use samplekit::Options;
+use std::collections::HashSet;
+
+/// Each option with a listed default, as a one-option map holding that default.
+fn explicit_defaults(specs: &[OptionSpec]) -> Vec<(&'static str, Options)> {
+    specs
+        .iter()
+        .filter(|s| !s.default.is_empty())
+        .map(|s| {
+            let v = Value::parse(s.name, s.kind, s.default)
+                .unwrap_or_else(|e| panic!("default of {}: {e}", s.name));
+            let mut o = Options::new();
+            o.set(s.name, v);
+            (s.name, o)
+        })
+        .collect()
+}
+
+/// The number of names, each seen once.
+fn once<'a>(what: &str, names: impl Iterator<Item = &'a str>) -> usize {
+    let mut seen = HashSet::new();
+    for n in names {
+        assert!(seen.insert(n), "{what} '{n}' registered twice");
+    }
+    seen.len()
+}
+
+#[test]
+fn every_name_is_registered_once() {
+    assert!(once("pattern", patterns().iter().map(|p| p.name)) >= 11);
+    assert!(once("sampler", samplers().iter().map(|s| s.name)) >= 8);
+    assert!(once("filter", filters().iter().map(|f| f.name)) >= 5);
+    assert!(once("scene", scenes().iter().map(|s| s.name)) >= 5);
+    for p in patterns() {
+        once(p.name, p.options.iter().map(|o| o.name));
+    }
+    for s in samplers() {
+        once(s.name, s.options.iter().map(|o| o.name));
+    }
+    for f in filters() {
+        once(f.name, f.options.iter().map(|o| o.name));
+    }
+}
+
+#[test]
+fn listed_pattern_defaults_are_the_defaults() {
+    for info in patterns() {
+        let (n, d) = match info.name {
+            "poisson" => (400, 2),
+            "stratified" => (256, 2),
+            _ => (256, 3.min(info.max_dim)),
+        };
+        let req = GenerateRequest::new(info.name, n, d).seed(5);
+        let plain = generate(&req).unwrap_or_else(|e| panic!("{}: {e}", info.name));
+        for (name, opts) in explicit_defaults(info.options) {
+            let set = generate(&req.clone().options(opts))
+                .unwrap_or_else(|e| panic!("{} {name}: {e}", info.name));
+            assert!(set == plain, "{}: the listed default of {name} is not the default", info.name);
+        }
+    }
+}
+
+#[test]
+fn listed_sampler_defaults_are_the_defaults() {
+    for info in samplers() {
+        let req = SamplerRequest {
+            sampler: info.name.into(),
+            resolution: [8, 4],
+            spp: 4,
+            seed: 2,
+            options: Options::new(),
+        };
+        let plain = render_samples(&req, 6, 1 << 30).unwrap();
+        for (name, options) in explicit_defaults(info.options) {
+            let r = SamplerRequest { options, ..req.clone() };
+            assert!(
+                render_samples(&r, 6, 1 << 30).unwrap() == plain,
+                "{}: the listed default of {name} is not the default",
+                info.name
+            );
+        }
+    }
+}
+
+#[test]
+fn listed_filter_and_scene_defaults_are_the_defaults() {
+    for info in filters() {
+        let plain = Filter::new(info.name, &Options::new()).unwrap();
+        for (name, opts) in explicit_defaults(info.options) {
+            let f = Filter::new(info.name, &opts).unwrap();
+            assert_eq!(f.params(), plain.params(), "{} {name}", info.name);
+            assert_eq!(f.radius(), plain.radius(), "{} {name}", info.name);
+            let xs: Vec<f64> = (0..50).map(|i| i as f64 * 0.07 - 1.7).collect();
+            let a: Vec<f64> = xs.iter().map(|&x| f.evaluate(x, 0.3 * x)).collect();
+            let b: Vec<f64> = xs.iter().map(|&x| plain.evaluate(x, 0.3 * x)).collect();
+            assert_eq!(a, b, "{}: the listed default of {name} is not the default", info.name);
+        }
+    }
+    let render = |scene: &Scene| {
+        let s = Settings {
+            size: [12, 8],
+            spp: 4,
+            sampler: "sobol".into(),
+            sampler_options: Options::new(),
+            seed: 1,
+            filter: Filter::new("gaussian", &Options::new()).unwrap(),
+            mode: Mode::Splat,
+            memory_limit: 1 << 30,
+        };
+        Film::new(&s).unwrap().render(scene, &NEVER, &|_| {}).unwrap().data
+    };
+    for info in scenes() {
+        let plain = render(&Scene::new(info.name, &Options::new(), [12, 8]).unwrap());
+        for (name, opts) in explicit_defaults(info.options) {
+            let img = render(&Scene::new(info.name, &opts, [12, 8]).unwrap());
+            assert!(img == plain, "{}: the listed default of {name} is not the default", info.name);
+        }
+    }
+}
