@@ -22,13 +22,14 @@ if ! command -v chromium >/dev/null 2>&1; then
 fi
 # Rust: core and CLI (the PyO3 crate is exercised through pytest).
 cargo test --release
-# The core again under every other instruction-set level this CPU has (SAMPLEKIT_ISA): the
-# pinned outputs and the agreement tests must hold on each.
+# Again under every other instruction-set level this CPU has (SAMPLEKIT_ISA): the pinned
+# outputs and the agreement tests must hold on each. The same package selection as above, so
+# nothing is rebuilt.
 BEST="$(./target/release/samplekit isa | sed -n 's/^in use: //p')"
 for level in $(./target/release/samplekit isa | sed -n 's/^available: //p'); do
     if [ "$level" != "$BEST" ]; then
-        echo "== core tests with SAMPLEKIT_ISA=$level"
-        SAMPLEKIT_ISA="$level" cargo test --release -p samplekit --quiet
+        echo "== Rust tests with SAMPLEKIT_ISA=$level"
+        SAMPLEKIT_ISA="$level" cargo test --release --quiet
     fi
 done
 # Python: build the extension into the venv, then run the suite.

@@ -7,7 +7,7 @@
 use crate::json::Json;
 use crate::plot::{self, Series};
 use clap::Args;
-use samplekit::film::{self, Film, Mode, Settings};
+use samplekit::film::Mode;
 use samplekit::filter::Filter;
 use samplekit::image::{self, Depth, Space};
 use samplekit::metrics::convergence as conv;
@@ -16,6 +16,7 @@ use samplekit::metrics::l2::{l2_discrepancy, Algorithm, L2Kind};
 use samplekit::metrics::star::{star_discrepancy, StarOptions};
 use samplekit::metrics::{distance, spectrum, Points, NEVER};
 use samplekit::points::{self, GenerateRequest};
+use samplekit::render::{self, Settings};
 use samplekit::scene::Scene;
 use samplekit::theory::{self, Lab, Signal};
 use samplekit::{sampler, Choice, Options};
@@ -589,7 +590,7 @@ fn renders(dir: &Path, plan: &RenderPlan, seed: u64, page: &mut Page) -> Result<
         .filters
         .iter()
         .map(|f| {
-            let (r, _) = film::reference(&scene, f, 1024, 1 << 32, &NEVER, &|_| {})
+            let (r, _) = render::reference(&scene, f, 1024, 1 << 32, &NEVER, &|_| {})
                 .map_err(|e| e.to_string())?;
             Ok((f, r))
         })
@@ -617,10 +618,8 @@ fn renders(dir: &Path, plan: &RenderPlan, seed: u64, page: &mut Page) -> Result<
                 mode: Mode::Splat,
                 memory_limit: 1 << 32,
             };
-            let film = Film::new(&s).map_err(|e| e.to_string())?;
-            let img = film
-                .render(&scene, &NEVER, &|_| {})
-                .map_err(|e| e.to_string())?;
+            let film = render::film(&s).map_err(|e| e.to_string())?;
+            let img = render::render(&film, &scene, &NEVER, &|_| {}).map_err(|e| e.to_string())?;
             let mse = image::mse(&img, reference).map_err(|e| e.to_string())?;
             let psnr = image::psnr(mse);
             let mut err = image::error_map(&img, reference).map_err(|e| e.to_string())?;
@@ -795,8 +794,8 @@ fn one_spp_zone_plates(dir: &Path, pb: &Option<indicatif::ProgressBar>) -> Resul
             mode: Mode::Splat,
             memory_limit: 1 << 32,
         };
-        let img = Film::new(&s)
-            .and_then(|f| f.render(&scene, &NEVER, &|_| {}))
+        let img = render::film(&s)
+            .and_then(|f| render::render(&f, &scene, &NEVER, &|_| {}))
             .map_err(|e| e.to_string())?;
         let path = format!(
             "fig/zoneplate-1spp-{}.png",

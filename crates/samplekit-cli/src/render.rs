@@ -6,9 +6,10 @@ use crate::imageio::{self, Kind, Loaded, Pixels};
 use crate::json::Json;
 use clap::Args;
 use samplekit::cancel::NEVER;
-use samplekit::film::{self, Film, Mode, Reference, Settings};
+use samplekit::film::Mode;
 use samplekit::filter::{self, Filter};
 use samplekit::image::{self, resample::Edge, Depth, Image, Space};
+use samplekit::render::{self, Reference, Settings};
 use samplekit::sampler;
 use samplekit::scene::{self, Scene};
 use std::io::IsTerminal;
@@ -189,7 +190,7 @@ pub fn render(a: RenderArgs) -> Result<(), String> {
         mode,
         memory_limit,
     };
-    let film = Film::new(&settings).map_err(|e| e.to_string())?;
+    let film = render::film(&settings).map_err(|e| e.to_string())?;
     if film.spp() != a.spp {
         eprintln!(
             "samplekit: warning: {} needs a power-of-two spp; using {}",
@@ -202,13 +203,12 @@ pub fn render(a: RenderArgs) -> Result<(), String> {
         pb.set_message(format!("{} {} spp", info.name, film.spp()));
     }
     let t = std::time::Instant::now();
-    let img = film
-        .render(&scene, &NEVER, &|n| {
-            if let Some(pb) = &pb {
-                pb.inc(n)
-            }
-        })
-        .map_err(|e| e.to_string())?;
+    let img = render::render(&film, &scene, &NEVER, &|n| {
+        if let Some(pb) = &pb {
+            pb.inc(n)
+        }
+    })
+    .map_err(|e| e.to_string())?;
     let seconds = t.elapsed().as_secs_f64();
     if let Some(pb) = pb {
         pb.finish_and_clear();
@@ -226,12 +226,13 @@ pub fn render(a: RenderArgs) -> Result<(), String> {
         )
         .map_err(|e| format!("--reference-spp: {e}"))?;
         let pb = progress_bar(0);
-        let (reference, kind) = film::reference(&scene, &filter, spp, memory_limit, &NEVER, &|n| {
-            if let Some(pb) = &pb {
-                pb.inc(n)
-            }
-        })
-        .map_err(|e| e.to_string())?;
+        let (reference, kind) =
+            render::reference(&scene, &filter, spp, memory_limit, &NEVER, &|n| {
+                if let Some(pb) = &pb {
+                    pb.inc(n)
+                }
+            })
+            .map_err(|e| e.to_string())?;
         if let Some(pb) = pb {
             pb.finish_and_clear();
         }

@@ -11,9 +11,10 @@ use numpy::{
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use samplekit::film::{self, Film, Mode, Reference, Settings};
+use samplekit::film::{Film, Mode};
 use samplekit::filter::{self, Filter};
 use samplekit::image::{self, resample::Edge, Depth, Image, Space};
+use samplekit::render::{self, Reference, Settings};
 use samplekit::sampler;
 use samplekit::scene::{self, Scene};
 
@@ -164,7 +165,7 @@ impl PyFilm {
             memory_limit,
         };
         Ok(PyFilm {
-            inner: Film::new(&settings).map_err(to_py_err)?,
+            inner: render::film(&settings).map_err(to_py_err)?,
             size: [width, height],
         })
     }
@@ -185,7 +186,7 @@ impl PyFilm {
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let scene = scene_of(scene, options, self.size)?;
         let img = run(py, None, |cancel| {
-            self.inner.render(&scene, cancel, &|_| {})
+            render::render(&self.inner, &scene, cancel, &|_| {})
         })?;
         image_2d(py, img)
     }
@@ -253,7 +254,7 @@ fn reference<'py>(
 ) -> PyResult<ReferenceImage<'py>> {
     let scene = scene_of(scene, options, [width, height])?;
     let (img, kind) = run(py, None, |cancel| {
-        film::reference(&scene, &filter.inner, spp, memory_limit, cancel, &|_| {})
+        render::reference(&scene, &filter.inner, spp, memory_limit, cancel, &|_| {})
     })?;
     let (kind, spp) = match kind {
         Reference::Exact => ("exact", None),

@@ -3,10 +3,11 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use samplekit::cancel::NEVER;
-use samplekit::film::{Film, Mode, Settings};
+use samplekit::film::Mode;
 use samplekit::filter::Filter;
 use samplekit::image::resample::{resample_codes, Edge};
 use samplekit::image::{Depth, Space};
+use samplekit::render::{self, Settings};
 use samplekit::scene::Scene;
 use samplekit::Options;
 
@@ -22,7 +23,7 @@ fn render(c: &mut Criterion) {
         "stratified",
         "halton",
     ] {
-        let film = Film::new(&Settings {
+        let film = render::film(&Settings {
             size: [512, 512],
             spp: 64,
             sampler: name.into(),
@@ -35,7 +36,7 @@ fn render(c: &mut Criterion) {
         .unwrap();
         g.throughput(Throughput::Elements(film.sample_count()));
         g.bench_function(name, |b| {
-            b.iter(|| black_box(film.render(&scene, &NEVER, &|_| {}).unwrap()))
+            b.iter(|| black_box(render::render(&film, &scene, &NEVER, &|_| {}).unwrap()))
         });
     }
     g.finish();

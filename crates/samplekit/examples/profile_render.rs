@@ -1,7 +1,8 @@
 //! Times one render: `cargo run --release --example profile_render -- [sampler] [spp] [size] [filter] [mode]`.
 use samplekit::cancel::NEVER;
-use samplekit::film::{Film, Mode, Settings};
+use samplekit::film::Mode;
 use samplekit::filter::Filter;
+use samplekit::render::{self, Settings};
 use samplekit::scene::Scene;
 use samplekit::Options;
 
@@ -22,10 +23,10 @@ fn main() {
         mode,
         memory_limit: 8 << 30,
     };
-    let film = Film::new(&s).unwrap();
+    let film = render::film(&s).unwrap();
     let scene = Scene::new("zoneplate", &Options::new(), s.size).unwrap();
     let t = std::time::Instant::now();
-    let img = film.render(&scene, &NEVER, &|_| {}).unwrap();
+    let img = render::render(&film, &scene, &NEVER, &|_| {}).unwrap();
     let dt = t.elapsed().as_secs_f64();
     let n = film.sample_count() as f64;
     println!(

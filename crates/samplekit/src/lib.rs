@@ -33,6 +33,7 @@ pub mod math;
 pub mod metrics;
 pub mod options;
 pub mod points;
+pub mod render;
 pub mod sampler;
 pub mod scene;
 pub mod simd;

@@ -6,7 +6,7 @@
 //! same file must hold: the vector paths give the portable path's bits (the L2 pair sums,
 //! whose AVX-512 kernel adds in another order, to 12 significant digits).
 
-use samplekit::film::{self, Film, Mode, Settings};
+use samplekit::film::Mode;
 use samplekit::filter::{filters, Filter};
 use samplekit::image::resample::{resample, Edge};
 use samplekit::image::Image;
@@ -17,6 +17,7 @@ use samplekit::metrics::star::{star_discrepancy, StarOptions};
 use samplekit::metrics::{self, Points, NEVER};
 use samplekit::options::{OptionKind, Value};
 use samplekit::points::{blue_noise::blue_noise_texture, generate, patterns, GenerateRequest};
+use samplekit::render::{self, Settings};
 use samplekit::sampler::{render_samples, samplers, SamplerRequest};
 use samplekit::scene::{scenes, Scene};
 use samplekit::study::{self, Spec};
@@ -328,7 +329,7 @@ fn pin_renders(p: &mut Pins) {
                 mode,
                 memory_limit: 1 << 30,
             };
-            let img = Film::new(&s).and_then(|f| f.render(&scene, &NEVER, &|_| {}));
+            let img = render::film(&s).and_then(|f| render::render(&f, &scene, &NEVER, &|_| {}));
             p.result(
                 format!(
                     "render {} {sampler} {filter_name} {}",
@@ -341,7 +342,7 @@ fn pin_renders(p: &mut Pins) {
         }
         p.result(
             format!("reference {}", scene_info.name),
-            film::reference(&scene, &filter("gaussian"), 16, 1 << 30, &NEVER, &|_| {}),
+            render::reference(&scene, &filter("gaussian"), 16, 1 << 30, &NEVER, &|_| {}),
             |(img, _), h| h.f32s(&img.data),
         );
     }

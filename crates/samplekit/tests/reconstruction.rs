@@ -1,11 +1,12 @@
 //! Reconstruction: filter importance sampling, film convergence, aliasing, resampling.
 
 use samplekit::cancel::NEVER;
-use samplekit::film::{self, Film, Mode, Settings};
+use samplekit::film::Mode;
 use samplekit::filter::{filters, Filter};
 use samplekit::image::resample::{resample, Edge};
 use samplekit::image::{self, Image};
 use samplekit::math::hash::{hash2, to_unit};
+use samplekit::render::{self, Settings};
 use samplekit::scene::Scene;
 use samplekit::{Options, Value};
 
@@ -73,10 +74,7 @@ fn settings(
 }
 
 fn render(scene: &Scene, s: &Settings) -> Image {
-    Film::new(s)
-        .unwrap()
-        .render(scene, &NEVER, &|_| {})
-        .unwrap()
+    render::render(&render::film(s).unwrap(), scene, &NEVER, &|_| {}).unwrap()
 }
 
 fn exact(scene: &Scene, f: &str) -> Image {
@@ -244,15 +242,15 @@ fn regular_sampling_aliases_and_jitter_turns_alias_into_noise() {
 fn reference_is_exact_or_sampled() {
     let s = Scene::new("siemens", &Options::new(), [32, 32]).unwrap();
     let (img, kind) =
-        film::reference(&s, &filter("mitchell"), 64, 1 << 30, &NEVER, &|_| {}).unwrap();
-    assert_eq!(kind, film::Reference::Sampled(64));
+        render::reference(&s, &filter("mitchell"), 64, 1 << 30, &NEVER, &|_| {}).unwrap();
+    assert_eq!(kind, render::Reference::Sampled(64));
     assert_eq!(img.data.len(), 32 * 32);
     let z = Scene::new("zoneplate", &Options::new(), [32, 32]).unwrap();
     assert_eq!(
-        film::reference(&z, &filter("lanczos"), 64, 1 << 30, &NEVER, &|_| {})
+        render::reference(&z, &filter("lanczos"), 64, 1 << 30, &NEVER, &|_| {})
             .unwrap()
             .1,
-        film::Reference::Exact
+        render::Reference::Exact
     );
 }
 

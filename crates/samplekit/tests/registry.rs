@@ -3,10 +3,11 @@
 //! option uses — the output with the default set explicitly equals the output without it.
 
 use samplekit::cancel::NEVER;
-use samplekit::film::{Film, Mode, Settings};
+use samplekit::film::Mode;
 use samplekit::filter::{filters, Filter};
 use samplekit::options::{OptionSpec, Value};
 use samplekit::points::{generate, patterns, GenerateRequest};
+use samplekit::render::{self, Settings};
 use samplekit::sampler::{render_samples, samplers, SamplerRequest};
 use samplekit::scene::{scenes, Scene};
 use samplekit::Options;
@@ -66,7 +67,11 @@ fn listed_pattern_defaults_are_the_defaults() {
         for (name, opts) in explicit_defaults(info.options) {
             let set = generate(&req.clone().options(opts))
                 .unwrap_or_else(|e| panic!("{} {name}: {e}", info.name));
-            assert!(set == plain, "{}: the listed default of {name} is not the default", info.name);
+            assert!(
+                set == plain,
+                "{}: the listed default of {name} is not the default",
+                info.name
+            );
         }
     }
 }
@@ -83,7 +88,10 @@ fn listed_sampler_defaults_are_the_defaults() {
         };
         let plain = render_samples(&req, 6, 1 << 30).unwrap();
         for (name, options) in explicit_defaults(info.options) {
-            let r = SamplerRequest { options, ..req.clone() };
+            let r = SamplerRequest {
+                options,
+                ..req.clone()
+            };
             assert!(
                 render_samples(&r, 6, 1 << 30).unwrap() == plain,
                 "{}: the listed default of {name} is not the default",
@@ -104,7 +112,11 @@ fn listed_filter_and_scene_defaults_are_the_defaults() {
             let xs: Vec<f64> = (0..50).map(|i| i as f64 * 0.07 - 1.7).collect();
             let a: Vec<f64> = xs.iter().map(|&x| f.evaluate(x, 0.3 * x)).collect();
             let b: Vec<f64> = xs.iter().map(|&x| plain.evaluate(x, 0.3 * x)).collect();
-            assert_eq!(a, b, "{}: the listed default of {name} is not the default", info.name);
+            assert_eq!(
+                a, b,
+                "{}: the listed default of {name} is not the default",
+                info.name
+            );
         }
     }
     let render = |scene: &Scene| {
@@ -118,13 +130,19 @@ fn listed_filter_and_scene_defaults_are_the_defaults() {
             mode: Mode::Splat,
             memory_limit: 1 << 30,
         };
-        Film::new(&s).unwrap().render(scene, &NEVER, &|_| {}).unwrap().data
+        render::render(&render::film(&s).unwrap(), scene, &NEVER, &|_| {})
+            .unwrap()
+            .data
     };
     for info in scenes() {
         let plain = render(&Scene::new(info.name, &Options::new(), [12, 8]).unwrap());
         for (name, opts) in explicit_defaults(info.options) {
             let img = render(&Scene::new(info.name, &opts, [12, 8]).unwrap());
-            assert!(img == plain, "{}: the listed default of {name} is not the default", info.name);
+            assert!(
+                img == plain,
+                "{}: the listed default of {name} is not the default",
+                info.name
+            );
         }
     }
 }

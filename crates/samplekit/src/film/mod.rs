@@ -17,13 +17,10 @@
 //! the samples of its own source pixels in a fixed order, so every pixel's sum has the same
 //! terms in the same order on any number of threads.
 
-use crate::cancel::Cancel;
 use crate::error::{Error, Result};
 use crate::filter::Filter;
 use crate::image::Image;
-use crate::options::Options;
-use crate::sampler::{self, SamplerRequest, StatelessSampler};
-use crate::scene::Signal;
+use crate::sampler::StatelessSampler;
 use rayon::prelude::*;
 use std::sync::Arc;
 
@@ -56,21 +53,6 @@ impl Mode {
     }
 }
 
-/// What to render.
-#[derive(Debug, Clone)]
-pub struct Settings {
-    /// Image size [w, h].
-    pub size: [u32; 2],
-    pub spp: u32,
-    pub sampler: String,
-    pub sampler_options: Options,
-    pub seed: u64,
-    pub filter: Filter,
-    pub mode: Mode,
-    /// Bytes the output and, for [`Film::positions`], the sample arrays may take.
-    pub memory_limit: u64,
-}
-
 /// Output tiles are this many pixels on a side.
 pub const TILE: u32 = 64;
 
@@ -90,7 +72,7 @@ impl Rect {
     fn height(&self) -> usize {
         (self.y1 - self.y0) as usize
     }
-    fn pixels(&self) -> usize {
+    pub(crate) fn pixels(&self) -> usize {
         self.width() * self.height()
     }
 }
@@ -100,7 +82,7 @@ const BATCH: usize = 32;
 
 /// Per-pixel sums (channels of w·L, then w) of a tile and an apron around it, with scratch
 /// space for the filter weights of a batch.
-struct Accum {
+pub(crate) struct Accum {
     x0: i64,
     y0: i64,
     width: usize,
@@ -121,51 +103,63 @@ impl Accum {
 
 /// A film ready to take samples: the sampler built for the (enlarged) resolution.
 pub struct Film {
-    size: [u32; 2],
-    spp: u32,
-    margin: i64,
-    pattern: Arc<dyn StatelessSampler>,
-    filter: Filter,
-    mode: Mode,
-    memory_limit: u64,
+    pub(crate) size: [u32; 2],
+    pub(crate) spp: u32,
+    pub(crate) margin: i64,
+    pub(crate) pattern: Arc<dyn StatelessSampler>,
+    pub(crate) filter: Filter,
+    pub(crate) mode: Mode,
+    pub(crate) memory_limit: u64,
 }
 
 /// The samples of a rectangle of source pixels, in canonical order (rows, pixels, sample
 /// index): positions, filter weights (importance mode; 1 in splat mode) and `channels` values.
-struct View<'a> {
-    rect: Rect,
-    spp: usize,
-    pos: &'a [[f64; 2]],
-    weight: &'a [f64],
-    values: &'a [f64],
-    channels: usize,
+pub(crate) struct View<'a> {
+    pub(crate) rect: Rect,
+    pub(crate) spp: usize,
+    pub(crate) pos: &'a [[f64; 2]],
+    pub(crate) weight: &'a [f64],
+    pub(crate) values: &'a [f64],
+    pub(crate) channels: usize,
 }
 
 impl Film {
-    /// Checks the settings and builds the sampler.
-    pub fn new(s: &Settings) -> Result<Film> {
-        crate::image::check_resolution(s.size)?;
-        crate::image::check_shape(s.size[0], s.size[1], 1, s.memory_limit)?;
-        let margin = match s.mode {
-            Mode::Splat => (s.filter.radius() - 0.5).ceil().max(0.0) as i64,
+    /// The resolution the film's sampler must cover: the image and, in splat mode, a margin of
+    /// ⌈r − ½⌉ pixels beyond every border for a filter of radius r.
+    pub fn sampler_resolution(size: [u32; 2], filter: &Filter, mode: Mode) -> [u32; 2] {
+        let m = Self::margin_for(filter, mode) as u32;
+        [size[0].saturating_add(2 * m), size[1].saturating_add(2 * m)]
+    }
+
+    fn margin_for(filter: &Filter, mode: Mode) -> i64 {
+        match mode {
+            Mode::Splat => (filter.radius() - 0.5).ceil().max(0.0) as i64,
             Mode::Importance => 0,
-        };
-        let resolution = [s.size[0] + 2 * margin as u32, s.size[1] + 2 * margin as u32];
-        let pattern = sampler::build(&SamplerRequest {
-            sampler: s.sampler.clone(),
-            resolution,
-            spp: s.spp,
-            seed: s.seed,
-            options: s.sampler_options.clone(),
-        })?;
+        }
+    }
+
+    /// A film of `size` pixels reconstructing with `filter` in `mode`, taking its samples from
+    /// `sampler`, which was built for [`Film::sampler_resolution`] (see
+    /// [`crate::render::film`], which builds both from a sampler's name). `memory_limit`
+    /// bounds the output and, for [`Film::positions`], the sample arrays.
+    pub fn new(
+        size: [u32; 2],
+        filter: &Filter,
+        mode: Mode,
+        memory_limit: u64,
+        sampler: Arc<dyn StatelessSampler>,
+    ) -> Result<Film> {
+        crate::image::check_resolution(size)?;
+        crate::image::check_shape(size[0], size[1], 1, memory_limit)?;
+        let margin = Self::margin_for(filter, mode);
         Ok(Film {
-            size: s.size,
-            spp: pattern.spp(),
+            size,
+            spp: sampler.spp(),
             margin,
-            pattern,
-            filter: s.filter.clone(),
-            mode: s.mode,
-            memory_limit: s.memory_limit,
+            pattern: sampler,
+            filter: filter.clone(),
+            mode,
+            memory_limit,
         })
     }
 
@@ -210,7 +204,7 @@ impl Film {
     }
 
     /// The source pixels whose samples reach `tile`.
-    fn source(&self, tile: Rect) -> Rect {
+    pub(crate) fn source(&self, tile: Rect) -> Rect {
         let m = self.margin;
         Rect {
             x0: tile.x0 - m,
@@ -222,7 +216,13 @@ impl Film {
 
     /// Positions and weights of the samples of source pixel (sx, sy), appended.
     #[inline(always)]
-    fn pixel_samples(&self, sx: i64, sy: i64, pos: &mut Vec<[f64; 2]>, weight: &mut Vec<f64>) {
+    pub(crate) fn pixel_samples(
+        &self,
+        sx: i64,
+        sy: i64,
+        pos: &mut Vec<[f64; 2]>,
+        weight: &mut Vec<f64>,
+    ) {
         let m = self.margin;
         let px = [(sx + m) as u32, (sy + m) as u32];
         let mut us = Vec::with_capacity(self.spp as usize);
@@ -247,7 +247,7 @@ impl Film {
 
     /// Adds the samples of `view` to `acc` (the accumulators of a tile and its apron).
     #[inline(always)]
-    fn accumulate(&self, tile: Rect, view: &View, acc: &mut Accum) {
+    pub(crate) fn accumulate(&self, tile: Rect, view: &View, acc: &mut Accum) {
         let c = view.channels;
         match self.mode {
             Mode::Importance => {
@@ -379,7 +379,7 @@ impl Film {
     }
 
     /// The accumulators of `tile` with an apron wide enough for every tap of its samples.
-    fn accum(&self, tile: Rect, c: usize) -> Accum {
+    pub(crate) fn accum(&self, tile: Rect, c: usize) -> Accum {
         let taps = (2.0 * self.filter.radius()).floor() as usize + 1;
         let pad = 2 * self.margin + 2;
         let width = tile.width() + 2 * pad as usize;
@@ -396,7 +396,7 @@ impl Film {
     }
 
     /// The pixel values Σ w·L / Σ w of `tile` (0 where no weight arrived).
-    fn resolve(acc: &Accum, tile: Rect) -> Vec<f32> {
+    pub(crate) fn resolve(acc: &Accum, tile: Rect) -> Vec<f32> {
         let c = acc.c;
         let mut out = Vec::with_capacity(tile.pixels() * c);
         for y in tile.y0..tile.y1 {
@@ -412,7 +412,7 @@ impl Film {
         out
     }
 
-    fn assemble(&self, tiles: &[Rect], parts: Vec<Vec<f32>>, c: usize) -> Result<Image> {
+    pub(crate) fn assemble(&self, tiles: &[Rect], parts: Vec<Vec<f32>>, c: usize) -> Result<Image> {
         let mut img = Image::new(self.size[0], self.size[1], c as u32, self.memory_limit)?;
         let stride = self.size[0] as usize * c;
         for (t, part) in tiles.iter().zip(parts) {
@@ -423,28 +423,6 @@ impl Film {
             }
         }
         Ok(img)
-    }
-
-    /// Renders `scene` (one channel): tiles in parallel, `progress` called with the number of
-    /// samples of each finished tile; stops with [`Error::Cancelled`] when `cancel` is set.
-    pub fn render(
-        &self,
-        scene: &dyn Signal,
-        cancel: &Cancel,
-        progress: &(dyn Fn(u64) + Sync),
-    ) -> Result<Image> {
-        let tiles = self.tiles();
-        let parts: Vec<Vec<f32>> = tiles
-            .par_iter()
-            .map(|&tile| {
-                cancel.check()?;
-                let mut out = Vec::new();
-                render_tile(self, tile, scene, &mut out);
-                progress(self.source(tile).pixels() as u64 * self.spp as u64);
-                Ok(out)
-            })
-            .collect::<Result<_>>()?;
-        self.assemble(&tiles, parts, 1)
     }
 
     /// Every sample position of the film (and the filter weight of each), in canonical order:
@@ -533,162 +511,9 @@ impl Film {
     }
 }
 
-/// How a reference image was obtained.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Reference {
-    /// The closed form of [`crate::scene::Scene::exact`].
-    Exact,
-    /// A splat render with a jittered stratified sampler at this many spp.
-    Sampled(u32),
-}
-
-/// The reference image of `scene` with `filter`: exact where the scene has a closed form for
-/// this filter, otherwise a splat render with `stratified` at `spp` samples per pixel (its
-/// own seed, independent of any render being judged).
-pub fn reference(
-    scene: &crate::scene::Scene,
-    filter: &Filter,
-    spp: u32,
-    memory_limit: u64,
-    cancel: &Cancel,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(Image, Reference)> {
-    let [w, h] = scene.size();
-    crate::image::check_shape(w, h, 1, memory_limit)?;
-    if let Some(data) = scene.exact(filter) {
-        return Ok((Image::from_vec(w, h, 1, data)?, Reference::Exact));
-    }
-    let film = Film::new(&Settings {
-        size: [w, h],
-        spp,
-        sampler: "stratified".into(),
-        sampler_options: Options::new(),
-        seed: 0x7265_6665_7265_6e63,
-        filter: filter.clone(),
-        mode: Mode::Splat,
-        memory_limit,
-    })?;
-    Ok((
-        film.render(scene, cancel, progress)?,
-        Reference::Sampled(film.spp()),
-    ))
-}
-
-/// One output tile of a one-channel scene: its source pixels one at a time (samples,
-/// scene values, splats), then the resolved pixel values into `out`.
-#[inline(always)]
-fn render_tile_body(film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>) {
-    let src = film.source(tile);
-    let spp = film.spp as usize;
-    let mut acc = film.accum(tile, 1);
-    let mut pos = Vec::with_capacity(spp);
-    let mut weight = Vec::with_capacity(spp);
-    let mut values = Vec::with_capacity(spp);
-    for sy in src.y0..src.y1 {
-        for sx in src.x0..src.x1 {
-            pos.clear();
-            weight.clear();
-            film.pixel_samples(sx, sy, &mut pos, &mut weight);
-            values.resize(pos.len(), 0.0);
-            scene.eval_batch(&pos, &mut values);
-            let view = View {
-                rect: Rect {
-                    x0: sx,
-                    y0: sy,
-                    x1: sx + 1,
-                    y1: sy + 1,
-                },
-                spp,
-                pos: &pos,
-                weight: &weight,
-                values: &values,
-                channels: 1,
-            };
-            film.accumulate(tile, &view, &mut acc);
-        }
-    }
-    *out = Film::resolve(&acc, tile);
-}
-
-crate::simd::dispatch!(render_tile, render_tile_body, (film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>), []);
-
 /// ⌊x⌋ for |x| < 2^52 without a libm call.
 #[inline]
 fn floor(x: f64) -> i64 {
     let t = x as i64;
     t - i64::from(x < t as f64)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::cancel::NEVER;
-    use crate::scene::Scene;
-
-    fn settings(filter: &str, mode: Mode, spp: u32, sampler: &str) -> Settings {
-        Settings {
-            size: [40, 24],
-            spp,
-            sampler: sampler.into(),
-            sampler_options: Options::new(),
-            seed: 5,
-            filter: Filter::new(filter, &Options::new()).unwrap(),
-            mode,
-            memory_limit: 1 << 30,
-        }
-    }
-
-    #[test]
-    fn constant_scene_is_reproduced_exactly() {
-        struct Half;
-        impl Signal for Half {
-            fn eval_batch(&self, _: &[[f64; 2]], out: &mut [f64]) {
-                out.fill(0.5);
-            }
-        }
-        for mode in [Mode::Splat, Mode::Importance] {
-            for f in ["box", "gaussian", "mitchell", "lanczos"] {
-                let film = Film::new(&settings(f, mode, 4, "stratified")).unwrap();
-                let img = film.render(&Half, &NEVER, &|_| {}).unwrap();
-                assert!(
-                    img.data.iter().all(|&v| (v - 0.5).abs() < 1e-6),
-                    "{f} {mode:?}"
-                );
-            }
-        }
-    }
-
-    #[test]
-    fn develop_equals_render() {
-        let s = settings("mitchell", Mode::Splat, 8, "zsobol");
-        let film = Film::new(&s).unwrap();
-        let scene = Scene::new("zoneplate", &Options::new(), s.size).unwrap();
-        let a = film.render(&scene, &NEVER, &|_| {}).unwrap();
-        let (pos, w) = film.positions().unwrap();
-        let v: Vec<f64> = pos.iter().map(|p| scene.eval(p[0], p[1])).collect();
-        let b = film.develop(&pos, &w, &v, 1).unwrap();
-        assert_eq!(a, b);
-        assert_eq!(pos.len() as u64, film.sample_count());
-    }
-
-    #[test]
-    fn box_splat_is_the_pixel_mean() {
-        // Box of radius 1/2 in splat mode: each sample reaches exactly its own pixel.
-        let s = settings("box", Mode::Splat, 16, "independent");
-        let film = Film::new(&s).unwrap();
-        assert_eq!(film.margin(), 0);
-        let scene = Scene::new("zoneplate", &Options::new(), s.size).unwrap();
-        let img = film.render(&scene, &NEVER, &|_| {}).unwrap();
-        let (pos, _) = film.positions().unwrap();
-        let px = 40 * 3 + 7;
-        let mean: f64 = pos[px * 16..(px + 1) * 16]
-            .iter()
-            .map(|p| scene.eval(p[0], p[1]))
-            .sum::<f64>()
-            / 16.0;
-        assert!((img.data[px] as f64 - mean).abs() < 1e-6);
-        for p in &pos[px * 16..(px + 1) * 16] {
-            assert!(p[0] >= 7.0 && p[0] < 8.0 && p[1] >= 3.0 && p[1] < 4.0);
-        }
-    }
 }

@@ -1,0 +1,223 @@
+//! Rendering: a sampler, a filter and a scene through the film ([`crate::film`]), and the
+//! reference images renders are judged against.
+//!
+//! [`film`] builds the sampler a film needs from the registry (for the enlarged resolution of
+//! splat mode) and the film with it; [`render`] evaluates a scene at every sample, tile by
+//! tile in parallel (the same bits on any number of threads); [`reference`] is the closed form
+//! where the scene has one for the filter, else a supersampled render.
+
+use crate::cancel::Cancel;
+use crate::error::Result;
+use crate::film::{Film, Mode, Rect, View};
+use crate::filter::Filter;
+use crate::image::Image;
+use crate::options::Options;
+use crate::sampler::{self, SamplerRequest};
+use crate::scene::Signal;
+use rayon::prelude::*;
+
+/// What to render: the film's size, filter and mode, and the sampler by its registry name.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Image size [w, h].
+    pub size: [u32; 2],
+    pub spp: u32,
+    pub sampler: String,
+    pub sampler_options: Options,
+    pub seed: u64,
+    pub filter: Filter,
+    pub mode: Mode,
+    /// Bytes the output and, for [`Film::positions`], the sample arrays may take.
+    pub memory_limit: u64,
+}
+
+/// The film of `s` with its sampler built from the registry for
+/// [`Film::sampler_resolution`].
+pub fn film(s: &Settings) -> Result<Film> {
+    crate::image::check_resolution(s.size)?;
+    let sampler = sampler::build(&SamplerRequest {
+        sampler: s.sampler.clone(),
+        resolution: Film::sampler_resolution(s.size, &s.filter, s.mode),
+        spp: s.spp,
+        seed: s.seed,
+        options: s.sampler_options.clone(),
+    })?;
+    Film::new(s.size, &s.filter, s.mode, s.memory_limit, sampler)
+}
+
+/// Renders `scene` (one channel) on `film`: tiles in parallel, `progress` called with the
+/// number of samples of each finished tile; stops with [`crate::Error::Cancelled`] when `cancel` is
+/// set.
+pub fn render(
+    film: &Film,
+    scene: &dyn Signal,
+    cancel: &Cancel,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Image> {
+    let tiles = film.tiles();
+    let parts: Vec<Vec<f32>> = tiles
+        .par_iter()
+        .map(|&tile| {
+            cancel.check()?;
+            let mut out = Vec::new();
+            render_tile(film, tile, scene, &mut out);
+            progress(film.source(tile).pixels() as u64 * film.spp as u64);
+            Ok(out)
+        })
+        .collect::<Result<_>>()?;
+    film.assemble(&tiles, parts, 1)
+}
+
+/// How a reference image was obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reference {
+    /// The closed form of [`crate::scene::Scene::exact`].
+    Exact,
+    /// A splat render with a jittered stratified sampler at this many spp.
+    Sampled(u32),
+}
+
+/// The reference image of `scene` with `filter`: exact where the scene has a closed form for
+/// this filter, otherwise a splat render with `stratified` at `spp` samples per pixel (its
+/// own seed, independent of any render being judged).
+pub fn reference(
+    scene: &crate::scene::Scene,
+    filter: &Filter,
+    spp: u32,
+    memory_limit: u64,
+    cancel: &Cancel,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Image, Reference)> {
+    let [w, h] = scene.size();
+    crate::image::check_shape(w, h, 1, memory_limit)?;
+    if let Some(data) = scene.exact(filter) {
+        return Ok((Image::from_vec(w, h, 1, data)?, Reference::Exact));
+    }
+    let film = self::film(&Settings {
+        size: [w, h],
+        spp,
+        sampler: "stratified".into(),
+        sampler_options: Options::new(),
+        seed: 0x7265_6665_7265_6e63,
+        filter: filter.clone(),
+        mode: Mode::Splat,
+        memory_limit,
+    })?;
+    Ok((
+        render(&film, scene, cancel, progress)?,
+        Reference::Sampled(film.spp()),
+    ))
+}
+
+/// One output tile of a one-channel scene: its source pixels one at a time (samples,
+/// scene values, splats), then the resolved pixel values into `out`.
+#[inline(always)]
+fn render_tile_body(film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>) {
+    let src = film.source(tile);
+    let spp = film.spp as usize;
+    let mut acc = film.accum(tile, 1);
+    let mut pos = Vec::with_capacity(spp);
+    let mut weight = Vec::with_capacity(spp);
+    let mut values = Vec::with_capacity(spp);
+    for sy in src.y0..src.y1 {
+        for sx in src.x0..src.x1 {
+            pos.clear();
+            weight.clear();
+            film.pixel_samples(sx, sy, &mut pos, &mut weight);
+            values.resize(pos.len(), 0.0);
+            scene.eval_batch(&pos, &mut values);
+            let view = View {
+                rect: Rect {
+                    x0: sx,
+                    y0: sy,
+                    x1: sx + 1,
+                    y1: sy + 1,
+                },
+                spp,
+                pos: &pos,
+                weight: &weight,
+                values: &values,
+                channels: 1,
+            };
+            film.accumulate(tile, &view, &mut acc);
+        }
+    }
+    *out = Film::resolve(&acc, tile);
+}
+
+crate::simd::dispatch!(render_tile, render_tile_body, (film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>), []);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cancel::NEVER;
+    use crate::options::Options;
+    use crate::scene::Scene;
+
+    fn settings(filter: &str, mode: Mode, spp: u32, sampler: &str) -> Settings {
+        Settings {
+            size: [40, 24],
+            spp,
+            sampler: sampler.into(),
+            sampler_options: Options::new(),
+            seed: 5,
+            filter: Filter::new(filter, &Options::new()).unwrap(),
+            mode,
+            memory_limit: 1 << 30,
+        }
+    }
+
+    #[test]
+    fn constant_scene_is_reproduced_exactly() {
+        struct Half;
+        impl Signal for Half {
+            fn eval_batch(&self, _: &[[f64; 2]], out: &mut [f64]) {
+                out.fill(0.5);
+            }
+        }
+        for mode in [Mode::Splat, Mode::Importance] {
+            for f in ["box", "gaussian", "mitchell", "lanczos"] {
+                let film = film(&settings(f, mode, 4, "stratified")).unwrap();
+                let img = render(&film, &Half, &NEVER, &|_| {}).unwrap();
+                assert!(
+                    img.data.iter().all(|&v| (v - 0.5).abs() < 1e-6),
+                    "{f} {mode:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn develop_equals_render() {
+        let s = settings("mitchell", Mode::Splat, 8, "zsobol");
+        let film = film(&s).unwrap();
+        let scene = Scene::new("zoneplate", &Options::new(), s.size).unwrap();
+        let a = render(&film, &scene, &NEVER, &|_| {}).unwrap();
+        let (pos, w) = film.positions().unwrap();
+        let v: Vec<f64> = pos.iter().map(|p| scene.eval(p[0], p[1])).collect();
+        let b = film.develop(&pos, &w, &v, 1).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(pos.len() as u64, film.sample_count());
+    }
+
+    #[test]
+    fn box_splat_is_the_pixel_mean() {
+        // Box of radius 1/2 in splat mode: each sample reaches exactly its own pixel.
+        let s = settings("box", Mode::Splat, 16, "independent");
+        let film = film(&s).unwrap();
+        assert_eq!(film.margin(), 0);
+        let scene = Scene::new("zoneplate", &Options::new(), s.size).unwrap();
+        let img = render(&film, &scene, &NEVER, &|_| {}).unwrap();
+        let (pos, _) = film.positions().unwrap();
+        let px = 40 * 3 + 7;
+        let mean: f64 = pos[px * 16..(px + 1) * 16]
+            .iter()
+            .map(|p| scene.eval(p[0], p[1]))
+            .sum::<f64>()
+            / 16.0;
+        assert!((img.data[px] as f64 - mean).abs() < 1e-6);
+        for p in &pos[px * 16..(px + 1) * 16] {
+            assert!(p[0] >= 7.0 && p[0] < 8.0 && p[1] >= 3.0 && p[1] < 4.0);
+        }
+    }
+}
