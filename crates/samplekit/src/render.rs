@@ -3,7 +3,7 @@
 //!
 //! [`film`] builds the sampler a film needs from the registry (for the enlarged resolution of
 //! splat mode) and the film with it; [`render`] evaluates a scene at every sample, tile by
-//! tile in parallel (the same bits on any number of threads); [`reference`] is the closed form
+//! tile in parallel (the same bits on any number of threads); [`reference()`] is the closed form
 //! where the scene has one for the filter, else a supersampled render.
 
 use crate::cancel::Cancel;
