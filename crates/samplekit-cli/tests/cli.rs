@@ -324,3 +324,52 @@ fn convergence_json_has_the_expected_slopes() {
     let err = run_err(&["convergence", "--integrand", "gaus"]);
     assert!(err.contains("did you mean 'gauss'"), "{err}");
 }
+
+/// `samplekit isa` lists the levels; SAMPLEKIT_ISA forces one, and a bad value is one error
+/// line naming the levels, before any command runs.
+#[test]
+fn instruction_set_levels() {
+    let out = bin().args(["isa"]).output().unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    let available = text
+        .lines()
+        .find_map(|l| l.strip_prefix("available: "))
+        .expect("an available line");
+    assert!(available.starts_with("portable"), "{text}");
+    let forced = bin()
+        .env("SAMPLEKIT_ISA", "portable")
+        .args(["isa"])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8(forced.stdout)
+        .unwrap()
+        .starts_with("in use: portable"));
+    let e = run_err_env(&["patterns"], ("SAMPLEKIT_ISA", "sse9"));
+    assert!(
+        e.contains("'sse9'") && e.contains("portable, avx2, avx512"),
+        "{e}"
+    );
+    // the same points on every level this CPU has
+    let points = |level: &str| {
+        bin()
+            .env("SAMPLEKIT_ISA", level)
+            .args([
+                "generate",
+                "halton",
+                "-n",
+                "300",
+                "-d",
+                "5",
+                "--opt",
+                "scramble=owen",
+            ])
+            .output()
+            .unwrap()
+            .stdout
+    };
+    let reference = points("portable");
+    for level in available.split_whitespace() {
+        assert_eq!(points(level), reference, "{level}");
+    }
+}
