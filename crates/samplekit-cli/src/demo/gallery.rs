@@ -1,0 +1,249 @@
+//! The report's pattern gallery (scatter, periodogram, radial spectrum, metrics) and its
+//! convergence plots.
+
+use super::*;
+
+pub(super) fn request(c: &Choice, n: u64, d: usize, seed: u64) -> GenerateRequest {
+    let mut req = GenerateRequest::new(&c.name, n, d);
+    req.options = c.options.clone();
+    req.seed = seed;
+    req
+}
+
+/// One gallery metric of a 2D point set, as the table shows it and as summary.json holds it.
+pub(super) fn gallery_metric(
+    name: &str,
+    p: &Points,
+) -> Result<(String, Vec<(String, Json)>), String> {
+    let e = |e: samplekit::Error| e.to_string();
+    let l2 = |kind| l2_discrepancy(p, kind, Algorithm::Auto, &NEVER).map_err(e);
+    Ok(match name {
+        "star" => {
+            let star = star_discrepancy(p, &StarOptions::default(), &NEVER).map_err(e)?;
+            let text = if star.exact {
+                format!("{:.5}", star.lower)
+            } else {
+                format!("[{:.5}, {:.5}]", star.lower, star.upper)
+            };
+            let mut json = vec![
+                ("star".to_string(), Json::Num(star.lower)),
+                ("star_exact".to_string(), Json::Bool(star.exact)),
+            ];
+            if !star.exact {
+                json.push(("star_upper".to_string(), Json::Num(star.upper)));
+            }
+            (text, json)
+        }
+        "mindist" => {
+            let md = distance::normalized_min_distance(p, true, &NEVER).map_err(e)?;
+            (
+                format!("{md:.3}"),
+                vec![("normalized_min_distance".into(), Json::Num(md))],
+            )
+        }
+        _ => {
+            let kind = L2Kind::ALL
+                .iter()
+                .find(|(_, n)| *n == name)
+                .map(|(k, _)| *k)
+                .ok_or_else(|| {
+                    samplekit::Error::unknown("metric", name, GALLERY_METRICS).to_string()
+                })?;
+            let v = l2(kind)?;
+            (format!("{v:.3e}"), vec![(name.to_string(), Json::Num(v))])
+        }
+    })
+}
+
+pub(super) fn metric_heading(name: &str) -> &str {
+    match name {
+        "star" => "D*",
+        "l2star" => "L2-star",
+        "cd" => "CD",
+        "wd" => "WD",
+        "md" => "MD",
+        "mindist" => "δ/δ<sub>max</sub>",
+        other => other,
+    }
+}
+
+pub(super) fn gallery(
+    dir: &Path,
+    plan: &GalleryPlan,
+    seed: u64,
+    page: &mut Page,
+) -> Result<(), String> {
+    let (t, pb) = step("pattern gallery", plan.patterns.len() as u64);
+    let n = plan.n;
+    let mut rows = String::new();
+    let mut figs = String::new();
+    let mut entries = Vec::new();
+    let columns = plan.metrics.len() + 1;
+    for choice in &plan.patterns {
+        let req = request(choice, n, 2, seed);
+        let set = match points::generate(&req) {
+            Ok(s) => s,
+            Err(e) => {
+                rows += &format!(
+                    "<tr><td>{}</td><td colspan={columns}>{}</td></tr>",
+                    esc(&choice.label),
+                    esc(&e.to_string())
+                );
+                tick(&pb);
+                continue;
+            }
+        };
+        let p = Points::new(&set.data, set.n, 2).map_err(|e| e.to_string())?;
+        let mut cells = String::new();
+        let mut entry = vec![
+            ("pattern".to_string(), Json::Str(choice.label.clone())),
+            ("n".to_string(), Json::Int(set.n as i128)),
+        ];
+        for m in &plan.metrics {
+            let (text, json) = gallery_metric(m, &p)?;
+            cells += &format!("<td>{text}</td>");
+            entry.extend(json);
+        }
+        let seeds: Vec<u64> = (0..plan.spectrum_seeds as u64).map(|k| seed + k).collect();
+        let per =
+            spectrum::pattern_periodogram(&req, &seeds, 64, &NEVER).map_err(|e| e.to_string())?;
+        let rad = spectrum::radial(&per);
+        let slug = slug(choice);
+        let f = |s: &str| format!("fig/{slug}-{s}.png");
+        plot::scatter(
+            &dir.join(f("scatter")),
+            &set,
+            0,
+            1,
+            &format!("{} (n = {})", choice.label, set.n),
+        )?;
+        plot::periodogram_image(&dir.join(f("periodogram")), per.size, &per.values)?;
+        let pts = |v: &[f64]| -> Vec<(f64, f64)> {
+            rad.frequency
+                .iter()
+                .copied()
+                .zip(v.iter().copied())
+                .skip(1)
+                .filter(|(_, y)| y.is_finite())
+                .collect()
+        };
+        plot::lines(
+            &dir.join(f("radial")),
+            &format!("{}: radial power and anisotropy (dB)", choice.label),
+            "|f|",
+            "",
+            &[
+                Series {
+                    name: "radial mean power".into(),
+                    points: pts(&rad.mean),
+                },
+                Series {
+                    name: "anisotropy (dB)".into(),
+                    points: pts(&rad.anisotropy),
+                },
+            ],
+            false,
+        )?;
+        rows += &format!(
+            "<tr><td style=\"text-align:left\">{}</td><td>{}</td>{cells}</tr>",
+            esc(&choice.label),
+            set.n
+        );
+        let summary = points::pattern(&choice.name)
+            .map(|i| i.summary)
+            .unwrap_or("");
+        figs += &format!(
+            "<h3 id=\"p-{slug}\">{0}</h3><p>{1}</p><div class=\"row\"><figure><img src=\"{2}\" alt=\"{0} scatter\"></figure><figure><img src=\"{3}\" alt=\"{0} periodogram\"><figcaption>log periodogram, mean of {5} seeds</figcaption></figure><figure><img src=\"{4}\" alt=\"{0} radial spectrum\"></figure></div>",
+            esc(&choice.label),
+            esc(summary),
+            f("scatter"),
+            f("periodogram"),
+            f("radial"),
+            seeds.len()
+        );
+        tick(&pb);
+        entries.push(Json::Obj(entry));
+    }
+    let heads: String = plan
+        .metrics
+        .iter()
+        .map(|m| format!("<th>{}</th>", metric_heading(m)))
+        .collect();
+    page.html += &format!(
+        "<h2 id=\"gallery\">Patterns</h2><p>Each pattern with n = {n} points in 2D (seed {seed}): D* is the star discrepancy (exact, or bracketed), L2-star, CD, WD and MD the L2 discrepancies, δ/δ<sub>max</sub> the toroidal minimum distance normalised by the densest packing.</p><table><tr><th>pattern</th><th>n</th>{heads}</tr>{rows}</table>{figs}"
+    );
+    done(pb);
+    page.json.push(("gallery".into(), Json::Arr(entries)));
+    page.times
+        .push(("patterns".into(), t.elapsed().as_secs_f64()));
+    Ok(())
+}
+
+pub(super) fn convergence(
+    dir: &Path,
+    plan: &ConvergencePlan,
+    seed: u64,
+    page: &mut Page,
+) -> Result<(), String> {
+    let (t, pb) = step(
+        "convergence",
+        (plan.integrands.len() * plan.patterns.len()) as u64,
+    );
+    let (a, b) = plan.log2_n;
+    let mut html = format!("<h2 id=\"convergence\">Integration error</h2><p>RMSE of the integral of each integrand in {}D over {} randomisations, n = 2^{a} … 2^{b}; fitted log-log slopes in the legends (independent random: −½).</p><div class=\"row\">", plan.dim, plan.randomizations);
+    let mut out = Vec::new();
+    for integrand in &plan.integrands {
+        let f = Integrand::new(integrand, plan.dim).map_err(|e| e.to_string())?;
+        let mut series = Vec::new();
+        let mut slopes = Vec::new();
+        let mut failed = String::new();
+        for choice in &plan.patterns {
+            let req = request(choice, 1, plan.dim, 0);
+            tick(&pb);
+            let r =
+                match conv::convergence(&req, &f, plan.log2_n, plan.randomizations, seed, &NEVER) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        failed +=
+                            &format!("<li>{}: {}</li>", esc(&choice.label), esc(&e.to_string()));
+                        continue;
+                    }
+                };
+            series.push(Series {
+                name: format!("{} ({:.2})", choice.label, r.slope),
+                points: r
+                    .n
+                    .iter()
+                    .map(|&n| n as f64)
+                    .zip(r.rmse.iter().copied())
+                    .collect(),
+            });
+            slopes.push((choice.label.clone(), Json::Num(r.slope)));
+        }
+        let path = format!("fig/convergence-{integrand}.png");
+        plot::lines(
+            &dir.join(&path),
+            &format!("RMSE, {integrand} integrand, {}D", plan.dim),
+            "n",
+            "RMSE",
+            &series,
+            true,
+        )?;
+        html += &format!(
+            "<figure style=\"width:640px\"><img src=\"{path}\" alt=\"convergence {integrand}\">"
+        );
+        if !failed.is_empty() {
+            html += &format!("<figcaption>not run: <ul>{failed}</ul></figcaption>");
+        }
+        html += "</figure>";
+        out.push((integrand.to_string(), Json::Obj(slopes)));
+    }
+    html += "</div>";
+    page.html += &html;
+    done(pb);
+    page.json
+        .push(("convergence_slopes".into(), Json::Obj(out)));
+    page.times
+        .push(("convergence".into(), t.elapsed().as_secs_f64()));
+    Ok(())
+}

@@ -1,0 +1,417 @@
+//! `samplekit demo`: the HTML report of the whole subsystem on built-in defaults: a gallery of
+//! every pattern (scatter, periodogram, radial spectrum, metrics), convergence plots, the zone
+//! plate through every sampler and three filters (error maps, PSNR against the exact
+//! reference), and the sampling-theory lab. Figures are PNGs drawn in Rust; `summary.json`
+//! holds the numbers. Every file is written atomically.
+
+use crate::json::Json;
+use crate::plot::{self, Series};
+use clap::Args;
+use samplekit::film::Mode;
+use samplekit::filter::Filter;
+use samplekit::image::{self, Depth, Space};
+use samplekit::metrics::convergence as conv;
+use samplekit::metrics::integrands::Integrand;
+use samplekit::metrics::l2::{l2_discrepancy, Algorithm, L2Kind};
+use samplekit::metrics::star::{star_discrepancy, StarOptions};
+use samplekit::metrics::{distance, spectrum, Points, NEVER};
+use samplekit::points::{self, GenerateRequest};
+use samplekit::render::{self, Settings};
+use samplekit::scene::Scene;
+use samplekit::theory::{self, Lab, Signal};
+use samplekit::{sampler, Choice, Options};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+mod gallery;
+mod renders;
+mod theory_lab;
+
+use gallery::{convergence, gallery};
+use renders::renders;
+use theory_lab::theory_lab;
+
+#[derive(Args)]
+pub struct DemoArgs {
+    /// Output directory (created; index.html, summary.json and figures inside)
+    #[arg(short = 'o', long, default_value = "samplekit-report")]
+    pub output: PathBuf,
+}
+
+/// The label of a choice as a file-name stem.
+fn slug(c: &Choice) -> String {
+    c.label
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// The metrics the gallery can tabulate.
+pub const GALLERY_METRICS: &[&str] = &["star", "l2star", "cd", "wd", "md", "mindist"];
+
+pub struct GalleryPlan {
+    pub patterns: Vec<Choice>,
+    /// Points per pattern (2D).
+    pub n: u64,
+    pub metrics: Vec<String>,
+    /// Realisations averaged in the periodogram.
+    pub spectrum_seeds: usize,
+}
+
+pub struct ConvergencePlan {
+    pub patterns: Vec<Choice>,
+    pub integrands: Vec<String>,
+    pub dim: usize,
+    pub log2_n: (u32, u32),
+    pub randomizations: usize,
+}
+
+pub struct RenderPlan {
+    pub samplers: Vec<Choice>,
+    pub filters: Vec<Filter>,
+    pub scene: Choice,
+    pub size: [u32; 2],
+    pub spp: u32,
+}
+
+#[derive(Clone, Debug)]
+pub struct TheoryCase {
+    pub signal: Signal,
+    pub frequency: f64,
+    pub rate: u32,
+    pub filter: String,
+    pub jitter: bool,
+    /// Draw its figures (the table has every case).
+    pub plot: bool,
+}
+
+pub struct TheoryPlan {
+    pub cases: Vec<TheoryCase>,
+    /// Also render the zone plate at 1 spp on the pixel grid, regular and jittered.
+    pub one_spp: bool,
+}
+
+/// What a report shows: `samplekit demo` runs [`Plan::default`]; `samplekit report` a plan
+/// read from the user's TOML.
+pub struct Plan {
+    pub title: String,
+    /// Shown under the title: what was asked for (escaped HTML is built by the caller).
+    pub settings: String,
+    pub seed: u64,
+    pub gallery: Option<GalleryPlan>,
+    pub convergence: Option<ConvergencePlan>,
+    pub renders: Option<RenderPlan>,
+    pub theory: Option<TheoryPlan>,
+}
+
+fn every_pattern() -> Vec<Choice> {
+    points::patterns()
+        .iter()
+        .map(|p| Choice::plain(p.name))
+        .collect()
+}
+
+impl Default for GalleryPlan {
+    fn default() -> Self {
+        GalleryPlan {
+            patterns: every_pattern(),
+            n: 1024,
+            metrics: ["star", "l2star", "cd", "mindist"]
+                .map(String::from)
+                .to_vec(),
+            spectrum_seeds: 4,
+        }
+    }
+}
+
+impl Default for ConvergencePlan {
+    fn default() -> Self {
+        ConvergencePlan {
+            // a maximal Poisson-disk set has its own n: not a sequence of sizes
+            patterns: every_pattern()
+                .into_iter()
+                .filter(|p| p.name != "poisson")
+                .collect(),
+            integrands: vec!["gauss".into(), "disk".into()],
+            dim: 2,
+            log2_n: (4, 12),
+            randomizations: 16,
+        }
+    }
+}
+
+impl Default for RenderPlan {
+    fn default() -> Self {
+        RenderPlan {
+            samplers: sampler::samplers()
+                .iter()
+                .map(|s| Choice::plain(s.name))
+                .collect(),
+            filters: ["box", "mitchell", "lanczos"]
+                .iter()
+                .map(|f| Filter::new(f, &Options::new()).expect("built-in filter"))
+                .collect(),
+            scene: Choice::plain("zoneplate"),
+            size: [256, 256],
+            spp: 16,
+        }
+    }
+}
+
+impl Default for TheoryPlan {
+    fn default() -> Self {
+        let case = |signal, frequency, filter: &str, jitter, plot| TheoryCase {
+            signal,
+            frequency,
+            rate: 64,
+            filter: filter.into(),
+            jitter,
+            plot,
+        };
+        let mut cases = vec![
+            case(Signal::Sine, 10.0, "sinc", false, true),
+            case(Signal::Sine, 40.0, "sinc", false, true),
+            case(Signal::Sine, 40.0, "lanczos", true, true),
+            case(Signal::Sine, 10.0, "box", false, false),
+            case(Signal::Sine, 10.0, "triangle", false, false),
+            case(Signal::Sine, 10.0, "mitchell", false, false),
+            case(Signal::Sine, 10.0, "lanczos", false, false),
+            case(Signal::Square, 5.0, "sinc", false, true),
+            case(Signal::Chirp, 64.0, "sinc", false, true),
+        ];
+        for (filter, jitter, plot) in [
+            ("sinc", false, true),
+            ("mitchell", false, true),
+            ("lanczos", true, true),
+            ("box", true, false),
+        ] {
+            cases.push(case(Signal::ZonePlate, 64.0, filter, jitter, plot));
+        }
+        TheoryPlan {
+            cases,
+            one_spp: true,
+        }
+    }
+}
+
+impl Default for Plan {
+    fn default() -> Self {
+        Plan {
+            title: "sampling and reconstruction report".into(),
+            settings: "Built-in defaults (seed 0).".into(),
+            seed: 0,
+            gallery: Some(GalleryPlan::default()),
+            convergence: Some(ConvergencePlan::default()),
+            renders: Some(RenderPlan::default()),
+            theory: Some(TheoryPlan::default()),
+        }
+    }
+}
+
+pub(crate) fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+struct Page {
+    html: String,
+    json: Vec<(String, Json)>,
+    times: Vec<(String, f64)>,
+}
+
+/// A section's start: its time and a progress bar of `total` steps (on a terminal, or with
+/// SAMPLEKIT_PROGRESS=always), else one line on stderr.
+fn step(name: &str, total: u64) -> (Instant, Option<indicatif::ProgressBar>) {
+    let pb = crate::render::progress_bar(total);
+    match &pb {
+        Some(pb) => pb.set_message(name.to_string()),
+        None => eprintln!("samplekit: {name} ..."),
+    }
+    (Instant::now(), pb)
+}
+
+fn tick(pb: &Option<indicatif::ProgressBar>) {
+    if let Some(pb) = pb {
+        pb.inc(1);
+    }
+}
+
+fn done(pb: Option<indicatif::ProgressBar>) {
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+}
+
+pub fn demo(a: DemoArgs) -> Result<(), String> {
+    build(&a.output, &Plan::default())
+}
+
+/// Writes DIR/index.html, DIR/summary.json and DIR/fig/*.png for `plan`.
+pub fn build(dir: &Path, plan: &Plan) -> Result<(), String> {
+    build_with(dir, plan, |_, _| Ok(()))
+}
+
+/// [`build`], with `extra` adding sections after the plan's.
+fn build_with(
+    dir: &Path,
+    plan: &Plan,
+    extra: impl FnOnce(&Path, &mut Page) -> Result<(), String>,
+) -> Result<(), String> {
+    std::fs::create_dir_all(dir.join("fig"))
+        .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let total = Instant::now();
+    let mut page = Page {
+        html: String::new(),
+        json: Vec::new(),
+        times: Vec::new(),
+    };
+    let mut links = Vec::new();
+    if let Some(g) = &plan.gallery {
+        gallery(dir, g, plan.seed, &mut page)?;
+        links.push("<a href=\"#gallery\">patterns</a>");
+    }
+    if let Some(c) = &plan.convergence {
+        convergence(dir, c, plan.seed, &mut page)?;
+        links.push("<a href=\"#convergence\">convergence</a>");
+    }
+    if let Some(r) = &plan.renders {
+        renders(dir, r, plan.seed, &mut page)?;
+        links.push("<a href=\"#renders\">renders</a>");
+    }
+    if let Some(t) = &plan.theory {
+        theory_lab(dir, t, plan.seed, &mut page)?;
+        links.push("<a href=\"#theory\">sampling theory</a>");
+    }
+    let before = page.html.len();
+    extra(dir, &mut page)?;
+    if page.html.len() > before {
+        links.push("<a href=\"#study\">results</a>");
+    }
+    let seconds = total.elapsed().as_secs_f64();
+    let mut times = String::from("<table><tr><th>section</th><th>seconds</th></tr>");
+    for (s, t) in &page.times {
+        times += &format!("<tr><td>{}</td><td>{t:.2}</td></tr>", esc(s));
+    }
+    times += "</table>";
+    let html = format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><link rel=\"icon\" href=\"data:,\"><title>samplekit: {title}</title>\n<style>body{{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em}}img{{max-width:100%}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px;text-align:right}}th{{background:#eee}}.row{{display:flex;gap:8px;flex-wrap:wrap}}.row figure{{margin:0;width:300px}}figcaption{{font-size:90%}}pre{{background:#f6f6f6;padding:0.5em}}</style></head><body>\n<h1>samplekit {} — {title}</h1>\n<p>{}</p><p>Generated in {seconds:.1} s. Sections: {}.</p>\n{}\n<h2>Timing</h2>{times}</body></html>\n",
+        env!("CARGO_PKG_VERSION"),
+        plan.settings,
+        links.join(", "),
+        page.html,
+        title = esc(&plan.title),
+    );
+    crate::output::atomic_write(&dir.join("index.html"), |w| {
+        std::io::Write::write_all(w, html.as_bytes())
+    })?;
+    page.json.push((
+        "version".into(),
+        Json::Str(env!("CARGO_PKG_VERSION").into()),
+    ));
+    page.json
+        .push(("title".into(), Json::Str(plan.title.clone())));
+    page.json
+        .push(("seed".into(), Json::Int(plan.seed as i128)));
+    page.json.push(("seconds".into(), Json::Num(seconds)));
+    page.json.push((
+        "section_seconds".into(),
+        Json::Obj(
+            page.times
+                .iter()
+                .map(|(s, t)| (s.clone(), Json::Num(*t)))
+                .collect(),
+        ),
+    ));
+    let summary = Json::Obj(page.json).render() + "\n";
+    crate::output::atomic_write(&dir.join("summary.json"), |w| {
+        std::io::Write::write_all(w, summary.as_bytes())
+    })?;
+    crate::say(&format!(
+        "wrote {} in {seconds:.1} s\n",
+        dir.join("index.html").display()
+    ));
+    Ok(())
+}
+
+/// The page of a study: one log-log plot per measure × d (a curve per pattern, its fitted
+/// slope and 95% interval in the legend) and the summary table.
+pub fn study_page(
+    dir: &Path,
+    config: &str,
+    config_text: &str,
+    summary: &[samplekit::study::SummaryRow],
+) -> Result<(), String> {
+    let plan = Plan {
+        title: "study".into(),
+        settings: format!(
+            "Study <code>{}</code>:</p><pre>{}</pre><p>",
+            esc(config),
+            esc(config_text.trim_end())
+        ),
+        seed: 0,
+        gallery: None,
+        convergence: None,
+        renders: None,
+        theory: None,
+    };
+    build_with(dir, &plan, |dir, page| {
+        let t = Instant::now();
+        let mut html = String::from("<h2 id=\"study\">Results</h2><div class=\"row\">");
+        let mut groups: Vec<(usize, &str)> = Vec::new();
+        for r in summary {
+            if !groups.contains(&(r.d, r.measure.as_str())) {
+                groups.push((r.d, r.measure.as_str()));
+            }
+        }
+        for (k, &(d, measure)) in groups.iter().enumerate() {
+            let rows: Vec<_> = summary
+                .iter()
+                .filter(|r| r.d == d && r.measure == measure)
+                .collect();
+            let mut series: Vec<Series> = Vec::new();
+            for r in &rows {
+                let name = format!(
+                    "{} ({:.2} [{:.2}, {:.2}])",
+                    r.pattern, r.slope, r.slope_low, r.slope_high
+                );
+                match series.iter_mut().find(|s| s.name == name) {
+                    Some(s) => s.points.push((r.n as f64, r.value)),
+                    None => series.push(Series {
+                        name,
+                        points: vec![(r.n as f64, r.value)],
+                    }),
+                }
+            }
+            let statistic = rows.first().map_or("value", |r| r.statistic);
+            let path = format!("fig/study-{k}.png");
+            plot::lines(
+                &dir.join(&path),
+                &format!("{statistic}, {measure}, {d}D"),
+                "n",
+                statistic,
+                &series,
+                true,
+            )?;
+            html += &format!("<figure style=\"width:640px\"><img src=\"{path}\" alt=\"{measure} {d}D\"></figure>");
+        }
+        html += "</div><table><tr><th>pattern</th><th>d</th><th>measure</th><th>n</th><th>statistic</th><th>value</th><th>count</th><th>slope</th><th>95% interval</th></tr>";
+        for r in summary {
+            html += &format!(
+                "<tr><td style=\"text-align:left\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4e}</td><td>{}</td><td>{:.3}</td><td>[{:.3}, {:.3}]</td></tr>",
+                esc(&r.pattern), r.d, esc(&r.measure), r.n, r.statistic, r.value, r.count, r.slope, r.slope_low, r.slope_high
+            );
+        }
+        html += "</table>";
+        page.html += &html;
+        page.times
+            .push(("study plots".into(), t.elapsed().as_secs_f64()));
+        Ok(())
+    })
+}
