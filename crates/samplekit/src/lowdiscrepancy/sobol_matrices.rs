@@ -27,27 +27,14 @@ struct Params {
 static PARAMS: OnceLock<Params> = OnceLock::new();
 
 fn gunzip(data: &[u8]) -> Vec<u8> {
-    // RFC 1952 header: magic, method, flags, mtime(4), xfl, os, then optional fields.
-    let flags = data[3];
-    let mut pos = 10usize;
-    if flags & 4 != 0 {
-        let xlen = u16::from_le_bytes([data[pos], data[pos + 1]]) as usize;
-        pos += 2 + xlen;
-    }
-    for bit in [8u8, 16] {
-        if flags & bit != 0 {
-            while data[pos] != 0 {
-                pos += 1;
-            }
-            pos += 1;
-        }
-    }
-    if flags & 2 != 0 {
-        pos += 2;
-    }
-    // The embedded file is known-good; a failure here is a build defect, caught by tests.
-    miniz_oxide::inflate::decompress_to_vec(&data[pos..])
-        .expect("embedded Joe-Kuo data is valid deflate")
+    use std::io::Read;
+    let mut out = Vec::new();
+    // The embedded file is known-good (header, deflate stream and CRC are checked here); a
+    // failure is a build defect, caught by every Sobol' test.
+    flate2::read::GzDecoder::new(data)
+        .read_to_end(&mut out)
+        .expect("embedded Joe-Kuo data is valid gzip");
+    out
 }
 
 fn params() -> &'static Params {
