@@ -5,8 +5,9 @@
 //! families (jittered, Latin hypercube, correlated multi-jittered, PMJ02), Poisson disk sets,
 //! and the metrics that judge them ([`metrics`]: discrepancies, distances, spectra, t-values,
 //! integration error), the renderer-facing samplers ([`sampler`]) and reconstruction:
-//! filters ([`filter`]), film ([`film`]), images and resampling ([`image`]) and test scenes
-//! with ground truth ([`scene`]).
+//! filters ([`filter`]), film ([`film`]), the render loop and references ([`render`]), images
+//! and resampling ([`image`]) and test scenes with ground truth ([`scene`]). [`simd`] names the
+//! instruction-set level in use (`SAMPLEKIT_ISA`); every level gives the same results.
 //!
 //! Design rules:
 //! * a sample is a pure function of `(index, dimension, seed)`; bulk generation is a fast loop
