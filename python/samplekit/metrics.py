@@ -20,7 +20,7 @@ import numpy as np
 from . import _samplekit
 from . import _seed
 
-__all__ = ["StarDiscrepancy", "star_discrepancy", "discrepancy", "min_distance",
+__all__ = ["names", "info", "evaluate", "Measurement", "StarDiscrepancy", "star_discrepancy", "discrepancy", "min_distance",
            "normalized_min_distance", "nearest_neighbor_distance", "mst_mean_edge", "spectrum",
            "spectrum_1d", "radial_spectrum", "anisotropy", "pcf", "t_value", "sobol_matrices",
            "convergence", "integrands", "integrand", "integral", "DISCREPANCIES"]
@@ -34,6 +34,50 @@ def _points(x: Any, name: str = "x") -> np.ndarray:
     if a.ndim != 2:
         raise ValueError(f"{name} must be a 2D array of shape (n, d), got shape {a.shape}")
     return a
+
+
+def names() -> list[str]:
+    """The names of every metric of the registry (the CLI's ``samplekit metrics`` lists the
+    same), in registry order."""
+    return [m["name"] for m in _samplekit.metrics()]
+
+
+def info(name: str) -> dict:
+    """Metric ``name``: its summary, cost, whether it averages realisations, and its options
+    (name, type, default, range, help). The listed defaults are the ones every call uses."""
+    for m in _samplekit.metrics():
+        if m["name"] == name:
+            return m
+    raise ValueError(f"unknown metric '{name}': known are {', '.join(names())}")
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """A metric's result from :func:`evaluate`: ``value`` is its headline scalar (what a study
+    records), ``fields`` its named results (scalars, flags, arrays) and ``text`` one line."""
+
+    metric: str
+    value: float
+    fields: dict
+    text: str
+
+    def __getitem__(self, key: str) -> Any:
+        return self.fields[key]
+
+
+def evaluate(name: str, x: Any, *, workers: int = -1, **options: Any) -> Measurement:
+    """Metric ``name`` of the registry on points ``x`` (``(n, d)``, or ``(realisations, n, d)``
+    for the metrics that average realisations), with the registry's options as keywords
+    (:func:`info` lists them): the same computation and fields as ``samplekit analyze --json``.
+
+    >>> m = evaluate("mindist", np.array([[0.1, 0.1], [0.4, 0.5]]))
+    >>> round(m["distance"], 12), m["toroidal"]
+    (0.5, False)
+    """
+    a = np.asarray(x, dtype=np.float64)
+    sets = [_points(r) for r in a] if a.ndim == 3 else [_points(a)]
+    value, fields, text = _samplekit.evaluate_metric(str(name), sets, dict(options), _workers(workers))
+    return Measurement(str(name), value, fields, text)
 
 
 @dataclass(frozen=True)
@@ -56,19 +100,25 @@ class StarDiscrepancy:
         return self.lower
 
 
-def star_discrepancy(x: Any, *, method: str = "auto", epsilon: float | None = None,
-                     iterations: int = 0, restarts: int = 8, seed: int = 0) -> StarDiscrepancy:
+def star_discrepancy(x: Any, *, method: str | None = None, epsilon: float | None = None,
+                     iterations: int | None = None, restarts: int | None = None,
+                     seed: Any = None) -> StarDiscrepancy:
     """Star discrepancy D*: exact (1D closed form, 2D sweep in O(n²), grid enumeration in
     O(n^d) for d ≥ 3) when ``method="exact"`` or when ``"auto"`` finds it affordable; otherwise
     a bracket: ``"bounds"`` (a grid of cells with volume gap ≤ ``epsilon``, lower bound raised by
-    threshold accepting) or ``"ta"`` (threshold accepting only: a lower bound)."""
-    a = _points(x)
-    for name, v in (("iterations", iterations), ("restarts", restarts)):
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 0:
-            raise ValueError(f"{name} = {v!r} is out of range: a non-negative integer")
-    r = _samplekit.star_discrepancy(a, method, None if epsilon is None else float(epsilon),
-                                    int(iterations), int(restarts), _seed(seed))
-    return StarDiscrepancy(r[0], r[1], r[2], tuple(r[3]), r[4], r[5])
+    threshold accepting) or ``"ta"`` (threshold accepting only: a lower bound). Options left
+    at None take the registry's defaults (``info("star")``: method auto, epsilon 0.01,
+    iterations 0 = about a second of work, restarts 8, seed 0)."""
+    opts: dict = {}
+    for key, v in (("method", method), ("epsilon", epsilon), ("iterations", iterations),
+                   ("restarts", restarts)):
+        if v is not None:
+            opts[key] = v
+    if seed is not None:
+        s = _seed(seed)
+        opts["seed"] = s - 2**64 if s >= 2**63 else s  # the core reads the seed's 64 bits
+    f = evaluate("star", x, **opts).fields
+    return StarDiscrepancy(f["lower"], f["upper"], f["exact"], tuple(f["box"]), f["closed"], f["method"])
 
 
 def _workers(workers: Any) -> int:
@@ -80,42 +130,50 @@ def _workers(workers: Any) -> int:
     return workers
 
 
-def discrepancy(x: Any, method: str = "l2star", *, squared: bool = False, algorithm: str = "auto",
-                workers: int = -1) -> float:
+def discrepancy(x: Any, method: str = "l2star", *, squared: bool | None = None,
+                algorithm: str | None = None, workers: int = -1) -> float:
     """An L2 discrepancy: ``l2star`` (Warnock; Heinrich's O(n log^(d-1) n) algorithm is chosen
     for large n, or ask with ``algorithm="heinrich"``), ``cd`` centered, ``wd`` wrap-around,
     ``md`` mixture, ``sd`` symmetric, ``periodic``. Returns D (``squared=True``: D²). scipy's
     names (``CD``, ``L2-star``, ...) are accepted too. ``workers=-1`` uses every core."""
-    a = _points(x)
-    return _samplekit.l2_discrepancy(a, str(method), str(algorithm), bool(squared), False, _workers(workers))
+    if not isinstance(method, str):
+        raise TypeError(f"method must be a str, got {type(method).__name__}")
+    name = method.lower().replace("-", "").replace("_", "")
+    if name not in DISCREPANCIES:
+        raise ValueError(f"unknown discrepancy '{method}': known are {', '.join(DISCREPANCIES)}")
+    opts = {k: v for k, v in (("algorithm", algorithm), ("squared", squared)) if v is not None}
+    return evaluate(name, _points(x), workers=workers, **opts).value
 
 
 def min_distance(x: Any, *, toroidal: bool = False) -> float:
     """The smallest positive distance between two points (Euclidean, or on the unit torus).
     Duplicate points are left out, with a warning, as in scipy's ``geometric_discrepancy``."""
-    a = _points(x)
-    dist, dup = _samplekit.min_distance(a, bool(toroidal))
-    if dup:
+    m = evaluate("mindist", x, toroidal=bool(toroidal))
+    if m["duplicates"]:
         warnings.warn("Sample contains duplicate points.", stacklevel=2)
-    return dist
+    return m["distance"]
 
 
 def normalized_min_distance(x: Any, *, toroidal: bool = False) -> float:
     """Minimum distance over δ_max = 2 (Δ_d / (n V_d))^(1/d), the spacing of the densest
     packing (2D: the hexagonal lattice, δ_max = √(2/(√3 n))); d ≤ 8."""
-    a = _points(x)
-    return min_distance(a, toroidal=toroidal) / _samplekit.max_min_distance(a.shape[0], a.shape[1])
+    m = evaluate("mindist", x, toroidal=bool(toroidal))
+    if m["normalized"] is None:  # no packing density for this d: the core's error
+        _samplekit.max_min_distance(*np.shape(x))
+    if m["duplicates"]:
+        warnings.warn("Sample contains duplicate points.", stacklevel=2)
+    return m["normalized"]
 
 
 def nearest_neighbor_distance(x: Any, *, toroidal: bool = False) -> float:
     """The mean over points of the distance to the nearest other point."""
-    return _samplekit.mean_nearest_neighbour(_points(x), bool(toroidal))
+    return evaluate("nnd", x, toroidal=bool(toroidal)).value
 
 
 def mst_mean_edge(x: Any) -> float:
     """The mean edge length of the Euclidean minimum spanning tree (scipy's
     ``geometric_discrepancy(method="mst")``), O(n²)."""
-    return _samplekit.mst_mean_edge(_points(x))
+    return evaluate("mst", x).value
 
 
 def spectrum(x: Any, size: int = 256, *, axes: Sequence[int] = (0, 1), method: str = "exact",
@@ -195,7 +253,7 @@ def t_value(x: Any = None, *, matrices: Sequence[Sequence[int]] | None = None, m
     if given != 1:
         raise TypeError("give exactly one of x, matrices or sobol_dims")
     if x is not None:
-        return _samplekit.t_value_of_points(_points(x))
+        return evaluate("tvalue", _points(x))["value"]
     if m is None:
         raise TypeError("m is required with matrices or sobol_dims")
     if sobol_dims is not None:

@@ -49,6 +49,7 @@ except ImportError:  # pragma: no cover
         return lambda f: f
 
 from . import _samplekit
+from . import metrics as _metrics
 
 __all__ = ["QMCEngine", "Sobol", "Halton", "LatinHypercube", "PoissonDisk", "Kronecker", "PMJ02",
            "Hammersley", "CMJ", "Stratified", "Lattice", "discrepancy", "update_discrepancy",
@@ -121,12 +122,12 @@ def geometric_discrepancy(sample: Any, method: str = "mindist", metric: str = "e
         raise ValueError("Sample must contain at least two points")
     if method not in ("mindist", "mst"):
         raise ValueError(f"{method!r} is not a valid method. It must be one of {{'mindist', 'mst'}}")
-    dist, dup = _samplekit.min_distance(sample, False)
-    if dup:
+    m = _metrics.evaluate("mindist", sample)
+    if m["duplicates"]:
         warnings.warn("Sample contains duplicate points.", stacklevel=2)
     if method == "mindist":
-        return dist
-    return _samplekit.mst_mean_edge(sample)
+        return m["distance"]
+    return _metrics.evaluate("mst", sample).value
 
 
 def _draw_seed(rng) -> int:

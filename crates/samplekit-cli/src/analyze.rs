@@ -4,19 +4,12 @@
 use crate::json::Json;
 use crate::plot::{self, Series};
 use clap::Args;
-use samplekit::metrics::{
-    convergence as conv, distance, integrands::Integrand, l2, nufft, pcf, spectrum, star, tvalue,
-    Points, NEVER,
-};
+use samplekit::metrics::registry::{self, Field, Measurement};
+use samplekit::metrics::{convergence as conv, integrands::Integrand, Points, NEVER};
+use samplekit::options::Value;
 use samplekit::points::{self, GenerateRequest};
 use samplekit::{Options, PointSet};
 use std::path::PathBuf;
-
-/// Every metric `analyze` knows.
-pub const METRICS: &[&str] = &[
-    "star", "l2star", "cd", "wd", "md", "sd", "periodic", "mindist", "nnd", "mst", "spectrum",
-    "pcf", "tvalue",
-];
 
 #[derive(Args)]
 pub struct AnalyzeArgs {
@@ -40,12 +33,15 @@ pub struct AnalyzeArgs {
     /// Pattern option as key=value (repeatable)
     #[arg(long = "opt", value_name = "KEY=VALUE")]
     pub opts: Vec<String>,
-    /// Comma-separated metrics: star,l2star,cd,wd,md,sd,periodic,mindist,nnd,mst,spectrum,pcf,tvalue
+    /// Comma-separated metrics (`samplekit metrics` lists them): star,l2star,cd,wd,md,sd,periodic,mindist,nnd,mst,spectrum,pcf,tvalue
     #[arg(long, default_value = "star,l2star,cd,mindist")]
     pub metrics: String,
-    /// Frequencies per axis of the periodogram
-    #[arg(long, default_value_t = 256)]
-    pub size: usize,
+    /// A metric's option as METRIC.KEY=VALUE (repeatable; `samplekit metrics` lists them)
+    #[arg(long = "metric-opt", value_name = "METRIC.KEY=VALUE")]
+    pub metric_opts: Vec<String>,
+    /// Frequencies per axis of the periodogram (default 256)
+    #[arg(long)]
+    pub size: Option<usize>,
     /// Realisations averaged in the spectrum and pcf (with --pattern; seeds seed, seed+1, ...)
     #[arg(long, default_value_t = 1)]
     pub realisations: u64,
@@ -146,8 +142,14 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
         .filter(|s| !s.is_empty())
         .collect();
     for m in &wanted {
-        if !METRICS.contains(m) {
-            return Err(samplekit::Error::unknown("metric", m, METRICS).to_string());
+        registry::metric(m).map_err(|e| e.to_string())?;
+    }
+    for t in &a.metric_opts {
+        let metric = t.split_once('.').map_or(t.as_str(), |p| p.0).trim();
+        if !wanted.contains(&metric) {
+            return Err(format!(
+                "--metric-opt '{t}' is for metric '{metric}', which --metrics does not list"
+            ));
         }
     }
     if a.realisations == 0 || a.realisations > 10_000 {
@@ -188,201 +190,19 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
     if let Some(dir) = &a.plot {
         check_png_dir(dir)?;
     }
-    let err = |e: samplekit::Error| e.to_string();
+    let views = sets
+        .iter()
+        .map(|s| Points::new(&s.data, s.n, s.d))
+        .collect::<samplekit::Result<Vec<_>>>()
+        .map_err(|e| e.to_string())?;
     let mut out: Vec<(String, Json, String)> = Vec::new();
     for &m in &wanted {
-        match m {
-            "star" => {
-                let opts = star::StarOptions {
-                    method: match a.epsilon {
-                        Some(e) => star::StarMethod::Bounds { epsilon: e },
-                        None => star::StarMethod::Auto,
-                    },
-                    ..Default::default()
-                };
-                let r = star::star_discrepancy(&p, &opts, &NEVER).map_err(err)?;
-                let text = if r.exact {
-                    format!("{} (exact, {})", r.lower, r.method)
-                } else {
-                    format!("between {} and {} ({})", r.lower, r.upper, r.method)
-                };
-                out.push((
-                    m.into(),
-                    Json::obj(vec![
-                        ("lower", Json::Num(r.lower)),
-                        ("upper", Json::Num(r.upper)),
-                        ("exact", Json::Bool(r.exact)),
-                        ("box", Json::nums(&r.corner)),
-                        ("closed", Json::Bool(r.closed)),
-                        ("method", Json::Str(r.method.into())),
-                    ]),
-                    text,
-                ));
-            }
-            "l2star" | "cd" | "wd" | "md" | "sd" | "periodic" => {
-                let kind = l2::L2Kind::from_name(m).map_err(err)?;
-                let v = l2::l2_discrepancy(&p, kind, l2::Algorithm::Auto, &NEVER).map_err(err)?;
-                out.push((m.into(), Json::Num(v), v.to_string()));
-            }
-            "mindist" => {
-                let r = distance::min_distance(&p, a.toroidal, &NEVER).map_err(err)?;
-                let norm = distance::max_min_distance(p.n(), p.d())
-                    .ok()
-                    .map(|dm| r.distance / dm);
-                let mut text = r.distance.to_string();
-                if let Some(v) = norm {
-                    text += &format!(" (normalised {v:.4})");
-                }
-                if r.duplicates > 0 {
-                    text += &format!(" ({} duplicate pairs left out)", r.duplicates);
-                }
-                out.push((
-                    m.into(),
-                    Json::obj(vec![
-                        ("distance", Json::Num(r.distance)),
-                        ("normalized", norm.map_or(Json::Null, Json::Num)),
-                        ("duplicates", Json::Int(r.duplicates as i128)),
-                        ("toroidal", Json::Bool(a.toroidal)),
-                    ]),
-                    text,
-                ));
-            }
-            "nnd" => {
-                let v = distance::mean_nearest_neighbour(&p, a.toroidal, &NEVER).map_err(err)?;
-                out.push((m.into(), Json::Num(v), v.to_string()));
-            }
-            "mst" => {
-                let v = distance::mst_mean_edge(&p, &NEVER).map_err(err)?;
-                out.push((m.into(), Json::Num(v), v.to_string()));
-            }
-            "spectrum" => {
-                let mut all = Vec::new();
-                for s in &sets {
-                    let q = Points::new(&s.data, s.n, s.d).map_err(err)?;
-                    let axes = (0, 1.min(s.d - 1));
-                    all.push(
-                        match a.nufft {
-                            None => spectrum::periodogram_2d(&q, axes, a.size, &NEVER),
-                            Some(t) => nufft::periodogram_2d_nufft(&q, axes, a.size, t, &NEVER),
-                        }
-                        .map_err(err)?,
-                    );
-                }
-                let avg = spectrum::average(&all).map_err(err)?;
-                let rad = spectrum::radial(&avg);
-                // the low-frequency power: mean over rings 1..=√n/4 (below the blue-noise peak)
-                let low_end = ((p.n() as f64).sqrt() / 4.0).max(1.0) as usize;
-                let low: Vec<f64> = rad.mean[1..=low_end.min(rad.mean.len() - 1)].to_vec();
-                let low_mean = low.iter().sum::<f64>() / low.len() as f64;
-                let finite_an: Vec<f64> = rad.anisotropy[1..]
-                    .iter()
-                    .copied()
-                    .filter(|v| v.is_finite())
-                    .collect();
-                let mean_an = finite_an.iter().sum::<f64>() / finite_an.len().max(1) as f64;
-                if let Some(dir) = &a.plot {
-                    plot::periodogram_image(&dir.join("spectrum.png"), avg.size, &avg.values)?;
-                    let pts = |v: &[f64]| -> Vec<(f64, f64)> {
-                        rad.frequency
-                            .iter()
-                            .copied()
-                            .zip(v.iter().copied())
-                            .skip(1)
-                            .collect()
-                    };
-                    plot::lines(
-                        &dir.join("radial.png"),
-                        &format!("radial power spectrum: {source}"),
-                        "|f|",
-                        "P(|f|)",
-                        &[Series {
-                            name: "radial mean".into(),
-                            points: pts(&rad.mean),
-                        }],
-                        false,
-                    )?;
-                    plot::lines(
-                        &dir.join("anisotropy.png"),
-                        &format!("anisotropy: {source}"),
-                        "|f|",
-                        "dB",
-                        &[Series {
-                            name: "anisotropy".into(),
-                            points: pts(&rad.anisotropy),
-                        }],
-                        false,
-                    )?;
-                }
-                out.push((
-                    m.into(),
-                    Json::obj(vec![
-                        ("size", Json::Int(a.size as i128)),
-                        ("realisations", Json::Int(sets.len() as i128)),
-                        ("frequency", Json::nums(&rad.frequency)),
-                        ("radial", Json::nums(&rad.mean)),
-                        ("anisotropy_db", Json::nums(&rad.anisotropy)),
-                        ("low_frequency_power", Json::Num(low_mean)),
-                    ]),
-                    format!("low-frequency power {low_mean:.4} (white noise = 1), mean anisotropy {mean_an:.2} dB"),
-                ));
-            }
-            "pcf" => {
-                let spacing = (p.n() as f64).powf(-1.0 / p.d() as f64);
-                let radii: Vec<f64> = (1..=60)
-                    .map(|k| (k as f64 * spacing / 20.0).min(0.5))
-                    .collect();
-                let sigma = pcf::default_sigma(p.n(), p.d());
-                let mut g = vec![0.0; radii.len()];
-                for s in &sets {
-                    let q = Points::new(&s.data, s.n, s.d).map_err(err)?;
-                    for (a, v) in g
-                        .iter_mut()
-                        .zip(pcf::pcf(&q, &radii, sigma, &NEVER).map_err(err)?)
-                    {
-                        *a += v / sets.len() as f64;
-                    }
-                }
-                if let Some(dir) = &a.plot {
-                    plot::lines(
-                        &dir.join("pcf.png"),
-                        &format!("pair correlation: {source}"),
-                        "r",
-                        "g(r)",
-                        &[Series {
-                            name: "g(r)".into(),
-                            points: radii.iter().copied().zip(g.iter().copied()).collect(),
-                        }],
-                        false,
-                    )?;
-                }
-                let peak =
-                    radii.iter().zip(&g).fold(
-                        (0.0, f64::MIN),
-                        |b, (&r, &v)| if v > b.1 { (r, v) } else { b },
-                    );
-                out.push((
-                    m.into(),
-                    Json::obj(vec![
-                        ("r", Json::nums(&radii)),
-                        ("g", Json::nums(&g)),
-                        ("sigma", Json::Num(sigma)),
-                    ]),
-                    format!(
-                        "peak g = {:.3} at r = {:.5} (sigma {sigma:.5})",
-                        peak.1, peak.0
-                    ),
-                ));
-            }
-            "tvalue" => {
-                let t = tvalue::t_value_of_points(&p).map_err(err)?;
-                out.push((
-                    m.into(),
-                    Json::Int(t as i128),
-                    format!("{t} (m = {}, s = {})", p.n().trailing_zeros(), p.d()),
-                ));
-            }
-            _ => unreachable!("checked against METRICS"),
+        let options = metric_options(m, &a)?;
+        let r = registry::evaluate(m, &views, &options, &NEVER).map_err(|e| e.to_string())?;
+        if let Some(dir) = &a.plot {
+            plot_measurement(dir, &r, &source)?;
         }
+        out.push((m.into(), measurement_json(&r), r.text));
     }
     if a.json {
         let obj = Json::obj(vec![
@@ -400,6 +220,125 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
         for (k, _, text) in out {
             println!("{k:10} {text}");
         }
+    }
+    Ok(())
+}
+
+/// The options of metric `m` that `analyze`'s flags set (the registry holds the defaults).
+fn metric_options(m: &str, a: &AnalyzeArgs) -> Result<Options, String> {
+    let info = registry::metric(m).map_err(|e| e.to_string())?;
+    let mut texts = Vec::new();
+    for t in &a.metric_opts {
+        let bad = || format!("--metric-opt '{t}' is not METRIC.KEY=VALUE");
+        let (key, value) = t.split_once('=').ok_or_else(bad)?;
+        let (metric, key) = key.split_once('.').ok_or_else(bad)?;
+        registry::metric(metric.trim()).map_err(|e| e.to_string())?;
+        if metric.trim() == m {
+            texts.push((key.trim().to_string(), value.trim().to_string()));
+        }
+    }
+    let mut o = Options::from_texts(&format!("metric '{m}'"), info.options, &texts)
+        .map_err(|e| e.to_string())?;
+    match m {
+        "star" => {
+            if let Some(e) = a.epsilon {
+                o.set("method", Value::Str("bounds".into()));
+                o.set("epsilon", Value::Float(e));
+            }
+        }
+        "mindist" | "nnd" if a.toroidal => o.set("toroidal", Value::Bool(true)),
+        "spectrum" => {
+            if let Some(size) = a.size {
+                o.set("size", Value::Int(size.min(i64::MAX as usize) as i64));
+            }
+            if let Some(t) = a.nufft {
+                o.set("tolerance", Value::Float(t));
+            }
+        }
+        _ => {}
+    }
+    registry::resolve(m, &o)
+        .map(|(_, o)| o)
+        .map_err(|e| e.to_string())
+}
+
+/// A field as JSON.
+fn field_json(f: &Field) -> Json {
+    match f {
+        Field::Num(x) => Json::Num(*x),
+        Field::Int(i) => Json::Int(*i as i128),
+        Field::Bool(b) => Json::Bool(*b),
+        Field::Text(t) => Json::Str(t.clone()),
+        Field::Nums(v) => Json::nums(v),
+        Field::Absent => Json::Null,
+    }
+}
+
+/// A measurement as JSON: its fields as an object, or the bare value of a one-value metric.
+fn measurement_json(r: &Measurement) -> Json {
+    match r.fields.as_slice() {
+        [("value", f)] => field_json(f),
+        fields => Json::Obj(
+            fields
+                .iter()
+                .map(|(k, f)| (k.to_string(), field_json(f)))
+                .collect(),
+        ),
+    }
+}
+
+/// The plots of a measurement that has any: the spectrum (periodogram, radial power,
+/// anisotropy) and the pair correlation.
+fn plot_measurement(dir: &std::path::Path, r: &Measurement, source: &str) -> Result<(), String> {
+    let nums = |k: &str| match r.field(k) {
+        Some(Field::Nums(v)) => v.as_slice(),
+        _ => &[],
+    };
+    let curve = |x: &[f64], y: &[f64], skip: usize| -> Vec<(f64, f64)> {
+        x.iter().copied().zip(y.iter().copied()).skip(skip).collect()
+    };
+    let line = |file: &str, title: String, xl: &str, yl: &str, name: &str, points| {
+        plot::lines(
+            &dir.join(file),
+            &title,
+            xl,
+            yl,
+            &[Series {
+                name: name.into(),
+                points,
+            }],
+            false,
+        )
+    };
+    if let Some(per) = &r.periodogram {
+        plot::periodogram_image(&dir.join("spectrum.png"), per.size, &per.values)?;
+        let f = nums("frequency");
+        line(
+            "radial.png",
+            format!("radial power spectrum: {source}"),
+            "|f|",
+            "P(|f|)",
+            "radial mean",
+            curve(f, nums("radial"), 1),
+        )?;
+        line(
+            "anisotropy.png",
+            format!("anisotropy: {source}"),
+            "|f|",
+            "dB",
+            "anisotropy",
+            curve(f, nums("anisotropy_db"), 1),
+        )?;
+    }
+    if r.metric == "pcf" {
+        line(
+            "pcf.png",
+            format!("pair correlation: {source}"),
+            "r",
+            "g(r)",
+            "g(r)",
+            curve(nums("r"), nums("g"), 0),
+        )?;
     }
     Ok(())
 }

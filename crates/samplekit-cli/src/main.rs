@@ -67,6 +67,8 @@ enum Command {
     Filters,
     /// List every test scene with its options
     Scenes,
+    /// List every metric with its options, defaults and cost
+    Metrics,
     /// The instruction-set levels this CPU supports and the one in use (set by SAMPLEKIT_ISA)
     Isa,
     /// The sampling-theory lab: a signal through a shah comb, its spectrum, aliasing, reconstruction
@@ -187,16 +189,7 @@ fn main() -> ExitCode {
                     ""
                 };
                 text += &format!("{}  ({kind}{p2})\n    {}\n", s.name, s.summary);
-                for o in s.options {
-                    text += &format!(
-                        "    --opt {}=<{}>  default {}; {}; {}\n",
-                        o.name,
-                        o.kind.describe(),
-                        o.default,
-                        o.range,
-                        o.help
-                    );
-                }
+                text += &list_options("--opt ", s.options);
                 text.push('\n');
             }
             say(&text);
@@ -210,14 +203,24 @@ fn main() -> ExitCode {
             let items = samplekit::filter::filters()
                 .iter()
                 .map(|f| (f.name, f.summary, f.options));
-            say(&listing("--filter-opt", items));
+            say(&listing("--filter-opt ", items));
             Ok(())
         }
         Command::Scenes => {
             let items = samplekit::scene::scenes()
                 .iter()
                 .map(|f| (f.name, f.summary, f.options));
-            say(&listing("--scene-opt", items));
+            say(&listing("--scene-opt ", items));
+            Ok(())
+        }
+        Command::Metrics => {
+            let mut text = String::new();
+            for m in samplekit::metrics::registry::metrics() {
+                text += &format!("{}\n    {}\n    cost: {}\n", m.name, m.summary, m.cost);
+                text += &list_options(&format!("--metric-opt {}.", m.name), m.options);
+                text.push('\n');
+            }
+            say(&text);
             Ok(())
         }
     };
@@ -281,20 +284,7 @@ fn list_patterns() -> String {
             "{}  ({kind}, d <= {})\n    {}\n    counts: {}\n",
             p.name, p.max_dim, p.summary, p.counts
         );
-        for o in p.options {
-            let def = if o.default.is_empty() {
-                "unset".to_string()
-            } else {
-                o.default.to_string()
-            };
-            s += &format!(
-                "    --opt {}=<{}>  default {def}; {}; {}\n",
-                o.name,
-                o.kind.describe(),
-                o.range,
-                o.help
-            );
-        }
+        s += &list_options("--opt ", p.options);
         s.push('\n');
     }
     s
@@ -319,12 +309,12 @@ fn list_options(flag: &str, options: &[samplekit::OptionSpec]) -> String {
     let mut s = String::new();
     for o in options {
         let def = if o.default.is_empty() {
-            "derived"
+            "unset"
         } else {
             o.default
         };
         s += &format!(
-            "    {flag} {}=<{}>  default {def}; {}; {}\n",
+            "    {flag}{}=<{}>  default {def}; {}; {}\n",
             o.name,
             o.kind.describe(),
             o.range,

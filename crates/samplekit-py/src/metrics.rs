@@ -2,15 +2,16 @@
 //! while the calling thread polls for signals every 50 ms, so Ctrl-C stops a long computation
 //! (through its [`Cancel`] token) and raises KeyboardInterrupt.
 
-use crate::{options_from_dict, to_py_err};
+use crate::{option_dict, options_for, options_from_dict, to_py_err};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use samplekit::metrics::registry::{self, Field};
 use samplekit::metrics::{
-    convergence, distance, integrands::Integrand, l2, nufft, spectrum, star, tvalue, Cancel, Points,
+    convergence, distance, integrands::Integrand, l2, nufft, spectrum, tvalue, Cancel, Points,
 };
 use samplekit::points::{self, GenerateRequest};
 use std::collections::HashMap;
@@ -139,82 +140,62 @@ fn update_centered(
     l2::update_centered(&x_new, &p, initial).map_err(to_py_err)
 }
 
-/// star_discrepancy(x, method, epsilon, iterations, restarts, seed)
-/// -> (lower, upper, exact, corner, closed, method)
+/// metrics() -> list of dicts: name, summary, cost, averages, options
 #[pyfunction]
-#[pyo3(signature = (x, method, epsilon, iterations, restarts, seed))]
-#[allow(clippy::type_complexity)]
-fn star_discrepancy(
-    py: Python<'_>,
-    x: PyReadonlyArray2<'_, f64>,
-    method: &str,
-    epsilon: Option<f64>,
-    iterations: usize,
-    restarts: usize,
-    seed: u64,
-) -> PyResult<(f64, f64, bool, Vec<f64>, bool, &'static str)> {
-    let p = view(&x)?;
-    let method = match (method, epsilon) {
-        ("auto", _) => star::StarMethod::Auto,
-        ("exact", _) => star::StarMethod::Exact,
-        ("bounds", Some(e)) => star::StarMethod::Bounds { epsilon: e },
-        ("bounds", None) => star::StarMethod::Bounds { epsilon: 0.01 },
-        ("ta" | "threshold-accepting", _) => star::StarMethod::ThresholdAccepting,
-        (m, _) => {
-            return Err(to_py_err(samplekit::Error::unknown(
-                "star discrepancy method",
-                m,
-                &["auto", "exact", "bounds", "ta"],
-            )))
-        }
-    };
-    let opts = star::StarOptions {
-        method,
-        iterations,
-        restarts,
-        seed,
-        ..Default::default()
-    };
-    let r = run(py, None, |c| star::star_discrepancy(&p, &opts, c))?;
-    Ok((r.lower, r.upper, r.exact, r.corner, r.closed, r.method))
+fn metrics(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
+    let mut out = Vec::new();
+    for m in registry::metrics() {
+        let dct = PyDict::new(py);
+        dct.set_item("name", m.name)?;
+        dct.set_item("summary", m.summary)?;
+        dct.set_item("cost", m.cost)?;
+        dct.set_item("averages", m.averages)?;
+        let opts = m
+            .options
+            .iter()
+            .map(|o| option_dict(py, o))
+            .collect::<PyResult<Vec<_>>>()?;
+        dct.set_item("options", opts)?;
+        out.push(dct);
+    }
+    Ok(out)
 }
 
-/// min_distance(x, toroidal) -> (distance, duplicate pairs)
+/// evaluate_metric(name, sets, options, workers) -> (value, fields dict, text): metric `name`
+/// of the registry on a list of (n, d) arrays (the realisations), options checked there
 #[pyfunction]
-fn min_distance(
-    py: Python<'_>,
-    x: PyReadonlyArray2<'_, f64>,
-    toroidal: bool,
-) -> PyResult<(f64, u64)> {
-    let p = view(&x)?;
-    let m = run(py, None, |c| distance::min_distance(&p, toroidal, c))?;
-    Ok((m.distance, m.duplicates))
+#[pyo3(signature = (name, sets, options, workers))]
+fn evaluate_metric<'py>(
+    py: Python<'py>,
+    name: &str,
+    sets: Vec<PyReadonlyArray2<'py, f64>>,
+    options: &Bound<'py, PyDict>,
+    workers: i64,
+) -> PyResult<(f64, Bound<'py, PyDict>, String)> {
+    let info = registry::metric(name).map_err(to_py_err)?;
+    let options = options_for(&format!("metric '{}'", info.name), info.options, options)?;
+    let views = sets.iter().map(view).collect::<PyResult<Vec<_>>>()?;
+    let m = run(py, threads(workers), |c| {
+        registry::evaluate(name, &views, &options, c)
+    })?;
+    let fields = PyDict::new(py);
+    for (k, f) in &m.fields {
+        match f {
+            Field::Num(x) => fields.set_item(k, x)?,
+            Field::Int(i) => fields.set_item(k, i)?,
+            Field::Bool(b) => fields.set_item(k, b)?,
+            Field::Text(t) => fields.set_item(k, t)?,
+            Field::Nums(v) => fields.set_item(k, v.clone().into_pyarray(py))?,
+            Field::Absent => fields.set_item(k, py.None())?,
+        }
+    }
+    Ok((m.value, fields, m.text))
 }
 
 /// max_min_distance(n, d) -> δ_max of the densest packing
 #[pyfunction]
 fn max_min_distance(n: usize, d: usize) -> PyResult<f64> {
     distance::max_min_distance(n, d).map_err(to_py_err)
-}
-
-/// mean_nearest_neighbour(x, toroidal) -> float
-#[pyfunction]
-fn mean_nearest_neighbour(
-    py: Python<'_>,
-    x: PyReadonlyArray2<'_, f64>,
-    toroidal: bool,
-) -> PyResult<f64> {
-    let p = view(&x)?;
-    run(py, None, |c| {
-        distance::mean_nearest_neighbour(&p, toroidal, c)
-    })
-}
-
-/// mst_mean_edge(x) -> float
-#[pyfunction]
-fn mst_mean_edge(py: Python<'_>, x: PyReadonlyArray2<'_, f64>) -> PyResult<f64> {
-    let p = view(&x)?;
-    run(py, None, |c| distance::mst_mean_edge(&p, c))
 }
 
 /// periodogram(x, axes, size, tolerance) -> (size, size) array indexed [fy + size/2, fx + size/2];
@@ -287,13 +268,6 @@ fn pcf<'py>(
     Ok(g.into_pyarray(py))
 }
 
-/// t_value_of_points(x) -> int
-#[pyfunction]
-fn t_value_of_points(py: Python<'_>, x: PyReadonlyArray2<'_, f64>) -> PyResult<u32> {
-    let p = view(&x)?;
-    run(py, None, |_| tvalue::t_value_of_points(&p))
-}
-
 /// t_value_of_matrices(rows, m) -> int
 #[pyfunction]
 fn t_value_of_matrices(rows: Vec<Vec<u64>>, m: u32) -> PyResult<u32> {
@@ -352,16 +326,13 @@ fn convergence_study(
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(l2_discrepancy, m)?)?;
     m.add_function(wrap_pyfunction!(update_centered, m)?)?;
-    m.add_function(wrap_pyfunction!(star_discrepancy, m)?)?;
-    m.add_function(wrap_pyfunction!(min_distance, m)?)?;
+    m.add_function(wrap_pyfunction!(metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate_metric, m)?)?;
     m.add_function(wrap_pyfunction!(max_min_distance, m)?)?;
-    m.add_function(wrap_pyfunction!(mean_nearest_neighbour, m)?)?;
-    m.add_function(wrap_pyfunction!(mst_mean_edge, m)?)?;
     m.add_function(wrap_pyfunction!(periodogram, m)?)?;
     m.add_function(wrap_pyfunction!(periodogram_1d, m)?)?;
     m.add_function(wrap_pyfunction!(radial, m)?)?;
     m.add_function(wrap_pyfunction!(pcf, m)?)?;
-    m.add_function(wrap_pyfunction!(t_value_of_points, m)?)?;
     m.add_function(wrap_pyfunction!(t_value_of_matrices, m)?)?;
     m.add_function(wrap_pyfunction!(sobol_matrices, m)?)?;
     m.add_function(wrap_pyfunction!(integrand_values, m)?)?;

@@ -232,6 +232,6 @@ impl PyStudySpec {
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyStudySpec>()?;
-    m.add("STUDY_METRICS", study::METRICS.to_vec())?;
+    m.add("STUDY_METRICS", study::metric_names())?;
     Ok(())
 }

@@ -86,7 +86,7 @@ impl Value {
                 _ => return Err(bad("a bool (true or false)")),
             },
             OptionKind::Int => Value::Int(t.parse().map_err(|_| bad("an integer"))?),
-            OptionKind::Float => Value::Float(t.parse().map_err(|_| bad("a number"))?),
+            OptionKind::Float => Value::Float(parse_number(t).ok_or_else(|| bad("a number"))?),
             OptionKind::Choice(_) => Value::Str(t.to_string()),
             OptionKind::IntList => {
                 let t = t.trim_start_matches('[').trim_end_matches(']');
@@ -113,6 +113,15 @@ impl Value {
                 Value::FloatList(v)
             }
         })
+    }
+}
+
+/// A number, or a fraction `p/q` of two numbers (so a default such as Mitchell's `1/3` is
+/// stated exactly once, as text, and read as `1.0 / 3.0`).
+fn parse_number(t: &str) -> Option<f64> {
+    match t.split_once('/') {
+        Some((p, q)) => Some(p.trim().parse::<f64>().ok()? / q.trim().parse::<f64>().ok()?),
+        None => t.parse().ok(),
     }
 }
 
@@ -185,36 +194,12 @@ impl Options {
         self.map.get(key)
     }
 
-    /// A bool option or its default.
-    pub fn bool_or(&self, key: &str, default: bool) -> bool {
-        match self.map.get(key) {
-            Some(Value::Bool(b)) => *b,
-            _ => default,
-        }
-    }
-
-    /// An integer option or its default.
-    pub fn int_or(&self, key: &str, default: i64) -> i64 {
-        match self.map.get(key) {
-            Some(Value::Int(i)) => *i,
-            _ => default,
-        }
-    }
-
-    /// A float option or its default.
-    pub fn float_or(&self, key: &str, default: f64) -> f64 {
-        match self.map.get(key) {
-            Some(Value::Float(x)) => *x,
-            Some(Value::Int(i)) => *i as f64,
-            _ => default,
-        }
-    }
-
-    /// A choice option or its default.
-    pub fn str_or<'a>(&'a self, key: &str, default: &'a str) -> &'a str {
-        match self.map.get(key) {
-            Some(Value::Str(s)) => s.as_str(),
-            _ => default,
+    /// These options read against `specs`: an option that is not set has the default its
+    /// [`OptionSpec`] lists, which is the only place a default is stated.
+    pub fn with<'a>(&'a self, specs: &'a [OptionSpec]) -> Resolved<'a> {
+        Resolved {
+            options: self,
+            specs,
         }
     }
 
@@ -237,6 +222,88 @@ impl Options {
     /// Iterates over the set options.
     pub fn iter(&self) -> impl Iterator<Item = (&String, &Value)> {
         self.map.iter()
+    }
+}
+
+/// Options with their specs: every read gives the set value or the listed default.
+///
+/// Reading a name the specs do not list, or a listed default that does not parse as its
+/// kind, is an error of the registry (the registry tests read every default).
+#[derive(Debug, Clone, Copy)]
+pub struct Resolved<'a> {
+    options: &'a Options,
+    specs: &'a [OptionSpec],
+}
+
+impl<'a> Resolved<'a> {
+    fn spec(&self, key: &str) -> Result<&'a OptionSpec> {
+        self.specs.iter().find(|s| s.name == key).ok_or_else(|| {
+            Error::invalid(key, "is read but not listed among the options (a registry bug)")
+        })
+    }
+
+    /// The set value, else the listed default (`None` when the spec lists none).
+    pub fn value(&self, key: &str) -> Result<Option<Value>> {
+        let spec = self.spec(key)?;
+        if let Some(v) = self.options.get(key) {
+            return Ok(Some(v.clone()));
+        }
+        if spec.default.is_empty() {
+            return Ok(None);
+        }
+        Value::parse(key, spec.kind, spec.default).map(Some)
+    }
+
+    /// Whether the caller set the option (rather than leaving it at its default).
+    pub fn is_set(&self, key: &str) -> bool {
+        self.options.get(key).is_some()
+    }
+
+    fn need<T>(&self, key: &str, v: Option<T>) -> Result<T> {
+        v.ok_or_else(|| Error::invalid(key, "has no listed default (a registry bug)"))
+    }
+
+    /// A bool option.
+    pub fn bool(&self, key: &str) -> Result<bool> {
+        match self.value(key)? {
+            Some(Value::Bool(b)) => Ok(b),
+            v => self.need(key, v.and(None)),
+        }
+    }
+
+    /// An integer option.
+    pub fn int(&self, key: &str) -> Result<i64> {
+        match self.value(key)? {
+            Some(Value::Int(i)) => Ok(i),
+            v => self.need(key, v.and(None)),
+        }
+    }
+
+    /// A number option, or `None` when it is not set and lists no default.
+    pub fn float_opt(&self, key: &str) -> Result<Option<f64>> {
+        match self.value(key)? {
+            Some(Value::Float(x)) => Ok(Some(x)),
+            Some(Value::Int(i)) => Ok(Some(i as f64)),
+            None => Ok(None),
+            Some(_) => self.need(key, None),
+        }
+    }
+
+    /// A number option.
+    pub fn float(&self, key: &str) -> Result<f64> {
+        let v = self.float_opt(key)?;
+        self.need(key, v)
+    }
+
+    /// A choice option.
+    pub fn choice(&self, key: &str) -> Result<&'a str> {
+        let spec = self.spec(key)?;
+        match self.options.get(key) {
+            Some(Value::Str(s)) => Ok(s.as_str()),
+            Some(_) => self.need(key, None),
+            None if spec.default.is_empty() => self.need(key, None),
+            None => Ok(spec.default),
+        }
     }
 }
 

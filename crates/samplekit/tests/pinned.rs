@@ -418,7 +418,20 @@ fn pin_study(p: &mut Pins) {
         sizes: vec![16, 64],
         seeds: vec![0, 1],
         integrands: vec!["product".into(), "disk".into()],
-        metrics: study::METRICS.iter().map(|m| m.to_string()).collect(),
+        // the study's metrics when the rows were pinned (the registry has more since)
+        metrics: [
+            "l2star",
+            "cd",
+            "wd",
+            "md",
+            "sd",
+            "periodic",
+            "star",
+            "mindist",
+            "mindist-torus",
+        ]
+        .map(String::from)
+        .to_vec(),
         chunk_size: 0,
     };
     spec.validate().unwrap();

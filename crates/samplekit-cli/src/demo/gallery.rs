@@ -10,48 +10,50 @@ pub(super) fn request(c: &Choice, n: u64, d: usize, seed: u64) -> GenerateReques
     req
 }
 
-/// One gallery metric of a 2D point set, as the table shows it and as summary.json holds it.
+/// One gallery metric of a 2D point set, as the table shows it and as summary.json holds it:
+/// the registry's value (the minimum distance normalised, on the torus).
 pub(super) fn gallery_metric(
     name: &str,
     p: &Points,
 ) -> Result<(String, Vec<(String, Json)>), String> {
+    if !GALLERY_METRICS.contains(&name) {
+        return Err(samplekit::Error::unknown("metric", name, GALLERY_METRICS).to_string());
+    }
     let e = |e: samplekit::Error| e.to_string();
-    let l2 = |kind| l2_discrepancy(p, kind, Algorithm::Auto, &NEVER).map_err(e);
+    let mut options = Options::new();
+    if name == "mindist" {
+        options.set("toroidal", samplekit::options::Value::Bool(true));
+    }
+    let m = registry::evaluate(name, &[*p], &options, &NEVER).map_err(e)?;
     Ok(match name {
         "star" => {
-            let star = star_discrepancy(p, &StarOptions::default(), &NEVER).map_err(e)?;
-            let text = if star.exact {
-                format!("{:.5}", star.lower)
+            let exact = m.field("exact") == Some(&Field::Bool(true));
+            let upper = m.number("upper").unwrap_or(f64::NAN);
+            let text = if exact {
+                format!("{:.5}", m.value)
             } else {
-                format!("[{:.5}, {:.5}]", star.lower, star.upper)
+                format!("[{:.5}, {upper:.5}]", m.value)
             };
             let mut json = vec![
-                ("star".to_string(), Json::Num(star.lower)),
-                ("star_exact".to_string(), Json::Bool(star.exact)),
+                ("star".to_string(), Json::Num(m.value)),
+                ("star_exact".to_string(), Json::Bool(exact)),
             ];
-            if !star.exact {
-                json.push(("star_upper".to_string(), Json::Num(star.upper)));
+            if !exact {
+                json.push(("star_upper".to_string(), Json::Num(upper)));
             }
             (text, json)
         }
         "mindist" => {
-            let md = distance::normalized_min_distance(p, true, &NEVER).map_err(e)?;
+            let md = m.number("normalized").unwrap_or(f64::NAN);
             (
                 format!("{md:.3}"),
                 vec![("normalized_min_distance".into(), Json::Num(md))],
             )
         }
-        _ => {
-            let kind = L2Kind::ALL
-                .iter()
-                .find(|(_, n)| *n == name)
-                .map(|(k, _)| *k)
-                .ok_or_else(|| {
-                    samplekit::Error::unknown("metric", name, GALLERY_METRICS).to_string()
-                })?;
-            let v = l2(kind)?;
-            (format!("{v:.3e}"), vec![(name.to_string(), Json::Num(v))])
-        }
+        _ => (
+            format!("{:.3e}", m.value),
+            vec![(name.to_string(), Json::Num(m.value))],
+        ),
     })
 }
 

@@ -83,13 +83,13 @@ static FILTERS: &[FilterInfo] = &[
             opt!("radius", "2", RADIUS_RANGE, "half-width in pixels"),
             opt!(
                 "b",
-                "0.3333333333333333",
+                "1/3",
                 "usually 0 <= b <= 1",
                 "blur parameter B"
             ),
             opt!(
                 "c",
-                "0.3333333333333333",
+                "1/3",
                 "usually 0 <= c <= 1",
                 "ringing parameter C"
             ),
@@ -216,20 +216,13 @@ impl Filter {
         crate::simd::isa()?;
         let info = filter_info(name)?;
         options.check_names(&format!("filter '{}'", info.name), info.options)?;
-        let default_radius = match info.name {
-            "box" => 0.5,
-            "triangle" => 1.0,
-            "gaussian" => 1.5,
-            "mitchell" | "catmull-rom" => 2.0,
-            "lanczos" => options.float_or("tau", 3.0),
-            _ => 4.0,
+        let o = options.with(info.options);
+        // Lanczos lists no default radius: it is tau
+        let radius = match o.float_opt("radius")? {
+            Some(r) => r,
+            None => o.float("tau")?,
         };
-        let radius = check_param(
-            "radius",
-            options.float_or("radius", default_radius),
-            32.0,
-            RADIUS_RANGE,
-        )?;
+        let radius = check_param("radius", radius, 32.0, RADIUS_RANGE)?;
         let mut params = vec![("radius", radius)];
         let mut warnings = Vec::new();
         let shape = match info.name {
@@ -238,7 +231,7 @@ impl Filter {
             "gaussian" => {
                 let sigma = check_param(
                     "sigma",
-                    options.float_or("sigma", 0.5),
+                    o.float("sigma")?,
                     32.0,
                     "0 < sigma <= 32",
                 )?;
@@ -250,10 +243,7 @@ impl Filter {
             }
             "mitchell" | "catmull-rom" => {
                 let (b, c) = if info.name == "mitchell" {
-                    (
-                        options.float_or("b", 1.0 / 3.0),
-                        options.float_or("c", 1.0 / 3.0),
-                    )
+                    (o.float("b")?, o.float("c")?)
                 } else {
                     (0.0, 0.5)
                 };
@@ -287,7 +277,7 @@ impl Filter {
                 }
             }
             "lanczos" => {
-                let tau = check_param("tau", options.float_or("tau", 3.0), 32.0, "0 < tau <= 32")?;
+                let tau = check_param("tau", o.float("tau")?, 32.0, "0 < tau <= 32")?;
                 params.push(("tau", tau));
                 Shape::Lanczos { tau }
             }

@@ -15,6 +15,7 @@ pub mod integrands;
 pub mod l2;
 pub mod nufft;
 pub mod pcf;
+pub mod registry;
 pub mod spectrum;
 pub mod star;
 pub mod tvalue;

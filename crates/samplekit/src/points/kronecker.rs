@@ -38,7 +38,7 @@ pub fn alphas(d: usize) -> Vec<u64> {
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     count(req.n)?;
     let a = alphas(req.d);
-    let shift = req.options.bool_or("shift", true);
+    let shift = req.opts()?.bool("shift")?;
     let s: Vec<u64> = (0..req.d as u64)
         .map(|j| {
             if shift {

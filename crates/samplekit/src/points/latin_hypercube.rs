@@ -75,8 +75,9 @@ fn lhs_column(perm: &Permutation, key: u64, centered: bool, first: u64, buf: &mu
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     count(req.n)?;
     let n = req.n;
-    let centered = req.options.bool_or("centered", false);
-    let strength = req.options.int_or("strength", 1);
+    let o = req.opts()?;
+    let centered = o.bool("centered")?;
+    let strength = o.int("strength")?;
     let seed = req.seed;
     let jitter = |i: u64, j: usize| {
         if centered {

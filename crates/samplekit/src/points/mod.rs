@@ -84,6 +84,12 @@ impl GenerateRequest {
         self.seed = seed;
         self
     }
+    /// The options read against the pattern's listed specs (unset options have their listed
+    /// defaults).
+    pub(crate) fn opts(&self) -> Result<crate::options::Resolved<'_>> {
+        Ok(self.options.with(pattern(&self.pattern)?.options))
+    }
+
     /// Sets the options.
     pub fn options(mut self, options: Options) -> Self {
         self.options = options;

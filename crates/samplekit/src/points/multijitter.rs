@@ -44,7 +44,7 @@ pub fn cmj2(s: u64, n: u64, key: u64, correlated: bool) -> (f64, f64) {
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     count(req.n)?;
     let n = req.n;
-    let correlated = req.options.bool_or("correlated", true);
+    let correlated = req.opts()?.bool("correlated")?;
     let seed = req.seed;
     let mut data = allocate(n, req.d, req.memory_limit)?;
     let d = req.d;

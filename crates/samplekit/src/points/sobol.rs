@@ -505,13 +505,14 @@ fn lms_scramble(cols: &mut [u64], w: u32, seed: u64, dim: u64) {
 /// The registry entry: parses options, checks the count, generates.
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let scramble = scramble_option(req, Scramble::Owen, SCRAMBLES)?;
-    let bits = req.options.int_or("bits", 32);
+    let o = req.opts()?;
+    let bits = o.int("bits")?;
     if !(1..=64).contains(&bits) {
         return Err(Error::range("bits", bits, "1..=64"));
     }
     let bits = bits as u32;
-    let gray = req.options.str_or("order", "natural") == "gray";
-    let shuffle = req.options.bool_or("shuffle", false);
+    let gray = o.choice("order")? == "gray";
+    let shuffle = o.bool("shuffle")?;
     if bits < 64 {
         let max = 1u128 << bits;
         if req.start as u128 + req.n as u128 > max {

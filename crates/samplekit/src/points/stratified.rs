@@ -69,8 +69,9 @@ fn strata(req: &GenerateRequest, dims: usize) -> Result<Vec<u64>> {
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     count(req.n)?;
-    let jitter = req.options.bool_or("jitter", true);
-    let padding = req.options.int_or("padding", 0);
+    let o = req.opts()?;
+    let jitter = o.bool("jitter")?;
+    let padding = o.int("padding")?;
     if padding < 0 || padding as usize > req.d {
         return Err(Error::range(
             "padding",

@@ -78,7 +78,7 @@ impl Halton {
         }
         let inv2 = inverse_mod(scale[0] % scale[1], scale[1]);
         let kind = Scramble::parse(
-            req.options.str_or("scramble", "permute"),
+            req.opts()?.choice("scramble")?,
             "the halton sampler",
             &SCRAMBLES,
         )?;

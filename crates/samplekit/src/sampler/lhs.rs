@@ -20,7 +20,7 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     Ok(Arc::new(Lhs {
         spp: req.spp,
         seed: req.seed,
-        jitter: req.options.bool_or("jitter", true),
+        jitter: req.opts()?.bool("jitter")?,
     }))
 }
 

@@ -272,6 +272,14 @@ pub struct SamplerRequest {
     pub options: Options,
 }
 
+impl SamplerRequest {
+    /// The options read against the sampler's listed specs (unset options have their listed
+    /// defaults).
+    pub(crate) fn opts(&self) -> Result<crate::options::Resolved<'_>> {
+        Ok(self.options.with(sampler_info(&self.sampler)?.options))
+    }
+}
+
 /// A sampler in the registry.
 pub struct SamplerInfo {
     pub name: &'static str,

@@ -193,7 +193,7 @@ impl GlobalSobol {
                 .collect(),
             m,
             scrambler: Scramble::parse(
-                req.options.str_or("scramble", "owen"),
+                req.opts()?.choice("scramble")?,
                 "the sobol sampler",
                 &SCRAMBLES,
             )?,

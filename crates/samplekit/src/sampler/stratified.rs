@@ -32,7 +32,7 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
         nx,
         ny: spp / nx,
         seed: req.seed,
-        jitter: req.options.bool_or("jitter", true),
+        jitter: req.opts()?.bool("jitter")?,
     }))
 }
 

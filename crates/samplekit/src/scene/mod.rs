@@ -148,8 +148,9 @@ impl Scene {
         options.check_names(&format!("scene '{}'", info.name), info.options)?;
         crate::image::check_resolution(size)?;
         let half = size[0].min(size[1]) as f64 / 2.0;
-        let float = |key: &str, default: f64, lo: f64, hi: f64, allowed: &str| -> Result<f64> {
-            let v = options.float_or(key, default);
+        let o = options.with(info.options);
+        let float = |key: &str, lo: f64, hi: f64, allowed: &str| -> Result<f64> {
+            let v = o.float(key)?;
             if !(v > lo && v <= hi) {
                 return Err(Error::range(key, v, allowed));
             }
@@ -159,7 +160,6 @@ impl Scene {
             "zoneplate" => {
                 let f = float(
                     "frequency",
-                    1.0,
                     0.0,
                     8.0,
                     "0 < frequency <= 8 cycles/pixel",
@@ -169,14 +169,13 @@ impl Scene {
             "checkerboard" => Kind::Checkerboard {
                 freq: float(
                     "frequency",
-                    0.0625,
                     0.0,
                     8.0,
                     "0 < frequency <= 8 cycles/pixel",
                 )?,
             },
             "siemens" => {
-                let s = options.int_or("spokes", 36);
+                let s = o.int("spokes")?;
                 if !(1..=4096).contains(&s) {
                     return Err(Error::range("spokes", s, "1..=4096"));
                 }
@@ -185,7 +184,6 @@ impl Scene {
             "disk" => {
                 let r = float(
                     "radius",
-                    0.4,
                     0.0,
                     4.0,
                     "0 < radius <= 4 (fraction of the smaller side)",
@@ -194,7 +192,7 @@ impl Scene {
                 Kind::Disk { r2: r * r }
             }
             _ => {
-                let a = options.float_or("angle", 5.0);
+                let a = o.float("angle")?;
                 if !(-90.0..=90.0).contains(&a) {
                     return Err(Error::range("angle", a, "-90..=90 degrees"));
                 }

@@ -21,29 +21,22 @@ pub use csv::{parse_rows, rows_csv, summary_csv, CSV_HEADER, SUMMARY_HEADER};
 use crate::cancel::NEVER;
 use crate::error::{Error, Result};
 use crate::math::fit::fit_line;
-use crate::metrics::distance;
 use crate::metrics::integrands::{self, Integrand};
-use crate::metrics::l2::{l2_discrepancy, Algorithm, L2Kind};
-use crate::metrics::star::{star_discrepancy, StarOptions};
-use crate::metrics::Points;
-use crate::options::Choice;
+use crate::metrics::{registry, Points};
+use crate::options::{Choice, Options};
 use crate::points::{self, GenerateRequest};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// The metrics a study can measure: the L2 family by name, the star discrepancy (its lower
-/// bound when it is not exact), and the Euclidean and toroidal minimum distances.
-pub const METRICS: &[&str] = &[
-    "l2star",
-    "cd",
-    "wd",
-    "md",
-    "sd",
-    "periodic",
-    "star",
-    "mindist",
-    "mindist-torus",
-];
+/// The metrics a study can measure: every metric of the [registry](crate::metrics::registry)
+/// with its default options (and its aliases, such as `mindist-torus`); a task records the
+/// metric's headline value (the star discrepancy's lower bound when it is not exact, the
+/// minimum distance, ...).
+pub fn metric_names() -> Vec<&'static str> {
+    let mut v = registry::names();
+    v.push("mindist-torus");
+    v
+}
 
 /// Largest number of tasks in one study.
 pub const MAX_TASKS: u64 = 10_000_000;
@@ -153,9 +146,7 @@ impl Spec {
         duplicates("integrands", &self.integrands)?;
         duplicates("metrics", &self.metrics)?;
         for m in &self.metrics {
-            if !METRICS.contains(&m.as_str()) {
-                return Err(Error::unknown("metric", m, METRICS));
-            }
+            registry::metric(m)?;
         }
         for &n in &self.sizes {
             if n == 0 || n > MAX_N {
@@ -311,13 +302,8 @@ fn measure(task: &Task) -> Result<(f64, Option<f64>)> {
         return Ok((f.estimate(&set.data), Some(f.integral())));
     }
     let p = Points::new(&set.data, set.n, set.d)?;
-    let value = match task.measure {
-        "star" => star_discrepancy(&p, &StarOptions::default(), &NEVER)?.lower,
-        "mindist" => distance::min_distance(&p, false, &NEVER)?.distance,
-        "mindist-torus" => distance::min_distance(&p, true, &NEVER)?.distance,
-        name => l2_discrepancy(&p, L2Kind::from_name(name)?, Algorithm::Auto, &NEVER)?,
-    };
-    Ok((value, None))
+    let m = registry::evaluate(task.measure, &[p], &Options::new(), &NEVER)?;
+    Ok((m.value, None))
 }
 
 /// Runs one task; a failure becomes a row with its message.

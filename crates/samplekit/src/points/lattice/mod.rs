@@ -55,7 +55,7 @@ pub fn weights_of(req: &GenerateRequest) -> Result<Vec<f64>> {
         }
         return Ok(w.to_vec());
     }
-    let decay = req.options.float_or("weight_decay", 2.0);
+    let decay = req.opts()?.float("weight_decay")?;
     if !(decay.is_finite() && (0.0..=16.0).contains(&decay)) {
         return Err(Error::range("weight_decay", decay, "0..=16"));
     }
@@ -121,7 +121,7 @@ fn rule_vector(req: &GenerateRequest, construction: &str) -> Result<Vec<u64>> {
 }
 
 fn alpha_of(req: &GenerateRequest) -> Result<u32> {
-    let a = req.options.int_or("alpha", 2);
+    let a = req.opts()?.int("alpha")?;
     if !cbc::ALPHAS.iter().any(|&x| x as i64 == a) {
         return Err(Error::range("alpha", a, "2, 4 or 6"));
     }
@@ -159,33 +159,32 @@ fn u32_to_unit(u: u32) -> f64 {
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let (n, d) = (req.n, req.d);
     count(n)?;
-    let o = &req.options;
-    let explicit = o.int_list("generator").is_some();
-    let construction = match o.get("construction") {
-        Some(_) if explicit => {
+    let o = req.opts()?;
+    let explicit = req.options.int_list("generator").is_some();
+    let construction = match (o.is_set("construction"), explicit) {
+        (true, true) => {
             return Err(Error::invalid(
                 "construction",
                 "give either generator or construction, not both",
             ))
         }
-        Some(_) => o.str_or("construction", "sequence"),
-        None if explicit => "given",
-        None => "sequence",
+        (false, true) => "given",
+        (_, false) => o.choice("construction")?,
     };
-    let reps = o.int_or("replications", 1);
+    let reps = o.int("replications")?;
     if !(1..=1 << 20).contains(&reps) {
         return Err(Error::range("replications", reps, "1..=2^20"));
     }
     let reps = reps as u64;
-    let shift = o.bool_or("shift", true);
-    let baker = o.bool_or("baker", false);
+    let shift = o.bool("shift")?;
+    let baker = o.bool("baker")?;
     let sequence = construction == "sequence";
     if sequence {
         // the table's own figure of merit (the listed defaults) may be stated; others not
         let differs = [
-            ("weights", o.get("weights").is_some()),
-            ("weight_decay", o.float_or("weight_decay", 2.0) != 2.0),
-            ("alpha", o.int_or("alpha", 2) != 2),
+            ("weights", o.is_set("weights")),
+            ("weight_decay", o.float("weight_decay")? != 2.0),
+            ("alpha", o.int("alpha")? != 2),
         ];
         for (key, differs) in differs {
             if differs {

@@ -336,16 +336,17 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
 
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     count(req.n)?;
-    let radius = req.options.float_or("radius", 0.05);
-    let ncand = req.options.int_or("ncandidates", 30);
+    let o = req.opts()?;
+    let radius = o.float("radius")?;
+    let ncand = o.int("ncandidates")?;
     if !(1..=10_000).contains(&ncand) {
         return Err(Error::range("ncandidates", ncand, "1..=10000"));
     }
     let mut cfg = PoissonConfig::unit(req.d, radius, req.seed);
-    cfg.toroidal = req.options.bool_or("toroidal", false);
+    cfg.toroidal = o.bool("toroidal")?;
     cfg.ncandidates = ncand as u32;
-    cfg.surface = req.options.str_or("hypersphere", "volume") == "surface";
-    cfg.maximal = req.options.bool_or("maximal", true);
+    cfg.surface = o.choice("hypersphere")? == "surface";
+    cfg.maximal = o.bool("maximal")?;
     cfg.max_points = Some(req.n);
     cfg.memory_limit = req.memory_limit;
     let data = poisson_disk(&cfg)?;
