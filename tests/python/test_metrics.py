@@ -2,9 +2,11 @@
 rational arithmetic, brute force and theory."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 import warnings
 from fractions import Fraction
@@ -296,3 +298,43 @@ def test_nufft_spectrum_within_its_stated_accuracy():
         metrics.spectrum(x, 64, method="nufft", tolerance=0)
     with pytest.raises(ValueError, match="exact or nufft"):
         metrics.spectrum(x, 64, method="fft")
+
+
+def test_registry_names_defaults_and_the_cli_agree(cli):
+    """names()/info() list the core registry, as `samplekit metrics` does; evaluate() gives the
+    fields and values of `samplekit analyze --json`, and the named functions go through it."""
+    listing = subprocess.run([cli, "metrics"], capture_output=True, text=True, check=True).stdout
+    cli_names = [line for line in listing.splitlines() if line and not line.startswith(" ")]
+    assert metrics.names() == cli_names
+    for name in metrics.names():
+        for o in metrics.info(name)["options"]:
+            default = o["default"] if o["default"] is not None else "unset"
+            assert f"--metric-opt {name}.{o['name']}=<{o['type']}>  default {default};" in listing
+    with pytest.raises(ValueError, match="stars"):
+        metrics.info("stars")
+    x = sk.generate("sobol", 128, 2, seed=7)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "x.npy")
+        np.save(path, x)
+        out = subprocess.run([cli, "analyze", path, "--metrics", "star,cd,mindist,pcf,tvalue", "--json"],
+                             capture_output=True, text=True, check=True).stdout
+    js = json.loads(out)["metrics"]
+    star = metrics.evaluate("star", x)
+    assert star["lower"] == js["star"]["lower"] and star["exact"] == js["star"]["exact"]
+    assert star.value == metrics.star_discrepancy(x).lower
+    assert metrics.evaluate("cd", x).value == js["cd"] == metrics.discrepancy(x, "CD")
+    md = metrics.evaluate("mindist", x)
+    assert md["distance"] == js["mindist"]["distance"] == metrics.min_distance(x)
+    assert md["normalized"] == js["mindist"]["normalized"]
+    pcf = metrics.evaluate("pcf", x)
+    assert np.array_equal(pcf["g"], js["pcf"]["g"]) and pcf.value == max(js["pcf"]["g"])
+    assert metrics.evaluate("tvalue", x)["value"] == js["tvalue"] == metrics.t_value(x)
+    # options are the registry's, checked there
+    with pytest.raises(ValueError, match="algorithm"):
+        metrics.evaluate("cd", x, toroidal=True)
+    with pytest.raises(ValueError, match="exactly"):
+        metrics.evaluate("star", x, method="exactly")
+    # a realisation stack averages for the spectrum
+    stack = np.stack([sk.generate("sobol", 64, 2, seed=s) for s in (1, 2)])
+    sp = metrics.evaluate("spectrum", stack, size=16)
+    assert sp["realisations"] == 2 and sp["radial"].shape == sp["frequency"].shape

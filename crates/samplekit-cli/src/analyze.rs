@@ -295,7 +295,11 @@ fn plot_measurement(dir: &std::path::Path, r: &Measurement, source: &str) -> Res
         _ => &[],
     };
     let curve = |x: &[f64], y: &[f64], skip: usize| -> Vec<(f64, f64)> {
-        x.iter().copied().zip(y.iter().copied()).skip(skip).collect()
+        x.iter()
+            .copied()
+            .zip(y.iter().copied())
+            .skip(skip)
+            .collect()
     };
     let line = |file: &str, title: String, xl: &str, yl: &str, name: &str, points| {
         plot::lines(

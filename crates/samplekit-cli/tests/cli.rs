@@ -212,6 +212,71 @@ fn patterns_lists_every_pattern_and_option() {
     }
 }
 
+#[test]
+fn metrics_lists_exactly_the_registry() {
+    use samplekit::metrics::registry;
+    let text = stdout(&["metrics"]);
+    let names: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.is_empty() && !l.starts_with(' '))
+        .collect();
+    assert_eq!(names, registry::names());
+    for m in registry::metrics() {
+        for o in m.options {
+            let def = if o.default.is_empty() {
+                "unset"
+            } else {
+                o.default
+            };
+            let line = format!(
+                "--metric-opt {}.{}=<{}>  default {def};",
+                m.name,
+                o.name,
+                o.kind.describe()
+            );
+            assert!(text.contains(&line), "{line}");
+        }
+    }
+    // an option of the registry reaches the metric; one of another metric is refused
+    let ta = stdout(&[
+        "analyze",
+        "--pattern",
+        "sobol",
+        "-n",
+        "64",
+        "--metrics",
+        "star",
+        "--metric-opt",
+        "star.method=ta",
+        "--metric-opt",
+        "star.restarts=2",
+    ]);
+    assert!(ta.contains("threshold-accepting"), "{ta}");
+    let e = run_err(&[
+        "analyze",
+        "--pattern",
+        "sobol",
+        "--metrics",
+        "cd",
+        "--metric-opt",
+        "star.method=ta",
+    ]);
+    assert!(
+        e.contains("star.method=ta") && e.contains("--metrics"),
+        "{e}"
+    );
+    let e = run_err(&[
+        "analyze",
+        "--pattern",
+        "sobol",
+        "--metrics",
+        "cd",
+        "--metric-opt",
+        "cd.bogus=1",
+    ]);
+    assert!(e.contains("bogus") && e.contains("algorithm"), "{e}");
+}
+
 fn stdout(args: &[&str]) -> String {
     let out = bin().args(args).output().unwrap();
     assert!(

@@ -238,7 +238,10 @@ pub struct Resolved<'a> {
 impl<'a> Resolved<'a> {
     fn spec(&self, key: &str) -> Result<&'a OptionSpec> {
         self.specs.iter().find(|s| s.name == key).ok_or_else(|| {
-            Error::invalid(key, "is read but not listed among the options (a registry bug)")
+            Error::invalid(
+                key,
+                "is read but not listed among the options (a registry bug)",
+            )
         })
     }
 

@@ -4,7 +4,8 @@
 //! output regenerates the file with `SAMPLEKIT_PIN=update cargo test --release --test pinned`
 //! and says why in its commit. Run under every instruction-set level (`SAMPLEKIT_ISA`), the
 //! same file must hold: the vector paths give the portable path's bits (the L2 pair sums,
-//! whose AVX-512 kernel adds in another order, to 12 significant digits).
+//! whose AVX-512 kernel adds in another order, are kept as numbers and agree to a relative
+//! 1e-12).
 
 use samplekit::film::Mode;
 use samplekit::filter::{filters, Filter};
@@ -65,6 +66,12 @@ impl Pins {
             self.0.insert(key.clone(), value).is_none(),
             "{key} pinned twice"
         );
+    }
+    /// Values kept as numbers and compared to a relative 1e-12 (floating-point sums whose
+    /// vector kernels add in another order than the portable ones: a few ulps apart).
+    fn approx(&mut self, key: String, values: &[f64]) {
+        let v: Vec<String> = values.iter().map(|x| format!("{x:e}")).collect();
+        self.put(key, format!("~{}", v.join(",")));
     }
     /// The hash of a result, or its error's message.
     fn result<T>(&mut self, key: String, r: samplekit::Result<T>, f: impl FnOnce(&T, &mut Hash)) {
@@ -201,12 +208,12 @@ fn pin_metrics(p: &mut Pins) {
                 (Algorithm::Heinrich, "heinrich"),
             ] {
                 // the AVX-512 pair sums agree with the portable ones to a few ulps (another
-                // order of additions), so these are pinned to 12 significant digits
-                p.result(
-                    key(&format!("l2 {kname} {aname}")),
-                    l2_discrepancy(&pts, kind, alg, &NEVER),
-                    |v, h| h.bytes(format!("{v:.11e}").as_bytes()),
-                );
+                // order of additions), so these are pinned as numbers to a relative 1e-12
+                let k = key(&format!("l2 {kname} {aname}"));
+                match l2_discrepancy(&pts, kind, alg, &NEVER) {
+                    Ok(v) => p.approx(k, &[v]),
+                    Err(e) => p.put(k, format!("error: {e}")),
+                }
             }
         }
         for torus in [false, true] {
@@ -436,21 +443,40 @@ fn pin_study(p: &mut Pins) {
     };
     spec.validate().unwrap();
     let mut h = Hash::new();
+    let mut l2 = Vec::new();
     for i in 0..spec.task_count() {
-        let row = study::run_task(&spec.task(i));
+        let task = spec.task(i);
+        let row = study::run_task(&task);
         h.u64s(&[row.task]);
-        // 12 significant digits: the L2 metrics' vector sums differ from the portable ones
-        // by a few ulps (pinned bit for bit elsewhere for every other measure)
-        for v in [
-            row.value,
-            row.exact.unwrap_or(-1.0),
-            row.error.unwrap_or(-1.0),
-        ] {
-            h.bytes(format!("{v:.11e}").as_bytes());
+        // the L2 metrics' vector sums differ from the portable ones by a few ulps: their
+        // values are pinned as numbers, every other value bit for bit
+        if L2Kind::from_name(task.measure).is_ok() && row.failure.is_none() {
+            l2.push(row.value);
+        } else {
+            h.f64s(&[row.value]);
         }
+        h.f64s(&[row.exact.unwrap_or(-1.0), row.error.unwrap_or(-1.0)]);
         h.bytes(row.failure.as_deref().unwrap_or("").as_bytes());
     }
     p.put("study rows".into(), format!("{:016x}", h.0));
+    p.approx("study rows l2 values".into(), &l2);
+}
+
+/// Two `~`-lists of numbers of equal length, each pair within a relative 1e-12.
+fn close(a: &str, b: &str) -> bool {
+    let nums = |t: &str| -> Option<Vec<f64>> {
+        let t = t.strip_prefix('~')?;
+        t.split(',').map(|x| x.parse().ok()).collect()
+    };
+    match (nums(a), nums(b)) {
+        (Some(x), Some(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .zip(&y)
+                    .all(|(p, q)| (p - q).abs() <= 1e-12 * p.abs().max(q.abs()))
+        }
+        _ => false,
+    }
 }
 
 #[test]
@@ -478,7 +504,7 @@ fn outputs_are_pinned() {
     let mut diffs = Vec::new();
     for (k, v) in &pins.0 {
         match stored.get(k.as_str()) {
-            Some(s) if s == v => {}
+            Some(s) if s == v || close(s, v) => {}
             Some(s) => diffs.push(format!("{k}: pinned {s}, now {v}")),
             None => diffs.push(format!("{k}: not pinned (now {v})")),
         }

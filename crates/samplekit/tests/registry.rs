@@ -5,6 +5,7 @@
 use samplekit::cancel::NEVER;
 use samplekit::film::Mode;
 use samplekit::filter::{filters, Filter};
+use samplekit::metrics::{registry, Points};
 use samplekit::options::{OptionSpec, Value};
 use samplekit::points::{generate, patterns, GenerateRequest};
 use samplekit::render::{self, Settings};
@@ -52,6 +53,49 @@ fn every_name_is_registered_once() {
     for f in filters() {
         once(f.name, f.options.iter().map(|o| o.name));
     }
+    assert!(once("metric", registry::metrics().iter().map(|m| m.name)) >= 13);
+    for m in registry::metrics() {
+        once(m.name, m.options.iter().map(|o| o.name));
+    }
+}
+
+#[test]
+fn listed_metric_defaults_are_the_defaults() {
+    let set = generate(&GenerateRequest::new("sobol", 256, 2).seed(3)).unwrap();
+    let other = generate(&GenerateRequest::new("sobol", 256, 2).seed(4)).unwrap();
+    let p = Points::new(&set.data, 256, 2).unwrap();
+    let q = Points::new(&other.data, 256, 2).unwrap();
+    for info in registry::metrics() {
+        // the spectrum at a small size, so the test stays fast (its default is checked below)
+        let mut base = Options::new();
+        if info.name == "spectrum" {
+            base.set("size", Value::Int(32));
+        }
+        let plain = registry::evaluate(info.name, &[p, q], &base, &NEVER).unwrap();
+        for (name, opts) in explicit_defaults(info.options) {
+            let mut o = base.clone();
+            for (k, v) in opts.iter() {
+                if !(info.name == "spectrum" && k == "size") {
+                    o.set(k, v.clone());
+                }
+            }
+            let m = registry::evaluate(info.name, &[p, q], &o, &NEVER).unwrap();
+            // compared as text: NaN fields (rings without anisotropy) are equal there
+            assert!(
+                format!("{m:?}") == format!("{plain:?}"),
+                "{}: the listed default of {name} is not the default",
+                info.name
+            );
+        }
+    }
+    let size = |o: &Options| {
+        registry::evaluate("spectrum", &[p], o, &NEVER)
+            .unwrap()
+            .number("size")
+    };
+    let mut listed = Options::new();
+    listed.set("size", Value::Int(256));
+    assert_eq!(size(&Options::new()), size(&listed));
 }
 
 #[test]

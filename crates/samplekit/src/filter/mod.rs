@@ -81,18 +81,8 @@ static FILTERS: &[FilterInfo] = &[
         summary: "Mitchell-Netravali cubic with parameters B, C (negative lobes)",
         options: &[
             opt!("radius", "2", RADIUS_RANGE, "half-width in pixels"),
-            opt!(
-                "b",
-                "1/3",
-                "usually 0 <= b <= 1",
-                "blur parameter B"
-            ),
-            opt!(
-                "c",
-                "1/3",
-                "usually 0 <= c <= 1",
-                "ringing parameter C"
-            ),
+            opt!("b", "1/3", "usually 0 <= b <= 1", "blur parameter B"),
+            opt!("c", "1/3", "usually 0 <= c <= 1", "ringing parameter C"),
         ],
     },
     FilterInfo {
@@ -229,12 +219,7 @@ impl Filter {
             "box" => Shape::Box,
             "triangle" => Shape::Triangle,
             "gaussian" => {
-                let sigma = check_param(
-                    "sigma",
-                    o.float("sigma")?,
-                    32.0,
-                    "0 < sigma <= 32",
-                )?;
+                let sigma = check_param("sigma", o.float("sigma")?, 32.0, "0 < sigma <= 32")?;
                 params.push(("sigma", sigma));
                 Shape::Gaussian {
                     sigma,

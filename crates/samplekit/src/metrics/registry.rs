@@ -110,11 +110,41 @@ static METRICS: &[MetricInfo] = &[
         name: "star",
         summary: "star discrepancy D*: exact when affordable, else a bracket [lower, upper]",
         options: &[
-            opt!("method", OptionKind::Choice(&["auto", "exact", "bounds", "ta", "threshold-accepting"]), "auto", "auto|exact|bounds|ta", "exact, bracketing bounds, or threshold accepting (a lower bound)"),
-            opt!("epsilon", OptionKind::Float, "0.01", "0 < epsilon < 1", "tolerance upper - lower of the bounds method"),
-            opt!("iterations", OptionKind::Int, "0", ">= 0 (0: about a second of work)", "threshold-accepting iterations per restart"),
-            opt!("restarts", OptionKind::Int, "8", ">= 0", "threshold-accepting restarts"),
-            opt!("seed", OptionKind::Int, "0", "a 64-bit integer (negative: its two's-complement bits)", "seed of the threshold-accepting search"),
+            opt!(
+                "method",
+                OptionKind::Choice(&["auto", "exact", "bounds", "ta", "threshold-accepting"]),
+                "auto",
+                "auto|exact|bounds|ta",
+                "exact, bracketing bounds, or threshold accepting (a lower bound)"
+            ),
+            opt!(
+                "epsilon",
+                OptionKind::Float,
+                "0.01",
+                "0 < epsilon < 1",
+                "tolerance upper - lower of the bounds method"
+            ),
+            opt!(
+                "iterations",
+                OptionKind::Int,
+                "0",
+                ">= 0 (0: about a second of work)",
+                "threshold-accepting iterations per restart"
+            ),
+            opt!(
+                "restarts",
+                OptionKind::Int,
+                "8",
+                ">= 0",
+                "threshold-accepting restarts"
+            ),
+            opt!(
+                "seed",
+                OptionKind::Int,
+                "0",
+                "a 64-bit integer (negative: its two's-complement bits)",
+                "seed of the threshold-accepting search"
+            ),
         ],
         cost: "exact n^d (d = 2: n^2); bounds by the grid of cells",
         averages: false,
@@ -125,7 +155,10 @@ static METRICS: &[MetricInfo] = &[
     l2_metric!("wd", "wrap-around L2 discrepancy"),
     l2_metric!("md", "mixture L2 discrepancy"),
     l2_metric!("sd", "symmetric L2 discrepancy"),
-    l2_metric!("periodic", "periodic L2 discrepancy (diaphony-like, shift invariant)"),
+    l2_metric!(
+        "periodic",
+        "periodic L2 discrepancy (diaphony-like, shift invariant)"
+    ),
     MetricInfo {
         name: "mindist",
         summary: "smallest distance between two points, and over the densest packing's spacing",
@@ -154,8 +187,20 @@ static METRICS: &[MetricInfo] = &[
         name: "spectrum",
         summary: "periodogram of two coordinates: radial power, low-frequency power, anisotropy",
         options: &[
-            opt!("size", OptionKind::Int, "256", "even, 2..=4096", "frequencies per axis"),
-            opt!("tolerance", OptionKind::Float, "", "0 < tolerance < 1 (unset: exact)", "compute by the non-uniform FFT with |S - S_exact| <= tolerance n"),
+            opt!(
+                "size",
+                OptionKind::Int,
+                "256",
+                "even, 2..=4096",
+                "frequencies per axis"
+            ),
+            opt!(
+                "tolerance",
+                OptionKind::Float,
+                "",
+                "0 < tolerance < 1 (unset: exact)",
+                "compute by the non-uniform FFT with |S - S_exact| <= tolerance n"
+            ),
         ],
         cost: "n size^2 (exact), n + size^2 log size (NUFFT)",
         averages: true,
@@ -164,7 +209,13 @@ static METRICS: &[MetricInfo] = &[
     MetricInfo {
         name: "pcf",
         summary: "pair correlation g(r) on 60 radii up to three mean spacings, and its peak",
-        options: &[opt!("sigma", OptionKind::Float, "", "> 0 (unset: a quarter of the mean spacing)", "width of the Gaussian kernel")],
+        options: &[opt!(
+            "sigma",
+            OptionKind::Float,
+            "",
+            "> 0 (unset: a quarter of the mean spacing)",
+            "width of the Gaussian kernel"
+        )],
         cost: "n^2 d",
         averages: true,
         evaluate: pcf_eval,
@@ -195,10 +246,7 @@ pub fn names() -> Vec<&'static str> {
 
 /// Metric `name` (an alias such as `mindist-torus` gives its metric).
 pub fn metric(name: &str) -> Result<&'static MetricInfo> {
-    let base = ALIASES
-        .iter()
-        .find(|a| a.0 == name)
-        .map_or(name, |a| a.1);
+    let base = ALIASES.iter().find(|a| a.0 == name).map_or(name, |a| a.1);
     METRICS
         .iter()
         .find(|m| m.name == base)
@@ -378,9 +426,7 @@ fn spectrum_eval(info: &MetricInfo, s: &[Points], o: &Resolved, c: &Cancel) -> R
             ("low_frequency_power", Field::Num(low)),
             ("mean_anisotropy_db", Field::Num(an)),
         ],
-        text: format!(
-            "low-frequency power {low:.4} (white noise = 1), mean anisotropy {an:.2} dB"
-        ),
+        text: format!("low-frequency power {low:.4} (white noise = 1), mean anisotropy {an:.2} dB"),
         periodogram: Some(avg),
     })
 }
@@ -408,10 +454,10 @@ fn pcf_eval(info: &MetricInfo, s: &[Points], o: &Resolved, c: &Cancel) -> Result
         }
     }
     let (peak_r, peak_g) =
-        radii
-            .iter()
-            .zip(&g)
-            .fold((0.0, f64::MIN), |b, (&r, &v)| if v > b.1 { (r, v) } else { b });
+        radii.iter().zip(&g).fold(
+            (0.0, f64::MIN),
+            |b, (&r, &v)| if v > b.1 { (r, v) } else { b },
+        );
     Ok(Measurement {
         metric: info.name,
         value: peak_g,

@@ -158,21 +158,11 @@ impl Scene {
         };
         let kind = match info.name {
             "zoneplate" => {
-                let f = float(
-                    "frequency",
-                    0.0,
-                    8.0,
-                    "0 < frequency <= 8 cycles/pixel",
-                )?;
+                let f = float("frequency", 0.0, 8.0, "0 < frequency <= 8 cycles/pixel")?;
                 Kind::Zoneplate { k: PI * f / half }
             }
             "checkerboard" => Kind::Checkerboard {
-                freq: float(
-                    "frequency",
-                    0.0,
-                    8.0,
-                    "0 < frequency <= 8 cycles/pixel",
-                )?,
+                freq: float("frequency", 0.0, 8.0, "0 < frequency <= 8 cycles/pixel")?,
             },
             "siemens" => {
                 let s = o.int("spokes")?;
