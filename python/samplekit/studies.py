@@ -68,37 +68,6 @@ def _atomic_write(path: pathlib.Path, data: bytes) -> None:
             tmp.unlink()
 
 
-class _Store:
-    """OUT.parts/: study.txt (the study's description) and chunk-NNNNNN.csv per chunk."""
-
-    def __init__(self, spec, out: pathlib.Path):
-        self.dir = out.with_name(out.name + ".parts")
-        self.dir.mkdir(parents=True, exist_ok=True)
-        stamp = self.dir / "study.txt"
-        describe = spec.describe() + "\n"
-        if stamp.exists():
-            if stamp.read_text() != describe:
-                raise ValueError(f"{self.dir} holds the chunks of another study: remove it or choose another out")
-        else:
-            _atomic_write(stamp, describe.encode())
-
-    def path(self, k: int) -> pathlib.Path:
-        return self.dir / f"chunk-{k:06d}.csv"
-
-    def load(self, spec) -> dict:
-        done = {}
-        for k in range(spec.chunk_count):
-            p = self.path(k)
-            if p.exists():
-                text = p.read_text()
-                spec.row_tasks(text)  # raises if the part is not this study's
-                done[k] = text
-        return done
-
-    def save(self, k: int, text: str) -> None:
-        _atomic_write(self.path(k), text.encode())
-
-
 class _Progress:
     def __init__(self, total: int, enabled: bool):
         self.total, self.done, self.enabled = total, 0, enabled and total > 0
@@ -155,16 +124,15 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
         out = pathlib.Path(out)
         if out.suffix.lower() not in (".csv", ".parquet"):
             raise ValueError(f"out = {str(out)!r} has an unknown extension: use .csv or .parquet")
-        store = _Store(s, out)
-        done = store.load(s)
+        done = s.load_parts(str(out))  # the core's layout: OUT.parts/, checked part by part
     else:
-        store, done = None, {}
+        done = {}
     todo = [k for k in range(s.chunk_count) if k not in done]
     bar = _Progress(len(todo), sys.stderr.isatty() if progress is None else progress)
 
     def finish(k: int, text: str) -> None:
-        if store is not None:
-            store.save(k, text)
+        if out is not None:
+            s.save_part(str(out), k, text)
         done[k] = text
         bar.step()
 

@@ -158,7 +158,7 @@ def test_failures_are_rows_and_bad_specs_are_rejected(tmp_path):
     assert bad.failure.str.contains("stratified needs n").all()
     cases = [({**SMALL, "metric": ["l2star"]}, ValueError, "unknown study key 'metric'"),
              ({**SMALL, "metrics": ["l3"]}, ValueError, "unknown metric 'l3'"),
-             ({**SMALL, "dims": [0]}, ValueError, "dims: 0 is out of range"),
+             ({**SMALL, "dims": [0]}, ValueError, "dims = 0 is out of range"),
              ({**SMALL, "n": [8]}, ValueError, "not both"),
              ({**SMALL, "patterns": [{"name": "sobol", "scrambel": "owen"}]}, ValueError, "scrambel"),
              ({**SMALL, "seeds": 0}, ValueError, "seeds = 0"),
@@ -173,7 +173,7 @@ def test_failures_are_rows_and_bad_specs_are_rejected(tmp_path):
 def test_cli_rejects_bad_studies_with_the_line(cli, tmp_path):
     cfg = tmp_path / "b.toml"
     for text, message in [('patterns = ["sobol"]\nlog2_n = [4, 8]\nmetrics = ["l3"]\n', "b.toml:3: unknown metric 'l3'"),
-                          ('patterns = ["sobol"]\nlog2_n = [4, 8]\nintegrand = ["disk"]\n', "b.toml:3: unknown field `integrand`"),
+                          ('patterns = ["sobol"]\nlog2_n = [4, 8]\nintegrand = ["disk"]\n', "b.toml:3: unknown study key 'integrand'"),
                           ('patterns = ["sobol"]\nintegrands = ["disk"]\n', "needs log2_n"),
                           ('patterns = ["sobol"]\nlog2_n = [4, 30]\nintegrands = ["disk"]\n', "b.toml:2: log2_n = [4, 30] is out of range")]:
         cfg.write_text(text)

@@ -1,174 +1,79 @@
 //! The study's spec from a Python dict (the TOML's keys), and its chunks run with the GIL
 //! released. The driver (local or Dask) is python/samplekit/study.py.
 
-use crate::{options_from_dict, to_py_err};
+use crate::to_py_err;
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyString, PyTuple};
-use samplekit::study::{self, Spec};
-use samplekit::{points, Choice, Error};
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use samplekit::study::{self, Item, Parts, Spec};
+use std::collections::BTreeMap;
 
-const KEYS: &[&str] = &[
-    "patterns",
-    "dims",
-    "log2_n",
-    "n",
-    "seeds",
-    "integrands",
-    "metrics",
-    "chunk_size",
-];
-
-fn ints(key: &str, v: &Bound<'_, PyAny>, lo: i64) -> PyResult<Vec<i64>> {
-    let bad = || {
-        PyTypeError::new_err(format!(
-            "{key} must be an integer or a list of integers, got {v}"
-        ))
-    };
-    let one = |x: &Bound<'_, PyAny>| -> PyResult<i64> {
-        if x.is_instance_of::<PyBool>() {
-            return Err(bad());
-        }
-        x.call_method0("__index__")
-            .and_then(|i| i.extract())
-            .map_err(|_| bad())
-    };
-    let list = if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
-        v.try_iter()?
-            .map(|x| one(&x?))
-            .collect::<PyResult<Vec<i64>>>()?
-    } else {
-        vec![one(v)?]
-    };
-    if let Some(x) = list.iter().find(|&&x| x < lo) {
-        return Err(PyValueError::new_err(format!(
-            "{key}: {x} is out of range: at least {lo}"
-        )));
+/// A Python value as a study description item.
+fn item(v: &Bound<'_, PyAny>) -> PyResult<Item> {
+    if v.is_instance_of::<PyBool>() {
+        return Ok(Item::Bool(v.extract()?));
     }
-    Ok(list)
+    if v.is_instance_of::<PyInt>() {
+        return v
+            .extract::<i64>()
+            .map(Item::Int)
+            .map_err(|_| PyValueError::new_err(format!("{v} is out of range: a 64-bit integer")));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(Item::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(Item::Str(v.extract()?));
+    }
+    if let Ok(d) = v.downcast::<PyDict>() {
+        return Ok(Item::Table(table(d)?));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() || v.hasattr("ndim")? {
+        let list = if v.hasattr("tolist")? {
+            v.call_method0("tolist")?
+        } else {
+            v.clone()
+        };
+        if !(list.is_instance_of::<PyList>() || list.is_instance_of::<PyTuple>()) {
+            return item(&list); // a numpy scalar
+        }
+        return Ok(Item::List(
+            list.try_iter()?
+                .map(|x| item(&x?))
+                .collect::<PyResult<_>>()?,
+        ));
+    }
+    // other numbers (numpy scalars): integers first, then floats
+    if let Ok(i) = v.call_method0("__index__").and_then(|x| x.extract::<i64>()) {
+        return Ok(Item::Int(i));
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(Item::Float(x));
+    }
+    Err(PyTypeError::new_err(format!(
+        "a study value must be a number, string, list or dict, got {}",
+        v.get_type().name()?
+    )))
 }
 
-fn names(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
-    let err = || PyTypeError::new_err(format!("{key} must be a list of names, got {v}"));
-    if v.is_instance_of::<PyString>() {
-        return Ok(vec![v.extract()?]);
-    }
-    v.try_iter()
-        .map_err(|_| err())?
-        .map(|x| x?.extract::<String>().map_err(|_| err()))
+fn table(d: &Bound<'_, PyDict>) -> PyResult<Vec<(String, Item)>> {
+    d.iter()
+        .map(|(k, v)| {
+            let key: String = k
+                .extract()
+                .map_err(|_| PyTypeError::new_err(format!("a study key must be a str, got {k}")))?;
+            Ok((key, item(&v)?))
+        })
         .collect()
 }
 
-fn pattern(item: &Bound<'_, PyAny>) -> PyResult<Choice> {
-    if let Ok(name) = item.extract::<String>() {
-        points::pattern(&name).map_err(to_py_err)?;
-        return Ok(Choice::plain(&name));
-    }
-    let d = item.downcast::<PyDict>().map_err(|_| {
-        PyTypeError::new_err(format!(
-            "a pattern is a name or a dict with a 'name', got {item}"
-        ))
-    })?;
-    let name: String = d
-        .get_item("name")?
-        .ok_or_else(|| PyValueError::new_err(format!("a pattern dict needs a 'name', got {item}")))?
-        .extract()?;
-    let info = points::pattern(&name).map_err(to_py_err)?;
-    let options = d.copy()?;
-    options.del_item("name")?;
-    Ok(Choice::with_options(
-        info.name,
-        options_from_dict(info, &options)?,
-    ))
+/// A study's spec from a dict with the keys of the TOML description (the core's validator).
+fn spec_of(d: &Bound<'_, PyDict>) -> PyResult<Spec> {
+    Spec::from_items(&table(d)?).map_err(|e| to_py_err(e.error))
 }
 
-/// A study's spec from a dict with the keys of the TOML description.
-fn spec_of(d: &Bound<'_, PyDict>) -> PyResult<Spec> {
-    for (k, _) in d.iter() {
-        let key: String = k.extract()?;
-        if !KEYS.contains(&key.as_str()) {
-            return Err(to_py_err(Error::unknown("study key", &key, KEYS)));
-        }
-    }
-    let get = |k: &str| d.get_item(k);
-    let patterns = match get("patterns")? {
-        None => {
-            return Err(PyValueError::new_err(
-                "patterns is missing: a list of pattern names or dicts",
-            ))
-        }
-        Some(p) if p.is_instance_of::<PyString>() || p.is_instance_of::<PyDict>() => {
-            vec![pattern(&p)?]
-        }
-        Some(p) => p
-            .try_iter()?
-            .map(|x| pattern(&x?))
-            .collect::<PyResult<_>>()?,
-    };
-    let dims = match get("dims")? {
-        None => vec![2],
-        Some(v) => ints("dims", &v, 1)?
-            .into_iter()
-            .map(|x| x as usize)
-            .collect(),
-    };
-    let sizes: Vec<u64> = match (get("log2_n")?, get("n")?) {
-        (Some(_), Some(_)) => {
-            return Err(PyValueError::new_err(
-                "give log2_n = [a, b] or n = [...], not both",
-            ))
-        }
-        (None, None) => {
-            return Err(PyValueError::new_err(
-                "a study needs log2_n = [a, b] or n = [...]",
-            ))
-        }
-        (Some(v), None) => match ints("log2_n", &v, 0)?[..] {
-            [a, b] if a <= b && b <= 24 => (a..=b).map(|m| 1u64 << m).collect(),
-            ref other => {
-                return Err(PyValueError::new_err(format!(
-                    "log2_n = {other:?} is out of range: [a, b] with 0 <= a <= b <= 24"
-                )))
-            }
-        },
-        (None, Some(v)) => ints("n", &v, 1)?.into_iter().map(|x| x as u64).collect(),
-    };
-    let seeds: Vec<u64> = match get("seeds")? {
-        None => (0..16).collect(),
-        Some(v) if v.is_instance_of::<PyInt>() && !v.is_instance_of::<PyBool>() => {
-            let k: i64 = v.extract()?;
-            if !(1..=100_000).contains(&k) {
-                return Err(PyValueError::new_err(format!(
-                    "seeds = {k} is out of range: a count 1..=100000 or a list"
-                )));
-            }
-            (0..k as u64).collect()
-        }
-        Some(v) => ints("seeds", &v, 0)?
-            .into_iter()
-            .map(|x| x as u64)
-            .collect(),
-    };
-    let list =
-        |k: &str| -> PyResult<Vec<String>> { get(k)?.map_or(Ok(Vec::new()), |v| names(k, &v)) };
-    let chunk_size = match get("chunk_size")? {
-        None => 0,
-        Some(v) => match ints("chunk_size", &v, 0)?[..] {
-            [c] => c as usize,
-            _ => return Err(PyTypeError::new_err("chunk_size must be an integer")),
-        },
-    };
-    let spec = Spec {
-        patterns,
-        dims,
-        sizes,
-        seeds,
-        integrands: list("integrands")?,
-        metrics: list("metrics")?,
-        chunk_size,
-    };
-    spec.validate().map_err(to_py_err)?;
-    Ok(spec)
+fn parts(spec: &Spec, out: &str) -> PyResult<Parts> {
+    Parts::open(spec, std::path::Path::new(out)).map_err(to_py_err)
 }
 
 /// A validated study.
@@ -204,27 +109,45 @@ impl PyStudySpec {
     fn chunk_tasks(&self, k: u64) -> PyResult<Vec<u64>> {
         self.inner.chunk_tasks(k).map_err(to_py_err)
     }
-    /// The rows of chunk k as CSV lines (no header).
+    /// The rows of chunk k as CSV lines (no header), each task timed by this process.
     fn run_chunk(&self, py: Python<'_>, k: u64) -> PyResult<String> {
-        py.allow_threads(|| study::run_chunk(&self.inner, k))
-            .map_err(to_py_err)
+        let start = std::time::Instant::now();
+        let clock = || start.elapsed().as_secs_f64();
+        let rows = py
+            .allow_threads(|| study::run_chunk(&self.inner, k, &clock))
+            .map_err(to_py_err)?;
+        Ok(study::rows_csv(&self.inner, &rows))
     }
     /// The rows of chunk k recording that it could not run (`message` in every task).
     fn failed_chunk(&self, k: u64, message: &str) -> PyResult<String> {
-        study::failed_chunk(&self.inner, k, message).map_err(to_py_err)
+        let rows = study::failed_chunk(&self.inner, k, message).map_err(to_py_err)?;
+        Ok(study::rows_csv(&self.inner, &rows))
     }
-    /// The task indices of CSV rows, checked against this study.
-    fn row_tasks(&self, py: Python<'_>, text: &str) -> PyResult<Vec<u64>> {
-        let rows = py
-            .allow_threads(|| study::parse_rows(&self.inner, text))
+    /// The chunks stored for output `out` (its `.parts` directory, created or checked to be
+    /// this study's), as {chunk: CSV rows}; a damaged part raises ValueError naming it.
+    fn load_parts(&self, py: Python<'_>, out: &str) -> PyResult<BTreeMap<u64, String>> {
+        let p = parts(&self.inner, out)?;
+        let loaded = py
+            .allow_threads(|| p.load(&self.inner))
             .map_err(to_py_err)?;
-        Ok(rows.iter().map(|r| r.task).collect())
+        Ok(loaded
+            .into_iter()
+            .enumerate()
+            .filter_map(|(k, r)| Some((k as u64, study::rows_csv(&self.inner, &r?))))
+            .collect())
+    }
+    /// Stores chunk k's CSV rows (checked against this study) for output `out`.
+    fn save_part(&self, out: &str, k: u64, text: &str) -> PyResult<()> {
+        let rows = study::parse_rows(&self.inner, text).map_err(to_py_err)?;
+        parts(&self.inner, out)?
+            .save(&self.inner, k, &rows)
+            .map_err(to_py_err)
     }
     /// (all rows in task order as CSV text with the header, the summary CSV text, the
     /// number of tasks with no row); a task stored twice raises ValueError.
     fn merge(&self, py: Python<'_>, text: &str) -> PyResult<(String, String, u64)> {
         let m = py
-            .allow_threads(|| study::merge(&self.inner, text))
+            .allow_threads(|| study::merge(&self.inner, study::parse_rows(&self.inner, text)?))
             .map_err(to_py_err)?;
         Ok((m.csv, study::summary_csv(&m.summary), m.missing))
     }

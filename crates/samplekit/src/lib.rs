@@ -26,6 +26,7 @@
 
 pub mod cancel;
 pub mod error;
+pub mod files;
 pub mod film;
 pub mod filter;
 pub mod image;

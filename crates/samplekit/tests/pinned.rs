@@ -446,7 +446,7 @@ fn pin_study(p: &mut Pins) {
     let mut l2 = Vec::new();
     for i in 0..spec.task_count() {
         let task = spec.task(i);
-        let row = study::run_task(&task);
+        let row = study::run_task(&task, study::NO_CLOCK);
         h.u64s(&[row.task]);
         // the L2 metrics' vector sums differ from the portable ones by a few ulps: their
         // values are pinned as numbers, every other value bit for bit

@@ -15,8 +15,12 @@
 //! freedom over the k sizes).
 
 mod csv;
+mod describe;
+mod parts;
 
 pub use csv::{parse_rows, rows_csv, summary_csv, CSV_HEADER, SUMMARY_HEADER};
+pub use describe::{Item, KeyError, KEYS};
+pub use parts::Parts;
 
 use crate::cancel::NEVER;
 use crate::error::{Error, Result};
@@ -26,7 +30,13 @@ use crate::metrics::{registry, Points};
 use crate::options::{Choice, Options};
 use crate::points::{self, GenerateRequest};
 use rayon::prelude::*;
-use std::time::Instant;
+
+/// The runner's clock: seconds since any fixed instant (a task's `seconds` is the difference
+/// of two readings). The core reads no clock itself; [`NO_CLOCK`] gives 0 everywhere.
+pub type Clock<'a> = dyn Fn() -> f64 + Sync + 'a;
+
+/// A clock that always reads 0 (rows without timings, e.g. to compare runs).
+pub const NO_CLOCK: &Clock<'static> = &|| 0.0;
 
 /// The metrics a study can measure: every metric of the [registry](crate::metrics::registry)
 /// with its default options (and its aliases, such as `mindist-torus`); a task records the
@@ -306,11 +316,11 @@ fn measure(task: &Task) -> Result<(f64, Option<f64>)> {
     Ok((m.value, None))
 }
 
-/// Runs one task; a failure becomes a row with its message.
-pub fn run_task(task: &Task) -> Row {
-    let t = Instant::now();
+/// Runs one task, timed by `clock`; a failure becomes a row with its message.
+pub fn run_task(task: &Task, clock: &Clock<'_>) -> Row {
+    let t = clock();
     let result = measure(task);
-    let seconds = t.elapsed().as_secs_f64();
+    let seconds = clock() - t;
     match result {
         Ok((value, exact)) => Row {
             task: task.index,
@@ -331,18 +341,20 @@ pub fn run_task(task: &Task) -> Row {
     }
 }
 
-/// Runs chunk `k` of a validated spec (its tasks in parallel) and returns its rows as CSV
-/// lines, in task order.
-pub fn run_chunk(spec: &Spec, k: u64) -> Result<String> {
+/// Runs chunk `k` of a validated spec (its tasks in parallel, timed by `clock`) and returns
+/// its rows in task order.
+pub fn run_chunk(spec: &Spec, k: u64, clock: &Clock<'_>) -> Result<Vec<Row>> {
     let tasks = spec.chunk_tasks(k)?;
-    let rows: Vec<Row> = tasks.par_iter().map(|&i| run_task(&spec.task(i))).collect();
-    Ok(csv::rows_csv(spec, &rows))
+    Ok(tasks
+        .par_iter()
+        .map(|&i| run_task(&spec.task(i), clock))
+        .collect())
 }
 
 /// The rows of chunk `k` when it could not run at all (its worker raised on every try):
 /// each task records `message`.
-pub fn failed_chunk(spec: &Spec, k: u64, message: &str) -> Result<String> {
-    let rows: Vec<Row> = spec
+pub fn failed_chunk(spec: &Spec, k: u64, message: &str) -> Result<Vec<Row>> {
+    Ok(spec
         .chunk_tasks(k)?
         .into_iter()
         .map(|task| Row {
@@ -353,8 +365,7 @@ pub fn failed_chunk(spec: &Spec, k: u64, message: &str) -> Result<String> {
             seconds: 0.0,
             failure: Some(message.to_string()),
         })
-        .collect();
-    Ok(rows_csv(spec, &rows))
+        .collect())
 }
 
 /// A study's stored rows put together: every row once, in task order.
@@ -368,10 +379,9 @@ pub struct Merged {
     pub missing: u64,
 }
 
-/// Merges the CSV rows of any chunks (any order) into task order with the summary; a task
+/// Merges the rows of any chunks (any order) into task order with the summary; a task
 /// stored twice is an error.
-pub fn merge(spec: &Spec, text: &str) -> Result<Merged> {
-    let mut rows = parse_rows(spec, text)?;
+pub fn merge(spec: &Spec, mut rows: Vec<Row>) -> Result<Merged> {
     rows.sort_by_key(|r| r.task);
     if let Some(w) = rows.windows(2).find(|w| w[0].task == w[1].task) {
         return Err(Error::invalid(

@@ -57,13 +57,14 @@ fn tasks_are_the_product_in_order_and_chunks_partition_them() {
 #[test]
 fn a_chunk_is_its_tasks_and_reads_back_bit_for_bit() {
     let s = spec();
-    let text = run_chunk(&s, 3).unwrap();
-    let rows = parse_rows(&s, &text).unwrap();
+    let rows = run_chunk(&s, 3, NO_CLOCK).unwrap();
+    let text = csv::rows_csv(&s, &rows);
+    assert_eq!(parse_rows(&s, &text).unwrap(), rows);
     let tasks = s.chunk_tasks(3).unwrap();
     assert_eq!(rows.iter().map(|r| r.task).collect::<Vec<_>>(), tasks);
     for r in &rows {
         let t = s.task(r.task);
-        let alone = run_task(&t);
+        let alone = run_task(&t, NO_CLOCK);
         assert_eq!(alone.value.to_bits(), r.value.to_bits());
         let set = points::generate(&request(&t)).unwrap();
         if t.kind == Kind::Integrand {
@@ -94,15 +95,13 @@ fn a_chunk_is_its_tasks_and_reads_back_bit_for_bit() {
         .num_threads(1)
         .build()
         .unwrap();
-    assert_eq!(
-        pool.install(|| run_chunk(&s, 3).unwrap())
-            .lines()
-            .map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string())
-            .collect::<Vec<_>>(),
-        text.lines()
-            .map(|l| l.rsplitn(3, ',').nth(2).unwrap().to_string())
-            .collect::<Vec<_>>()
-    );
+    assert_eq!(pool.install(|| run_chunk(&s, 3, NO_CLOCK).unwrap()), rows);
+    // the runner's clock times each task: a clock that advances by 1 at every reading
+    let ticks = std::sync::atomic::AtomicU64::new(0);
+    let clock = || ticks.fetch_add(1, std::sync::atomic::Ordering::SeqCst) as f64;
+    let timed = run_chunk(&s, 3, &clock).unwrap();
+    assert!(timed.iter().all(|r| r.seconds >= 1.0), "{timed:?}");
+    assert_eq!(ticks.into_inner(), 2 * rows.len() as u64);
 }
 
 #[test]
@@ -193,7 +192,7 @@ fn summary_fits_slopes_with_intervals() {
         ..s
     };
     let rows: Vec<Row> = (0..real.chunk_count())
-        .flat_map(|k| parse_rows(&real, &run_chunk(&real, k).unwrap()).unwrap())
+        .flat_map(|k| run_chunk(&real, k, NO_CLOCK).unwrap())
         .collect();
     let sum = summarize(&real, &rows);
     let sobol = sum.iter().find(|r| r.pattern == "sobol").unwrap();
@@ -242,4 +241,138 @@ fn bad_specs_name_the_key() {
         },
         "at least 2 for disk",
     );
+}
+
+fn items(text: &[(&str, Item)]) -> Vec<(String, Item)> {
+    text.iter()
+        .map(|(k, v)| (k.to_string(), v.clone()))
+        .collect()
+}
+
+#[test]
+fn a_description_gives_the_spec_and_errors_name_the_key() {
+    use Item::*;
+    let d = items(&[
+        (
+            "patterns",
+            List(vec![
+                Str("sobol".into()),
+                Table(vec![
+                    ("name".into(), Str("halton".into())),
+                    ("scramble".into(), Str("owen".into())),
+                ]),
+            ]),
+        ),
+        ("dims", Int(3)),
+        ("log2_n", List(vec![Int(4), Int(6)])),
+        ("seeds", Int(4)),
+        ("integrands", List(vec![Str("product".into())])),
+        ("metrics", Str("cd".into())),
+    ]);
+    let s = Spec::from_items(&d).unwrap();
+    assert_eq!(s.dims, vec![3]);
+    assert_eq!(s.sizes, vec![16, 32, 64]);
+    assert_eq!(s.seeds, vec![0, 1, 2, 3]);
+    assert_eq!(s.patterns[1].label, "halton(scramble=owen)");
+    assert_eq!(s.metrics, vec!["cd".to_string()]);
+    // defaults: dims 2, 16 seeds, automatic chunks
+    let s = Spec::from_items(&items(&[
+        ("patterns", Str("sobol".into())),
+        ("n", List(vec![Int(8)])),
+        ("integrands", Str("disk".into())),
+    ]))
+    .unwrap();
+    assert_eq!(
+        (s.dims.clone(), s.seeds.len(), s.chunk_size),
+        (vec![2], 16, 0)
+    );
+    let key_of = |extra: (&str, Item)| {
+        let mut d = d.clone();
+        d.retain(|(k, _)| k != extra.0);
+        d.push((extra.0.to_string(), extra.1));
+        let e = Spec::from_items(&d).unwrap_err();
+        (e.key, e.error.to_string())
+    };
+    let (k, e) = key_of(("metrics", List(vec![Str("l3".into())])));
+    assert!(
+        k == "metrics" && e.contains("unknown metric 'l3'"),
+        "{k}: {e}"
+    );
+    let (k, e) = key_of(("metric", Str("cd".into())));
+    assert!(
+        k == "metric" && e.contains("unknown study key 'metric'"),
+        "{k}: {e}"
+    );
+    let (k, e) = key_of(("dims", List(vec![Int(0)])));
+    assert!(
+        k == "dims" && e.contains("dims = 0 is out of range"),
+        "{k}: {e}"
+    );
+    let (k, e) = key_of(("dims", List(vec![Str("two".into())])));
+    assert!(
+        k == "dims" && e.contains("dims must be an integer"),
+        "{k}: {e}"
+    );
+    let (k, e) = key_of(("log2_n", List(vec![Int(4), Int(30)])));
+    assert!(
+        k == "log2_n" && e.contains("[4, 30] is out of range"),
+        "{k}: {e}"
+    );
+    let (k, e) = key_of(("seeds", Int(0)));
+    assert!(k == "seeds" && e.contains("seeds = 0"), "{k}: {e}");
+    let (k, e) = key_of((
+        "patterns",
+        Table(vec![
+            ("name".into(), Str("sobol".into())),
+            ("scrambel".into(), Str("owen".into())),
+        ]),
+    ));
+    assert!(k == "patterns" && e.contains("scrambel"), "{k}: {e}");
+    let (k, e) = key_of(("n", List(vec![Int(8)])));
+    assert!(k == "n" && e.contains("not both"), "{k}: {e}");
+}
+
+#[test]
+fn parts_store_chunks_whole_and_refuse_damaged_ones() {
+    let s = spec();
+    let dir = std::env::temp_dir().join(format!("samplekit-parts-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("r.csv");
+    let parts = Parts::open(&s, &out).unwrap();
+    assert_eq!(parts.dir(), dir.join("r.csv.parts"));
+    let rows = run_chunk(&s, 2, NO_CLOCK).unwrap();
+    parts.save(&s, 2, &rows).unwrap();
+    let loaded = parts.load(&s).unwrap();
+    assert_eq!(loaded.len() as u64, s.chunk_count());
+    assert_eq!(loaded[2].as_ref(), Some(&rows));
+    assert!(loaded
+        .iter()
+        .enumerate()
+        .all(|(k, p)| p.is_some() == (k == 2)));
+    // another study's parts are refused
+    let other = Spec {
+        seeds: vec![7],
+        ..spec()
+    };
+    let e = Parts::open(&other, &out).unwrap_err().to_string();
+    assert!(e.contains("another study"), "{e}");
+    // truncated, emptied, edited: each an error naming the file
+    let path = parts.path(2);
+    let good = std::fs::read_to_string(&path).unwrap();
+    let first_value = rows[0].value.to_string();
+    for bad in [
+        good[..good.len() / 2].to_string(),
+        String::new(),
+        good.replacen(&format!("{:e}", rows[0].value), "0.5", 1),
+        good.lines().skip(1).collect::<Vec<_>>().join("\n") + "\n",
+    ] {
+        assert_ne!(bad, good, "{first_value}");
+        std::fs::write(&path, &bad).unwrap();
+        let e = parts.load(&s).unwrap_err().to_string();
+        assert!(e.contains("chunk-000002.csv"), "{e}");
+    }
+    std::fs::write(&path, &good).unwrap();
+    assert!(parts.load(&s).is_ok());
+    let _ = std::fs::remove_dir_all(&dir);
 }
