@@ -69,7 +69,7 @@ fn table(d: &Bound<'_, PyDict>) -> PyResult<Vec<(String, Item)>> {
 
 /// A study's spec from a dict with the keys of the TOML description (the core's validator).
 fn spec_of(d: &Bound<'_, PyDict>) -> PyResult<Spec> {
-    Spec::from_items(&table(d)?).map_err(|e| to_py_err(e.error))
+    Spec::from_items(&table(d)?).map_err(|e| to_py_err(*e.error))
 }
 
 fn parts(spec: &Spec, out: &str) -> PyResult<Parts> {

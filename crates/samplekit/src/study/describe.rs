@@ -43,7 +43,7 @@ impl std::fmt::Display for Item {
 pub struct KeyError {
     /// The key (`patterns`, `dims`, ...), or "" when the error concerns the whole study.
     pub key: String,
-    pub error: Error,
+    pub error: Box<Error>,
 }
 
 impl std::fmt::Display for KeyError {
@@ -67,7 +67,7 @@ pub const KEYS: &[&str] = &[
 fn at(key: &str) -> impl Fn(Error) -> KeyError + '_ {
     move |error| KeyError {
         key: key.to_string(),
-        error,
+        error: Box::new(error),
     }
 }
 
