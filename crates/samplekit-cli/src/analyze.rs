@@ -1,7 +1,7 @@
 //! `samplekit analyze` and `samplekit convergence`: metrics of a file or a generated pattern,
 //! and integration-error convergence studies, as text, JSON and plots.
 
-use crate::json::Json;
+use crate::json::{self, Json};
 use crate::plot::{self, Series};
 use clap::Args;
 use samplekit::metrics::registry::{self, Field, Measurement};
@@ -205,16 +205,16 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
         out.push((m.into(), measurement_json(&r), r.text));
     }
     if a.json {
-        let obj = Json::obj(vec![
-            ("source", Json::Str(source)),
-            ("n", Json::Int(p.n() as i128)),
-            ("d", Json::Int(p.d() as i128)),
+        let obj = json::obj(vec![
+            ("source", json::text(source)),
+            ("n", json::int(p.n())),
+            ("d", json::int(p.d())),
             (
                 "metrics",
-                Json::Obj(out.into_iter().map(|(k, j, _)| (k, j)).collect()),
+                json::object(out.into_iter().map(|(k, j, _)| (k, j)).collect()),
             ),
         ]);
-        println!("{}", obj.render());
+        println!("{}", json::render(&obj));
     } else {
         println!("{source}: {} points in {} dimensions", p.n(), p.d());
         for (k, _, text) in out {
@@ -265,11 +265,11 @@ fn metric_options(m: &str, a: &AnalyzeArgs) -> Result<Options, String> {
 /// A field as JSON.
 fn field_json(f: &Field) -> Json {
     match f {
-        Field::Num(x) => Json::Num(*x),
-        Field::Int(i) => Json::Int(*i as i128),
+        Field::Num(x) => json::num(*x),
+        Field::Int(i) => json::int(*i),
         Field::Bool(b) => Json::Bool(*b),
-        Field::Text(t) => Json::Str(t.clone()),
-        Field::Nums(v) => Json::nums(v),
+        Field::Text(t) => json::text(t.clone()),
+        Field::Nums(v) => json::nums(v),
         Field::Absent => Json::Null,
     }
 }
@@ -278,7 +278,7 @@ fn field_json(f: &Field) -> Json {
 fn measurement_json(r: &Measurement) -> Json {
     match r.fields.as_slice() {
         [("value", f)] => field_json(f),
-        fields => Json::Obj(
+        fields => json::object(
             fields
                 .iter()
                 .map(|(k, f)| (k.to_string(), field_json(f)))
@@ -405,26 +405,26 @@ pub fn convergence(a: ConvergenceArgs) -> Result<(), String> {
         let pats: Vec<Json> = results
             .iter()
             .map(|(name, r)| {
-                Json::obj(vec![
-                    ("pattern", Json::Str(name.to_string())),
+                json::obj(vec![
+                    ("pattern", json::text(name.to_string())),
                     (
                         "n",
-                        Json::Arr(r.n.iter().map(|&v| Json::Int(v as i128)).collect()),
+                        Json::Array(r.n.iter().map(|&v| json::int(v)).collect()),
                     ),
-                    ("rmse", Json::nums(&r.rmse)),
-                    ("slope", Json::Num(r.slope)),
-                    ("slope_se", Json::Num(r.slope_se)),
+                    ("rmse", json::nums(&r.rmse)),
+                    ("slope", json::num(r.slope)),
+                    ("slope_se", json::num(r.slope_se)),
                 ])
             })
             .collect();
-        let obj = Json::obj(vec![
-            ("integrand", Json::Str(a.integrand.clone())),
-            ("integral", Json::Num(f.integral())),
-            ("d", Json::Int(a.d as i128)),
-            ("seeds", Json::Int(a.seeds as i128)),
-            ("patterns", Json::Arr(pats)),
+        let obj = json::obj(vec![
+            ("integrand", json::text(a.integrand.clone())),
+            ("integral", json::num(f.integral())),
+            ("d", json::int(a.d)),
+            ("seeds", json::int(a.seeds)),
+            ("patterns", Json::Array(pats)),
         ]);
-        println!("{}", obj.render());
+        println!("{}", json::render(&obj));
     } else {
         print!("{:>10}", "n");
         for (name, _) in &results {

@@ -1,70 +1,46 @@
-//! A minimal JSON writer for the CLI's `--json` output: objects keep their key order, floats
-//! print in the shortest form that parses back to the same bits, NaN and infinities as null.
+//! The CLI's `--json` output and `summary.json` through serde_json (objects keep their key
+//! order, floats print in the shortest form that parses back to the same bits, NaN and
+//! infinities as null), with a few constructors for the shapes the CLI builds.
 
-pub enum Json {
-    Null,
-    Bool(bool),
-    Num(f64),
-    Int(i128),
-    Str(String),
-    Arr(Vec<Json>),
-    Obj(Vec<(String, Json)>),
+pub use serde_json::Value as Json;
+
+/// A number; NaN and infinities become null (JSON has no such numbers).
+pub fn num(x: f64) -> Json {
+    serde_json::Number::from_f64(x).map_or(Json::Null, Json::Number)
 }
 
-impl Json {
-    pub fn obj(pairs: Vec<(&str, Json)>) -> Json {
-        Json::Obj(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+/// An integer.
+pub fn int<T: TryInto<i128>>(i: T) -> Json {
+    let Ok(i) = i.try_into() else {
+        return Json::Null;
+    };
+    match i64::try_from(i) {
+        Ok(v) => Json::from(v),
+        Err(_) => u64::try_from(i).map_or_else(|_| num(i as f64), Json::from),
     }
-    pub fn nums(v: &[f64]) -> Json {
-        Json::Arr(v.iter().map(|&x| Json::Num(x)).collect())
-    }
-    pub fn render(&self) -> String {
-        let mut s = String::new();
-        self.write(&mut s);
-        s
-    }
-    fn write(&self, s: &mut String) {
-        match self {
-            Json::Null => s.push_str("null"),
-            Json::Bool(b) => s.push_str(if *b { "true" } else { "false" }),
-            Json::Num(x) if x.is_finite() => s.push_str(&format!("{x:?}")),
-            Json::Num(_) => s.push_str("null"),
-            Json::Int(i) => s.push_str(&i.to_string()),
-            Json::Str(t) => {
-                s.push('"');
-                for c in t.chars() {
-                    match c {
-                        '"' => s.push_str("\\\""),
-                        '\\' => s.push_str("\\\\"),
-                        '\n' => s.push_str("\\n"),
-                        c if (c as u32) < 0x20 => s.push_str(&format!("\\u{:04x}", c as u32)),
-                        c => s.push(c),
-                    }
-                }
-                s.push('"');
-            }
-            Json::Arr(v) => {
-                s.push('[');
-                for (i, x) in v.iter().enumerate() {
-                    if i > 0 {
-                        s.push_str(", ");
-                    }
-                    x.write(s);
-                }
-                s.push(']');
-            }
-            Json::Obj(v) => {
-                s.push('{');
-                for (i, (k, x)) in v.iter().enumerate() {
-                    if i > 0 {
-                        s.push_str(", ");
-                    }
-                    Json::Str(k.clone()).write(s);
-                    s.push_str(": ");
-                    x.write(s);
-                }
-                s.push('}');
-            }
-        }
-    }
+}
+
+/// A string.
+pub fn text(s: String) -> Json {
+    Json::String(s)
+}
+
+/// An array of numbers.
+pub fn nums(v: &[f64]) -> Json {
+    Json::Array(v.iter().map(|&x| num(x)).collect())
+}
+
+/// An object with its keys in this order.
+pub fn obj(pairs: Vec<(&str, Json)>) -> Json {
+    Json::Object(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+}
+
+/// An object from owned keys, in this order.
+pub fn object(pairs: Vec<(String, Json)>) -> Json {
+    Json::Object(pairs.into_iter().collect())
+}
+
+/// The one-line text of a value.
+pub fn render(v: &Json) -> String {
+    v.to_string()
 }

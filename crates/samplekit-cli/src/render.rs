@@ -3,7 +3,7 @@
 
 use crate::analyze::parse_options;
 use crate::imageio::{self, Kind, Loaded, Pixels};
-use crate::json::Json;
+use crate::json::{self, Json};
 use clap::Args;
 use samplekit::cancel::NEVER;
 use samplekit::film::Mode;
@@ -251,10 +251,10 @@ pub fn render(a: RenderArgs) -> Result<(), String> {
     if a.json {
         let reference = match compare {
             None => Json::Null,
-            Some((mse, kind)) => Json::obj(vec![
+            Some((mse, kind)) => json::obj(vec![
                 (
                     "kind",
-                    Json::Str(match kind {
+                    json::text(match kind {
                         Reference::Exact => "exact".into(),
                         Reference::Sampled(_) => "sampled".into(),
                     }),
@@ -263,37 +263,37 @@ pub fn render(a: RenderArgs) -> Result<(), String> {
                     "spp",
                     match kind {
                         Reference::Exact => Json::Null,
-                        Reference::Sampled(s) => Json::Int(s as i128),
+                        Reference::Sampled(s) => json::int(s),
                     },
                 ),
-                ("mse", Json::Num(mse)),
-                ("psnr", Json::Num(image::psnr(mse))),
+                ("mse", json::num(mse)),
+                ("psnr", json::num(image::psnr(mse))),
             ]),
         };
         let params: Vec<(String, Json)> = filter
             .params()
             .iter()
-            .map(|(k, v)| (k.to_string(), Json::Num(*v)))
+            .map(|(k, v)| (k.to_string(), json::num(*v)))
             .collect();
-        let out = Json::obj(vec![
-            ("scene", Json::Str(scene.name().into())),
-            ("sampler", Json::Str(info.name.into())),
-            ("spp", Json::Int(film.spp() as i128)),
-            ("filter", Json::Str(filter.name().into())),
-            ("filter_params", Json::Obj(params)),
-            ("mode", Json::Str(mode.name().into())),
+        let out = json::obj(vec![
+            ("scene", json::text(scene.name().into())),
+            ("sampler", json::text(info.name.into())),
+            ("spp", json::int(film.spp())),
+            ("filter", json::text(filter.name().into())),
+            ("filter_params", json::object(params)),
+            ("mode", json::text(mode.name().into())),
             (
                 "size",
-                Json::Arr(vec![Json::Int(size[0] as i128), Json::Int(size[1] as i128)]),
+                Json::Array(vec![json::int(size[0]), json::int(size[1])]),
             ),
-            ("seed", Json::Int(a.seed as i128)),
-            ("samples", Json::Int(samples as i128)),
-            ("seconds", Json::Num(seconds)),
-            ("samples_per_second", Json::Num(samples as f64 / seconds)),
-            ("output", Json::Str(a.output.display().to_string())),
+            ("seed", json::int(a.seed)),
+            ("samples", json::int(samples)),
+            ("seconds", json::num(seconds)),
+            ("samples_per_second", json::num(samples as f64 / seconds)),
+            ("output", json::text(a.output.display().to_string())),
             ("reference", reference),
         ]);
-        crate::say(&(out.render() + "\n"));
+        crate::say(&(json::render(&out) + "\n"));
     } else {
         let mut line = format!(
             "{} {}x{}: {} at {} spp, {} filter ({}), {} samples in {:.2} s ({:.1} M samples/s) -> {}",

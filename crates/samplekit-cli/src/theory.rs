@@ -1,6 +1,6 @@
 //! `samplekit theory`: the sampling-theory lab of the core, printed, as JSON, or plotted.
 
-use crate::json::Json;
+use crate::json::{self, Json};
 use crate::plot::{self, Series};
 use clap::Args;
 use samplekit::filter::{self, Filter};
@@ -73,21 +73,21 @@ pub fn theory(a: TheoryArgs) -> Result<(), String> {
         plot_lab(p, &a.signal, &lab, &r)?;
     }
     if a.json {
-        let out = Json::obj(vec![
-            ("signal", Json::Str(a.signal.clone())),
-            ("frequency", Json::Num(a.frequency)),
-            ("rate", Json::Int(a.rate as i128)),
-            ("nyquist", Json::Num(nyquist)),
+        let out = json::obj(vec![
+            ("signal", json::text(a.signal.clone())),
+            ("frequency", json::num(a.frequency)),
+            ("rate", json::int(a.rate)),
+            ("nyquist", json::num(nyquist)),
             ("aliased", Json::Bool(a.frequency > nyquist)),
-            ("filter", Json::Str(lab.filter.name().into())),
+            ("filter", json::text(lab.filter.name().into())),
             ("jitter", Json::Bool(a.jitter)),
-            ("expected_alias", Json::Num(r.expected_alias)),
-            ("dominant_frequency", Json::Num(r.dominant_frequency)),
-            ("rmse", Json::Num(r.rmse)),
-            ("rmse_bandlimited", Json::Num(r.rmse_bandlimited)),
-            ("alias_power_fraction", Json::Num(r.alias_power_fraction)),
+            ("expected_alias", json::num(r.expected_alias)),
+            ("dominant_frequency", json::num(r.dominant_frequency)),
+            ("rmse", json::num(r.rmse)),
+            ("rmse_bandlimited", json::num(r.rmse_bandlimited)),
+            ("alias_power_fraction", json::num(r.alias_power_fraction)),
         ]);
-        crate::say(&(out.render() + "\n"));
+        crate::say(&(json::render(&out) + "\n"));
     } else {
         crate::say(&format!(
             "{} {} Hz sampled at {} Hz{} (Nyquist {nyquist} Hz), {} reconstruction: dominant {} Hz (theory: {} Hz); RMS error {:.4} against the signal, {:.4} against its band-limited version\n",
@@ -177,7 +177,7 @@ pub fn plot_lab(path: &Path, signal: &str, lab: &Lab, r: &theory::LabResult) -> 
 }
 
 fn opt_num(v: Option<f64>) -> Json {
-    v.map_or(Json::Null, Json::Num)
+    v.map_or(Json::Null, json::num)
 }
 
 /// The 2D lab: text or JSON, and the images (original | reconstruction | |error|) and spectra
@@ -192,24 +192,24 @@ fn zone_plate(a: &TheoryArgs, lab: &Lab) -> Result<(), String> {
         let centres = r
             .phantom_centres
             .iter()
-            .map(|c| Json::Arr(vec![Json::Num(c[0]), Json::Num(c[1])]))
+            .map(|c| Json::Array(vec![json::num(c[0]), json::num(c[1])]))
             .collect();
-        let out = Json::obj(vec![
-            ("signal", Json::Str("zoneplate".into())),
-            ("frequency", Json::Num(a.frequency)),
-            ("rate", Json::Int(a.rate as i128)),
-            ("nyquist", Json::Num(nyquist)),
+        let out = json::obj(vec![
+            ("signal", json::text("zoneplate".into())),
+            ("frequency", json::num(a.frequency)),
+            ("rate", json::int(a.rate)),
+            ("nyquist", json::num(nyquist)),
             ("aliased", Json::Bool(a.frequency > nyquist)),
-            ("filter", Json::Str(lab.filter.name().into())),
+            ("filter", json::text(lab.filter.name().into())),
             ("jitter", Json::Bool(a.jitter)),
-            ("nyquist_radius", Json::Num(r.nyquist_radius)),
-            ("phantom_centres", Json::Arr(centres)),
-            ("rmse", Json::Num(r.rmse)),
+            ("nyquist_radius", json::num(r.nyquist_radius)),
+            ("phantom_centres", Json::Array(centres)),
+            ("rmse", json::num(r.rmse)),
             ("rmse_alias_free", opt_num(r.rmse_alias_free)),
             ("rmse_aliased", opt_num(r.rmse_aliased)),
             ("phantom_correlation", opt_num(r.phantom_correlation)),
         ]);
-        crate::say(&(out.render() + "\n"));
+        crate::say(&(json::render(&out) + "\n"));
     } else {
         let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.4}"));
         crate::say(&format!(

@@ -287,15 +287,9 @@ fn stdout(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
-/// The number after `"key": ` in a JSON text.
-fn json_num(text: &str, key: &str) -> f64 {
-    let at = text
-        .find(&format!("\"{key}\": "))
-        .unwrap_or_else(|| panic!("{key} in {text}"))
-        + key.len()
-        + 4;
-    let end = text[at..].find([',', '}', ']']).unwrap() + at;
-    text[at..end].trim().parse().unwrap()
+/// A JSON text parsed (serde_json reads floats back exactly with `float_roundtrip`).
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("{e}: {text}"))
 }
 
 #[test]
@@ -322,10 +316,12 @@ fn analyze_a_file_equals_the_core_metrics() {
         samplekit::generate(&samplekit::GenerateRequest::new("halton", 300, 2).seed(2)).unwrap();
     let p = Points::new(&set.data, 300, 2).unwrap();
     let s = star::star_discrepancy(&p, &star::StarOptions::default(), &NEVER).unwrap();
-    assert_eq!(json_num(&text, "lower"), s.lower);
-    assert!(text.contains("\"exact\": true"));
+    let j = json(&text);
+    let m = &j["metrics"];
+    assert_eq!(m["star"]["lower"].as_f64(), Some(s.lower));
+    assert_eq!(m["star"]["exact"], serde_json::Value::Bool(true));
     let cd = l2::l2_discrepancy(&p, l2::L2Kind::Centered, l2::Algorithm::Auto, &NEVER).unwrap();
-    assert_eq!(json_num(&text, "cd"), cd);
+    assert_eq!(m["cd"].as_f64(), Some(cd));
     // 300 points are not a base-2 net
     let err = run_err(&["analyze", csv.to_str().unwrap(), "--metrics", "tvalue"]);
     assert!(err.contains("power of two"), "{err}");
@@ -382,10 +378,18 @@ fn convergence_json_has_the_expected_slopes() {
         "12",
         "--json",
     ]);
-    let sobol = &text[text.find("\"pattern\": \"sobol\"").unwrap()..];
-    let random = &text[text.find("\"pattern\": \"random\"").unwrap()..];
-    assert!((json_num(sobol, "slope") + 1.5).abs() < 0.15, "{text}");
-    assert!((json_num(random, "slope") + 0.5).abs() < 0.15, "{text}");
+    let j = json(&text);
+    let slope = |p: &str| {
+        j["patterns"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|x| x["pattern"] == p)
+            .and_then(|x| x["slope"].as_f64())
+            .unwrap()
+    };
+    assert!((slope("sobol") + 1.5).abs() < 0.15, "{text}");
+    assert!((slope("random") + 0.5).abs() < 0.15, "{text}");
     let err = run_err(&["convergence", "--integrand", "gaus"]);
     assert!(err.contains("did you mean 'gauss'"), "{err}");
 }

@@ -35,11 +35,11 @@ pub(super) fn gallery_metric(
                 format!("[{:.5}, {upper:.5}]", m.value)
             };
             let mut json = vec![
-                ("star".to_string(), Json::Num(m.value)),
+                ("star".to_string(), json::num(m.value)),
                 ("star_exact".to_string(), Json::Bool(exact)),
             ];
             if !exact {
-                json.push(("star_upper".to_string(), Json::Num(upper)));
+                json.push(("star_upper".to_string(), json::num(upper)));
             }
             (text, json)
         }
@@ -47,12 +47,12 @@ pub(super) fn gallery_metric(
             let md = m.number("normalized").unwrap_or(f64::NAN);
             (
                 format!("{md:.3}"),
-                vec![("normalized_min_distance".into(), Json::Num(md))],
+                vec![("normalized_min_distance".into(), json::num(md))],
             )
         }
         _ => (
             format!("{:.3e}", m.value),
-            vec![(name.to_string(), Json::Num(m.value))],
+            vec![(name.to_string(), json::num(m.value))],
         ),
     })
 }
@@ -98,8 +98,8 @@ pub(super) fn gallery(
         let p = Points::new(&set.data, set.n, 2).map_err(|e| e.to_string())?;
         let mut cells = String::new();
         let mut entry = vec![
-            ("pattern".to_string(), Json::Str(choice.label.clone())),
-            ("n".to_string(), Json::Int(set.n as i128)),
+            ("pattern".to_string(), json::text(choice.label.clone())),
+            ("n".to_string(), json::int(set.n)),
         ];
         for m in &plan.metrics {
             let (text, json) = gallery_metric(m, &p)?;
@@ -164,7 +164,7 @@ pub(super) fn gallery(
             seeds.len()
         );
         tick(&pb);
-        entries.push(Json::Obj(entry));
+        entries.push(json::object(entry));
     }
     let heads: String = plan
         .metrics
@@ -175,7 +175,7 @@ pub(super) fn gallery(
         "<h2 id=\"gallery\">Patterns</h2><p>Each pattern with n = {n} points in 2D (seed {seed}): D* is the star discrepancy (exact, or bracketed), L2-star, CD, WD and MD the L2 discrepancies, δ/δ<sub>max</sub> the toroidal minimum distance normalised by the densest packing.</p><table><tr><th>pattern</th><th>n</th>{heads}</tr>{rows}</table>{figs}"
     );
     done(pb);
-    page.json.push(("gallery".into(), Json::Arr(entries)));
+    page.json.push(("gallery".into(), Json::Array(entries)));
     page.times
         .push(("patterns".into(), t.elapsed().as_secs_f64()));
     Ok(())
@@ -220,7 +220,7 @@ pub(super) fn convergence(
                     .zip(r.rmse.iter().copied())
                     .collect(),
             });
-            slopes.push((choice.label.clone(), Json::Num(r.slope)));
+            slopes.push((choice.label.clone(), json::num(r.slope)));
         }
         let path = format!("fig/convergence-{integrand}.png");
         plot::lines(
@@ -238,13 +238,13 @@ pub(super) fn convergence(
             html += &format!("<figcaption>not run: <ul>{failed}</ul></figcaption>");
         }
         html += "</figure>";
-        out.push((integrand.to_string(), Json::Obj(slopes)));
+        out.push((integrand.to_string(), json::object(slopes)));
     }
     html += "</div>";
     page.html += &html;
     done(pb);
     page.json
-        .push(("convergence_slopes".into(), Json::Obj(out)));
+        .push(("convergence_slopes".into(), json::object(out)));
     page.times
         .push(("convergence".into(), t.elapsed().as_secs_f64()));
     Ok(())

@@ -4,7 +4,7 @@
 //! reference), and the sampling-theory lab. Figures are PNGs drawn in Rust; `summary.json`
 //! holds the numbers. Every file is written atomically.
 
-use crate::json::Json;
+use crate::json::{self, Json};
 use crate::plot::{self, Series};
 use clap::Args;
 use samplekit::film::Mode;
@@ -312,23 +312,22 @@ fn build_with(
     })?;
     page.json.push((
         "version".into(),
-        Json::Str(env!("CARGO_PKG_VERSION").into()),
+        json::text(env!("CARGO_PKG_VERSION").into()),
     ));
     page.json
-        .push(("title".into(), Json::Str(plan.title.clone())));
-    page.json
-        .push(("seed".into(), Json::Int(plan.seed as i128)));
-    page.json.push(("seconds".into(), Json::Num(seconds)));
+        .push(("title".into(), json::text(plan.title.clone())));
+    page.json.push(("seed".into(), json::int(plan.seed)));
+    page.json.push(("seconds".into(), json::num(seconds)));
     page.json.push((
         "section_seconds".into(),
-        Json::Obj(
+        json::object(
             page.times
                 .iter()
-                .map(|(s, t)| (s.clone(), Json::Num(*t)))
+                .map(|(s, t)| (s.clone(), json::num(*t)))
                 .collect(),
         ),
     ));
-    let summary = Json::Obj(page.json).render() + "\n";
+    let summary = json::render(&json::object(page.json)) + "\n";
     crate::output::atomic_write(&dir.join("summary.json"), |w| {
         std::io::Write::write_all(w, summary.as_bytes())
     })?;

@@ -73,19 +73,19 @@ pub(super) fn renders(
                 esc(&choice.label),
                 f.name()
             );
-            psnrs.push((f.name().to_string(), Json::Num(psnr)));
+            psnrs.push((f.name().to_string(), json::num(psnr)));
             tick(&pb);
         }
         table += "</tr>";
         figs += "</div>";
-        out.push((choice.label.clone(), Json::Obj(psnrs)));
+        out.push((choice.label.clone(), json::object(psnrs)));
     }
     page.html += &format!(
         "<h2 id=\"renders\">The {scene} scene through each sampler</h2><p>{}×{} pixels, {spp} spp, seed {seed}, splat mode; PSNR against the exact filtered image (the same numbers as <code>samplekit render --scene {scene} --sampler S --filter F --spp {spp} --size {}x{} --seed {seed} --reference --json</code>).</p><table>{table}</table>{figs}",
         size[0], size[1], size[0], size[1], scene = esc(&plan.scene.label)
     );
     done(pb);
-    page.json.push(("render_psnr".into(), Json::Obj(out)));
+    page.json.push(("render_psnr".into(), json::object(out)));
     page.times
         .push(("renders".into(), t.elapsed().as_secs_f64()));
     Ok(())

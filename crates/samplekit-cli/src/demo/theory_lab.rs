@@ -47,15 +47,15 @@ pub(super) fn theory_lab(
             figs += &format!("<figure style=\"width:420px\"><img src=\"{path}\" alt=\"lab {k}\"></figure><figure style=\"width:420px\"><img src=\"{spec}\" alt=\"lab {k} spectrum\"></figure>");
         }
         tick(&pb);
-        out.push(Json::obj(vec![
-            ("signal", Json::Str(name.to_string())),
-            ("frequency", Json::Num(c.frequency)),
-            ("rate", Json::Int(c.rate as i128)),
-            ("filter", Json::Str(c.filter.clone())),
+        out.push(json::obj(vec![
+            ("signal", json::text(name.to_string())),
+            ("frequency", json::num(c.frequency)),
+            ("rate", json::int(c.rate)),
+            ("filter", json::text(c.filter.clone())),
             ("jitter", Json::Bool(c.jitter)),
-            ("dominant_frequency", Json::Num(r.dominant_frequency)),
-            ("expected_alias", Json::Num(r.expected_alias)),
-            ("rmse", Json::Num(r.rmse)),
+            ("dominant_frequency", json::num(r.dominant_frequency)),
+            ("expected_alias", json::num(r.expected_alias)),
+            ("rmse", json::num(r.rmse)),
         ]));
     }
     figs += "</div>";
@@ -75,7 +75,7 @@ pub(super) fn theory_lab(
         let mut rows = String::from("<tr><th>F</th><th>R</th><th>filter</th><th>jitter</th><th>R/(4F)</th><th>RMS error</th><th>alias-free region</th><th>aliased region</th><th>correlation with the phantom</th></tr>");
         let mut figs = String::from("<div class=\"row\">");
         let fmt = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4}"));
-        let num = |v: Option<f64>| v.map_or(Json::Null, Json::Num);
+        let num = |v: Option<f64>| v.map_or(Json::Null, json::num);
         let mut spectrum_shown = false;
         for (k, c) in two_d.iter().enumerate() {
             let lab = lab_of(c)?;
@@ -103,13 +103,13 @@ pub(super) fn theory_lab(
                 }
             }
             tick(&pb);
-            json_2d.push(Json::obj(vec![
-                ("frequency", Json::Num(c.frequency)),
-                ("rate", Json::Int(c.rate as i128)),
-                ("filter", Json::Str(c.filter.clone())),
+            json_2d.push(json::obj(vec![
+                ("frequency", json::num(c.frequency)),
+                ("rate", json::int(c.rate)),
+                ("filter", json::text(c.filter.clone())),
                 ("jitter", Json::Bool(c.jitter)),
-                ("nyquist_radius", Json::Num(r.nyquist_radius)),
-                ("rmse", Json::Num(r.rmse)),
+                ("nyquist_radius", json::num(r.nyquist_radius)),
+                ("rmse", json::num(r.rmse)),
                 ("rmse_alias_free", num(r.rmse_alias_free)),
                 ("rmse_aliased", num(r.rmse_aliased)),
                 ("phantom_correlation", num(r.phantom_correlation)),
@@ -120,8 +120,8 @@ pub(super) fn theory_lab(
     }
     page.html += &html;
     done(pb);
-    page.json.push(("theory".into(), Json::Arr(out)));
-    page.json.push(("theory_2d".into(), Json::Arr(json_2d)));
+    page.json.push(("theory".into(), Json::Array(out)));
+    page.json.push(("theory_2d".into(), Json::Array(json_2d)));
     page.times
         .push(("sampling theory".into(), t.elapsed().as_secs_f64()));
     Ok(())

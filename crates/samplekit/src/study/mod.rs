@@ -38,7 +38,7 @@ pub type Clock<'a> = dyn Fn() -> f64 + Sync + 'a;
 /// A clock that always reads 0 (rows without timings, e.g. to compare runs).
 pub const NO_CLOCK: &Clock<'static> = &|| 0.0;
 
-/// The metrics a study can measure: every metric of the [registry](crate::metrics::registry)
+/// The metrics a study can measure: every metric of [`crate::metrics::registry`]
 /// with its default options (and its aliases, such as `mindist-torus`); a task records the
 /// metric's headline value (the star discrepancy's lower bound when it is not exact, the
 /// minimum distance, ...).
