@@ -144,6 +144,23 @@ pub fn write_png(
     codes: &[u16],
     depth: Depth,
 ) -> Result<(), String> {
+    let bytes: Vec<u8> = match depth {
+        Depth::Eight => codes.iter().map(|&c| c as u8).collect(),
+        Depth::Sixteen => codes.iter().flat_map(|&c| c.to_be_bytes()).collect(),
+    };
+    encode_png(path, w, h, channels, &bytes, depth)
+}
+
+/// The one PNG encoder: `bytes` are the samples as PNG stores them (8-bit, or 16-bit
+/// big-endian), `channels` per pixel; written atomically.
+pub fn encode_png(
+    path: &Path,
+    w: u32,
+    h: u32,
+    channels: u32,
+    bytes: &[u8],
+    depth: Depth,
+) -> Result<(), String> {
     let color = match channels {
         1 => png::ColorType::Grayscale,
         2 => png::ColorType::GrayscaleAlpha,
@@ -155,10 +172,6 @@ pub fn write_png(
             ))
         }
     };
-    let bytes: Vec<u8> = match depth {
-        Depth::Eight => codes.iter().map(|&c| c as u8).collect(),
-        Depth::Sixteen => codes.iter().flat_map(|&c| c.to_be_bytes()).collect(),
-    };
     crate::output::atomic_write(path, |out| {
         let mut enc = png::Encoder::new(out, w, h);
         enc.set_color(color);
@@ -168,7 +181,7 @@ pub fn write_png(
         });
         let mut writer = enc.write_header().map_err(std::io::Error::other)?;
         writer
-            .write_image_data(&bytes)
+            .write_image_data(bytes)
             .map_err(std::io::Error::other)?;
         writer.finish().map_err(std::io::Error::other)
     })

@@ -114,87 +114,60 @@ pub fn read_text(text: &str) -> Result<PointSet, String> {
     })
 }
 
+/// A .npy array of float64 or float32 (either byte order, C or Fortran order), 1D (n points
+/// of one coordinate) or 2D (n × d), read by `npyz`; the declared size is checked against the
+/// file's length before anything is allocated.
 pub fn read_npy(bytes: &[u8]) -> Result<PointSet, String> {
-    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-        return Err("not a .npy file (bad magic)".into());
-    }
-    let (hlen, start) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        2 | 3 if bytes.len() >= 12 => (
-            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
-            12,
-        ),
-        v => return Err(format!("unsupported .npy version {v}")),
+    let npy = npyz::NpyFile::new(bytes).map_err(|e| format!("not a readable .npy file: {e}"))?;
+    let shape: Vec<u64> = npy.shape().to_vec();
+    let (n, d) = match shape[..] {
+        [n] => (n, 1),
+        [n, d] => (n, d),
+        _ => return Err(format!("shape {shape:?}: a 1D or 2D array is needed")),
     };
-    let header = bytes
-        .get(start..start + hlen)
-        .and_then(|h| std::str::from_utf8(h).ok())
-        .ok_or("truncated .npy header")?;
-    let field = |key: &str| -> Option<&str> {
-        let at = header.find(&format!("'{key}'"))?;
-        let rest = header[at + key.len() + 2..]
-            .trim_start()
-            .strip_prefix(':')?
-            .trim_start();
-        Some(rest)
+    let dtype = npy.dtype();
+    let width = match &dtype {
+        npyz::DType::Plain(t) if t.type_char() == npyz::TypeChar::Float => t.size_field(),
+        _ => 0,
     };
-    let descr = field("descr").ok_or("no 'descr' in the .npy header")?;
-    let width = if descr.starts_with("'<f8'") || descr.starts_with("'float64'") {
-        8
-    } else if descr.starts_with("'<f4'") {
-        4
-    } else {
+    if width != 8 && width != 4 {
         return Err(format!(
             "dtype {} is not supported; save float64 ('<f8') or float32",
-            descr.split(',').next().unwrap_or(descr)
-        ));
-    };
-    let fortran = field("fortran_order")
-        .map(|v| v.starts_with("True"))
-        .unwrap_or(false);
-    let shape_text = field("shape").ok_or("no 'shape' in the .npy header")?;
-    let inner = shape_text
-        .strip_prefix('(')
-        .and_then(|s| s.split(')').next())
-        .ok_or("bad 'shape' in the .npy header")?;
-    let dims: Vec<usize> = inner
-        .split(',')
-        .map(|t| t.trim())
-        .filter(|t| !t.is_empty())
-        .map(|t| t.parse::<usize>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| "bad 'shape' in the .npy header")?;
-    let (n, d) = match dims.as_slice() {
-        [n] => (*n, 1),
-        [n, d] => (*n, *d),
-        _ => return Err(format!("shape {dims:?}: a 1D or 2D array is needed")),
-    };
-    let count = n.checked_mul(d).ok_or("shape too large")?;
-    let body = &bytes[start + hlen..];
-    if body.len() < count.saturating_mul(width) {
-        return Err(format!(
-            "truncated: {count} values of {width} bytes declared, {} bytes present",
-            body.len()
+            dtype.descr()
         ));
     }
-    let value = |k: usize| -> f64 {
-        let b = &body[k * width..(k + 1) * width];
-        if width == 8 {
-            f64::from_le_bytes(b.try_into().unwrap_or([0; 8]))
-        } else {
-            f32::from_le_bytes(b.try_into().unwrap_or([0; 4])) as f64
-        }
+    let count = n
+        .checked_mul(d)
+        .filter(|c| c.saturating_mul(width) <= bytes.len() as u64)
+        .ok_or_else(|| {
+            format!(
+                "truncated: shape {shape:?} of {width}-byte values needs more than the file's {} bytes",
+                bytes.len()
+            )
+        })?;
+    let fortran = npy.order() == npyz::Order::Fortran;
+    let truncated = |e: std::io::Error| format!("truncated or unreadable .npy data: {e}");
+    let values: Vec<f64> = if width == 8 {
+        npy.into_vec::<f64>().map_err(truncated)?
+    } else {
+        let v: Vec<f32> = npy.into_vec().map_err(truncated)?;
+        v.into_iter().map(f64::from).collect()
     };
-    let mut data = vec![0.0; count];
-    for i in 0..n {
-        for k in 0..d {
-            data[i * d + k] = if fortran {
-                value(k * n + i)
-            } else {
-                value(i * d + k)
-            };
-        }
+    let (n, d) = (n as usize, d as usize);
+    if values.len() as u64 != count {
+        return Err(format!("{} values read, {count} declared", values.len()));
     }
+    let data = if fortran && d > 1 {
+        let mut t = vec![0.0; values.len()];
+        for i in 0..n {
+            for k in 0..d {
+                t[i * d + k] = values[k * n + i];
+            }
+        }
+        t
+    } else {
+        values
+    };
     Ok(PointSet { n, d, data })
 }
 
@@ -219,5 +192,44 @@ mod tests {
         assert!(read_text("0.1,1.5\n")
             .unwrap_err()
             .contains("outside [0, 1]"));
+    }
+
+    fn npy(descr: &str, shape: &[usize], fortran: bool, body: &[u8]) -> Vec<u8> {
+        let mut h = crate::output::npy_header_of(descr, shape);
+        if fortran {
+            // the same header length: "True " (the padding absorbs the space)
+            let at = h.windows(5).position(|w| w == b"False").unwrap();
+            h.splice(at..at + 5, *b"True ");
+        }
+        h.extend_from_slice(body);
+        h
+    }
+
+    #[test]
+    fn npy_dtypes_orders_and_damage() {
+        let v = [0.125f64, 0.25, 0.5, 0.75, 1.0, 0.0];
+        let le: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+        let be: Vec<u8> = v.iter().flat_map(|x| x.to_be_bytes()).collect();
+        let f4: Vec<u8> = v.iter().flat_map(|&x| (x as f32).to_le_bytes()).collect();
+        for (descr, body) in [("<f8", &le), (">f8", &be), ("<f4", &f4)] {
+            let s = read_npy(&npy(descr, &[3, 2], false, body)).unwrap();
+            assert_eq!((s.n, s.d, s.data.as_slice()), (3, 2, &v[..]), "{descr}");
+        }
+        // Fortran order: column-major storage, read back as rows
+        let s = read_npy(&npy("<f8", &[2, 3], true, &le)).unwrap();
+        assert_eq!(s.data, vec![0.125, 0.5, 1.0, 0.25, 0.75, 0.0]);
+        let s = read_npy(&npy("<f8", &[6], false, &le)).unwrap();
+        assert_eq!((s.n, s.d), (6, 1));
+        // truncated bodies, huge declared shapes, other dtypes and shapes, bad magic
+        let e = read_npy(&npy("<f8", &[3, 2], false, &le[..40])).unwrap_err();
+        assert!(e.contains("truncated"), "{e}");
+        let e = read_npy(&npy("<f8", &[1 << 40, 1 << 30], false, &le)).unwrap_err();
+        assert!(e.contains("truncated"), "{e}");
+        let e = read_npy(&npy("<i8", &[3, 2], false, &le)).unwrap_err();
+        assert!(e.contains("dtype '<i8'") && e.contains("float64"), "{e}");
+        let e = read_npy(&npy("<f8", &[1, 3, 2], false, &le)).unwrap_err();
+        assert!(e.contains("1D or 2D"), "{e}");
+        let e = read_npy(b"not an npy file at all").unwrap_err();
+        assert!(e.contains("not a readable .npy"), "{e}");
     }
 }

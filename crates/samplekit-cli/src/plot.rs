@@ -18,16 +18,7 @@ fn fonts() {
 
 /// Encodes an RGB8 buffer as PNG, atomically.
 pub fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<(), String> {
-    crate::output::atomic_write(path, |out| {
-        let mut enc = png::Encoder::new(out, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-        writer
-            .write_image_data(rgb)
-            .map_err(std::io::Error::other)?;
-        writer.finish().map_err(std::io::Error::other)
-    })
+    crate::imageio::encode_png(path, w, h, 3, rgb, samplekit::image::Depth::Eight)
 }
 
 type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
