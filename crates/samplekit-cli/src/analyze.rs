@@ -1,6 +1,7 @@
 //! `samplekit analyze` and `samplekit convergence`: metrics of a file or a generated pattern,
 //! and integration-error convergence studies, as text, JSON and plots.
 
+use crate::error::CliError;
 use crate::json::{self, Json};
 use crate::plot::{self, Series};
 use clap::Args;
@@ -98,11 +99,11 @@ pub fn parse_options(
     what: &str,
     specs: &'static [samplekit::OptionSpec],
     opts: &[String],
-) -> Result<Options, String> {
-    Options::from_texts(what, specs, &opt_texts(opts)?).map_err(|e| e.to_string())
+) -> Result<Options, CliError> {
+    Options::from_texts(what, specs, &opt_texts(opts)?).map_err(CliError::from)
 }
 
-fn opt_texts(opts: &[String]) -> Result<Vec<(String, String)>, String> {
+fn opt_texts(opts: &[String]) -> Result<Vec<(String, String)>, CliError> {
     let mut texts: Vec<(String, String)> = Vec::new();
     for o in opts {
         let (k, v) = o
@@ -118,23 +119,23 @@ pub fn pattern_options(
     info: &points::PatternInfo,
     scramble: &Option<String>,
     opts: &[String],
-) -> Result<Options, String> {
+) -> Result<Options, CliError> {
     let mut texts = opt_texts(opts)?;
     if let Some(s) = scramble {
         if !info.options.iter().any(|o| o.name == "scramble") {
-            return Err(format!("pattern '{}' has no scramble option", info.name));
+            return Err(format!("pattern '{}' has no scramble option", info.name).into());
         }
         texts.push(("scramble".into(), s.clone()));
     }
     Options::from_texts(&format!("pattern '{}'", info.name), info.options, &texts)
-        .map_err(|e| e.to_string())
+        .map_err(CliError::from)
 }
 
-fn check_png_dir(dir: &std::path::Path) -> Result<(), String> {
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))
+fn check_png_dir(dir: &std::path::Path) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()).into())
 }
 
-pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
+pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
     let wanted: Vec<&str> = a
         .metrics
         .split(',')
@@ -142,21 +143,23 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
         .filter(|s| !s.is_empty())
         .collect();
     for m in &wanted {
-        registry::metric(m).map_err(|e| e.to_string())?;
+        registry::metric(m)?;
     }
     for t in &a.metric_opts {
         let metric = t.split_once('.').map_or(t.as_str(), |p| p.0).trim();
         if !wanted.contains(&metric) {
             return Err(format!(
                 "--metric-opt '{t}' is for metric '{metric}', which --metrics does not list"
-            ));
+            )
+            .into());
         }
     }
     if a.realisations == 0 || a.realisations > 10_000 {
         return Err(format!(
             "--realisations = {} is out of range: 1..=10000",
             a.realisations
-        ));
+        )
+        .into());
     }
     let (sets, source): (Vec<PointSet>, String) = match (&a.file, &a.pattern) {
         (Some(_), Some(_)) => return Err("give a FILE or --pattern, not both".into()),
@@ -168,7 +171,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
             (vec![crate::input::read(path)?], path.display().to_string())
         }
         (None, Some(name)) => {
-            let info = points::pattern(name).map_err(|e| e.to_string())?;
+            let info = points::pattern(name)?;
             let options = pattern_options(info, &a.scramble, &a.opts)?;
             let mut sets = Vec::new();
             for r in 0..a.realisations {
@@ -180,25 +183,24 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
                 let req = GenerateRequest::new(info.name, n, a.d)
                     .seed(a.seed.wrapping_add(r))
                     .options(options.clone());
-                sets.push(points::generate(&req).map_err(|e| e.to_string())?);
+                sets.push(points::generate(&req)?);
             }
             (sets, format!("{} (seed {})", info.name, a.seed))
         }
     };
     let set = &sets[0];
-    let p = Points::new(&set.data, set.n, set.d).map_err(|e| e.to_string())?;
+    let p = Points::new(&set.data, set.n, set.d)?;
     if let Some(dir) = &a.plot {
         check_png_dir(dir)?;
     }
     let views = sets
         .iter()
         .map(|s| Points::new(&s.data, s.n, s.d))
-        .collect::<samplekit::Result<Vec<_>>>()
-        .map_err(|e| e.to_string())?;
+        .collect::<samplekit::Result<Vec<_>>>()?;
     let mut out: Vec<(String, Json, String)> = Vec::new();
     for &m in &wanted {
         let options = metric_options(m, &a)?;
-        let r = registry::evaluate(m, &views, &options, &NEVER).map_err(|e| e.to_string())?;
+        let r = registry::evaluate(m, &views, &options, &NEVER)?;
         if let Some(dir) = &a.plot {
             plot_measurement(dir, &r, &source)?;
         }
@@ -225,20 +227,19 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), String> {
 }
 
 /// The options of metric `m` that `analyze`'s flags set (the registry holds the defaults).
-fn metric_options(m: &str, a: &AnalyzeArgs) -> Result<Options, String> {
-    let info = registry::metric(m).map_err(|e| e.to_string())?;
+fn metric_options(m: &str, a: &AnalyzeArgs) -> Result<Options, CliError> {
+    let info = registry::metric(m)?;
     let mut texts = Vec::new();
     for t in &a.metric_opts {
         let bad = || format!("--metric-opt '{t}' is not METRIC.KEY=VALUE");
         let (key, value) = t.split_once('=').ok_or_else(bad)?;
         let (metric, key) = key.split_once('.').ok_or_else(bad)?;
-        registry::metric(metric.trim()).map_err(|e| e.to_string())?;
+        registry::metric(metric.trim())?;
         if metric.trim() == m {
             texts.push((key.trim().to_string(), value.trim().to_string()));
         }
     }
-    let mut o = Options::from_texts(&format!("metric '{m}'"), info.options, &texts)
-        .map_err(|e| e.to_string())?;
+    let mut o = Options::from_texts(&format!("metric '{m}'"), info.options, &texts)?;
     match m {
         "star" => {
             if let Some(e) = a.epsilon {
@@ -259,7 +260,7 @@ fn metric_options(m: &str, a: &AnalyzeArgs) -> Result<Options, String> {
     }
     registry::resolve(m, &o)
         .map(|(_, o)| o)
-        .map_err(|e| e.to_string())
+        .map_err(CliError::from)
 }
 
 /// A field as JSON.
@@ -289,7 +290,7 @@ fn measurement_json(r: &Measurement) -> Json {
 
 /// The plots of a measurement that has any: the spectrum (periodogram, radial power,
 /// anisotropy) and the pair correlation.
-fn plot_measurement(dir: &std::path::Path, r: &Measurement, source: &str) -> Result<(), String> {
+fn plot_measurement(dir: &std::path::Path, r: &Measurement, source: &str) -> Result<(), CliError> {
     let nums = |k: &str| match r.field(k) {
         Some(Field::Nums(v)) => v.as_slice(),
         _ => &[],
@@ -347,8 +348,8 @@ fn plot_measurement(dir: &std::path::Path, r: &Measurement, source: &str) -> Res
     Ok(())
 }
 
-pub fn convergence(a: ConvergenceArgs) -> Result<(), String> {
-    let f = Integrand::new(&a.integrand, a.d).map_err(|e| e.to_string())?;
+pub fn convergence(a: ConvergenceArgs) -> Result<(), CliError> {
+    let f = Integrand::new(&a.integrand, a.d)?;
     if a.plot
         .as_ref()
         .is_some_and(|p| p.extension().and_then(|e| e.to_str()) != Some("png"))
@@ -362,14 +363,14 @@ pub fn convergence(a: ConvergenceArgs) -> Result<(), String> {
         .map(str::trim)
         .filter(|s| !s.is_empty())
     {
-        let info = points::pattern(name).map_err(|e| e.to_string())?;
+        let info = points::pattern(name)?;
         if a.d > info.max_dim {
             return Err(samplekit::Error::range(
                 "d",
                 a.d,
                 format!("1..={} for {}", info.max_dim, info.name),
             )
-            .to_string());
+            .into());
         }
         let req = GenerateRequest::new(info.name, 1, a.d);
         let r = conv::convergence(&req, &f, (a.min_log2, a.max_log2), a.seeds, a.seed, &NEVER)

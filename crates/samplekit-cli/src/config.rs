@@ -1,6 +1,7 @@
 //! Reading TOML descriptions (`samplekit report`, `samplekit study`) with errors that name
 //! the key, the allowed values and the line: `FILE:LINE: message`.
 
+use crate::error::CliError;
 use samplekit::{points, Choice, OptionSpec, Options, Value};
 use std::ops::Range;
 use toml::Spanned;
@@ -8,10 +9,10 @@ use toml::Spanned;
 pub type S<T> = Spanned<T>;
 
 /// Parses `text` into `T`; a syntax error or an unknown key names its line.
-pub fn parse<T: serde::de::DeserializeOwned>(src: &Source, text: &str) -> Result<T, String> {
+pub fn parse<T: serde::de::DeserializeOwned>(src: &Source, text: &str) -> Result<T, CliError> {
     toml::from_str(text).map_err(|e| match e.span() {
         Some(span) => src.at(span, e.message()),
-        None => format!("{}: {}", src.file, e.message()),
+        None => format!("{}: {}", src.file, e.message()).into(),
     })
 }
 
@@ -22,12 +23,12 @@ pub struct Source<'a> {
 }
 
 impl Source<'_> {
-    pub fn at(&self, span: Range<usize>, msg: impl std::fmt::Display) -> String {
+    pub fn at(&self, span: Range<usize>, msg: impl std::fmt::Display) -> CliError {
         let line = self.text[..span.start.min(self.text.len())]
             .matches('\n')
             .count()
             + 1;
-        format!("{}:{line}: {msg}", self.file)
+        CliError::Message(format!("{}:{line}: {msg}", self.file))
     }
 }
 
@@ -39,7 +40,7 @@ pub fn int_in(
     default: i64,
     lo: i64,
     hi: i64,
-) -> Result<i64, String> {
+) -> Result<i64, CliError> {
     match v {
         None => Ok(default),
         Some(s) if (lo..=hi).contains(s.get_ref()) => Ok(*s.get_ref()),
@@ -55,7 +56,7 @@ pub fn option_value(
     span: Range<usize>,
     key: &str,
     v: &toml::Value,
-) -> Result<Value, String> {
+) -> Result<Value, CliError> {
     Ok(match v {
         toml::Value::Boolean(b) => Value::Bool(*b),
         toml::Value::Integer(i) => Value::Int(*i),
@@ -94,7 +95,7 @@ pub fn choice(
     what: &str,
     entry: &S<toml::Value>,
     lookup: impl Fn(&str) -> Result<(&'static str, &'static [OptionSpec]), samplekit::Error>,
-) -> Result<Choice, String> {
+) -> Result<Choice, CliError> {
     let span = entry.span();
     let (name, table) = match entry.get_ref() {
         toml::Value::String(s) => (s.clone(), None),
@@ -122,7 +123,7 @@ pub fn choice(
     Ok(Choice::with_options(name, options))
 }
 
-pub fn pattern_choice(src: &Source, e: &S<toml::Value>) -> Result<Choice, String> {
+pub fn pattern_choice(src: &Source, e: &S<toml::Value>) -> Result<Choice, CliError> {
     choice(src, "pattern", e, |n| {
         points::pattern(n).map(|i| (i.name, i.options))
     })
@@ -133,7 +134,7 @@ pub fn no_duplicates(
     what: &str,
     entries: &[S<toml::Value>],
     choices: &[Choice],
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     for (i, c) in choices.iter().enumerate() {
         if choices[..i].iter().any(|d| d.label == c.label) {
             return Err(src.at(
@@ -152,7 +153,7 @@ pub fn names_in(
     what: &str,
     list: &[S<String>],
     allowed: &[&str],
-) -> Result<Vec<String>, String> {
+) -> Result<Vec<String>, CliError> {
     list.iter()
         .map(|m| {
             if allowed.contains(&m.get_ref().as_str()) {

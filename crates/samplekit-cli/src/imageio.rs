@@ -1,6 +1,7 @@
 //! Image files: PNG (8/16-bit grey, grey+alpha, RGB, RGBA; palettes expanded) and OpenEXR
 //! (any channels, read as f32). Writes are atomic (temporary file + rename).
 
+use crate::error::CliError;
 use samplekit::image::Depth;
 use std::path::Path;
 
@@ -23,7 +24,7 @@ pub enum Kind {
     Exr,
 }
 
-pub fn kind_of(path: &Path) -> Result<Kind, String> {
+pub fn kind_of(path: &Path) -> Result<Kind, CliError> {
     match path
         .extension()
         .and_then(|e| e.to_str())
@@ -35,7 +36,8 @@ pub fn kind_of(path: &Path) -> Result<Kind, String> {
         _ => Err(format!(
             "{} has an unknown image extension; use .png or .exr",
             path.display()
-        )),
+        )
+        .into()),
     }
 }
 
@@ -44,14 +46,14 @@ pub fn alpha_of(channels: u32) -> Option<u32> {
     matches!(channels, 2 | 4).then(|| channels - 1)
 }
 
-pub fn read(path: &Path, max_pixels: u64) -> Result<Loaded, String> {
+pub fn read(path: &Path, max_pixels: u64) -> Result<Loaded, CliError> {
     match kind_of(path)? {
         Kind::Png => read_png(path, max_pixels),
         Kind::Exr => read_exr(path, max_pixels),
     }
 }
 
-fn read_png(path: &Path, max_pixels: u64) -> Result<Loaded, String> {
+fn read_png(path: &Path, max_pixels: u64) -> Result<Loaded, CliError> {
     let bad = |e: &dyn std::fmt::Display| format!("cannot read {}: {e}", path.display());
     let file = std::fs::File::open(path).map_err(|e| bad(&e))?;
     let mut dec = png::Decoder::new(std::io::BufReader::new(file));
@@ -62,7 +64,8 @@ fn read_png(path: &Path, max_pixels: u64) -> Result<Loaded, String> {
         return Err(format!(
             "{} is {w}x{h} pixels, more than the limit of {max_pixels} pixels",
             path.display()
-        ));
+        )
+        .into());
     }
     let mut buf = vec![0u8; reader.output_buffer_size()];
     let frame = reader.next_frame(&mut buf).map_err(|e| bad(&e))?;
@@ -94,7 +97,7 @@ fn channel_rank(name: &str) -> (usize, String) {
     (rank, name.to_string())
 }
 
-fn read_exr(path: &Path, max_pixels: u64) -> Result<Loaded, String> {
+fn read_exr(path: &Path, max_pixels: u64) -> Result<Loaded, CliError> {
     use exr::prelude::*;
     let bad = |e: &dyn std::fmt::Display| format!("cannot read {}: {e}", path.display());
     let meta = exr::meta::MetaData::read_from_file(path, false).map_err(|e| bad(&e))?;
@@ -106,7 +109,8 @@ fn read_exr(path: &Path, max_pixels: u64) -> Result<Loaded, String> {
             path.display(),
             size.width(),
             size.height()
-        ));
+        )
+        .into());
     }
     let image = read()
         .no_deep_data()
@@ -143,7 +147,7 @@ pub fn write_png(
     channels: u32,
     codes: &[u16],
     depth: Depth,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let bytes: Vec<u8> = match depth {
         Depth::Eight => codes.iter().map(|&c| c as u8).collect(),
         Depth::Sixteen => codes.iter().flat_map(|&c| c.to_be_bytes()).collect(),
@@ -160,7 +164,7 @@ pub fn encode_png(
     channels: u32,
     bytes: &[u8],
     depth: Depth,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let color = match channels {
         1 => png::ColorType::Grayscale,
         2 => png::ColorType::GrayscaleAlpha,
@@ -169,7 +173,8 @@ pub fn encode_png(
         c => {
             return Err(format!(
                 "a PNG holds 1 to 4 channels, this image has {c}; write .exr instead"
-            ))
+            )
+            .into())
         }
     };
     crate::output::atomic_write(path, |out| {
@@ -189,7 +194,7 @@ pub fn encode_png(
 
 /// Writes linear f32 channels as OpenEXR (ZIP-compressed, lossless): Y, Y A, R G B, R G B A,
 /// or C0, C1, ... for other counts.
-pub fn write_exr(path: &Path, w: u32, h: u32, channels: u32, data: &[f32]) -> Result<(), String> {
+pub fn write_exr(path: &Path, w: u32, h: u32, channels: u32, data: &[f32]) -> Result<(), CliError> {
     use exr::prelude::*;
     let c = channels as usize;
     let names: Vec<String> = match c {

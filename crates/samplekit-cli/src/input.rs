@@ -3,10 +3,11 @@
 //! problem is an error that names the file and the line or row: ragged rows, values that are
 //! not numbers, NaN/inf, values outside [0, 1], an empty file.
 
+use crate::error::CliError;
 use samplekit::PointSet;
 use std::path::Path;
 
-pub fn read(path: &Path) -> Result<PointSet, String> {
+pub fn read(path: &Path) -> Result<PointSet, CliError> {
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let ext = path
         .extension()
@@ -23,34 +24,32 @@ pub fn read(path: &Path) -> Result<PointSet, String> {
             return Err(format!(
                 "input {} has an unknown extension .{other}; use .csv, .txt or .npy",
                 path.display()
-            ))
+            )
+            .into())
         }
     };
     check_values(&set).map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(set)
 }
 
-fn check_values(set: &PointSet) -> Result<(), String> {
+fn check_values(set: &PointSet) -> Result<(), CliError> {
     if set.n == 0 {
         return Err("contains no points".into());
     }
     for i in 0..set.n {
         for (k, &x) in set.row(i).iter().enumerate() {
             if !x.is_finite() {
-                return Err(format!(
-                    "row {} column {k} is {x}, not a finite number",
-                    i + 1
-                ));
+                return Err(format!("row {} column {k} is {x}, not a finite number", i + 1).into());
             }
             if !(0.0..=1.0).contains(&x) {
-                return Err(format!("row {} column {k} is {x}, outside [0, 1]", i + 1));
+                return Err(format!("row {} column {k} is {x}, outside [0, 1]", i + 1).into());
             }
         }
     }
     Ok(())
 }
 
-pub fn read_text(text: &str) -> Result<PointSet, String> {
+pub fn read_text(text: &str) -> Result<PointSet, CliError> {
     let mut data = Vec::new();
     let mut d = 0usize;
     let mut n = 0usize;
@@ -77,7 +76,7 @@ pub fn read_text(text: &str) -> Result<PointSet, String> {
                     .iter()
                     .find(|f| f.parse::<f64>().is_err())
                     .unwrap_or(&"");
-                return Err(format!("line {}: '{bad}' is not a number", lineno + 1));
+                return Err(format!("line {}: '{bad}' is not a number", lineno + 1).into());
             }
         };
         first = false;
@@ -88,21 +87,24 @@ pub fn read_text(text: &str) -> Result<PointSet, String> {
                 "line {}: {} values, but the first row has {d}",
                 lineno + 1,
                 values.len()
-            ));
+            )
+            .into());
         }
         if let Some(k) = values.iter().position(|x| !x.is_finite()) {
             return Err(format!(
                 "line {}: column {k} is {}, not a finite number",
                 lineno + 1,
                 values[k]
-            ));
+            )
+            .into());
         }
         if let Some(k) = values.iter().position(|x| !(0.0..=1.0).contains(x)) {
             return Err(format!(
                 "line {}: column {k} is {}, outside [0, 1]",
                 lineno + 1,
                 values[k]
-            ));
+            )
+            .into());
         }
         data.extend(values);
         n += 1;
@@ -117,13 +119,13 @@ pub fn read_text(text: &str) -> Result<PointSet, String> {
 /// A .npy array of float64 or float32 (either byte order, C or Fortran order), 1D (n points
 /// of one coordinate) or 2D (n × d), read by `npyz`; the declared size is checked against the
 /// file's length before anything is allocated.
-pub fn read_npy(bytes: &[u8]) -> Result<PointSet, String> {
+pub fn read_npy(bytes: &[u8]) -> Result<PointSet, CliError> {
     let npy = npyz::NpyFile::new(bytes).map_err(|e| format!("not a readable .npy file: {e}"))?;
     let shape: Vec<u64> = npy.shape().to_vec();
     let (n, d) = match shape[..] {
         [n] => (n, 1),
         [n, d] => (n, d),
-        _ => return Err(format!("shape {shape:?}: a 1D or 2D array is needed")),
+        _ => return Err(format!("shape {shape:?}: a 1D or 2D array is needed").into()),
     };
     let dtype = npy.dtype();
     let width = match &dtype {
@@ -134,7 +136,8 @@ pub fn read_npy(bytes: &[u8]) -> Result<PointSet, String> {
         return Err(format!(
             "dtype {} is not supported; save float64 ('<f8') or float32",
             dtype.descr()
-        ));
+        )
+        .into());
     }
     let count = n
         .checked_mul(d)
@@ -155,7 +158,7 @@ pub fn read_npy(bytes: &[u8]) -> Result<PointSet, String> {
     };
     let (n, d) = (n as usize, d as usize);
     if values.len() as u64 != count {
-        return Err(format!("{} values read, {count} declared", values.len()));
+        return Err(format!("{} values read, {count} declared", values.len()).into());
     }
     let data = if fortran && d > 1 {
         let mut t = vec![0.0; values.len()];
@@ -182,15 +185,21 @@ mod tests {
         assert_eq!(s.data, vec![0.1, 0.2, 0.3, 0.4]);
         let s = read_text("0.5 0.25\t0.125\n").unwrap();
         assert_eq!((s.n, s.d), (1, 3));
-        assert!(read_text("0.1,0.2\n0.3\n").unwrap_err().contains("line 2"));
+        assert!(read_text("0.1,0.2\n0.3\n")
+            .unwrap_err()
+            .to_string()
+            .contains("line 2"));
         assert!(read_text("0.1,0.2\n0.3,abc\n")
             .unwrap_err()
+            .to_string()
             .contains("line 2: 'abc'"));
         assert!(read_text("0.1,nan\n")
             .unwrap_err()
+            .to_string()
             .contains("not a finite number"));
         assert!(read_text("0.1,1.5\n")
             .unwrap_err()
+            .to_string()
             .contains("outside [0, 1]"));
     }
 
@@ -221,15 +230,23 @@ mod tests {
         let s = read_npy(&npy("<f8", &[6], false, &le)).unwrap();
         assert_eq!((s.n, s.d), (6, 1));
         // truncated bodies, huge declared shapes, other dtypes and shapes, bad magic
-        let e = read_npy(&npy("<f8", &[3, 2], false, &le[..40])).unwrap_err();
+        let e = read_npy(&npy("<f8", &[3, 2], false, &le[..40]))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("truncated"), "{e}");
-        let e = read_npy(&npy("<f8", &[1 << 40, 1 << 30], false, &le)).unwrap_err();
+        let e = read_npy(&npy("<f8", &[1 << 40, 1 << 30], false, &le))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("truncated"), "{e}");
-        let e = read_npy(&npy("<i8", &[3, 2], false, &le)).unwrap_err();
+        let e = read_npy(&npy("<i8", &[3, 2], false, &le))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("dtype '<i8'") && e.contains("float64"), "{e}");
-        let e = read_npy(&npy("<f8", &[1, 3, 2], false, &le)).unwrap_err();
+        let e = read_npy(&npy("<f8", &[1, 3, 2], false, &le))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("1D or 2D"), "{e}");
-        let e = read_npy(b"not an npy file at all").unwrap_err();
+        let e = read_npy(b"not an npy file at all").unwrap_err().to_string();
         assert!(e.contains("not a readable .npy"), "{e}");
     }
 }

@@ -2,9 +2,11 @@
 //! core function, writes files (atomically: temporary file + rename) and draws plots.
 //! Errors print one line on stderr and exit with status 2.
 
+use crate::error::CliError;
 mod analyze;
 mod config;
 mod demo;
+mod error;
 mod imageio;
 mod input;
 mod json;
@@ -235,8 +237,8 @@ fn main() -> ExitCode {
 
 /// Generates a sequence in blocks of consecutive indices (`start` offsets: the same points as
 /// one call) with a progress bar on stderr.
-fn generate_with_progress(req: &GenerateRequest) -> Result<samplekit::PointSet, String> {
-    points::check_output_size(req.n, req.d, req.memory_limit).map_err(|e| e.to_string())?;
+fn generate_with_progress(req: &GenerateRequest) -> Result<samplekit::PointSet, CliError> {
+    points::check_output_size(req.n, req.d, req.memory_limit)?;
     let block = (1u64 << 22) / req.d.max(1) as u64 + 1;
     let pb = indicatif::ProgressBar::new(req.n);
     let mut data: Vec<f64> = Vec::new();
@@ -324,7 +326,7 @@ fn list_options(flag: &str, options: &[samplekit::OptionSpec]) -> String {
     s
 }
 
-pub fn parse_bytes(text: &str) -> Result<u64, String> {
+pub fn parse_bytes(text: &str) -> Result<u64, CliError> {
     let t = text.trim();
     let (num, mul) = match t.chars().last().map(|c| c.to_ascii_uppercase()) {
         Some('K') => (&t[..t.len() - 1], 1u64 << 10),
@@ -336,20 +338,20 @@ pub fn parse_bytes(text: &str) -> Result<u64, String> {
         .parse::<u64>()
         .ok()
         .and_then(|v| v.checked_mul(mul))
-        .ok_or_else(|| format!("--memory-limit = {text} is not a byte count (an integer with an optional K, M or G suffix)"))
+        .ok_or_else(|| format!("--memory-limit = {text} is not a byte count (an integer with an optional K, M or G suffix)").into())
 }
 
-fn generate(a: GenerateArgs) -> Result<(), String> {
-    let info = points::pattern(&a.pattern).map_err(|e| e.to_string())?;
+fn generate(a: GenerateArgs) -> Result<(), CliError> {
+    let info = points::pattern(&a.pattern)?;
     let d = usize::try_from(a.d)
         .map_err(|_| Error::range("d", a.d, format!("1..={}", info.max_dim)).to_string())?;
     let n: u64 = match a.n {
         Some(v) if v < 0 || v > u64::MAX as i128 => {
-            return Err(Error::range("n", v, "0..=2^64-1").to_string());
+            return Err(Error::range("n", v, "0..=2^64-1").into());
         }
         Some(v) => v as u64,
         None if info.name == "poisson" => u64::MAX,
-        None => return Err("-n N is required for this pattern".to_string()),
+        None => return Err("-n N is required for this pattern".into()),
     };
     let options = analyze::pattern_options(info, &a.scramble, &a.opts)?;
     let axes: Vec<usize> = a
@@ -359,10 +361,7 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
         .collect::<Result<_, _>>()
         .map_err(|_| format!("--axes = {} is not two coordinates such as 0,1", a.axes))?;
     if a.plot.is_some() && (axes.len() != 2 || axes.iter().any(|&x| x >= d)) {
-        return Err(format!(
-            "--axes = {} must name two coordinates in 0..{d}",
-            a.axes
-        ));
+        return Err(format!("--axes = {} must name two coordinates in 0..{d}", a.axes).into());
     }
     if let Some(path) = &a.output {
         output::format_of(path)?;
@@ -374,7 +373,7 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
             .map(|e| e.to_ascii_lowercase())
             != Some("png".into())
         {
-            return Err(format!("--plot {} must end in .png", path.display()));
+            return Err(format!("--plot {} must end in .png", path.display()).into());
         }
     }
     let req = GenerateRequest {
@@ -398,7 +397,7 @@ fn generate(a: GenerateArgs) -> Result<(), String> {
             pb.enable_steady_tick(std::time::Duration::from_millis(100));
             pb
         });
-        let set = points::generate(&req).map_err(|e| e.to_string());
+        let set = points::generate(&req).map_err(CliError::from);
         if let Some(pb) = spinner {
             pb.finish_and_clear();
         }

@@ -3,6 +3,7 @@
 //! so a failure never leaves a partial file. Floats are printed in the shortest form that
 //! parses back to the same bits.
 
+use crate::error::CliError;
 use samplekit::PointSet;
 use std::io::Write;
 use std::path::Path;
@@ -15,7 +16,7 @@ pub enum Format {
     Npy,
 }
 
-pub fn format_of(path: &Path) -> Result<Format, String> {
+pub fn format_of(path: &Path) -> Result<Format, CliError> {
     match path
         .extension()
         .and_then(|e| e.to_str())
@@ -28,7 +29,8 @@ pub fn format_of(path: &Path) -> Result<Format, String> {
         _ => Err(format!(
             "output {} has an unknown extension; use .csv, .npy or .txt",
             path.display()
-        )),
+        )
+        .into()),
     }
 }
 
@@ -88,7 +90,7 @@ fn write_npy(w: &mut impl Write, set: &PointSet) -> std::io::Result<()> {
 }
 
 /// Writes a float32 array of `shape` as .npy, atomically.
-pub fn write_npy_f32(path: &Path, shape: &[usize], data: &[f32]) -> Result<(), String> {
+pub fn write_npy_f32(path: &Path, shape: &[usize], data: &[f32]) -> Result<(), CliError> {
     atomic_write(path, |w| {
         w.write_all(&npy_header_of("<f4", shape))?;
         for chunk in data.chunks(16384) {
@@ -103,14 +105,14 @@ pub fn write_npy_f32(path: &Path, shape: &[usize], data: &[f32]) -> Result<(), S
 pub fn atomic_write(
     path: &Path,
     f: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     samplekit::files::atomic_write_with(path, f).map_err(|e| match e {
-        samplekit::Error::Invalid { message, .. } => message,
-        e => e.to_string(),
+        samplekit::Error::Invalid { message, .. } => CliError::Message(message),
+        e => e.into(),
     })
 }
 
-pub fn write(path: &Path, set: &PointSet) -> Result<(), String> {
+pub fn write(path: &Path, set: &PointSet) -> Result<(), CliError> {
     let fmt = format_of(path)?;
     atomic_write(path, |w| match fmt {
         Format::Csv => write_text(w, set, ","),
@@ -119,12 +121,12 @@ pub fn write(path: &Path, set: &PointSet) -> Result<(), String> {
     })
 }
 
-pub fn write_stdout(set: &PointSet) -> Result<(), String> {
+pub fn write_stdout(set: &PointSet) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut w = std::io::BufWriter::new(stdout.lock());
     match write_text(&mut w, set, ",").and_then(|_| w.flush()) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(format!("cannot write to stdout: {e}")),
+        Err(e) => Err(format!("cannot write to stdout: {e}").into()),
     }
 }

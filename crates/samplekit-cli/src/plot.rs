@@ -1,5 +1,6 @@
 //! Scatter plots drawn with plotters into an RGB buffer and encoded as PNG.
 
+use crate::error::CliError;
 use plotters::prelude::*;
 use plotters::style::register_font;
 use samplekit::PointSet;
@@ -17,7 +18,7 @@ fn fonts() {
 }
 
 /// Encodes an RGB8 buffer as PNG, atomically.
-pub fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<(), String> {
+pub fn write_png(path: &Path, rgb: &[u8], w: u32, h: u32) -> Result<(), CliError> {
     crate::imageio::encode_png(path, w, h, 3, rgb, samplekit::image::Depth::Eight)
 }
 
@@ -34,7 +35,7 @@ fn unit_scatter(
     labels: (&str, &str),
     pts: impl Iterator<Item = (f64, f64)>,
     radius: i32,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 17))
         .margin(12)
@@ -63,7 +64,7 @@ pub fn scatter(
     cx: usize,
     cy: usize,
     title: &str,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     fonts();
     let (w, h) = (640u32, 680u32);
     let mut buf = vec![255u8; (w * h * 3) as usize];
@@ -88,7 +89,7 @@ pub fn scatter(
 /// A log-scaled periodogram as an image: log₁₀ P from −1.5 (black) to +1 (white), 1 (white
 /// noise) mid-grey; frequency (0, 0) at the centre, fy upwards. Each frequency is drawn as a
 /// `scale`×`scale` block.
-pub fn periodogram_image(path: &Path, size: usize, values: &[f64]) -> Result<(), String> {
+pub fn periodogram_image(path: &Path, size: usize, values: &[f64]) -> Result<(), CliError> {
     let scale = (512 / size).max(1);
     let side = size * scale;
     let mut rgb = vec![0u8; side * side * 3];
@@ -122,7 +123,7 @@ pub struct Panel<'a> {
 }
 
 /// Panels side by side, each resampled (nearest) to `px` pixels square, 8 px apart, as PNG.
-pub fn panels(path: &Path, panels: &[Panel], px: usize) -> Result<(), String> {
+pub fn panels(path: &Path, panels: &[Panel], px: usize) -> Result<(), CliError> {
     let gap = 8;
     let w = panels.len() * px + (panels.len().saturating_sub(1)) * gap;
     let mut rgb = vec![255u8; w * px * 3];
@@ -194,7 +195,7 @@ pub fn lines(
     y_label: &str,
     series: &[Series],
     log: bool,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     fonts();
     let finite: Vec<(f64, f64)> = series
         .iter()
@@ -202,7 +203,7 @@ pub fn lines(
         .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || (*x > 0.0 && *y > 0.0)))
         .collect();
     if finite.is_empty() {
-        return Err(format!("nothing to plot in {}", path.display()));
+        return Err(format!("nothing to plot in {}", path.display()).into());
     }
     let tf = |v: f64| if log { v.log10() } else { v };
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
@@ -289,7 +290,7 @@ pub fn two_scatters(
     left: &[(f64, f64)],
     right_title: &str,
     right: &[(f64, f64)],
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     fonts();
     let (w, h) = (1200u32, 640u32);
     let mut buf = vec![255u8; (w * h * 3) as usize];

@@ -2,6 +2,7 @@
 //! `samplekit resample` (an image file to a new size).
 
 use crate::analyze::parse_options;
+use crate::error::CliError;
 use crate::imageio::{self, Kind, Loaded, Pixels};
 use crate::json::{self, Json};
 use clap::Args;
@@ -121,132 +122,99 @@ pub(crate) fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
     })
 }
 
-fn filter_of(name: &str, opts: &[String]) -> Result<Filter, String> {
-    let info = filter::filter_info(name).map_err(|e| e.to_string())?;
+fn filter_of(name: &str, opts: &[String]) -> Result<Filter, CliError> {
+    let info = filter::filter_info(name)?;
     let options = parse_options(&format!("filter '{}'", info.name), info.options, opts)?;
-    let f = Filter::new(info.name, &options).map_err(|e| e.to_string())?;
+    let f = Filter::new(info.name, &options)?;
     for w in f.warnings() {
         eprintln!("samplekit: warning: {w}");
     }
     Ok(f)
 }
 
-fn png_path(path: &std::path::Path, what: &str) -> Result<(), String> {
+fn png_path(path: &std::path::Path, what: &str) -> Result<(), CliError> {
     match imageio::kind_of(path) {
         Ok(Kind::Png) => Ok(()),
-        _ => Err(format!("{what} {} must end in .png", path.display())),
+        _ => Err(format!("{what} {} must end in .png", path.display()).into()),
     }
 }
 
 /// Writes a one-channel linear image as 8-bit sRGB grey PNG.
-fn write_srgb_png(path: &std::path::Path, img: &Image, dither: Option<u64>) -> Result<(), String> {
+fn write_srgb_png(
+    path: &std::path::Path,
+    img: &Image,
+    dither: Option<u64>,
+) -> Result<(), CliError> {
     let codes = image::encode(&img.data, Depth::Eight, 1, None, Space::Linear, dither);
     imageio::write_png(path, img.width, img.height, 1, &codes, Depth::Eight)
 }
 
-pub fn render(a: RenderArgs) -> Result<(), String> {
-    let size = crate::samples::two(&a.size, 'x', "--size")?;
-    let memory_limit = crate::parse_bytes(&a.memory_limit)?;
-    let sinfo = scene::scenes()
-        .iter()
-        .find(|s| s.name == a.scene)
-        .ok_or_else(|| {
-            let names: Vec<&str> = scene::scenes().iter().map(|s| s.name).collect();
-            samplekit::Error::unknown("scene", &a.scene, &names).to_string()
-        })?;
-    let scene_options = parse_options(
-        &format!("scene '{}'", sinfo.name),
-        sinfo.options,
-        &a.scene_opts,
-    )?;
-    let info = sampler::sampler_info(&a.sampler).map_err(|e| e.to_string())?;
-    let sampler_options =
-        parse_options(&format!("sampler '{}'", info.name), info.options, &a.opts)?;
-    let filter = filter_of(&a.filter, &a.filter_opts)?;
-    let mode = Mode::parse(&a.mode).map_err(|e| e.to_string())?;
+/// The output paths' extensions and the error scale, checked before anything renders.
+fn check_outputs(a: &RenderArgs) -> Result<(), CliError> {
     png_path(&a.output, "-o")?;
     if let Some(p) = &a.error_map {
         png_path(p, "--error-map")?;
     }
     if let Some(p) = &a.exr {
-        if imageio::kind_of(p) != Ok(Kind::Exr) {
-            return Err(format!("--exr {} must end in .exr", p.display()));
+        if !matches!(imageio::kind_of(p), Ok(Kind::Exr)) {
+            return Err(format!("--exr {} must end in .exr", p.display()).into());
         }
     }
     if !(a.error_scale.is_finite() && a.error_scale > 0.0) {
         return Err(format!(
             "--error-scale = {} is out of range: a positive number",
             a.error_scale
-        ));
+        )
+        .into());
     }
-    let scene = Scene::new(sinfo.name, &scene_options, size).map_err(|e| e.to_string())?;
-    let settings = Settings {
-        size,
-        spp: a.spp,
-        sampler: info.name.to_string(),
-        sampler_options,
-        seed: a.seed,
-        filter: filter.clone(),
-        mode,
-        memory_limit,
-    };
-    let film = render::film(&settings).map_err(|e| e.to_string())?;
-    if film.spp() != a.spp {
-        eprintln!(
-            "samplekit: warning: {} needs a power-of-two spp; using {}",
-            info.name,
-            film.spp()
-        );
-    }
-    let pb = progress_bar(film.sample_count());
-    if let Some(pb) = &pb {
-        pb.set_message(format!("{} {} spp", info.name, film.spp()));
-    }
-    let t = std::time::Instant::now();
-    let img = render::render(&film, &scene, &NEVER, &|n| {
+    Ok(())
+}
+
+/// The MSE of `img` against the scene's reference (exact, or supersampled at
+/// `--reference-spp`), writing the error map when asked.
+fn compare_with_reference(
+    a: &RenderArgs,
+    scene: &Scene,
+    filter: &Filter,
+    img: &Image,
+    memory_limit: u64,
+) -> Result<(f64, Reference), CliError> {
+    let spp = sampler::effective_spp(sampler::sampler_info("stratified")?, a.reference_spp)
+        .map_err(|e| format!("--reference-spp: {e}"))?;
+    let pb = progress_bar(0);
+    let (reference, kind) = render::reference(scene, filter, spp, memory_limit, &NEVER, &|n| {
         if let Some(pb) = &pb {
             pb.inc(n)
         }
-    })
-    .map_err(|e| e.to_string())?;
-    let seconds = t.elapsed().as_secs_f64();
+    })?;
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
-    let dither = a.dither.then_some(a.seed ^ 0x6469_7468);
-    write_srgb_png(&a.output, &img, dither)?;
-    if let Some(p) = &a.exr {
-        imageio::write_exr(p, img.width, img.height, 1, &img.data)?;
-    }
-    let mut compare = None;
-    if a.reference || a.error_map.is_some() {
-        let spp = sampler::effective_spp(
-            sampler::sampler_info("stratified").map_err(|e| e.to_string())?,
-            a.reference_spp,
-        )
-        .map_err(|e| format!("--reference-spp: {e}"))?;
-        let pb = progress_bar(0);
-        let (reference, kind) =
-            render::reference(&scene, &filter, spp, memory_limit, &NEVER, &|n| {
-                if let Some(pb) = &pb {
-                    pb.inc(n)
-                }
-            })
-            .map_err(|e| e.to_string())?;
-        if let Some(pb) = pb {
-            pb.finish_and_clear();
+    let mse = image::mse(img, &reference)?;
+    if let Some(p) = &a.error_map {
+        let mut err = image::error_map(img, &reference)?;
+        for v in &mut err.data {
+            *v *= a.error_scale as f32;
         }
-        let mse = image::mse(&img, &reference).map_err(|e| e.to_string())?;
-        if let Some(p) = &a.error_map {
-            let mut err = image::error_map(&img, &reference).map_err(|e| e.to_string())?;
-            for v in &mut err.data {
-                *v *= a.error_scale as f32;
-            }
-            let codes = image::encode(&err.data, Depth::Eight, 1, None, Space::Stored, None);
-            imageio::write_png(p, err.width, err.height, 1, &codes, Depth::Eight)?;
-        }
-        compare = Some((mse, kind));
+        let codes = image::encode(&err.data, Depth::Eight, 1, None, Space::Stored, None);
+        imageio::write_png(p, err.width, err.height, 1, &codes, Depth::Eight)?;
     }
+    Ok((mse, kind))
+}
+
+/// The render's line (or JSON with `--json`): what was drawn, how fast, and the comparison.
+#[allow(clippy::too_many_arguments)]
+fn print_render(
+    a: &RenderArgs,
+    sampler: &str,
+    film: &samplekit::film::Film,
+    scene: &Scene,
+    filter: &Filter,
+    mode: Mode,
+    size: [u32; 2],
+    seconds: f64,
+    compare: Option<(f64, Reference)>,
+) {
     let samples = film.sample_count();
     if a.json {
         let reference = match compare {
@@ -277,7 +245,7 @@ pub fn render(a: RenderArgs) -> Result<(), String> {
             .collect();
         let out = json::obj(vec![
             ("scene", json::text(scene.name().into())),
-            ("sampler", json::text(info.name.into())),
+            ("sampler", json::text(sampler.into())),
             ("spp", json::int(film.spp())),
             ("filter", json::text(filter.name().into())),
             ("filter_params", json::object(params)),
@@ -300,7 +268,7 @@ pub fn render(a: RenderArgs) -> Result<(), String> {
             scene.name(),
             size[0],
             size[1],
-            info.name,
+            sampler,
             film.spp(),
             filter.name(),
             mode.name(),
@@ -321,26 +289,101 @@ pub fn render(a: RenderArgs) -> Result<(), String> {
         }
         crate::say(&(line + "\n"));
     }
+}
+
+pub fn render(a: RenderArgs) -> Result<(), CliError> {
+    let size = crate::samples::two(&a.size, 'x', "--size")?;
+    let memory_limit = crate::parse_bytes(&a.memory_limit)?;
+    let sinfo = scene::scenes()
+        .iter()
+        .find(|s| s.name == a.scene)
+        .ok_or_else(|| {
+            let names: Vec<&str> = scene::scenes().iter().map(|s| s.name).collect();
+            samplekit::Error::unknown("scene", &a.scene, &names).to_string()
+        })?;
+    let scene_options = parse_options(
+        &format!("scene '{}'", sinfo.name),
+        sinfo.options,
+        &a.scene_opts,
+    )?;
+    let info = sampler::sampler_info(&a.sampler)?;
+    let sampler_options =
+        parse_options(&format!("sampler '{}'", info.name), info.options, &a.opts)?;
+    let filter = filter_of(&a.filter, &a.filter_opts)?;
+    let mode = Mode::parse(&a.mode)?;
+    check_outputs(&a)?;
+    let scene = Scene::new(sinfo.name, &scene_options, size)?;
+    let settings = Settings {
+        size,
+        spp: a.spp,
+        sampler: info.name.to_string(),
+        sampler_options,
+        seed: a.seed,
+        filter: filter.clone(),
+        mode,
+        memory_limit,
+    };
+    let film = render::film(&settings)?;
+    if film.spp() != a.spp {
+        eprintln!(
+            "samplekit: warning: {} needs a power-of-two spp; using {}",
+            info.name,
+            film.spp()
+        );
+    }
+    let pb = progress_bar(film.sample_count());
+    if let Some(pb) = &pb {
+        pb.set_message(format!("{} {} spp", info.name, film.spp()));
+    }
+    let t = std::time::Instant::now();
+    let img = render::render(&film, &scene, &NEVER, &|n| {
+        if let Some(pb) = &pb {
+            pb.inc(n)
+        }
+    })?;
+    let seconds = t.elapsed().as_secs_f64();
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    let dither = a.dither.then_some(a.seed ^ 0x6469_7468);
+    write_srgb_png(&a.output, &img, dither)?;
+    if let Some(p) = &a.exr {
+        imageio::write_exr(p, img.width, img.height, 1, &img.data)?;
+    }
+    let compare = if a.reference || a.error_map.is_some() {
+        Some(compare_with_reference(
+            &a,
+            &scene,
+            &filter,
+            &img,
+            memory_limit,
+        )?)
+    } else {
+        None
+    };
+    print_render(
+        &a, info.name, &film, &scene, &filter, mode, size, seconds, compare,
+    );
     Ok(())
 }
 
-pub fn resample(a: ResampleArgs) -> Result<(), String> {
+pub fn resample(a: ResampleArgs) -> Result<(), CliError> {
     let memory_limit = crate::parse_bytes(&a.memory_limit)?;
     let out_kind = imageio::kind_of(&a.output)?;
     imageio::kind_of(&a.input)?;
     let filter = filter_of(&a.filter, &a.filter_opts)?;
-    let edge = Edge::parse(&a.edge).map_err(|e| e.to_string())?;
+    let edge = Edge::parse(&a.edge)?;
     if let Some(b) = a.bits {
         if b != 8 && b != 16 {
-            return Err(format!("--bits = {b} is out of range: 8 or 16"));
+            return Err(format!("--bits = {b} is out of range: 8 or 16").into());
         }
     }
-    let size_of = |w: u32, h: u32| -> Result<[u32; 2], String> {
+    let size_of = |w: u32, h: u32| -> Result<[u32; 2], CliError> {
         match (&a.size, a.scale) {
             (Some(s), _) => crate::samples::two(s, 'x', "--size"),
             (None, Some(s)) => {
                 if !(s.is_finite() && s > 0.0) {
-                    return Err(format!("--scale = {s} is out of range: a positive number"));
+                    return Err(format!("--scale = {s} is out of range: a positive number").into());
                 }
                 let side = |v: u32| ((v as f64 * s).round().max(1.0)).min(u32::MAX as f64) as u32;
                 Ok([side(w), side(h)])
@@ -356,7 +399,7 @@ pub fn resample(a: ResampleArgs) -> Result<(), String> {
         pixels,
     } = imageio::read(&a.input, max_pixels)?;
     let size = size_of(width, height)?;
-    image::check_shape(size[0], size[1], channels, memory_limit).map_err(|e| e.to_string())?;
+    image::check_shape(size[0], size[1], channels, memory_limit)?;
     let alpha = imageio::alpha_of(channels);
     let space = if a.srgb { Space::Stored } else { Space::Linear };
     if let (Pixels::Codes(codes, depth), Kind::Png) = (&pixels, out_kind) {
@@ -377,8 +420,7 @@ pub fn resample(a: ResampleArgs) -> Result<(), String> {
                 space,
                 true,
                 memory_limit,
-            )
-            .map_err(|e| e.to_string())?;
+            )?;
             return imageio::write_png(&a.output, size[0], size[1], channels, &out, *depth);
         }
     }
@@ -390,9 +432,8 @@ pub fn resample(a: ResampleArgs) -> Result<(), String> {
         Pixels::Floats(v) => (v.clone(), None),
     };
     drop(pixels);
-    let img = Image::from_vec(width, height, channels, data).map_err(|e| e.to_string())?;
-    let out = image::resample::resample(&img, size, &filter, edge, true, memory_limit)
-        .map_err(|e| e.to_string())?;
+    let img = Image::from_vec(width, height, channels, data)?;
+    let out = image::resample::resample(&img, size, &filter, edge, true, memory_limit)?;
     match out_kind {
         Kind::Exr => {
             // Floats in EXR are linear light: decode integer input even under --srgb.

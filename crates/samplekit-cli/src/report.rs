@@ -5,6 +5,7 @@
 
 use crate::config::{choice, int_in, names_in, no_duplicates, pattern_choice, Source, S};
 use crate::demo::{self, ConvergencePlan, GalleryPlan, Plan, RenderPlan, TheoryCase, TheoryPlan};
+use crate::error::CliError;
 use clap::Args;
 use samplekit::filter::{self, Filter};
 use samplekit::metrics::integrands;
@@ -80,7 +81,7 @@ struct CaseCfg {
     jitter: Option<bool>,
 }
 
-fn gallery(src: &Source, g: &GalleryCfg) -> Result<GalleryPlan, String> {
+fn gallery(src: &Source, g: &GalleryCfg) -> Result<GalleryPlan, CliError> {
     let patterns = g
         .patterns
         .iter()
@@ -111,7 +112,7 @@ fn convergence(
     src: &Source,
     c: &S<ConvergenceCfg>,
     gallery: Option<&GalleryPlan>,
-) -> Result<ConvergencePlan, String> {
+) -> Result<ConvergencePlan, CliError> {
     let cfg = c.get_ref();
     let def = ConvergencePlan::default();
     let patterns = match (&cfg.patterns, gallery) {
@@ -166,7 +167,7 @@ fn convergence(
     })
 }
 
-fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, String> {
+fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, CliError> {
     let def = RenderPlan::default();
     let samplers = r
         .samplers
@@ -234,7 +235,7 @@ fn renders(src: &Source, r: &RendersCfg) -> Result<RenderPlan, String> {
     })
 }
 
-fn theory(src: &Source, t: &TheoryCfg) -> Result<TheoryPlan, String> {
+fn theory(src: &Source, t: &TheoryCfg) -> Result<TheoryPlan, CliError> {
     let cases = match &t.cases {
         None => TheoryPlan::default().cases,
         Some(list) => list
@@ -272,14 +273,15 @@ fn theory(src: &Source, t: &TheoryCfg) -> Result<TheoryPlan, String> {
                     plot: true,
                 })
             })
-            .collect::<Result<_, String>>()?,
+            .collect::<Result<_, CliError>>()?,
     };
     if cases.len() > 32 {
         return Err(format!(
             "{}: theory.cases has {} cases: at most 32",
             src.file,
             cases.len()
-        ));
+        )
+        .into());
     }
     Ok(TheoryPlan {
         cases,
@@ -288,7 +290,7 @@ fn theory(src: &Source, t: &TheoryCfg) -> Result<TheoryPlan, String> {
 }
 
 /// Reads and checks a report description. `file` names it in messages.
-pub fn parse(file: &str, text: &str) -> Result<(Plan, Option<PathBuf>), String> {
+pub fn parse(file: &str, text: &str) -> Result<(Plan, Option<PathBuf>), CliError> {
     let src = Source {
         file: file.to_string(),
         text,
@@ -325,7 +327,7 @@ pub fn parse(file: &str, text: &str) -> Result<(Plan, Option<PathBuf>), String> 
         .map(|t| theory(&src, t.get_ref()))
         .transpose()?;
     if gallery.is_none() && convergence.is_none() && renders.is_none() && theory.is_none() {
-        return Err(format!("{file}: nothing to report: add a [gallery], [convergence], [renders] or [theory] section"));
+        return Err(format!("{file}: nothing to report: add a [gallery], [convergence], [renders] or [theory] section").into());
     }
     let title = cfg.title.unwrap_or_else(|| "report".into());
     let settings = format!(
@@ -345,7 +347,7 @@ pub fn parse(file: &str, text: &str) -> Result<(Plan, Option<PathBuf>), String> 
     Ok((plan, cfg.output.map(PathBuf::from)))
 }
 
-pub fn report(a: ReportArgs) -> Result<(), String> {
+pub fn report(a: ReportArgs) -> Result<(), CliError> {
     let text = std::fs::read_to_string(&a.config)
         .map_err(|e| format!("cannot read {}: {e}", a.config.display()))?;
     let (plan, output) = parse(&a.config.display().to_string(), &text)?;

@@ -2,6 +2,7 @@
 //! `samplekit bluenoise` (void-and-cluster textures as PNG or .npy).
 
 use crate::analyze::parse_options;
+use crate::error::CliError;
 use crate::plot;
 use clap::Args;
 use samplekit::points::blue_noise;
@@ -52,7 +53,7 @@ pub struct BlueNoiseArgs {
     pub output: PathBuf,
 }
 
-pub fn two(text: &str, sep: char, what: &str) -> Result<[u32; 2], String> {
+pub fn two(text: &str, sep: char, what: &str) -> Result<[u32; 2], CliError> {
     let parts: Vec<&str> = text.split(sep).collect();
     match parts.as_slice() {
         [a, b] => match (a.trim().parse(), b.trim().parse()) {
@@ -60,33 +61,36 @@ pub fn two(text: &str, sep: char, what: &str) -> Result<[u32; 2], String> {
             _ => Err(format!(
                 "{what} = {text} is not two integers {}",
                 if sep == 'x' { "WIDTHxHEIGHT" } else { "X,Y" }
-            )),
+            )
+            .into()),
         },
         _ => Err(format!(
             "{what} = {text} is not two integers {}",
             if sep == 'x' { "WIDTHxHEIGHT" } else { "X,Y" }
-        )),
+        )
+        .into()),
     }
 }
 
-pub fn samples(a: SamplesArgs) -> Result<(), String> {
-    let info = sampler::sampler_info(&a.sampler).map_err(|e| e.to_string())?;
+pub fn samples(a: SamplesArgs) -> Result<(), CliError> {
+    let info = sampler::sampler_info(&a.sampler)?;
     let options = parse_options(&format!("sampler '{}'", info.name), info.options, &a.opts)?;
     let resolution = two(&a.resolution, 'x', "--resolution")?;
     let pixel = two(&a.pixel, ',', "--pixel")?;
-    samplekit::image::check_resolution(resolution).map_err(|e| e.to_string())?;
-    sampler::check_pixel(pixel, resolution).map_err(|e| e.to_string())?;
+    samplekit::image::check_resolution(resolution)?;
+    sampler::check_pixel(pixel, resolution)?;
     if a.dims == 0 || a.dims > 1 << 16 {
-        return Err(format!("--dims = {} is out of range: 1..=65536", a.dims));
+        return Err(format!("--dims = {} is out of range: 1..=65536", a.dims).into());
     }
     if a.plot.is_some() && a.pair + 1 >= a.dims.max(2) && a.pair >= 2 {
         return Err(format!(
             "--pair = {} needs --dims of at least {}",
             a.pair,
             a.pair + 2
-        ));
+        )
+        .into());
     }
-    let eff = sampler::effective_spp(info, a.spp).map_err(|e| e.to_string())?;
+    let eff = sampler::effective_spp(info, a.spp)?;
     if eff != a.spp {
         eprintln!(
             "samplekit: warning: sampler '{}' needs a power-of-two spp: {} rounded up to {eff}",
@@ -100,13 +104,13 @@ pub fn samples(a: SamplesArgs) -> Result<(), String> {
         seed: a.seed,
         options,
     };
-    let data = sampler::render_samples(&req, a.dims, 8 << 30).map_err(|e| e.to_string())?;
+    let data = sampler::render_samples(&req, a.dims, 8 << 30)?;
     let [w, h] = resolution;
     let dims = a.dims as usize;
     let spp = eff as usize;
     if let Some(path) = &a.output {
         if path.extension().and_then(|e| e.to_str()) != Some("npy") {
-            return Err(format!("output {} must end in .npy", path.display()));
+            return Err(format!("output {} must end in .npy", path.display()).into());
         }
         crate::output::write_npy_f32(path, &[h as usize, w as usize, spp, dims], &data)?;
     }
@@ -165,19 +169,16 @@ pub fn samples(a: SamplesArgs) -> Result<(), String> {
     Ok(())
 }
 
-pub fn bluenoise(a: BlueNoiseArgs) -> Result<(), String> {
+pub fn bluenoise(a: BlueNoiseArgs) -> Result<(), CliError> {
     let ext = a
         .output
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
     if !matches!(ext.as_deref(), Some("png") | Some("npy")) {
-        return Err(format!(
-            "output {} must end in .png or .npy",
-            a.output.display()
-        ));
+        return Err(format!("output {} must end in .png or .npy", a.output.display()).into());
     }
-    let t = blue_noise::blue_noise_texture(a.size, a.seed).map_err(|e| e.to_string())?;
+    let t = blue_noise::blue_noise_texture(a.size, a.seed)?;
     if ext.as_deref() == Some("npy") {
         let set = samplekit::PointSet {
             n: a.size,

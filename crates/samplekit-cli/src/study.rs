@@ -8,6 +8,7 @@
 //! `STEM.summary.csv` beside it (`results.summary.csv` for `results.csv`) and printed.
 
 use crate::config::Source;
+use crate::error::CliError;
 use clap::Args;
 use samplekit::study::{self, Item, Parts, Spec};
 use std::path::{Path, PathBuf};
@@ -29,7 +30,7 @@ pub struct StudyArgs {
 }
 
 /// A TOML value as a study description item.
-fn item(v: &toml::Value) -> Result<Item, String> {
+fn item(v: &toml::Value) -> Result<Item, CliError> {
     Ok(match v {
         toml::Value::Integer(i) => Item::Int(*i),
         toml::Value::Float(x) => Item::Float(*x),
@@ -39,9 +40,9 @@ fn item(v: &toml::Value) -> Result<Item, String> {
         toml::Value::Table(t) => Item::Table(
             t.iter()
                 .map(|(k, v)| Ok((k.clone(), item(v)?)))
-                .collect::<Result<_, String>>()?,
+                .collect::<Result<_, CliError>>()?,
         ),
-        toml::Value::Datetime(d) => return Err(format!("a date ({d}) is not a study value")),
+        toml::Value::Datetime(d) => return Err(format!("a date ({d}) is not a study value").into()),
     })
 }
 
@@ -61,7 +62,7 @@ fn key_offset(text: &str, key: &str) -> Option<usize> {
 }
 
 /// Reads and validates a study (the core's one validator); errors name the key and its line.
-pub fn parse(file: &str, text: &str) -> Result<Spec, String> {
+pub fn parse(file: &str, text: &str) -> Result<Spec, CliError> {
     let src = Source {
         file: file.to_string(),
         text,
@@ -70,10 +71,10 @@ pub fn parse(file: &str, text: &str) -> Result<Spec, String> {
     let items = table
         .iter()
         .map(|(k, v)| Ok((k.clone(), item(v).map_err(|e| format!("{file}: {k}: {e}"))?)))
-        .collect::<Result<Vec<_>, String>>()?;
+        .collect::<Result<Vec<_>, CliError>>()?;
     Spec::from_items(&items).map_err(|e| match key_offset(text, &e.key) {
         Some(at) if !e.key.is_empty() => src.at(at..at, &e.error),
-        _ => format!("{file}: {}", e.error),
+        _ => format!("{file}: {}", e.error).into(),
     })
 }
 
@@ -85,7 +86,7 @@ pub fn summary_path(out: &Path) -> PathBuf {
     out.with_file_name(format!("{stem}.summary.csv"))
 }
 
-pub fn study(a: StudyArgs) -> Result<(), String> {
+pub fn study(a: StudyArgs) -> Result<(), CliError> {
     let text = std::fs::read_to_string(&a.config)
         .map_err(|e| format!("cannot read {}: {e}", a.config.display()))?;
     let spec = parse(&a.config.display().to_string(), &text)?;
@@ -99,22 +100,22 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
         return Err(format!(
             "-o {} has an unknown extension: use .csv or .parquet",
             a.output.display()
-        ));
+        )
+        .into());
     }
-    let err = |e: samplekit::Error| e.to_string();
     if a.scheduler.is_some() || ext == "parquet" {
         through_python(&a)?;
         // the Python driver stored the chunks in the same layout: read them for the report
         if let Some(dir) = &a.report {
-            let parts = Parts::open(&spec, &a.output).map_err(err)?;
-            let all = parts.load(&spec).map_err(err)?.into_iter().flatten();
-            let merged = study::merge(&spec, all.flatten().collect()).map_err(err)?;
+            let parts = Parts::open(&spec, &a.output)?;
+            let all = parts.load(&spec)?.into_iter().flatten();
+            let merged = study::merge(&spec, all.flatten().collect())?;
             crate::demo::study_page(dir, &a.config.display().to_string(), &text, &merged.summary)?;
         }
         return Ok(());
     }
-    let parts = Parts::open(&spec, &a.output).map_err(err)?;
-    let mut done = parts.load(&spec).map_err(err)?;
+    let parts = Parts::open(&spec, &a.output)?;
+    let mut done = parts.load(&spec)?;
     let todo: Vec<u64> = (0..spec.chunk_count())
         .filter(|&k| done[k as usize].is_none())
         .collect();
@@ -129,8 +130,8 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
     let start = std::time::Instant::now();
     let clock = || start.elapsed().as_secs_f64();
     for &k in &todo {
-        let rows = study::run_chunk(&spec, k, &clock).map_err(err)?;
-        parts.save(&spec, k, &rows).map_err(err)?;
+        let rows = study::run_chunk(&spec, k, &clock)?;
+        parts.save(&spec, k, &rows)?;
         done[k as usize] = Some(rows);
         if let Some(pb) = &pb {
             pb.inc(1);
@@ -139,13 +140,9 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
-    let merged =
-        study::merge(&spec, done.into_iter().flatten().flatten().collect()).map_err(err)?;
+    let merged = study::merge(&spec, done.into_iter().flatten().flatten().collect())?;
     if merged.missing > 0 {
-        return Err(format!(
-            "{} tasks have no row after every chunk ran",
-            merged.missing
-        ));
+        return Err(format!("{} tasks have no row after every chunk ran", merged.missing).into());
     }
     crate::output::atomic_write(&a.output, |w| {
         std::io::Write::write_all(w, merged.csv.as_bytes())
@@ -179,7 +176,7 @@ pub fn study(a: StudyArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn through_python(a: &StudyArgs) -> Result<(), String> {
+fn through_python(a: &StudyArgs) -> Result<(), CliError> {
     let python = std::env::var("SAMPLEKIT_PYTHON").unwrap_or_else(|_| "python3".into());
     // the Dask and Parquet paths are the Python package's documented entry point
     // (`python -m samplekit.studies`): check that this interpreter has it before handing over
@@ -196,7 +193,7 @@ fn through_python(a: &StudyArgs) -> Result<(), String> {
         };
         return Err(format!(
             "{what} runs through the samplekit Python package, which {python} cannot import: pip install samplekit[dask] there, or name another interpreter with SAMPLEKIT_PYTHON"
-        ));
+        ).into());
     }
     let mut cmd = std::process::Command::new(&python);
     cmd.args(["-m", "samplekit.studies"])

@@ -1,5 +1,6 @@
 //! `samplekit theory`: the sampling-theory lab of the core, printed, as JSON, or plotted.
 
+use crate::error::CliError;
 use crate::json::{self, Json};
 use crate::plot::{self, Series};
 use clap::Args;
@@ -37,15 +38,15 @@ pub struct TheoryArgs {
     pub json: bool,
 }
 
-pub fn theory(a: TheoryArgs) -> Result<(), String> {
-    let signal = Signal::parse(&a.signal).map_err(|e| e.to_string())?;
-    let info = filter::filter_info(&a.filter).map_err(|e| e.to_string())?;
+pub fn theory(a: TheoryArgs) -> Result<(), CliError> {
+    let signal = Signal::parse(&a.signal)?;
+    let info = filter::filter_info(&a.filter)?;
     let options = crate::analyze::parse_options(
         &format!("filter '{}'", info.name),
         info.options,
         &a.filter_opts,
     )?;
-    let filter = Filter::new(info.name, &options).map_err(|e| e.to_string())?;
+    let filter = Filter::new(info.name, &options)?;
     if let Some(p) = &a.plot {
         if p.extension()
             .and_then(|e| e.to_str())
@@ -53,7 +54,7 @@ pub fn theory(a: TheoryArgs) -> Result<(), String> {
             .as_deref()
             != Some("png")
         {
-            return Err(format!("--plot {} must end in .png", p.display()));
+            return Err(format!("--plot {} must end in .png", p.display()).into());
         }
     }
     let lab = Lab {
@@ -67,7 +68,7 @@ pub fn theory(a: TheoryArgs) -> Result<(), String> {
     if signal == Signal::ZonePlate {
         return zone_plate(&a, &lab);
     }
-    let r = theory::run(&lab).map_err(|e| e.to_string())?;
+    let r = theory::run(&lab)?;
     let nyquist = a.rate as f64 / 2.0;
     if let Some(p) = &a.plot {
         plot_lab(p, &a.signal, &lab, &r)?;
@@ -107,7 +108,12 @@ pub fn theory(a: TheoryArgs) -> Result<(), String> {
 
 /// The lab's two figures: the signal, samples and reconstruction over a few periods at `path`,
 /// the spectra at `path` with `-spectrum` before the extension.
-pub fn plot_lab(path: &Path, signal: &str, lab: &Lab, r: &theory::LabResult) -> Result<(), String> {
+pub fn plot_lab(
+    path: &Path,
+    signal: &str,
+    lab: &Lab,
+    r: &theory::LabResult,
+) -> Result<(), CliError> {
     let stem = path
         .file_stem()
         .and_then(|s| s.to_str())
@@ -182,8 +188,8 @@ fn opt_num(v: Option<f64>) -> Json {
 
 /// The 2D lab: text or JSON, and the images (original | reconstruction | |error|) and spectra
 /// (original | samples: the replicas) when plotting.
-fn zone_plate(a: &TheoryArgs, lab: &Lab) -> Result<(), String> {
-    let r = theory::run_2d(lab).map_err(|e| e.to_string())?;
+fn zone_plate(a: &TheoryArgs, lab: &Lab) -> Result<(), CliError> {
+    let r = theory::run_2d(lab)?;
     if let Some(p) = &a.plot {
         plot_lab_2d(p, &r)?;
     }
@@ -232,7 +238,7 @@ fn zone_plate(a: &TheoryArgs, lab: &Lab) -> Result<(), String> {
 
 /// The 2D lab's figures: `path` (original | reconstruction | |error| × 2) and `path` with
 /// `-spectrum` (log |DFT| of the original and of the samples over [−R, R)²).
-pub fn plot_lab_2d(path: &Path, r: &theory::Lab2dResult) -> Result<(), String> {
+pub fn plot_lab_2d(path: &Path, r: &theory::Lab2dResult) -> Result<(), CliError> {
     let stem = path
         .file_stem()
         .and_then(|s| s.to_str())

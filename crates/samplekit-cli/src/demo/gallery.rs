@@ -2,6 +2,7 @@
 //! convergence plots.
 
 use super::*;
+use crate::error::CliError;
 
 pub(super) fn request(c: &Choice, n: u64, d: usize, seed: u64) -> GenerateRequest {
     let mut req = GenerateRequest::new(&c.name, n, d);
@@ -15,16 +16,15 @@ pub(super) fn request(c: &Choice, n: u64, d: usize, seed: u64) -> GenerateReques
 pub(super) fn gallery_metric(
     name: &str,
     p: &Points,
-) -> Result<(String, Vec<(String, Json)>), String> {
+) -> Result<(String, Vec<(String, Json)>), CliError> {
     if !GALLERY_METRICS.contains(&name) {
-        return Err(samplekit::Error::unknown("metric", name, GALLERY_METRICS).to_string());
+        return Err(samplekit::Error::unknown("metric", name, GALLERY_METRICS).into());
     }
-    let e = |e: samplekit::Error| e.to_string();
     let mut options = Options::new();
     if name == "mindist" {
         options.set("toroidal", samplekit::options::Value::Bool(true));
     }
-    let m = registry::evaluate(name, &[*p], &options, &NEVER).map_err(e)?;
+    let m = registry::evaluate(name, &[*p], &options, &NEVER)?;
     Ok(match name {
         "star" => {
             let exact = m.field("exact") == Some(&Field::Bool(true));
@@ -74,7 +74,7 @@ pub(super) fn gallery(
     plan: &GalleryPlan,
     seed: u64,
     page: &mut Page,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let (t, pb) = step("pattern gallery", plan.patterns.len() as u64);
     let n = plan.n;
     let mut rows = String::new();
@@ -95,7 +95,7 @@ pub(super) fn gallery(
                 continue;
             }
         };
-        let p = Points::new(&set.data, set.n, 2).map_err(|e| e.to_string())?;
+        let p = Points::new(&set.data, set.n, 2)?;
         let mut cells = String::new();
         let mut entry = vec![
             ("pattern".to_string(), json::text(choice.label.clone())),
@@ -107,8 +107,7 @@ pub(super) fn gallery(
             entry.extend(json);
         }
         let seeds: Vec<u64> = (0..plan.spectrum_seeds as u64).map(|k| seed + k).collect();
-        let per =
-            spectrum::pattern_periodogram(&req, &seeds, 64, &NEVER).map_err(|e| e.to_string())?;
+        let per = spectrum::pattern_periodogram(&req, &seeds, 64, &NEVER)?;
         let rad = spectrum::radial(&per);
         let slug = slug(choice);
         let f = |s: &str| format!("fig/{slug}-{s}.png");
@@ -186,7 +185,7 @@ pub(super) fn convergence(
     plan: &ConvergencePlan,
     seed: u64,
     page: &mut Page,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let (t, pb) = step(
         "convergence",
         (plan.integrands.len() * plan.patterns.len()) as u64,
@@ -195,7 +194,7 @@ pub(super) fn convergence(
     let mut html = format!("<h2 id=\"convergence\">Integration error</h2><p>RMSE of the integral of each integrand in {}D over {} randomisations, n = 2^{a} … 2^{b}; fitted log-log slopes in the legends (independent random: −½).</p><div class=\"row\">", plan.dim, plan.randomizations);
     let mut out = Vec::new();
     for integrand in &plan.integrands {
-        let f = Integrand::new(integrand, plan.dim).map_err(|e| e.to_string())?;
+        let f = Integrand::new(integrand, plan.dim)?;
         let mut series = Vec::new();
         let mut slopes = Vec::new();
         let mut failed = String::new();

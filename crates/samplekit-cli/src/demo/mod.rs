@@ -4,6 +4,7 @@
 //! reference), and the sampling-theory lab. Figures are PNGs drawn in Rust; `summary.json`
 //! holds the numbers. Every file is written atomically.
 
+use crate::error::CliError;
 use crate::json::{self, Json};
 use crate::plot::{self, Series};
 use clap::Args;
@@ -248,12 +249,12 @@ fn done(pb: Option<indicatif::ProgressBar>) {
     }
 }
 
-pub fn demo(a: DemoArgs) -> Result<(), String> {
+pub fn demo(a: DemoArgs) -> Result<(), CliError> {
     build(&a.output, &Plan::default())
 }
 
 /// Writes DIR/index.html, DIR/summary.json and DIR/fig/*.png for `plan`.
-pub fn build(dir: &Path, plan: &Plan) -> Result<(), String> {
+pub fn build(dir: &Path, plan: &Plan) -> Result<(), CliError> {
     build_with(dir, plan, |_, _| Ok(()))
 }
 
@@ -261,8 +262,8 @@ pub fn build(dir: &Path, plan: &Plan) -> Result<(), String> {
 fn build_with(
     dir: &Path,
     plan: &Plan,
-    extra: impl FnOnce(&Path, &mut Page) -> Result<(), String>,
-) -> Result<(), String> {
+    extra: impl FnOnce(&Path, &mut Page) -> Result<(), CliError>,
+) -> Result<(), CliError> {
     std::fs::create_dir_all(dir.join("fig"))
         .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let total = Instant::now();
@@ -345,7 +346,7 @@ pub fn study_page(
     config: &str,
     config_text: &str,
     summary: &[samplekit::study::SummaryRow],
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let plan = Plan {
         title: "study".into(),
         settings: format!(

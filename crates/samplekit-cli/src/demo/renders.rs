@@ -1,8 +1,9 @@
 //! The report's renders: the zone plate through every sampler and filter, error maps, PSNR.
 
 use super::*;
+use crate::error::CliError;
 
-pub(super) fn write_gray(path: &Path, img: &image::Image, space: Space) -> Result<(), String> {
+pub(super) fn write_gray(path: &Path, img: &image::Image, space: Space) -> Result<(), CliError> {
     let codes = image::encode(&img.data, Depth::Eight, 1, None, space, None);
     crate::imageio::write_png(path, img.width, img.height, 1, &codes, Depth::Eight)
 }
@@ -12,11 +13,10 @@ pub(super) fn renders(
     plan: &RenderPlan,
     seed: u64,
     page: &mut Page,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let (t, pb) = step("renders", (plan.filters.len() * plan.samplers.len()) as u64);
     let (size, spp) = (plan.size, plan.spp);
-    let scene =
-        Scene::new(&plan.scene.name, &plan.scene.options, size).map_err(|e| e.to_string())?;
+    let scene = Scene::new(&plan.scene.name, &plan.scene.options, size)?;
     let mut table = String::from("<tr><th>sampler</th>");
     for f in &plan.filters {
         table += &format!("<th>PSNR {} (dB)</th>", f.name());
@@ -28,13 +28,12 @@ pub(super) fn renders(
         .filters
         .iter()
         .map(|f| {
-            let (r, _) = render::reference(&scene, f, 1024, 1 << 32, &NEVER, &|_| {})
-                .map_err(|e| e.to_string())?;
+            let (r, _) = render::reference(&scene, f, 1024, 1 << 32, &NEVER, &|_| {})?;
             Ok((f, r))
         })
-        .collect::<Result<_, String>>()?;
+        .collect::<Result<_, CliError>>()?;
     for choice in &plan.samplers {
-        let info = sampler::sampler_info(&choice.name).map_err(|e| e.to_string())?;
+        let info = sampler::sampler_info(&choice.name)?;
         table += &format!(
             "<tr><td style=\"text-align:left\">{}</td>",
             esc(&choice.label)
@@ -56,11 +55,11 @@ pub(super) fn renders(
                 mode: Mode::Splat,
                 memory_limit: 1 << 32,
             };
-            let film = render::film(&s).map_err(|e| e.to_string())?;
-            let img = render::render(&film, &scene, &NEVER, &|_| {}).map_err(|e| e.to_string())?;
-            let mse = image::mse(&img, reference).map_err(|e| e.to_string())?;
+            let film = render::film(&s)?;
+            let img = render::render(&film, &scene, &NEVER, &|_| {})?;
+            let mse = image::mse(&img, reference)?;
             let psnr = image::psnr(mse);
-            let mut err = image::error_map(&img, reference).map_err(|e| e.to_string())?;
+            let mut err = image::error_map(&img, reference)?;
             for v in &mut err.data {
                 *v *= 4.0;
             }

@@ -2,13 +2,14 @@
 
 use super::renders::write_gray;
 use super::*;
+use crate::error::CliError;
 
 pub(super) fn theory_lab(
     dir: &Path,
     plan: &TheoryPlan,
     seed: u64,
     page: &mut Page,
-) -> Result<(), String> {
+) -> Result<(), CliError> {
     let (t, pb) = step(
         "sampling theory",
         plan.cases.len() as u64 + if plan.one_spp { 2 } else { 0 },
@@ -17,12 +18,12 @@ pub(super) fn theory_lab(
     let mut rows = String::from("<tr><th>signal</th><th>f (Hz)</th><th>R (Hz)</th><th>filter</th><th>jitter</th><th>dominant (Hz)</th><th>theory (Hz)</th><th>RMS error</th><th>alias power</th></tr>");
     let mut out = Vec::new();
     let mut figs = String::from("<div class=\"row\">");
-    let lab_of = |c: &TheoryCase| -> Result<Lab, String> {
+    let lab_of = |c: &TheoryCase| -> Result<Lab, CliError> {
         Ok(Lab {
             signal: c.signal,
             frequency: c.frequency,
             rate: c.rate,
-            filter: Filter::new(&c.filter, &Options::new()).map_err(|e| e.to_string())?,
+            filter: Filter::new(&c.filter, &Options::new())?,
             jitter: c.jitter,
             seed,
         })
@@ -35,7 +36,7 @@ pub(super) fn theory_lab(
     for (k, c) in one_d.iter().enumerate() {
         let lab = lab_of(c)?;
         let name = c.signal.name();
-        let r = theory::run(&lab).map_err(|e| e.to_string())?;
+        let r = theory::run(&lab)?;
         rows += &format!(
             "<tr><td>{name}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.3}</td></tr>",
             c.frequency, c.rate, c.filter, c.jitter, r.dominant_frequency, r.expected_alias, r.rmse, r.alias_power_fraction
@@ -79,7 +80,7 @@ pub(super) fn theory_lab(
         let mut spectrum_shown = false;
         for (k, c) in two_d.iter().enumerate() {
             let lab = lab_of(c)?;
-            let r = theory::run_2d(&lab).map_err(|e| e.to_string())?;
+            let r = theory::run_2d(&lab)?;
             rows += &format!(
                 "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
                 c.frequency, c.rate, c.filter, c.jitter, r.nyquist_radius, r.rmse,
@@ -131,9 +132,9 @@ pub(super) fn theory_lab(
 pub(super) fn one_spp_zone_plates(
     dir: &Path,
     pb: &Option<indicatif::ProgressBar>,
-) -> Result<String, String> {
+) -> Result<String, CliError> {
     let size = [256u32, 256];
-    let scene = Scene::new("zoneplate", &Options::new(), size).map_err(|e| e.to_string())?;
+    let scene = Scene::new("zoneplate", &Options::new(), size)?;
     let mut two_d =
         String::from("<h3>The zone plate at one sample per pixel</h3><div class=\"row\">");
     for (label, jitter) in [
@@ -148,13 +149,11 @@ pub(super) fn one_spp_zone_plates(
             sampler: "stratified".into(),
             sampler_options: opts,
             seed: 0,
-            filter: Filter::new("box", &Options::new()).map_err(|e| e.to_string())?,
+            filter: Filter::new("box", &Options::new())?,
             mode: Mode::Splat,
             memory_limit: 1 << 32,
         };
-        let img = render::film(&s)
-            .and_then(|f| render::render(&f, &scene, &NEVER, &|_| {}))
-            .map_err(|e| e.to_string())?;
+        let img = render::film(&s).and_then(|f| render::render(&f, &scene, &NEVER, &|_| {}))?;
         let path = format!(
             "fig/zoneplate-1spp-{}.png",
             if jitter { "jittered" } else { "regular" }

@@ -201,6 +201,59 @@ fn pattern(v: &Item) -> Result<Choice> {
     }
 }
 
+/// The sizes: `log2_n = [a, b]` (n = 2^a..2^b) or `n = [...]`, exactly one of them.
+fn sizes_of(log2_n: Option<&Item>, n: Option<&Item>) -> std::result::Result<Vec<u64>, KeyError> {
+    Ok(match (log2_n, n) {
+        (Some(_), Some(_)) => {
+            return Err(at("n")(Error::invalid(
+                "n",
+                "give log2_n = [a, b] or n = [...], not both",
+            )))
+        }
+        (None, None) => {
+            return Err(at("")(Error::invalid(
+                "n",
+                "a study needs log2_n = [a, b] or n = [...]",
+            )))
+        }
+        (Some(v), None) => match ints("log2_n", v, 0).map_err(at("log2_n"))?[..] {
+            [a, b] if a <= b && b <= 24 => (a..=b).map(|m| 1u64 << m).collect(),
+            ref other => {
+                return Err(at("log2_n")(Error::range(
+                    "log2_n",
+                    format!("{other:?}"),
+                    "[a, b] with 0 <= a <= b <= 24",
+                )))
+            }
+        },
+        (None, Some(v)) => ints("n", v, 1)
+            .map_err(at("n"))?
+            .into_iter()
+            .map(|x| x as u64)
+            .collect(),
+    })
+}
+
+/// The seeds: a count k (seeds 0..k) or a list; 16 when not given.
+fn seeds_of(seeds: Option<&Item>) -> std::result::Result<Vec<u64>, KeyError> {
+    Ok(match seeds {
+        None => (0..16).collect(),
+        Some(Item::Int(k)) if (1..=100_000).contains(k) => (0..*k as u64).collect(),
+        Some(Item::Int(k)) => {
+            return Err(at("seeds")(Error::range(
+                "seeds",
+                k,
+                "a count 1..=100000 or a list",
+            )))
+        }
+        Some(v) => ints("seeds", v, 0)
+            .map_err(at("seeds"))?
+            .into_iter()
+            .map(|x| x as u64)
+            .collect(),
+    })
+}
+
 impl Spec {
     /// The study a description gives (the keys of [`KEYS`]; defaults: dims 2, 16 seeds,
     /// chunk size automatic), validated by [`Spec::validate`].
@@ -226,51 +279,8 @@ impl Spec {
             None => vec![2],
             Some(v) => ints("dims", v, 1).map_err(at("dims"))?,
         };
-        let sizes: Vec<u64> = match (get("log2_n"), get("n")) {
-            (Some(_), Some(_)) => {
-                return Err(at("n")(Error::invalid(
-                    "n",
-                    "give log2_n = [a, b] or n = [...], not both",
-                )))
-            }
-            (None, None) => {
-                return Err(at("")(Error::invalid(
-                    "n",
-                    "a study needs log2_n = [a, b] or n = [...]",
-                )))
-            }
-            (Some(v), None) => match ints("log2_n", v, 0).map_err(at("log2_n"))?[..] {
-                [a, b] if a <= b && b <= 24 => (a..=b).map(|m| 1u64 << m).collect(),
-                ref other => {
-                    return Err(at("log2_n")(Error::range(
-                        "log2_n",
-                        format!("{other:?}"),
-                        "[a, b] with 0 <= a <= b <= 24",
-                    )))
-                }
-            },
-            (None, Some(v)) => ints("n", v, 1)
-                .map_err(at("n"))?
-                .into_iter()
-                .map(|x| x as u64)
-                .collect(),
-        };
-        let seeds: Vec<u64> = match get("seeds") {
-            None => (0..16).collect(),
-            Some(Item::Int(k)) if (1..=100_000).contains(k) => (0..*k as u64).collect(),
-            Some(Item::Int(k)) => {
-                return Err(at("seeds")(Error::range(
-                    "seeds",
-                    k,
-                    "a count 1..=100000 or a list",
-                )))
-            }
-            Some(v) => ints("seeds", v, 0)
-                .map_err(at("seeds"))?
-                .into_iter()
-                .map(|x| x as u64)
-                .collect(),
-        };
+        let sizes = sizes_of(get("log2_n"), get("n"))?;
+        let seeds = seeds_of(get("seeds"))?;
         let list = |k: &str| get(k).map_or(Ok(Vec::new()), |v| names(k, v).map_err(at(k)));
         let chunk_size = match get("chunk_size") {
             None => 0,

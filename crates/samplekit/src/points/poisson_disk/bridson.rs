@@ -37,7 +37,9 @@ pub(crate) fn direction<const D: usize>(rng: &mut Rng) -> [f64; D] {
 }
 
 /// Bridson's algorithm in the slab slab.0 ≤ x₀ < slab.1 of the domain, into `grid`, until it
-/// holds `target` points (see the module docs).
+/// holds `target` points (see the module docs). One function, longer than most, because it is
+/// one loop over the active list whose candidate draw, neighbour test and insertion share its
+/// state (the active list, the random stream, the counts), inlined per dimension `D`.
 #[inline(always)]
 pub(crate) fn bridson_body<const D: usize>(
     grid: &mut Grid<D>,

@@ -8,7 +8,7 @@ use std::arch::x86_64::*;
 /// x − b^k·⌊x/b^k⌋, d_k = (r_(k+1) − r_k)/b^k, and (a·d + c) mod b likewise, all exact
 /// integers below 2^53, so N = table part + Σ_j parts is exact; then the value as in
 /// [`NestedAffine::finish`]. Each step runs over all the vectors before the next, so
-/// their chains interleave.
+/// their chains interleave; that is why the steps are one function and not one per digit.
 #[target_feature(enable = "avx512f,avx512dq")]
 pub(crate) unsafe fn eval(block: &AffineBlock, i: u64, out: &mut [f32; 8]) {
     // ⌊y⌋ for y = (x + ½)/p, which lies at least ½/p from every integer (and for x < 2^50

@@ -245,7 +245,8 @@ fn sum<K: Kernel>(points: &Points, kind: L2Kind, cancel: &Cancel) -> Result<Sum>
 
 /// The rows of one job (`rowv`: their row values, d per row) against every earlier point:
 /// tiles of `JTILE` columns, two rows at a time, full blocks of 64 columns and one masked
-/// block at the diagonal.
+/// block at the diagonal. Kept in one function: the two rows' accumulators stay in registers
+/// across the full and the masked blocks, which a split into calls would spill.
 #[target_feature(enable = "avx512f,avx512dq")]
 unsafe fn job_lanes<K: Kernel>(
     cols: &[Tiled],
