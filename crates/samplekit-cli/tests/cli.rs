@@ -252,29 +252,22 @@ fn metrics_lists_exactly_the_registry() {
         "star.restarts=2",
     ]);
     assert!(ta.contains("threshold-accepting"), "{ta}");
-    let e = run_err(&[
-        "analyze",
-        "--pattern",
-        "sobol",
-        "--metrics",
-        "cd",
-        "--metric-opt",
-        "star.method=ta",
-    ]);
-    assert!(
-        e.contains("star.method=ta") && e.contains("--metrics"),
-        "{e}"
-    );
-    let e = run_err(&[
-        "analyze",
-        "--pattern",
-        "sobol",
-        "--metrics",
-        "cd",
-        "--metric-opt",
-        "cd.bogus=1",
-    ]);
-    assert!(e.contains("bogus") && e.contains("algorithm"), "{e}");
+    // an option of a metric --metrics does not list, and an option the metric lacks
+    for (opt, words) in [
+        ("star.method=ta", ["star.method=ta", "--metrics"]),
+        ("cd.bogus=1", ["bogus", "algorithm"]),
+    ] {
+        let e = run_err(&[
+            "analyze",
+            "--pattern",
+            "sobol",
+            "--metrics",
+            "cd",
+            "--metric-opt",
+            opt,
+        ]);
+        assert!(words.iter().all(|w| e.contains(w)), "{e}");
+    }
 }
 
 fn stdout(args: &[&str]) -> String {

@@ -215,22 +215,23 @@ fn patterns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         )?;
         dct.set_item("max_dim", p.max_dim)?;
         dct.set_item("counts", p.counts)?;
-        let opts = p
-            .options
-            .iter()
-            .map(|o| option_dict(py, o))
-            .collect::<PyResult<Vec<_>>>()?;
+        let opts = option_dicts(py, p.options)?;
         dct.set_item("options", opts)?;
         out.push(dct);
     }
     Ok(out)
 }
 
-/// An option's listing: name, type, default (None when unset), range, help.
-pub(crate) fn option_dict<'py>(
+/// The listings of `specs` (see [`option_dict`]).
+pub(crate) fn option_dicts<'py>(
     py: Python<'py>,
-    o: &samplekit::OptionSpec,
-) -> PyResult<Bound<'py, PyDict>> {
+    specs: &[samplekit::OptionSpec],
+) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    specs.iter().map(|o| option_dict(py, o)).collect()
+}
+
+/// An option's listing: name, type, default (None when unset), range, help.
+fn option_dict<'py>(py: Python<'py>, o: &samplekit::OptionSpec) -> PyResult<Bound<'py, PyDict>> {
     let od = PyDict::new(py);
     od.set_item("name", o.name)?;
     od.set_item("type", o.kind.describe())?;

@@ -2,7 +2,7 @@
 //! while the calling thread polls for signals every 50 ms, so Ctrl-C stops a long computation
 //! (through its [`Cancel`] token) and raises KeyboardInterrupt.
 
-use crate::{option_dict, options_for, options_from_dict, to_py_err};
+use crate::{option_dicts, options_for, options_from_dict, to_py_err};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods,
 };
@@ -150,11 +150,7 @@ fn metrics(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         dct.set_item("summary", m.summary)?;
         dct.set_item("cost", m.cost)?;
         dct.set_item("averages", m.averages)?;
-        let opts = m
-            .options
-            .iter()
-            .map(|o| option_dict(py, o))
-            .collect::<PyResult<Vec<_>>>()?;
+        let opts = option_dicts(py, m.options)?;
         dct.set_item("options", opts)?;
         out.push(dct);
     }

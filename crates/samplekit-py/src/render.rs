@@ -2,7 +2,7 @@
 //! references and resampling.
 
 use crate::metrics::run;
-use crate::{option_dict, options_for, to_py_err};
+use crate::{option_dicts, options_for, to_py_err};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyReadonlyArray1,
@@ -402,11 +402,7 @@ fn listing<'py>(
             let d = PyDict::new(py);
             d.set_item("name", name)?;
             d.set_item("summary", summary)?;
-            let opts = options
-                .iter()
-                .map(|o| option_dict(py, o))
-                .collect::<PyResult<Vec<_>>>()?;
-            d.set_item("options", opts)?;
+            d.set_item("options", option_dicts(py, options)?)?;
             Ok(d)
         })
         .collect()

@@ -1,6 +1,6 @@
 //! Bindings of `samplekit::sampler` and the blue-noise textures.
 
-use crate::{option_dict, options_for, to_py_err};
+use crate::{option_dicts, options_for, to_py_err};
 use numpy::{IntoPyArray, PyArray2, PyArray4, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -56,11 +56,7 @@ fn samplers(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
         d.set_item("summary", s.summary)?;
         d.set_item("kind", if s.global { "global" } else { "pixel" })?;
         d.set_item("power_of_two", s.power_of_two)?;
-        let opts = s
-            .options
-            .iter()
-            .map(|o| option_dict(py, o))
-            .collect::<PyResult<Vec<_>>>()?;
+        let opts = option_dicts(py, s.options)?;
         d.set_item("options", opts)?;
         out.push(d);
     }
