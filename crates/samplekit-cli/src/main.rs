@@ -16,6 +16,7 @@ mod render;
 mod report;
 mod samples;
 mod study;
+mod templates;
 mod theory;
 
 use clap::{Args, Parser, Subcommand};

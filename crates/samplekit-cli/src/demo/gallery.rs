@@ -77,8 +77,7 @@ pub(super) fn gallery(
 ) -> Result<(), CliError> {
     let (t, pb) = step("pattern gallery", plan.patterns.len() as u64);
     let n = plan.n;
-    let mut rows = String::new();
-    let mut figs = String::new();
+    let mut rows = Vec::new();
     let mut entries = Vec::new();
     let columns = plan.metrics.len() + 1;
     for choice in &plan.patterns {
@@ -86,24 +85,20 @@ pub(super) fn gallery(
         let set = match points::generate(&req) {
             Ok(s) => s,
             Err(e) => {
-                rows += &format!(
-                    "<tr><td>{}</td><td colspan={columns}>{}</td></tr>",
-                    esc(&choice.label),
-                    esc(&e.to_string())
-                );
+                rows.push(minijinja::context! { label => &choice.label, error => e.to_string() });
                 tick(&pb);
                 continue;
             }
         };
         let p = Points::new(&set.data, set.n, 2)?;
-        let mut cells = String::new();
+        let mut cells = Vec::new();
         let mut entry = vec![
             ("pattern".to_string(), json::text(choice.label.clone())),
             ("n".to_string(), json::int(set.n)),
         ];
         for m in &plan.metrics {
             let (text, json) = gallery_metric(m, &p)?;
-            cells += &format!("<td>{text}</td>");
+            cells.push(text);
             entry.extend(json);
         }
         let seeds: Vec<u64> = (0..plan.spectrum_seeds as u64).map(|k| seed + k).collect();
@@ -145,34 +140,28 @@ pub(super) fn gallery(
             ],
             false,
         )?;
-        rows += &format!(
-            "<tr><td style=\"text-align:left\">{}</td><td>{}</td>{cells}</tr>",
-            esc(&choice.label),
-            set.n
-        );
         let summary = points::pattern(&choice.name)
             .map(|i| i.summary)
             .unwrap_or("");
-        figs += &format!(
-            "<h3 id=\"p-{slug}\">{0}</h3><p>{1}</p><div class=\"row\"><figure><img src=\"{2}\" alt=\"{0} scatter\"></figure><figure><img src=\"{3}\" alt=\"{0} periodogram\"><figcaption>log periodogram, mean of {5} seeds</figcaption></figure><figure><img src=\"{4}\" alt=\"{0} radial spectrum\"></figure></div>",
-            esc(&choice.label),
-            esc(summary),
-            f("scatter"),
-            f("periodogram"),
-            f("radial"),
-            seeds.len()
-        );
+        rows.push(minijinja::context! {
+            label => &choice.label,
+            n => set.n,
+            cells => cells,
+            slug => &slug,
+            summary => summary,
+            scatter => f("scatter"),
+            periodogram => f("periodogram"),
+            radial => f("radial"),
+            seeds => seeds.len(),
+        });
         tick(&pb);
         entries.push(json::object(entry));
     }
-    let heads: String = plan
-        .metrics
-        .iter()
-        .map(|m| format!("<th>{}</th>", metric_heading(m)))
-        .collect();
-    page.html += &format!(
-        "<h2 id=\"gallery\">Patterns</h2><p>Each pattern with n = {n} points in 2D (seed {seed}): D* is the star discrepancy (exact, or bracketed), L2-star, CD, WD and MD the L2 discrepancies, δ/δ<sub>max</sub> the toroidal minimum distance normalised by the densest packing.</p><table><tr><th>pattern</th><th>n</th>{heads}</tr>{rows}</table>{figs}"
-    );
+    let heads: Vec<&str> = plan.metrics.iter().map(|m| metric_heading(m)).collect();
+    page.html += &crate::templates::render(
+        "gallery.html",
+        minijinja::context! { n => n, seed => seed, heads => heads, rows => rows, columns => columns },
+    )?;
     done(pb);
     page.json.push(("gallery".into(), Json::Array(entries)));
     page.times

@@ -275,39 +275,45 @@ fn build_with(
     let mut links = Vec::new();
     if let Some(g) = &plan.gallery {
         gallery(dir, g, plan.seed, &mut page)?;
-        links.push("<a href=\"#gallery\">patterns</a>");
+        links.push(("gallery", "patterns"));
     }
     if let Some(c) = &plan.convergence {
         convergence(dir, c, plan.seed, &mut page)?;
-        links.push("<a href=\"#convergence\">convergence</a>");
+        links.push(("convergence", "convergence"));
     }
     if let Some(r) = &plan.renders {
         renders(dir, r, plan.seed, &mut page)?;
-        links.push("<a href=\"#renders\">renders</a>");
+        links.push(("renders", "renders"));
     }
     if let Some(t) = &plan.theory {
         theory_lab(dir, t, plan.seed, &mut page)?;
-        links.push("<a href=\"#theory\">sampling theory</a>");
+        links.push(("theory", "sampling theory"));
     }
     let before = page.html.len();
     extra(dir, &mut page)?;
     if page.html.len() > before {
-        links.push("<a href=\"#study\">results</a>");
+        links.push(("study", "results"));
     }
     let seconds = total.elapsed().as_secs_f64();
-    let mut times = String::from("<table><tr><th>section</th><th>seconds</th></tr>");
-    for (s, t) in &page.times {
-        times += &format!("<tr><td>{}</td><td>{t:.2}</td></tr>", esc(s));
-    }
-    times += "</table>";
-    let html = format!(
-        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><link rel=\"icon\" href=\"data:,\"><title>samplekit: {title}</title>\n<style>body{{font-family:sans-serif;max-width:1300px;margin:2em auto;padding:0 1em}}img{{max-width:100%}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 8px;text-align:right}}th{{background:#eee}}.row{{display:flex;gap:8px;flex-wrap:wrap}}.row figure{{margin:0;width:300px}}figcaption{{font-size:90%}}pre{{background:#f6f6f6;padding:0.5em}}</style></head><body>\n<h1>samplekit {} — {title}</h1>\n<p>{}</p><p>Generated in {seconds:.1} s. Sections: {}.</p>\n{}\n<h2>Timing</h2>{times}</body></html>\n",
-        env!("CARGO_PKG_VERSION"),
-        plan.settings,
-        links.join(", "),
-        page.html,
-        title = esc(&plan.title),
-    );
+    let html = crate::templates::render(
+        "page.html",
+        minijinja::context! {
+            title => &plan.title,
+            version => env!("CARGO_PKG_VERSION"),
+            settings => &plan.settings,
+            seconds => format!("{seconds:.1}"),
+            sections => links
+                .iter()
+                .map(|(id, name)| minijinja::context! { id => id, name => name })
+                .collect::<Vec<_>>(),
+            body => &page.html,
+            times => page
+                .times
+                .iter()
+                .map(|(s, t)| minijinja::context! { name => s, seconds => format!("{t:.2}") })
+                .collect::<Vec<_>>(),
+        },
+    )?;
     crate::output::atomic_write(&dir.join("index.html"), |w| {
         std::io::Write::write_all(w, html.as_bytes())
     })?;
