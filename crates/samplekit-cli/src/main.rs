@@ -183,19 +183,7 @@ fn main() -> ExitCode {
         Command::Convergence(a) => analyze::convergence(a),
         Command::Samples(a) => samples::samples(a),
         Command::Samplers => {
-            let mut text = String::new();
-            for s in samplekit::sampler::samplers() {
-                let kind = if s.global { "global" } else { "pixel" };
-                let p2 = if s.power_of_two {
-                    ", spp a power of two"
-                } else {
-                    ""
-                };
-                text += &format!("{}  ({kind}{p2})\n    {}\n", s.name, s.summary);
-                text += &list_options("--opt ", s.options);
-                text.push('\n');
-            }
-            say(&text);
+            say(&list_samplers());
             Ok(())
         }
         Command::Bluenoise(a) => samples::bluenoise(a),
@@ -217,13 +205,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Metrics => {
-            let mut text = String::new();
-            for m in samplekit::metrics::registry::metrics() {
-                text += &format!("{}\n    {}\n    cost: {}\n", m.name, m.summary, m.cost);
-                text += &list_options(&format!("--metric-opt {}.", m.name), m.options);
-                text.push('\n');
-            }
-            say(&text);
+            say(&list_metrics());
             Ok(())
         }
     };
@@ -273,6 +255,34 @@ fn generate_with_progress(req: &GenerateRequest) -> Result<samplekit::PointSet, 
 pub fn say(text: &str) {
     use std::io::Write;
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
+/// Every sampler: kind, summary and options.
+fn list_samplers() -> String {
+    let mut text = String::new();
+    for s in samplekit::sampler::samplers() {
+        let kind = if s.global { "global" } else { "pixel" };
+        let p2 = if s.power_of_two {
+            ", spp a power of two"
+        } else {
+            ""
+        };
+        text += &format!("{}  ({kind}{p2})\n    {}\n", s.name, s.summary);
+        text += &list_options("--opt ", s.options);
+        text.push('\n');
+    }
+    text
+}
+
+/// Every metric: summary, cost and options.
+fn list_metrics() -> String {
+    let mut text = String::new();
+    for m in samplekit::metrics::registry::metrics() {
+        text += &format!("{}\n    {}\n    cost: {}\n", m.name, m.summary, m.cost);
+        text += &list_options(&format!("--metric-opt {}.", m.name), m.options);
+        text.push('\n');
+    }
+    text
 }
 
 fn list_patterns() -> String {
