@@ -378,6 +378,26 @@ fn pin_images(p: &mut Pins) {
 }
 
 fn pin_labs(p: &mut Pins) {
+    // the ideal reconstruction of regular samples (trigonometric interpolation)
+    for (rate, frequency) in [(64, 40.0), (63, 20.0)] {
+        let lab = theory::Lab {
+            signal: theory::Signal::Sine,
+            frequency,
+            rate,
+            filter: filter("sinc"),
+            jitter: false,
+            seed: 4,
+        };
+        p.result(
+            format!("lab sine sinc rate={rate}"),
+            theory::run(&lab),
+            |r, h| {
+                h.f64s(&r.reconstructed);
+                h.f64s(&r.spectrum);
+                h.f64s(&[r.dominant_frequency, r.rmse, r.rmse_bandlimited]);
+            },
+        );
+    }
     for (signal, sname) in [
         (theory::Signal::Sine, "sine"),
         (theory::Signal::Chirp, "chirp"),

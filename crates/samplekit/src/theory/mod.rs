@@ -121,6 +121,83 @@ pub struct LabResult {
     pub alias_power_fraction: f64,
 }
 
+/// The trigonometric interpolation of n regular samples on M dense points: the samples' DFT
+/// zero-padded to M bins (the Nyquist bin split between ±R/2), transformed back.
+fn trigonometric_interpolation(
+    sample_v: &[f64],
+    m: usize,
+    planner: &mut FftPlanner<f64>,
+) -> Vec<f64> {
+    let n = sample_v.len();
+    let ifft = planner.plan_fft_inverse(m);
+    let mut small: Vec<Complex64> = sample_v.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+    planner.plan_fft_forward(n).process(&mut small);
+    let mut big = vec![Complex64::new(0.0, 0.0); m];
+    for (b, c) in small.iter().enumerate() {
+        let signed = if b <= n / 2 {
+            b as i64
+        } else {
+            b as i64 - n as i64
+        };
+        if n.is_multiple_of(2) && b == n / 2 {
+            // the Nyquist bin is shared between +R/2 and −R/2
+            big[n / 2] += c * 0.5;
+            big[m - n / 2] += c * 0.5;
+        } else {
+            big[signed.rem_euclid(m as i64) as usize] = *c;
+        }
+    }
+    ifft.process(&mut big);
+    big.iter().map(|c| c.re / n as f64).collect()
+}
+
+/// The filtered reconstruction at the dense times: normalised (regular) or ∫f-divided
+/// (jittered) weights of the samples within the filter's radius, wrapping around the period.
+fn filtered(lab: &Lab, dense_t: &[f64], sample_t: &[f64], sample_v: &[f64]) -> Vec<f64> {
+    let n = sample_t.len();
+    let rate = n as f64;
+    let reach = lab.filter.radius().ceil() as i64 + 1;
+    dense_t
+        .iter()
+        .map(|&t| {
+            let centre = (t * rate).floor() as i64;
+            let (mut num, mut den) = (0.0, 0.0);
+            for k in centre - reach..=centre + reach {
+                let kk = k.rem_euclid(n as i64) as usize;
+                // the sample's time, unwrapped next to t
+                let tk = sample_t[kk] + (k - kk as i64) as f64 / rate;
+                let w = lab.filter.evaluate_1d((t - tk) * rate);
+                num += w * sample_v[kk];
+                den += w;
+            }
+            reconstruct(num, den, lab.jitter, lab.filter.integral_1d())
+        })
+        .collect()
+}
+
+/// The samples' DTFT magnitude |Σ v e^(−2πiνt)| / n on 32·n (at most 4096) + 1 frequencies
+/// over [−2R, 2R].
+fn sample_spectrum(sample_t: &[f64], sample_v: &[f64], rate: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = sample_t.len();
+    let points = (32 * n).min(4096) + 1;
+    let spectrum_freq: Vec<f64> = (0..points)
+        .map(|i| -2.0 * rate + 4.0 * rate * i as f64 / (points - 1) as f64)
+        .collect();
+    let spectrum: Vec<f64> = spectrum_freq
+        .iter()
+        .map(|&nu| {
+            let (mut re, mut im) = (0.0, 0.0);
+            for (t, v) in sample_t.iter().zip(sample_v) {
+                let ph = -2.0 * PI * nu * t;
+                re += v * ph.cos();
+                im += v * ph.sin();
+            }
+            (re * re + im * im).sqrt() / n as f64
+        })
+        .collect();
+    (spectrum_freq, spectrum)
+}
+
 /// Runs the lab.
 pub fn run(lab: &Lab) -> Result<LabResult> {
     if lab.signal == Signal::ZonePlate {
@@ -166,46 +243,11 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
     // reconstruction: normalised filter weights of the samples within the radius (wrapping);
     // the ideal `sinc` of regular samples is the periodic sinc, i.e. trigonometric
     // interpolation (the samples' DFT zero-padded to M bins)
-    let r = lab.filter.radius();
-    let reach = r.ceil() as i64 + 1;
     let ideal = lab.filter.name() == "sinc" && !lab.jitter;
     let reconstructed: Vec<f64> = if ideal {
-        let mut small: Vec<Complex64> = sample_v.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-        planner.plan_fft_forward(n).process(&mut small);
-        let mut big = vec![Complex64::new(0.0, 0.0); m];
-        for (b, c) in small.iter().enumerate() {
-            let signed = if b <= n / 2 {
-                b as i64
-            } else {
-                b as i64 - n as i64
-            };
-            if n.is_multiple_of(2) && b == n / 2 {
-                // the Nyquist bin is shared between +R/2 and −R/2
-                big[n / 2] += c * 0.5;
-                big[m - n / 2] += c * 0.5;
-            } else {
-                big[signed.rem_euclid(m as i64) as usize] = *c;
-            }
-        }
-        ifft.process(&mut big);
-        big.iter().map(|c| c.re / n as f64).collect()
+        trigonometric_interpolation(&sample_v, m, &mut planner)
     } else {
-        dense_t
-            .iter()
-            .map(|&t| {
-                let centre = (t * rate).floor() as i64;
-                let (mut num, mut den) = (0.0, 0.0);
-                for k in centre - reach..=centre + reach {
-                    let kk = k.rem_euclid(n as i64) as usize;
-                    // the sample's time, unwrapped next to t
-                    let tk = sample_t[kk] + (k - kk as i64) as f64 / rate;
-                    let w = lab.filter.evaluate_1d((t - tk) * rate);
-                    num += w * sample_v[kk];
-                    den += w;
-                }
-                reconstruct(num, den, lab.jitter, lab.filter.integral_1d())
-            })
-            .collect()
+        filtered(lab, &dense_t, &sample_t, &sample_v)
     };
     let spectrum_of = |v: &[f64]| -> Vec<Complex64> {
         let mean = v.iter().sum::<f64>() / v.len() as f64;
@@ -250,22 +292,7 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
         (a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>() / a.len() as f64).sqrt()
     };
     // DTFT of the samples on [−2R, 2R]
-    let points = (32 * n).min(4096) + 1;
-    let spectrum_freq: Vec<f64> = (0..points)
-        .map(|i| -2.0 * rate + 4.0 * rate * i as f64 / (points - 1) as f64)
-        .collect();
-    let spectrum: Vec<f64> = spectrum_freq
-        .iter()
-        .map(|&nu| {
-            let (mut re, mut im) = (0.0, 0.0);
-            for (t, v) in sample_t.iter().zip(&sample_v) {
-                let ph = -2.0 * PI * nu * t;
-                re += v * ph.cos();
-                im += v * ph.sin();
-            }
-            (re * re + im * im).sqrt() / n as f64
-        })
-        .collect();
+    let (spectrum_freq, spectrum) = sample_spectrum(&sample_t, &sample_v, rate);
     Ok(LabResult {
         rmse: rms(&reconstructed, &original),
         rmse_bandlimited: rms(&reconstructed, &bandlimited),
