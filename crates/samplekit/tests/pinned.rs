@@ -378,6 +378,35 @@ fn pin_images(p: &mut Pins) {
 }
 
 fn pin_labs(p: &mut Pins) {
+    // the 2D lab: the zone plate, ideal, filtered and jittered
+    for (fname, jitter) in [("sinc", false), ("lanczos", false), ("box", true)] {
+        let lab = theory::Lab {
+            signal: theory::Signal::ZonePlate,
+            frequency: 12.0,
+            rate: 32,
+            filter: filter(fname),
+            jitter,
+            seed: 4,
+        };
+        p.result(
+            format!("lab 2d zoneplate {fname} jitter={jitter}"),
+            theory::run_2d(&lab),
+            |r, h| {
+                h.f64s(&r.samples);
+                h.f64s(&r.reconstructed);
+                h.f64s(&r.spectrum);
+                h.f64s(&r.sample_spectrum);
+                h.f64s(&r.phantom_phases);
+                let opt = |v: Option<f64>| v.unwrap_or(-1.0);
+                h.f64s(&[
+                    r.rmse,
+                    opt(r.rmse_alias_free),
+                    opt(r.rmse_aliased),
+                    opt(r.phantom_correlation),
+                ]);
+            },
+        );
+    }
     // the ideal reconstruction of regular samples (trigonometric interpolation)
     for (rate, frequency) in [(64, 40.0), (63, 20.0)] {
         let lab = theory::Lab {
