@@ -114,6 +114,89 @@ fn spectrum_window(planner: &mut FftPlanner<f64>, v: &[f64], n: usize, r: usize)
     out
 }
 
+/// The 2D trigonometric interpolation of n × n regular samples on the m × m grid (m a
+/// multiple of n): their DFT zero-padded (Nyquist bins split), transformed back.
+fn trigonometric_interpolation_2d(
+    planner: &mut FftPlanner<f64>,
+    samples: &[f64],
+    n: usize,
+    m: usize,
+) -> Vec<f64> {
+    let mut small: Vec<Complex64> = samples.iter().map(|&v| Complex64::new(v, 0.0)).collect();
+    fft2(planner, &mut small, n, false);
+    let mut big = vec![Complex64::new(0.0, 0.0); m * m];
+    for by in 0..n {
+        for (ty, wy) in padded_bins(by, n, m) {
+            for bx in 0..n {
+                for (tx, wx) in padded_bins(bx, n, m) {
+                    big[ty * m + tx] += small[by * n + bx] * (wx * wy);
+                }
+            }
+        }
+    }
+    fft2(planner, &mut big, m, true);
+    let norm = 1.0 / (n * n) as f64;
+    big.iter().map(|c| c.re * norm).collect()
+}
+
+/// The filtered reconstruction on the m × m grid: separable filter weights of the samples
+/// within the radius (wrapping), normalised (regular) or ∫f-divided (jittered).
+fn filtered_2d(lab: &Lab, positions: &[[f64; 2]], samples: &[f64], m: usize) -> Vec<f64> {
+    let n = lab.rate as usize;
+    let rate = n as f64;
+    let coord = |i: usize| i as f64 / m as f64;
+    let reach = lab.filter.radius().ceil() as i64 + 1;
+    (0..m * m)
+        .map(|i| {
+            let (x, y) = (coord(i % m), coord(i / m));
+            let (cx, cy) = ((x * rate).floor() as i64, (y * rate).floor() as i64);
+            let (mut num, mut den) = (0.0, 0.0);
+            for ky in cy - reach..=cy + reach {
+                let jy = ky.rem_euclid(n as i64) as usize;
+                for kx in cx - reach..=cx + reach {
+                    let jx = kx.rem_euclid(n as i64) as usize;
+                    let p = positions[jy * n + jx];
+                    // the sample's position unwrapped next to (x, y)
+                    let px = p[0] + (kx - jx as i64) as f64 / rate;
+                    let py = p[1] + (ky - jy as i64) as f64 / rate;
+                    let w = lab.filter.evaluate_1d((x - px) * rate)
+                        * lab.filter.evaluate_1d((y - py) * rate);
+                    num += w * samples[jy * n + jx];
+                    den += w;
+                }
+            }
+            super::reconstruct(num, den, lab.jitter, lab.filter.integral())
+        })
+        .collect()
+}
+
+/// The phantom zone plates' centres c + R k/(2F) inside the unit square (at most 64, nearest
+/// first by |k|₁) with the phase each carries: (|k|₁, centre, phase).
+fn phantoms(rate: f64, f: f64) -> Vec<(i64, [f64; 2], f64)> {
+    let step = rate / (2.0 * f);
+    let reach = (1.0 / step).ceil() as i64 + 1;
+    let mut phantoms = Vec::new();
+    'outer: for ky in -reach..=reach {
+        for kx in -reach..=reach {
+            if kx == 0 && ky == 0 {
+                continue;
+            }
+            let c = [0.5 + step * kx as f64, 0.5 + step * ky as f64];
+            if (0.0..=1.0).contains(&c[0]) && (0.0..=1.0).contains(&c[1]) {
+                let k2 = (kx * kx + ky * ky) as f64;
+                let phase =
+                    -2.0 * PI * (rate * 0.5 * (kx + ky) as f64 + rate * rate * k2 / (4.0 * f));
+                phantoms.push((kx.abs() + ky.abs(), c, phase));
+                if phantoms.len() == 64 {
+                    break 'outer;
+                }
+            }
+        }
+    }
+    phantoms.sort_by_key(|a| a.0);
+    phantoms
+}
+
 /// Runs the 2D lab (`lab.signal` must be [`Signal::ZonePlate`]); rate 2..=1024 per axis,
 /// frequency 0 < F ≤ 4096.
 pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
@@ -165,45 +248,9 @@ pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
     let mut planner = FftPlanner::<f64>::new();
     let ideal = lab.filter.name() == "sinc" && !lab.jitter;
     let reconstructed: Vec<f64> = if ideal {
-        let mut small: Vec<Complex64> = samples.iter().map(|&v| Complex64::new(v, 0.0)).collect();
-        fft2(&mut planner, &mut small, n, false);
-        let mut big = vec![Complex64::new(0.0, 0.0); m * m];
-        for by in 0..n {
-            for (ty, wy) in padded_bins(by, n, m) {
-                for bx in 0..n {
-                    for (tx, wx) in padded_bins(bx, n, m) {
-                        big[ty * m + tx] += small[by * n + bx] * (wx * wy);
-                    }
-                }
-            }
-        }
-        fft2(&mut planner, &mut big, m, true);
-        let norm = 1.0 / (n * n) as f64;
-        big.iter().map(|c| c.re * norm).collect()
+        trigonometric_interpolation_2d(&mut planner, &samples, n, m)
     } else {
-        let reach = lab.filter.radius().ceil() as i64 + 1;
-        (0..m * m)
-            .map(|i| {
-                let (x, y) = (coord(i % m), coord(i / m));
-                let (cx, cy) = ((x * rate).floor() as i64, (y * rate).floor() as i64);
-                let (mut num, mut den) = (0.0, 0.0);
-                for ky in cy - reach..=cy + reach {
-                    let jy = ky.rem_euclid(n as i64) as usize;
-                    for kx in cx - reach..=cx + reach {
-                        let jx = kx.rem_euclid(n as i64) as usize;
-                        let p = positions[jy * n + jx];
-                        // the sample's position unwrapped next to (x, y)
-                        let px = p[0] + (kx - jx as i64) as f64 / rate;
-                        let py = p[1] + (ky - jy as i64) as f64 / rate;
-                        let w = lab.filter.evaluate_1d((x - px) * rate)
-                            * lab.filter.evaluate_1d((y - py) * rate);
-                        num += w * samples[jy * n + jx];
-                        den += w;
-                    }
-                }
-                super::reconstruct(num, den, lab.jitter, lab.filter.integral())
-            })
-            .collect()
+        filtered_2d(lab, &positions, &samples, m)
     };
     let nyquist_radius = rate / (4.0 * f);
     let (mut all, mut inside, mut outside) = ((0.0, 0usize), (0.0, 0usize), (0.0, 0usize));
@@ -222,27 +269,7 @@ pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
         region.1 += 1;
     }
     let rms = |(s, c): (f64, usize)| (c > 0).then(|| (s / c as f64).sqrt());
-    let step = rate / (2.0 * f);
-    let reach = (1.0 / step).ceil() as i64 + 1;
-    let mut phantoms = Vec::new();
-    'outer: for ky in -reach..=reach {
-        for kx in -reach..=reach {
-            if kx == 0 && ky == 0 {
-                continue;
-            }
-            let c = [0.5 + step * kx as f64, 0.5 + step * ky as f64];
-            if (0.0..=1.0).contains(&c[0]) && (0.0..=1.0).contains(&c[1]) {
-                let k2 = (kx * kx + ky * ky) as f64;
-                let phase =
-                    -2.0 * PI * (rate * 0.5 * (kx + ky) as f64 + rate * rate * k2 / (4.0 * f));
-                phantoms.push((kx.abs() + ky.abs(), c, phase));
-                if phantoms.len() == 64 {
-                    break 'outer;
-                }
-            }
-        }
-    }
-    phantoms.sort_by_key(|a| a.0);
+    let phantoms = phantoms(rate, f);
     let phantom_correlation = phantoms.first().and_then(|&(_, c, phase)| {
         let radius = 0.8 * nyquist_radius;
         let (mut a, mut b) = (Vec::new(), Vec::new());
