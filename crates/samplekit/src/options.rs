@@ -263,7 +263,12 @@ impl<'a> Resolved<'a> {
     }
 
     fn need<T>(&self, key: &str, v: Option<T>) -> Result<T> {
-        v.ok_or_else(|| Error::invalid(key, "has no listed default (a registry bug)"))
+        v.ok_or_else(|| {
+            Error::invalid(
+                key,
+                "holds a value of another kind, or lists no default (a registry bug)",
+            )
+        })
     }
 
     /// A bool option.
