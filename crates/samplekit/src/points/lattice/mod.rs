@@ -156,6 +156,60 @@ fn u32_to_unit(u: u32) -> f64 {
     ((u ^ 0x8000_0000) as i32 as f64 + 2147483648.0) * (1.0 / 4294967296.0)
 }
 
+/// The lattice sequence's limits: its table's own figure of merit (the listed defaults) may
+/// be stated, other weights not; d and start + n within the table.
+fn check_sequence(req: &GenerateRequest, o: &crate::options::Resolved) -> Result<()> {
+    let (n, d) = (req.n, req.d);
+    // the table's own figure of merit (the listed defaults) may be stated; others not
+    let differs = [
+        ("weights", o.is_set("weights")),
+        ("weight_decay", o.float("weight_decay")? != 2.0),
+        ("alpha", o.int("alpha")? != 2),
+    ];
+    for (key, differs) in differs {
+        if differs {
+            return Err(Error::invalid(
+                key,
+                "the lattice sequence is tabulated for weights j^-2 and alpha = 2; use construction = cbc for other weights",
+            ));
+        }
+    }
+    if d > sequence::GENERATOR.len() {
+        return Err(Error::range(
+            "d",
+            d,
+            format!(
+                "1..={} for the lattice sequence (construction = cbc goes further)",
+                sequence::GENERATOR.len()
+            ),
+        ));
+    }
+    if req.start.saturating_add(n) > 1 << 32 {
+        return Err(Error::range(
+            "start + n",
+            format!("{} + {n}", req.start),
+            "at most 2^32 for the lattice sequence",
+        ));
+    }
+    Ok(())
+}
+
+/// The per-replication, per-coordinate maps: a Cranley–Patterson shift (when `shift`) and the
+/// baker's transform (when `baker`).
+fn shift_maps(seed: u64, reps: u64, d: usize, shift: bool, baker: bool) -> Vec<Map> {
+    (0..reps * d as u64)
+        .map(|t| {
+            let (r, j) = (t / d as u64, t % d as u64);
+            let shift = if shift {
+                uniform(seed, j | r << 32, 0x6c61_7474)
+            } else {
+                0.0
+            };
+            Map { shift, baker }
+        })
+        .collect()
+}
+
 pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let (n, d) = (req.n, req.d);
     count(n)?;
@@ -180,37 +234,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     let baker = o.bool("baker")?;
     let sequence = construction == "sequence";
     if sequence {
-        // the table's own figure of merit (the listed defaults) may be stated; others not
-        let differs = [
-            ("weights", o.is_set("weights")),
-            ("weight_decay", o.float("weight_decay")? != 2.0),
-            ("alpha", o.int("alpha")? != 2),
-        ];
-        for (key, differs) in differs {
-            if differs {
-                return Err(Error::invalid(
-                    key,
-                    "the lattice sequence is tabulated for weights j^-2 and alpha = 2; use construction = cbc for other weights",
-                ));
-            }
-        }
-        if d > sequence::GENERATOR.len() {
-            return Err(Error::range(
-                "d",
-                d,
-                format!(
-                    "1..={} for the lattice sequence (construction = cbc goes further)",
-                    sequence::GENERATOR.len()
-                ),
-            ));
-        }
-        if req.start.saturating_add(n) > 1 << 32 {
-            return Err(Error::range(
-                "start + n",
-                format!("{} + {n}", req.start),
-                "at most 2^32 for the lattice sequence",
-            ));
-        }
+        check_sequence(req, &o)?;
     } else if req.start > 0 {
         return Err(Error::invalid(
             "start",
@@ -226,17 +250,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     } else {
         rule_vector(req, construction)?
     };
-    let maps: Vec<Map> = (0..reps * d as u64)
-        .map(|t| {
-            let (r, j) = (t / d as u64, t % d as u64);
-            let shift = if shift {
-                uniform(req.seed, j | r << 32, 0x6c61_7474)
-            } else {
-                0.0
-            };
-            Map { shift, baker }
-        })
-        .collect();
+    let maps = shift_maps(req.seed, reps, d, shift, baker);
     let start = req.start;
     let nn = n.max(1);
     let data = generate_blocked(
