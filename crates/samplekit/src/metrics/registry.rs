@@ -244,6 +244,11 @@ pub fn names() -> Vec<&'static str> {
     METRICS.iter().map(|m| m.name).collect()
 }
 
+/// The other names a metric answers to (`mindist-torus`).
+pub fn aliases() -> Vec<&'static str> {
+    ALIASES.iter().map(|a| a.0).collect()
+}
+
 /// Metric `name` (an alias such as `mindist-torus` gives its metric).
 pub fn metric(name: &str) -> Result<&'static MetricInfo> {
     let base = ALIASES.iter().find(|a| a.0 == name).map_or(name, |a| a.1);

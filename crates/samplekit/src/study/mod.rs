@@ -44,7 +44,7 @@ pub const NO_CLOCK: &Clock<'static> = &|| 0.0;
 /// minimum distance, ...).
 pub fn metric_names() -> Vec<&'static str> {
     let mut v = registry::names();
-    v.push("mindist-torus");
+    v.extend(registry::aliases());
     v
 }
 
