@@ -37,10 +37,41 @@ def _seed(seed: Any) -> int:
     return seed
 
 
+def _bool(name: str, value: Any) -> bool:
+    """A flag: only bool or numpy.bool_ (``bool("no")`` is True, so strings and numbers are
+    refused rather than coerced)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
+    return bool(value)
+
+
+def _real(name: str, x: Any) -> np.ndarray:
+    """``x`` as a float64 array; complex input is refused (numpy would drop the imaginary part
+    with only a warning), as are non-numeric arrays."""
+    a = np.asarray(x)
+    if np.iscomplexobj(a):
+        raise TypeError(f"{name} must be real, got a complex array ({a.dtype})")
+    if a.dtype.kind not in "biuf":
+        try:
+            a = a.astype(np.float64)
+        except (TypeError, ValueError):
+            raise TypeError(f"{name} must be an array of numbers, got dtype {a.dtype}") from None
+    return np.asarray(a, dtype=np.float64)
+
+
 def _count(name: str, value: Any) -> int:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
         raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
     return int(value)
+
+
+def _uint(name: str, value: Any, hi: int = 2**32 - 1) -> int:
+    """An integer in 0..=hi (the core checks the finer range), or ValueError naming it: never
+    the OverflowError a negative or huge int gives at the binding."""
+    value = _count(name, value)
+    if not 0 <= value <= hi:
+        raise ValueError(f"{name} = {value} is out of range: 0..={hi}")
+    return value
 
 
 def generate(pattern: str, n: int | None, d: int, *, seed: Any = None, start: int = 0,

@@ -5,6 +5,7 @@ import numpy.typing as npt
 
 __version__: str
 DEFAULT_MEMORY_LIMIT: int
+MAX_THREADS: int
 SOBOL_MAX_DIM: int
 PRIME_COUNT: int
 

@@ -18,7 +18,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import _samplekit
-from . import _seed
+from . import _bool, _count, _real, _seed, _uint
 
 __all__ = ["names", "info", "evaluate", "Measurement", "StarDiscrepancy", "star_discrepancy", "discrepancy", "min_distance",
            "normalized_min_distance", "nearest_neighbor_distance", "mst_mean_edge", "spectrum",
@@ -30,7 +30,7 @@ DISCREPANCIES = ("l2star", "cd", "wd", "md", "sd", "periodic")
 
 
 def _points(x: Any, name: str = "x") -> np.ndarray:
-    a = np.ascontiguousarray(x, dtype=np.float64)
+    a = np.ascontiguousarray(_real(name, x))
     if a.ndim != 2:
         raise ValueError(f"{name} must be a 2D array of shape (n, d), got shape {a.shape}")
     return a
@@ -74,7 +74,7 @@ def evaluate(name: str, x: Any, *, workers: int = -1, **options: Any) -> Measure
     >>> round(m["distance"], 12), m["toroidal"]
     (0.5, False)
     """
-    a = np.asarray(x, dtype=np.float64)
+    a = _real("x", x)
     sets = [_points(r) for r in a] if a.ndim == 3 else [_points(a)]
     value, fields, text = _samplekit.evaluate_metric(str(name), sets, dict(options), _workers(workers))
     return Measurement(str(name), value, fields, text)
@@ -125,8 +125,8 @@ def _workers(workers: Any) -> int:
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)):
         raise TypeError(f"workers must be an integer, got {type(workers).__name__}")
     workers = int(workers)
-    if workers == 0 or workers < -1:
-        raise ValueError(f"Invalid number of workers: {workers}, must be -1 or > 0")
+    if workers == 0 or workers < -1 or workers > _samplekit.MAX_THREADS:
+        raise ValueError(f"Invalid number of workers: {workers}, must be -1 or in 1..={_samplekit.MAX_THREADS}")
     return workers
 
 
@@ -148,7 +148,7 @@ def discrepancy(x: Any, method: str = "l2star", *, squared: bool | None = None,
 def min_distance(x: Any, *, toroidal: bool = False) -> float:
     """The smallest positive distance between two points (Euclidean, or on the unit torus).
     Duplicate points are left out, with a warning, as in scipy's ``geometric_discrepancy``."""
-    m = evaluate("mindist", x, toroidal=bool(toroidal))
+    m = evaluate("mindist", x, toroidal=_bool("toroidal", toroidal))
     if m["duplicates"]:
         warnings.warn("Sample contains duplicate points.", stacklevel=2)
     return m["distance"]
@@ -157,7 +157,7 @@ def min_distance(x: Any, *, toroidal: bool = False) -> float:
 def normalized_min_distance(x: Any, *, toroidal: bool = False) -> float:
     """Minimum distance over δ_max = 2 (Δ_d / (n V_d))^(1/d), the spacing of the densest
     packing (2D: the hexagonal lattice, δ_max = √(2/(√3 n))); d ≤ 8."""
-    m = evaluate("mindist", x, toroidal=bool(toroidal))
+    m = evaluate("mindist", x, toroidal=_bool("toroidal", toroidal))
     if m["normalized"] is None:  # no packing density for this d: the core's error
         _samplekit.max_min_distance(*np.shape(x))
     if m["duplicates"]:
@@ -167,7 +167,7 @@ def normalized_min_distance(x: Any, *, toroidal: bool = False) -> float:
 
 def nearest_neighbor_distance(x: Any, *, toroidal: bool = False) -> float:
     """The mean over points of the distance to the nearest other point."""
-    return evaluate("nnd", x, toroidal=bool(toroidal)).value
+    return evaluate("nnd", x, toroidal=_bool("toroidal", toroidal)).value
 
 
 def mst_mean_edge(x: Any) -> float:
@@ -186,7 +186,7 @@ def spectrum(x: Any, size: int = 256, *, axes: Sequence[int] = (0, 1), method: s
     ``method="exact"`` sums every term (O(n·size²)); ``"nufft"`` uses a Gaussian-gridding
     non-uniform FFT whose sums S(f) are within ``tolerance``·n of the exact ones, so
     |P − P_exact| ≤ 2·tolerance·√(n·P_exact) + tolerance²·n (O(n + size² log size))."""
-    a = np.asarray(x, dtype=np.float64)
+    a = _real("x", x)
     if a.ndim == 3:
         if a.shape[0] == 0:
             raise ValueError("at least one realisation is needed")
@@ -197,7 +197,7 @@ def spectrum(x: Any, size: int = 256, *, axes: Sequence[int] = (0, 1), method: s
     if method not in ("exact", "nufft"):
         raise ValueError(f"method = {method!r} is not known: exact or nufft")
     tol = None if method == "exact" else float(tolerance)
-    return _samplekit.periodogram(a, (int(axes[0]), int(axes[1])), int(size), tol)
+    return _samplekit.periodogram(a, (_uint("axes", axes[0]), _uint("axes", axes[1])), _uint("size", size), tol)
 
 
 def spectrum_1d(x: Any, max_freq: int, *, direction: Sequence[int] | None = None, axis: int = 0) -> np.ndarray:
@@ -208,7 +208,10 @@ def spectrum_1d(x: Any, max_freq: int, *, direction: Sequence[int] | None = None
         if not 0 <= axis < a.shape[1]:
             raise ValueError(f"axis = {axis} is out of range: 0..{a.shape[1] - 1}")
         direction = [int(k == axis) for k in range(a.shape[1])]
-    return _samplekit.periodogram_1d(a, [int(v) for v in direction], int(max_freq))
+    direction = [_count("direction", v) for v in direction]
+    if any(abs(v) >= 2**63 for v in direction):
+        raise ValueError(f"direction = {direction} is out of range: 64-bit integers")
+    return _samplekit.periodogram_1d(a, direction, _uint("max_freq", max_freq))
 
 
 def _radial(p: Any) -> tuple:
@@ -242,7 +245,7 @@ def pcf(x: Any, r: Any, *, sigma: float | None = None) -> np.ndarray:
 def sobol_matrices(dims: Sequence[int], m: int) -> list[list[int]]:
     """Generator matrices (m×m over GF(2), rows as bit masks, row 0 the first digit) of the
     0-based Sobol' dimensions ``dims``."""
-    return _samplekit.sobol_matrices([int(j) for j in dims], int(m))
+    return _samplekit.sobol_matrices([_uint("dims", j) for j in dims], _uint("m", m))
 
 
 def t_value(x: Any = None, *, matrices: Sequence[Sequence[int]] | None = None, m: int | None = None,
@@ -258,7 +261,8 @@ def t_value(x: Any = None, *, matrices: Sequence[Sequence[int]] | None = None, m
         raise TypeError("m is required with matrices or sobol_dims")
     if sobol_dims is not None:
         matrices = sobol_matrices(sobol_dims, m)
-    return _samplekit.t_value_of_matrices([[int(r) for r in mat] for mat in matrices], int(m))
+    rows = [[_uint("matrices", r, 2**64 - 1) for r in mat] for mat in matrices]
+    return _samplekit.t_value_of_matrices(rows, _uint("m", m))
 
 
 def integrands() -> list[str]:
@@ -273,7 +277,7 @@ def integrand(name: str, x: Any) -> np.ndarray:
 
 def integral(name: str, d: int) -> float:
     """The exact integral of integrand ``name`` over [0, 1]^d."""
-    return _samplekit.integral(str(name), int(d))
+    return _samplekit.integral(str(name), _uint("d", d))
 
 
 def convergence(pattern: str, integrand: str = "product", d: int = 2, *, log2_n: Sequence[int] = (4, 12),
@@ -282,10 +286,11 @@ def convergence(pattern: str, integrand: str = "product", d: int = 2, *, log2_n:
     randomisations, and the fitted log-log slope: ``{"n", "rmse", "slope", "slope_se"}``."""
     if len(log2_n) != 2:
         raise ValueError(f"log2_n must be [a, b], got {log2_n!r}")
-    a, b = (int(v) for v in log2_n)
-    if a < 0 or b < 0:
+    a, b = (_count("log2_n", v) for v in log2_n)
+    if not 0 <= a <= b <= 24:
         raise ValueError(f"log2_n = {list(log2_n)} is out of range: 0 <= a <= b <= 24")
-    n, rmse, slope, se = _samplekit.convergence_study(str(pattern), str(integrand), int(d), a, b, int(seeds),
+    n, rmse, slope, se = _samplekit.convergence_study(str(pattern), str(integrand), _uint("d", d), a, b,
+                                                      _uint("seeds", seeds),
                                                       _seed(seed), dict(options))
     return {"n": np.asarray(n), "rmse": np.asarray(rmse), "slope": slope,
             "slope_se": se if not math.isnan(se) else float("nan")}

@@ -49,6 +49,7 @@ except ImportError:  # pragma: no cover
         return lambda f: f
 
 from . import _samplekit
+from . import _bool
 from . import metrics as _metrics
 
 __all__ = ["QMCEngine", "Sobol", "Halton", "LatinHypercube", "PoissonDisk", "Kronecker", "PMJ02",
@@ -70,14 +71,16 @@ def _ensure_in_unit_hypercube(sample: Any) -> np.ndarray:
 
 
 def _validate_workers(workers: Any = 1) -> int:
+    if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)):
+        raise TypeError(f"workers must be an integer, got {type(workers).__name__}")
     workers = int(workers)
     if workers == -1:
         workers = os.cpu_count()
         if workers is None:  # pragma: no cover
             raise NotImplementedError("Cannot determine the number of cpus using os.cpu_count(), "
                                       "cannot use -1 for the number of workers")
-    elif workers <= 0:
-        raise ValueError(f"Invalid number of workers: {workers}, must be -1 or > 0")
+    elif workers <= 0 or workers > _samplekit.MAX_THREADS:
+        raise ValueError(f"Invalid number of workers: {workers}, must be -1 or in 1..={_samplekit.MAX_THREADS}")
     return workers
 
 
@@ -90,7 +93,7 @@ def discrepancy(sample: Any, *, iterative: bool = False, method: str = "CD", wor
     if method not in _L2:
         raise ValueError(f"{method!r} is not a valid method. It must be one of {set(_L2)!r}")
     kind = _L2[method]
-    return _samplekit.l2_discrepancy(sample, kind, "auto", kind != "l2star", bool(iterative), workers)
+    return _samplekit.l2_discrepancy(sample, kind, "auto", kind != "l2star", _bool("iterative", iterative), workers)
 
 
 def update_discrepancy(x_new: Any, sample: Any, initial_disc: float) -> float:
@@ -376,12 +379,6 @@ CMJ = _engine("CMJ", "cmj", False, "Correlated multi-jittered set (Kensler 2013)
 Stratified = _engine("Stratified", "stratified", False, "Jittered grid; options: strata, jitter, padding.")
 
 
-def _check_bool(name: str, value: Any) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise TypeError(f"{name} must be a bool, got {type(value).__name__}")
-    return bool(value)
-
-
 class Lattice(_CoreEngine):
     """Rank-1 lattice engine.
 
@@ -405,8 +402,8 @@ class Lattice(_CoreEngine):
                            "generator": generator, "weights": weights, "weight_decay": weight_decay,
                            "alpha": alpha, "optimization": optimization}
         super()._initialize(d=d, optimization=optimization, rng=rng)
-        self.scramble = _check_bool("scramble", scramble)
-        self.baker = _check_bool("baker", baker)
+        self.scramble = _bool("scramble", scramble)
+        self.baker = _bool("baker", baker)
         if construction is not None and d > 0:
             # the core's registry checks the name (an empty rule builds nothing)
             _samplekit.generate("lattice", 0, d, 0, 0, {"construction": construction}, _LIMIT)

@@ -124,9 +124,10 @@ def reference(scene: str | Callable = "zoneplate", size: Any = (512, 512), *, fi
     (zoneplate and checkerboard with any filter, edge with the box filter), otherwise a splat
     render with the jittered ``stratified`` sampler at ``spp``. With ``return_kind`` also
     returns ``"exact"`` or ``"sampled"``."""
-    from . import DEFAULT_MEMORY_LIMIT, _count
+    from . import DEFAULT_MEMORY_LIMIT, _count, _uint
     w, h = _size(size)
     limit = DEFAULT_MEMORY_LIMIT if memory_limit is None else _count("memory_limit", memory_limit)
+    spp = _uint("spp", spp)
     if callable(scene):
         film = _film(size, spp, "stratified", None, 0x7265_6665_7265_6E63, filter, "splat", limit)
         img, kind = _callable_render(film, scene, h, w), "sampled"
@@ -134,16 +135,19 @@ def reference(scene: str | Callable = "zoneplate", size: Any = (512, 512), *, fi
         if not isinstance(scene, str):
             raise TypeError(f"scene must be a name or a callable f(x, y), got {type(scene).__name__}")
         img, kind, _ = _samplekit.reference(scene, dict(scene_options or {}), w, h, _filter(filter)._f,
-                                            _count("spp", spp), limit)
+                                            spp, limit)
     return (img, kind) if return_kind else img
 
 
 def compare(image: Any, reference: Any) -> dict:
     """``{"mse": ..., "psnr": ...}`` of ``image`` against ``reference`` (values of peak 1)."""
-    a = np.asarray(image, dtype=np.float64)
-    b = np.asarray(reference, dtype=np.float64)
+    from . import _real
+    a, b = _real("image", image), _real("reference", reference)
     if a.shape != b.shape:
         raise ValueError(f"shapes differ: {a.shape} and {b.shape}")
+    for name, v in (("image", a), ("reference", b)):
+        if not np.isfinite(v).all():
+            raise ValueError(f"{name} has {np.count_nonzero(~np.isfinite(v))} NaN or infinite values")
     mse = float(np.mean((a - b) ** 2))
     return {"mse": mse, "psnr": float("inf") if mse == 0 else -10.0 * np.log10(mse)}
 
@@ -160,8 +164,10 @@ def resample(img: Any, size: Any = None, *, scale: float | None = None, filter: 
     outside dropped and the rest renormalized: Pillow's rule, with which ``space="srgb"``
     matches ``PIL.Image.resize``). With ``alpha``, the
     last channel of 2- and 4-channel images is alpha and colour is premultiplied while filtering."""
-    from . import DEFAULT_MEMORY_LIMIT, _count
+    from . import DEFAULT_MEMORY_LIMIT, _bool, _count
     arr = np.asarray(img)
+    if np.iscomplexobj(arr):
+        raise TypeError(f"img must be real, got a complex array ({arr.dtype})")
     if arr.ndim not in (2, 3):
         raise ValueError(f"img must have shape (h, w) or (h, w, c), got {arr.shape}")
     if arr.dtype.kind == "b" or arr.dtype.kind not in "uif" or arr.dtype.kind == "i":
@@ -188,7 +194,7 @@ def resample(img: Any, size: Any = None, *, scale: float | None = None, filter: 
     if not isinstance(space, str) or not isinstance(edge, str):
         raise TypeError("space and edge must be strings")
     limit = DEFAULT_MEMORY_LIMIT if memory_limit is None else _count("memory_limit", memory_limit)
-    out = _samplekit.resample(src, w, h, _filter(filter)._f, space, edge, bool(alpha), limit)
+    out = _samplekit.resample(src, w, h, _filter(filter)._f, space, edge, _bool("alpha", alpha), limit)
     if arr.dtype.kind == "f" and arr.dtype != np.float32:
         out = out.astype(arr.dtype)
     return out[:, :, 0] if flat else out
@@ -225,7 +231,7 @@ def theory(signal: str = "sine", frequency: float = 40.0, rate: int = 64, *, fil
     images: ``samples`` (R, R), ``positions`` (R*R, 2), ``original`` and ``reconstructed``
     (M, M) on the points i/M, ``spectrum`` and ``sample_spectrum`` (2R, 2R) over the
     frequencies [-R, R)^2."""
-    from . import _count, _seed
+    from . import _bool, _count, _seed
     if not isinstance(signal, str):
         raise TypeError(f"signal must be a str, got {type(signal).__name__}")
     if isinstance(frequency, bool) or not isinstance(frequency, (int, float, np.integer, np.floating)):
@@ -233,4 +239,4 @@ def theory(signal: str = "sine", frequency: float = 40.0, rate: int = 64, *, fil
     rate = _count("rate", rate)
     if not 2 <= rate <= 65536:
         raise ValueError(f"rate = {rate} is out of range: 2..=65536 samples per second")
-    return _samplekit.theory(signal, float(frequency), rate, _filter(filter)._f, bool(jitter), _seed(seed))
+    return _samplekit.theory(signal, float(frequency), rate, _filter(filter)._f, _bool("jitter", jitter), _seed(seed))

@@ -33,9 +33,9 @@ use std::process::ExitCode;
     about = "Sampling and reconstruction for image synthesis: sample patterns, metrics, samplers, filters"
 )]
 struct Cli {
-    /// Worker threads (default: all cores). Results do not depend on it.
+    /// Worker threads, 1..=1024 (default: all cores). Results do not depend on it.
     #[arg(long, global = true)]
-    threads: Option<usize>,
+    threads: Option<i128>,
     #[command(subcommand)]
     command: Command,
 }
@@ -114,13 +114,14 @@ struct GenerateArgs {
     /// The two coordinates to plot, e.g. 0,1
     #[arg(long, default_value = "0,1")]
     axes: String,
-    /// Largest output allowed, in bytes (suffixes K, M, G)
-    #[arg(long, default_value = "8G")]
-    memory_limit: String,
+    /// Largest output allowed, in bytes (suffixes K, M, G; default: half of the memory this
+    /// process may use)
+    #[arg(long)]
+    memory_limit: Option<String>,
 }
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let cli = match parse_args() {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
@@ -133,24 +134,28 @@ fn main() -> ExitCode {
                 let _ = e.print();
                 return ExitCode::SUCCESS;
             }
-            let text = e.to_string();
-            let first = text
-                .lines()
-                .next()
-                .unwrap_or("invalid arguments")
-                .trim_start_matches("error: ");
-            eprintln!("samplekit: {first}");
+            eprintln!("samplekit: {}", one_line(&e));
             return ExitCode::from(2);
         }
     };
+    // Ctrl-C, SIGTERM, SIGHUP: remove the temporary files of the writes in progress (a report's
+    // staging directory too), then exit with 130 as a shell would.
+    let _ = ctrlc::set_handler(|| {
+        samplekit::files::remove_in_flight();
+        eprintln!("samplekit: interrupted");
+        std::process::exit(130);
+    });
     if let Some(t) = cli.threads {
-        if t == 0
-            || rayon::ThreadPoolBuilder::new()
-                .num_threads(t)
-                .build_global()
-                .is_err()
-        {
-            eprintln!("samplekit: --threads = {t} is out of range: at least 1");
+        let built = samplekit::check_threads("--threads", t)
+            .map_err(|e| e.to_string())
+            .and_then(|t| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build_global()
+                    .map_err(|e| format!("cannot start {t} threads: {e}"))
+            });
+        if let Err(e) = built {
+            eprintln!("samplekit: {e}");
             return ExitCode::from(2);
         }
     }
@@ -218,37 +223,68 @@ fn main() -> ExitCode {
     }
 }
 
-/// Generates a sequence in blocks of consecutive indices (`start` offsets: the same points as
-/// one call) with a progress bar on stderr.
-fn generate_with_progress(req: &GenerateRequest) -> Result<samplekit::PointSet, CliError> {
-    points::check_output_size(req.n, req.d, req.memory_limit)?;
-    let block = (1u64 << 22) / req.d.max(1) as u64 + 1;
-    let pb = indicatif::ProgressBar::new(req.n);
-    let mut data: Vec<f64> = Vec::new();
-    let mut done = 0u64;
-    while done < req.n {
-        let part = GenerateRequest {
-            n: block.min(req.n - done),
-            start: req.start + done,
-            ..req.clone()
-        };
-        let set = points::generate(&part).map_err(|e| {
-            pb.finish_and_clear();
-            e.to_string()
-        })?;
-        if data.is_empty() {
-            data.reserve_exact(req.n as usize * req.d);
+/// clap's error as one line: its first line, with the suggestion for a misspelt flag,
+/// subcommand or value, and a range message for a negative number given to an unsigned option.
+fn one_line(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    let text = e.to_string();
+    let first = text
+        .lines()
+        .next()
+        .unwrap_or("invalid arguments")
+        .trim_start_matches("error: ")
+        .to_string();
+    let context = |kind| match e.get(kind) {
+        Some(ContextValue::String(s)) => Some(s.clone()),
+        Some(ContextValue::Strings(v)) => v.first().cloned(),
+        _ => None,
+    };
+    if e.kind() == ErrorKind::ValueValidation {
+        if let (Some(arg), Some(value)) = (
+            context(ContextKind::InvalidArg),
+            context(ContextKind::InvalidValue),
+        ) {
+            let flag = arg.split_whitespace().next().unwrap_or(&arg).to_string();
+            let negative = value.starts_with('-') && value[1..].chars().all(|c| c.is_ascii_digit());
+            return if negative {
+                format!("{flag} = {value} is out of range: at least 0")
+            } else {
+                format!("{flag} = {value} is not valid: {}", e.kind()).replace(
+                    ": invalid value for one of the arguments",
+                    ": not a number of the expected kind",
+                )
+            };
         }
-        data.extend_from_slice(&set.data);
-        done += part.n;
-        pb.set_position(done);
     }
-    pb.finish_and_clear();
-    Ok(samplekit::PointSet {
-        n: req.n as usize,
-        d: req.d,
-        data,
-    })
+    for kind in [
+        ContextKind::SuggestedArg,
+        ContextKind::SuggestedSubcommand,
+        ContextKind::SuggestedValue,
+    ] {
+        if let Some(s) = context(kind) {
+            return format!("{first}; did you mean '{s}'?");
+        }
+    }
+    first
+}
+
+/// Parses the command line. Every option that takes a value accepts a negative number as that
+/// value (`--seed -1`), so the range check that follows can name it; clap's own message for a
+/// misspelt flag keeps its suggestion.
+fn parse_args() -> Result<Cli, clap::Error> {
+    use clap::{CommandFactory, FromArgMatches};
+    fn negatives(cmd: clap::Command) -> clap::Command {
+        cmd.mut_args(|a| {
+            if a.get_action().takes_values() && !a.is_positional() {
+                a.allow_negative_numbers(true)
+            } else {
+                a
+            }
+        })
+        .mut_subcommands(negatives)
+    }
+    let matches = negatives(Cli::command()).try_get_matches()?;
+    Cli::from_arg_matches(&matches)
 }
 
 /// Prints to stdout; a closed pipe (`| head`) ends the output quietly.
@@ -337,6 +373,12 @@ fn list_options(flag: &str, options: &[samplekit::OptionSpec]) -> String {
     s
 }
 
+/// `--memory-limit`'s bytes, or the core's default (half of the memory this process may use).
+pub fn memory_limit(arg: &Option<String>) -> Result<u64, CliError> {
+    arg.as_deref()
+        .map_or(Ok(points::default_memory_limit()), parse_bytes)
+}
+
 pub fn parse_bytes(text: &str) -> Result<u64, CliError> {
     let t = text.trim();
     let (num, mul) = match t.chars().last().map(|c| c.to_ascii_uppercase()) {
@@ -394,26 +436,30 @@ fn generate(a: GenerateArgs) -> Result<(), CliError> {
         seed: a.seed,
         start: a.start,
         options,
-        memory_limit: parse_bytes(&a.memory_limit)?,
+        memory_limit: memory_limit(&a.memory_limit)?,
     };
     // SAMPLEKIT_PROGRESS=always forces the progress display (used by the tests).
     let forced = std::env::var("SAMPLEKIT_PROGRESS").is_ok_and(|v| v == "always");
     let big = forced || (std::io::stderr().is_terminal() && (n as u128) * (d as u128) > 1 << 22);
-    let set = if big && info.extensibility == Extensibility::Sequence && info.name != "pmj02" {
-        generate_with_progress(&req)
-    } else {
-        let spinner = big.then(|| {
+    let blocked = info.extensibility == Extensibility::Sequence && info.name != "pmj02";
+    let pb = big.then(|| {
+        if blocked {
+            indicatif::ProgressBar::new(n)
+        } else {
             let pb = indicatif::ProgressBar::new_spinner();
             pb.set_message(format!("generating {} points of {}", n, info.name));
             pb.enable_steady_tick(std::time::Duration::from_millis(100));
             pb
-        });
-        let set = points::generate(&req).map_err(CliError::from);
-        if let Some(pb) = spinner {
-            pb.finish_and_clear();
         }
-        set
-    };
+    });
+    let set = points::generate_with(&req, &samplekit::cancel::NEVER, &|done| {
+        if let Some(pb) = &pb {
+            pb.set_position(done);
+        }
+    });
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
     let set = set?;
     if info.name == "sobol" && n > 0 && !n.is_power_of_two() {
         eprintln!("samplekit: warning: the balance properties of Sobol' points require n to be a power of 2 (n = {n})");

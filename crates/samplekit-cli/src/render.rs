@@ -70,9 +70,10 @@ pub struct RenderArgs {
     /// Print the summary as JSON
     #[arg(long)]
     pub json: bool,
-    /// Largest image or sample buffer allowed, in bytes (suffixes K, M, G)
-    #[arg(long, default_value = "8G")]
-    pub memory_limit: String,
+    /// Largest image or sample buffer allowed, in bytes (suffixes K, M, G; default: half of
+    /// the memory this process may use)
+    #[arg(long)]
+    pub memory_limit: Option<String>,
 }
 
 #[derive(Args)]
@@ -105,8 +106,8 @@ pub struct ResampleArgs {
     /// Bit depth of PNG output: 8 or 16 (default: the input's)
     #[arg(long)]
     pub bits: Option<u32>,
-    #[arg(long, default_value = "8G")]
-    pub memory_limit: String,
+    #[arg(long)]
+    pub memory_limit: Option<String>,
 }
 
 pub(crate) fn progress_bar(total: u64) -> Option<indicatif::ProgressBar> {
@@ -293,7 +294,7 @@ fn print_render(
 
 pub fn render(a: RenderArgs) -> Result<(), CliError> {
     let size = crate::samples::two(&a.size, 'x', "--size")?;
-    let memory_limit = crate::parse_bytes(&a.memory_limit)?;
+    let memory_limit = crate::memory_limit(&a.memory_limit)?;
     let sinfo = scene::scenes()
         .iter()
         .find(|s| s.name == a.scene)
@@ -368,7 +369,7 @@ pub fn render(a: RenderArgs) -> Result<(), CliError> {
 }
 
 pub fn resample(a: ResampleArgs) -> Result<(), CliError> {
-    let memory_limit = crate::parse_bytes(&a.memory_limit)?;
+    let memory_limit = crate::memory_limit(&a.memory_limit)?;
     let out_kind = imageio::kind_of(&a.output)?;
     imageio::kind_of(&a.input)?;
     let filter = filter_of(&a.filter, &a.filter_opts)?;

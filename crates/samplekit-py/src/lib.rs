@@ -16,6 +16,7 @@ mod study;
 pub(crate) fn to_py_err(e: Error) -> PyErr {
     match e {
         Error::Type { .. } => PyTypeError::new_err(e.to_string()),
+        Error::OutOfMemory { .. } => pyo3::exceptions::PyMemoryError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     }
 }
@@ -150,9 +151,7 @@ fn generate<'py>(
         options,
         memory_limit,
     };
-    let set = py
-        .allow_threads(|| points::generate(&req))
-        .map_err(to_py_err)?;
+    let set = metrics::run(py, None, |c| points::generate_with(&req, c, &|_| {}))?;
     set.data.into_pyarray(py).reshape([set.n, set.d])
 }
 
@@ -190,9 +189,7 @@ fn poisson<'py>(
         seed,
         memory_limit,
     };
-    let data = py
-        .allow_threads(|| poisson_disk::poisson_disk(&cfg))
-        .map_err(to_py_err)?;
+    let data = metrics::run(py, None, |c| poisson_disk::poisson_disk_with(&cfg, c))?;
     let rows = data.len().checked_div(d).unwrap_or(0);
     data.into_pyarray(py).reshape([rows, d])
 }
@@ -243,6 +240,9 @@ fn option_dict<'py>(py: Python<'py>, o: &samplekit::OptionSpec) -> PyResult<Boun
 
 #[pymodule]
 fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // numpy's C API is looked up once, here: looked up lazily by the first array a call
+    // returns, it fails (a panic) when a KeyboardInterrupt is pending at that moment
+    numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_function(wrap_pyfunction!(generate, m)?)?;
     m.add_function(wrap_pyfunction!(poisson, m)?)?;
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
@@ -250,7 +250,8 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     samplers::register(m)?;
     render::register(m)?;
     study::register(m)?;
-    m.add("DEFAULT_MEMORY_LIMIT", points::DEFAULT_MEMORY_LIMIT)?;
+    m.add("DEFAULT_MEMORY_LIMIT", points::default_memory_limit())?;
+    m.add("MAX_THREADS", samplekit::MAX_THREADS)?;
     m.add(
         "SOBOL_MAX_DIM",
         samplekit::lowdiscrepancy::sobol_matrices::SOBOL_MAX_DIM,

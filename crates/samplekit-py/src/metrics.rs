@@ -99,8 +99,14 @@ fn view<'a>(x: &'a PyReadonlyArray2<'_, f64>) -> PyResult<Points<'a>> {
     Points::new(data, shape[0], shape[1]).map_err(to_py_err)
 }
 
-fn threads(workers: i64) -> Option<usize> {
-    usize::try_from(workers).ok().filter(|&w| w > 0)
+/// `workers` threads, or None (the global pool, every core) for -1; the range is the core's.
+fn threads(workers: i64) -> PyResult<Option<usize>> {
+    if workers == -1 {
+        return Ok(None);
+    }
+    samplekit::check_threads("workers", workers as i128)
+        .map(Some)
+        .map_err(to_py_err)
 }
 
 /// l2_discrepancy(x, kind, algorithm, squared, iterative, workers) -> float
@@ -118,7 +124,7 @@ fn l2_discrepancy(
     let p = view(&x)?;
     let kind = l2::L2Kind::from_name(kind).map_err(to_py_err)?;
     let alg = l2::Algorithm::from_name(algorithm).map_err(to_py_err)?;
-    run(py, threads(workers), |c| {
+    run(py, threads(workers)?, |c| {
         if iterative {
             l2::l2_iterative(&p, kind, c)
         } else if squared {
@@ -171,7 +177,7 @@ fn evaluate_metric<'py>(
     let info = registry::metric(name).map_err(to_py_err)?;
     let options = options_for(&format!("metric '{}'", info.name), info.options, options)?;
     let views = sets.iter().map(view).collect::<PyResult<Vec<_>>>()?;
-    let m = run(py, threads(workers), |c| {
+    let m = run(py, threads(workers)?, |c| {
         registry::evaluate(name, &views, &options, c)
     })?;
     let fields = PyDict::new(py);

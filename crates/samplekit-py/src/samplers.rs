@@ -70,9 +70,9 @@ fn blue_noise_texture(
     size: usize,
     seed: u64,
 ) -> PyResult<Bound<'_, PyArray2<f64>>> {
-    let t = py
-        .allow_threads(|| blue_noise::blue_noise_texture(size, seed))
-        .map_err(to_py_err)?;
+    let t = crate::metrics::run(py, None, |c| {
+        blue_noise::blue_noise_texture_with(size, seed, c)
+    })?;
     t.into_pyarray(py).reshape([size, size])
 }
 

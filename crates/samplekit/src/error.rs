@@ -32,6 +32,9 @@ pub enum Error {
     /// The output would exceed the configured memory limit.
     #[error("the output needs {needed} bytes, more than the memory limit of {limit} bytes; raise memory_limit or ask for fewer points")]
     MemoryLimit { needed: u128, limit: u64 },
+    /// The system could not give the memory asked (the memory limit allowed it).
+    #[error("out of memory: {needed} bytes could not be allocated; lower the size or memory_limit, or free memory")]
+    OutOfMemory { needed: u128 },
     /// A long computation was stopped through its [`crate::cancel::Cancel`] token.
     #[error("interrupted")]
     Cancelled,

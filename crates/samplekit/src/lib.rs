@@ -32,6 +32,7 @@ pub mod filter;
 pub mod image;
 pub mod lowdiscrepancy;
 pub mod math;
+pub mod memory;
 pub mod metrics;
 pub mod options;
 pub mod points;
@@ -43,5 +44,17 @@ pub mod study;
 pub mod theory;
 
 pub use error::{Error, Result};
+
+/// The most worker threads a caller may ask for (`--threads`, Python's `workers`): far above
+/// any useful count, and low enough that their stacks fit any address space.
+pub const MAX_THREADS: usize = 1024;
+
+/// `threads` if it is in 1..=[`MAX_THREADS`], or an error naming `name` and the range.
+pub fn check_threads(name: &str, threads: i128) -> Result<usize> {
+    usize::try_from(threads)
+        .ok()
+        .filter(|t| (1..=MAX_THREADS).contains(t))
+        .ok_or_else(|| Error::range(name, threads, format!("1..={MAX_THREADS}")))
+}
 pub use options::{Choice, OptionKind, OptionSpec, Options, Value};
 pub use points::{generate, patterns, GenerateRequest, PatternInfo, PointSet};

@@ -258,12 +258,16 @@ pub fn build(dir: &Path, plan: &Plan) -> Result<(), CliError> {
     build_with(dir, plan, |_, _| Ok(()))
 }
 
-/// [`build`], with `extra` adding sections after the plan's.
+/// [`build`], with `extra` adding sections after the plan's. The files are written into a
+/// staging directory and moved into `out` when all are written, `index.html` last: an
+/// interrupted or failed build leaves `out` as it was.
 fn build_with(
-    dir: &Path,
+    out: &Path,
     plan: &Plan,
     extra: impl FnOnce(&Path, &mut Page) -> Result<(), CliError>,
 ) -> Result<(), CliError> {
+    let staging = samplekit::files::Staging::new(out)?;
+    let dir = staging.path();
     std::fs::create_dir_all(dir.join("fig"))
         .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     let total = Instant::now();
@@ -338,9 +342,10 @@ fn build_with(
     crate::output::atomic_write(&dir.join("summary.json"), |w| {
         std::io::Write::write_all(w, summary.as_bytes())
     })?;
+    staging.commit("index.html")?;
     crate::say(&format!(
         "wrote {} in {seconds:.1} s\n",
-        dir.join("index.html").display()
+        out.join("index.html").display()
     ));
     Ok(())
 }

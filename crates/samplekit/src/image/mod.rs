@@ -48,14 +48,10 @@ pub fn check_shape(width: u32, height: u32, channels: u32, memory_limit: u64) ->
             format!("1..={MAX_CHANNELS}"),
         ));
     }
-    let needed = width as u128 * height as u128 * channels as u128 * 4;
-    if needed > memory_limit as u128 {
-        return Err(Error::MemoryLimit {
-            needed,
-            limit: memory_limit,
-        });
-    }
-    Ok(())
+    crate::memory::check(
+        width as u128 * height as u128 * channels as u128 * 4,
+        memory_limit,
+    )
 }
 
 impl Image {
@@ -66,7 +62,7 @@ impl Image {
             width,
             height,
             channels,
-            data: vec![0.0; width as usize * height as usize * channels as usize],
+            data: crate::memory::try_zeroed(width as usize * height as usize * channels as usize)?,
         })
     }
 

@@ -118,7 +118,8 @@ pub fn resample(
 ) -> Result<Image> {
     let c = img.channels as usize;
     let row = img.row_len();
-    let mut out = vec![0f32; size[0] as usize * size[1] as usize * c];
+    check_memory(img.channels, img.height, size, 4, memory_limit)?;
+    let mut out = crate::memory::try_zeroed(size[0] as usize * size[1] as usize * c)?;
     run(
         [img.width, img.height, img.channels],
         size,
@@ -126,7 +127,6 @@ pub fn resample(
         edge,
         alpha,
         false,
-        memory_limit,
         |y, dst| dst.copy_from_slice(&img.data[y * row..(y + 1) * row]),
         &mut out,
         |src, dst| dst.copy_from_slice(src),
@@ -163,7 +163,8 @@ pub fn resample_codes<T: Copy + Into<u32> + Sync>(
     }
     let a = (alpha && matches!(c, 2 | 4)).then(|| c - 1);
     let row = w as usize * c as usize;
-    let mut out = vec![0u16; size[0] as usize * size[1] as usize * c as usize];
+    check_memory(c, h, size, 2, memory_limit)?;
+    let mut out = crate::memory::try_zeroed(size[0] as usize * size[1] as usize * c as usize)?;
     run(
         shape,
         size,
@@ -171,12 +172,25 @@ pub fn resample_codes<T: Copy + Into<u32> + Sync>(
         edge,
         alpha,
         true,
-        memory_limit,
         |y, dst| super::decode_into(&codes[y * row..(y + 1) * row], dst, depth, c, a, space),
         &mut out,
         |src, dst| super::encode_into(src, dst, 0, depth, c, a, space, None),
     )?;
     Ok(out)
+}
+
+/// Checks the output's shape, then that the output (`out_bytes` per value) and the f32
+/// intermediate of the row pass (`size[0]` × `h0`) fit in `memory_limit` together.
+fn check_memory(
+    channels: u32,
+    h0: u32,
+    size: [u32; 2],
+    out_bytes: u128,
+    memory_limit: u64,
+) -> Result<()> {
+    super::check_shape(size[0], size[1], channels, u64::MAX)?;
+    let values = |h: u32| size[0] as u128 * h as u128 * channels as u128;
+    crate::memory::check(values(size[1]) * out_bytes + values(h0) * 4, memory_limit)
 }
 
 /// The two passes: `load(y, row)` fills input row y as f32; `store(row, out)` converts each
@@ -190,20 +204,18 @@ fn run<O: Send + Default + Copy>(
     edge: Edge,
     alpha: bool,
     clamp_mid: bool,
-    memory_limit: u64,
     load: impl Fn(usize, &mut [f32]) + Sync,
     out: &mut [O],
     store: impl Fn(&[f32], &mut [O]) + Sync,
 ) -> Result<()> {
     let [w0, h0, channels] = shape;
     let c = channels as usize;
-    super::check_shape(size[0], size[1], channels, memory_limit)?;
-    super::check_shape(size[0], h0, channels, memory_limit)?;
+    super::check_shape(size[0], size[1], channels, u64::MAX)?;
     let (w1, h1) = (size[0] as usize, size[1] as usize);
     let premultiply = alpha && (c == 2 || c == 4);
     // Rows: h0 rows of w0 → w1, each input row loaded (and premultiplied) on the fly.
     let tx = Taps::new(w0, size[0], filter, edge);
-    let mut mid = vec![0f32; w1 * h0 as usize * c];
+    let mut mid: Vec<f32> = crate::memory::try_zeroed(w1 * h0 as usize * c)?;
     mid.par_chunks_mut(w1 * c).enumerate().for_each_init(
         || vec![0f32; w0 as usize * c],
         |row, (y, dst)| {

@@ -14,6 +14,7 @@
 //! Ties break towards the lowest index; the random start comes from the seed, so a texture is a
 //! pure function of (size, seed).
 
+use crate::cancel::{Cancel, NEVER};
 use crate::error::{Error, Result};
 use crate::math::hash::uniform;
 
@@ -84,6 +85,12 @@ impl Field {
 
 /// The threshold texture: `size`×`size` values (rank + ½)/size², row-major, for `seed`.
 pub fn blue_noise_texture(size: usize, seed: u64) -> Result<Vec<f64>> {
+    blue_noise_texture_with(size, seed, &NEVER)
+}
+
+/// [`blue_noise_texture`], stopped with [`Error::Cancelled`] once `cancel` is set (polled
+/// every 256 texels).
+pub fn blue_noise_texture_with(size: usize, seed: u64, cancel: &Cancel) -> Result<Vec<f64>> {
     if !(4..=MAX_SIZE).contains(&size) {
         return Err(Error::range("size", size, format!("4..={MAX_SIZE}")));
     }
@@ -101,7 +108,10 @@ pub fn blue_noise_texture(size: usize, seed: u64) -> Result<Vec<f64>> {
             placed += 1;
         }
     }
-    for _ in 0..10 * n {
+    for i in 0..10 * n {
+        if i % 256 == 0 {
+            cancel.check()?;
+        }
         let cluster = f.extreme(true, true);
         f.toggle(cluster, -1.0);
         let void = f.extreme(false, false);
@@ -116,6 +126,9 @@ pub fn blue_noise_texture(size: usize, seed: u64) -> Result<Vec<f64>> {
     let mut rank = vec![0usize; n];
     // (1) remove clusters: ranks ones-1 .. 0
     for r in (0..ones).rev() {
+        if r % 256 == 0 {
+            cancel.check()?;
+        }
         let c = f.extreme(true, true);
         f.toggle(c, -1.0);
         rank[c] = r;
@@ -126,6 +139,9 @@ pub fn blue_noise_texture(size: usize, seed: u64) -> Result<Vec<f64>> {
     f.on = start_on;
     f.energy = start_energy;
     for r in ones..n {
+        if r % 256 == 0 {
+            cancel.check()?;
+        }
         let v = f.extreme(false, false);
         f.toggle(v, 1.0);
         rank[v] = r;

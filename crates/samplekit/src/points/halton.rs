@@ -178,7 +178,7 @@ pub(crate) fn fill_radical(
     )
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     let scramble = scramble_option(req, Scramble::Permute, SCRAMBLES)?;
     count(req.n)?;
     if req.d > PRIME_COUNT {
@@ -219,7 +219,7 @@ mod tests {
             req.options
                 .set("scramble", crate::Value::Str(scr.name().into()));
             req.start = 17;
-            let p = run(&req).unwrap();
+            let p = run(&req, &crate::cancel::NEVER).unwrap();
             for i in (0..3000).step_by(7) {
                 for j in 0..6 {
                     let e = sample(17 + i as u64, j, scr, 3).unwrap();

@@ -31,7 +31,7 @@ pub fn first_coordinate(i: u64, n: u64, scramble: Scramble, seed: u64, mask: u64
     }
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     let scramble = scramble_option(req, Scramble::Permute, SCRAMBLES)?;
     count(req.n)?;
     if req.d > PRIME_COUNT + 1 {

@@ -35,7 +35,7 @@ pub fn alphas(d: usize) -> Vec<u64> {
         .collect()
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     count(req.n)?;
     let a = alphas(req.d);
     let shift = req.opts()?.bool("shift")?;

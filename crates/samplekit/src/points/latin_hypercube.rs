@@ -72,7 +72,7 @@ fn lhs_column(perm: &Permutation, key: u64, centered: bool, first: u64, buf: &mu
     }
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     count(req.n)?;
     let n = req.n;
     let o = req.opts()?;

@@ -19,6 +19,7 @@ pub mod random;
 pub mod sobol;
 pub mod stratified;
 
+use crate::cancel::{Cancel, NEVER};
 use crate::error::{Error, Result};
 use crate::lowdiscrepancy::Scramble;
 use crate::options::{OptionKind, OptionSpec, Options};
@@ -46,7 +47,7 @@ pub struct PatternInfo {
     /// Which point counts are allowed, in words.
     pub counts: &'static str,
     pub options: &'static [OptionSpec],
-    run: fn(&GenerateRequest) -> Result<PointSet>,
+    run: fn(&GenerateRequest, &Cancel) -> Result<PointSet>,
 }
 
 /// A request for `n` points of a pattern in `d` dimensions.
@@ -63,8 +64,7 @@ pub struct GenerateRequest {
     pub memory_limit: u64,
 }
 
-/// The default memory limit for one output: 8 GiB.
-pub const DEFAULT_MEMORY_LIMIT: u64 = 8 << 30;
+pub use crate::memory::default_memory_limit;
 
 impl GenerateRequest {
     /// A request with no options, seed 0, start 0 and the default memory limit.
@@ -76,7 +76,7 @@ impl GenerateRequest {
             seed: 0,
             start: 0,
             options: Options::new(),
-            memory_limit: DEFAULT_MEMORY_LIMIT,
+            memory_limit: default_memory_limit(),
         }
     }
     /// Sets the seed.
@@ -263,6 +263,57 @@ pub fn pattern(name: &str) -> Result<&'static PatternInfo> {
 /// Generates the points of `req`: validates the pattern, dimension, count, options and memory
 /// before allocating, then fills in parallel.
 pub fn generate(req: &GenerateRequest) -> Result<PointSet> {
+    check(req)?;
+    (pattern(&req.pattern)?.run)(req, &NEVER)
+}
+
+/// Values per block when a large sequence is generated in blocks.
+const BLOCK_VALUES: u64 = 1 << 22;
+
+/// [`generate`] for callers that show progress or may stop it: a sequence of more than
+/// 2^22 values is generated in blocks of consecutive indices (the same points as one call:
+/// every point is a function of its index), `progress(done)` is told the count after each, and
+/// `cancel` is polled between blocks and by the generators that run long as a whole (Poisson
+/// disk). Other sets are generated in one call.
+pub fn generate_with(
+    req: &GenerateRequest,
+    cancel: &Cancel,
+    progress: &dyn Fn(u64),
+) -> Result<PointSet> {
+    check(req)?;
+    let info = pattern(&req.pattern)?;
+    let values = req.n as u128 * req.d as u128;
+    let blocked = info.extensibility == Extensibility::Sequence && info.name != "pmj02";
+    if !blocked || values <= BLOCK_VALUES as u128 {
+        let set = (info.run)(req, cancel)?;
+        progress(set.n as u64);
+        return Ok(set);
+    }
+    check_output_size(req.n, req.d, req.memory_limit)?;
+    let block = BLOCK_VALUES / req.d as u64 + 1;
+    let mut data = crate::memory::try_vec(req.n as usize * req.d)?;
+    let mut done = 0u64;
+    while done < req.n {
+        cancel.check()?;
+        let part = GenerateRequest {
+            n: block.min(req.n - done),
+            start: req.start + done,
+            ..req.clone()
+        };
+        data.extend_from_slice(&(info.run)(&part, cancel)?.data);
+        done += part.n;
+        progress(done);
+    }
+    Ok(PointSet {
+        n: req.n as usize,
+        d: req.d,
+        data,
+    })
+}
+
+/// The checks of [`generate`] that need no allocation: the instruction-set level, the
+/// pattern, dimension, count and index range.
+fn check(req: &GenerateRequest) -> Result<()> {
     crate::simd::isa()?;
     let info = pattern(&req.pattern)?;
     if req.d == 0 || req.d > info.max_dim {
@@ -288,22 +339,18 @@ pub fn generate(req: &GenerateRequest) -> Result<PointSet> {
             "at most 2^64 - 1",
         ));
     }
-    (info.run)(req)
+    Ok(())
 }
 
 /// Checks that an n × d f64 output fits the memory limit (and the address space).
 pub fn check_output_size(n: u64, d: usize, limit: u64) -> Result<()> {
-    let needed = n as u128 * d as u128 * 8;
-    if needed > limit as u128 || needed > isize::MAX as u128 {
-        return Err(Error::MemoryLimit { needed, limit });
-    }
-    Ok(())
+    crate::memory::check(n as u128 * d as u128 * 8, limit)
 }
 
 /// Checks the size of an n × d f64 output against the limit, then allocates it zeroed.
 pub(crate) fn allocate(n: u64, d: usize, limit: u64) -> Result<Vec<f64>> {
     check_output_size(n, d, limit)?;
-    Ok(vec![0.0; (n as usize) * d])
+    crate::memory::try_zeroed(n as usize * d)
 }
 
 /// Rows per parallel work item.
@@ -489,7 +536,7 @@ pub(crate) fn allocate_filled(
 ) -> Result<Vec<f64>> {
     check_output_size(n, d, limit)?;
     let len = n as usize * d;
-    let mut v: Vec<f64> = Vec::with_capacity(len);
+    let mut v: Vec<f64> = crate::memory::try_vec(len)?;
     advise_huge_pages(&mut v);
     fill(&mut v.spare_capacity_mut()[..len]);
     // SAFETY: the callers' fills (fill_blocked, Sobol::fill_uninit) write every element of

@@ -41,7 +41,7 @@ pub fn cmj2(s: u64, n: u64, key: u64, correlated: bool) -> (f64, f64) {
     (x, y)
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     count(req.n)?;
     let n = req.n;
     let correlated = req.opts()?.bool("correlated")?;

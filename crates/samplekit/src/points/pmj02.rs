@@ -198,7 +198,7 @@ pub fn pmj02(n: usize, seed: u64) -> Result<Vec<[f64; 2]>> {
     Ok(pts)
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     let n = count(req.n)?;
     let total = req
         .start

@@ -12,7 +12,7 @@ pub fn sample(i: u64, j: usize, seed: u64) -> f64 {
     uniform(seed, j as u64, i)
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     count(req.n)?;
     let data = generate_blocked(
         req.n,

@@ -503,7 +503,7 @@ fn lms_scramble(cols: &mut [u64], w: u32, seed: u64, dim: u64) {
 }
 
 /// The registry entry: parses options, checks the count, generates.
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     let scramble = scramble_option(req, Scramble::Owen, SCRAMBLES)?;
     let o = req.opts()?;
     let bits = o.int("bits")?;

@@ -67,7 +67,7 @@ fn strata(req: &GenerateRequest, dims: usize) -> Result<Vec<u64>> {
     Ok(vec![k; dims])
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     count(req.n)?;
     let o = req.opts()?;
     let jitter = o.bool("jitter")?;

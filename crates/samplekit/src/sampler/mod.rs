@@ -447,14 +447,9 @@ pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Res
         return Err(Error::range("dims", 0, "at least 1"));
     }
     let total = w as u128 * h as u128 * spp as u128 * dims as u128;
-    if total * 4 > memory_limit as u128 {
-        return Err(Error::MemoryLimit {
-            needed: total * 4,
-            limit: memory_limit,
-        });
-    }
+    crate::memory::check(total * 4, memory_limit)?;
     let row_len = w as usize * spp as usize * dims as usize;
-    let mut out = vec![0f32; total as usize];
+    let mut out: Vec<f32> = crate::memory::try_zeroed(total as usize)?;
     let (spp, dims) = (spp as usize, dims as usize);
     // a pixel at a time, a dimension pair at a time: the pattern shares per-pixel work
     out.par_chunks_mut(row_len)

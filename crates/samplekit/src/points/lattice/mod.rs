@@ -210,7 +210,7 @@ fn shift_maps(seed: u64, reps: u64, d: usize, shift: bool, baker: bool) -> Vec<M
         .collect()
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     let (n, d) = (req.n, req.d);
     count(n)?;
     let o = req.opts()?;

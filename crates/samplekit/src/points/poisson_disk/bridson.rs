@@ -3,6 +3,7 @@
 use super::grid::Grid;
 use super::near::Near;
 use super::{arr, PoissonConfig, Rng, GOLDEN};
+use crate::cancel::Cancel;
 
 /// cos and sin of 2πk/4096, k < 4096, computed once.
 pub(crate) fn unit_circle() -> &'static [[f64; 2]] {
@@ -47,6 +48,7 @@ pub(crate) fn bridson_body<const D: usize>(
     slab: (f64, f64),
     rng: &mut Rng,
     target: u64,
+    cancel: &Cancel,
 ) {
     let r = cfg.radius;
     let len: [f64; D] = arr(|j| cfg.upper[j] - cfg.lower[j]);
@@ -84,7 +86,7 @@ pub(crate) fn bridson_body<const D: usize>(
         });
         (cand, inside)
     };
-    while !active.is_empty() && count(grid) < target {
+    while !active.is_empty() && count(grid) < target && !cancel.is_cancelled() {
         let a = crate::math::hash::below(rng.next(), active.len() as u64) as usize;
         let centre = grid.pts[active[a] as usize];
         // every candidate lies within 2r of the centre, so only samples within 3r can
@@ -211,4 +213,4 @@ pub(crate) fn annulus_step<const D: usize>(bits: u64, r: f64) -> [f64; D] {
 
 // The hot loops compiled for the widest instruction set (the neighbour scans vectorize); the
 // same IEEE operations in the same order on every variant, so the same points.
-crate::simd::dispatch!(bridson, bridson_body, (grid: &mut Grid<D>, cfg: &PoissonConfig, slab: (f64, f64), rng: &mut Rng, target: u64), [const D: usize]);
+crate::simd::dispatch!(bridson, bridson_body, (grid: &mut Grid<D>, cfg: &PoissonConfig, slab: (f64, f64), rng: &mut Rng, target: u64, cancel: &Cancel), [const D: usize]);

@@ -54,6 +54,7 @@ pub(crate) mod grid;
 pub(crate) mod near;
 
 use super::{count, GenerateRequest, PointSet};
+use crate::cancel::{Cancel, NEVER};
 use crate::error::{Error, Result};
 use crate::math::hash::{hash2, mix64, to_unit};
 use gaps::{by_chunks, darts, uncovered_cells, uncovered_children, uncovered_halves, CHUNK};
@@ -90,7 +91,7 @@ impl PoissonConfig {
             maximal: true,
             max_points: None,
             seed,
-            memory_limit: super::DEFAULT_MEMORY_LIMIT,
+            memory_limit: super::default_memory_limit(),
         }
     }
 }
@@ -157,6 +158,11 @@ pub fn max_count(cfg: &PoissonConfig) -> f64 {
 
 /// Runs Poisson disk sampling; returns the points row-major (count × d).
 pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
+    poisson_disk_with(cfg, &NEVER)
+}
+
+/// [`poisson_disk`], stopped with [`Error::Cancelled`] once `cancel` is set.
+pub fn poisson_disk_with(cfg: &PoissonConfig, cancel: &Cancel) -> Result<Vec<f64>> {
     let d = cfg.lower.len();
     if !(1..=6).contains(&d) {
         return Err(Error::range("d", d, "1..=6 for poisson"));
@@ -195,13 +201,6 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
     }
     let est = max_count(cfg);
     let cap = cfg.max_points.map_or(est, |m| est.min(m as f64));
-    let needed = cap * d as f64 * 8.0 * 3.0; // points + grid links + working set
-    if needed > cfg.memory_limit as f64 || !needed.is_finite() {
-        return Err(Error::MemoryLimit {
-            needed: needed.min(u128::MAX as f64) as u128,
-            limit: cfg.memory_limit,
-        });
-    }
     let base_h = if d <= 3 { r / (d as f64).sqrt() } else { r };
     let cells: f64 = len.iter().map(|l| (l / base_h).ceil().max(1.0)).product();
     if cells >= 9.0e18 {
@@ -211,23 +210,45 @@ pub fn poisson_disk(cfg: &PoissonConfig) -> Result<Vec<f64>> {
             "large enough that the background grid has fewer than 2^63 cells",
         ));
     }
+    // the points, their grid links and the working set; a dense background grid (see
+    // `sample`) adds a slot per cell, and for d <= 3 the cell's coordinates
+    let mut needed = cap * d as f64 * 8.0 * 3.0;
+    if dense_grid(cells, cap) {
+        needed += cells * (4.0 + if d <= 3 { 8.0 * d as f64 } else { 0.0 });
+    }
+    if needed > cfg.memory_limit as f64 || !needed.is_finite() {
+        return Err(Error::MemoryLimit {
+            needed: needed.min(u128::MAX as f64) as u128,
+            limit: cfg.memory_limit,
+        });
+    }
     let pts = match d {
-        1 => flatten::<1>(cfg, est),
-        2 => flatten::<2>(cfg, est),
-        3 => flatten::<3>(cfg, est),
-        4 => flatten::<4>(cfg, est),
-        5 => flatten::<5>(cfg, est),
-        _ => flatten::<6>(cfg, est),
+        1 => flatten::<1>(cfg, cap, cancel),
+        2 => flatten::<2>(cfg, cap, cancel),
+        3 => flatten::<3>(cfg, cap, cancel),
+        4 => flatten::<4>(cfg, cap, cancel),
+        5 => flatten::<5>(cfg, cap, cancel),
+        _ => flatten::<6>(cfg, cap, cancel),
     };
+    cancel.check()?;
     Ok(pts)
 }
 
-fn flatten<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<f64> {
-    sample::<D>(cfg, est).into_iter().flatten().collect()
+/// Whether the background grid of `cells` cells is an array (one slot per cell) rather than a
+/// hash map of the occupied cells: when it is small, or not much larger than the point count.
+fn dense_grid(cells: f64, count: f64) -> bool {
+    cells <= (1u64 << 24) as f64 || cells <= 4.0 * count
+}
+
+fn flatten<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec<f64> {
+    sample::<D>(cfg, est, cancel)
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 /// Bridson, then gap filling (see the module docs), for an already validated configuration.
-fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
+fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec<[f64; D]> {
     let r = cfg.radius;
     let target = cfg.max_points.unwrap_or(u64::MAX);
     if target == 0 {
@@ -246,7 +267,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
         }
     });
     let total_cells: f64 = dims.iter().map(|&g| g as f64).product();
-    let dense = total_cells <= (1u64 << 24) as f64 || total_cells <= 4.0 * est;
+    let dense = dense_grid(total_cells, est);
     let mut rng = Rng(hash2(cfg.seed, 0x706f_6973));
     let count = |g: &Grid<D>| g.pts.len() as u64;
 
@@ -264,7 +285,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
             .map(|(k, &slab)| {
                 let mut g = Grid::<D>::new(cfg, h, dims, dense, D <= 3);
                 let mut rng = Rng(hash2(hash2(cfg.seed, 0x706f_6973), k as u64 + 1));
-                bridson::bridson(&mut g, cfg, slab, &mut rng, target);
+                bridson::bridson(&mut g, cfg, slab, &mut rng, target, cancel);
                 g
             })
             .collect();
@@ -285,6 +306,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
             (cfg.lower[0], cfg.upper[0]),
             &mut rng,
             target,
+            cancel,
         );
         grid
     };
@@ -315,7 +337,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
                 .concat();
             (live, h, 0)
         };
-        while !live.is_empty() && count(&grid) < target {
+        while !live.is_empty() && count(&grid) < target && !cancel.is_cancelled() {
             darts(&mut grid, &live, side, &mut rng, target);
             if count(&grid) >= target || level >= 24 {
                 break;
@@ -334,7 +356,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64) -> Vec<[f64; D]> {
     grid.pts
 }
 
-pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
+pub(crate) fn run(req: &GenerateRequest, cancel: &Cancel) -> Result<PointSet> {
     count(req.n)?;
     let o = req.opts()?;
     let radius = o.float("radius")?;
@@ -349,7 +371,7 @@ pub(crate) fn run(req: &GenerateRequest) -> Result<PointSet> {
     cfg.maximal = o.bool("maximal")?;
     cfg.max_points = Some(req.n);
     cfg.memory_limit = req.memory_limit;
-    let data = poisson_disk(&cfg)?;
+    let data = poisson_disk_with(&cfg, cancel)?;
     Ok(PointSet {
         n: data.len() / req.d,
         d: req.d,
@@ -397,7 +419,7 @@ mod tests {
         let side = (1.0 / h[0]).ceil() as i64;
         let mut grid = Grid::<2>::new(&cfg, h, [side, side], true, true);
         let mut rng = Rng(hash2(seed, 1));
-        bridson::bridson(&mut grid, &cfg, (0.0, 1.0), &mut rng, u64::MAX);
+        bridson::bridson(&mut grid, &cfg, (0.0, 1.0), &mut rng, u64::MAX, &NEVER);
         (cfg, grid)
     }
 
