@@ -6,6 +6,8 @@ import numpy.typing as npt
 __version__: str
 DEFAULT_MEMORY_LIMIT: int
 MAX_THREADS: int
+
+def primes(k: int) -> list[int]: ...
 SOBOL_MAX_DIM: int
 PRIME_COUNT: int
 

@@ -260,6 +260,22 @@ class Halton(_CoreEngine):
         kind = scramble if isinstance(scramble, str) else ("permute" if scramble else "none")
         self._setup(scramble=kind)
 
+    def _core(self, n: int, start: int, seed: int) -> np.ndarray:
+        if self._options.get("scramble") != "none" or self.d == 0:
+            return super()._core(n, start, seed)
+        # Unscrambled, scipy's float recurrence (digit × b2r summed from the lowest digit,
+        # b2r /= b per digit), bit for bit: the core's radical inverse rounds the exact value
+        # once, which differs from it by an ulp in about a third of the values.
+        out = np.zeros((n, self.d))
+        index = np.arange(start, start + n, dtype=np.uint64)
+        for j, base in enumerate(_samplekit.primes(self.d)):
+            col, q, b2r = out[:, j], index.copy(), 1.0 / base
+            while q.any():
+                col += (q % base) * b2r
+                b2r /= base
+                q //= base
+        return out
+
 
 class LatinHypercube(_CoreEngine):
     """Latin hypercube (scipy.stats.qmc.LatinHypercube drop-in), strength 1 or 2."""
@@ -334,6 +350,8 @@ class PoissonDisk(QMCEngine):
         return self._pool
 
     def _random(self, n=1, *, workers=1):
+        if self.d == 0:  # as scipy: n empty rows
+            return np.empty((_check_n(n), 0))
         pool = self._maximal()
         n = min(_check_n(n), len(pool) - self._pos)
         out = pool[self._pos:self._pos + n].copy()

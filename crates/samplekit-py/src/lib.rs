@@ -194,6 +194,15 @@ fn poisson<'py>(
     data.into_pyarray(py).reshape([rows, d])
 }
 
+/// primes(k) -> the first k primes (k <= PRIME_COUNT): the Halton bases
+#[pyfunction]
+fn primes(k: usize) -> PyResult<Vec<u32>> {
+    let all = samplekit::math::primes::primes();
+    all.get(..k)
+        .map(<[u32]>::to_vec)
+        .ok_or_else(|| to_py_err(Error::range("k", k, format!("0..={}", all.len()))))
+}
+
 /// patterns() -> list of dicts describing every pattern and its options
 #[pyfunction]
 fn patterns(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
@@ -246,6 +255,7 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate, m)?)?;
     m.add_function(wrap_pyfunction!(poisson, m)?)?;
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
+    m.add_function(wrap_pyfunction!(primes, m)?)?;
     metrics::register(m)?;
     samplers::register(m)?;
     render::register(m)?;

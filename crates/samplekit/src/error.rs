@@ -43,12 +43,32 @@ pub enum Error {
 /// Result alias used across the crate.
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// A number as a user would have typed it: a float whose decimal form is long (1e-9 displays
+/// as 0.000000001, 1e300 as 301 digits) in Rust's shortest round-trip form (`1e-9`, `1e300`);
+/// anything else as it is.
+fn shown(text: String) -> String {
+    if text.len() <= 12 || !text.contains(['.', 'e']) && text.len() <= 20 {
+        return text;
+    }
+    match text.parse::<f64>() {
+        Ok(x) if x.is_finite() => {
+            let short = format!("{x:?}");
+            if short.len() < text.len() {
+                short
+            } else {
+                text
+            }
+        }
+        _ => text,
+    }
+}
+
 impl Error {
     /// An [`Error::OutOfRange`] from displayable parts.
     pub fn range(name: &str, value: impl std::fmt::Display, allowed: impl Into<String>) -> Self {
         Error::OutOfRange {
             name: name.to_string(),
-            value: value.to_string(),
+            value: shown(value.to_string()),
             allowed: allowed.into(),
         }
     }

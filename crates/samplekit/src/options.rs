@@ -315,7 +315,139 @@ impl<'a> Resolved<'a> {
     }
 }
 
+/// The numeric part of an option's listed range, read from its text, so the range a listing
+/// shows is the range the code enforces. The forms: `A..=B`, `(A, B)` / `[A, B]` (and the
+/// half-open mixes), `A < name <= B` (`<` or `<=` on either side), `A or B` / `A, B or C`;
+/// numbers may be written `2^20` or `2^64-1`. Text after the range (", usually ...", "pixels")
+/// is commentary. A range in terms of other values (`1..=n-1`, `0 or 1..=d`) is not read: its
+/// owner checks it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Bounds {
+    /// lo, whether lo is allowed, hi, whether hi is allowed.
+    Interval(f64, bool, f64, bool),
+    /// Exactly these values.
+    OneOf(Vec<f64>),
+}
+
+fn bound_number(t: &str) -> Option<f64> {
+    let t = t.trim();
+    if let Some((base, rest)) = t.split_once('^') {
+        let (exp, minus) = match rest.split_once('-') {
+            Some((e, m)) => (e, m.trim().parse::<f64>().ok()?),
+            None => (rest, 0.0),
+        };
+        return Some(
+            base.trim()
+                .parse::<f64>()
+                .ok()?
+                .powf(exp.trim().parse().ok()?)
+                - minus,
+        );
+    }
+    t.parse().ok()
+}
+
+impl Bounds {
+    /// The bounds `range` states, if it states them in one of the forms above.
+    pub fn parse(range: &str) -> Option<Bounds> {
+        // the range proper ends at the first comma not inside brackets, or at a word
+        let head = |t: &str| -> String {
+            let mut depth = 0;
+            let mut out = String::new();
+            for ch in t.chars() {
+                match ch {
+                    '(' | '[' => depth += 1,
+                    ')' | ']' => depth -= 1,
+                    ',' if depth == 0 => break,
+                    _ => {}
+                }
+                out.push(ch);
+                if depth == 0 && (ch == ')' || ch == ']') {
+                    break;
+                }
+            }
+            out
+        };
+        let t = range.trim();
+        if let Some(open) = t.chars().next().filter(|c| *c == '(' || *c == '[') {
+            let h = head(t);
+            let close = h.chars().last()?;
+            let (a, b) = h[1..h.len() - 1].split_once(',')?;
+            return Some(Bounds::Interval(
+                bound_number(a)?,
+                open == '[',
+                bound_number(b)?,
+                close == ']',
+            ));
+        }
+        if let Some((a, b)) = t.split_once("..=") {
+            let b = b.split([',', ' ']).next()?;
+            return Some(Bounds::Interval(
+                bound_number(a)?,
+                true,
+                bound_number(b)?,
+                true,
+            ));
+        }
+        let words: Vec<&str> = t.split_whitespace().collect();
+        if words.len() >= 2 && (words[0] == ">" || words[0] == ">=") {
+            return Some(Bounds::Interval(
+                bound_number(words[1])?,
+                words[0] == ">=",
+                f64::INFINITY,
+                false,
+            ));
+        }
+        if words.len() >= 5 && words[1].starts_with('<') && words[3].starts_with('<') {
+            return Some(Bounds::Interval(
+                bound_number(words[0])?,
+                words[1] == "<=",
+                bound_number(words[4].trim_end_matches(','))?,
+                words[3] == "<=",
+            ));
+        }
+        if t.contains(" or ") {
+            let values: Option<Vec<f64>> = t
+                .split(" or ")
+                .flat_map(|p| p.split(','))
+                .map(bound_number)
+                .collect();
+            return values.map(Bounds::OneOf);
+        }
+        None
+    }
+
+    /// Whether `x` is allowed.
+    pub fn contains(&self, x: f64) -> bool {
+        match self {
+            Bounds::Interval(lo, lo_in, hi, hi_in) => {
+                (x > *lo || *lo_in && x == *lo) && (x < *hi || *hi_in && x == *hi)
+            }
+            Bounds::OneOf(v) => v.contains(&x),
+        }
+    }
+}
+
+/// A set value of a number option outside the bounds its listed range states.
+fn check_bounds(spec: &OptionSpec, value: &Value) -> Result<()> {
+    let x = match value {
+        Value::Int(i) => *i as f64,
+        Value::Float(x) => *x,
+        _ => return Ok(()),
+    };
+    match Bounds::parse(spec.range) {
+        Some(b) if !b.contains(x) => Err(Error::range(spec.name, value, spec.range)),
+        _ => Ok(()),
+    }
+}
+
 fn coerce(spec: &OptionSpec, value: Value) -> Result<Value> {
+    let v = coerce_kind(spec, value)?;
+    check_bounds(spec, &v)?;
+    Ok(v)
+}
+
+fn coerce_kind(spec: &OptionSpec, value: Value) -> Result<Value> {
     let wrong = |v: &Value| Error::Type {
         name: spec.name.to_string(),
         expected: spec.kind.describe(),

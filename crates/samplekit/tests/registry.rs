@@ -190,3 +190,119 @@ fn listed_filter_and_scene_defaults_are_the_defaults() {
         }
     }
 }
+
+/// Every option of every registry, with its owner.
+fn every_spec() -> Vec<(String, &'static OptionSpec)> {
+    let mut all: Vec<(String, &'static OptionSpec)> = Vec::new();
+    let mut add = |owner: &str, specs: &'static [OptionSpec]| {
+        all.extend(specs.iter().map(|s| (owner.to_string(), s)));
+    };
+    for p in patterns() {
+        add(p.name, p.options);
+    }
+    for s in samplers() {
+        add(s.name, s.options);
+    }
+    for f in filters() {
+        add(f.name, f.options);
+    }
+    for s in scenes() {
+        add(s.name, s.options);
+    }
+    for m in registry::metrics() {
+        add(m.name, m.options);
+    }
+    all
+}
+
+/// The listed range of a number option is the range enforced: it is read by `Bounds` (or is
+/// one of the ranges stated in terms of other values, which their owners check), its default
+/// lies inside, and a value just outside it is refused with the listed range in the message.
+#[test]
+fn listed_ranges_are_enforced() {
+    use samplekit::options::{Bounds, OptionKind};
+    // ranges in terms of n, d or the domain: checked by the pattern itself
+    let symbolic = [
+        "0 or 1..=d",
+        "a 64-bit integer (negative: its two's-complement bits)",
+    ];
+    let mut unread = Vec::new();
+    for (owner, s) in every_spec() {
+        if !matches!(s.kind, OptionKind::Int | OptionKind::Float) {
+            continue;
+        }
+        let Some(b) = Bounds::parse(s.range) else {
+            if !symbolic.contains(&s.range) {
+                unread.push(format!("{owner}.{} '{}'", s.name, s.range));
+            }
+            continue;
+        };
+        if !s.default.is_empty() {
+            let d = match Value::parse(s.name, s.kind, s.default).unwrap() {
+                Value::Int(i) => i as f64,
+                Value::Float(x) => x,
+                v => panic!("{owner}.{}: default {v}", s.name),
+            };
+            assert!(
+                b.contains(d),
+                "{owner}.{}: default {d} outside '{}'",
+                s.name,
+                s.range
+            );
+        }
+        let outside = match &b {
+            Bounds::Interval(lo, lo_in, _, _) => {
+                if *lo_in {
+                    lo - 1.0
+                } else {
+                    *lo
+                }
+            }
+            Bounds::OneOf(v) => v.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) + 1.0,
+        };
+        let value = if s.kind == OptionKind::Int {
+            Value::Int(outside as i64)
+        } else {
+            Value::Float(outside)
+        };
+        let err = Options::from_pairs(
+            &owner,
+            std::slice::from_ref(s),
+            vec![(s.name.to_string(), value)],
+        )
+        .expect_err(&format!("{owner}.{} = {outside} accepted", s.name))
+        .to_string();
+        assert!(err.contains(s.range), "{owner}.{}: {err}", s.name);
+    }
+    assert!(unread.is_empty(), "ranges not read: {unread:?}");
+}
+
+#[test]
+fn bounds_read_each_form() {
+    use samplekit::options::Bounds;
+    let b = |t: &str| Bounds::parse(t).unwrap_or_else(|| panic!("{t}"));
+    assert_eq!(b("1..=2^20"), Bounds::Interval(1.0, true, 1048576.0, true));
+    assert_eq!(
+        b("(0, 1) relative to the smallest side"),
+        Bounds::Interval(0.0, false, 1.0, false)
+    );
+    assert_eq!(b("[0, 1)"), Bounds::Interval(0.0, true, 1.0, false));
+    assert_eq!(
+        b("0 < radius <= 32 pixels"),
+        Bounds::Interval(0.0, false, 32.0, true)
+    );
+    assert_eq!(
+        b("-10..=10, usually 0..=1"),
+        Bounds::Interval(-10.0, true, 10.0, true)
+    );
+    assert_eq!(b("2, 4 or 6"), Bounds::OneOf(vec![2.0, 4.0, 6.0]));
+    assert_eq!(b("1 or 2"), Bounds::OneOf(vec![1.0, 2.0]));
+    assert_eq!(
+        b(">= 0 (0: about a second)"),
+        Bounds::Interval(0.0, true, f64::INFINITY, false)
+    );
+    assert_eq!(b("> 0"), Bounds::Interval(0.0, false, f64::INFINITY, false));
+    assert_eq!(Bounds::parse("1..=n-1"), None);
+    assert_eq!(Bounds::parse("0 or 1..=d"), None);
+    assert!(!b("(0, 1)").contains(f64::NAN));
+}

@@ -151,6 +151,16 @@ impl Film {
     ) -> Result<Film> {
         crate::image::check_resolution(size)?;
         crate::image::check_shape(size[0], size[1], 1, memory_limit)?;
+        if mode == Mode::Splat && filter.radius() < 0.5 {
+            // a pixel receives only the samples within r of its centre: the fraction (2r)² of
+            // its own, so at small r many pixels receive none and stay black
+            return Err(Error::range(
+                "radius",
+                filter.radius(),
+                "at least 0.5 pixels in splat mode, where a smaller filter leaves pixels without \
+                 a sample (importance mode samples the filter itself)",
+            ));
+        }
         let margin = Self::margin_for(filter, mode);
         Ok(Film {
             size,

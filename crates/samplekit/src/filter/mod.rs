@@ -51,6 +51,7 @@ macro_rules! opt {
 }
 
 const RADIUS_RANGE: &str = "0 < radius <= 32 pixels";
+const MITCHELL_RANGE: &str = "-10..=10, usually 0..=1 (outside it a warning)";
 
 static FILTERS: &[FilterInfo] = &[
     FilterInfo {
@@ -81,8 +82,8 @@ static FILTERS: &[FilterInfo] = &[
         summary: "Mitchell-Netravali cubic with parameters B, C (negative lobes)",
         options: &[
             opt!("radius", "2", RADIUS_RANGE, "half-width in pixels"),
-            opt!("b", "1/3", "usually 0 <= b <= 1", "blur parameter B"),
-            opt!("c", "1/3", "usually 0 <= c <= 1", "ringing parameter C"),
+            opt!("b", "1/3", MITCHELL_RANGE, "blur parameter B"),
+            opt!("c", "1/3", MITCHELL_RANGE, "ringing parameter C"),
         ],
     },
     FilterInfo {
@@ -207,10 +208,10 @@ impl Filter {
         let info = filter_info(name)?;
         options.check_names(&format!("filter '{}'", info.name), info.options)?;
         let o = options.with(info.options);
-        // Lanczos lists no default radius: it is tau
+        // Lanczos lists no default radius: it is tau (checked as tau)
         let radius = match o.float_opt("radius")? {
             Some(r) => r,
-            None => o.float("tau")?,
+            None => check_param("tau", o.float("tau")?, 32.0, "0 < tau <= 32")?,
         };
         let radius = check_param("radius", radius, 32.0, RADIUS_RANGE)?;
         let mut params = vec![("radius", radius)];
@@ -233,8 +234,10 @@ impl Filter {
                     (0.0, 0.5)
                 };
                 for (k, v) in [("b", b), ("c", c)] {
-                    if !v.is_finite() {
-                        return Err(Error::range(k, v, "a finite number, usually in [0, 1]"));
+                    // beyond ±10 the cubic's lobes dwarf its centre: no use as a filter, and
+                    // at extreme values its coefficients overflow
+                    if !(-10.0..=10.0).contains(&v) {
+                        return Err(Error::range(k, v, MITCHELL_RANGE));
                     }
                     if !(0.0..=1.0).contains(&v) {
                         warnings.push(format!(

@@ -118,7 +118,14 @@ pub fn resample(
 ) -> Result<Image> {
     let c = img.channels as usize;
     let row = img.row_len();
-    check_memory(img.channels, img.height, size, 4, memory_limit)?;
+    check_memory(
+        filter,
+        img.channels,
+        [img.width, img.height],
+        size,
+        4,
+        memory_limit,
+    )?;
     let mut out = crate::memory::try_zeroed(size[0] as usize * size[1] as usize * c)?;
     run(
         [img.width, img.height, img.channels],
@@ -163,7 +170,7 @@ pub fn resample_codes<T: Copy + Into<u32> + Sync>(
     }
     let a = (alpha && matches!(c, 2 | 4)).then(|| c - 1);
     let row = w as usize * c as usize;
-    check_memory(c, h, size, 2, memory_limit)?;
+    check_memory(filter, c, [w, h], size, 2, memory_limit)?;
     let mut out = crate::memory::try_zeroed(size[0] as usize * size[1] as usize * c as usize)?;
     run(
         shape,
@@ -179,17 +186,35 @@ pub fn resample_codes<T: Copy + Into<u32> + Sync>(
     Ok(out)
 }
 
-/// Checks the output's shape, then that the output (`out_bytes` per value) and the f32
+/// Checks the output's shape, that the filter reaches an input pixel from every output pixel,
+/// then that the output (`out_bytes` per value) and the f32
 /// intermediate of the row pass (`size[0]` × `h0`) fit in `memory_limit` together.
 fn check_memory(
+    filter: &Filter,
     channels: u32,
-    h0: u32,
+    [w0, h0]: [u32; 2],
     size: [u32; 2],
     out_bytes: u128,
     memory_limit: u64,
 ) -> Result<()> {
     super::check_shape(size[0], size[1], channels, u64::MAX)?;
     let values = |h: u32| size[0] as u128 * h as u128 * channels as u128;
+    // every output pixel needs an input pixel centre within the filter's support (r × the
+    // downscaling factor, at least r): r·s >= 1/2 on both axes
+    let s = (w0 as f64 / size[0] as f64)
+        .min(h0 as f64 / size[1] as f64)
+        .max(1.0);
+    if filter.radius() * s < 0.5 {
+        return Err(Error::range(
+            "radius",
+            filter.radius(),
+            format!(
+                "at least {} pixels for this scale, or some output pixels have no input pixel \
+                 within the filter",
+                0.5 / s
+            ),
+        ));
+    }
     crate::memory::check(values(size[1]) * out_bytes + values(h0) * 4, memory_limit)
 }
 

@@ -191,7 +191,7 @@ static METRICS: &[MetricInfo] = &[
                 "size",
                 OptionKind::Int,
                 "256",
-                "even, 2..=4096",
+                "2..=4096, even",
                 "frequencies per axis"
             ),
             opt!(

@@ -234,7 +234,7 @@ static PATTERNS: &[PatternInfo] = &[
         summary: "maximal Poisson disk set: Bridson 2007 then gap filling (Ebeida et al. 2012)",
         extensibility: Extensibility::Set,
         max_dim: 6,
-        counts: "n is the largest count wanted (fewer come back when the maximal set is smaller); d in 2..=6",
+        counts: "n is the largest count wanted (fewer come back when the maximal set is smaller); d in 1..=6",
         options: &[
             opt!("radius", OptionKind::Float, "0.05", "(0, 1) relative to the smallest side", "minimum distance between points"),
             opt!("toroidal", OptionKind::Bool, "false", "true|false", "distances wrap around the domain"),
