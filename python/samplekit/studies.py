@@ -25,6 +25,7 @@ import os
 import pathlib
 import sys
 import uuid
+import warnings
 from typing import Any
 
 from . import _samplekit
@@ -47,6 +48,8 @@ def load(spec: Any) -> dict:
                 return tomllib.load(f)
             except tomllib.TOMLDecodeError as e:
                 raise ValueError(f"{path}: {e}") from None
+            except UnicodeDecodeError as e:
+                raise ValueError(f"{path} is not a TOML file: not UTF-8 text (byte {e.start})") from None
     raise TypeError(f"spec must be a dict or the path of a TOML file, got {type(spec).__name__}")
 
 
@@ -124,7 +127,10 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
         out = pathlib.Path(out)
         if out.suffix.lower() not in (".csv", ".parquet"):
             raise ValueError(f"out = {str(out)!r} has an unknown extension: use .csv or .parquet")
-        done = s.load_parts(str(out))  # the core's layout: OUT.parts/, checked part by part
+        # the core's layout: OUT.parts/, checked part by part; a damaged part is removed
+        done, discarded = s.load_parts(str(out))
+        for line in discarded:
+            warnings.warn(line, stacklevel=2)
     else:
         done = {}
     todo = [k for k in range(s.chunk_count) if k not in done]

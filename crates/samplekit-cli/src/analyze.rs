@@ -55,6 +55,10 @@ pub struct AnalyzeArgs {
     /// Distances on the unit torus (mindist, nnd)
     #[arg(long)]
     pub toroidal: bool,
+    /// Refuse, before anything runs, a metric whose estimated time (`samplekit metrics` lists
+    /// each cost; 10^9 operations per second assumed) exceeds this many seconds
+    #[arg(long, default_value_t = 600.0)]
+    pub max_seconds: f64,
     /// Print JSON instead of text
     #[arg(long)]
     pub json: bool,
@@ -142,8 +146,18 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
         .map(str::trim)
         .filter(|s| !s.is_empty())
         .collect();
+    if wanted.is_empty() {
+        return Err(format!(
+            "--metrics = '{}' names no metric (`samplekit metrics` lists them)",
+            a.metrics
+        )
+        .into());
+    }
     for m in &wanted {
         registry::metric(m)?;
+    }
+    if !(a.max_seconds > 0.0) {
+        return Err(samplekit::Error::range("--max-seconds", a.max_seconds, "> 0").into());
     }
     for t in &a.metric_opts {
         let metric = t.split_once('.').map_or(t.as_str(), |p| p.0).trim();
@@ -197,9 +211,24 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
         .iter()
         .map(|s| Points::new(&s.data, s.n, s.d))
         .collect::<samplekit::Result<Vec<_>>>()?;
-    let mut out: Vec<(String, Json, String)> = Vec::new();
+    // every metric's options, shape and cost checked before the first is computed
+    let mut planned = Vec::new();
     for &m in &wanted {
         let options = metric_options(m, &a)?;
+        let seconds = registry::estimate_seconds(m, p.n(), p.d(), &options)?;
+        if seconds > a.max_seconds {
+            return Err(format!(
+                "metric {m} on {} points in {} dimensions is estimated at {seconds:.3e} s, more than --max-seconds = {}; raise --max-seconds to run it",
+                p.n(),
+                p.d(),
+                a.max_seconds
+            )
+            .into());
+        }
+        planned.push((m, options));
+    }
+    let mut out: Vec<(String, Json, String)> = Vec::new();
+    for (m, options) in planned {
         let r = registry::evaluate(m, &views, &options, &NEVER)?;
         if let Some(dir) = &a.plot {
             plot_measurement(dir, &r, &source)?;

@@ -66,7 +66,7 @@ pub fn read_text(text: &str) -> Result<PointSet, CliError> {
         let parsed: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
         let values = match parsed {
             Ok(v) => v,
-            Err(_) if first && fields.iter().any(|f| f.parse::<f64>().is_err()) => {
+            Err(_) if first && fields.iter().all(|f| f.parse::<f64>().is_err()) => {
                 // a header line
                 first = false;
                 continue;

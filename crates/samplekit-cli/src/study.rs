@@ -108,14 +108,22 @@ pub fn study(a: StudyArgs) -> Result<(), CliError> {
         // the Python driver stored the chunks in the same layout: read them for the report
         if let Some(dir) = &a.report {
             let parts = Parts::open(&spec, &a.output)?;
-            let all = parts.load(&spec)?.into_iter().flatten();
+            let loaded = parts.load(&spec)?;
+            for line in &loaded.discarded {
+                eprintln!("samplekit: warning: {line}");
+            }
+            let all = loaded.chunks.into_iter().flatten();
             let merged = study::merge(&spec, all.flatten().collect())?;
             crate::demo::study_page(dir, &a.config.display().to_string(), &text, &merged.summary)?;
         }
         return Ok(());
     }
     let parts = Parts::open(&spec, &a.output)?;
-    let mut done = parts.load(&spec)?;
+    let loaded = parts.load(&spec)?;
+    for line in &loaded.discarded {
+        eprintln!("samplekit: warning: {line}");
+    }
+    let mut done = loaded.chunks;
     let todo: Vec<u64> = (0..spec.chunk_count())
         .filter(|&k| done[k as usize].is_none())
         .collect();
@@ -195,16 +203,21 @@ fn through_python(a: &StudyArgs) -> Result<(), CliError> {
             "{what} runs through the samplekit Python package, which {python} cannot import: pip install samplekit[dask] there, or name another interpreter with SAMPLEKIT_PYTHON"
         ).into());
     }
+    // `main` called directly: `-m samplekit.studies` would run the module a second time (the
+    // package imports it), which Python warns about on every run
     let mut cmd = std::process::Command::new(&python);
-    cmd.args(["-m", "samplekit.studies"])
-        .arg(&a.config)
-        .arg("-o")
-        .arg(&a.output);
+    cmd.args([
+        "-c",
+        "import sys, samplekit.studies as s; sys.exit(s.main(sys.argv[1:]))",
+    ])
+    .arg(&a.config)
+    .arg("-o")
+    .arg(&a.output);
     if let Some(s) = &a.scheduler {
         cmd.args(["--scheduler", s]);
     }
     let status = cmd.status().map_err(|e| {
-        format!("cannot start {python} -m samplekit.studies (pip install samplekit[dask]): {e}")
+        format!("cannot start {python} for samplekit.studies (pip install samplekit[dask]): {e}")
     })?;
     if !status.success() {
         // the Python driver has printed its one-line error

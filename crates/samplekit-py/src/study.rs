@@ -124,17 +124,25 @@ impl PyStudySpec {
         Ok(study::rows_csv(&self.inner, &rows))
     }
     /// The chunks stored for output `out` (its `.parts` directory, created or checked to be
-    /// this study's), as {chunk: CSV rows}; a damaged part raises ValueError naming it.
-    fn load_parts(&self, py: Python<'_>, out: &str) -> PyResult<BTreeMap<u64, String>> {
+    /// this study's), as ({chunk: CSV rows}, [a line per damaged part, removed so its chunk
+    /// runs again]).
+    #[allow(clippy::type_complexity)] // the Python tuple, spelt out
+    fn load_parts(
+        &self,
+        py: Python<'_>,
+        out: &str,
+    ) -> PyResult<(BTreeMap<u64, String>, Vec<String>)> {
         let p = parts(&self.inner, out)?;
         let loaded = py
             .allow_threads(|| p.load(&self.inner))
             .map_err(to_py_err)?;
-        Ok(loaded
+        let chunks = loaded
+            .chunks
             .into_iter()
             .enumerate()
             .filter_map(|(k, r)| Some((k as u64, study::rows_csv(&self.inner, &r?))))
-            .collect())
+            .collect();
+        Ok((chunks, loaded.discarded))
     }
     /// Stores chunk k's CSV rows (checked against this study) for output `out`.
     fn save_part(&self, out: &str, k: u64, text: &str) -> PyResult<()> {

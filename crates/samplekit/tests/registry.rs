@@ -306,3 +306,31 @@ fn bounds_read_each_form() {
     assert_eq!(Bounds::parse("0 or 1..=d"), None);
     assert!(!b("(0, 1)").contains(f64::NAN));
 }
+
+/// The check before a metric runs (`estimate_seconds`, from n and d alone) refuses exactly
+/// the shapes the metric itself refuses, with the same message, and grows with n.
+#[test]
+fn estimates_refuse_what_the_metrics_refuse() {
+    for m in registry::metrics() {
+        for (n, d) in [(1usize, 2usize), (2, 2), (3, 2), (16, 3), (64, 2)] {
+            let req = GenerateRequest::new("sobol", n as u64, d).seed(1);
+            let set = generate(&req).unwrap();
+            let p = Points::new(&set.data, n, d).unwrap();
+            let run = registry::evaluate(m.name, &[p], &Options::new(), &NEVER);
+            let est = registry::estimate_seconds(m.name, n, d, &Options::new());
+            match (&run, &est) {
+                (Ok(_), Ok(s)) => assert!(*s >= 0.0 && s.is_finite(), "{}: {s}", m.name),
+                (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{} n = {n}", m.name),
+                _ => panic!(
+                    "{} n = {n} d = {d}: run {:?}, estimate {:?}",
+                    m.name,
+                    run.map(|r| r.value),
+                    est
+                ),
+            }
+        }
+        let small = registry::estimate_seconds(m.name, 1024, 2, &Options::new()).unwrap();
+        let big = registry::estimate_seconds(m.name, 1 << 20, 2, &Options::new()).unwrap();
+        assert!(big > small, "{}: {small} then {big}", m.name);
+    }
+}

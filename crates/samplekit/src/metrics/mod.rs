@@ -88,15 +88,20 @@ impl<'a> Points<'a> {
     }
     /// Requires at least `min` points.
     pub fn require(&self, min: usize, what: &str) -> Result<()> {
-        if self.n < min {
-            return Err(Error::range(
-                "n",
-                self.n,
-                format!("{what} needs at least {min} points"),
-            ));
-        }
-        Ok(())
+        require(self.n, min, what)
     }
+}
+
+/// Requires n >= `min` points for `what` (also checked before a metric runs, from n alone).
+pub fn require(n: usize, min: usize, what: &str) -> Result<()> {
+    if n < min {
+        return Err(Error::range(
+            "n",
+            n,
+            format!("{what} needs at least {min} points"),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

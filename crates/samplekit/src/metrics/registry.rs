@@ -23,6 +23,92 @@ pub struct MetricInfo {
     /// Whether the metric averages over several realisations (the others use the first).
     pub averages: bool,
     evaluate: fn(&MetricInfo, &[Points], &Resolved, &Cancel) -> Result<Measurement>,
+    /// The elementary operations of one evaluation on n points in d dimensions (the `cost`
+    /// formula), or the error the metric would give for that shape.
+    work: fn(f64, f64, &Resolved) -> Result<f64>,
+}
+
+/// The rate [`estimate_seconds`] assumes: 10^9 elementary operations (a distance term, a box
+/// count, a periodogram term) per second. Conservative for the vectorised kernels on a recent
+/// core, so an estimate errs long; it decides whether to ask for `--max-seconds`, not how
+/// long to wait.
+pub const OPERATIONS_PER_SECOND: f64 = 1e9;
+
+/// The estimated seconds of metric `name` (with `options`) on n points in d dimensions, or
+/// the error the metric would give for this shape or these options, found before anything
+/// is computed: a command measuring several metrics checks them all first.
+pub fn estimate_seconds(name: &str, n: usize, d: usize, options: &Options) -> Result<f64> {
+    let (info, options) = resolve(name, options)?;
+    Ok((info.work)(n as f64, d as f64, &options.with(info.options))? / OPERATIONS_PER_SECOND)
+}
+
+fn l2_work(n: f64, d: f64, o: &Resolved) -> Result<f64> {
+    super::require(n as usize, 1, "a discrepancy")?;
+    let direct = n * n * d / 2.0;
+    Ok(match o.choice("algorithm")? {
+        "heinrich" | "auto" => direct.min(10.0 * n * n.max(2.0).log2().powf(d - 1.0)),
+        _ => direct,
+    })
+}
+
+fn star_work(n: f64, d: f64, o: &Resolved) -> Result<f64> {
+    super::require(n as usize, 1, "the star discrepancy")?;
+    // threshold accepting: restarts × (200..=4000 iterations, about 10^9 / (r n d)) steps of
+    // n d each; auto and bounds fall back to it past their own work limits
+    let r = o.int("restarts")?.max(1) as f64;
+    let iterations = match o.int("iterations")? {
+        0 => (1e9 / (r * n * d)).clamp(200.0, 4000.0),
+        i => i as f64,
+    };
+    let search = r * iterations * n * d;
+    Ok(match o.choice("method")? {
+        "exact" if d <= 1.0 => n * n.max(2.0).log2(),
+        "exact" => n.powf(d),
+        _ => search.max(n * d),
+    })
+}
+
+/// The grid neighbour search of the distance metrics.
+fn near_cost(n: f64, d: f64) -> f64 {
+    if d <= 6.0 {
+        3f64.powf(d) * n
+    } else {
+        n * n * d
+    }
+}
+
+fn mindist_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+    super::require(n as usize, 2, "a minimum distance")?;
+    Ok(near_cost(n, d))
+}
+
+fn nnd_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+    super::require(n as usize, 2, "a nearest-neighbour distance")?;
+    Ok(near_cost(n, d))
+}
+
+fn mst_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+    super::require(n as usize, 2, "a spanning tree")?;
+    Ok(n * n * d)
+}
+
+fn spectrum_work(n: f64, _: f64, o: &Resolved) -> Result<f64> {
+    super::require(n as usize, 1, "a periodogram")?;
+    let size = o.int("size")? as f64;
+    Ok(match o.float_opt("tolerance")? {
+        None => n * size * size,
+        Some(_) => n * 64.0 + size * size * size.log2(),
+    })
+}
+
+fn pcf_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+    super::require(n as usize, 2, "a pair correlation function")?;
+    Ok(n * 60.0 * 3f64.powf(d.min(8.0)))
+}
+
+fn tvalue_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+    let m = tvalue::check_shape(n as usize, d as usize)?;
+    Ok(n * d * m as f64)
 }
 
 /// A named field of a measurement.
@@ -101,6 +187,7 @@ macro_rules! l2_metric {
             cost: "n^2 d / 2 (l2star by Heinrich, chosen for large n: n log^(d-1) n)",
             averages: false,
             evaluate: l2_eval,
+            work: l2_work,
         }
     };
 }
@@ -149,6 +236,7 @@ static METRICS: &[MetricInfo] = &[
         cost: "exact: n log n (d = 1), n^2 (d = 2), n^d (d >= 3); bounds: n + (d/epsilon)^d",
         averages: false,
         evaluate: star_eval,
+        work: star_work,
     },
     l2_metric!("l2star", "L2-star discrepancy (Warnock)"),
     l2_metric!("cd", "centered L2 discrepancy (Hickernell)"),
@@ -166,6 +254,7 @@ static METRICS: &[MetricInfo] = &[
         cost: "about 3^d n (uniform grid, d <= 6), n^2 d above",
         averages: false,
         evaluate: mindist_eval,
+        work: mindist_work,
     },
     MetricInfo {
         name: "nnd",
@@ -174,6 +263,7 @@ static METRICS: &[MetricInfo] = &[
         cost: "about 3^d n (uniform grid, d <= 6), n^2 d above",
         averages: false,
         evaluate: nnd_eval,
+        work: nnd_work,
     },
     MetricInfo {
         name: "mst",
@@ -182,6 +272,7 @@ static METRICS: &[MetricInfo] = &[
         cost: "n^2 d",
         averages: false,
         evaluate: mst_eval,
+        work: mst_work,
     },
     MetricInfo {
         name: "spectrum",
@@ -205,6 +296,7 @@ static METRICS: &[MetricInfo] = &[
         cost: "n size^2 (exact), n + size^2 log size (NUFFT)",
         averages: true,
         evaluate: spectrum_eval,
+        work: spectrum_work,
     },
     MetricInfo {
         name: "pcf",
@@ -219,6 +311,7 @@ static METRICS: &[MetricInfo] = &[
         cost: "n x neighbours (grid neighbour search)",
         averages: true,
         evaluate: pcf_eval,
+        work: pcf_work,
     },
     MetricInfo {
         name: "tvalue",
@@ -227,6 +320,7 @@ static METRICS: &[MetricInfo] = &[
         cost: "n d m",
         averages: false,
         evaluate: tvalue_eval,
+        work: tvalue_work,
     },
 ];
 

@@ -62,9 +62,9 @@ fn compositions(total: u32, parts: usize, f: &mut impl FnMut(&[u32]) -> bool) ->
     rec(total, 0, &mut Vec::with_capacity(parts), parts, f)
 }
 
-/// The t-value of 2^m points in base 2 (n must be a power of two).
-pub fn t_value_of_points(points: &Points) -> Result<u32> {
-    let n = points.n();
+/// Whether the t-value of n points in s dimensions can be computed: n a power of two up to
+/// 2^MAX_M, and the work of the search within its bound. Returns m = log2 n.
+pub fn check_shape(n: usize, s: usize) -> Result<u32> {
     if !n.is_power_of_two() || n > 1 << MAX_M {
         return Err(Error::range(
             "n",
@@ -73,8 +73,15 @@ pub fn t_value_of_points(points: &Points) -> Result<u32> {
         ));
     }
     let m = n.trailing_zeros();
-    let s = points.d();
     check_work(m, s)?;
+    Ok(m)
+}
+
+/// The t-value of 2^m points in base 2 (n must be a power of two).
+pub fn t_value_of_points(points: &Points) -> Result<u32> {
+    let s = points.d();
+    let n = points.n();
+    let m = check_shape(n, s)?;
     // the first m binary digits of every coordinate
     let digits: Vec<u32> = points
         .data()

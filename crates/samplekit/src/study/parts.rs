@@ -1,9 +1,11 @@
 //! Where a study's chunks are stored as they finish: `OUT.parts/` beside the output `OUT`,
 //! holding `study.txt` (the study's [description](super::Spec::describe)) and one
 //! `chunk-NNNNNN.csv` per finished chunk (its rows as CSV, then a last line
-//! `# rows COUNT fnv1a64 HASH` over the rows' bytes). Every file is written atomically. A
-//! part whose last line is missing or does not match its rows (truncated, emptied or edited)
-//! is an error naming the file, never a chunk counted as done.
+//! `# rows COUNT tasks FIRST..END fnv1a64 HASH`: the row count, the chunk's task range and a
+//! hash of the rows' bytes). Every file is written atomically. A part whose last line is
+//! missing or does not match its rows (truncated, emptied or edited) or its chunk is never
+//! counted as done: [`Parts::load`] removes it, names it in its report, and the chunk runs
+//! again.
 
 use super::{csv, Row, Spec};
 use crate::error::{Error, Result};
@@ -22,9 +24,25 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-fn trailer(body: &str) -> String {
+fn trailer(spec: &Spec, k: u64, body: &str) -> Result<String> {
     let rows = body.lines().count();
-    format!("# rows {rows} fnv1a64 {:016x}\n", fnv1a(body.as_bytes()))
+    let tasks = spec.chunk_tasks(k)?;
+    let (first, end) = (
+        tasks.first().copied().unwrap_or(0),
+        tasks.last().map_or(0, |t| t + 1),
+    );
+    Ok(format!(
+        "# rows {rows} tasks {first}..{end} fnv1a64 {:016x}\n",
+        fnv1a(body.as_bytes())
+    ))
+}
+
+/// What [`Parts::load`] found: the rows of every chunk (`None`: to run), and a line for each
+/// damaged part it removed.
+#[derive(Debug, Default)]
+pub struct Loaded {
+    pub chunks: Vec<Option<Vec<Row>>>,
+    pub discarded: Vec<String>,
 }
 
 impl Parts {
@@ -67,20 +85,21 @@ impl Parts {
     /// Stores the rows of chunk `k`.
     pub fn save(&self, spec: &Spec, k: u64, rows: &[Row]) -> Result<()> {
         let body = csv::rows_csv(spec, rows);
-        let text = body.clone() + &trailer(&body);
+        let text = body.clone() + &trailer(spec, k, &body)?;
         atomic_write(&self.path(k), text.as_bytes())
     }
 
     /// The stored rows of every chunk (`None`: not stored yet), each part checked whole and
-    /// against `spec`.
-    pub fn load(&self, spec: &Spec) -> Result<Vec<Option<Vec<Row>>>> {
-        let mut done = Vec::with_capacity(spec.chunk_count() as usize);
+    /// against `spec`. A damaged part is removed and reported in [`Loaded::discarded`]; its
+    /// chunk is `None`, to run again. Only an unreadable directory is an error.
+    pub fn load(&self, spec: &Spec) -> Result<Loaded> {
+        let mut out = Loaded::default();
         for k in 0..spec.chunk_count() {
             let path = self.path(k);
-            let text = match std::fs::read_to_string(&path) {
+            let text = match std::fs::read(&path) {
                 Ok(t) => t,
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                    done.push(None);
+                    out.chunks.push(None);
                     continue;
                 }
                 Err(e) => {
@@ -90,31 +109,39 @@ impl Parts {
                     ))
                 }
             };
-            let damaged = |what: &str| {
-                Error::invalid(
-                    "parts",
-                    format!(
-                        "{} is {what}: delete it to run chunk {k} again",
+            match self.check(spec, k, &text) {
+                Ok(rows) => out.chunks.push(Some(rows)),
+                Err(why) => {
+                    std::fs::remove_file(&path).map_err(|e| {
+                        Error::invalid("parts", format!("cannot remove {}: {e}", path.display()))
+                    })?;
+                    out.discarded.push(format!(
+                        "{} was {why}: discarded, chunk {k} runs again",
                         path.display()
-                    ),
-                )
-            };
-            let body_end = text.trim_end_matches('\n').rfind('\n').map_or(0, |i| i + 1);
-            let (body, last) = text.split_at(body_end);
-            if !last.starts_with("# rows ") {
-                return Err(damaged("truncated (no checksum line)"));
+                    ));
+                    out.chunks.push(None);
+                }
             }
-            if last != trailer(body) {
-                return Err(damaged("truncated or edited (its checksum does not match)"));
-            }
-            let rows = csv::parse_rows(spec, body)
-                .map_err(|e| Error::invalid("parts", format!("{}: {e}", path.display())))?;
-            let expected = spec.chunk_tasks(k)?;
-            if rows.iter().map(|r| r.task).ne(expected.iter().copied()) {
-                return Err(damaged("not the rows of its chunk"));
-            }
-            done.push(Some(rows));
         }
-        Ok(done)
+        Ok(out)
+    }
+
+    /// The rows of part `k` if its bytes are a whole part of this chunk, else what is wrong.
+    fn check(&self, spec: &Spec, k: u64, bytes: &[u8]) -> std::result::Result<Vec<Row>, String> {
+        let text = std::str::from_utf8(bytes).map_err(|_| "not text".to_string())?;
+        let body_end = text.trim_end_matches('\n').rfind('\n').map_or(0, |i| i + 1);
+        let (body, last) = text.split_at(body_end);
+        if !last.starts_with("# rows ") {
+            return Err("truncated (no checksum line)".into());
+        }
+        if Ok(last) != trailer(spec, k, body).as_deref() {
+            return Err("truncated or edited (its checksum or task range does not match)".into());
+        }
+        let rows = csv::parse_rows(spec, body).map_err(|e| format!("unreadable ({e})"))?;
+        let expected = spec.chunk_tasks(k).map_err(|e| e.to_string())?;
+        if rows.iter().map(|r| r.task).ne(expected.iter().copied()) {
+            return Err("not the rows of its chunk".into());
+        }
+        Ok(rows)
     }
 }

@@ -333,7 +333,7 @@ fn a_description_gives_the_spec_and_errors_name_the_key() {
 }
 
 #[test]
-fn parts_store_chunks_whole_and_refuse_damaged_ones() {
+fn parts_store_chunks_whole_and_discard_damaged_ones() {
     let s = spec();
     let dir = std::env::temp_dir().join(format!("samplekit-parts-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -344,6 +344,8 @@ fn parts_store_chunks_whole_and_refuse_damaged_ones() {
     let rows = run_chunk(&s, 2, NO_CLOCK).unwrap();
     parts.save(&s, 2, &rows).unwrap();
     let loaded = parts.load(&s).unwrap();
+    assert!(loaded.discarded.is_empty());
+    let loaded = loaded.chunks;
     assert_eq!(loaded.len() as u64, s.chunk_count());
     assert_eq!(loaded[2].as_ref(), Some(&rows));
     assert!(loaded
@@ -357,22 +359,38 @@ fn parts_store_chunks_whole_and_refuse_damaged_ones() {
     };
     let e = Parts::open(&other, &out).unwrap_err().to_string();
     assert!(e.contains("another study"), "{e}");
-    // truncated, emptied, edited: each an error naming the file
+    // truncated, emptied, edited, another chunk's, not text: each removed, named, and its
+    // chunk left to run again
     let path = parts.path(2);
     let good = std::fs::read_to_string(&path).unwrap();
+    assert!(good.lines().last().unwrap().contains(" tasks "), "{good}");
+    parts
+        .save(&s, 3, &run_chunk(&s, 3, NO_CLOCK).unwrap())
+        .unwrap();
+    let chunk3 = std::fs::read_to_string(parts.path(3)).unwrap();
     let first_value = rows[0].value.to_string();
     for bad in [
         good[..good.len() / 2].to_string(),
         String::new(),
         good.replacen(&format!("{:e}", rows[0].value), "0.5", 1),
         good.lines().skip(1).collect::<Vec<_>>().join("\n") + "\n",
+        chunk3,
+        "\u{fffd}\0\x01garbage".to_string(),
     ] {
         assert_ne!(bad, good, "{first_value}");
         std::fs::write(&path, &bad).unwrap();
-        let e = parts.load(&s).unwrap_err().to_string();
-        assert!(e.contains("chunk-000002.csv"), "{e}");
+        let l = parts.load(&s).unwrap();
+        assert_eq!(l.discarded.len(), 1, "{bad:?}");
+        assert!(
+            l.discarded[0].contains("chunk-000002.csv"),
+            "{:?}",
+            l.discarded
+        );
+        assert!(l.chunks[2].is_none() && l.chunks[3].is_some());
+        assert!(!path.exists(), "the damaged part is left");
     }
     std::fs::write(&path, &good).unwrap();
-    assert!(parts.load(&s).is_ok());
+    let l = parts.load(&s).unwrap();
+    assert!(l.discarded.is_empty() && l.chunks[2].as_ref() == Some(&rows));
     let _ = std::fs::remove_dir_all(&dir);
 }
