@@ -159,7 +159,7 @@ def samplers() -> list[dict]:
 def blue_noise_texture(size: int = 64, seed: Any = 0) -> np.ndarray:
     """A tileable void-and-cluster blue-noise dither texture, ``(size, size)`` thresholds
     (rank + 1/2) / size² in (0, 1); size 4..=256."""
-    return _samplekit.blue_noise_texture(_count("size", size), _seed(seed))
+    return _samplekit.blue_noise_texture(_uint("size", size), _seed(seed))
 
 from . import metrics  # noqa: E402  (needs _seed above)
 from .reconstruction import Filter, compare, filters, reference, render, resample, scenes, theory  # noqa: E402

@@ -256,6 +256,11 @@ fn one_line(e: &clap::Error) -> String {
             };
         }
     }
+    if e.kind() == ErrorKind::MissingRequiredArgument {
+        if let Some(ContextValue::Strings(missing)) = e.get(ContextKind::InvalidArg) {
+            return format!("{}: {}", first.trim_end_matches(':'), missing.join(", "));
+        }
+    }
     for kind in [
         ContextKind::SuggestedArg,
         ContextKind::SuggestedSubcommand,

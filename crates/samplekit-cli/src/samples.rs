@@ -39,6 +39,10 @@ pub struct SamplesArgs {
     /// The first dimension of the pair shown image-wide (the pair k, k+1)
     #[arg(long, default_value_t = 2)]
     pub pair: u32,
+    /// Largest sample buffer allowed, in bytes (suffixes K, M, G; default: half of the memory
+    /// this process may use)
+    #[arg(long)]
+    pub memory_limit: Option<String>,
 }
 
 #[derive(Args)]
@@ -104,7 +108,7 @@ pub fn samples(a: SamplesArgs) -> Result<(), CliError> {
         seed: a.seed,
         options,
     };
-    let data = sampler::render_samples(&req, a.dims, 8 << 30)?;
+    let data = sampler::render_samples(&req, a.dims, crate::memory_limit(&a.memory_limit)?)?;
     let [w, h] = resolution;
     let dims = a.dims as usize;
     let spp = eff as usize;

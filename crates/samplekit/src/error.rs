@@ -44,10 +44,10 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// A number as a user would have typed it: a float whose decimal form is long (1e-9 displays
-/// as 0.000000001, 1e300 as 301 digits) in Rust's shortest round-trip form (`1e-9`, `1e300`);
-/// anything else as it is.
+/// as 0.000000001) in Rust's shortest round-trip form (`1e-9`); integers and anything else as
+/// they are. (A float as large as 1e300 displays without a point and stays in full.)
 fn shown(text: String) -> String {
-    if text.len() <= 12 || !text.contains(['.', 'e']) && text.len() <= 20 {
+    if !text.contains('.') {
         return text;
     }
     match text.parse::<f64>() {
@@ -60,6 +60,22 @@ fn shown(text: String) -> String {
             }
         }
         _ => text,
+    }
+}
+
+/// A float displayed as a user would type it: Rust's shortest round-trip form where the
+/// decimal form is long (`1e300`, `1e-9`), else the plain decimal (`0.25`, `3`).
+#[derive(Debug, Clone, Copy)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let x = self.0;
+        if x.is_finite() && x != 0.0 && !(1e-5..1e16).contains(&x.abs()) {
+            write!(f, "{x:?}")
+        } else {
+            write!(f, "{x}")
+        }
     }
 }
 

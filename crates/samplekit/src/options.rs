@@ -60,14 +60,14 @@ impl std::fmt::Display for Value {
         match self {
             Value::Bool(b) => write!(f, "{b}"),
             Value::Int(i) => write!(f, "{i}"),
-            Value::Float(x) => write!(f, "{x}"),
+            Value::Float(x) => write!(f, "{}", crate::error::Num(*x)),
             Value::Str(s) => write!(f, "{s}"),
             Value::IntList(v) => {
                 let s: Vec<String> = v.iter().map(|x| x.to_string()).collect();
                 write!(f, "{}", s.join(","))
             }
             Value::FloatList(v) => {
-                let s: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+                let s: Vec<String> = v.iter().map(|&x| crate::error::Num(x).to_string()).collect();
                 write!(f, "{}", s.join(","))
             }
         }

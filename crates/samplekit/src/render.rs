@@ -7,7 +7,7 @@
 //! where the scene has one for the filter, else a supersampled render.
 
 use crate::cancel::Cancel;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::film::{Film, Mode, Rect, View};
 use crate::filter::Filter;
 use crate::image::Image;
@@ -35,9 +35,25 @@ pub struct Settings {
 /// [`Film::sampler_resolution`].
 pub fn film(s: &Settings) -> Result<Film> {
     crate::image::check_resolution(s.size)?;
+    let resolution = Film::sampler_resolution(s.size, &s.filter, s.mode);
+    // the splat margin is sampled too: the largest image is smaller by it (the message names
+    // the size asked for)
+    for (axis, (&size, &padded)) in ["width", "height"].iter().zip(s.size.iter().zip(&resolution)) {
+        if padded > crate::image::MAX_SIDE {
+            let margin = (padded - size) / 2;
+            return Err(Error::range(
+                axis,
+                size,
+                format!(
+                    "1..={} pixels with this filter (its radius adds {margin} sampled pixels on each side)",
+                    crate::image::MAX_SIDE - 2 * margin
+                ),
+            ));
+        }
+    }
     let sampler = sampler::build(&SamplerRequest {
         sampler: s.sampler.clone(),
-        resolution: Film::sampler_resolution(s.size, &s.filter, s.mode),
+        resolution,
         spp: s.spp,
         seed: s.seed,
         options: s.sampler_options.clone(),

@@ -175,7 +175,7 @@ pub struct Filter {
 
 fn check_param(name: &str, v: f64, max: f64, allowed: &str) -> Result<f64> {
     if !v.is_finite() || v <= 0.0 || v > max {
-        return Err(Error::range(name, v, allowed));
+        return Err(Error::range(name, crate::error::Num(v), allowed));
     }
     Ok(v)
 }
@@ -237,7 +237,7 @@ impl Filter {
                     // beyond ±10 the cubic's lobes dwarf its centre: no use as a filter, and
                     // at extreme values its coefficients overflow
                     if !(-10.0..=10.0).contains(&v) {
-                        return Err(Error::range(k, v, MITCHELL_RANGE));
+                        return Err(Error::range(k, crate::error::Num(v), MITCHELL_RANGE));
                     }
                     if !(0.0..=1.0).contains(&v) {
                         warnings.push(format!(
