@@ -155,7 +155,7 @@ def _interrupt(argv, cwd, wait, env=None):
     ["render", "--size", "1024x1024", "--spp", "1024", "-o", "r.png"],
     ["bluenoise", "--size", "256", "-o", "b.png"],
     ["demo", "-o", "report"],
-    ["generate", "random", "-n", "300000000", "-d", "1", "-o", "big.csv"],
+    ["generate", "random", "-n", "100000000", "-d", "1", "-o", "big.csv"],
 ])
 def test_cli_ctrl_c_stops_and_cleans_up(cli, tmp_path, args):
     code, took, _, err = _interrupt([cli, *args], tmp_path, 1.5)
@@ -172,7 +172,7 @@ PY_LONG = {
     "fill_space": "sk.qmc.PoissonDisk(5, radius=0.08, rng=1).fill_space()",
     "blue_noise": "sk.blue_noise_texture(256)",
     "metric": "sk.metrics.mst_mean_edge(np.random.default_rng(1).random((20000, 4)))",
-    "sequence": "sk.generate('random', 400_000_000, 1)",
+    "sequence": "sk.generate('halton', 4_000_000, 4, scramble='owen')",
 }
 
 
@@ -180,7 +180,7 @@ PY_LONG = {
 def test_python_ctrl_c_raises_keyboard_interrupt(tmp_path, name):
     # the call creates the process's first array: numpy's API must already be loaded
     code = textwrap.dedent(f"""
-        import sys, time, numpy as np, samplekit as sk
+        import sys, time, numpy as np, samplekit as sk, samplekit.qmc
         print('ready', flush=True)
         try:
             {PY_LONG[name]}
@@ -251,14 +251,11 @@ def test_a_damaged_study_part_is_rerun(cli, tmp_path):
     for p in parts[:3]:
         assert f"{p.name} was" in again.stderr and "runs again" in again.stderr, again.stderr
     assert "3 to run" in again.stderr, again.stderr
-    strip = lambda t: [",".join(c for c in line.split(",") if not re.fullmatch(r"\d+\.\d+e[-+]?\d+", c) or True)
-                       for line in t.splitlines()]
     assert (tmp_path / "r.csv").read_text().splitlines()[0] == (tmp_path / "clean.csv").read_text().splitlines()[0]
     # every value as a clean run computed it (the timing column aside)
     a = _values(tmp_path / "r.csv")
     b = _values(tmp_path / "clean.csv")
     assert a == b
-    del strip
 
 
 def _values(path):

@@ -141,6 +141,7 @@ fn main() -> ExitCode {
     // Ctrl-C, SIGTERM, SIGHUP: remove the temporary files of the writes in progress (a report's
     // staging directory too), then exit with 130 as a shell would.
     let _ = ctrlc::set_handler(|| {
+        INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst);
         samplekit::files::remove_in_flight();
         eprintln!("samplekit: interrupted");
         std::process::exit(130);
@@ -215,6 +216,11 @@ fn main() -> ExitCode {
         }
     };
     match result {
+        // a write that failed because the interrupt handler removed its temporary file: the
+        // handler is exiting with 130
+        _ if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) => loop {
+            std::thread::park();
+        },
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
             eprintln!("samplekit: {msg}");
@@ -222,6 +228,9 @@ fn main() -> ExitCode {
         }
     }
 }
+
+/// Set by the Ctrl-C handler before it removes the temporary files and exits.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 /// clap's error as one line: its first line, with the suggestion for a misspelt flag,
 /// subcommand or value, and a range message for a negative number given to an unsigned option.

@@ -67,7 +67,10 @@ impl std::fmt::Display for Value {
                 write!(f, "{}", s.join(","))
             }
             Value::FloatList(v) => {
-                let s: Vec<String> = v.iter().map(|&x| crate::error::Num(x).to_string()).collect();
+                let s: Vec<String> = v
+                    .iter()
+                    .map(|&x| crate::error::Num(x).to_string())
+                    .collect();
                 write!(f, "{}", s.join(","))
             }
         }

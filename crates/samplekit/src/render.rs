@@ -38,7 +38,10 @@ pub fn film(s: &Settings) -> Result<Film> {
     let resolution = Film::sampler_resolution(s.size, &s.filter, s.mode);
     // the splat margin is sampled too: the largest image is smaller by it (the message names
     // the size asked for)
-    for (axis, (&size, &padded)) in ["width", "height"].iter().zip(s.size.iter().zip(&resolution)) {
+    for (axis, (&size, &padded)) in ["width", "height"]
+        .iter()
+        .zip(s.size.iter().zip(&resolution))
+    {
         if padded > crate::image::MAX_SIDE {
             let margin = (padded - size) / 2;
             return Err(Error::range(

@@ -268,10 +268,10 @@ pub fn generate(req: &GenerateRequest) -> Result<PointSet> {
 }
 
 /// Values per block when a large sequence is generated in blocks.
-const BLOCK_VALUES: u64 = 1 << 22;
+const BLOCK_VALUES: u64 = 1 << 20;
 
 /// [`generate`] for callers that show progress or may stop it: a sequence of more than
-/// 2^22 values is generated in blocks of consecutive indices (the same points as one call:
+/// 2^20 values is generated in blocks of consecutive indices (the same points as one call:
 /// every point is a function of its index), `progress(done)` is told the count after each, and
 /// `cancel` is polled between blocks and by the generators that run long as a whole (Poisson
 /// disk). Other sets are generated in one call.
