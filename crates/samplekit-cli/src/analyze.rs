@@ -156,7 +156,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
     for m in &wanted {
         registry::metric(m)?;
     }
-    if !(a.max_seconds > 0.0) {
+    if a.max_seconds.is_nan() || a.max_seconds <= 0.0 {
         return Err(samplekit::Error::range("--max-seconds", a.max_seconds, "> 0").into());
     }
     for t in &a.metric_opts {

@@ -20,7 +20,7 @@ mod parts;
 
 pub use csv::{parse_rows, rows_csv, summary_csv, CSV_HEADER, SUMMARY_HEADER};
 pub use describe::{Item, KeyError, KEYS};
-pub use parts::Parts;
+pub use parts::{Loaded, Parts};
 
 use crate::cancel::NEVER;
 use crate::error::{Error, Result};

@@ -41,7 +41,9 @@ fn trailer(spec: &Spec, k: u64, body: &str) -> Result<String> {
 /// damaged part it removed.
 #[derive(Debug, Default)]
 pub struct Loaded {
+    /// Chunk k's stored rows, or `None` when it is to run.
     pub chunks: Vec<Option<Vec<Row>>>,
+    /// One line per damaged part removed (its file and what was wrong).
     pub discarded: Vec<String>,
 }
 
