@@ -79,7 +79,9 @@ def _validate_workers(workers: Any = 1) -> int:
         if workers is None:  # pragma: no cover
             raise NotImplementedError("Cannot determine the number of cpus using os.cpu_count(), "
                                       "cannot use -1 for the number of workers")
-    elif workers <= 0 or workers > _samplekit.MAX_THREADS:
+    elif workers <= 0:  # scipy's message
+        raise ValueError(f"Invalid number of workers: {workers}, must be -1 or > 0")
+    elif workers > _samplekit.MAX_THREADS:
         raise ValueError(f"Invalid number of workers: {workers}, must be -1 or in 1..={_samplekit.MAX_THREADS}")
     return workers
 

@@ -105,7 +105,8 @@ def _read_csv(text: str, dtype: dict):
     return pd.read_csv(io.StringIO(text), dtype=dtype, **extra)
 
 
-def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, progress: bool | None = None):
+def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, progress: bool | None = None,
+          max_seconds: float = 3600.0):
     """Runs a study and returns its rows as a pandas DataFrame (one row per pattern, options,
     d, n, seed and integrand or metric: ``value``, ``exact`` and ``error`` for integrands,
     ``seconds``, and ``failure``: the message of a task that could not run, else "").
@@ -118,11 +119,17 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
     dies; a chunk that raises on every try is stored with the error in each of its rows:
     delete its part file to run it again). ``out``: a ``.csv`` or ``.parquet`` path to store
     and resume into (parquet needs pyarrow); None keeps everything in memory. ``progress``: a bar on stderr (default: when
-    stderr is a terminal)."""
+    stderr is a terminal). ``max_seconds``: a study whose estimated time on one core (the
+    metrics' costs, ``samplekit metrics``) is larger is refused before it starts."""
     import pandas as pd
 
     plain = load(spec)
     s = _samplekit.StudySpec(plain)
+    if isinstance(max_seconds, bool) or not isinstance(max_seconds, (int, float)) or not max_seconds > 0:
+        raise ValueError(f"max_seconds = {max_seconds!r} is out of range: a number > 0")
+    if s.estimated_seconds > max_seconds:
+        raise ValueError(f"the study is estimated at {s.estimated_seconds:.3e} s of work on one core, "
+                         f"more than max_seconds = {max_seconds}; raise max_seconds to run it")
     if out is not None:
         out = pathlib.Path(out)
         if out.suffix.lower() not in (".csv", ".parquet"):

@@ -208,8 +208,8 @@ def test_resample_errors():
         sk.resample(img, (2, 2), space="lab")
     with pytest.raises(ValueError, match="width = 0"):
         sk.resample(img, (0, 2))
-    with pytest.raises(ValueError, match="memory limit"):
-        sk.resample(img, (60000, 60000))
+    with pytest.raises(ValueError, match="memory limit of 1073741824"):
+        sk.resample(img, (60000, 60000), memory_limit=2**30)
 
 
 def test_cli_render_is_the_python_render(cli, tmp_path):

@@ -27,6 +27,10 @@ pub struct StudyArgs {
     /// Also write an HTML report of the results (log-log plots per measure, the summary) here
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Refuse, before anything runs, a study whose estimated time on one core (its metrics'
+    /// costs, `samplekit metrics`; 10^9 operations per second assumed) exceeds this
+    #[arg(long, default_value_t = 3600.0)]
+    pub max_seconds: f64,
 }
 
 /// A TOML value as a study description item.
@@ -90,6 +94,18 @@ pub fn study(a: StudyArgs) -> Result<(), CliError> {
     let text = std::fs::read_to_string(&a.config)
         .map_err(|e| format!("cannot read {}: {e}", a.config.display()))?;
     let spec = parse(&a.config.display().to_string(), &text)?;
+    if a.max_seconds.is_nan() || a.max_seconds <= 0.0 {
+        return Err(samplekit::Error::range("--max-seconds", a.max_seconds, "> 0").into());
+    }
+    let seconds = spec.estimated_seconds();
+    if seconds > a.max_seconds {
+        return Err(format!(
+            "{}: the study is estimated at {seconds:.3e} s of work on one core, more than --max-seconds = {}; raise --max-seconds to run it",
+            a.config.display(),
+            a.max_seconds
+        )
+        .into());
+    }
     let ext = a
         .output
         .extension()

@@ -90,6 +90,11 @@ impl PyStudySpec {
             inner: spec_of(spec)?,
         })
     }
+    /// The estimated seconds of all tasks on one core (the metrics' registry costs).
+    #[getter]
+    fn estimated_seconds(&self) -> f64 {
+        self.inner.estimated_seconds()
+    }
     #[getter]
     fn task_count(&self) -> u64 {
         self.inner.task_count()

@@ -89,11 +89,10 @@ fn remove_stale(dir: &Path, name: &str) {
     }
 }
 
-/// Writes `path` through `f` atomically (temporary file, fsync, rename).
-pub fn atomic_write_with(
-    path: &Path,
-    f: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<()> {
+/// The file a write of `path` replaces, its directory, and this process's temporary name
+/// beside it (`.NAME.tmp-PID`); the temporaries of the same name left by dead processes are
+/// removed on the way.
+fn temporary(path: &Path) -> (PathBuf, PathBuf, PathBuf) {
     let target = target_of(path);
     let dir = target
         .parent()
@@ -106,7 +105,16 @@ pub fn atomic_write_with(
         .unwrap_or("out")
         .to_string();
     remove_stale(&dir, &name);
-    let tmp: PathBuf = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    (target, dir, tmp)
+}
+
+/// Writes `path` through `f` atomically (temporary file, fsync, rename).
+pub fn atomic_write_with(
+    path: &Path,
+    f: impl FnOnce(&mut BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<()> {
+    let (target, _, tmp) = temporary(path);
     in_flight().push(tmp.clone());
     let result = (|| -> std::io::Result<()> {
         let file = std::fs::File::create(&tmp)?;
@@ -141,17 +149,7 @@ pub struct Staging {
 impl Staging {
     /// Creates the staging directory of `target` (and removes those of dead processes).
     pub fn new(target: &Path) -> Result<Staging> {
-        let target = target_of(target);
-        let parent = target
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."))
-            .to_path_buf();
-        let name = target
-            .file_name()
-            .and_then(|n| n.to_str())
-            .unwrap_or("out")
-            .to_string();
+        let (target, parent, dir) = temporary(target);
         let cannot = |e: std::io::Error| {
             Error::invalid(
                 "directory",
@@ -159,8 +157,6 @@ impl Staging {
             )
         };
         std::fs::create_dir_all(&parent).map_err(cannot)?;
-        remove_stale(&parent, &name);
-        let dir = parent.join(format!(".{name}.tmp-{}", std::process::id()));
         remove(&dir);
         in_flight().push(dir.clone());
         std::fs::create_dir_all(&dir).map_err(cannot)?;

@@ -222,6 +222,25 @@ impl Spec {
         .product()
     }
 
+    /// The estimated seconds of all the tasks on one core: each metric task by its registry
+    /// estimate (a task its metric refuses fails at once and counts 0), each integrand task
+    /// as n·d evaluations, at [`crate::metrics::registry::OPERATIONS_PER_SECOND`]. For a
+    /// runner to refuse a study before it starts.
+    pub fn estimated_seconds(&self) -> f64 {
+        use crate::metrics::registry::{estimate_seconds, OPERATIONS_PER_SECOND};
+        let runs = (self.patterns.len() * self.seeds.len()) as f64;
+        let mut total = 0.0;
+        for &d in &self.dims {
+            for &n in &self.sizes {
+                for m in &self.metrics {
+                    total += estimate_seconds(m, n as usize, d, &Options::new()).unwrap_or(0.0);
+                }
+                total += self.integrands.len() as f64 * n as f64 * d as f64 / OPERATIONS_PER_SECOND;
+            }
+        }
+        total * runs
+    }
+
     /// The number of tasks (of a validated spec).
     pub fn task_count(&self) -> u64 {
         self.task_count_wide() as u64
