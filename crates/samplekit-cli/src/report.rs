@@ -21,6 +21,10 @@ pub struct ReportArgs {
     /// Output directory (default: the config's `output`, else ./samplekit-report)
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
+    /// Refuse, before anything runs, a report whose estimated time on one core (its metrics,
+    /// integrands and renders; 10^9 operations per second assumed) exceeds this
+    #[arg(long, default_value_t = 3600.0)]
+    pub max_seconds: f64,
 }
 
 #[derive(Deserialize)]
@@ -351,6 +355,18 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
     let text = std::fs::read_to_string(&a.config)
         .map_err(|e| format!("cannot read {}: {e}", a.config.display()))?;
     let (plan, output) = parse(&a.config.display().to_string(), &text)?;
+    if a.max_seconds.is_nan() || a.max_seconds <= 0.0 {
+        return Err(samplekit::Error::range("--max-seconds", a.max_seconds, "> 0").into());
+    }
+    let seconds = plan.estimated_seconds();
+    if seconds > a.max_seconds {
+        return Err(format!(
+            "{}: the report is estimated at {seconds:.3e} s of work on one core, more than --max-seconds = {}; raise --max-seconds to run it",
+            a.config.display(),
+            a.max_seconds
+        )
+        .into());
+    }
     let dir = a
         .output
         .or(output)

@@ -110,6 +110,46 @@ pub struct Plan {
     pub theory: Option<TheoryPlan>,
 }
 
+impl Plan {
+    /// The estimated seconds of the whole report on one core, at the registry's
+    /// [`registry::OPERATIONS_PER_SECOND`]: the gallery's metrics by their registry estimates
+    /// and its periodograms (n × 256² terms per realisation); the convergence study's
+    /// integrand evaluations (n × d per pattern, integrand and randomisation); each render as
+    /// its samples × the filter's splat footprint (2⌈r⌉)² × 10 operations, and per filter a
+    /// sampled reference at 1024 spp. For refusing a report before it starts.
+    pub fn estimated_seconds(&self) -> f64 {
+        let rate = registry::OPERATIONS_PER_SECOND;
+        let mut total = 0.0;
+        if let Some(g) = &self.gallery {
+            let per_pattern: f64 = g
+                .metrics
+                .iter()
+                .map(|m| {
+                    registry::estimate_seconds(m, g.n as usize, 2, &Options::new()).unwrap_or(0.0)
+                })
+                .sum::<f64>()
+                + g.spectrum_seeds as f64 * g.n as f64 * 65536.0 / rate;
+            total += per_pattern * g.patterns.len() as f64;
+        }
+        if let Some(c) = &self.convergence {
+            let points: f64 = (c.log2_n.0..=c.log2_n.1).map(|k| 2f64.powi(k as i32)).sum();
+            total += (c.patterns.len() * c.integrands.len() * c.randomizations) as f64
+                * points
+                * c.dim as f64
+                / rate;
+        }
+        if let Some(r) = &self.renders {
+            let pixels = r.size[0] as f64 * r.size[1] as f64;
+            for f in &r.filters {
+                let taps = (2.0 * f.radius().ceil()).powi(2);
+                let samples = pixels * (r.samplers.len() as f64 * r.spp as f64 + 1024.0);
+                total += samples * taps * 10.0 / rate;
+            }
+        }
+        total
+    }
+}
+
 fn every_pattern() -> Vec<Choice> {
     points::patterns()
         .iter()
@@ -424,4 +464,28 @@ pub fn study_page(
             .push(("study plots".into(), t.elapsed().as_secs_f64()));
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The demo's own plan is far inside the report's default time limit, and a report of
+    /// big renders is not.
+    #[test]
+    fn the_demo_plan_is_estimated_well_inside_the_limit() {
+        let plan = Plan::default();
+        let s = plan.estimated_seconds();
+        assert!(s > 0.1 && s < 600.0, "{s}");
+        let mut big = Plan::default();
+        if let Some(r) = &mut big.renders {
+            r.size = [4096, 4096];
+            r.spp = 4096;
+        }
+        assert!(
+            big.estimated_seconds() > 3600.0,
+            "{}",
+            big.estimated_seconds()
+        );
+    }
 }
