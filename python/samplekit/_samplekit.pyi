@@ -7,7 +7,7 @@ __version__: str
 DEFAULT_MEMORY_LIMIT: int
 MAX_THREADS: int
 
-def primes(k: int) -> list[int]: ...
+def halton_digit_sums(n: int, d: int, start: int, memory_limit: int) -> np.ndarray: ...
 SOBOL_MAX_DIM: int
 PRIME_COUNT: int
 

@@ -265,18 +265,9 @@ class Halton(_CoreEngine):
     def _core(self, n: int, start: int, seed: int) -> np.ndarray:
         if self._options.get("scramble") != "none" or self.d == 0:
             return super()._core(n, start, seed)
-        # Unscrambled, scipy's float recurrence (digit × b2r summed from the lowest digit,
-        # b2r /= b per digit), bit for bit: the core's radical inverse rounds the exact value
-        # once, which differs from it by an ulp in about a third of the values.
-        out = np.zeros((n, self.d))
-        index = np.arange(start, start + n, dtype=np.uint64)
-        for j, base in enumerate(_samplekit.primes(self.d)):
-            col, q, b2r = out[:, j], index.copy(), 1.0 / base
-            while q.any():
-                col += (q % base) * b2r
-                b2r /= base
-                q //= base
-        return out
+        # unscrambled: scipy's float recurrence, bit for bit (the core's radical inverse rounds
+        # the exact value once, an ulp away in about a third of the values)
+        return _samplekit.halton_digit_sums(n, self.d, start, _LIMIT)
 
 
 class LatinHypercube(_CoreEngine):

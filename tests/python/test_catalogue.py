@@ -77,9 +77,8 @@ def test_python_case(scope, case, tmp_path, monkeypatch):
     kind = {"ValueError": ValueError, "TypeError": TypeError, "MemoryError": MemoryError}[case["raises"]]
     with pytest.raises(kind, match=re.escape(case["message"])) as info:
         eval(case["code"], dict(scope))
-    # exactly the stated kind (a TypeError is not a ValueError), never OverflowError
-    assert type(info.value) is kind or kind is ValueError and type(info.value).__name__ == "ValueError"
-    assert not isinstance(info.value, OverflowError)
+    # exactly the stated kind: never a subclass such as OverflowError
+    assert type(info.value) is kind, type(info.value)
     assert os.listdir(tmp_path) == []
 
 

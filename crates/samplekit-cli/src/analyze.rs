@@ -156,9 +156,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
     for m in &wanted {
         registry::metric(m)?;
     }
-    if a.max_seconds.is_nan() || a.max_seconds <= 0.0 {
-        return Err(samplekit::Error::range("--max-seconds", a.max_seconds, "> 0").into());
-    }
+    crate::check_max_seconds(a.max_seconds)?;
     for t in &a.metric_opts {
         let metric = t.split_once('.').map_or(t.as_str(), |p| p.0).trim();
         if !wanted.contains(&metric) {
@@ -216,15 +214,8 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
     for &m in &wanted {
         let options = metric_options(m, &a)?;
         let seconds = registry::estimate_seconds(m, p.n(), p.d(), &options)?;
-        if seconds > a.max_seconds {
-            return Err(format!(
-                "metric {m} on {} points in {} dimensions is estimated at {seconds:.3e} s, more than --max-seconds = {}; raise --max-seconds to run it",
-                p.n(),
-                p.d(),
-                a.max_seconds
-            )
-            .into());
-        }
+        let what = format!("metric {m} on {} points in {} dimensions", p.n(), p.d());
+        crate::within_max_seconds(&what, seconds, a.max_seconds)?;
         planned.push((m, options));
     }
     let mut out: Vec<(String, Json, String)> = Vec::new();

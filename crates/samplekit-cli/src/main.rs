@@ -258,10 +258,8 @@ fn one_line(e: &clap::Error) -> String {
             return if negative {
                 format!("{flag} = {value} is out of range: at least 0")
             } else {
-                format!("{flag} = {value} is not valid: {}", e.kind()).replace(
-                    ": invalid value for one of the arguments",
-                    ": not a number of the expected kind",
-                )
+                // every value this CLI parses with clap is a number
+                format!("{flag} = {value} is not valid: not a number of the expected kind")
             };
         }
     }
@@ -385,6 +383,26 @@ fn list_options(flag: &str, options: &[samplekit::OptionSpec]) -> String {
         );
     }
     s
+}
+
+/// `--max-seconds`: a number of seconds > 0.
+pub fn check_max_seconds(max: f64) -> Result<(), CliError> {
+    if max.is_nan() || max <= 0.0 {
+        return Err(Error::range("--max-seconds", max, "> 0").into());
+    }
+    Ok(())
+}
+
+/// Refuses work whose estimate (`seconds`, on one core) exceeds `--max-seconds`, naming
+/// `what` and both numbers.
+pub fn within_max_seconds(what: &str, seconds: f64, max: f64) -> Result<(), CliError> {
+    if seconds > max {
+        return Err(format!(
+            "{what} is estimated at {seconds:.3e} s of work on one core, more than --max-seconds = {max}; raise --max-seconds to run it"
+        )
+        .into());
+    }
+    Ok(())
 }
 
 /// `--memory-limit`'s bytes, or the core's default (half of the memory this process may use).

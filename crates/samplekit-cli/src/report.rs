@@ -355,18 +355,9 @@ pub fn report(a: ReportArgs) -> Result<(), CliError> {
     let text = std::fs::read_to_string(&a.config)
         .map_err(|e| format!("cannot read {}: {e}", a.config.display()))?;
     let (plan, output) = parse(&a.config.display().to_string(), &text)?;
-    if a.max_seconds.is_nan() || a.max_seconds <= 0.0 {
-        return Err(samplekit::Error::range("--max-seconds", a.max_seconds, "> 0").into());
-    }
-    let seconds = plan.estimated_seconds();
-    if seconds > a.max_seconds {
-        return Err(format!(
-            "{}: the report is estimated at {seconds:.3e} s of work on one core, more than --max-seconds = {}; raise --max-seconds to run it",
-            a.config.display(),
-            a.max_seconds
-        )
-        .into());
-    }
+    crate::check_max_seconds(a.max_seconds)?;
+    let what = format!("{}: the report", a.config.display());
+    crate::within_max_seconds(&what, plan.estimated_seconds(), a.max_seconds)?;
     let dir = a
         .output
         .or(output)

@@ -94,18 +94,9 @@ pub fn study(a: StudyArgs) -> Result<(), CliError> {
     let text = std::fs::read_to_string(&a.config)
         .map_err(|e| format!("cannot read {}: {e}", a.config.display()))?;
     let spec = parse(&a.config.display().to_string(), &text)?;
-    if a.max_seconds.is_nan() || a.max_seconds <= 0.0 {
-        return Err(samplekit::Error::range("--max-seconds", a.max_seconds, "> 0").into());
-    }
-    let seconds = spec.estimated_seconds();
-    if seconds > a.max_seconds {
-        return Err(format!(
-            "{}: the study is estimated at {seconds:.3e} s of work on one core, more than --max-seconds = {}; raise --max-seconds to run it",
-            a.config.display(),
-            a.max_seconds
-        )
-        .into());
-    }
+    crate::check_max_seconds(a.max_seconds)?;
+    let what = format!("{}: the study", a.config.display());
+    crate::within_max_seconds(&what, spec.estimated_seconds(), a.max_seconds)?;
     let ext = a
         .output
         .extension()

@@ -194,13 +194,20 @@ fn poisson<'py>(
     data.into_pyarray(py).reshape([rows, d])
 }
 
-/// primes(k) -> the first k primes (k <= PRIME_COUNT): the Halton bases
+/// halton_digit_sums(n, d, start, memory_limit) -> ndarray (n, d): the unscrambled Halton
+/// points as scipy computes them (see `points::halton::digit_sum_radical_inverse`)
 #[pyfunction]
-fn primes(k: usize) -> PyResult<Vec<u32>> {
-    let all = samplekit::math::primes::primes();
-    all.get(..k)
-        .map(<[u32]>::to_vec)
-        .ok_or_else(|| to_py_err(Error::range("k", k, format!("0..={}", all.len()))))
+fn halton_digit_sums<'py>(
+    py: Python<'py>,
+    n: u64,
+    d: usize,
+    start: u64,
+    memory_limit: u64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let set = py
+        .allow_threads(|| points::halton::digit_sum_halton(n, d, start, memory_limit))
+        .map_err(to_py_err)?;
+    set.data.into_pyarray(py).reshape([set.n, set.d])
 }
 
 /// patterns() -> list of dicts describing every pattern and its options
@@ -255,7 +262,7 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate, m)?)?;
     m.add_function(wrap_pyfunction!(poisson, m)?)?;
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
-    m.add_function(wrap_pyfunction!(primes, m)?)?;
+    m.add_function(wrap_pyfunction!(halton_digit_sums, m)?)?;
     metrics::register(m)?;
     samplers::register(m)?;
     render::register(m)?;

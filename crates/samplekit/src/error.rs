@@ -51,14 +51,7 @@ fn shown(text: String) -> String {
         return text;
     }
     match text.parse::<f64>() {
-        Ok(x) if x.is_finite() => {
-            let short = format!("{x:?}");
-            if short.len() < text.len() {
-                short
-            } else {
-                text
-            }
-        }
+        Ok(x) => Num(x).to_string(),
         _ => text,
     }
 }

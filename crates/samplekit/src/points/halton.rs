@@ -178,6 +178,51 @@ pub(crate) fn fill_radical(
     )
 }
 
+/// The unscrambled radical inverse as scipy computes it: the digits of `i` in base `b`
+/// from the lowest, each times b2r summed in floating point, with b2r = 1/b divided by b per
+/// digit. Within an ulp of [`radical_inverse`](crate::lowdiscrepancy::radical_inverse) (which
+/// rounds the exact value once); kept for `samplekit.qmc.Halton(scramble=False)`, which must
+/// give scipy's bits.
+pub fn digit_sum_radical_inverse(b: u32, mut i: u64) -> f64 {
+    let (b64, mut b2r, mut sum) = (b as u64, 1.0 / b as f64, 0.0);
+    while i > 0 {
+        sum += (i % b64) as f64 * b2r;
+        b2r /= b as f64;
+        i /= b64;
+    }
+    sum
+}
+
+/// Points start..start+n of the unscrambled Halton sequence by
+/// [`digit_sum_radical_inverse`] (scipy's values), n × d row-major.
+pub fn digit_sum_halton(n: u64, d: usize, start: u64, memory_limit: u64) -> Result<PointSet> {
+    count(n)?;
+    if d == 0 || d > PRIME_COUNT {
+        return Err(Error::range(
+            "d",
+            d,
+            format!("1..={PRIME_COUNT} for halton (the prime table)"),
+        ));
+    }
+    if start.checked_add(n).is_none() {
+        return Err(Error::range(
+            "start + n",
+            format!("{start} + {n}"),
+            "at most 2^64 - 1",
+        ));
+    }
+    let bases: Vec<u32> = (0..d).map(|j| prime(j).expect("checked above")).collect();
+    let mut data = super::allocate(n, d, memory_limit)?;
+    super::fill_rows(&mut data, d, start, |i, j| {
+        digit_sum_radical_inverse(bases[j], i)
+    });
+    Ok(PointSet {
+        n: n as usize,
+        d,
+        data,
+    })
+}
+
 pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<PointSet> {
     let scramble = scramble_option(req, Scramble::Permute, SCRAMBLES)?;
     count(req.n)?;
@@ -212,6 +257,34 @@ pub(crate) fn run(req: &GenerateRequest, _: &crate::cancel::Cancel) -> Result<Po
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The digit sums are the exactly rounded radical inverse to within two ulps, and not
+    /// always equal to it (scipy's bits are checked against scipy in the Python suite).
+    #[test]
+    fn digit_sums_are_the_radical_inverse_within_an_ulp() {
+        let set = digit_sum_halton(5000, 4, 17, 1 << 30).unwrap();
+        let mut differ = 0;
+        for i in 0..5000u64 {
+            for j in 0..4 {
+                let exact = crate::lowdiscrepancy::radical_inverse::radical_inverse(
+                    prime(j).unwrap(),
+                    i + 17,
+                );
+                let v = set.data[i as usize * 4 + j];
+                assert!(
+                    (v - exact).abs() <= exact * f64::EPSILON * 2.0,
+                    "{i} {j}: {v} {exact}"
+                );
+                differ += (v != exact) as usize;
+            }
+        }
+        // the recurrence rounds at every digit: some values differ from the exact rounding
+        assert!(differ > 0);
+        assert_eq!(digit_sum_radical_inverse(10, 5), 0.5);
+        assert_eq!(digit_sum_radical_inverse(3, 0), 0.0);
+        assert!(digit_sum_halton(4, 0, 0, 1 << 20).is_err());
+        assert!(digit_sum_halton(4, 2, u64::MAX, 1 << 20).is_err());
+    }
     #[test]
     fn bulk_equals_random_access() {
         for &scr in SCRAMBLES {
