@@ -1,37 +1,66 @@
 #!/usr/bin/env bash
-# Runs every test, Rust and Python, on a fresh machine: creates its own venv, installs maturin,
-# numpy, scipy, pytest, Pillow (a test-only peer), matplotlib (samplekit.plot), websocket-client
-# (the browser test's DevTools client), pandas, dask[distributed] and pyarrow (studies on a
-# LocalCluster) into it, installs Debian's chromium when missing, builds the extension, then
-# runs cargo test and pytest.
+# Runs every test, Rust and Python, on a fresh machine, in seven phases (one line each):
+#  1. a venv (.venv) with maturin, numpy, scipy, pytest, Pillow (a test-only peer), matplotlib
+#     (samplekit.plot), websocket-client (the browser test's DevTools client), pandas,
+#     dask[distributed] and pyarrow (studies on a LocalCluster);
+#  2. Debian's chromium when missing (the browser test);
+#  3. one build, in the `quick` profile (release without LTO), of the core, the CLI and their tests;
+#  4. the Rust tests and doctests;
+#  5. the Rust tests again under every other instruction-set level of this CPU (SAMPLEKIT_ISA);
+#  6. the Python wheel (maturin build, reusing phase 3's compiled crates), installed into .venv,
+#     and the zone-plate example;
+#  7. pytest, including a fresh venv that installs that wheel with no Rust on PATH.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+START=$SECONDS
+phase() { echo "== [$1/7] $2 (at $((SECONDS - START)) s)"; }
 VENV="${SAMPLEKIT_VENV:-.venv}"
+PROFILE=quick
+
+phase 1 "Python packages into $VENV (about 40 s the first time)"
 if [ ! -x "$VENV/bin/python" ]; then
     python3 -m venv "$VENV"
 fi
 "$VENV/bin/python" -m pip install --quiet --upgrade pip >/dev/null
-"$VENV/bin/python" -m pip install --quiet "maturin>=1.5,<2" "numpy>=1.22" "scipy>=1.11" pytest pillow "matplotlib>=3.5" \
-    websocket-client pandas "dask[distributed]" pyarrow
-# The browser test needs headless Chromium: Debian's package, installed when missing.
+"$VENV/bin/python" -m pip install --quiet --progress-bar off "maturin>=1.5,<2" "numpy>=1.22" "scipy>=1.11" \
+    pytest pillow "matplotlib>=3.5" websocket-client pandas "dask[distributed]" pyarrow
+
+phase 2 "headless Chromium for the browser test"
 if ! command -v chromium >/dev/null 2>&1; then
     SUDO=""
     if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
     $SUDO apt-get update -qq >/dev/null
     DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends chromium >/dev/null
 fi
-# Rust: core and CLI (the PyO3 crate is exercised through pytest).
-cargo test --release
-# Again under every other instruction-set level this CPU has (SAMPLEKIT_ISA): the pinned
-# outputs and the agreement tests must hold on each. The same package selection as above, so
-# nothing is rebuilt.
-BEST="$(./target/release/samplekit isa | sed -n 's/^in use: //p')"
-for level in $(./target/release/samplekit isa | sed -n 's/^available: //p'); do
+
+# Examples are not built here (clippy checks them in .ci/run); the zone-plate one runs in phase 6.
+TARGETS=(--profile "$PROFILE" --lib --bins --tests)
+phase 3 "build the core, the CLI and their tests: cargo test --no-run (3-4 min the first time on 2 cores)"
+cargo test "${TARGETS[@]}" --no-run
+
+phase 4 "Rust tests and doctests"
+cargo test "${TARGETS[@]}"
+cargo test --profile "$PROFILE" --doc
+
+BIN="target/$PROFILE/samplekit"
+BEST="$("$BIN" isa | sed -n 's/^in use: //p')"
+phase 5 "Rust tests under the other instruction-set levels than $BEST"
+for level in $("$BIN" isa | sed -n 's/^available: //p'); do
     if [ "$level" != "$BEST" ]; then
-        echo "== Rust tests with SAMPLEKIT_ISA=$level"
-        SAMPLEKIT_ISA="$level" cargo test --release --quiet
+        echo "   SAMPLEKIT_ISA=$level"
+        SAMPLEKIT_ISA="$level" cargo test "${TARGETS[@]}" --quiet
     fi
 done
-# Python: build the extension into the venv, then run the suite.
-VIRTUAL_ENV="$(cd "$VENV" && pwd)" PATH="$(cd "$VENV" && pwd)/bin:$PATH" maturin develop --release --quiet
-SAMPLEKIT_CLI="$(pwd)/target/release/samplekit" "$VENV/bin/python" -m pytest -q tests/python
+
+phase 6 "the Python wheel (maturin build --profile $PROFILE), into $VENV; the zone-plate example"
+rm -rf target/test-wheel
+VIRTUAL_ENV="$(cd "$VENV" && pwd)" PATH="$(cd "$VENV" && pwd)/bin:$PATH" \
+    maturin build --profile "$PROFILE" --quiet --out target/test-wheel
+WHEEL="$(ls target/test-wheel/samplekit-*.whl)"
+"$VENV/bin/python" -m pip install --quiet --no-deps --force-reinstall "$WHEEL"
+mkdir -p target/test-artifacts
+cargo run --profile "$PROFILE" --quiet -p samplekit --example zoneplate -- zsobol 16 target/test-artifacts/zoneplate.pgm
+
+phase 7 "pytest"
+SAMPLEKIT_CLI="$(pwd)/$BIN" SAMPLEKIT_WHEEL="$(pwd)/$WHEEL" "$VENV/bin/python" -m pytest -q tests/python
+echo "== all tests passed in $((SECONDS - START)) s"

@@ -7,11 +7,11 @@ pattern listed by ``patterns()``; ``samplekit.qmc`` has drop-in replacements for
 
 from __future__ import annotations
 
-import secrets
-import warnings
-from typing import Any
+import secrets as _secrets
+import warnings as _warnings
+from typing import Any as _Any
 
-import numpy as np
+import numpy as _np
 
 from . import _samplekit
 
@@ -23,13 +23,13 @@ __all__ = ["generate", "patterns", "metrics", "render_samples", "samplers", "blu
 DEFAULT_MEMORY_LIMIT: int = _samplekit.DEFAULT_MEMORY_LIMIT
 
 
-def _seed(seed: Any) -> int:
+def _seed(seed: _Any) -> int:
     """A 64-bit core seed from None (fresh entropy), an int, or a numpy Generator."""
     if seed is None:
-        return secrets.randbits(64)
-    if isinstance(seed, np.random.Generator):
-        return int(seed.integers(0, 2**64, dtype=np.uint64))
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        return _secrets.randbits(64)
+    if isinstance(seed, _np.random.Generator):
+        return int(seed.integers(0, 2**64, dtype=_np.uint64))
+    if isinstance(seed, (bool, _np.bool_)) or not isinstance(seed, (int, _np.integer)):
         raise TypeError(f"seed must be None, an int in [0, 2**64) or a numpy.random.Generator, got {type(seed).__name__}")
     seed = int(seed)
     if not 0 <= seed < 2**64:
@@ -37,35 +37,35 @@ def _seed(seed: Any) -> int:
     return seed
 
 
-def _bool(name: str, value: Any) -> bool:
+def _bool(name: str, value: _Any) -> bool:
     """A flag: only bool or numpy.bool_ (``bool("no")`` is True, so strings and numbers are
     refused rather than coerced)."""
-    if not isinstance(value, (bool, np.bool_)):
+    if not isinstance(value, (bool, _np.bool_)):
         raise TypeError(f"{name} must be a bool, got {type(value).__name__} {value!r}")
     return bool(value)
 
 
-def _real(name: str, x: Any) -> np.ndarray:
+def _real(name: str, x: _Any) -> _np.ndarray:
     """``x`` as a float64 array; complex input is refused (numpy would drop the imaginary part
     with only a warning), as are non-numeric arrays."""
-    a = np.asarray(x)
-    if np.iscomplexobj(a):
+    a = _np.asarray(x)
+    if _np.iscomplexobj(a):
         raise TypeError(f"{name} must be real, got a complex array ({a.dtype})")
     if a.dtype.kind not in "biuf":
         try:
-            a = a.astype(np.float64)
+            a = a.astype(_np.float64)
         except (TypeError, ValueError):
             raise TypeError(f"{name} must be an array of numbers, got dtype {a.dtype}") from None
-    return np.asarray(a, dtype=np.float64)
+    return _np.asarray(a, dtype=_np.float64)
 
 
-def _count(name: str, value: Any) -> int:
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+def _count(name: str, value: _Any) -> int:
+    if isinstance(value, (bool, _np.bool_)) or not isinstance(value, (int, _np.integer)):
         raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
     return int(value)
 
 
-def _uint(name: str, value: Any, hi: int = 2**32 - 1) -> int:
+def _uint(name: str, value: _Any, hi: int = 2**32 - 1) -> int:
     """An integer in 0..=hi (the core checks the finer range), or ValueError naming it: never
     the OverflowError a negative or huge int gives at the binding."""
     value = _count(name, value)
@@ -74,8 +74,8 @@ def _uint(name: str, value: Any, hi: int = 2**32 - 1) -> int:
     return value
 
 
-def generate(pattern: str, n: int | None, d: int, *, seed: Any = None, start: int = 0,
-             memory_limit: int | None = None, **options: Any) -> np.ndarray:
+def generate(pattern: str, n: int | None, d: int, *, seed: _Any = None, start: int = 0,
+             memory_limit: int | None = None, **options: _Any) -> _np.ndarray:
     """Generate ``n`` points of ``pattern`` in ``[0, 1)^d`` as an ``(n, d)`` float64 array.
 
     ``seed`` is None (fresh entropy), an int in [0, 2**64) or a numpy Generator; the same seed
@@ -99,7 +99,7 @@ def generate(pattern: str, n: int | None, d: int, *, seed: Any = None, start: in
         raise ValueError(f"memory_limit = {limit} is out of range: at least 0 bytes")
     out = _samplekit.generate(pattern, n, d, _seed(seed), start, dict(options), limit)
     if pattern == "sobol" and n > 0 and (n & (n - 1)) != 0:
-        warnings.warn("The balance properties of Sobol' points require n to be a power of 2.", stacklevel=2)
+        _warnings.warn("The balance properties of Sobol' points require n to be a power of 2.", stacklevel=2)
     return out
 
 
@@ -110,7 +110,7 @@ def patterns() -> list[dict]:
 
 
 
-def _resolution(resolution: Any) -> tuple[int, int]:
+def _resolution(resolution: _Any) -> tuple[int, int]:
     try:
         w, h = resolution
     except (TypeError, ValueError):
@@ -122,7 +122,7 @@ def _resolution(resolution: Any) -> tuple[int, int]:
     return w, h
 
 
-def _spp(sampler: str, spp: Any, stacklevel: int) -> int:
+def _spp(sampler: str, spp: _Any, stacklevel: int) -> int:
     """A checked spp (1..=2**24); warns when the sampler rounds it up to a power of two
     (``stacklevel`` counted from here: 3 is the caller of a public function calling this)."""
     spp = _count("spp", spp)
@@ -130,13 +130,13 @@ def _spp(sampler: str, spp: Any, stacklevel: int) -> int:
         raise ValueError(f"spp = {spp} is out of range: 1..=16777216")
     eff = _samplekit.effective_spp(sampler, spp)
     if eff != spp:
-        warnings.warn(f"sampler '{sampler}' needs a power-of-two spp: {spp} rounded up to {eff}",
+        _warnings.warn(f"sampler '{sampler}' needs a power-of-two spp: {spp} rounded up to {eff}",
                       stacklevel=stacklevel)
     return spp
 
 
-def render_samples(sampler: str, resolution: Any = (64, 64), spp: int = 16, dims: int = 4, *, seed: Any = 0,
-                   memory_limit: int | None = None, **options: Any) -> np.ndarray:
+def render_samples(sampler: str, resolution: _Any = (64, 64), spp: int = 16, dims: int = 4, *, seed: _Any = 0,
+                   memory_limit: int | None = None, **options: _Any) -> _np.ndarray:
     """Every sample of every pixel as a float32 array ``(height, width, spp, dims)``: dims 0-1
     are the film position inside the pixel (``get_pixel_2d``), the rest successive ``get_2d``
     calls (a trailing ``get_1d`` for odd ``dims``). Samplers that need a power-of-two spp
@@ -156,7 +156,7 @@ def samplers() -> list[dict]:
     return _samplekit.samplers()
 
 
-def blue_noise_texture(size: int = 64, seed: Any = 0) -> np.ndarray:
+def blue_noise_texture(size: int = 64, seed: _Any = 0) -> _np.ndarray:
     """A tileable void-and-cluster blue-noise dither texture, ``(size, size)`` thresholds
     (rank + 1/2) / size² in (0, 1); size 4..=256."""
     return _samplekit.blue_noise_texture(_uint("size", size), _seed(seed))
@@ -164,3 +164,11 @@ def blue_noise_texture(size: int = 64, seed: Any = 0) -> np.ndarray:
 from . import metrics  # noqa: E402  (needs _seed above)
 from .reconstruction import Filter, compare, filters, reference, render, resample, scenes, theory  # noqa: E402
 from .studies import study  # noqa: E402  (pandas, and Dask for a cluster, are imported when it runs)
+
+del annotations
+
+
+def __dir__() -> list[str]:
+    # what the docs list: the functions and classes of __all__, the public submodules
+    # (qmc and plot are imported on first use) and the version
+    return sorted([*__all__, "qmc", "plot", "__version__"])

@@ -91,15 +91,24 @@ def _client(client: Any):
         try:
             from dask.distributed import Client
         except ImportError as e:
-            raise ImportError("a Dask scheduler needs dask[distributed]: pip install samplekit[dask]") from e
+            raise ImportError("a Dask scheduler needs dask[distributed]: pip install 'samplekit[dask]'") from e
         return Client(client), True
     return client, False
+
+
+def _pandas():
+    """pandas, or an ImportError saying which extra installs it."""
+    try:
+        import pandas
+    except ImportError as e:
+        raise ImportError("samplekit.study needs pandas: pip install 'samplekit[study]'") from e
+    return pandas
 
 
 def _read_csv(text: str, dtype: dict):
     """CSV text to a DataFrame with every float read back exactly (pandas 3 does by default;
     older pandas needs the round-trip parser)."""
-    import pandas as pd
+    pd = _pandas()
 
     extra = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
     return pd.read_csv(io.StringIO(text), dtype=dtype, **extra)
@@ -121,7 +130,7 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
     and resume into (parquet needs pyarrow); None keeps everything in memory. ``progress``: a bar on stderr (default: when
     stderr is a terminal). ``max_seconds``: a study whose estimated time on one core (the
     metrics' costs, ``samplekit metrics``) is larger is refused before it starts."""
-    import pandas as pd
+    pd = _pandas()
 
     plain = load(spec)
     s = _samplekit.StudySpec(plain)

@@ -9,10 +9,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 @pytest.fixture(scope="session")
 def cli():
-    """Path of the release CLI binary (built by the test command before pytest runs)."""
-    path = os.environ.get("SAMPLEKIT_CLI") or str(ROOT / "target" / "release" / "samplekit")
+    """Path of the CLI binary (built by the test command, in its `quick` profile, before pytest
+    runs; built here when missing)."""
+    path = os.environ.get("SAMPLEKIT_CLI") or str(ROOT / "target" / "quick" / "samplekit")
     if not os.path.exists(path):
-        subprocess.run(["cargo", "build", "--release", "-p", "samplekit-cli"], cwd=ROOT, check=True)
+        subprocess.run(["cargo", "build", "--profile", "quick", "-p", "samplekit-cli"], cwd=ROOT, check=True)
     return path
 
 

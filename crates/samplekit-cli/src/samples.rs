@@ -107,6 +107,7 @@ pub fn samples(a: SamplesArgs) -> Result<(), CliError> {
         spp: a.spp,
         seed: a.seed,
         options,
+        round_spp: true,
     };
     let data = sampler::render_samples(&req, a.dims, crate::memory_limit(&a.memory_limit)?)?;
     let [w, h] = resolution;

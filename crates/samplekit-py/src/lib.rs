@@ -254,6 +254,14 @@ fn option_dict<'py>(py: Python<'py>, o: &samplekit::OptionSpec) -> PyResult<Boun
     Ok(od)
 }
 
+/// The `samplekit` command (the console script `samplekit._cli:main`): the Rust CLI on `argv`,
+/// returning its exit status. It owns the process while it runs (its Ctrl-C handler exits), so it
+/// is a program's entry point, not a library call.
+#[pyfunction]
+fn cli_main(py: Python<'_>, argv: Vec<String>) -> u8 {
+    py.allow_threads(|| samplekit_cli::run(argv))
+}
+
 #[pymodule]
 fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // numpy's C API is looked up once, here: looked up lazily by the first array a call
@@ -263,6 +271,7 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(poisson, m)?)?;
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
     m.add_function(wrap_pyfunction!(halton_digit_sums, m)?)?;
+    m.add_function(wrap_pyfunction!(cli_main, m)?)?;
     metrics::register(m)?;
     samplers::register(m)?;
     render::register(m)?;

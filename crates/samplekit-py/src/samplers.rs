@@ -31,6 +31,7 @@ fn render_samples<'py>(
         spp,
         seed,
         options,
+        round_spp: true,
     };
     let data = py
         .allow_threads(|| sampler::render_samples(&req, dims, memory_limit))

@@ -1,5 +1,5 @@
 //! Times the metrics at the sizes of the README's table (a quick look; the numbers of record
-//! come from `cargo bench --bench metrics` and `benches/vs_scipy.py`).
+//! come from `cargo bench -p samplekit-bench --bench metrics` and `benches/vs_scipy.py`).
 use samplekit::metrics::{distance, l2, spectrum, star, Points, NEVER};
 use samplekit::points::{generate, GenerateRequest};
 use std::time::Instant;

@@ -17,6 +17,7 @@ fn main() {
         spp: 16,
         seed: 1,
         options,
+        round_spp: true,
     };
     let mut s = sampler(&req).expect("sampler");
     let reps: u32 = get(3, "2000").parse().unwrap();
@@ -24,7 +25,8 @@ fn main() {
     let (mut k, mut acc) = (0u32, 0.0f32);
     for _ in 0..reps * 1024 {
         k = k.wrapping_add(1);
-        s.start_pixel_sample([k % 1024, (k / 1024) % 1024], k % 16, 0);
+        s.start_pixel_sample([k % 1024, (k / 1024) % 1024], k % 16, 2)
+            .expect("inside the image");
         for _ in 0..8 {
             let v = s.get_2d();
             acc += v[0] + v[1];

@@ -18,6 +18,45 @@
 //!
 //! The entry point for "give me n points of pattern P in d dimensions" is
 //! [`points::generate`]; [`points::patterns`] lists every pattern with its options.
+//!
+//! ## Quick start: a pixel loop
+//!
+//! A renderer asks a [`sampler::Sampler`] for each sample's dimensions and weights its
+//! radiance by a reconstruction [`filter::Filter`] (pbrt-v4's importance-sampled filter: the
+//! film position is drawn from the filter, each sample stays in its pixel with weight f/p):
+//!
+//! ```
+//! use samplekit::filter::Filter;
+//! use samplekit::sampler::{sampler, Sampler, SamplerRequest};
+//! use samplekit::Options;
+//!
+//! let (w, h) = (32u32, 24u32);
+//! let mut s = sampler(&SamplerRequest::new("zsobol", 16).resolution([w, h]).seed(1))?;
+//! let filter = Filter::new("gaussian", &Options::new())?;
+//! // the scene: a radiance at a film position, using two more dimensions (a lens, a light...)
+//! let radiance = |x: f64, y: f64, u: [f32; 2]| 0.5 + 0.5 * (x * y / 40.0).sin() * u[0] as f64;
+//! let mut image = vec![0.0f64; (w * h) as usize];
+//! for y in 0..h {
+//!     for x in 0..w {
+//!         let (mut sum, mut weights) = (0.0, 0.0);
+//!         for i in 0..s.samples_per_pixel() {
+//!             s.start_pixel_sample([x, y], i, 2)?; // dimensions 2, 3, ... follow the film's 0-1
+//!             let [u, v] = s.get_pixel_2d();
+//!             let f = filter.sample([u as f64, v as f64]); // offset from the pixel centre, f/p
+//!             let (px, py) = (x as f64 + 0.5 + f.offset[0], y as f64 + 0.5 + f.offset[1]);
+//!             sum += f.weight * radiance(px, py, s.get_2d());
+//!             weights += f.weight;
+//!         }
+//!         image[(y * w + x) as usize] = sum / weights;
+//!     }
+//! }
+//! assert!(image.iter().all(|v| v.is_finite()));
+//! # Ok::<(), samplekit::Error>(())
+//! ```
+//!
+//! [`film::Film`] does the same accumulation for a whole image in parallel tiles (and the
+//! splat mode, where every sample reaches each pixel in its filter's footprint);
+//! `examples/zoneplate.rs` renders the zone plate through it and writes a PGM image.
 
 #![deny(unsafe_op_in_unsafe_fn)]
 // The numeric kernels index several arrays with one loop variable: that reads as the

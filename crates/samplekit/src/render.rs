@@ -60,6 +60,7 @@ pub fn film(s: &Settings) -> Result<Film> {
         spp: s.spp,
         seed: s.seed,
         options: s.sampler_options.clone(),
+        round_spp: true,
     })?;
     Film::new(s.size, &s.filter, s.mode, s.memory_limit, sampler)
 }

@@ -164,6 +164,7 @@ fn pin_samplers(p: &mut Pins) {
                     spp,
                     seed: 11,
                     options: options.clone(),
+                    round_spp: true,
                 };
                 p.result(
                     format!("sampler {} {label} spp={spp}", info.name),

@@ -129,6 +129,7 @@ fn listed_sampler_defaults_are_the_defaults() {
             spp: 4,
             seed: 2,
             options: Options::new(),
+            round_spp: true,
         };
         let plain = render_samples(&req, 6, 1 << 30).unwrap();
         for (name, options) in explicit_defaults(info.options) {

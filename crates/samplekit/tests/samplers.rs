@@ -7,13 +7,11 @@ use samplekit::sampler::{render_samples, samplers, Cursor, Sampler, SamplerReque
 use samplekit::Options;
 
 fn req(name: &str, res: [u32; 2], spp: u32, seed: u64) -> SamplerRequest {
-    SamplerRequest {
-        sampler: name.into(),
-        resolution: res,
-        spp,
-        seed,
-        options: Options::new(),
-    }
+    SamplerRequest::new(name, spp)
+        .resolution(res)
+        .seed(seed)
+        .options(Options::new())
+        .round_spp(true)
 }
 
 #[test]
@@ -45,12 +43,13 @@ fn halton_maps_indices_to_pixels_one_to_one() {
     }
     // wider than 128 pixels: no repeat (pbrt-v4 caps the scale at 128)
     let h = Halton::new(&req("halton", [300, 1], 1, 0)).unwrap();
-    let mut c = Cursor::new(std::sync::Arc::new(
-        Halton::new(&req("halton", [300, 1], 1, 0)).unwrap(),
-    ));
+    let mut c = Cursor::new(
+        std::sync::Arc::new(Halton::new(&req("halton", [300, 1], 1, 0)).unwrap()),
+        [300, 1],
+    );
     let mut row = Vec::new();
     for x in 0..300 {
-        c.start_pixel_sample([x, 0], 0, 0);
+        c.start_pixel_sample([x, 0], 0, 2).unwrap();
         row.push((c.get_pixel_2d(), c.get_2d()));
     }
     for x in 0..172 {
@@ -236,20 +235,22 @@ fn per_pixel_mse_falls_at_the_expected_rate() {
 fn get_calls_follow_the_dimension_order() {
     let r = req("padded-sobol", [4, 4], 8, 1);
     let mut a = samplekit::sampler::sampler(&r).unwrap();
-    a.start_pixel_sample([1, 2], 3, 0);
+    a.start_pixel_sample([1, 2], 3, 2).unwrap();
     let x = a.get_2d();
     let y = a.get_1d();
     let mut b = samplekit::sampler::sampler(&r).unwrap();
-    b.start_pixel_sample([1, 2], 3, 4);
+    b.start_pixel_sample([1, 2], 3, 4).unwrap();
     assert_eq!(b.get_1d(), y);
-    b.start_pixel_sample([1, 2], 3, 2);
+    b.start_pixel_sample([1, 2], 3, 2).unwrap();
     assert_eq!(b.get_2d(), x);
-    // indices wrap modulo spp (no sampler is asked for an index it does not define)
+    // no sampler is asked for an index it does not define: index spp is an error, and the
+    // cursor still serves the sample it had
     for info in samplers() {
         let mut c = samplekit::sampler::sampler(&req(info.name, [4, 4], 8, 1)).unwrap();
-        c.start_pixel_sample([1, 1], 3, 0);
-        let v = c.get_2d();
-        c.start_pixel_sample([1, 1], 3 + 8 * 5, 0);
+        c.start_pixel_sample([1, 1], 7, 2).unwrap();
+        let v = c.clone().get_2d();
+        assert!(c.start_pixel_sample([1, 1], 8, 2).is_err(), "{}", info.name);
+        assert!(c.start_pixel_sample([4, 1], 0, 2).is_err(), "{}", info.name);
         assert_eq!(c.get_2d(), v, "{}", info.name);
     }
 }

@@ -102,6 +102,28 @@ impl Accum {
 }
 
 /// A film ready to take samples: the sampler built for the (enlarged) resolution.
+///
+/// ```
+/// use samplekit::film::{Film, Mode};
+/// use samplekit::filter::Filter;
+/// use samplekit::sampler::{build, SamplerRequest};
+/// use samplekit::Options;
+///
+/// let size = [16, 8];
+/// let filter = Filter::new("mitchell", &Options::new())?;
+/// // splat mode samples a margin beyond the border, so the sampler covers a larger image
+/// let cover = Film::sampler_resolution(size, &filter, Mode::Splat);
+/// let pattern = build(&SamplerRequest::new("pmj02bn", 16).resolution(cover))?;
+/// let film = Film::new(size, &filter, Mode::Splat, 1 << 30, pattern)?;
+/// // every sample's film position; the scene's value at each; the reconstructed image
+/// let (pos, weight) = film.positions()?;
+/// let values: Vec<f64> = pos.iter().map(|&[x, _]| if x < 8.0 { 1.0 } else { 0.0 }).collect();
+/// let image = film.develop(&pos, &weight, &values, 1)?;
+/// assert_eq!((image.width, image.height), (16, 8));
+/// // far from the edge at x = 8 the Mitchell filter reproduces the constants
+/// assert!((image.data[1] - 1.0).abs() < 1e-6 && image.data[14].abs() < 1e-6);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub struct Film {
     pub(crate) size: [u32; 2],
     pub(crate) spp: u32,

@@ -162,6 +162,25 @@ struct Table {
 }
 
 /// A reconstruction filter (see the module docs for the family).
+///
+/// ```
+/// use samplekit::filter::Filter;
+/// use samplekit::Options;
+///
+/// let tent = Filter::new("triangle", &Options::new())?;
+/// assert_eq!(tent.radius(), 1.0);
+/// assert_eq!(tent.evaluate(0.5, 0.0), 0.5); // (r − |x|)(r − |y|)
+/// assert_eq!(tent.integral(), 1.0); // r² per axis, separable
+/// // importance sampling: offsets drawn from |f|, weights f/p (constant for a tent)
+/// let s = tent.sample([0.3, 0.9]);
+/// assert!(s.offset.iter().all(|o| o.abs() < 1.0));
+/// assert!((s.weight - tent.integral()).abs() < 1e-12);
+/// // parameters are checked: a Gaussian's sigma must be positive
+/// let bad = Options::from_texts("gaussian", samplekit::filter::filter_info("gaussian")?.options,
+///                               &[("sigma".into(), "-1".into())]);
+/// assert!(bad.and_then(|o| Filter::new("gaussian", &o)).is_err());
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct Filter {
     name: &'static str,

@@ -108,6 +108,20 @@ impl Taps {
 /// `img` resampled to `size` = [w, h] with `filter` (any channel count; alpha premultiplied
 /// for 2 and 4 channels when `alpha` is true). The output's shape is checked against
 /// `memory_limit`.
+///
+/// ```
+/// use samplekit::filter::Filter;
+/// use samplekit::image::resample::{resample, Edge};
+/// use samplekit::image::Image;
+/// use samplekit::Options;
+///
+/// // a 4×2 grey ramp halved with a box filter: each output pixel averages two columns
+/// let img = Image::from_vec(4, 2, 1, vec![0.0, 0.25, 0.5, 0.75, 0.0, 0.25, 0.5, 0.75])?;
+/// let bx = Filter::new("box", &Options::new())?;
+/// let half = resample(&img, [2, 1], &bx, Edge::Clamp, false, 1 << 20)?;
+/// assert_eq!(half.data, vec![0.125, 0.625]);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn resample(
     img: &Image,
     size: [u32; 2],

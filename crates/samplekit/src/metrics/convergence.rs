@@ -46,6 +46,20 @@ pub fn split_strata(req: &mut GenerateRequest) {
 
 /// RMSE of `integrand` estimated with `pattern` (`req` gives pattern, d and options; its n and
 /// seed are replaced) at n = 2^a..=2^b over `seeds` randomisations.
+///
+/// ```
+/// use samplekit::cancel::NEVER;
+/// use samplekit::metrics::convergence::convergence;
+/// use samplekit::metrics::integrands::Integrand;
+/// use samplekit::GenerateRequest;
+///
+/// let f = Integrand::new("product", 2)?;
+/// let mc = convergence(&GenerateRequest::new("random", 0, 2), &f, (4, 12), 32, 1, &NEVER)?;
+/// let qmc = convergence(&GenerateRequest::new("sobol", 0, 2), &f, (4, 12), 32, 1, &NEVER)?;
+/// assert!((mc.slope + 0.5).abs() < 0.15); // Monte Carlo: n^(-1/2)
+/// assert!(qmc.slope < -1.2); // scrambled Sobol' on a smooth integrand: about n^(-3/2)
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn convergence(
     req: &GenerateRequest,
     integrand: &Integrand,

@@ -173,6 +173,19 @@ impl Closest {
 }
 
 /// The smallest positive distance between two points of `points`.
+///
+/// ```
+/// use samplekit::cancel::NEVER;
+/// use samplekit::metrics::distance::min_distance;
+/// use samplekit::metrics::Points;
+///
+/// let x = [0.05, 0.5, 0.95, 0.5, 0.5, 0.5];
+/// let p = Points::new(&x, 3, 2)?;
+/// assert!((min_distance(&p, false, &NEVER)?.distance - 0.45).abs() < 1e-12);
+/// // on the torus the first two points are 0.1 apart across the border
+/// assert!((min_distance(&p, true, &NEVER)?.distance - 0.1).abs() < 1e-12);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn min_distance(points: &Points, toroidal: bool, cancel: &Cancel) -> Result<MinDistance> {
     points.require(2, "a minimum distance")?;
     let n = points.n();

@@ -22,6 +22,19 @@ pub fn default_sigma(n: usize, d: usize) -> f64 {
 }
 
 /// g at each radius of `radii` (each in (0, ½]) with kernel width `sigma` > 0.
+///
+/// ```
+/// use samplekit::cancel::NEVER;
+/// use samplekit::metrics::pcf::pcf;
+/// use samplekit::metrics::Points;
+/// use samplekit::{generate, GenerateRequest};
+///
+/// // independent points: g(r) ≈ 1 at every radius
+/// let x = generate(&GenerateRequest::new("random", 20_000, 2).seed(3))?;
+/// let g = pcf(&Points::new(&x.data, x.n, 2)?, &[0.02, 0.05], 0.005, &NEVER)?;
+/// assert!(g.iter().all(|v| (v - 1.0).abs() < 0.1), "{g:?}");
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn pcf(points: &Points, radii: &[f64], sigma: f64, cancel: &Cancel) -> Result<Vec<f64>> {
     points.require(2, "a pair correlation function")?;
     if !(sigma > 0.0 && sigma <= 0.5) {

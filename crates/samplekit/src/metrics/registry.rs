@@ -365,6 +365,24 @@ pub fn resolve(name: &str, options: &Options) -> Result<(&'static MetricInfo, Op
 
 /// Evaluates metric `name` with `options` on `sets` (several realisations are averaged by the
 /// metrics that average; the others measure the first).
+///
+/// ```
+/// use samplekit::cancel::NEVER;
+/// use samplekit::metrics::registry::{evaluate, metrics};
+/// use samplekit::metrics::Points;
+/// use samplekit::{generate, GenerateRequest, Options};
+///
+/// let x = generate(&GenerateRequest::new("sobol", 256, 2).seed(1))?;
+/// let p = Points::new(&x.data, 256, 2)?;
+/// // every registered metric, with its listed defaults
+/// for m in metrics() {
+///     let r = evaluate(m.name, &[p], &Options::new(), &NEVER)?;
+///     assert!(r.value.is_finite(), "{}: {}", m.name, r.text);
+/// }
+/// let cd = evaluate("cd", &[p], &Options::new(), &NEVER)?;
+/// assert!(cd.value > 0.0 && cd.value < 0.05);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn evaluate(
     name: &str,
     sets: &[Points],

@@ -71,6 +71,20 @@ pub(crate) fn check_size(size: usize) -> Result<()> {
 }
 
 /// The periodogram of coordinates (a, b) of `points` on a `size`×`size` frequency grid.
+///
+/// ```
+/// use samplekit::cancel::NEVER;
+/// use samplekit::metrics::spectrum::{periodogram_2d, radial};
+/// use samplekit::metrics::Points;
+///
+/// // a 4×4 grid: |Σ exp(−2πi f·x)|²/n is n at multiples of 4 cycles and 0 between
+/// let grid: Vec<f64> = (0..16).flat_map(|k| [(k % 4) as f64 / 4.0, (k / 4) as f64 / 4.0]).collect();
+/// let p = periodogram_2d(&Points::new(&grid, 16, 2)?, (0, 1), 16, &NEVER)?;
+/// assert!((p.at(4, 0) - 16.0).abs() < 1e-9 && p.at(1, 2).abs() < 1e-9);
+/// let r = radial(&p); // ring means and anisotropy
+/// assert_eq!(r.frequency.len(), r.mean.len());
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn periodogram_2d(
     points: &Points,
     axes: (usize, usize),

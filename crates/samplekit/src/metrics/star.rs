@@ -97,6 +97,22 @@ impl Default for StarOptions {
 }
 
 /// The star discrepancy of `points`.
+///
+/// ```
+/// use samplekit::cancel::NEVER;
+/// use samplekit::metrics::star::{star_discrepancy, StarOptions};
+/// use samplekit::metrics::Points;
+///
+/// // the 1D set {(2i − 1)/(2n)} has the least possible D* = 1/(2n)
+/// let x = [0.125, 0.375, 0.625, 0.875];
+/// let d = star_discrepancy(&Points::new(&x, 4, 1)?, &StarOptions::default(), &NEVER)?;
+/// assert!(d.exact && (d.lower - 0.125).abs() < 1e-15);
+/// // in 2D the sweep is exact too: one point at the centre leaves [0, ½)² empty... or
+/// // [0, 1] × [0, 1] full: D* = max(¼, 1 − ¼) = ¾ is attained by a closed box
+/// let d = star_discrepancy(&Points::new(&[0.5, 0.5], 1, 2)?, &StarOptions::default(), &NEVER)?;
+/// assert!(d.exact && (d.lower - 0.75).abs() < 1e-15 && d.closed);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn star_discrepancy(
     points: &Points,
     opts: &StarOptions,

@@ -78,6 +78,19 @@ pub fn check_shape(n: usize, s: usize) -> Result<u32> {
 }
 
 /// The t-value of 2^m points in base 2 (n must be a power of two).
+///
+/// ```
+/// use samplekit::metrics::tvalue::t_value_of_points;
+/// use samplekit::metrics::Points;
+/// use samplekit::{generate, GenerateRequest, Options, Value};
+///
+/// // the first 2^m unscrambled Sobol' points of dimensions 1-2 are a (0, m, 2)-net
+/// let mut o = Options::new();
+/// o.set("scramble", Value::Str("none".into()));
+/// let x = generate(&GenerateRequest::new("sobol", 256, 2).options(o))?;
+/// assert_eq!(t_value_of_points(&Points::new(&x.data, 256, 2)?)?, 0);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn t_value_of_points(points: &Points) -> Result<u32> {
     let s = points.d();
     let n = points.n();

@@ -262,6 +262,24 @@ pub fn pattern(name: &str) -> Result<&'static PatternInfo> {
 
 /// Generates the points of `req`: validates the pattern, dimension, count, options and memory
 /// before allocating, then fills in parallel.
+///
+/// ```
+/// use samplekit::{generate, GenerateRequest, Options};
+///
+/// let sobol = generate(&GenerateRequest::new("sobol", 1024, 3).seed(7))?;
+/// assert_eq!((sobol.n, sobol.d), (1024, 3));
+/// assert!(sobol.data.iter().all(|x| (0.0..1.0).contains(x)));
+/// // options are validated against the pattern's listing (`samplekit patterns`)
+/// let o = Options::from_texts("lhs", samplekit::points::pattern("lhs")?.options,
+///                             &[("centered".into(), "true".into())])?;
+/// let lhs = generate(&GenerateRequest::new("lhs", 8, 2).options(o))?;
+/// let mut first: Vec<f64> = (0..8).map(|i| lhs.row(i)[0]).collect();
+/// first.sort_by(f64::total_cmp);
+/// assert_eq!(first, (0..8).map(|k| (k as f64 + 0.5) / 8.0).collect::<Vec<_>>());
+/// // bad input is an error naming the value
+/// assert!(generate(&GenerateRequest::new("sobol", 4, 30_000)).is_err());
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn generate(req: &GenerateRequest) -> Result<PointSet> {
     check(req)?;
     (pattern(&req.pattern)?.run)(req, &NEVER)

@@ -114,32 +114,60 @@ pub fn sample_of(pattern: &dyn StatelessSampler, pixel: [u32; 2], index: u32) ->
 
 /// A pixel's 64-bit hash, the usual key of per-pixel samplers.
 #[inline]
-pub fn pixel_hash(seed: u64, pixel: [u32; 2], salt: u64) -> u64 {
+pub(crate) fn pixel_hash(seed: u64, pixel: [u32; 2], salt: u64) -> u64 {
     crate::math::hash::hash3(seed, pixel[0] as u64 | (pixel[1] as u64) << 32, salt)
 }
 
 /// A cheap per-dimension hash of a key (one multiply-xorshift round).
 #[inline]
-pub fn dim_hash(key: u64, dim: u32) -> u64 {
+pub(crate) fn dim_hash(key: u64, dim: u32) -> u64 {
     mix64(key ^ (dim as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15))
 }
 
-/// The stateful interface of a renderer (pbrt's `Sampler`).
+/// The stateful interface of a renderer (pbrt's `Sampler`): start a sample, then read its
+/// dimensions in order.
+///
+/// ```
+/// use samplekit::sampler::{sampler, Sampler, SamplerRequest};
+///
+/// let mut s = sampler(&SamplerRequest::new("zsobol", 16).resolution([64, 64]).seed(1))?;
+/// s.start_pixel_sample([3, 2], 0, 2)?;
+/// let film = s.get_pixel_2d(); // where in pixel (3, 2): dimensions 0 and 1
+/// let lens = s.get_2d(); // dimensions 2 and 3
+/// let time = s.get_1d(); // dimension 4
+/// assert!(film.iter().chain(&lens).chain([&time]).all(|v| (0.0..1.0).contains(v)));
+/// // any sample can be computed again alone, bit for bit
+/// s.start_pixel_sample([3, 2], 0, 4)?;
+/// assert_eq!(s.get_1d(), time);
+/// // a pixel outside the image, a sample past spp and dimensions 0-1 are errors
+/// assert!(s.start_pixel_sample([64, 0], 0, 2).is_err());
+/// assert!(s.start_pixel_sample([0, 0], 16, 2).is_err());
+/// assert!(s.start_pixel_sample([0, 0], 0, 1).is_err());
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub trait Sampler: Send {
+    /// Samples per pixel: the valid indices of [`Sampler::start_pixel_sample`] are 0..spp.
     fn samples_per_pixel(&self) -> u32;
-    /// Starts sample `index` (taken modulo spp) of `pixel`; `get_1d`/`get_2d` continue at
-    /// `dimension` (at least 2, dimensions 0 and 1 being the film position).
-    fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32);
+    /// Starts sample `index` of `pixel`; `get_1d`/`get_2d` continue at `dimension` (at least
+    /// 2: dimensions 0 and 1 are the film position, [`Sampler::get_pixel_2d`]). An error when
+    /// the pixel lies outside the resolution, `index` ≥ spp or `dimension` < 2; the sampler
+    /// is then unchanged.
+    fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32) -> Result<()>;
+    /// The next dimension of the current sample, in [0, 1).
     fn get_1d(&mut self) -> f32;
+    /// The next two dimensions of the current sample, in [0, 1)².
     fn get_2d(&mut self) -> [f32; 2];
-    /// The film position inside the pixel; does not consume dimensions.
+    /// The film position inside the pixel (dimensions 0 and 1), in [0, 1)²; does not consume
+    /// dimensions.
     fn get_pixel_2d(&mut self) -> [f32; 2];
 }
 
-/// A [`StatelessSampler`] with a position: the [`Sampler`] a renderer holds.
+/// A [`StatelessSampler`] with a position: the [`Sampler`] a renderer holds. Cloning one is an
+/// `Arc` copy: one per thread costs nothing.
 #[derive(Clone)]
 pub struct Cursor {
     pattern: Arc<dyn StatelessSampler>,
+    resolution: [u32; 2],
     sample: Sample,
     dim: u32,
     /// Whether the pattern fills blocks, and the block of dimensions lo..hi of this sample.
@@ -150,16 +178,40 @@ pub struct Cursor {
 }
 
 impl Cursor {
-    pub fn new(pattern: Arc<dyn StatelessSampler>) -> Self {
+    /// A cursor over `pattern` for an image of `resolution` pixels, at sample 0 of pixel
+    /// (0, 0), dimension 2.
+    pub fn new(pattern: Arc<dyn StatelessSampler>, resolution: [u32; 2]) -> Self {
         let sample = sample_of(pattern.as_ref(), [0, 0], 0);
         Cursor {
             blocks: pattern.blocks(),
             pattern,
+            resolution,
             sample,
             dim: 2,
             block: [0.0; BLOCK],
             lo: 0,
             hi: 0,
+        }
+    }
+
+    /// Why `start_pixel_sample(pixel, index, dimension)` is refused.
+    #[cold]
+    fn refusal(&self, pixel: [u32; 2], index: u32, dimension: u32) -> Error {
+        let spp = self.pattern.spp();
+        if let Err(e) = check_pixel(pixel, self.resolution) {
+            e
+        } else if index >= spp {
+            Error::range(
+                "sample index",
+                index,
+                format!("0..{spp} (the sampler's spp)"),
+            )
+        } else {
+            Error::range(
+                "dimension",
+                dimension,
+                "at least 2 (dimensions 0 and 1 are the film position, get_pixel_2d)",
+            )
         }
     }
 
@@ -188,12 +240,20 @@ impl Sampler for Cursor {
     fn samples_per_pixel(&self) -> u32 {
         self.pattern.spp()
     }
-    fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32) {
-        // indices wrap modulo spp: every sampler is defined for 0..spp
-        let index = index % self.pattern.spp().max(1);
+    #[inline]
+    fn start_pixel_sample(&mut self, pixel: [u32; 2], index: u32, dimension: u32) -> Result<()> {
+        let spp = self.pattern.spp();
+        if pixel[0] >= self.resolution[0]
+            || pixel[1] >= self.resolution[1]
+            || index >= spp
+            || dimension < 2
+        {
+            return Err(self.refusal(pixel, index, dimension));
+        }
         self.sample = sample_of(self.pattern.as_ref(), pixel, index);
-        self.dim = dimension.max(2);
+        self.dim = dimension;
         (self.lo, self.hi) = (0, 0);
+        Ok(())
     }
     fn get_1d(&mut self) -> f32 {
         let v = match self.block_slot(1) {
@@ -218,13 +278,13 @@ impl Sampler for Cursor {
 
 /// The top 24 bits of a 32-bit fraction as an f32 in [0, 1).
 #[inline]
-pub fn to_f32(bits: u32) -> f32 {
+pub(crate) fn to_f32(bits: u32) -> f32 {
     (bits >> 8) as f32 * (1.0 / 16_777_216.0)
 }
 
 /// An f64 in [0, 1) as an f32 in [0, 1) (rounded down to 24 bits, never up to 1).
 #[inline]
-pub fn f64_to_f32(x: f64) -> f32 {
+pub(crate) fn f64_to_f32(x: f64) -> f32 {
     // = to_f32 of the 32-bit fraction ⌊x·2³²⌋: ⌊⌊x·2³²⌋/2⁸⌋ = ⌊x·2²⁴⌋, both scalings exact;
     // the clamp keeps x ≥ 1 (never passed) below 1 as the 32-bit path's saturation did
     ((x * 16_777_216.0) as i32).clamp(0, (1 << 24) - 1) as f32 * (1.0 / 16_777_216.0)
@@ -234,13 +294,13 @@ pub fn f64_to_f32(x: f64) -> f32 {
 /// jitter hashed from (pixel key, dimension), the key a [`pixel_hash`] of (seed, pixel)
 /// (`jitter=false`: stratum centres). Used by `stratified` and `lhs`, and as the padding of
 /// samplers that run out of their construction: independent of every other dimension.
-pub fn stratum_1d(pixel_key: u64, index: u32, dim: u32, spp: u32, jitter: bool) -> f32 {
+pub(crate) fn stratum_1d(pixel_key: u64, index: u32, dim: u32, spp: u32, jitter: bool) -> f32 {
     stratum_of(dim_hash(pixel_key, dim), index, spp, jitter)
 }
 
 /// [`stratum_1d`] given the (pixel key, dimension) hash `h`: shared by a pixel's samples.
 #[inline]
-pub fn stratum_of(h: u64, index: u32, spp: u32, jitter: bool) -> f32 {
+pub(crate) fn stratum_of(h: u64, index: u32, spp: u32, jitter: bool) -> f32 {
     let stratum = permute(index as u64, spp as u64, h);
     let u = if jitter {
         (mix64(h ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)) >> 40) as f64
@@ -252,7 +312,7 @@ pub fn stratum_of(h: u64, index: u32, spp: u32, jitter: bool) -> f32 {
 }
 
 /// The padding of dimensions past a construction: a jittered [`stratum_1d`].
-pub fn padded_1d(s: &Sample, dim: u32, spp: u32, seed: u64) -> f32 {
+pub(crate) fn padded_1d(s: &Sample, dim: u32, spp: u32, seed: u64) -> f32 {
     stratum_1d(
         pixel_hash(seed, s.pixel, 0x7061_6464),
         s.index,
@@ -262,17 +322,93 @@ pub fn padded_1d(s: &Sample, dim: u32, spp: u32, seed: u64) -> f32 {
     )
 }
 
-/// What the constructor of a sampler is given.
+/// What the constructor of a sampler ([`sampler`], [`build`]) is given.
+///
+/// ```
+/// use samplekit::sampler::{sampler_info, SamplerRequest};
+/// use samplekit::Options;
+///
+/// let scramble = [("scramble".to_string(), "owen".to_string())];
+/// let options = Options::from_texts("halton", sampler_info("halton")?.options, &scramble)?;
+/// let req = SamplerRequest::new("halton", 16)
+///     .resolution([1920, 1080])
+///     .seed(7)
+///     .options(options);
+/// assert_eq!(req.spp_used()?, 16);
+/// // zsobol needs a power of two: 10 is an error unless rounding is asked for
+/// assert!(SamplerRequest::new("zsobol", 10).spp_used().is_err());
+/// assert_eq!(SamplerRequest::new("zsobol", 10).round_spp(true).spp_used()?, 16);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct SamplerRequest {
+    /// The sampler's name ([`samplers`] lists them).
     pub sampler: String,
+    /// The image's width and height in pixels, 1..=65536 each.
     pub resolution: [u32; 2],
+    /// Samples per pixel, 1..=2^24.
     pub spp: u32,
+    /// The seed of every randomization.
     pub seed: u64,
+    /// The sampler's options (its [`SamplerInfo::options`]).
     pub options: Options,
+    /// Whether a sampler that needs a power-of-two spp may round `spp` up to one; when false,
+    /// such an spp is an error. See [`SamplerRequest::spp_used`].
+    pub round_spp: bool,
 }
 
 impl SamplerRequest {
+    /// A request for `spp` samples per pixel of sampler `name`, on a 1×1 image (set the
+    /// [`resolution`](SamplerRequest::resolution)), seed 0, no options, no rounding of spp.
+    pub fn new(name: &str, spp: u32) -> Self {
+        SamplerRequest {
+            sampler: name.to_string(),
+            resolution: [1, 1],
+            spp,
+            seed: 0,
+            options: Options::new(),
+            round_spp: false,
+        }
+    }
+    /// Sets the image's width and height in pixels.
+    pub fn resolution(mut self, resolution: [u32; 2]) -> Self {
+        self.resolution = resolution;
+        self
+    }
+    /// Sets the seed.
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+    /// Sets the options.
+    pub fn options(mut self, options: Options) -> Self {
+        self.options = options;
+        self
+    }
+    /// Lets a sampler that needs a power-of-two spp round it up (the CLI and Python do, with a
+    /// warning).
+    pub fn round_spp(mut self, round: bool) -> Self {
+        self.round_spp = round;
+        self
+    }
+    /// The spp the sampler will use: `spp`, or the next power of two when the sampler needs
+    /// one and [`round_spp`](SamplerRequest::round_spp) allows it; an error for an unknown
+    /// sampler, an spp outside 1..=2^24 or one that would have to be rounded.
+    pub fn spp_used(&self) -> Result<u32> {
+        let info = sampler_info(&self.sampler)?;
+        let used = effective_spp(info, self.spp)?;
+        if used != self.spp && !self.round_spp {
+            return Err(Error::range(
+                "spp",
+                self.spp,
+                format!(
+                    "a power of two for sampler '{}' (e.g. {used}; or allow rounding with round_spp)",
+                    info.name
+                ),
+            ));
+        }
+        Ok(used)
+    }
     /// The options read against the sampler's listed specs (unset options have their listed
     /// defaults).
     pub(crate) fn opts(&self) -> Result<crate::options::Resolved<'_>> {
@@ -407,19 +543,29 @@ pub fn effective_spp(info: &SamplerInfo, spp: u32) -> Result<u32> {
     })
 }
 
-/// Builds the pattern of a request (checked: resolution 1..=2^16 per axis, spp 1..=2^24).
+/// Builds the stateless pattern of a request (checked: resolution 1..=2^16 per axis, spp
+/// 1..=2^24 and, unless rounding is allowed, a power of two where the sampler needs one;
+/// [`SamplerRequest::spp_used`]).
 pub fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
     crate::simd::isa()?;
     let info = sampler_info(&req.sampler)?;
     crate::image::check_resolution(req.resolution)?;
-    let spp = effective_spp(info, req.spp)?;
+    let spp = req.spp_used()?;
     let req = SamplerRequest { spp, ..req.clone() };
     (info.build)(&req)
 }
 
-/// A [`Sampler`] for a request.
+/// The [`Sampler`] a renderer holds for a request (clone it per thread).
+///
+/// ```
+/// use samplekit::sampler::{sampler, Sampler, SamplerRequest};
+///
+/// let s = sampler(&SamplerRequest::new("pmj02bn", 64).resolution([640, 480]))?;
+/// assert_eq!(s.samples_per_pixel(), 64);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn sampler(req: &SamplerRequest) -> Result<Cursor> {
-    Ok(Cursor::new(build(req)?))
+    Ok(Cursor::new(build(req)?, req.resolution))
 }
 
 /// Checks that `pixel` lies inside `resolution`.
@@ -508,13 +654,10 @@ mod tests {
     use super::*;
 
     fn req(name: &str, res: [u32; 2], spp: u32) -> SamplerRequest {
-        SamplerRequest {
-            sampler: name.into(),
-            resolution: res,
-            spp,
-            seed: 3,
-            options: Options::new(),
-        }
+        SamplerRequest::new(name, spp)
+            .resolution(res)
+            .seed(3)
+            .round_spp(true)
     }
 
     #[test]
@@ -541,7 +684,7 @@ mod tests {
                 for y in 0..7 {
                     for x in 0..13 {
                         for i in 0..spp {
-                            c.start_pixel_sample([x, y], i, 0);
+                            c.start_pixel_sample([x, y], i, 2).unwrap();
                             let p = c.get_pixel_2d();
                             let mut want = vec![p[0], p[1]];
                             while want.len() + 1 < dims as usize {
@@ -581,19 +724,20 @@ mod tests {
         // the call pattern: 1 = get_1d, 2 = get_2d
         for (start, calls) in [
             (
-                0u32,
+                2u32,
                 vec![2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2],
             ),
             (
-                0,
+                2,
                 vec![1, 2, 2, 2, 2, 1, 2, 2, 2, 1, 1, 2, 2, 2, 2, 2, 2, 2, 2],
             ),
             (5, vec![2, 2, 2, 1, 2, 2]),
+            (2, vec![1, 1, 2]),
         ] {
             for (pixel, index) in [([0u32, 0u32], 0u32), ([36, 19], 15), ([7, 3], 9)] {
-                c.start_pixel_sample(pixel, index, start);
+                c.start_pixel_sample(pixel, index, start).unwrap();
                 let s = sample_of(pattern.as_ref(), pixel, index);
-                let mut dim = start.max(2);
+                let mut dim = start;
                 for &k in &calls {
                     if k == 1 {
                         assert_eq!(c.get_1d(), pattern.sample_1d(&s, dim), "dim {dim}");
@@ -619,5 +763,44 @@ mod tests {
         assert_eq!(effective_spp(sampler_info("sobol").unwrap(), 5).unwrap(), 8);
         assert!(check_pixel([4, 0], [4, 4]).is_err());
         assert!(render_samples(&req("independent", [64, 64], 16), 4, 1000).is_err());
+        // an spp the sampler would round is refused unless rounding is allowed
+        let e = build(&req("zsobol", [4, 4], 10).round_spp(false))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("spp = 10") && e.contains("power of two") && e.contains("16"),
+            "{e}"
+        );
+        assert_eq!(build(&req("zsobol", [4, 4], 10)).unwrap().spp(), 16);
+        assert_eq!(
+            build(&req("stratified", [4, 4], 10).round_spp(false))
+                .unwrap()
+                .spp(),
+            10
+        );
+    }
+
+    /// start_pixel_sample refuses what the sampler does not define, names the value, and
+    /// leaves the cursor where it was.
+    #[test]
+    fn start_pixel_sample_refuses_what_is_not_defined() {
+        let mut c = sampler(&req("sobol", [8, 4], 16)).unwrap();
+        c.start_pixel_sample([7, 3], 15, 2).unwrap();
+        let want = c.clone().get_2d();
+        for (pixel, index, dim, says) in [
+            ([8u32, 0u32], 0u32, 2u32, "pixel = (8, 0)"),
+            ([0, 4], 0, 2, "inside the 8x4 image"),
+            ([0, 0], 16, 2, "sample index = 16"),
+            ([0, 0], 0, 1, "dimension = 1"),
+            ([0, 0], 0, 0, "at least 2"),
+        ] {
+            let e = c
+                .start_pixel_sample(pixel, index, dim)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(says), "{e}");
+        }
+        assert_eq!(c.get_2d(), want);
     }
 }

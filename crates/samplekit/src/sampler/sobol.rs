@@ -357,6 +357,7 @@ mod tests {
                 spp: 8,
                 seed: 5,
                 options,
+                round_spp: true,
             })
             .unwrap();
             for (pixel, index) in [([0u32, 0u32], 0u32), ([36, 19], 7), ([5, 11], 3)] {

@@ -156,6 +156,18 @@ fn pair(kind: L2Kind, x: f64, a: f64, y: f64, b: f64) -> f64 {
 }
 
 /// D of `points` (the root; see [`l2_discrepancy_squared`]).
+///
+/// ```
+/// use samplekit::cancel::NEVER;
+/// use samplekit::metrics::l2::{l2_discrepancy, Algorithm, L2Kind};
+/// use samplekit::metrics::Points;
+///
+/// // Warnock's formula for one point x in 1D: D² = 1/3 − (1 − x²) + (1 − x) = x² − x + 1/3
+/// let x = 0.25;
+/// let d = l2_discrepancy(&Points::new(&[x], 1, 1)?, L2Kind::L2Star, Algorithm::Auto, &NEVER)?;
+/// assert!((d * d - (x * x - x + 1.0 / 3.0)).abs() < 1e-15);
+/// # Ok::<(), samplekit::Error>(())
+/// ```
 pub fn l2_discrepancy(
     points: &Points,
     kind: L2Kind,

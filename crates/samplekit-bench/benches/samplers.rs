@@ -32,6 +32,7 @@ fn get_2d(c: &mut Criterion) {
             spp: 16,
             seed: 1,
             options,
+            round_spp: true,
         };
         let mut s = sampler(&req).expect("sampler");
         g.bench_function(&label, |b| {
@@ -40,7 +41,8 @@ fn get_2d(c: &mut Criterion) {
                 let mut acc = 0.0f32;
                 for _ in 0..1024 {
                     k = k.wrapping_add(1);
-                    s.start_pixel_sample([k % 1024, (k / 1024) % 1024], k % 16, 0);
+                    s.start_pixel_sample([k % 1024, (k / 1024) % 1024], k % 16, 2)
+                        .expect("inside the image");
                     for _ in 0..8 {
                         let v = s.get_2d();
                         acc += v[0] + v[1];
@@ -79,6 +81,7 @@ fn render_samples_512(c: &mut Criterion) {
             spp: 16,
             seed: 1,
             options,
+            round_spp: true,
         };
         g.bench_function(format!("{name}:{scramble}"), |b| {
             b.iter(|| black_box(render_samples(&req, 8, 1 << 32).expect("samples").len()))
