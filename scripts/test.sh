@@ -9,7 +9,8 @@
 #  5. the Rust tests again under every other instruction-set level of this CPU (SAMPLEKIT_ISA);
 #  6. the Python wheel (maturin build, reusing phase 3's compiled crates), installed into .venv,
 #     and the zone-plate example;
-#  7. pytest, including a fresh venv that installs that wheel with no Rust on PATH.
+#  7. pytest, including a fresh venv that installs that wheel with no Rust on PATH and every
+#     README code block, then the docstrings' examples (--doctest-modules).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 START=$SECONDS
@@ -61,6 +62,7 @@ WHEEL="$(ls target/test-wheel/samplekit-*.whl)"
 mkdir -p target/test-artifacts
 cargo run --profile "$PROFILE" --quiet -p samplekit --example zoneplate -- zsobol 16 target/test-artifacts/zoneplate.pgm
 
-phase 7 "pytest"
+phase 7 "pytest, and the docstrings' examples of the installed package"
 SAMPLEKIT_CLI="$(pwd)/$BIN" SAMPLEKIT_WHEEL="$(pwd)/$WHEEL" "$VENV/bin/python" -m pytest -q tests/python
+"$VENV/bin/python" -m pytest -q --doctest-modules --pyargs samplekit
 echo "== all tests passed in $((SECONDS - START)) s"

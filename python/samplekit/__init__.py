@@ -76,14 +76,67 @@ def _uint(name: str, value: _Any, hi: int = 2**32 - 1) -> int:
 
 def generate(pattern: str, n: int | None, d: int, *, seed: _Any = None, start: int = 0,
              memory_limit: int | None = None, **options: _Any) -> _np.ndarray:
-    """Generate ``n`` points of ``pattern`` in ``[0, 1)^d`` as an ``(n, d)`` float64 array.
+    """Generate ``n`` points of ``pattern`` in ``[0, 1)^d``.
 
-    ``seed`` is None (fresh entropy), an int in [0, 2**64) or a numpy Generator; the same seed
-    gives the same bits from Python, Rust and the CLI. ``start`` skips the first points of a
-    sequence. ``scramble=`` takes none, shift, lms, permute, owen, owen-exact (by pattern; Sobol'
-    defaults to owen, Halton to permute). Other options are listed by :func:`patterns`.
-    For ``poisson``, ``n=None`` returns the whole maximal set and a smaller maximal set returns
-    fewer rows. Sobol' warns when ``n`` is not a power of two (its balance properties need one).
+    Parameters
+    ----------
+    pattern : str
+        A name from :func:`patterns` (``sobol``, ``halton``, ``lattice``, ``poisson``, ...).
+    n : int or None
+        The number of points. For ``poisson``, None gives the whole maximal set (a count is the
+        most wanted: a smaller maximal set returns fewer rows).
+    d : int
+        The dimension (each pattern lists its largest).
+    seed : None, int in [0, 2**64) or numpy.random.Generator
+        The randomization's seed; None draws fresh entropy. The same seed gives the same bits from
+        Python, Rust and the CLI, on any number of threads.
+    start : int
+        The index of the first point (sequences only).
+    memory_limit : int, optional
+        The most bytes the output may take (default ``DEFAULT_MEMORY_LIMIT``, half of the memory
+        this process may use).
+    **options
+        The pattern's options, listed by :func:`patterns`: ``scramble`` (none, shift, lms, permute,
+        owen, owen-exact, by pattern; Sobol' defaults to owen, Halton to permute), ``bits``,
+        ``strata``, ``radius``, ...
+
+    Returns
+    -------
+    numpy.ndarray
+        An ``(n, d)`` float64 array.
+
+    Raises
+    ------
+    ValueError
+        An unknown pattern or option (with the closest name), a value out of its listed range, a
+        count the pattern cannot make.
+    TypeError
+        A value of the wrong type (a float count, a string flag).
+    MemoryError
+        The output exceeds ``memory_limit`` or the system refuses the allocation.
+
+    Warns
+    -----
+    UserWarning
+        Sobol' with an ``n`` that is not a power of two (its balance properties need one).
+
+    Examples
+    --------
+    >>> x = generate("sobol", 4, 2, scramble="none")
+    >>> x.tolist()
+    [[0.0, 0.0], [0.5, 0.5], [0.25, 0.75], [0.75, 0.25]]
+    >>> generate("halton", 1000, 5, seed=7).shape
+    (1000, 5)
+    >>> generate("sobol", 4, 30000)
+    Traceback (most recent call last):
+    ...
+    ValueError: d = 30000 is out of range: 1..=21201 for sobol (Joe-Kuo tables); shuffle=true pads any d
+
+    References
+    ----------
+    .. [1] S. Joe and F. Y. Kuo, "Constructing Sobol sequences with better two-dimensional
+       projections", SIAM J. Sci. Comput. 30 (2008).
+    .. [2] M. Pharr, W. Jakob and G. Humphreys, *Physically Based Rendering*, 4th ed., ch. 8.
     """
     if not isinstance(pattern, str):
         raise TypeError(f"pattern must be a str, got {type(pattern).__name__}")
@@ -104,8 +157,22 @@ def generate(pattern: str, n: int | None, d: int, *, seed: _Any = None, start: i
 
 
 def patterns() -> list[dict]:
-    """Every pattern: name, summary, kind (sequence or set), max_dim, counts, and its options
-    (name, type, default, range, help)."""
+    """Every pattern that :func:`generate` knows.
+
+    Returns
+    -------
+    list of dict
+        Per pattern: ``name``, ``summary``, ``kind`` (sequence or set), ``max_dim``, ``counts``
+        and ``options`` (each with ``name``, ``type``, ``default``, ``range``, ``help``).
+
+    Examples
+    --------
+    >>> names = [p["name"] for p in patterns()]
+    >>> "sobol" in names and "poisson" in names
+    True
+    >>> [o["name"] for o in patterns()[names.index("sobol")]["options"]][:2]
+    ['scramble', 'bits']
+    """
     return _samplekit.patterns()
 
 
@@ -137,10 +204,52 @@ def _spp(sampler: str, spp: _Any, stacklevel: int) -> int:
 
 def render_samples(sampler: str, resolution: _Any = (64, 64), spp: int = 16, dims: int = 4, *, seed: _Any = 0,
                    memory_limit: int | None = None, **options: _Any) -> _np.ndarray:
-    """Every sample of every pixel as a float32 array ``(height, width, spp, dims)``: dims 0-1
-    are the film position inside the pixel (``get_pixel_2d``), the rest successive ``get_2d``
-    calls (a trailing ``get_1d`` for odd ``dims``). Samplers that need a power-of-two spp
-    round it up with a warning. Options are listed by :func:`samplers`."""
+    """Every sample of every pixel of a renderer-facing sampler.
+
+    Parameters
+    ----------
+    sampler : str
+        A name from :func:`samplers` (``zsobol``, ``pmj02bn``, ``halton``, ...).
+    resolution : (int, int)
+        The image's width and height, 1..=65536 each.
+    spp : int
+        Samples per pixel, 1..=2**24. Samplers that need a power of two round it up, with a
+        warning.
+    dims : int
+        Dimensions per sample: 0-1 are the film position inside the pixel (``get_pixel_2d``), the
+        rest successive ``get_2d`` calls (a trailing ``get_1d`` for odd ``dims``).
+    seed : None, int or numpy.random.Generator
+        The seed.
+    memory_limit : int, optional
+        The most bytes the output may take.
+    **options
+        The sampler's options (:func:`samplers`).
+
+    Returns
+    -------
+    numpy.ndarray
+        A float32 array ``(height, width, spp, dims)`` of values in [0, 1).
+
+    Raises
+    ------
+    ValueError
+        An unknown sampler or option, a size or spp out of range.
+    MemoryError
+        The output exceeds ``memory_limit``.
+
+    Examples
+    --------
+    >>> s = render_samples("zsobol", resolution=(8, 4), spp=16, dims=4, seed=0)
+    >>> s.shape, s.dtype.name
+    ((4, 8, 16, 4), 'float32')
+    >>> bool(((s >= 0) & (s < 1)).all())
+    True
+
+    References
+    ----------
+    .. [1] A. G. M. Ahmed and P. Wonka, "Screen-space blue-noise diffusion of Monte Carlo sampling
+       error via hierarchical ordering of pixels", ACM TOG 39(6) (2020).
+    """
     if not isinstance(sampler, str):
         raise TypeError(f"sampler must be a str, got {type(sampler).__name__}")
     w, h = _resolution(resolution)
@@ -152,13 +261,53 @@ def render_samples(sampler: str, resolution: _Any = (64, 64), spp: int = 16, dim
 
 
 def samplers() -> list[dict]:
-    """Every sampler: name, summary, kind (pixel or global), power_of_two, options."""
+    """Every sampler that :func:`render_samples` and :func:`render` know.
+
+    Returns
+    -------
+    list of dict
+        Per sampler: ``name``, ``summary``, ``kind`` (pixel or global), ``power_of_two`` and
+        ``options``.
+
+    Examples
+    --------
+    >>> sorted(s["name"] for s in samplers())[:3]
+    ['halton', 'independent', 'lhs']
+    """
     return _samplekit.samplers()
 
 
 def blue_noise_texture(size: int = 64, seed: _Any = 0) -> _np.ndarray:
-    """A tileable void-and-cluster blue-noise dither texture, ``(size, size)`` thresholds
-    (rank + 1/2) / size² in (0, 1); size 4..=256."""
+    """A tileable void-and-cluster blue-noise dither texture.
+
+    Parameters
+    ----------
+    size : int
+        The side, 4..=256.
+    seed : None, int or numpy.random.Generator
+        The seed of the initial pattern.
+
+    Returns
+    -------
+    numpy.ndarray
+        A ``(size, size)`` float64 array of thresholds (rank + 1/2) / size², each once.
+
+    Raises
+    ------
+    ValueError
+        A size outside 4..=256.
+
+    Examples
+    --------
+    >>> t = blue_noise_texture(16, seed=0)
+    >>> t.shape, sorted(t.ravel())[:2] == [0.5 / 256, 1.5 / 256]
+    ((16, 16), True)
+
+    References
+    ----------
+    .. [1] R. Ulichney, "The void-and-cluster method for dither array generation", Proc. SPIE
+       1913 (1993).
+    """
     return _samplekit.blue_noise_texture(_uint("size", size), _seed(seed))
 
 from . import metrics  # noqa: E402  (needs _seed above)

@@ -37,14 +37,48 @@ def _points(x: Any, name: str = "x") -> np.ndarray:
 
 
 def names() -> list[str]:
-    """The names of every metric of the registry (the CLI's ``samplekit metrics`` lists the
-    same), in registry order."""
+    """The names of every metric of the registry, in registry order (``samplekit metrics`` lists the
+    same).
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> "star" in names() and "cd" in names()
+    True
+    """
     return [m["name"] for m in _samplekit.metrics()]
 
 
 def info(name: str) -> dict:
-    """Metric ``name``: its summary, cost, whether it averages realisations, and its options
-    (name, type, default, range, help). The listed defaults are the ones every call uses."""
+    """One metric of the registry.
+
+    Parameters
+    ----------
+    name : str
+        A name from :func:`names`.
+
+    Returns
+    -------
+    dict
+        ``name``, ``summary``, ``cost`` (how it grows with n and d), ``averages`` (whether it
+        averages realisations) and ``options`` (``name``, ``type``, ``default``, ``range``,
+        ``help``); the listed defaults are the ones every call uses.
+
+    Raises
+    ------
+    ValueError
+        An unknown name.
+
+    Examples
+    --------
+    >>> info("star")["cost"] != ""
+    True
+    >>> [o["name"] for o in info("star")["options"]][:2]
+    ['method', 'epsilon']
+    """
     for m in _samplekit.metrics():
         if m["name"] == name:
             return m
@@ -53,8 +87,19 @@ def info(name: str) -> dict:
 
 @dataclass(frozen=True)
 class Measurement:
-    """A metric's result from :func:`evaluate`: ``value`` is its headline scalar (what a study
-    records), ``fields`` its named results (scalars, flags, arrays) and ``text`` one line."""
+    """A metric's result from :func:`evaluate`.
+
+    Attributes
+    ----------
+    metric : str
+        The metric's name.
+    value : float
+        Its headline scalar (what a study records).
+    fields : dict
+        Its named results (scalars, flags, arrays); ``m[key]`` reads one.
+    text : str
+        One line, as ``samplekit analyze`` prints it.
+    """
 
     metric: str
     value: float
@@ -66,13 +111,39 @@ class Measurement:
 
 
 def evaluate(name: str, x: Any, *, workers: int = -1, **options: Any) -> Measurement:
-    """Metric ``name`` of the registry on points ``x`` (``(n, d)``, or ``(realisations, n, d)``
-    for the metrics that average realisations), with the registry's options as keywords
-    (:func:`info` lists them): the same computation and fields as ``samplekit analyze --json``.
+    """Metric ``name`` of the registry on a point set: the computation and fields of
+    ``samplekit analyze --json``.
 
+    Parameters
+    ----------
+    name : str
+        A name from :func:`names` (or the alias ``mindist-torus``).
+    x : array_like
+        ``(n, d)`` points in [0, 1]^d, or ``(realisations, n, d)`` for the metrics that average
+        realisations (``info(name)["averages"]``).
+    workers : int
+        Threads: -1 for every core, or 1..=1024.
+    **options
+        The metric's options (:func:`info` lists them with their defaults).
+
+    Returns
+    -------
+    Measurement
+
+    Raises
+    ------
+    ValueError
+        An unknown metric or option, a value out of range, points outside [0, 1] or not finite.
+    TypeError
+        A non-numeric array.
+
+    Examples
+    --------
     >>> m = evaluate("mindist", np.array([[0.1, 0.1], [0.4, 0.5]]))
     >>> round(m["distance"], 12), m["toroidal"]
     (0.5, False)
+    >>> round(evaluate("l2star", np.array([[0.25]])).value ** 2, 15)  # x^2 - x + 1/3
+    0.145833333333333
     """
     a = _real("x", x)
     sets = [_points(r) for r in a] if a.ndim == 3 else [_points(a)]
@@ -82,9 +153,22 @@ def evaluate(name: str, x: Any, *, workers: int = -1, **options: Any) -> Measure
 
 @dataclass(frozen=True)
 class StarDiscrepancy:
-    """What a star-discrepancy computation established: ``lower <= D* <= upper``, equal when
-    ``exact``. ``box`` is the corner t of the anchored box ``[0, t)`` (``[0, t]`` when
-    ``closed``) that attains ``lower``; ``method`` names the algorithm."""
+    """What a star-discrepancy computation established: ``lower <= D* <= upper``.
+
+    Attributes
+    ----------
+    lower, upper : float
+        The bracket; equal when ``exact``.
+    exact : bool
+        Whether the value is exact; ``float(r)`` is then D* (and a ValueError otherwise).
+    box : tuple of float
+        The corner t of the anchored box ``[0, t)`` (``[0, t]`` when ``closed``) attaining
+        ``lower``.
+    closed : bool
+        Whether that box holds too many points (closed) rather than too few (open).
+    method : str
+        The algorithm: closed-form, sweep, enumeration, bracketing or threshold-accepting.
+    """
 
     lower: float
     upper: float
@@ -103,12 +187,52 @@ class StarDiscrepancy:
 def star_discrepancy(x: Any, *, method: str | None = None, epsilon: float | None = None,
                      iterations: int | None = None, restarts: int | None = None,
                      seed: Any = None) -> StarDiscrepancy:
-    """Star discrepancy D*: exact (1D closed form, 2D sweep in O(n²), grid enumeration in
-    O(n^d) for d ≥ 3) when ``method="exact"`` or when ``"auto"`` finds it affordable; otherwise
-    a bracket: ``"bounds"`` (a grid of cells with volume gap ≤ ``epsilon``, lower bound raised by
-    threshold accepting) or ``"ta"`` (threshold accepting only: a lower bound). Options left
-    at None take the registry's defaults (``info("star")``: method auto, epsilon 0.01,
-    iterations 0 = about a second of work, restarts 8, seed 0)."""
+    """The star discrepancy D* = sup over anchored boxes of |volume − fraction of points inside|.
+
+    Exact in 1D (closed form), 2D (a sweep over critical boxes, O(n²)) and d ≥ 3 (enumeration of
+    the critical grid, O(n^d)) when ``method="exact"`` or when ``"auto"`` finds it affordable;
+    otherwise a bracket.
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points in [0, 1]^d.
+    method : {"auto", "exact", "bounds", "ta"}, optional
+        ``bounds``: a bracketing grid with volume gap ≤ ``epsilon``, the lower bound raised by
+        threshold accepting; ``ta``: threshold accepting only (a lower bound). Default auto.
+    epsilon : float, optional
+        The bracketing gap (default 0.01).
+    iterations, restarts : int, optional
+        Threshold accepting's iterations per restart (0: about a second of work) and restarts
+        (default 8).
+    seed : None, int or numpy.random.Generator, optional
+        The search's seed (default 0).
+
+    Returns
+    -------
+    StarDiscrepancy
+
+    Raises
+    ------
+    ValueError
+        Points outside [0, 1], an unknown method, an exact computation over its work limit.
+
+    Examples
+    --------
+    >>> r = star_discrepancy(np.array([[0.125], [0.375], [0.625], [0.875]]))
+    >>> r.exact, float(r)  # the least possible D* for 4 points: 1/(2n)
+    (True, 0.125)
+    >>> r = star_discrepancy(np.array([[0.5, 0.5]]))
+    >>> float(r), r.closed  # [0, 1]^2 closed holds the point: 1 - 1/4
+    (0.75, True)
+
+    References
+    ----------
+    .. [1] P. Winker and K.-T. Fang, "Application of threshold-accepting to the evaluation of the
+       discrepancy of a set of points", SIAM J. Numer. Anal. 34 (1997).
+    .. [2] M. Gnewuch, M. Wahlström and C. Winzen, "A new randomized algorithm to approximate the
+       star discrepancy based on threshold accepting", SIAM J. Numer. Anal. 50 (2012).
+    """
     opts: dict = {}
     for key, v in (("method", method), ("epsilon", epsilon), ("iterations", iterations),
                    ("restarts", restarts)):
@@ -132,10 +256,45 @@ def _workers(workers: Any) -> int:
 
 def discrepancy(x: Any, method: str = "l2star", *, squared: bool | None = None,
                 algorithm: str | None = None, workers: int = -1) -> float:
-    """An L2 discrepancy: ``l2star`` (Warnock; Heinrich's O(n log^(d-1) n) algorithm is chosen
-    for large n, or ask with ``algorithm="heinrich"``), ``cd`` centered, ``wd`` wrap-around,
-    ``md`` mixture, ``sd`` symmetric, ``periodic``. Returns D (``squared=True``: D²). scipy's
-    names (``CD``, ``L2-star``, ...) are accepted too. ``workers=-1`` uses every core."""
+    """An L2 discrepancy D (the root of its closed form).
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points in [0, 1]^d.
+    method : str
+        ``l2star`` (Warnock's formula), ``cd`` centered, ``wd`` wrap-around, ``md`` mixture, ``sd``
+        symmetric, ``periodic``; scipy's names (``CD``, ``L2-star``, ...) too.
+    squared : bool, optional
+        Return D² (what scipy returns for CD, WD and MD).
+    algorithm : {"auto", "warnock", "heinrich"}, optional
+        For ``l2star``: Heinrich's O(n log^(d-1) n) divide and conquer, chosen by ``auto`` for
+        large n.
+    workers : int
+        Threads: -1 for every core, or 1..=1024.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        An unknown method, points outside [0, 1].
+
+    Examples
+    --------
+    >>> x = np.array([[0.25]])
+    >>> round(discrepancy(x, "l2star", squared=True), 15)  # x^2 - x + 1/3
+    0.145833333333333
+
+    References
+    ----------
+    .. [1] F. J. Hickernell, "A generalized discrepancy and quadrature error bound", Math. Comp. 67
+       (1998).
+    .. [2] S. Heinrich, "Efficient algorithms for computing the L2-discrepancy", Math. Comp. 65
+       (1996).
+    """
     if not isinstance(method, str):
         raise TypeError(f"method must be a str, got {type(method).__name__}")
     name = method.lower().replace("-", "").replace("_", "")
@@ -146,8 +305,35 @@ def discrepancy(x: Any, method: str = "l2star", *, squared: bool | None = None,
 
 
 def min_distance(x: Any, *, toroidal: bool = False) -> float:
-    """The smallest positive distance between two points (Euclidean, or on the unit torus).
-    Duplicate points are left out, with a warning, as in scipy's ``geometric_discrepancy``."""
+    """The smallest positive distance between two points.
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points, n ≥ 2.
+    toroidal : bool
+        Distances on the unit torus.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        Fewer than two points.
+
+    Warns
+    -----
+    UserWarning
+        Duplicate points (left out, as in scipy's ``geometric_discrepancy``).
+
+    Examples
+    --------
+    >>> x = np.array([[0.05, 0.5], [0.95, 0.5], [0.5, 0.5]])
+    >>> round(min_distance(x), 12), round(min_distance(x, toroidal=True), 12)
+    (0.45, 0.1)
+    """
     m = evaluate("mindist", x, toroidal=_bool("toroidal", toroidal))
     if m["duplicates"]:
         warnings.warn("Sample contains duplicate points.", stacklevel=2)
@@ -155,8 +341,37 @@ def min_distance(x: Any, *, toroidal: bool = False) -> float:
 
 
 def normalized_min_distance(x: Any, *, toroidal: bool = False) -> float:
-    """Minimum distance over δ_max = 2 (Δ_d / (n V_d))^(1/d), the spacing of the densest
-    packing (2D: the hexagonal lattice, δ_max = √(2/(√3 n))); d ≤ 8."""
+    """The minimum distance over δ_max = 2 (Δ_d / (n V_d))^(1/d), the spacing of the densest
+    packing of n points (2D: the hexagonal lattice, δ_max = √(2/(√3 n))).
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points, n ≥ 2, d ≤ 8.
+    toroidal : bool
+        Distances on the unit torus.
+
+    Returns
+    -------
+    float
+        About 0.93 for a good Poisson disk set in 2D, near 0 for independent points.
+
+    Raises
+    ------
+    ValueError
+        d > 8 (no packing density known here) or fewer than two points.
+
+    Examples
+    --------
+    >>> x = np.array([[0.0, 0.0], [1.0, 0.0]])  # distance 1; delta_max = sqrt(2 / (sqrt(3) n))
+    >>> round(normalized_min_distance(x) * (2 / (3 ** 0.5 * 2)) ** 0.5, 12)
+    1.0
+
+    References
+    ----------
+    .. [1] A. Lagae and P. Dutré, "A comparison of methods for generating Poisson disk
+       distributions", Computer Graphics Forum 27 (2008).
+    """
     m = evaluate("mindist", x, toroidal=_bool("toroidal", toroidal))
     if m["normalized"] is None:  # no packing density for this d: the core's error
         _samplekit.max_min_distance(*np.shape(x))
@@ -166,26 +381,89 @@ def normalized_min_distance(x: Any, *, toroidal: bool = False) -> float:
 
 
 def nearest_neighbor_distance(x: Any, *, toroidal: bool = False) -> float:
-    """The mean over points of the distance to the nearest other point."""
+    """The mean over points of the distance to the nearest other point.
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points, n ≥ 2.
+    toroidal : bool
+        Distances on the unit torus.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> round(nearest_neighbor_distance(np.array([[0.1, 0.1], [0.4, 0.5], [0.4, 0.9]])), 12)
+    0.433333333333
+    """
     return evaluate("nnd", x, toroidal=_bool("toroidal", toroidal)).value
 
 
 def mst_mean_edge(x: Any) -> float:
     """The mean edge length of the Euclidean minimum spanning tree (scipy's
-    ``geometric_discrepancy(method="mst")``), O(n²)."""
+    ``geometric_discrepancy(method="mst")``), O(n²).
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points, n ≥ 2.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> mst_mean_edge(np.array([[0.0, 0.0], [0.0, 0.5], [0.5, 0.5]]))
+    0.5
+    """
     return evaluate("mst", x).value
 
 
 def spectrum(x: Any, size: int = 256, *, axes: Sequence[int] = (0, 1), method: str = "exact",
              tolerance: float = 1e-9) -> np.ndarray:
     """The periodogram P(f) = |Σ_j exp(-2πi f·x_j)|² / n on integer frequencies
-    f ∈ [-size/2, size/2)² of coordinates ``axes``, as a ``(size, size)`` array indexed
-    ``[fy + size/2, fx + size/2]`` (P = n at the centre, 1 = white noise). A 3D array
-    ``(realisations, n, d)`` gives the mean periodogram over realisations.
+    f ∈ [-size/2, size/2)² of two coordinates.
 
-    ``method="exact"`` sums every term (O(n·size²)); ``"nufft"`` uses a Gaussian-gridding
-    non-uniform FFT whose sums S(f) are within ``tolerance``·n of the exact ones, so
-    |P − P_exact| ≤ 2·tolerance·√(n·P_exact) + tolerance²·n (O(n + size² log size))."""
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points, or ``(realisations, n, d)`` for the mean periodogram.
+    size : int
+        The frequency grid's side (even).
+    axes : (int, int)
+        The two coordinates.
+    method : {"exact", "nufft"}
+        ``exact`` sums every term, O(n·size²); ``nufft`` a Gaussian-gridding non-uniform FFT whose
+        sums are within ``tolerance``·n of the exact ones, O(n + size² log size).
+    tolerance : float
+        The NUFFT's accuracy.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(size, size)`` indexed ``[fy + size/2, fx + size/2]``: P = n at the centre, about 1 for
+        white noise.
+
+    Raises
+    ------
+    ValueError
+        A bad size, axis or method.
+
+    Examples
+    --------
+    >>> g = np.array([[i / 4, j / 4] for j in range(4) for i in range(4)])  # a 4x4 grid
+    >>> p = spectrum(g, 16)
+    >>> round(float(p[8, 8 + 4]), 9), round(float(p[8 + 2, 8 + 1]), 9)  # n at multiples of 4 cycles
+    (16.0, 0.0)
+
+    References
+    ----------
+    .. [1] R. Ulichney, *Digital Halftoning*, MIT Press (1987).
+    """
     a = _real("x", x)
     if a.ndim == 3:
         if a.shape[0] == 0:
@@ -201,8 +479,29 @@ def spectrum(x: Any, size: int = 256, *, axes: Sequence[int] = (0, 1), method: s
 
 
 def spectrum_1d(x: Any, max_freq: int, *, direction: Sequence[int] | None = None, axis: int = 0) -> np.ndarray:
-    """P(f) for f = 0..max_freq of the projection x ↦ v·x onto an integer direction v (default:
-    the unit vector of ``axis``)."""
+    """The periodogram of the projection x ↦ v·x onto an integer direction v, at f = 0..max_freq.
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points.
+    max_freq : int
+        The largest frequency.
+    direction : sequence of int, optional
+        The direction v (default: the unit vector of ``axis``).
+    axis : int
+        The coordinate when no direction is given.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``max_freq + 1`` values.
+
+    Examples
+    --------
+    >>> spectrum_1d(np.array([[0.0], [0.5]]), 2).round(9).tolist()
+    [2.0, 0.0, 2.0]
+    """
     a = _points(x)
     if direction is None:
         if not 0 <= axis < a.shape[1]:
@@ -222,36 +521,150 @@ def _radial(p: Any) -> tuple:
 
 
 def radial_spectrum(p: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(frequency, mean power) over rings round(|f|) = r of a periodogram from :func:`spectrum`."""
+    """The mean power over rings round(|f|) = r of a periodogram.
+
+    Parameters
+    ----------
+    p : array_like
+        A periodogram from :func:`spectrum`.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Frequencies and ring means.
+
+    Examples
+    --------
+    >>> f, mean = radial_spectrum(np.ones((8, 8)))
+    >>> f[:3].tolist(), mean[:3].tolist()
+    ([0.0, 1.0, 2.0], [1.0, 1.0, 1.0])
+    """
     f, mean, _, _ = _radial(p)
     return np.asarray(f), np.asarray(mean)
 
 
 def anisotropy(p: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(frequency, anisotropy in dB) per ring: 10·log10(variance / mean²) (Ulichney 1987);
-    about 0 dB for isotropic noise patterns, NaN for rings of fewer than two frequencies."""
+    """The anisotropy per ring, 10·log10(variance / mean²) in dB (Ulichney 1987).
+
+    Parameters
+    ----------
+    p : array_like
+        A periodogram from :func:`spectrum`.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        Frequencies and anisotropy: very negative for a ring of constant power, about 0 dB for
+        isotropic noise, NaN for rings of fewer than two frequencies.
+
+    Examples
+    --------
+    >>> f, a = anisotropy(np.ones((8, 8)))
+    >>> bool(np.isnan(a[0])), bool(a[1] < -100)
+    (True, True)
+
+    References
+    ----------
+    .. [1] R. Ulichney, *Digital Halftoning*, MIT Press (1987).
+    """
     f, _, an, _ = _radial(p)
     return np.asarray(f), np.asarray(an)
 
 
 def pcf(x: Any, r: Any, *, sigma: float | None = None) -> np.ndarray:
-    """The pair correlation function g(r) on the unit torus (Gaussian kernel of width
-    ``sigma``, default ¼ of the mean spacing n^(-1/d)); g ≡ 1 for independent points."""
+    """The pair correlation function g(r) on the unit torus, with a Gaussian kernel.
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points.
+    r : float or array_like
+        The radii.
+    sigma : float, optional
+        The kernel's width (default ¼ of the mean spacing n^(-1/d)).
+
+    Returns
+    -------
+    numpy.ndarray
+        g at each radius; g ≡ 1 for independent points, 0 below a Poisson disk radius.
+
+    Examples
+    --------
+    >>> import samplekit
+    >>> x = samplekit.generate("random", 20000, 2, seed=3)
+    >>> bool(np.all(np.abs(pcf(x, [0.02, 0.05]) - 1) < 0.1))
+    True
+
+    References
+    ----------
+    .. [1] A. C. Öztireli and M. Gross, "Analysis and synthesis of point distributions based on
+       pair correlation", ACM TOG 31(6) (2012).
+    """
     a = _points(x)
     radii = np.atleast_1d(np.asarray(r, dtype=np.float64)).ravel()
     return _samplekit.pcf(a, radii.tolist(), None if sigma is None else float(sigma))
 
 
 def sobol_matrices(dims: Sequence[int], m: int) -> list[list[int]]:
-    """Generator matrices (m×m over GF(2), rows as bit masks, row 0 the first digit) of the
-    0-based Sobol' dimensions ``dims``."""
+    """Generator matrices of Sobol' dimensions.
+
+    Parameters
+    ----------
+    dims : sequence of int
+        0-based Sobol' dimensions.
+    m : int
+        The matrices' size (m×m over GF(2)).
+
+    Returns
+    -------
+    list of list of int
+        Per dimension, m rows as bit masks (row 0 the first digit).
+
+    Examples
+    --------
+    >>> sobol_matrices([0], 3)  # dimension 0 is the identity: the radical inverse
+    [[1, 2, 4]]
+    """
     return _samplekit.sobol_matrices([_uint("dims", j) for j in dims], _uint("m", m))
 
 
 def t_value(x: Any = None, *, matrices: Sequence[Sequence[int]] | None = None, m: int | None = None,
             sobol_dims: Sequence[int] | None = None) -> int:
-    """The t of a base-2 (t, m, s)-net: from 2^m points ``x``, from generator ``matrices`` (rows
-    as bit masks, with ``m``), or from the Sobol' dimensions ``sobol_dims`` at ``m``."""
+    """The t of a base-2 (t, m, s)-net.
+
+    Give exactly one of ``x``, ``matrices`` or ``sobol_dims``.
+
+    Parameters
+    ----------
+    x : array_like, optional
+        2^m points (elementary boxes are counted).
+    matrices : sequence of sequence of int, optional
+        Generator matrices, rows as bit masks (with ``m``).
+    m : int, optional
+        log2 of the point count, with ``matrices`` or ``sobol_dims``.
+    sobol_dims : sequence of int, optional
+        0-based Sobol' dimensions (their matrices at ``m``).
+
+    Returns
+    -------
+    int
+
+    Raises
+    ------
+    TypeError
+        None or more than one of the three given, or ``m`` missing.
+
+    Examples
+    --------
+    >>> t_value(sobol_dims=[0, 1], m=10)
+    0
+    >>> t_value(np.array([[0.0, 0.0], [0.5, 0.0]]))  # both in the same half of y
+    1
+
+    References
+    ----------
+    .. [1] H. Niederreiter, *Random Number Generation and Quasi-Monte Carlo Methods*, SIAM (1992).
+    """
     given = sum(v is not None for v in (x, matrices, sobol_dims))
     if given != 1:
         raise TypeError("give exactly one of x, matrices or sobol_dims")
@@ -266,24 +679,105 @@ def t_value(x: Any = None, *, matrices: Sequence[Sequence[int]] | None = None, m
 
 
 def integrands() -> list[str]:
-    """The test integrands with exact integrals."""
+    """The test integrands with exact integrals.
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> integrands()[:2]
+    ['product', 'korobov']
+    """
     return list(_samplekit.INTEGRANDS)
 
 
 def integrand(name: str, x: Any) -> np.ndarray:
-    """f(x) of integrand ``name`` at every row of ``x``."""
+    """The values of a test integrand.
+
+    Parameters
+    ----------
+    name : str
+        A name from :func:`integrands`.
+    x : array_like
+        ``(n, d)`` points.
+
+    Returns
+    -------
+    numpy.ndarray
+        f at every row of ``x``.
+
+    Examples
+    --------
+    >>> integrand("halfplane", np.array([[0.2, 0.3], [0.9, 0.9]])).tolist()
+    [0.0, 1.0]
+    """
     return _samplekit.integrand_values(str(name), _points(x))
 
 
 def integral(name: str, d: int) -> float:
-    """The exact integral of integrand ``name`` over [0, 1]^d."""
+    """The exact integral of a test integrand over [0, 1]^d.
+
+    Parameters
+    ----------
+    name : str
+        A name from :func:`integrands`.
+    d : int
+        The dimension.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> integral("halfplane", 2)
+    0.5
+    """
     return _samplekit.integral(str(name), _uint("d", d))
 
 
 def convergence(pattern: str, integrand: str = "product", d: int = 2, *, log2_n: Sequence[int] = (4, 12),
                 seeds: int = 32, seed: Any = 0, **options: Any) -> dict:
-    """RMSE of integrating ``integrand`` with ``pattern`` at n = 2^a..2^b over ``seeds``
-    randomisations, and the fitted log-log slope: ``{"n", "rmse", "slope", "slope_se"}``."""
+    """The RMSE of integrating a test integrand with a pattern, against n, and its fitted slope.
+
+    Parameters
+    ----------
+    pattern : str
+        A pattern of ``samplekit.patterns()``.
+    integrand : str
+        A name from :func:`integrands`.
+    d : int
+        The dimension.
+    log2_n : (int, int)
+        n = 2^a..=2^b, 0 ≤ a ≤ b ≤ 24.
+    seeds : int
+        Randomisations per n.
+    seed : int
+        The first seed.
+    **options
+        The pattern's options.
+
+    Returns
+    -------
+    dict
+        ``n``, ``rmse`` (arrays), ``slope`` (the fitted exponent: RMSE ∝ n^slope) and
+        ``slope_se`` (its standard error).
+
+    Examples
+    --------
+    >>> r = convergence("random", "product", 2, log2_n=(4, 12), seeds=32, seed=1)
+    >>> bool(abs(r["slope"] + 0.5) < 0.15)  # Monte Carlo: n^(-1/2)
+    True
+    >>> bool(convergence("sobol", "product", 2, log2_n=(4, 12), seeds=32, seed=1)["slope"] < -1.2)
+    True
+
+    References
+    ----------
+    .. [1] A. B. Owen, "Scrambled net variance for integrals of smooth functions", Ann. Statist.
+       25 (1997).
+    """
     if len(log2_n) != 2:
         raise ValueError(f"log2_n must be [a, b], got {log2_n!r}")
     a, b = (_count("log2_n", v) for v in log2_n)

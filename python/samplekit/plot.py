@@ -40,8 +40,37 @@ def _axes(ax: Any):
 
 def scatter(x: Any, *, dims: Sequence[int] = (0, 1), ax: Any = None, title: str | None = None,
             **kwargs: Any):
-    """Points ``x`` (n, d) projected on coordinates ``dims``, on the unit square with equal
-    aspect. ``kwargs`` go to ``ax.scatter`` (default: small black dots)."""
+    """Points projected on two coordinates, on the unit square with equal aspect.
+
+    Parameters
+    ----------
+    x : array_like
+        ``(n, d)`` points.
+    dims : (int, int)
+        The coordinates.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw (default: a new figure).
+    title : str, optional
+    **kwargs
+        Passed to ``ax.scatter`` (default: small black dots).
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Raises
+    ------
+    ValueError
+        An empty array or a coordinate out of range.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> import samplekit
+    >>> ax = scatter(samplekit.generate("sobol", 256, 2, seed=1))
+    >>> tuple(map(float, ax.get_xlim()))
+    (0.0, 1.0)
+    """
     a = np.asarray(x, dtype=np.float64)
     if a.ndim != 2 or a.shape[0] == 0:
         raise ValueError(f"x must be a non-empty (n, d) array, got shape {a.shape}")
@@ -69,9 +98,31 @@ def _periodogram_array(p: Any) -> np.ndarray:
 
 
 def periodogram(p: Any, *, ax: Any = None, log: bool = True, title: str | None = None, **kwargs: Any):
-    """The periodogram ``p`` (size, size), indexed [fy + size/2, fx + size/2] as
-    :func:`samplekit.metrics.spectrum` returns it, with frequencies on the axes and, by
-    default, log10 of the power (1 = white noise shows as 0). ``kwargs`` go to ``ax.imshow``."""
+    """A periodogram as an image, frequencies on the axes, with a colour bar.
+
+    Parameters
+    ----------
+    p : array_like
+        ``(size, size)`` indexed [fy + size/2, fx + size/2], as
+        :func:`samplekit.metrics.spectrum` returns it.
+    ax : matplotlib.axes.Axes, optional
+    log : bool
+        Show log10 of the power (1 = white noise shows as 0).
+    title : str, optional
+    **kwargs
+        Passed to ``ax.imshow``.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> ax = periodogram(np.ones((16, 16)))
+    >>> ax.get_xlabel(), ax.get_ylabel()
+    ('fx', 'fy')
+    """
     a = _periodogram_array(p)
     h = a.shape[0] // 2
     ax = _axes(ax)
@@ -90,9 +141,29 @@ def periodogram(p: Any, *, ax: Any = None, log: bool = True, title: str | None =
 
 def radial_spectrum(p: Any, *, ax: Any = None, anisotropy: bool = True, label: str | None = None,
                     title: str | None = None):
-    """The radially averaged power of periodogram ``p`` against |f| (zero frequency left out),
-    with a dashed line at 1 (white noise); with ``anisotropy``, Ulichney's anisotropy in dB
-    on a twin axis. Returns the main axes."""
+    """The radially averaged power against |f| (zero frequency left out), a dashed line at 1
+    (white noise), and optionally Ulichney's anisotropy in dB on a twin axis.
+
+    Parameters
+    ----------
+    p : array_like
+        A periodogram.
+    ax : matplotlib.axes.Axes, optional
+    anisotropy : bool
+        Draw the anisotropy too.
+    label, title : str, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The main axes.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> radial_spectrum(np.ones((16, 16))).get_xlabel()
+    '|f|'
+    """
     a = _periodogram_array(p)
     f, mean = metrics.radial_spectrum(a)
     ax = _axes(ax)
@@ -112,10 +183,35 @@ def radial_spectrum(p: Any, *, ax: Any = None, anisotropy: bool = True, label: s
 
 def convergence(results: Mapping[str, Mapping[str, Any]] | Mapping[str, Any], *, ax: Any = None,
                 title: str | None = None, reference_slopes: Sequence[float] = (-0.5, -1.0)):
-    """RMSE against n on log-log axes. ``results`` is one result of
-    :func:`samplekit.metrics.convergence` (a dict with ``n``, ``rmse``, ``slope``) or a
-    mapping label → such a result; each curve's legend holds its fitted slope. Dotted lines
-    show n^s for each of ``reference_slopes``, through the first curve's first point."""
+    """RMSE against n on log-log axes, each curve's fitted slope in the legend, with reference
+    slopes.
+
+    Parameters
+    ----------
+    results : dict
+        One result of :func:`samplekit.metrics.convergence` (with ``n``, ``rmse``, ``slope``) or a
+        mapping label → such a result.
+    ax : matplotlib.axes.Axes, optional
+    title : str, optional
+    reference_slopes : sequence of float
+        Dotted lines n^s through the first curve's first point.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Raises
+    ------
+    ValueError
+        An empty mapping.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> r = {"n": np.array([16, 64]), "rmse": np.array([0.1, 0.05]), "slope": -0.5}
+    >>> convergence({"random": r}).get_xscale()
+    'log'
+    """
     if "rmse" in results and "n" in results:
         results = {"": results}
     if not results:

@@ -87,8 +87,39 @@ def _validate_workers(workers: Any = 1) -> int:
 
 
 def discrepancy(sample: Any, *, iterative: bool = False, method: str = "CD", workers: int = 1) -> float:
-    """scipy.stats.qmc.discrepancy: CD, WD and MD squared, L2-star its root; ``iterative``
-    divides by n + 1 (the starting value for :func:`update_discrepancy`)."""
+    """``scipy.stats.qmc.discrepancy``: an L2 discrepancy with scipy's conventions.
+
+    Parameters
+    ----------
+    sample : array_like
+        ``(n, d)`` points in [0, 1]^d.
+    iterative : bool
+        Divide by n + 1 (the starting value for :func:`update_discrepancy`).
+    method : {"CD", "WD", "MD", "L2-star"}
+        CD, WD and MD are returned squared, L2-star as its root (scipy's mixed convention;
+        ``samplekit.metrics.discrepancy`` returns every one as D).
+    workers : int
+        Threads: -1 for every core.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        Points outside the unit hypercube, an unknown method (scipy's messages).
+
+    Examples
+    --------
+    >>> round(discrepancy(np.array([[0.25]]), method="L2-star") ** 2, 15)
+    0.145833333333333
+
+    References
+    ----------
+    .. [1] F. J. Hickernell, "A generalized discrepancy and quadrature error bound", Math. Comp. 67
+       (1998).
+    """
     sample = _ensure_in_unit_hypercube(sample)
     # -1 (every core) runs on the core's shared thread pool
     workers = -1 if workers == -1 else _validate_workers(workers)
@@ -99,8 +130,30 @@ def discrepancy(sample: Any, *, iterative: bool = False, method: str = "CD", wor
 
 
 def update_discrepancy(x_new: Any, sample: Any, initial_disc: float) -> float:
-    """scipy.stats.qmc.update_discrepancy: the centered discrepancy after adding ``x_new``, from
-    the ``iterative=True`` value of ``sample``, in O(n d)."""
+    """``scipy.stats.qmc.update_discrepancy``: the centered discrepancy after adding one point, in
+    O(n d).
+
+    Parameters
+    ----------
+    x_new : array_like
+        The new point, ``(d,)``.
+    sample : array_like
+        The ``(n, d)`` points before it.
+    initial_disc : float
+        ``discrepancy(sample, iterative=True)``.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> s = np.array([[0.2, 0.3], [0.7, 0.6]])
+    >>> d0 = discrepancy(s, iterative=True)
+    >>> x = np.array([0.45, 0.9])
+    >>> bool(abs(update_discrepancy(x, s, d0) - discrepancy(np.vstack([s, x]))) < 1e-15)
+    True
+    """
     sample = np.asarray(sample, dtype=np.float64, order="C")
     x_new = np.asarray(x_new, dtype=np.float64, order="C")
     if not sample.ndim == 2:
@@ -117,9 +170,27 @@ def update_discrepancy(x_new: Any, sample: Any, initial_disc: float) -> float:
 
 
 def geometric_discrepancy(sample: Any, method: str = "mindist", metric: str = "euclidean") -> float:
-    """scipy.stats.qmc.geometric_discrepancy: the minimum distance (``mindist``) or the mean
-    minimum-spanning-tree edge (``mst``); Euclidean in the core (O(n) grid search for mindist),
-    other metrics by scipy."""
+    """``scipy.stats.qmc.geometric_discrepancy``: the minimum distance or the mean edge of the
+    minimum spanning tree.
+
+    Parameters
+    ----------
+    sample : array_like
+        ``(n, d)`` points, n ≥ 2.
+    method : {"mindist", "mst"}
+    metric : str
+        ``euclidean`` is computed by the core (an O(n) grid search for mindist); other metrics
+        by scipy.
+
+    Returns
+    -------
+    float
+
+    Examples
+    --------
+    >>> geometric_discrepancy(np.array([[0.0, 0.0], [0.0, 0.5], [0.5, 0.5]]), method="mst")
+    0.5
+    """
     if metric != "euclidean":
         return _scipy_geometric_discrepancy(sample, method=method, metric=metric)
     sample = _ensure_in_unit_hypercube(sample)
@@ -190,7 +261,35 @@ class _CoreEngine(QMCEngine):
 
 
 class Sobol(_CoreEngine):
-    """Sobol' sequence, Joe–Kuo 6.21201 direction numbers (scipy.stats.qmc.Sobol drop-in)."""
+    """The Sobol' sequence with Joe–Kuo 6.21201 direction numbers: ``scipy.stats.qmc.Sobol``'s
+    drop-in.
+
+    Parameters
+    ----------
+    d : int
+        Dimension, 1..=21201.
+    scramble : bool or str
+        True: LMS + digital shift, as scipy; or a samplekit kind (``owen``, ``owen-exact``,
+        ``shift``, ``none``).
+    bits : int, optional
+        32 or 64.
+    rng, seed : optional
+        scipy's ``rng`` (or the legacy ``seed``).
+    optimization : optional
+        As scipy.
+
+    Examples
+    --------
+    >>> Sobol(2, scramble=False).random(4).tolist()  # scipy's points, in scipy's Gray-code order
+    [[0.0, 0.0], [0.5, 0.5], [0.75, 0.25], [0.25, 0.75]]
+    >>> Sobol(3, rng=1).random_base2(10).shape
+    (1024, 3)
+
+    References
+    ----------
+    .. [1] S. Joe and F. Y. Kuo, "Constructing Sobol sequences with better two-dimensional
+       projections", SIAM J. Sci. Comput. 30 (2008).
+    """
 
     MAXDIM: int = _samplekit.SOBOL_MAX_DIM
     _pattern = "sobol"
@@ -235,6 +334,22 @@ class Sobol(_CoreEngine):
         return self._core(n, self.num_generated, self._seed)
 
     def random_base2(self, m):
+        """The next 2^m points; the total drawn must stay a power of two.
+
+        Parameters
+        ----------
+        m : int
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(2**m, d)``.
+
+        Raises
+        ------
+        ValueError
+            When the total would not be a power of two (scipy's message).
+        """
         n = 2**m
         total_n = self.num_generated + n
         if not (total_n & (total_n - 1) == 0):
@@ -248,7 +363,21 @@ class Sobol(_CoreEngine):
 
 
 class Halton(_CoreEngine):
-    """Halton sequence (scipy.stats.qmc.Halton drop-in); ``scramble=True`` permutes digits."""
+    """The Halton sequence: ``scipy.stats.qmc.Halton``'s drop-in, up to 10,000 dimensions.
+
+    Parameters
+    ----------
+    d : int
+    scramble : bool or str
+        True: random digit permutations; or ``owen`` (Kensler's chained permutations), ``none``.
+    rng, seed, optimization : optional
+        As scipy.
+
+    Examples
+    --------
+    >>> Halton(2, scramble=False).random(3).tolist()
+    [[0.0, 0.0], [0.5, 0.3333333333333333], [0.25, 0.6666666666666666]]
+    """
 
     _pattern = "halton"
 
@@ -271,7 +400,24 @@ class Halton(_CoreEngine):
 
 
 class LatinHypercube(_CoreEngine):
-    """Latin hypercube (scipy.stats.qmc.LatinHypercube drop-in), strength 1 or 2."""
+    """Latin hypercube sampling: ``scipy.stats.qmc.LatinHypercube``'s drop-in.
+
+    Parameters
+    ----------
+    d : int
+    scramble : bool
+        False centres each point in its cell.
+    strength : {1, 2}
+        2: an orthogonal-array LHS (n = p² for a prime p).
+    rng, seed, optimization : optional
+        As scipy.
+
+    Examples
+    --------
+    >>> x = LatinHypercube(2, scramble=False, rng=1).random(4)
+    >>> sorted(x[:, 0].tolist())
+    [0.125, 0.375, 0.625, 0.875]
+    """
 
     _pattern = "lhs"
     _sequence = False
@@ -301,7 +447,35 @@ class LatinHypercube(_CoreEngine):
 
 
 class PoissonDisk(QMCEngine):
-    """Maximal Poisson disk sampling (scipy.stats.qmc.PoissonDisk drop-in, d in 1..6)."""
+    """Maximal Poisson disk sampling: ``scipy.stats.qmc.PoissonDisk``'s drop-in (d in 1..=6).
+
+    Unlike scipy's, :meth:`fill_space` returns a maximal set: no point of the domain is farther
+    than ``radius`` from a sample, and no two samples are closer than ``radius``.
+
+    Parameters
+    ----------
+    d : int
+    radius : float
+    hypersphere : {"volume", "surface"}
+    ncandidates : int
+    rng, seed, optimization, l_bounds, u_bounds : optional
+        As scipy.
+
+    Examples
+    --------
+    >>> e = PoissonDisk(2, radius=0.1, rng=1)
+    >>> x = e.fill_space()
+    >>> d = np.sqrt(((x[:, None] - x[None]) ** 2).sum(-1)) + 2 * np.eye(len(x))
+    >>> bool(d.min() >= 0.1)
+    True
+
+    References
+    ----------
+    .. [1] R. Bridson, "Fast Poisson disk sampling in arbitrary dimensions", SIGGRAPH sketches
+       2007.
+    .. [2] M. S. Ebeida et al., "A simple algorithm for maximal Poisson-disk sampling in high
+       dimensions", Computer Graphics Forum 31 (2012).
+    """
 
     @_transition_to_rng("seed", replace_doc=False)
     def __init__(self, d, *, radius=0.05, hypersphere="volume", ncandidates=30, optimization=None,
@@ -359,7 +533,13 @@ class PoissonDisk(QMCEngine):
         return sample
 
     def fill_space(self) -> np.ndarray:
-        """The rest of the maximal Poisson disk set (all of it on a fresh engine)."""
+        """The rest of the maximal Poisson disk set (all of it on a fresh engine).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(k, d)``.
+        """
         return self.random(len(self._maximal()) - self._pos)
 
     def reset(self):
@@ -380,28 +560,88 @@ def _engine(name: str, pattern: str, sequence: bool, doc: str, **fixed: Any) -> 
         QMCEngine._initialize(self, d=d, optimization=optimization, rng=rng)
         self._setup(**fixed, **options)
 
-    return type(name, (_CoreEngine,), {"__init__": __init__, "_pattern": pattern, "_sequence": sequence, "__doc__": doc})
+    return type(name, (_CoreEngine,), {"__init__": __init__, "_pattern": pattern, "_sequence": sequence,
+                                       "__doc__": doc, "__module__": __name__, "__qualname__": name})
 
 
-Kronecker = _engine("Kronecker", "kronecker", True, "Kronecker / R_d sequence (Roberts 2018); options: shift.")
-PMJ02 = _engine("PMJ02", "pmj02", True, "Progressive multi-jittered (0,2) sequence (Christensen et al. 2018).")
-Hammersley = _engine("Hammersley", "hammersley", False, "Hammersley set (fresh set per call); options: scramble.")
-CMJ = _engine("CMJ", "cmj", False, "Correlated multi-jittered set (Kensler 2013); options: correlated.")
-Stratified = _engine("Stratified", "stratified", False, "Jittered grid; options: strata, jitter, padding.")
+def _doc(summary: str, pattern: str, example: str, reference: str) -> str:
+    return f"""{summary}
+
+    Parameters
+    ----------
+    d : int
+    rng, seed, optimization : optional
+        As scipy's engines.
+    **options
+        The options of ``samplekit.generate("{pattern}", ...)`` (``samplekit.patterns()``).
+
+    Examples
+    --------
+    {example}
+
+    References
+    ----------
+    .. [1] {reference}
+    """
+
+
+Kronecker = _engine("Kronecker", "kronecker", True, _doc(
+    "The Kronecker (R_d) sequence, a Cranley–Patterson shift per engine.", "kronecker",
+    ">>> Kronecker(2, rng=1).random(8).shape\n    (8, 2)",
+    "M. Roberts, \"The unreasonable effectiveness of quasirandom sequences\" (2018)."))
+PMJ02 = _engine("PMJ02", "pmj02", True, _doc(
+    "The progressive multi-jittered (0,2) sequence: every power-of-two prefix is a (0, m, 2)-net.", "pmj02",
+    ">>> from samplekit import metrics\n    >>> metrics.t_value(PMJ02(2, rng=1).random(256))\n    0",
+    "P. Christensen, A. Kensler and C. Kilpatrick, \"Progressive multi-jittered sample sequences\", EGSR 2018."))
+Hammersley = _engine("Hammersley", "hammersley", False, _doc(
+    "The Hammersley set (i/n, Halton): a fresh set per call.", "hammersley",
+    ">>> Hammersley(2, scramble=\"none\").random(4)[:, 0].tolist()\n    [0.0, 0.25, 0.5, 0.75]",
+    "J. M. Hammersley, \"Monte Carlo methods for solving multivariable problems\", Ann. NY Acad. Sci. 86 (1960)."))
+CMJ = _engine("CMJ", "cmj", False, _doc(
+    "The correlated multi-jittered set: a fresh set per call.", "cmj",
+    ">>> CMJ(2, rng=1).random(16).shape\n    (16, 2)",
+    "A. Kensler, \"Correlated multi-jittered sampling\", Pixar Technical Memo 13-01 (2013)."))
+Stratified = _engine("Stratified", "stratified", False, _doc(
+    "A jittered grid (strata, jitter, padding): a fresh set per call.", "stratified",
+    ">>> x = Stratified(2, rng=1).random(16)\n    >>> sorted(np.floor(x[:, 0] * 4).tolist()) == sorted([0.0, 1.0, 2.0, 3.0] * 4)\n    True",
+    "R. L. Cook, \"Stochastic sampling in computer graphics\", ACM TOG 5(1) (1986)."))
 
 
 class Lattice(_CoreEngine):
     """Rank-1 lattice engine.
 
     By default the extensible lattice sequence (embedded CBC, weights j^-2): ``random(n)``
-    continues the sequence and every power-of-two prefix is a lattice, as Sobol'
-    prefixes are nets. ``construction="cbc"``, ``"korobov"`` or ``"fibonacci"``, or
-    ``generator=[...]``, build a rule for the n of each call instead (a fresh shift per call,
-    as scipy's LatinHypercube draws a fresh set). ``scramble=True`` (default) applies a random
-    Cranley–Patterson shift drawn from ``rng``; ``baker=True`` the baker's (tent) transform,
-    for non-periodic integrands. ``weights``, ``weight_decay`` and ``alpha`` select the figure
-    of merit of ``cbc`` and ``korobov``. Independent replications are engines with
-    independent ``rng`` (or ``samplekit.generate("lattice", n, d, replications=R)``).
+    continues the sequence and every power-of-two prefix is a lattice, as Sobol' prefixes are
+    nets.
+
+    Parameters
+    ----------
+    d : int
+    scramble : bool
+        A random Cranley–Patterson shift drawn from ``rng`` (default True).
+    baker : bool
+        The baker's (tent) transform, for non-periodic integrands.
+    construction : {"cbc", "korobov", "fibonacci"}, optional
+        Build a rule for the n of each call instead (a fresh shift per call, as scipy's
+        LatinHypercube draws a fresh set).
+    generator : sequence of int, optional
+        A given generating vector.
+    weights, weight_decay, alpha : optional
+        The figure of merit of ``cbc`` and ``korobov``.
+    rng, seed, optimization : optional
+        As scipy.
+
+    Examples
+    --------
+    >>> x = Lattice(2, scramble=False).random(4)
+    >>> x.tolist()[:2]
+    [[0.0, 0.0], [0.5, 0.5]]
+
+    References
+    ----------
+    .. [1] D. Nuyens and R. Cools, "Fast algorithms for component-by-component construction of
+       rank-1 lattice rules in shift-invariant reproducing kernel Hilbert spaces", Math. Comp. 75
+       (2006).
     """
 
     _pattern = "lattice"

@@ -15,13 +15,47 @@ __all__ = ["Filter", "render", "reference", "compare", "resample", "filters", "s
 
 
 class Filter:
-    """A reconstruction filter: ``Filter("mitchell", b=1/3, c=1/3, radius=2)``.
+    """A reconstruction filter, separable: f(x, y) = f1(x) f1(y), offsets in pixels.
 
-    Names and parameters are listed by :func:`filters`. ``evaluate(x, y)`` and
-    ``evaluate_1d(x)`` work elementwise on arrays; ``integral`` is exact (closed form, or
-    quadrature once at construction); ``sample(u)`` maps ``u`` of shape (n, 2) in [0, 1) to
-    offsets drawn from ``|f|`` and weights ``f / pdf`` (negative on negative lobes), whose mean
-    estimates ``integral``."""
+    Parameters
+    ----------
+    name : str
+        box, triangle, gaussian, mitchell, catmull-rom, lanczos or sinc (:func:`filters`).
+    **params
+        ``radius``, ``sigma`` (gaussian), ``b`` and ``c`` (mitchell), ``tau`` (lanczos), with the
+        ranges :func:`filters` lists.
+
+    Attributes
+    ----------
+    name, radius, integral, integral_1d, params
+        ``integral`` is exact (closed form, or Gauss–Legendre once at construction).
+
+    Raises
+    ------
+    ValueError
+        An unknown filter or parameter, a value out of range.
+
+    Warns
+    -----
+    UserWarning
+        Mitchell parameters outside [0, 1] (accepted, but unusual).
+
+    Examples
+    --------
+    >>> f = Filter("triangle")
+    >>> f.radius, f.integral
+    (1.0, 1.0)
+    >>> f.evaluate([0.0, 0.5], 0.0).tolist()
+    [1.0, 0.5]
+    >>> offsets, weights = f.sample([[0.3, 0.9]])
+    >>> bool(np.all(np.abs(offsets) < 1)), weights.round(12).tolist()  # f/pdf = the integral
+    (True, [1.0])
+
+    References
+    ----------
+    .. [1] D. P. Mitchell and A. N. Netravali, "Reconstruction filters in computer graphics",
+       SIGGRAPH 1988.
+    """
 
     def __init__(self, name: str = "mitchell", **params: Any):
         if not isinstance(name, str):
@@ -37,16 +71,70 @@ class Filter:
     params = property(lambda self: self._f.params, doc="the parameters in use")
 
     def evaluate(self, x: Any, y: Any) -> np.ndarray:
-        """f(x, y) = f1(x) f1(y), broadcasting ``x`` and ``y``."""
+        """f(x, y) = f1(x) f1(y) at offsets from the pixel centre, broadcasting ``x`` and ``y``.
+
+        Parameters
+        ----------
+        x, y : array_like
+            Offsets in pixels.
+
+        Returns
+        -------
+        numpy.ndarray
+
+        Examples
+        --------
+        >>> Filter("box").evaluate([0.0, 0.49, 0.5], 0.0).tolist()  # half-open at the radius
+        [1.0, 1.0, 0.0]
+        """
         x, y = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
         return self._f.evaluate(np.ascontiguousarray(x), np.ascontiguousarray(y))
 
     def evaluate_1d(self, x: Any) -> np.ndarray:
-        """The separable factor f1(x)."""
+        """The separable factor f1(x).
+
+        Parameters
+        ----------
+        x : array_like
+            Offsets in pixels.
+
+        Returns
+        -------
+        numpy.ndarray
+
+        Examples
+        --------
+        >>> Filter("triangle", radius=2).evaluate_1d([0.0, 1.0]).tolist()
+        [2.0, 1.0]
+        """
         return self._f.evaluate_1d(np.ascontiguousarray(x, dtype=np.float64))
 
     def sample(self, u: Any) -> tuple[np.ndarray, np.ndarray]:
-        """Importance samples: ``(offsets (n, 2), weights (n,))`` for ``u`` of shape (n, 2)."""
+        """Importance samples of the filter: offsets drawn with density ∝ |f| and their weights f/pdf.
+
+        Parameters
+        ----------
+        u : array_like
+            ``(n, 2)`` uniform values in [0, 1).
+
+        Returns
+        -------
+        (numpy.ndarray, numpy.ndarray)
+            Offsets ``(n, 2)`` and weights ``(n,)`` (negative on negative lobes); the mean weight
+            estimates :attr:`integral`.
+
+        Raises
+        ------
+        ValueError
+            ``u`` not of shape (n, 2).
+
+        Examples
+        --------
+        >>> f = Filter("mitchell")
+        >>> _, w = f.sample(np.random.default_rng(1).random((100000, 2)))
+        >>> bool(abs(w.mean() - f.integral) < 0.01)
+        True
+        """
         u = np.ascontiguousarray(u, dtype=np.float64)
         if u.ndim == 1:
             u = u.reshape(1, -1)
@@ -101,13 +189,57 @@ def _callable_render(film, f: Callable, h: int, w: int) -> np.ndarray:
 def render(scene: str | Callable = "zoneplate", *, sampler: str = "zsobol", spp: int = 16, filter: Any = "mitchell",
            size: Any = (512, 512), mode: str = "splat", seed: Any = 0, scene_options: dict | None = None,
            sampler_options: dict | None = None, memory_limit: int | None = None) -> np.ndarray:
-    """Render ``scene`` on the film: float32 ``(h, w)`` (or ``(h, w, channels)`` for a callable
-    returning ``(n, channels)``), linear values.
+    """Render a scene on the film: a sampler's samples weighted by a reconstruction filter.
 
-    ``scene`` is a built-in name (:func:`scenes`) or a callable ``f(x, y)`` on float64 arrays of
-    pixel coordinates (the image covers [0, w] x [0, h], pixel centres at half-integers). ``mode``
-    is ``splat`` (each sample reaches every pixel in the filter radius) or ``importance`` (filter
-    importance sampling, one pixel per sample). The same seed gives the same bits as the CLI."""
+    Parameters
+    ----------
+    scene : str or callable
+        A name from :func:`scenes`, or ``f(x, y)`` on float64 arrays of pixel coordinates (the
+        image covers [0, w] × [0, h], pixel centres at half-integers), returning ``(n,)`` or
+        ``(n, channels)`` values.
+    sampler : str
+        A sampler of ``samplekit.samplers()``.
+    spp : int
+        Samples per pixel (rounded up to a power of two, with a warning, where the sampler needs one).
+    filter : str or Filter
+        The reconstruction filter.
+    size : (int, int)
+        Width and height.
+    mode : {"splat", "importance"}
+        ``splat``: each sample reaches every pixel within the filter's radius (Σ f L / Σ f);
+        ``importance``: the film position is drawn from the filter, one pixel per sample, weight
+        f/pdf (pbrt-v4).
+    seed : int
+        The sampler's seed; the same seed gives the same bits as the CLI.
+    scene_options, sampler_options : dict, optional
+        Options of the scene and of the sampler.
+    memory_limit : int, optional
+        The most bytes the image (and a callable's sample arrays) may take.
+
+    Returns
+    -------
+    numpy.ndarray
+        float32 ``(h, w)`` (or ``(h, w, channels)``), linear values.
+
+    Raises
+    ------
+    ValueError
+        An unknown scene, sampler or filter, a bad option or size, a callable returning NaN.
+
+    Examples
+    --------
+    >>> img = render("zoneplate", sampler="zsobol", spp=16, size=(64, 64), seed=1)
+    >>> img.shape, img.dtype.name
+    ((64, 64), 'float32')
+    >>> bool(compare(img, reference("zoneplate", (64, 64)))["psnr"] > 20)
+    True
+    >>> render(lambda x, y: 0.25 + 0 * x, size=(4, 2), spp=4).tolist()  # any f(x, y); Σ f L / Σ f
+    [[0.25, 0.25, 0.25, 0.25], [0.25, 0.25, 0.25, 0.25]]
+
+    References
+    ----------
+    .. [1] M. Pharr, W. Jakob and G. Humphreys, *Physically Based Rendering*, 4th ed., §5.4 and ch. 8.
+    """
     film = _film(size, spp, sampler, sampler_options, seed, filter, mode, memory_limit)
     w, h = _size(size)
     if callable(scene):
@@ -120,10 +252,38 @@ def render(scene: str | Callable = "zoneplate", *, sampler: str = "zsobol", spp:
 def reference(scene: str | Callable = "zoneplate", size: Any = (512, 512), *, filter: Any = "mitchell",
               spp: int = 1024, scene_options: dict | None = None, memory_limit: int | None = None,
               return_kind: bool = False):
-    """The converged image of ``scene`` with ``filter``: exact where the scene has a closed form
-    (zoneplate and checkerboard with any filter, edge with the box filter), otherwise a splat
-    render with the jittered ``stratified`` sampler at ``spp``. With ``return_kind`` also
-    returns ``"exact"`` or ``"sampled"``."""
+    """The converged image of a scene with a filter.
+
+    Exact where the scene has a closed form (the zone plate and the checkerboard with any filter,
+    the edge with the box filter); otherwise a splat render with jittered strata at ``spp``.
+
+    Parameters
+    ----------
+    scene : str or callable
+        As for :func:`render`.
+    size : (int, int)
+        Width and height.
+    filter : str or Filter
+        The reconstruction filter.
+    spp : int
+        Samples per pixel of a sampled reference.
+    scene_options : dict, optional
+        The scene's options.
+    memory_limit : int, optional
+        The most bytes the image may take.
+    return_kind : bool
+        Also return ``"exact"`` or ``"sampled"``.
+
+    Returns
+    -------
+    numpy.ndarray or (numpy.ndarray, str)
+
+    Examples
+    --------
+    >>> img, kind = reference("checkerboard", (16, 16), filter="box", return_kind=True)
+    >>> kind, img.shape
+    ('exact', (16, 16))
+    """
     from . import DEFAULT_MEMORY_LIMIT, _count, _uint
     w, h = _size(size)
     limit = DEFAULT_MEMORY_LIMIT if memory_limit is None else _count("memory_limit", memory_limit)
@@ -140,7 +300,28 @@ def reference(scene: str | Callable = "zoneplate", size: Any = (512, 512), *, fi
 
 
 def compare(image: Any, reference: Any) -> dict:
-    """``{"mse": ..., "psnr": ...}`` of ``image`` against ``reference`` (values of peak 1)."""
+    """The mean squared error and PSNR of an image against a reference (values of peak 1).
+
+    Parameters
+    ----------
+    image, reference : array_like
+        Arrays of the same shape, finite.
+
+    Returns
+    -------
+    dict
+        ``{"mse": float, "psnr": float}`` (PSNR in dB; inf when equal).
+
+    Raises
+    ------
+    ValueError
+        Different shapes, NaN or infinite values.
+
+    Examples
+    --------
+    >>> compare(np.zeros((2, 2)), np.full((2, 2), 0.1))["psnr"]
+    20.0
+    """
     from . import _real
     a, b = _real("image", image), _real("reference", reference)
     if a.shape != b.shape:
@@ -149,21 +330,57 @@ def compare(image: Any, reference: Any) -> dict:
         if not np.isfinite(v).all():
             raise ValueError(f"{name} has {np.count_nonzero(~np.isfinite(v))} NaN or infinite values")
     mse = float(np.mean((a - b) ** 2))
-    return {"mse": mse, "psnr": float("inf") if mse == 0 else -10.0 * np.log10(mse)}
+    return {"mse": mse, "psnr": float("inf") if mse == 0 else float(-10.0 * np.log10(mse))}
 
 
 def resample(img: Any, size: Any = None, *, scale: float | None = None, filter: Any = "lanczos",
              space: str = "linear", edge: str = "clamp", alpha: bool = True,
              memory_limit: int | None = None) -> np.ndarray:
-    """Resize an image array ``(h, w)`` or ``(h, w, c)`` to ``size = (w, h)`` (or by ``scale``)
-    with a separable filter, widened by the scale when downsampling; the same dtype back.
+    """Resize an image with a separable reconstruction filter, widened by the scale when
+    downsampling.
 
-    uint8 and uint16 arrays are sRGB codes: ``space="linear"`` decodes them, filters in linear
-    light and encodes again; ``space="srgb"`` filters the stored values (what most tools do).
-    float arrays are filtered as they are. ``edge`` is clamp, wrap, black or renormalize (taps
-    outside dropped and the rest renormalized: Pillow's rule, with which ``space="srgb"``
-    matches ``PIL.Image.resize``). With ``alpha``, the
-    last channel of 2- and 4-channel images is alpha and colour is premultiplied while filtering."""
+    Parameters
+    ----------
+    img : array_like
+        ``(h, w)`` or ``(h, w, c)``: uint8 or uint16 (sRGB codes) or float (filtered as is).
+    size : (int, int), optional
+        The output's width and height.
+    scale : float, optional
+        Or a scale factor (give one of size and scale).
+    filter : str or Filter
+        The filter (default Lanczos-3).
+    space : {"linear", "srgb"}
+        For integer images: ``linear`` decodes sRGB, filters light and encodes; ``srgb`` filters
+        the stored codes (what most tools do).
+    edge : {"clamp", "wrap", "black", "renormalize"}
+        Beyond the border; ``renormalize`` drops outside taps (Pillow's rule: with
+        ``space="srgb"`` the result matches ``PIL.Image.resize`` within 1/255).
+    alpha : bool
+        The last channel of 2- and 4-channel images is alpha; colour is premultiplied while
+        filtering.
+    memory_limit : int, optional
+        The most bytes the output and the intermediate may take.
+
+    Returns
+    -------
+    numpy.ndarray
+        The same dtype as ``img``.
+
+    Raises
+    ------
+    ValueError
+        A bad size, scale, space or edge.
+    TypeError
+        An unsupported dtype.
+    MemoryError
+        The output exceeds ``memory_limit``.
+
+    Examples
+    --------
+    >>> ramp = np.array([[0.0, 0.25, 0.5, 0.75]] * 2, dtype=np.float32)
+    >>> resample(ramp, (2, 1), filter="box").tolist()
+    [[0.125, 0.625]]
+    """
     from . import DEFAULT_MEMORY_LIMIT, _bool, _count
     arr = np.asarray(img)
     if np.iscomplexobj(arr):
@@ -201,36 +418,94 @@ def resample(img: Any, size: Any = None, *, scale: float | None = None, filter: 
 
 
 def filters() -> list[dict]:
-    """Every filter: name, summary, options (name, type, default, range, help)."""
+    """Every reconstruction filter.
+
+    Returns
+    -------
+    list of dict
+        Per filter: ``name``, ``summary`` and ``options`` (``name``, ``type``, ``default``,
+        ``range``, ``help``).
+
+    Examples
+    --------
+    >>> [f["name"] for f in filters()][:3]
+    ['box', 'triangle', 'gaussian']
+    """
     return _samplekit.filters()
 
 
 def scenes() -> list[dict]:
-    """Every test scene: name, summary, options."""
+    """Every built-in test scene of :func:`render`.
+
+    Returns
+    -------
+    list of dict
+        Per scene: ``name``, ``summary`` and ``options``.
+
+    Examples
+    --------
+    >>> "zoneplate" in [s["name"] for s in scenes()]
+    True
+    """
     return _samplekit.scenes()
 
 
 def theory(signal: str = "sine", frequency: float = 40.0, rate: int = 64, *, filter: Any = "sinc",
            jitter: bool = False, seed: Any = 0) -> dict:
-    """The sampling-theory lab: a periodic signal on [0, 1) s (``sine``, ``chirp`` up to
-    ``frequency`` Hz, ``square``) sampled at ``rate`` Hz (``jitter``: each sample uniform in
-    its interval), reconstructed with ``filter`` (``sinc`` on regular samples: the ideal
-    periodic sinc). Returns the numbers (``dominant_frequency`` of the reconstruction,
-    ``expected_alias`` = |f - R round(f/R)|, ``rmse``, ``rmse_bandlimited``,
-    ``alias_power_fraction``) and the curves (``t``, ``original``, ``reconstructed``,
-    ``bandlimited``, ``sample_t``, ``sample_v``, ``spectrum_freq``, ``spectrum``: |S(nu)| of
-    the samples on [-2R, 2R], showing the replicas at multiples of R).
+    """The sampling-theory lab (pbrt's chapter 8.1): a signal sampled by a shah comb, its spectrum,
+    aliasing and reconstruction.
 
-    ``signal="zoneplate"`` runs the 2D lab: cos(2 pi F |x - c|^2) on the unit square
-    sampled on the ``rate`` x ``rate`` lattice (rate <= 1024). It returns ``nyquist_radius``
-    R/(4F) (the half-width of the alias-free square), ``rmse`` and its split
-    ``rmse_alias_free`` / ``rmse_aliased`` (None when a region is empty),
-    ``phantom_centres`` c + R k / (2F) (k != 0, inside the square) with their
-    ``phantom_phases``, ``phantom_correlation`` (of the reconstruction with the first
-    phantom zone plate: near 1 when the alias is coherent, near 0 with ``jitter``), and
-    images: ``samples`` (R, R), ``positions`` (R*R, 2), ``original`` and ``reconstructed``
-    (M, M) on the points i/M, ``spectrum`` and ``sample_spectrum`` (2R, 2R) over the
-    frequencies [-R, R)^2."""
+    In 1D: a periodic signal on [0, 1) s (``sine``, ``chirp`` up to ``frequency`` Hz,
+    ``square``) sampled at ``rate`` Hz (``jitter``: each sample uniform in its interval),
+    reconstructed with ``filter`` (``sinc`` on regular samples: the ideal periodic sinc).
+    ``signal="zoneplate"`` runs the 2D lab: cos(2π F |x − c|²) on the unit square sampled on the
+    ``rate`` × ``rate`` lattice (rate ≤ 1024).
+
+    Parameters
+    ----------
+    signal : {"sine", "chirp", "square", "zoneplate"}
+    frequency : float
+        The signal's frequency in Hz (the chirp's highest; the zone plate's F).
+    rate : int
+        Samples per unit.
+    filter : str or Filter
+        The reconstruction filter (``sinc``, or any of ``samplekit.filters()``).
+    jitter : bool
+        Jittered instead of regular samples: aliasing becomes noise.
+    seed : int
+        The jitter's seed.
+
+    Returns
+    -------
+    dict
+        1D: the numbers (``dominant_frequency`` of the reconstruction, ``expected_alias`` =
+        |f − R round(f/R)|, ``rmse``, ``rmse_bandlimited``, ``alias_power_fraction``) and the
+        curves (``t``, ``original``, ``reconstructed``, ``bandlimited``, ``sample_t``,
+        ``sample_v``, ``spectrum_freq``, ``spectrum``: |S(ν)| of the samples on [−2R, 2R], with
+        the replicas at multiples of R).
+        2D: ``nyquist_radius`` R/(4F) (the half-width of the alias-free square), ``rmse`` and its
+        split ``rmse_alias_free`` / ``rmse_aliased`` (None when a region is empty),
+        ``phantom_centres`` c + R k / (2F) (k ≠ 0, inside the square) with their
+        ``phantom_phases``, ``phantom_correlation`` (of the reconstruction with the first phantom
+        zone plate: near 1 when the alias is coherent, near 0 with ``jitter``), and images:
+        ``samples`` (R, R), ``positions`` (R·R, 2), ``original`` and ``reconstructed`` (M, M) on
+        the points i/M, ``spectrum`` and ``sample_spectrum`` (2R, 2R) over [−R, R)².
+
+    Raises
+    ------
+    ValueError
+        An unknown signal or filter, a rate or frequency out of range.
+
+    Examples
+    --------
+    >>> r = theory("sine", 40, 64, filter="sinc")
+    >>> r["expected_alias"], round(float(r["dominant_frequency"]))  # 40 Hz at 64 Hz reads as 24 Hz
+    (24.0, 24)
+
+    References
+    ----------
+    .. [1] M. Pharr, W. Jakob and G. Humphreys, *Physically Based Rendering*, 4th ed., §8.1.
+    """
     from . import _bool, _count, _seed
     if not isinstance(signal, str):
         raise TypeError(f"signal must be a str, got {type(signal).__name__}")

@@ -34,7 +34,27 @@ __all__ = ["study", "load", "summary_text"]
 
 
 def load(spec: Any) -> dict:
-    """A study dict from a dict (returned as is) or the path of a TOML file."""
+    """A study description as a dict.
+
+    Parameters
+    ----------
+    spec : dict or str or os.PathLike
+        A dict (returned as is) or the path of a TOML file with the keys of ``samplekit study``.
+
+    Returns
+    -------
+    dict
+
+    Raises
+    ------
+    ValueError
+        A file that is not TOML.
+
+    Examples
+    --------
+    >>> load({"patterns": ["sobol"], "log2_n": [4, 6]})["patterns"]
+    ['sobol']
+    """
     if isinstance(spec, dict):
         return spec
     if isinstance(spec, (str, os.PathLike)):
@@ -116,20 +136,50 @@ def _read_csv(text: str, dtype: dict):
 
 def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, progress: bool | None = None,
           max_seconds: float = 3600.0):
-    """Runs a study and returns its rows as a pandas DataFrame (one row per pattern, options,
-    d, n, seed and integrand or metric: ``value``, ``exact`` and ``error`` for integrands,
-    ``seconds``, and ``failure``: the message of a task that could not run, else "").
-    ``df.attrs["summary"]`` holds the summary (RMSE per n or mean per n, fitted log-log slope
-    with its standard error and 95% interval), also written beside ``out`` (``results.summary.csv``
-    for ``results.csv``).
+    """Run a study: every pattern × dimension × size × seed × integrand or metric.
 
-    ``client``: None runs on the local cores; a ``dask.distributed.Client`` or a scheduler
-    address submits the chunks there (each chunk retried ``retries`` times if its worker
-    dies; a chunk that raises on every try is stored with the error in each of its rows:
-    delete its part file to run it again). ``out``: a ``.csv`` or ``.parquet`` path to store
-    and resume into (parquet needs pyarrow); None keeps everything in memory. ``progress``: a bar on stderr (default: when
-    stderr is a terminal). ``max_seconds``: a study whose estimated time on one core (the
-    metrics' costs, ``samplekit metrics``) is larger is refused before it starts."""
+    Parameters
+    ----------
+    spec : dict or path
+        The study (see :func:`load` and the README's keys); every key and value is checked before
+        anything runs.
+    client : dask.distributed.Client or str, optional
+        None runs on the local cores; a client or a scheduler address submits the chunks there.
+    out : str or os.PathLike, optional
+        A ``.csv`` or ``.parquet`` path to store into and resume from (``OUT.parts/``); None keeps
+        everything in memory.
+    retries : int
+        Tries per chunk on Dask when its worker dies.
+    progress : bool, optional
+        A bar on stderr (default: when stderr is a terminal).
+    max_seconds : float
+        A study whose estimated time on one core is larger is refused before it starts.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per task (pattern, options, d, n, seed, integrand or metric, ``value``; for
+        integrands ``exact`` and ``error``; ``seconds``; ``failure``, the message of a task that
+        could not run). ``df.attrs["summary"]``: RMSE or mean per n and the fitted log-log slope
+        with its standard error and 95% interval (also written beside ``out``).
+
+    Raises
+    ------
+    ValueError
+        A bad description, or one estimated over ``max_seconds``.
+    ImportError
+        pandas (``pip install 'samplekit[study]'``) or, for a cluster, dask missing.
+
+    Examples
+    --------
+    >>> df = study({"patterns": ["sobol", "random"], "log2_n": [4, 8], "seeds": 8,
+    ...             "integrands": ["product"]})
+    >>> len(df), sorted(set(df["pattern"]))
+    (80, ['random', 'sobol'])
+    >>> s = df.attrs["summary"]
+    >>> bool(s[s.pattern == "sobol"].slope.iloc[0] < s[s.pattern == "random"].slope.iloc[0])
+    True
+    """
     pd = _pandas()
 
     plain = load(spec)
@@ -202,7 +252,24 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
 
 
 def summary_text(df) -> str:
-    """One line per pattern x d x measure: the fitted slope and its 95% interval."""
+    """The summary as text: one line per pattern × d × measure with the fitted slope and its 95%
+    interval.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A result of :func:`study`.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> df = study({"patterns": ["sobol"], "log2_n": [4, 6], "seeds": 4, "integrands": ["gauss"]})
+    >>> summary_text(df).startswith("sobol")
+    True
+    """
     lines = []
     s = df.attrs["summary"]
     for (pattern, d, measure), g in s.groupby(["pattern", "d", "measure"], sort=False):

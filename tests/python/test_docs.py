@@ -1,0 +1,46 @@
+"""The public Python API is what the docs list, and each public function and class carries a
+numpydoc docstring with an example (the examples themselves run under
+``pytest --doctest-modules --pyargs samplekit``, which the test command runs)."""
+
+import inspect
+
+import samplekit
+from samplekit import metrics, plot, qmc
+from samplekit import reconstruction, studies
+
+PUBLIC = {
+    samplekit: samplekit.__all__,
+    metrics: metrics.__all__,
+    qmc: ["discrepancy", "update_discrepancy", "geometric_discrepancy", "Sobol", "Halton",
+          "LatinHypercube", "PoissonDisk", "Lattice", "Kronecker", "PMJ02", "Hammersley", "CMJ", "Stratified"],
+    plot: ["scatter", "periodogram", "radial_spectrum", "convergence"],
+    studies: ["study", "load", "summary_text"],
+}
+
+
+def test_the_namespace_is_what_the_docs_list():
+    assert dir(samplekit) == sorted([*samplekit.__all__, "qmc", "plot", "__version__"])
+    for name in ("np", "Any", "secrets", "warnings", "annotations"):
+        assert not hasattr(samplekit, name), name
+
+
+def test_every_public_callable_has_a_numpydoc_docstring_with_an_example():
+    missing = []
+    for module, names in PUBLIC.items():
+        for name in names:
+            obj = getattr(module, name)
+            if not callable(obj):
+                continue
+            doc = inspect.getdoc(obj) or ""
+            sections = ["Examples\n--------"]
+            if inspect.isclass(obj):
+                sections.append("Parameters\n----------" if obj not in (metrics.Measurement, metrics.StarDiscrepancy)
+                                else "Attributes\n----------")
+            else:
+                sections.append("Returns\n-------")
+                if inspect.signature(obj).parameters:
+                    sections.append("Parameters\n----------")
+            for s in sections:
+                if s not in doc and not (s.startswith("Examples") and obj in (metrics.Measurement, metrics.StarDiscrepancy)):
+                    missing.append(f"{module.__name__}.{name}: no {s.splitlines()[0]}")
+    assert not missing, "\n".join(missing)
