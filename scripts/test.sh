@@ -1,51 +1,56 @@
 #!/usr/bin/env bash
-# Runs every test, Rust and Python, on a fresh machine, in seven phases (one line each):
-#  1. a venv (.venv) with maturin, numpy, scipy, pytest, Pillow (a test-only peer), matplotlib
-#     (samplekit.plot), websocket-client (the browser test's DevTools client), pandas,
-#     dask[distributed] and pyarrow (studies on a LocalCluster);
-#  2. Debian's chromium when missing (the browser test);
-#  3. one build, in the `quick` profile (release without LTO), of the core, the CLI and their tests;
-#  4. the Rust tests and doctests;
-#  5. the Rust tests again under every other instruction-set level of this CPU (SAMPLEKIT_ISA);
-#  6. the Python wheel (maturin build, reusing phase 3's compiled crates), installed into .venv,
+# Runs every test, Rust and Python, on a fresh machine, in six phases (one line each):
+#  1. in the background, while Rust builds: a venv (.venv) with maturin, numpy, scipy, pytest,
+#     Pillow (a test-only peer), matplotlib (samplekit.plot), websocket-client (the browser
+#     test's DevTools client), pandas, dask[distributed] and pyarrow (studies on a
+#     LocalCluster), and Debian's chromium when missing (the browser test);
+#  2. one build, in the `quick` profile (release without LTO), of the core, the CLI and their tests;
+#  3. the Rust tests and doctests;
+#  4. the Rust tests again under every other instruction-set level of this CPU (SAMPLEKIT_ISA);
+#  5. the Python wheel (maturin build, reusing phase 2's compiled crates), installed into .venv,
 #     and the zone-plate example;
-#  7. pytest, including a fresh venv that installs that wheel with no Rust on PATH and every
+#  6. pytest, including a fresh venv that installs that wheel with no Rust on PATH and every
 #     README code block, then the docstrings' examples (--doctest-modules).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 START=$SECONDS
-phase() { echo "== [$1/7] $2 (at $((SECONDS - START)) s)"; }
+phase() { echo "== [$1/6] $2 (at $((SECONDS - START)) s)"; }
 VENV="${SAMPLEKIT_VENV:-.venv}"
 PROFILE=quick
+mkdir -p target/test-artifacts
+SETUP_LOG=target/test-artifacts/setup.log
 
-phase 1 "Python packages into $VENV (about 40 s the first time)"
-if [ ! -x "$VENV/bin/python" ]; then
-    python3 -m venv "$VENV"
-fi
-"$VENV/bin/python" -m pip install --quiet --upgrade pip >/dev/null
-"$VENV/bin/python" -m pip install --quiet --progress-bar off "maturin>=1.5,<2" "numpy>=1.22" "scipy>=1.11" \
-    pytest pillow "matplotlib>=3.5" websocket-client pandas "dask[distributed]" pyarrow
+phase 1 "Python packages into $VENV and Chromium, in the background (log: $SETUP_LOG)"
+(
+    set -euo pipefail
+    if [ ! -x "$VENV/bin/python" ]; then
+        python3 -m venv "$VENV"
+    fi
+    "$VENV/bin/python" -m pip install --quiet --upgrade pip
+    "$VENV/bin/python" -m pip install --quiet --progress-bar off "maturin>=1.5,<2" "numpy>=1.22" \
+        "scipy>=1.11" pytest pillow "matplotlib>=3.5" websocket-client pandas "dask[distributed]" pyarrow
+    if ! command -v chromium >/dev/null 2>&1; then
+        SUDO=""
+        if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+        $SUDO apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends chromium
+    fi
+    echo "setup done"
+) >"$SETUP_LOG" 2>&1 &
+SETUP=$!
 
-phase 2 "headless Chromium for the browser test"
-if ! command -v chromium >/dev/null 2>&1; then
-    SUDO=""
-    if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
-    $SUDO apt-get update -qq >/dev/null
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends chromium >/dev/null
-fi
-
-# Examples are not built here (clippy checks them in .ci/run); the zone-plate one runs in phase 6.
+# Examples are not built here (clippy checks them in .ci/run); the zone-plate one runs in phase 5.
 TARGETS=(--profile "$PROFILE" --lib --bins --tests)
-phase 3 "build the core, the CLI and their tests: cargo test --no-run (3-4 min the first time on 2 cores)"
+phase 2 "build the core, the CLI and their tests: cargo test --no-run (about 4 min the first time on 2 cores)"
 cargo test "${TARGETS[@]}" --no-run
 
-phase 4 "Rust tests and doctests"
+phase 3 "Rust tests and doctests"
 cargo test "${TARGETS[@]}"
 cargo test --profile "$PROFILE" --doc
 
 BIN="target/$PROFILE/samplekit"
 BEST="$("$BIN" isa | sed -n 's/^in use: //p')"
-phase 5 "Rust tests under the other instruction-set levels than $BEST"
+phase 4 "Rust tests under the other instruction-set levels than $BEST"
 for level in $("$BIN" isa | sed -n 's/^available: //p'); do
     if [ "$level" != "$BEST" ]; then
         echo "   SAMPLEKIT_ISA=$level"
@@ -53,16 +58,21 @@ for level in $("$BIN" isa | sed -n 's/^available: //p'); do
     fi
 done
 
-phase 6 "the Python wheel (maturin build --profile $PROFILE), into $VENV; the zone-plate example"
+phase 5 "the Python wheel (maturin build --profile $PROFILE), into $VENV; the zone-plate example"
+if ! wait "$SETUP"; then
+    cat "$SETUP_LOG"
+    echo "the set-up of phase 1 failed (above)"
+    exit 1
+fi
 rm -rf target/test-wheel
 VIRTUAL_ENV="$(cd "$VENV" && pwd)" PATH="$(cd "$VENV" && pwd)/bin:$PATH" \
     maturin build --profile "$PROFILE" --quiet --out target/test-wheel
 WHEEL="$(ls target/test-wheel/samplekit-*.whl)"
 "$VENV/bin/python" -m pip install --quiet --no-deps --force-reinstall "$WHEEL"
-mkdir -p target/test-artifacts
-cargo run --profile "$PROFILE" --quiet -p samplekit --example zoneplate -- zsobol 16 target/test-artifacts/zoneplate.pgm
+# the same package selection as phase 2 (no -p), so no feature set differs and nothing is rebuilt
+cargo run --profile "$PROFILE" --quiet --example zoneplate -- zsobol 16 target/test-artifacts/zoneplate.pgm
 
-phase 7 "pytest, and the docstrings' examples of the installed package"
+phase 6 "pytest, and the docstrings' examples of the installed package"
 SAMPLEKIT_CLI="$(pwd)/$BIN" SAMPLEKIT_WHEEL="$(pwd)/$WHEEL" "$VENV/bin/python" -m pytest -q tests/python
 "$VENV/bin/python" -m pytest -q --doctest-modules --pyargs samplekit
 echo "== all tests passed in $((SECONDS - START)) s"

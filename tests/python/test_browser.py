@@ -3,7 +3,11 @@ scripts/test.sh when missing) opens `samplekit demo`'s page from a loopback serv
 DevTools protocol, checks that every image loaded (naturalWidth > 0) and that nothing was
 logged as an error, and saves a screenshot of the first screen as a test artefact
 (target/test-artifacts/report.png). A copy of the page with one broken image must fail the
-same check."""
+same check.
+
+The README's picture, docs/report.png, is that screenshot; docs/report-sections.txt lists the
+report's sections when it was taken, and the test fails when the report's sections differ
+(`scripts/screenshot.sh` regenerates both)."""
 
 import base64
 import functools
@@ -11,6 +15,7 @@ import http.server
 import json
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 import tempfile
@@ -24,6 +29,17 @@ import websocket  # websocket-client, installed by scripts/test.sh  # noqa: E402
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 ARTIFACTS = ROOT / "target" / "test-artifacts"
+DOCS_PNG = ROOT / "docs" / "report.png"
+DOCS_SECTIONS = ROOT / "docs" / "report-sections.txt"
+
+
+def _sections(html: str) -> list[str]:
+    """The report's headings, "h2 Patterns", "h3 sobol", ... in order."""
+    return [f"h{level} {text.strip()}" for level, text in re.findall(r"<h([23])[^>]*>([^<]*)", html)]
+
+
+def _png_size(data: bytes) -> tuple[int, int]:
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
 
 
 def _chromium():
@@ -153,6 +169,14 @@ def test_report_loads_in_chromium(browser, served, report):
     browser.screenshot(ARTIFACTS / "report.png")
     png = (ARTIFACTS / "report.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20000
+    sections = _sections(html)
+    if os.environ.get("SAMPLEKIT_UPDATE_DOCS") == "1":  # scripts/screenshot.sh
+        shutil.copyfile(ARTIFACTS / "report.png", DOCS_PNG)
+        DOCS_SECTIONS.write_text("\n".join(sections) + "\n")
+    # the README's picture shows the report as it is: the same sections, the same screen
+    assert DOCS_SECTIONS.read_text().splitlines() == sections, \
+        "the report's sections changed since docs/report.png was taken: run scripts/screenshot.sh"
+    assert _png_size(DOCS_PNG.read_bytes()) == _png_size(png) == (1280, 900)
 
 
 def test_a_broken_image_is_caught(browser, served):

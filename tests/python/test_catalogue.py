@@ -178,8 +178,11 @@ PY_LONG = {
 @pytest.mark.parametrize("name", PY_LONG)
 def test_python_ctrl_c_raises_keyboard_interrupt(tmp_path, name):
     # the call creates the process's first array: numpy's API must already be loaded
+    # Python's own SIGINT handler, even when this process was started with SIGINT ignored (a
+    # background job of a shell), which the child would inherit
     code = textwrap.dedent(f"""
-        import sys, time, numpy as np, samplekit as sk, samplekit.qmc
+        import signal, sys, time, numpy as np, samplekit as sk, samplekit.qmc
+        signal.signal(signal.SIGINT, signal.default_int_handler)
         print('ready', flush=True)
         try:
             {PY_LONG[name]}

@@ -84,6 +84,11 @@ pub mod theory;
 
 pub use error::{Error, Result};
 
+/// The crate README's example, compiled and run as a doctest.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
 /// The most worker threads a caller may ask for (`--threads`, Python's `workers`): far above
 /// any useful count, and low enough that their stacks fit any address space.
 pub const MAX_THREADS: usize = 1024;

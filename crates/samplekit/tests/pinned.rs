@@ -1,7 +1,7 @@
 //! Pinned outputs: a hash of the bits of every pattern (with each choice of its options),
 //! sampler, metric, filter, render, resampling, lab and study result, compared with
 //! `tests/pinned.txt`. A refactor must leave every line as it is; a deliberate change of
-//! output regenerates the file with `SAMPLEKIT_PIN=update cargo test --release --test pinned`
+//! output regenerates the file with `SAMPLEKIT_PIN=update cargo test --profile quick --test pinned`
 //! and says why in its commit. Run under every instruction-set level (`SAMPLEKIT_ISA`), the
 //! same file must hold: the vector paths give the portable path's bits (the L2 pair sums,
 //! whose AVX-512 kernel adds in another order, are kept as numbers and agree to a relative
