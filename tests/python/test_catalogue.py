@@ -196,7 +196,12 @@ def test_python_ctrl_c_raises_keyboard_interrupt(tmp_path, name):
     time.sleep(1.5)
     t0 = time.monotonic()
     p.send_signal(signal.SIGINT)
-    out, err = p.communicate(timeout=30)
+    try:
+        out, err = p.communicate(timeout=30)
+    finally:
+        if p.poll() is None:  # not stopped: never leave it running after the test
+            p.kill()
+            p.wait()
     assert "interrupted" in out, (out, err)
     stopped = float(out.split("interrupted")[1].split()[0])
     assert stopped - t0 < 1.0, stopped - t0

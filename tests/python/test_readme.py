@@ -57,3 +57,19 @@ def test_the_runner_reports_broken_blocks(cli, tmp_path):
     assert failures[1].startswith("Broken shell, line 28: `samplekit generate sobl -n 4") and "did you mean 'sobol'" in failures[1]
     assert "needs a reason" in failures[2]
     assert (tmp_path / "section2" / "c.toml").read_text() == 'patterns = ["sobol"]\n'
+
+
+def test_links_point_inside_the_repository():
+    """Every relative link of the README and docs/ names a file of the repository (a clone has
+    nothing beside it)."""
+    import re
+
+    bad = []
+    for page in [ROOT / "README.md", ROOT / "crates" / "samplekit" / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        for target in re.findall(r"\]\(([^)\s]+)\)", page.read_text()):
+            if re.match(r"[a-z]+://", target) or target.startswith("#"):
+                continue
+            path = (page.parent / target.split("#")[0]).resolve()
+            if not path.exists() or ROOT.resolve() not in path.parents:
+                bad.append(f"{page.relative_to(ROOT)}: {target}")
+    assert not bad, bad

@@ -1,7 +1,6 @@
 //! Samplers against their guarantees: Halton's index arithmetic, nets per pixel, blue-noise
 //! error, convergence.
 
-use rustfft::{num_complex::Complex64, FftPlanner};
 use samplekit::sampler::halton::Halton;
 use samplekit::sampler::{render_samples, samplers, Cursor, Sampler, SamplerRequest};
 use samplekit::Options;
@@ -119,7 +118,7 @@ fn low_frequency_power(name: &str, spp: u32, seed: u64) -> f64 {
     let data = render_samples(&r, 4, 1 << 30).unwrap();
     // f(u, v) = u·v + sin(3u)v, smooth; its exact integral
     let exact = 0.25 + (1.0 - 3f64.cos()) / 3.0 * 0.5;
-    let mut img: Vec<Complex64> = (0..side * side)
+    let img: Vec<f64> = (0..side * side)
         .map(|p| {
             let s = &data[p * spp as usize * 4..(p + 1) * spp as usize * 4];
             let mean: f64 = (0..spp as usize)
@@ -129,26 +128,33 @@ fn low_frequency_power(name: &str, spp: u32, seed: u64) -> f64 {
                 })
                 .sum::<f64>()
                 / spp as f64;
-            Complex64::new(mean - exact, 0.0)
+            mean - exact
         })
         .collect();
-    low_fraction(&mut img, side)
+    low_fraction(&img, side)
 }
 
-/// The fraction of the power of a side×side image (DC excluded) below a quarter of Nyquist.
-fn low_fraction(img: &mut [Complex64], side: usize) -> f64 {
-    let fft = FftPlanner::new().plan_fft_forward(side);
-    for row in img.chunks_mut(side) {
-        fft.process(row);
-    }
-    let mut t = vec![Complex64::new(0.0, 0.0); side * side];
+/// The fraction of the power of a side×side image (DC excluded) below a quarter of Nyquist,
+/// from its discrete Fourier transform summed directly (rows, then columns: side³ terms).
+fn low_fraction(img: &[f64], side: usize) -> f64 {
+    let twiddle: Vec<(f64, f64)> = (0..side)
+        .map(|k| {
+            let a = -2.0 * std::f64::consts::PI * k as f64 / side as f64;
+            (a.cos(), a.sin())
+        })
+        .collect();
+    // rows: r[y][fx] = Σ_x img[y][x] w^(fx·x)
+    let mut rows = vec![(0.0, 0.0); side * side];
     for y in 0..side {
-        for x in 0..side {
-            t[x * side + y] = img[y * side + x];
+        for fx in 0..side {
+            let (mut re, mut im) = (0.0, 0.0);
+            for x in 0..side {
+                let (c, s) = twiddle[fx * x % side];
+                re += img[y * side + x] * c;
+                im += img[y * side + x] * s;
+            }
+            rows[y * side + fx] = (re, im);
         }
-    }
-    for col in t.chunks_mut(side) {
-        fft.process(col);
     }
     let (mut low, mut total) = (0.0, 0.0);
     for fx in 0..side {
@@ -158,7 +164,15 @@ fn low_fraction(img: &mut [Complex64], side: usize) -> f64 {
             if kx == 0.0 && ky == 0.0 {
                 continue;
             }
-            let p = t[fx * side + fy].norm_sqr();
+            // columns: F[fy][fx] = Σ_y r[y][fx] w^(fy·y)
+            let (mut re, mut im) = (0.0, 0.0);
+            for y in 0..side {
+                let (c, s) = twiddle[fy * y % side];
+                let (a, b) = rows[y * side + fx];
+                re += a * c - b * s;
+                im += a * s + b * c;
+            }
+            let p = re * re + im * im;
             total += p;
             if (kx * kx + ky * ky).sqrt() < side as f64 / 8.0 {
                 low += p;
@@ -259,8 +273,8 @@ fn get_calls_follow_the_dimension_order() {
 fn blue_noise_textures_have_little_low_frequency_power() {
     let side = 64;
     let t = samplekit::points::blue_noise::blue_noise_texture(side, 1).unwrap();
-    let mut img: Vec<Complex64> = t.iter().map(|&v| Complex64::new(v - 0.5, 0.0)).collect();
-    let low = low_fraction(&mut img, side);
+    let img: Vec<f64> = t.iter().map(|&v| v - 0.5).collect();
+    let low = low_fraction(&img, side);
     // white noise: about π/64 ≈ 0.049 of the power below a quarter of Nyquist
     assert!(low < 0.01, "low-frequency fraction {low}");
 }
