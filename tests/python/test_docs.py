@@ -44,3 +44,17 @@ def test_every_public_callable_has_a_numpydoc_docstring_with_an_example():
                 if s not in doc and not (s.startswith("Examples") and obj in (metrics.Measurement, metrics.StarDiscrepancy)):
                     missing.append(f"{module.__name__}.{name}: no {s.splitlines()[0]}")
     assert not missing, "\n".join(missing)
+
+
+def test_a_missing_extra_names_the_pip_command():
+    import subprocess
+    import sys
+
+    code = ("import sys; sys.modules['pandas'] = None\n"
+            "import samplekit\n"
+            "try:\n"
+            "    samplekit.study({'patterns': ['sobol'], 'log2_n': [4, 5], 'seeds': 2, 'integrands': ['gauss']})\n"
+            "except ImportError as e:\n"
+            "    print(e)\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.stdout.strip() == "samplekit.study needs pandas: pip install 'samplekit[study]'", (r.stdout, r.stderr)

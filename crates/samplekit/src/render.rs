@@ -21,11 +21,17 @@ use rayon::prelude::*;
 pub struct Settings {
     /// Image size [w, h].
     pub size: [u32; 2],
+    /// Samples per pixel (rounded up to a power of two where the sampler needs one).
     pub spp: u32,
+    /// The sampler's name.
     pub sampler: String,
+    /// The sampler's options.
     pub sampler_options: Options,
+    /// The sampler's seed.
     pub seed: u64,
+    /// The reconstruction filter.
     pub filter: Filter,
+    /// Splat or importance.
     pub mode: Mode,
     /// Bytes the output and, for [`Film::positions`], the sample arrays may take.
     pub memory_limit: u64,

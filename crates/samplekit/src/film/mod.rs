@@ -27,7 +27,10 @@ use std::sync::Arc;
 /// How samples become pixels (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Mode {
+    /// Every sample reaches each pixel within the filter's radius: Σ f·L / Σ f.
     Splat,
+    /// The film position is drawn from the filter; each sample stays in its pixel with
+    /// weight f/p (pbrt-v4).
     Importance,
 }
 
@@ -59,9 +62,13 @@ pub const TILE: u32 = 64;
 /// A pixel rectangle [x0, x1) × [y0, y1) in film pixels (negative inside the margin).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Rect {
+    /// The first column.
     pub x0: i64,
+    /// The first row.
     pub y0: i64,
+    /// One past the last column.
     pub x1: i64,
+    /// One past the last row.
     pub y1: i64,
 }
 

@@ -33,8 +33,11 @@ use std::f64::consts::{PI, SQRT_2};
 
 /// A filter in the registry.
 pub struct FilterInfo {
+    /// The name the registry knows it by.
     pub name: &'static str,
+    /// One line on what it is.
     pub summary: &'static str,
+    /// Its options, with their defaults and ranges.
     pub options: &'static [OptionSpec],
 }
 
@@ -148,7 +151,9 @@ enum Shape {
 /// An importance sample of a filter: the offset from the pixel centre and the weight f/p.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FilterSample {
+    /// The offset from the pixel centre, in pixels.
     pub offset: [f64; 2],
+    /// f/p (negative on a negative lobe).
     pub weight: f64,
 }
 

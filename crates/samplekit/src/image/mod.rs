@@ -14,14 +14,19 @@ use std::sync::OnceLock;
 /// An f32 image.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Image {
+    /// Pixels per row.
     pub width: u32,
+    /// Rows.
     pub height: u32,
+    /// Values per pixel.
     pub channels: u32,
+    /// Row-major, channels interleaved: pixel (x, y) at `(y·width + x)·channels`.
     pub data: Vec<f32>,
 }
 
 /// Largest side accepted for images (2^16 pixels) and most channels (64).
 pub const MAX_SIDE: u32 = 1 << 16;
+/// Most channels of an image.
 pub const MAX_CHANNELS: u32 = 64;
 
 /// Checks an image resolution: 1..=2^16 pixels per axis.

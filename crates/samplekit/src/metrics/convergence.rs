@@ -17,10 +17,12 @@ use crate::math::hash::mix64;
 use crate::points::{generate, GenerateRequest};
 use rayon::prelude::*;
 
-/// The result of a study.
+/// The result of [`convergence`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convergence {
+    /// The point counts 2^a..=2^b.
     pub n: Vec<u64>,
+    /// The RMSE over the randomisations at each n.
     pub rmse: Vec<f64>,
     /// The fitted exponent: RMSE ∝ n^slope.
     pub slope: f64,

@@ -15,8 +15,11 @@ use crate::options::{opt, OptionKind, OptionSpec, Options, Resolved, Value};
 
 /// A metric in the registry.
 pub struct MetricInfo {
+    /// The name the registry knows it by.
     pub name: &'static str,
+    /// One line on what it is.
     pub summary: &'static str,
+    /// Its options, with their defaults and ranges.
     pub options: &'static [OptionSpec],
     /// How the cost grows with n points in d dimensions.
     pub cost: &'static str,
@@ -126,6 +129,7 @@ pub enum Field {
 /// The result of [`evaluate`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Measurement {
+    /// The metric's name.
     pub metric: &'static str,
     /// The headline scalar (what a study records).
     pub value: f64,

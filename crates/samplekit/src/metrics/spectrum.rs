@@ -22,7 +22,9 @@ use std::f64::consts::TAU;
 /// of frequency (fx, fy) is at `[(fy + K/2)·K + fx + K/2]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Periodogram {
+    /// K, the grid's side.
     pub size: usize,
+    /// K² values, as above.
     pub values: Vec<f64>,
 }
 
@@ -238,9 +240,13 @@ pub fn periodogram_1d(
 /// NaN anisotropy.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Radial {
+    /// The ring radii r (rings of round(|f|) = r).
     pub frequency: Vec<f64>,
+    /// The mean power of each ring.
     pub mean: Vec<f64>,
+    /// Each ring's anisotropy in dB.
     pub anisotropy: Vec<f64>,
+    /// The frequencies in each ring.
     pub count: Vec<usize>,
 }
 

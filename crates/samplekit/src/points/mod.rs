@@ -39,13 +39,17 @@ pub enum Extensibility {
 /// What a pattern is and which options it takes.
 #[derive(Debug, Clone)]
 pub struct PatternInfo {
+    /// The name `generate` takes.
     pub name: &'static str,
+    /// One line on what it is.
     pub summary: &'static str,
+    /// A sequence (any prefix, `start` honoured) or a set (made for its n).
     pub extensibility: Extensibility,
     /// The largest dimension (inclusive).
     pub max_dim: usize,
     /// Which point counts are allowed, in words.
     pub counts: &'static str,
+    /// Its options, with their defaults and ranges.
     pub options: &'static [OptionSpec],
     run: fn(&GenerateRequest, &Cancel) -> Result<PointSet>,
 }
@@ -53,12 +57,17 @@ pub struct PatternInfo {
 /// A request for `n` points of a pattern in `d` dimensions.
 #[derive(Debug, Clone)]
 pub struct GenerateRequest {
+    /// The pattern's name ([`patterns`] lists them).
     pub pattern: String,
+    /// The number of points (for `poisson`, the most wanted).
     pub n: u64,
+    /// The dimension.
     pub d: usize,
+    /// The seed of the randomization.
     pub seed: u64,
     /// Index of the first point (sequences only): points start..start+n.
     pub start: u64,
+    /// The pattern's options ([`PatternInfo::options`]).
     pub options: Options,
     /// Largest output allowed, in bytes (checked before allocating).
     pub memory_limit: u64,
@@ -100,8 +109,11 @@ impl GenerateRequest {
 /// A generated point set: `n` rows of `d` coordinates, row-major.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PointSet {
+    /// The number of points.
     pub n: usize,
+    /// The dimension.
     pub d: usize,
+    /// `n · d` coordinates in [0, 1), point i at `data[i·d..(i+1)·d]`.
     pub data: Vec<f64>,
 }
 

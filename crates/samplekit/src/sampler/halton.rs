@@ -67,6 +67,8 @@ fn inverse_mod(a: u64, m: u64) -> u64 {
 }
 
 impl Halton {
+    /// The Halton sampler of a request (the scales 2^j ≥ width and 3^k ≥ height of its
+    /// resolution).
     pub fn new(req: &SamplerRequest) -> Result<Halton> {
         let mut scale = [1u64, 1u64];
         let mut exp = [0u32, 0u32];

@@ -166,6 +166,7 @@ pub struct GlobalSobol {
 }
 
 impl GlobalSobol {
+    /// The global Sobol' sampler of a request.
     pub fn new(req: &SamplerRequest) -> Result<GlobalSobol> {
         let side = req.resolution[0].max(req.resolution[1]);
         let m = side.next_power_of_two().trailing_zeros();

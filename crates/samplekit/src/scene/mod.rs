@@ -94,6 +94,7 @@ pub fn scenes() -> &'static [SceneInfo] {
 
 /// A batch of image-function evaluations: `out[i] = L(xy[i])` (one channel).
 pub trait Signal: Sync {
+    /// `out[i]` = L(`xy[i]`), positions in pixel coordinates.
     fn eval_batch(&self, xy: &[[f64; 2]], out: &mut [f64]);
 }
 
