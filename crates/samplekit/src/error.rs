@@ -7,34 +7,57 @@ pub enum Error {
     /// A name (pattern, option, scramble kind, choice) that is not known.
     #[error("unknown {what} '{name}'{hint}; valid: {valid}")]
     UnknownName {
+        /// What kind of name ("pattern", "option of pattern 'sobol'").
         what: String,
+        /// The name given.
         name: String,
+        /// " (did you mean 'x'?)" for a close valid name, else empty.
         hint: String,
+        /// The valid names, comma-separated.
         valid: String,
     },
     /// A numeric parameter outside its range.
     #[error("{name} = {value} is out of range: {allowed}")]
     OutOfRange {
+        /// The parameter.
         name: String,
+        /// The value given, as text.
         value: String,
+        /// What is allowed.
         allowed: String,
     },
     /// A parameter of the wrong type or an impossible combination.
     #[error("invalid {name}: {message}")]
-    Invalid { name: String, message: String },
+    Invalid {
+        /// The parameter.
+        name: String,
+        /// What is wrong with it.
+        message: String,
+    },
     /// A parameter of the wrong type.
     #[error("{name} must be {expected}, got '{got}'")]
     Type {
+        /// The parameter.
         name: String,
+        /// The type it takes.
         expected: String,
+        /// What was given.
         got: String,
     },
     /// The output would exceed the configured memory limit.
     #[error("the output needs {needed} bytes, more than the memory limit of {limit} bytes; raise memory_limit or ask for fewer points")]
-    MemoryLimit { needed: u128, limit: u64 },
+    MemoryLimit {
+        /// Bytes the request needs.
+        needed: u128,
+        /// The limit in force.
+        limit: u64,
+    },
     /// The system could not give the memory asked (the memory limit allowed it).
     #[error("out of memory: {needed} bytes could not be allocated; lower the size or memory_limit, or free memory")]
-    OutOfMemory { needed: u128 },
+    OutOfMemory {
+        /// Bytes that could not be allocated.
+        needed: u128,
+    },
     /// A long computation was stopped through its [`crate::cancel::Cancel`] token.
     #[error("interrupted")]
     Cancelled,

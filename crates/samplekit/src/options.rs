@@ -7,8 +7,11 @@ use std::collections::BTreeMap;
 /// The type of an option.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OptionKind {
+    /// true or false.
     Bool,
+    /// A 64-bit integer.
     Int,
+    /// A number (a fraction p/q is accepted).
     Float,
     /// One of a fixed list of names.
     Choice(&'static [&'static str]),
@@ -35,23 +38,32 @@ impl OptionKind {
 /// One option of a pattern: its name, type, default and allowed range, for listings and checks.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptionSpec {
+    /// The key (`--opt key=value`, a Python keyword).
     pub name: &'static str,
+    /// Its type.
     pub kind: OptionKind,
     /// The default, as text ("" when there is none: the option is then absent by default).
     pub default: &'static str,
     /// The allowed values, as text.
     pub range: &'static str,
+    /// One line on what it does.
     pub help: &'static str,
 }
 
 /// A value of an option.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
+    /// For [`OptionKind::Bool`].
     Bool(bool),
+    /// For [`OptionKind::Int`].
     Int(i64),
+    /// For [`OptionKind::Float`] (an integer is accepted there too).
     Float(f64),
+    /// For [`OptionKind::Choice`].
     Str(String),
+    /// For [`OptionKind::IntList`].
     IntList(Vec<i64>),
+    /// For [`OptionKind::FloatList`].
     FloatList(Vec<f64>),
 }
 
@@ -501,8 +513,11 @@ pub(crate) use opt;
 /// study shows for it: `name` alone, or `name(k=v, ...)` when options are set.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Choice {
+    /// The registry name.
     pub name: String,
+    /// Its options.
     pub options: Options,
+    /// `name`, or `name(k=v, ...)` when options are set.
     pub label: String,
 }
 

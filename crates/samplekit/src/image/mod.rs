@@ -132,7 +132,9 @@ pub fn linear_to_srgb(v: f32) -> f32 {
 /// Integer bit depths of encoded images.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Depth {
+    /// 8 bits per channel (0..=255).
     Eight,
+    /// 16 bits per channel (0..=65535).
     Sixteen,
 }
 

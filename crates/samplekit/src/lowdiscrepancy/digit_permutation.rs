@@ -34,7 +34,9 @@ pub fn permuted_digit(base: u32, seed: u64, dim: u64, pos: u32, digit: u32) -> u
 /// Cached permutation tables of one dimension: `ndigits` permutations of 0..base.
 #[derive(Debug, Clone)]
 pub struct DigitPermutations {
+    /// The base.
     pub base: u32,
+    /// The number of digits permuted.
     pub ndigits: u32,
     table: Vec<u32>,
 }

@@ -41,7 +41,9 @@ impl Sum {
 /// difference (Dekker 1971; error-free TwoSum and FMA-based TwoProduct).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Dd {
+    /// The leading part (the f64 nearest the value).
     pub hi: f64,
+    /// The remainder, |lo| ≤ ulp(hi)/2.
     pub lo: f64,
 }
 

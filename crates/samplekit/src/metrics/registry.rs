@@ -117,10 +117,15 @@ fn tvalue_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
 /// A named field of a measurement.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Field {
+    /// A number.
     Num(f64),
+    /// A count.
     Int(i64),
+    /// A flag.
     Bool(bool),
+    /// A name.
     Text(String),
+    /// An array (a spectrum, a box corner).
     Nums(Vec<f64>),
     /// Not defined for this input (e.g. the normalised distance beyond d = 8).
     Absent,

@@ -61,7 +61,10 @@ pub enum StarMethod {
     Exact,
     /// Bracketing with tolerance ε (upper − lower ≤ ε), lower bound improved by threshold
     /// accepting.
-    Bounds { epsilon: f64 },
+    Bounds {
+        /// The largest gap upper − lower asked for.
+        epsilon: f64,
+    },
     /// Threshold accepting only: a lower bound (upper is the trivial 1).
     ThresholdAccepting,
 }
@@ -69,6 +72,7 @@ pub enum StarMethod {
 /// Parameters of [`star_discrepancy`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct StarOptions {
+    /// Which computation (default [`StarMethod::Auto`]).
     pub method: StarMethod,
     /// Threshold-accepting iterations per restart; 0 (the default) picks
     /// clamp(10⁹ / (restarts·n·d), 200, 4000), about a second of work.

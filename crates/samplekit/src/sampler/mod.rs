@@ -39,8 +39,11 @@ pub const BLOCK: usize = 8;
 /// ([`StatelessSampler::key`]: a global index, a pixel hash) so that each dimension costs little.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Sample {
+    /// The pixel.
     pub pixel: [u32; 2],
+    /// The sample's index in the pixel, 0..spp.
     pub index: u32,
+    /// The pattern's per-sample state ([`StatelessSampler::key`]).
     pub key: u64,
 }
 
@@ -418,12 +421,15 @@ impl SamplerRequest {
 
 /// A sampler in the registry.
 pub struct SamplerInfo {
+    /// The name the registry knows it by.
     pub name: &'static str,
+    /// One line on what it is.
     pub summary: &'static str,
     /// Global (one sequence over the image) or per-pixel.
     pub global: bool,
     /// Whether spp must be a power of two (other values are rounded up, with a warning).
     pub power_of_two: bool,
+    /// Its options, with their defaults and ranges.
     pub options: &'static [OptionSpec],
     build: fn(&SamplerRequest) -> Result<Arc<dyn StatelessSampler>>,
 }

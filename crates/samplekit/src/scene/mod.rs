@@ -22,8 +22,11 @@ use std::f64::consts::PI;
 
 /// A scene in the registry.
 pub struct SceneInfo {
+    /// The name the registry knows it by.
     pub name: &'static str,
+    /// One line on what it is.
     pub summary: &'static str,
+    /// Its options, with their defaults and ranges.
     pub options: &'static [OptionSpec],
 }
 

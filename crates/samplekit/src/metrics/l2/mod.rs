@@ -41,11 +41,17 @@ use pairs::pair_sum;
 /// Which L2 discrepancy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum L2Kind {
+    /// Warnock's L2-star: anchored boxes [0, x).
     L2Star,
+    /// Hickernell's centered discrepancy (boxes anchored at the nearest corner).
     Centered,
+    /// Hickernell's wrap-around discrepancy (boxes on the torus).
     WrapAround,
+    /// Zhou, Fang and Ning's mixture discrepancy.
     Mixture,
+    /// Hickernell's symmetric discrepancy.
     Symmetric,
+    /// The periodic L2 discrepancy (per-coordinate kernel ½ − t + t² of t = |x − y|).
     Periodic,
 }
 

@@ -105,8 +105,11 @@ pub fn check(n: u64, d: usize, alpha: u32, weights: &[f64]) -> Result<()> {
 /// the rule made of its first s + 1 components.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rule {
+    /// The number of points.
     pub n: u64,
+    /// The generating vector, one component per dimension.
     pub z: Vec<u64>,
+    /// `e2[s]`: the squared worst-case error of the first s + 1 components.
     pub e2: Vec<f64>,
 }
 

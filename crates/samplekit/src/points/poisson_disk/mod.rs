@@ -64,17 +64,26 @@ use rayon::prelude::*;
 /// The configuration of a Poisson disk run.
 #[derive(Debug, Clone)]
 pub struct PoissonConfig {
+    /// The least distance between two samples.
     pub radius: f64,
+    /// The domain's lower corner.
     pub lower: Vec<f64>,
+    /// The domain's upper corner.
     pub upper: Vec<f64>,
+    /// Distances wrap around the domain.
     pub toroidal: bool,
+    /// Bridson's candidates per active sample.
     pub ncandidates: u32,
     /// Bridson candidates on the sphere of radius r instead of the annulus volume.
     pub surface: bool,
+    /// Fill every gap after Bridson's phase, so no point of the domain is farther than the
+    /// radius from a sample.
     pub maximal: bool,
     /// Stop after this many points.
     pub max_points: Option<u64>,
+    /// The seed.
     pub seed: u64,
+    /// The most bytes the points and the grid may take.
     pub memory_limit: u64,
 }
 
