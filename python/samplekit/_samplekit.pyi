@@ -8,6 +8,7 @@ DEFAULT_MEMORY_LIMIT: int
 MAX_THREADS: int
 
 def halton_digit_sums(n: int, d: int, start: int, memory_limit: int) -> np.ndarray: ...
+def cli_main(argv: list[str]) -> int: ...
 SOBOL_MAX_DIM: int
 PRIME_COUNT: int
 
