@@ -88,7 +88,7 @@ def run(text: str, cli: str, workdir: pathlib.Path, timeout: float = 300) -> lis
         for kind, arg in directives:
             if kind == "setup":
                 shell(section, f"setup before line {line}", arg)
-            elif kind not in ("file",):
+            elif kind != "file":
                 failures.append(f"{section}, line {line}: unknown directive {kind!r}")
         if lang == "toml":
             if "file" not in kinds:
@@ -105,7 +105,7 @@ def run(text: str, cli: str, workdir: pathlib.Path, timeout: float = 300) -> lis
             try:
                 with contextlib.redirect_stdout(io.StringIO()):
                     exec(compile(code, f"README {section} line {line}", "exec"), ns)
-            except BaseException:  # noqa: BLE001 (a snippet's failure of any kind is reported)
+            except Exception:  # noqa: BLE001 (a snippet's failure of any kind is reported)
                 failures.append(f"{section}, python block at line {line}: "
                                 f"{traceback.format_exc(limit=-1).strip()[-600:]}")
             finally:

@@ -24,6 +24,15 @@ def test_the_namespace_is_what_the_docs_list():
         assert not hasattr(samplekit, name), name
 
 
+def _sections(obj) -> list[str]:
+    """The numpydoc sections a public callable's docstring must have."""
+    if obj in (metrics.Measurement, metrics.StarDiscrepancy):  # result records: fields, no call
+        return ["Attributes"]
+    if inspect.isclass(obj):
+        return ["Parameters", "Examples"]
+    return (["Parameters"] if inspect.signature(obj).parameters else []) + ["Returns", "Examples"]
+
+
 def test_every_public_callable_has_a_numpydoc_docstring_with_an_example():
     missing = []
     for module, names in PUBLIC.items():
@@ -32,17 +41,9 @@ def test_every_public_callable_has_a_numpydoc_docstring_with_an_example():
             if not callable(obj):
                 continue
             doc = inspect.getdoc(obj) or ""
-            sections = ["Examples\n--------"]
-            if inspect.isclass(obj):
-                sections.append("Parameters\n----------" if obj not in (metrics.Measurement, metrics.StarDiscrepancy)
-                                else "Attributes\n----------")
-            else:
-                sections.append("Returns\n-------")
-                if inspect.signature(obj).parameters:
-                    sections.append("Parameters\n----------")
-            for s in sections:
-                if s not in doc and not (s.startswith("Examples") and obj in (metrics.Measurement, metrics.StarDiscrepancy)):
-                    missing.append(f"{module.__name__}.{name}: no {s.splitlines()[0]}")
+            for section in _sections(obj):
+                if f"{section}\n{'-' * len(section)}" not in doc:
+                    missing.append(f"{module.__name__}.{name}: no {section}")
     assert not missing, "\n".join(missing)
 
 

@@ -26,14 +26,11 @@ fn get_2d(c: &mut Criterion) {
         cases.push((format!("{name}:{scramble}"), o));
     }
     for (label, options) in cases {
-        let req = SamplerRequest {
-            sampler: label.split(':').next().expect("name").into(),
-            resolution: [1024, 1024],
-            spp: 16,
-            seed: 1,
-            options,
-            round_spp: true,
-        };
+        let req = SamplerRequest::new(label.split(':').next().expect("name"), 16)
+            .resolution([1024, 1024])
+            .seed(1)
+            .options(options)
+            .round_spp(true);
         let mut s = sampler(&req).expect("sampler");
         g.bench_function(&label, |b| {
             let mut k = 0u32;
@@ -75,14 +72,11 @@ fn render_samples_512(c: &mut Criterion) {
         if !scramble.is_empty() {
             options.set("scramble", samplekit::options::Value::Str(scramble.into()));
         }
-        let req = SamplerRequest {
-            sampler: name.into(),
-            resolution: [512, 512],
-            spp: 16,
-            seed: 1,
-            options,
-            round_spp: true,
-        };
+        let req = SamplerRequest::new(name, 16)
+            .resolution([512, 512])
+            .seed(1)
+            .options(options)
+            .round_spp(true);
         g.bench_function(format!("{name}:{scramble}"), |b| {
             b.iter(|| black_box(render_samples(&req, 8, 1 << 32).expect("samples").len()))
         });

@@ -101,14 +101,11 @@ pub fn samples(a: SamplesArgs) -> Result<(), CliError> {
             info.name, a.spp
         );
     }
-    let req = SamplerRequest {
-        sampler: info.name.to_string(),
-        resolution,
-        spp: a.spp,
-        seed: a.seed,
-        options,
-        round_spp: true,
-    };
+    let req = SamplerRequest::new(info.name, a.spp)
+        .resolution(resolution)
+        .seed(a.seed)
+        .options(options)
+        .round_spp(true);
     let data = sampler::render_samples(&req, a.dims, crate::memory_limit(&a.memory_limit)?)?;
     let [w, h] = resolution;
     let dims = a.dims as usize;

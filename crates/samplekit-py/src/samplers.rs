@@ -25,14 +25,11 @@ fn render_samples<'py>(
     let info = sampler::sampler_info(name).map_err(to_py_err)?;
     let options = options_for(&format!("sampler '{}'", info.name), info.options, options)?;
     let eff = sampler::effective_spp(info, spp).map_err(to_py_err)?;
-    let req = SamplerRequest {
-        sampler: info.name.to_string(),
-        resolution: [width, height],
-        spp,
-        seed,
-        options,
-        round_spp: true,
-    };
+    let req = SamplerRequest::new(info.name, spp)
+        .resolution([width, height])
+        .seed(seed)
+        .options(options)
+        .round_spp(true);
     let data = py
         .allow_threads(|| sampler::render_samples(&req, dims, memory_limit))
         .map_err(to_py_err)?;

@@ -11,14 +11,11 @@ fn main() {
     if get(2, "-") != "-" {
         options.set("scramble", Value::Str(get(2, "-")));
     }
-    let req = SamplerRequest {
-        sampler: get(1, "halton"),
-        resolution: [1024, 1024],
-        spp: 16,
-        seed: 1,
-        options,
-        round_spp: true,
-    };
+    let req = SamplerRequest::new(&get(1, "halton"), 16)
+        .resolution([1024, 1024])
+        .seed(1)
+        .options(options)
+        .round_spp(true);
     let mut s = sampler(&req).expect("sampler");
     let reps: u32 = get(3, "2000").parse().unwrap();
     let t = std::time::Instant::now();

@@ -60,14 +60,13 @@ pub fn film(s: &Settings) -> Result<Film> {
             ));
         }
     }
-    let sampler = sampler::build(&SamplerRequest {
-        sampler: s.sampler.clone(),
-        resolution,
-        spp: s.spp,
-        seed: s.seed,
-        options: s.sampler_options.clone(),
-        round_spp: true,
-    })?;
+    let sampler = sampler::build(
+        &SamplerRequest::new(&s.sampler, s.spp)
+            .resolution(resolution)
+            .seed(s.seed)
+            .options(s.sampler_options.clone())
+            .round_spp(true),
+    )?;
     Film::new(s.size, &s.filter, s.mode, s.memory_limit, sampler)
 }
 

@@ -158,14 +158,11 @@ fn pin_samplers(p: &mut Pins) {
     for info in samplers() {
         for (label, options) in variants(info.options) {
             for spp in [4u32, 5] {
-                let req = SamplerRequest {
-                    sampler: info.name.into(),
-                    resolution: [8, 4],
-                    spp,
-                    seed: 11,
-                    options: options.clone(),
-                    round_spp: true,
-                };
+                let req = SamplerRequest::new(info.name, spp)
+                    .resolution([8, 4])
+                    .seed(11)
+                    .options(options.clone())
+                    .round_spp(true);
                 p.result(
                     format!("sampler {} {label} spp={spp}", info.name),
                     render_samples(&req, 9, 1 << 30),

@@ -123,14 +123,11 @@ fn listed_pattern_defaults_are_the_defaults() {
 #[test]
 fn listed_sampler_defaults_are_the_defaults() {
     for info in samplers() {
-        let req = SamplerRequest {
-            sampler: info.name.into(),
-            resolution: [8, 4],
-            spp: 4,
-            seed: 2,
-            options: Options::new(),
-            round_spp: true,
-        };
+        let req = SamplerRequest::new(info.name, 4)
+            .resolution([8, 4])
+            .seed(2)
+            .options(Options::new())
+            .round_spp(true);
         let plain = render_samples(&req, 6, 1 << 30).unwrap();
         for (name, options) in explicit_defaults(info.options) {
             let r = SamplerRequest {

@@ -352,14 +352,13 @@ mod tests {
         for scramble in ["none", "shift", "owen", "owen-exact"] {
             let mut options = crate::options::Options::new();
             options.set("scramble", crate::options::Value::Str(scramble.into()));
-            let g = GlobalSobol::new(&SamplerRequest {
-                sampler: "sobol".into(),
-                resolution: [37, 20],
-                spp: 8,
-                seed: 5,
-                options,
-                round_spp: true,
-            })
+            let g = GlobalSobol::new(
+                &SamplerRequest::new("sobol", 8)
+                    .resolution([37, 20])
+                    .seed(5)
+                    .options(options)
+                    .round_spp(true),
+            )
             .unwrap();
             for (pixel, index) in [([0u32, 0u32], 0u32), ([36, 19], 7), ([5, 11], 3)] {
                 let s = Sample {
