@@ -2,6 +2,7 @@
 `samplekit render --json`, and its theory rows put aliases where theory does."""
 
 import json
+import re
 import subprocess
 
 import pytest
@@ -9,19 +10,70 @@ import pytest
 import samplekit as sk
 
 
-def test_gallery_has_every_pattern(report):
+def _between(html, start, end):
+    """The markup from the element with id `start` to the next with id `end` (or the end)."""
+    a = html.index(f'id="{start}"')
+    b = html.find(f'id="{end}"', a) if end else -1
+    return html[a:b if b > 0 else len(html)]
+
+
+def test_gallery_has_every_pattern_with_its_four_figures(report):
     summary = json.loads((report / "summary.json").read_text())
     names = [p["name"] for p in sk.patterns()]
     assert [g["pattern"] for g in summary["gallery"]] == names
     html = (report / "index.html").read_text()
-    for name in names:
-        assert f'id="p-{name}"' in html
-        for kind in ("scatter", "periodogram", "radial"):
-            assert (report / "fig" / f"{name}-{kind}.png").stat().st_size > 1000
+    for k, name in enumerate(names):
+        section = _between(html, f"p-{name}", f"p-{names[k + 1]}" if k + 1 < len(names) else "convergence")
+        # scatter (zoomable), periodogram (a raster with a colour bar), radial power, anisotropy
+        assert section.count('<svg class="plot') == 4 and section.count("data-zoom=") == 1
+        assert f'href="fig/{name}-periodogram.png"' in section and 'class="colourbar"' in section
+        png = (report / "fig" / f"{name}-periodogram.png").read_bytes()
+        # one pixel per frequency, shown at 4x
+        assert int.from_bytes(png[16:20], "big") == int.from_bytes(png[20:24], "big") == 64
+        assert 'width="256" height="256"' in section
     # every image the page names exists
-    import re
-    for src in re.findall(r'<img src="([^"]+)"', html):
+    for src in re.findall(r'<(?:img class="px" src|image href)="([^"]+)"', html):
         assert (report / src).exists(), src
+    # Poisson at its own n, near the others', with the radius and the note saying so
+    poisson = next(g for g in summary["gallery"] if g["pattern"] == "poisson")
+    assert 0.9 * 1024 <= poisson["n"] < 1024
+    assert f"gives n = {poisson['n']}" in html
+
+
+def test_every_theory_case_has_its_figures_and_explanation(report):
+    summary = json.loads((report / "summary.json").read_text())
+    html = (report / "index.html").read_text()
+    one_d, two_d = summary["theory"], summary["theory_2d"]
+    assert len(one_d) == 9 and len(two_d) == 4
+    for k, row in enumerate(one_d):
+        case = _between(html, f"theory-{k}", f"theory-{k + 1}" if k + 1 < len(one_d) else None)
+        case = case[:case.index("</div></div>")]
+        # the signal with its samples and reconstruction, and the spectra, each titled with the case
+        assert case.count('<svg class="plot') == 2
+        name = f"{row['signal']} {row['frequency']:g} Hz at R = {row['rate']} Hz"
+        assert case.count(f'class="title"') == 2 and case.count(name) >= 3
+        assert "Theory: " in case and "Measured" in case
+    for k, row in enumerate(two_d):
+        case = _between(html, f"theory-2d-{k}", f"theory-2d-{k + 1}" if k + 1 < len(two_d) else None)
+        case = case[:case.index("</div></div>")]
+        # reconstruction, |error| and the samples' spectrum: rasters, two with colour bars
+        assert case.count('<svg class="plot raster') == 3 and case.count('class="colourbar"') == 2
+    # the jittered case above Nyquist: no alias predicted, the noise level predicted and measured
+    jitter = _between(html, "theory-2", "theory-3")
+    predicted, measured = map(float, re.search(r"≈ ([0-9.]+) per frequency below R/2. Measured: ([0-9.]+);", jitter).groups())
+    # |S|² per frequency is about exponential: over ~64 independent frequencies the RMS has a
+    # relative spread of 1/(2√64) ≈ 6%; 25% is four of those
+    assert measured == pytest.approx(predicted, rel=0.25)
+
+
+def test_convergence_plots_have_reference_slopes_and_hover_values(report):
+    html = (report / "index.html").read_text()
+    section = _between(html, "convergence", "renders")
+    assert section.count('<svg class="plot') == 2
+    for slope in ("−1/2", "−1", "−3/2"):
+        assert section.count(f">slope {slope}<") == 4  # legend and line label, in each plot
+    # a hover point per (pattern, n): 10 patterns, n = 2^4 ... 2^12, two integrands
+    assert len(re.findall(r"<circle [^>]*><title>", section)) == 2 * 10 * 9
 
 
 def test_psnr_table_matches_render_json(report, cli):

@@ -309,6 +309,17 @@ def test_cli_theory_json_matches_python(cli, tmp_path):
     subprocess.run([cli, "theory", "--frequency", "10", "--filter", "mitchell", "--jitter", "--plot", str(png)],
                    check=True, capture_output=True)
     assert Image.open(png).size[0] > 100 and (tmp_path / "lab-spectrum.png").exists()
+    # the same two charts as the report's, as SVG: titled with the case, both axes labelled
+    svg = tmp_path / "lab.svg"
+    subprocess.run([cli, "theory", "--frequency", "40", "--plot", str(svg)], check=True, capture_output=True)
+    for path, title in [(svg, "sine 40 Hz at R = 64 Hz, sinc: reconstructs to 24 Hz"),
+                        (tmp_path / "lab-spectrum.svg", "spectra: sine 40 Hz at R = 64 Hz, sinc")]:
+        text = path.read_text()
+        assert text.startswith('<svg xmlns="http://www.w3.org/2000/svg"') and f">{title}</text>" in text
+        assert ">t (s)</text>" in text or ">frequency (Hz)</text>" in text
+    r = subprocess.run([cli, "theory", "--signal", "zoneplate", "--plot", str(tmp_path / "zp.svg")],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "its plot must end in .png" in r.stderr and not (tmp_path / "zp.svg").exists()
 
 
 def test_theory_zone_plate_phantoms_where_theory_puts_them():

@@ -89,8 +89,9 @@ def test_cli_local_and_scheduler_runs_agree(cluster, local_small, cli, tmp_path)
     assert "sobol d=2 product: rmse" in r.stdout
     # the report: one plot per measure x d, the summary's rows in its table
     html = (tmp_path / "rep" / "index.html").read_text()
-    assert html.count("<img ") == 4 * 2 and all((tmp_path / "rep" / "fig" / f"study-{k}.png").exists() for k in range(8))
-    assert html.split("<h2>Timing")[0].count("<tr>") == 1 + len(local_small.attrs["summary"])
+    assert html.count('<svg class="plot') == 4 * 2
+    every_row = html.split("<h3>Every row</h3>")[1].split("<h2>Timing")[0]
+    assert every_row.count("<tr>") == 1 + len(local_small.attrs["summary"])
     same_values(st._read_csv((tmp_path / "cli.csv").read_text(), {"failure": str}).fillna({"failure": ""}), local_small)
     env = dict(os.environ, SAMPLEKIT_PYTHON=sys.executable)
     r = subprocess.run([cli, "study", str(cfg), "-o", str(tmp_path / "dask.csv"), "--scheduler",

@@ -9,6 +9,7 @@ mod analyze;
 mod config;
 mod demo;
 mod error;
+mod figure;
 mod imageio;
 mod input;
 mod json;

@@ -1,6 +1,7 @@
 //! Scatter plots drawn with plotters into an RGB buffer and encoded as PNG.
 
 use crate::error::CliError;
+use crate::figure::{Axis, Chart, Mark, Ramp, Scale};
 use plotters::prelude::*;
 use plotters::style::register_font;
 use samplekit::PointSet;
@@ -97,7 +98,7 @@ pub fn periodogram_image(path: &Path, size: usize, values: &[f64]) -> Result<(),
         for fx in 0..size {
             let v = values[fy * size + fx].max(1e-300).log10();
             let t = ((v + 1.5) / 2.5).clamp(0.0, 1.0);
-            let c = colormap(t);
+            let c = Ramp::Colour.rgb(t);
             for sy in 0..scale {
                 // fy grows upwards
                 let row = (size - 1 - fy) * scale + sy;
@@ -134,36 +135,13 @@ pub fn panels(path: &Path, panels: &[Panel], px: usize) -> Result<(), CliError> 
                 let v = p.values[sy * p.side + x * p.side / px];
                 let v = if p.log { v.max(1e-300).log10() } else { v };
                 let t = ((v - p.lo) / (p.hi - p.lo)).clamp(0.0, 1.0);
-                let c = if p.colour {
-                    colormap(t)
-                } else {
-                    [(t * 255.0).round() as u8; 3]
-                };
+                let c = if p.colour { Ramp::Colour } else { Ramp::Grey }.rgb(t);
                 let at = (y * w + k * (px + gap) + x) * 3;
                 rgb[at..at + 3].copy_from_slice(&c);
             }
         }
     }
     write_png(path, &rgb, w as u32, px as u32)
-}
-
-/// A perceptually ordered dark-blue → yellow ramp.
-fn colormap(t: f64) -> [u8; 3] {
-    let stops = [
-        (0.0, [10.0, 10.0, 40.0]),
-        (0.35, [40.0, 80.0, 160.0]),
-        (0.6, [60.0, 170.0, 150.0]),
-        (0.8, [190.0, 210.0, 80.0]),
-        (1.0, [255.0, 250.0, 200.0]),
-    ];
-    for w in stops.windows(2) {
-        let ((a, ca), (b, cb)) = (w[0], w[1]);
-        if t <= b {
-            let u = (t - a) / (b - a);
-            return [0, 1, 2].map(|k| (ca[k] + u * (cb[k] - ca[k])).round() as u8);
-        }
-    }
-    [255, 250, 200]
 }
 
 /// One named curve of a line plot.
@@ -187,7 +165,7 @@ const PALETTE: [RGBColor; 12] = [
     RGBColor(255, 215, 0),
 ];
 
-/// A line plot of several series with a legend; `log` draws both axes in log₂/log₁₀ scale.
+/// A line plot of several series with a legend; `log` draws both axes in log₁₀ scale.
 pub fn lines(
     path: &Path,
     title: &str,
@@ -196,89 +174,134 @@ pub fn lines(
     series: &[Series],
     log: bool,
 ) -> Result<(), CliError> {
-    fonts();
-    let finite: Vec<(f64, f64)> = series
-        .iter()
-        .flat_map(|s| s.points.iter().copied())
-        .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || (*x > 0.0 && *y > 0.0)))
-        .collect();
-    if finite.is_empty() {
-        return Err(format!("nothing to plot in {}", path.display()).into());
+    let axis = |l: &str| if log { Axis::log10(l) } else { Axis::linear(l) };
+    let mut chart = Chart::new(title, axis(x_label), axis(y_label));
+    for s in series {
+        chart = chart.line(&s.name, s.points.clone());
     }
-    let tf = |v: f64| if log { v.log10() } else { v };
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in &finite {
-        x0 = x0.min(tf(x));
-        x1 = x1.max(tf(x));
-        y0 = y0.min(tf(y));
-        y1 = y1.max(tf(y));
-    }
-    let pad = |a: f64, b: f64| {
-        let p = ((b - a) * 0.05).max(1e-9);
-        (a - p, b + p)
+    chart_png(path, &chart)
+}
+
+/// A tick label of an axis at `v` (in the axis' coordinates).
+fn tick_label(scale: Scale, v: f64) -> String {
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
     };
-    let (x0, x1) = pad(x0, x1);
-    let (y0, y1) = pad(y0, y1);
+    match scale {
+        Scale::Linear => trim(format!("{v:.3}")),
+        Scale::Log2 => trim(format!("{:.3}", 2f64.powf(v))),
+        Scale::Log10 => format!("{:.0e}", 10f64.powf(v)),
+    }
+}
+
+/// A [`Chart`] as a PNG (plotters): its lines, dots, rules and slopes, the legend in the
+/// corner. Rasters are drawn only as SVG (the report's figures).
+pub fn chart_png(path: &Path, c: &Chart) -> Result<(), CliError> {
+    fonts();
+    let ((x0, x1), (y0, y1)) = c.ranges();
     let (w, h) = (760u32, 520u32);
     let mut buf = vec![255u8; (w * h * 3) as usize];
+    let t = |x: f64, y: f64| -> Option<(f64, f64)> {
+        (c.x.accepts(x) && c.y.accepts(y)).then(|| (c.x.map(x), c.y.map(y)))
+    };
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
-        let err = |e: &dyn std::fmt::Display| format!("cannot draw the plot: {e}");
-        root.fill(&WHITE).map_err(|e| err(&e))?;
+        root.fill(&WHITE).map_err(|e| draw_err(&e))?;
         let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
+            .caption(&c.title, ("sans-serif", 18))
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(60)
             .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| err(&e))?;
-        let fmt = move |v: &f64| {
-            if log {
-                format!("{:.3}", 10f64.powf(*v))
-                    .trim_end_matches('0')
-                    .trim_end_matches('.')
-                    .to_string()
-            } else {
-                format!("{v:.3}")
-            }
-        };
+            .map_err(|e| draw_err(&e))?;
+        let (xs, ys) = (c.x.scale, c.y.scale);
         chart
             .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .x_label_formatter(&fmt)
-            .y_label_formatter(&|v: &f64| {
-                if log {
-                    format!("{:.0e}", 10f64.powf(*v))
-                } else {
-                    format!("{v:.2}")
-                }
-            })
+            .x_desc(c.x.label.as_str())
+            .y_desc(c.y.label.as_str())
+            .x_label_formatter(&|v: &f64| tick_label(xs, *v))
+            .y_label_formatter(&|v: &f64| tick_label(ys, *v))
             .draw()
-            .map_err(|e| err(&e))?;
-        for (k, s) in series.iter().enumerate() {
-            let color = PALETTE[k % PALETTE.len()];
-            let pts: Vec<(f64, f64)> = s
-                .points
-                .iter()
-                .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || (*x > 0.0 && *y > 0.0)))
-                .map(|&(x, y)| (tf(x), tf(y)))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
-                .map_err(|e| err(&e))?
-                .label(s.name.clone())
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-                });
+            .map_err(|e| draw_err(&e))?;
+        let grey = RGBColor(120, 120, 120);
+        let mut k = 0;
+        for m in &c.marks {
+            match m {
+                Mark::Line { name, points, .. } => {
+                    let colour = PALETTE[k % PALETTE.len()];
+                    k += 1;
+                    let pts: Vec<(f64, f64)> =
+                        points.iter().filter_map(|&(x, y)| t(x, y)).collect();
+                    let s = chart
+                        .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+                        .map_err(|e| draw_err(&e))?;
+                    if !name.is_empty() {
+                        s.label(name.clone()).legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                        });
+                    }
+                }
+                Mark::Dots {
+                    name,
+                    points,
+                    radius,
+                } => {
+                    let colour = PALETTE[k % PALETTE.len()];
+                    k += 1;
+                    let r = radius.round() as i32;
+                    let s = chart
+                        .draw_series(
+                            points
+                                .iter()
+                                .filter_map(|&(x, y)| t(x, y))
+                                .map(|p| Circle::new(p, r, colour.filled())),
+                        )
+                        .map_err(|e| draw_err(&e))?;
+                    if !name.is_empty() {
+                        s.label(name.clone())
+                            .legend(move |(x, y)| Circle::new((x + 9, y), r, colour.filled()));
+                    }
+                }
+                Mark::VRule { x, .. } if c.x.accepts(*x) => {
+                    let x = c.x.map(*x);
+                    chart
+                        .draw_series(LineSeries::new(vec![(x, y0), (x, y1)], grey))
+                        .map_err(|e| draw_err(&e))?;
+                }
+                Mark::HRule { y, .. } if c.y.accepts(*y) => {
+                    let y = c.y.map(*y);
+                    chart
+                        .draw_series(LineSeries::new(vec![(x0, y), (x1, y)], grey))
+                        .map_err(|e| draw_err(&e))?;
+                }
+                Mark::Slope {
+                    slope,
+                    through: (xa, ya),
+                    ..
+                } if c.x.accepts(*xa) && c.y.accepts(*ya) => {
+                    let (ax, ay) = (c.x.map(*xa), c.y.map(*ya));
+                    let k = crate::figure::slope_in_axes(c, *slope);
+                    chart
+                        .draw_series(LineSeries::new(
+                            vec![(ax, ay), (x1, ay + k * (x1 - ax))],
+                            grey,
+                        ))
+                        .map_err(|e| draw_err(&e))?;
+                }
+                _ => {}
+            }
         }
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .draw()
-            .map_err(|e| err(&e))?;
-        root.present().map_err(|e| err(&e))?;
+            .map_err(|e| draw_err(&e))?;
+        root.present().map_err(|e| draw_err(&e))?;
     }
     write_png(path, &buf, w, h)
 }

@@ -274,7 +274,6 @@ fn theory(src: &Source, t: &TheoryCfg) -> Result<TheoryPlan, CliError> {
                     rate: int_in(src, "rate", &cfg.rate, 64, 2, max_rate)? as u32,
                     filter,
                     jitter: cfg.jitter.unwrap_or(false),
-                    plot: true,
                 })
             })
             .collect::<Result<_, CliError>>()?,

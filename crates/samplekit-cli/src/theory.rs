@@ -1,8 +1,9 @@
 //! `samplekit theory`: the sampling-theory lab of the core, printed, as JSON, or plotted.
 
 use crate::error::CliError;
+use crate::figure::{Axis, Chart, Mark};
 use crate::json::{self, Json};
-use crate::plot::{self, Series};
+use crate::plot;
 use clap::Args;
 use samplekit::filter::{self, Filter};
 use samplekit::theory::{self, Lab, Signal};
@@ -31,7 +32,8 @@ pub struct TheoryArgs {
     pub jitter: bool,
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Draw the signal, samples and reconstruction to FILE.png and the spectra to FILE-spectrum.png
+    /// Draw the signal, samples and reconstruction to FILE (.png or .svg) and the spectra to
+    /// FILE-spectrum (the same extension; the 2D lab: .png only)
     #[arg(long)]
     pub plot: Option<PathBuf>,
     #[arg(long)]
@@ -52,9 +54,18 @@ pub fn theory(a: TheoryArgs) -> Result<(), CliError> {
             .and_then(|e| e.to_str())
             .map(|e| e.to_ascii_lowercase())
             .as_deref()
-            != Some("png")
+            .is_none_or(|e| e != "png" && e != "svg")
         {
-            return Err(format!("--plot {} must end in .png", p.display()).into());
+            return Err(format!("--plot {} must end in .png or .svg", p.display()).into());
+        }
+        if signal == Signal::ZonePlate
+            && p.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"))
+        {
+            return Err(format!(
+                "--plot {}: the 2D lab draws images; its plot must end in .png",
+                p.display()
+            )
+            .into());
         }
     }
     let lab = Lab {
@@ -106,8 +117,119 @@ pub fn theory(a: TheoryArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The lab's two figures: the signal, samples and reconstruction over a few periods at `path`,
-/// the spectra at `path` with `-spectrum` before the extension.
+/// The time window the lab's first figure shows: around the Nyquist crossing t = R/(2F) for
+/// the chirp (where aliasing starts), else four periods of the slower of the signal and its
+/// alias (at least four samples, at most the whole second).
+pub fn lab_window(lab: &Lab, r: &theory::LabResult) -> (f64, f64) {
+    let rate = lab.rate as f64;
+    if lab.signal == Signal::Chirp {
+        let crossing = rate / (2.0 * lab.frequency);
+        if crossing < 1.0 {
+            let lo = (crossing - 0.2).max(0.0);
+            return (lo, (lo + 0.4).min(1.0));
+        }
+        return (0.0, 1.0);
+    }
+    let slow = if r.dominant_frequency > 0.0 {
+        lab.frequency.min(r.dominant_frequency)
+    } else {
+        lab.frequency
+    };
+    (0.0, (4.0 / slow).max(4.0 / rate).min(1.0))
+}
+
+/// The case's name: "sine 40 Hz at R = 64 Hz, jittered, sinc".
+pub fn lab_case(signal: &str, lab: &Lab) -> String {
+    format!(
+        "{signal} {} Hz at R = {} Hz{}, {}",
+        lab.frequency,
+        lab.rate,
+        if lab.jitter { ", jittered" } else { "" },
+        lab.filter.name()
+    )
+}
+
+/// The lab's two charts: the signal, its samples (dots) and the reconstruction over
+/// [`lab_window`]; the amplitude spectra of the samples (the replicas, ±2R) and of the
+/// reconstruction, with the Nyquist limits marked.
+pub fn lab_charts(signal: &str, lab: &Lab, r: &theory::LabResult) -> (Chart, Chart) {
+    let (t0, t1) = lab_window(lab, r);
+    let within = |t: &[f64], v: &[f64]| -> Vec<(f64, f64)> {
+        t.iter()
+            .zip(v)
+            .filter(|(t, _)| **t >= t0 && **t <= t1)
+            .map(|(t, v)| (*t, *v))
+            .collect()
+    };
+    let case = lab_case(signal, lab);
+    let nyquist = lab.rate as f64 / 2.0;
+    let signal_chart = Chart::new(
+        &format!("{case}: reconstructs to {} Hz", r.dominant_frequency),
+        Axis::linear("t (s)").range(t0, t1),
+        Axis::linear("value"),
+    )
+    .size(470.0, 200.0)
+    .legend_below()
+    .mark(Mark::Line {
+        name: "signal".into(),
+        points: within(&r.dense_t, &r.original),
+        dashed: false,
+        hover: false,
+    })
+    .mark(Mark::Line {
+        name: format!("reconstruction ({})", lab.filter.name()),
+        points: within(&r.dense_t, &r.reconstructed),
+        dashed: false,
+        hover: false,
+    })
+    .mark(Mark::Dots {
+        name: "samples".into(),
+        points: within(&r.sample_t, &r.sample_v),
+        radius: 3.0,
+    });
+    let two_r = 2.0 * lab.rate as f64;
+    let spectrum_chart = Chart::new(
+        &format!("spectra: {case}"),
+        Axis::linear("frequency (Hz)").range(-two_r, two_r),
+        Axis::linear("amplitude"),
+    )
+    .size(470.0, 200.0)
+    .legend_below()
+    .mark(Mark::Line {
+        name: "|S(ν)| of the samples (replicas every R)".into(),
+        points: r
+            .spectrum_freq
+            .iter()
+            .copied()
+            .zip(r.spectrum.iter().copied())
+            .collect(),
+        dashed: false,
+        hover: false,
+    })
+    .mark(Mark::Line {
+        name: "amplitude spectrum of the reconstruction".into(),
+        points: r
+            .recon_spectrum
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (i as f64, *v))
+            .collect(),
+        dashed: false,
+        hover: true,
+    })
+    .mark(Mark::VRule {
+        x: -nyquist,
+        label: "−R/2".into(),
+    })
+    .mark(Mark::VRule {
+        x: nyquist,
+        label: "R/2".into(),
+    });
+    (signal_chart, spectrum_chart)
+}
+
+/// The lab's two figures at `path` (.svg or .png) and `path` with `-spectrum` before the
+/// extension: see [`lab_charts`].
 pub fn plot_lab(
     path: &Path,
     signal: &str,
@@ -118,68 +240,17 @@ pub fn plot_lab(
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("theory");
-    let spectrum_path = path.with_file_name(format!("{stem}-spectrum.png"));
-    let nyquist = lab.rate as f64 / 2.0;
-    // four periods of the signal (at least four samples), or the whole second
-    let window = (4.0 / lab.frequency).max(4.0 / lab.rate as f64).min(1.0);
-    let within = |t: &[f64], v: &[f64]| -> Vec<(f64, f64)> {
-        t.iter()
-            .zip(v)
-            .filter(|(t, _)| **t <= window)
-            .map(|(t, v)| (*t, *v))
-            .collect()
-    };
-    let series = vec![
-        Series {
-            name: "signal".into(),
-            points: within(&r.dense_t, &r.original),
-        },
-        Series {
-            name: format!("reconstruction ({})", lab.filter.name()),
-            points: within(&r.dense_t, &r.reconstructed),
-        },
-        Series {
-            name: "samples".into(),
-            points: within(&r.sample_t, &r.sample_v),
-        },
-    ];
-    let title = format!(
-        "{signal} {} Hz sampled at {} Hz{}: reconstructs to {} Hz",
-        lab.frequency,
-        lab.rate,
-        if lab.jitter { " (jittered)" } else { "" },
-        r.dominant_frequency
-    );
-    plot::lines(path, &title, "t (s)", "value", &series, false)?;
-    let recon: Vec<(f64, f64)> = r
-        .recon_spectrum
-        .iter()
-        .enumerate()
-        .map(|(i, v)| (i as f64, *v))
-        .collect();
-    let spec = vec![
-        Series {
-            name: "|S(nu)| of the samples (replicas every R)".into(),
-            points: r
-                .spectrum_freq
-                .iter()
-                .copied()
-                .zip(r.spectrum.iter().copied())
-                .collect(),
-        },
-        Series {
-            name: "amplitude spectrum of the reconstruction".into(),
-            points: recon,
-        },
-    ];
-    plot::lines(
-        &spectrum_path,
-        &format!("spectra (Nyquist {nyquist} Hz)"),
-        "frequency (Hz)",
-        "amplitude",
-        &spec,
-        false,
-    )
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("png");
+    let spectrum_path = path.with_file_name(format!("{stem}-spectrum.{ext}"));
+    let (a, b) = lab_charts(signal, lab, r);
+    for (p, c) in [(path, a), (spectrum_path.as_path(), b)] {
+        if ext.eq_ignore_ascii_case("svg") {
+            crate::figure::write_svg(p, &c)?;
+        } else {
+            plot::chart_png(p, &c)?;
+        }
+    }
+    Ok(())
 }
 
 fn opt_num(v: Option<f64>) -> Json {

@@ -69,6 +69,154 @@ pub(super) fn metric_heading(name: &str) -> &str {
     }
 }
 
+/// What each gallery metric's column means, for the table's caption.
+fn metric_meaning(name: &str) -> &'static str {
+    match name {
+        "star" => "D* is the star discrepancy (exact, or a bracket [lower, upper])",
+        "l2star" => "L2-star the L2 star discrepancy",
+        "cd" => "CD the centred L2 discrepancy",
+        "wd" => "WD the wrap-around L2 discrepancy",
+        "md" => "MD the mixture discrepancy",
+        "mindist" => {
+            "δ/δ<sub>max</sub> the toroidal minimum distance over that of the densest packing"
+        }
+        _ => "",
+    }
+}
+
+/// A maximal Poisson-disk set has the size its radius gives, not a requested n: without a
+/// radius of the user's, the gallery picks one giving about 97% of `n` points (below the cap,
+/// so the set stays maximal), from the packing density of the default set, corrected twice by
+/// the count it gives (count ∝ r⁻² in 2D).
+fn poisson_radius_for(choice: &Choice, n: u64, seed: u64) -> Result<Option<f64>, CliError> {
+    if choice.name != "poisson" || choice.options.get("radius").is_some() {
+        return Ok(None);
+    }
+    let target = 0.97 * n as f64;
+    let mut radius = 0.05;
+    for _ in 0..3 {
+        let mut c = choice.clone();
+        c.options
+            .set("radius", samplekit::options::Value::Float(radius));
+        let m = points::generate(&request(&c, n, 2, seed))?.n as f64;
+        radius *= (m.max(1.0) / target).sqrt();
+    }
+    Ok(Some(radius))
+}
+
+/// The pattern's scatter plot (zoomable), its periodogram with a colour bar, its radial power
+/// and anisotropy.
+fn pattern_figures(
+    dir: &Path,
+    label: &str,
+    slug: &str,
+    set: &samplekit::PointSet,
+    per: &spectrum::Periodogram,
+    seeds: usize,
+) -> Result<String, CliError> {
+    use crate::figure::{Axis, Chart, ColourBar, Mark, Ramp, Raster};
+    let radius = if set.n <= 256 {
+        3.0
+    } else if set.n <= 4096 {
+        2.0
+    } else {
+        1.0
+    };
+    let scatter = Chart::new(
+        &format!("{label}: n = {}", set.n),
+        Axis::linear("x₀").range(0.0, 1.0),
+        Axis::linear("x₁").range(0.0, 1.0),
+    )
+    .size(300.0, 300.0)
+    .zoomable()
+    .mark(Mark::Dots {
+        name: String::new(),
+        points: (0..set.n).map(|i| (set.row(i)[0], set.row(i)[1])).collect(),
+        radius,
+    });
+    // the periodogram's row 0 is the lowest fy: flip it so fy grows upwards
+    let size = per.size;
+    let h = (size / 2) as f64;
+    let flipped: Vec<f64> = (0..size * size)
+        .map(|i| per.values[(size - 1 - i / size) * size + i % size])
+        .collect();
+    let png = format!("fig/{slug}-periodogram.png");
+    crate::figure::raster(
+        &dir.join(&png),
+        &flipped,
+        size,
+        size,
+        -1.5,
+        1.0,
+        true,
+        Ramp::Colour,
+    )?;
+    let scale = (256 / size).max(1);
+    let periodogram = Chart::new(
+        &format!("{label}: periodogram, {seeds} seeds"),
+        Axis::linear("fx (cycles per unit)").range(-h - 0.5, h - 0.5),
+        Axis::linear("fy (cycles per unit)").range(-h - 0.5, h - 0.5),
+    )
+    .raster(Raster {
+        href: png,
+        cols: size,
+        rows: size,
+        scale,
+        bar: Some(ColourBar {
+            label: "power (1 = white noise)".into(),
+            lo: -1.5,
+            hi: 1.0,
+            log: true,
+            ramp: Ramp::Colour,
+        }),
+    });
+    let rad = spectrum::radial(per);
+    let pts = |v: &[f64]| -> Vec<(f64, f64)> {
+        rad.frequency
+            .iter()
+            .copied()
+            .zip(v.iter().copied())
+            .skip(1)
+            .filter(|(_, y)| y.is_finite())
+            .collect()
+    };
+    let power = Chart::new(
+        &format!("{label}: radial power"),
+        Axis::linear("|f| (cycles per unit)"),
+        Axis::linear("mean power"),
+    )
+    .size(300.0, 150.0)
+    .line("radial mean power", pts(&rad.mean))
+    .mark(Mark::HRule {
+        y: 1.0,
+        label: "white noise".into(),
+    });
+    let anisotropy = Chart::new(
+        &format!("{label}: anisotropy"),
+        Axis::linear("|f| (cycles per unit)"),
+        Axis::linear("anisotropy (dB)"),
+    )
+    .size(300.0, 110.0)
+    .line("anisotropy", pts(&rad.anisotropy));
+    let strip = |c: Chart| {
+        // one curve each: the chart's title says what it is
+        let mut c = c;
+        for m in &mut c.marks {
+            if let Mark::Line { name, .. } = m {
+                *name = String::new();
+            }
+        }
+        c
+    };
+    Ok(format!(
+        "<div class=\"row\"><figure>{}</figure><figure>{}</figure><figure>{}{}</figure></div>",
+        scatter.svg(false),
+        periodogram.svg(false),
+        strip(power).svg(false),
+        strip(anisotropy).svg(false)
+    ))
+}
+
 pub(super) fn gallery(
     dir: &Path,
     plan: &GalleryPlan,
@@ -79,9 +227,17 @@ pub(super) fn gallery(
     let n = plan.n;
     let mut rows = Vec::new();
     let mut entries = Vec::new();
+    let mut notes = Vec::new();
     let columns = plan.metrics.len() + 1;
     for choice in &plan.patterns {
-        let req = request(choice, n, 2, seed);
+        let mut choice = choice.clone();
+        let chosen_radius = poisson_radius_for(&choice, n, seed)?;
+        if let Some(r) = chosen_radius {
+            choice
+                .options
+                .set("radius", samplekit::options::Value::Float(r));
+        }
+        let req = request(&choice, n, 2, seed);
         let set = match points::generate(&req) {
             Ok(s) => s,
             Err(e) => {
@@ -90,6 +246,13 @@ pub(super) fn gallery(
                 continue;
             }
         };
+        if let Some(r) = chosen_radius {
+            notes.push(format!(
+                "{}: a maximal Poisson-disk set has the size its radius gives, not a requested n; the radius r = {r:.4}, chosen to give about {n} points, gives n = {}",
+                esc(&choice.label),
+                set.n
+            ));
+        }
         let p = Points::new(&set.data, set.n, 2)?;
         let mut cells = Vec::new();
         let mut entry = vec![
@@ -103,43 +266,8 @@ pub(super) fn gallery(
         }
         let seeds: Vec<u64> = (0..plan.spectrum_seeds as u64).map(|k| seed + k).collect();
         let per = spectrum::pattern_periodogram(&req, &seeds, 64, &NEVER)?;
-        let rad = spectrum::radial(&per);
-        let slug = slug(choice);
-        let f = |s: &str| format!("fig/{slug}-{s}.png");
-        plot::scatter(
-            &dir.join(f("scatter")),
-            &set,
-            0,
-            1,
-            &format!("{} (n = {})", choice.label, set.n),
-        )?;
-        plot::periodogram_image(&dir.join(f("periodogram")), per.size, &per.values)?;
-        let pts = |v: &[f64]| -> Vec<(f64, f64)> {
-            rad.frequency
-                .iter()
-                .copied()
-                .zip(v.iter().copied())
-                .skip(1)
-                .filter(|(_, y)| y.is_finite())
-                .collect()
-        };
-        plot::lines(
-            &dir.join(f("radial")),
-            &format!("{}: radial power and anisotropy (dB)", choice.label),
-            "|f|",
-            "",
-            &[
-                Series {
-                    name: "radial mean power".into(),
-                    points: pts(&rad.mean),
-                },
-                Series {
-                    name: "anisotropy (dB)".into(),
-                    points: pts(&rad.anisotropy),
-                },
-            ],
-            false,
-        )?;
+        let slug = slug(&choice);
+        let figures = pattern_figures(dir, &choice.label, &slug, &set, &per, seeds.len())?;
         let summary = points::pattern(&choice.name)
             .map(|i| i.summary)
             .unwrap_or("");
@@ -149,18 +277,16 @@ pub(super) fn gallery(
             cells => cells,
             slug => &slug,
             summary => summary,
-            scatter => f("scatter"),
-            periodogram => f("periodogram"),
-            radial => f("radial"),
-            seeds => seeds.len(),
+            figures => figures,
         });
         tick(&pb);
         entries.push(json::object(entry));
     }
     let heads: Vec<&str> = plan.metrics.iter().map(|m| metric_heading(m)).collect();
+    let meanings: Vec<&str> = plan.metrics.iter().map(|m| metric_meaning(m)).collect();
     page.html += &crate::templates::render(
         "gallery.html",
-        minijinja::context! { n => n, seed => seed, heads => heads, rows => rows, columns => columns },
+        minijinja::context! { n => n, seed => seed, heads => heads, rows => rows, columns => columns, meanings => meanings.join("; "), notes => notes },
     )?;
     done(pb);
     page.json.push(("gallery".into(), Json::Array(entries)));
@@ -169,8 +295,53 @@ pub(super) fn gallery(
     Ok(())
 }
 
+/// A slope to two decimals with a true minus sign.
+pub(super) fn signed(v: f64) -> String {
+    format!("{v:.2}").replace('-', "\u{2212}")
+}
+
+/// The log-log chart of RMSE against n, one curve per pattern, with the reference slopes −½,
+/// −1 and −3/2 through the highest first point.
+pub(super) fn convergence_chart(
+    title: &str,
+    y_label: &str,
+    series: Vec<Series>,
+) -> crate::figure::Chart {
+    use crate::figure::{Axis, Chart, Mark};
+    let first = series
+        .iter()
+        .filter_map(|s| {
+            s.points
+                .iter()
+                .find(|(x, y)| *x > 0.0 && *y > 0.0 && y.is_finite())
+        })
+        .copied()
+        .fold(None, |best: Option<(f64, f64)>, p| match best {
+            Some(b) if b.0 < p.0 || (b.0 == p.0 && b.1 >= p.1) => Some(b),
+            _ => Some(p),
+        });
+    let mut chart =
+        Chart::new(title, Axis::log2("n (points)"), Axis::log10(y_label)).size(380.0, 300.0);
+    for s in series {
+        chart = chart.line(&s.name, s.points);
+    }
+    if let Some(through) = first {
+        for (slope, label) in [
+            (-0.5, "slope −1/2"),
+            (-1.0, "slope −1"),
+            (-1.5, "slope −3/2"),
+        ] {
+            chart = chart.mark(Mark::Slope {
+                slope,
+                through,
+                label: label.into(),
+            });
+        }
+    }
+    chart
+}
+
 pub(super) fn convergence(
-    dir: &Path,
     plan: &ConvergencePlan,
     seed: u64,
     page: &mut Page,
@@ -180,9 +351,10 @@ pub(super) fn convergence(
         (plan.integrands.len() * plan.patterns.len()) as u64,
     );
     let (a, b) = plan.log2_n;
-    let mut html = format!("<h2 id=\"convergence\">Integration error</h2><p>RMSE of the integral of each integrand in {}D over {} randomisations, n = 2^{a} … 2^{b}; fitted log-log slopes in the legends (independent random: −½).</p><div class=\"row\">", plan.dim, plan.randomizations);
+    let mut html = format!("<h2 id=\"convergence\">Integration error</h2><p class=\"note\">RMSE of the integral of each integrand in {}D over {} randomisations, n = 2<sup>{a}</sup> … 2<sup>{b}</sup>, with the fitted log-log slope of each pattern in its legend and in the table; the dashed lines are the reference rates n<sup>−1/2</sup> (independent random points), n<sup>−1</sup> and n<sup>−3/2</sup> (scrambled nets on smooth integrands).</p><div class=\"row\">", plan.dim, plan.randomizations);
     let mut out = Vec::new();
-    for integrand in &plan.integrands {
+    let mut table: Vec<(String, Vec<Option<f64>>)> = Vec::new();
+    for (col, integrand) in plan.integrands.iter().enumerate() {
         let f = Integrand::new(integrand, plan.dim)?;
         let mut series = Vec::new();
         let mut slopes = Vec::new();
@@ -190,6 +362,13 @@ pub(super) fn convergence(
         for choice in &plan.patterns {
             let req = request(choice, 1, plan.dim, 0);
             tick(&pb);
+            let row = match table.iter().position(|(l, _)| *l == choice.label) {
+                Some(k) => k,
+                None => {
+                    table.push((choice.label.clone(), vec![None; plan.integrands.len()]));
+                    table.len() - 1
+                }
+            };
             let r =
                 match conv::convergence(&req, &f, plan.log2_n, plan.randomizations, seed, &NEVER) {
                     Ok(r) => r,
@@ -199,8 +378,9 @@ pub(super) fn convergence(
                         continue;
                     }
                 };
+            table[row].1[col] = Some(r.slope);
             series.push(Series {
-                name: format!("{} ({:.2})", choice.label, r.slope),
+                name: format!("{} ({})", choice.label, signed(r.slope)),
                 points: r
                     .n
                     .iter()
@@ -210,25 +390,33 @@ pub(super) fn convergence(
             });
             slopes.push((choice.label.clone(), json::num(r.slope)));
         }
-        let path = format!("fig/convergence-{integrand}.png");
-        plot::lines(
-            &dir.join(&path),
-            &format!("RMSE, {integrand} integrand, {}D", plan.dim),
-            "n",
+        let chart = convergence_chart(
+            &format!("RMSE against n: {integrand} integrand, {}D", plan.dim),
             "RMSE",
-            &series,
-            true,
-        )?;
-        html += &format!(
-            "<figure style=\"width:640px\"><img src=\"{path}\" alt=\"convergence {integrand}\">"
+            series,
         );
+        html += &format!("<figure>{}", chart.svg(false));
         if !failed.is_empty() {
             html += &format!("<figcaption>not run: <ul>{failed}</ul></figcaption>");
         }
         html += "</figure>";
         out.push((integrand.to_string(), json::object(slopes)));
     }
-    html += "</div>";
+    html += "</div><table class=\"sortable\"><tr><th class=\"l\">pattern</th>";
+    for i in &plan.integrands {
+        html += &format!("<th>slope, {}</th>", esc(i));
+    }
+    html += "</tr>";
+    for (label, slopes) in &table {
+        html += &format!("<tr><td class=\"l\">{}</td>", esc(label));
+        for s in slopes {
+            html += &s.map_or("<td>–</td>".to_string(), |s| {
+                format!("<td>{}</td>", signed(s))
+            });
+        }
+        html += "</tr>";
+    }
+    html += "</table>";
     page.html += &html;
     done(pb);
     page.json

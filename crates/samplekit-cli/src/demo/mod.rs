@@ -1,12 +1,13 @@
 //! `samplekit demo`: the HTML report of the whole subsystem on built-in defaults: a gallery of
 //! every pattern (scatter, periodogram, radial spectrum, metrics), convergence plots, the zone
 //! plate through every sampler and three filters (error maps, PSNR against the exact
-//! reference), and the sampling-theory lab. Figures are PNGs drawn in Rust; `summary.json`
+//! reference), and the sampling-theory lab. Plots are inline SVG ([`crate::figure`]); images
+//! are PNGs with one pixel per value, shown at whole multiples of their size; `summary.json`
 //! holds the numbers. Every file is written atomically.
 
 use crate::error::CliError;
 use crate::json::{self, Json};
-use crate::plot::{self, Series};
+use crate::plot::Series;
 use clap::Args;
 use samplekit::film::Mode;
 use samplekit::filter::Filter;
@@ -87,8 +88,6 @@ pub struct TheoryCase {
     pub rate: u32,
     pub filter: String,
     pub jitter: bool,
-    /// Draw its figures (the table has every case).
-    pub plot: bool,
 }
 
 pub struct TheoryPlan {
@@ -206,32 +205,31 @@ impl Default for RenderPlan {
 
 impl Default for TheoryPlan {
     fn default() -> Self {
-        let case = |signal, frequency, filter: &str, jitter, plot| TheoryCase {
+        let case = |signal, frequency, filter: &str, jitter| TheoryCase {
             signal,
             frequency,
             rate: 64,
             filter: filter.into(),
             jitter,
-            plot,
         };
         let mut cases = vec![
-            case(Signal::Sine, 10.0, "sinc", false, true),
-            case(Signal::Sine, 40.0, "sinc", false, true),
-            case(Signal::Sine, 40.0, "lanczos", true, true),
-            case(Signal::Sine, 10.0, "box", false, false),
-            case(Signal::Sine, 10.0, "triangle", false, false),
-            case(Signal::Sine, 10.0, "mitchell", false, false),
-            case(Signal::Sine, 10.0, "lanczos", false, false),
-            case(Signal::Square, 5.0, "sinc", false, true),
-            case(Signal::Chirp, 64.0, "sinc", false, true),
+            case(Signal::Sine, 10.0, "sinc", false),
+            case(Signal::Sine, 40.0, "sinc", false),
+            case(Signal::Sine, 40.0, "lanczos", true),
+            case(Signal::Sine, 10.0, "box", false),
+            case(Signal::Sine, 10.0, "triangle", false),
+            case(Signal::Sine, 10.0, "mitchell", false),
+            case(Signal::Sine, 10.0, "lanczos", false),
+            case(Signal::Square, 5.0, "sinc", false),
+            case(Signal::Chirp, 64.0, "sinc", false),
         ];
-        for (filter, jitter, plot) in [
-            ("sinc", false, true),
-            ("mitchell", false, true),
-            ("lanczos", true, true),
-            ("box", true, false),
+        for (filter, jitter) in [
+            ("sinc", false),
+            ("mitchell", false),
+            ("lanczos", true),
+            ("box", true),
         ] {
-            cases.push(case(Signal::ZonePlate, 64.0, filter, jitter, plot));
+            cases.push(case(Signal::ZonePlate, 64.0, filter, jitter));
         }
         TheoryPlan {
             cases,
@@ -322,7 +320,7 @@ fn build_with(
         links.push(("gallery", "patterns"));
     }
     if let Some(c) = &plan.convergence {
-        convergence(dir, c, plan.seed, &mut page)?;
+        convergence(c, plan.seed, &mut page)?;
         links.push(("convergence", "convergence"));
     }
     if let Some(r) = &plan.renders {
@@ -351,6 +349,9 @@ fn build_with(
                 .map(|(id, name)| minijinja::context! { id => id, name => name })
                 .collect::<Vec<_>>(),
             body => &page.html,
+            defs => crate::figure::page_defs(),
+            zoom => page.html.contains("data-zoom"),
+            script => include_str!("../../templates/report.js"),
             times => page
                 .times
                 .iter()
@@ -411,7 +412,7 @@ pub fn study_page(
         renders: None,
         theory: None,
     };
-    build_with(dir, &plan, |dir, page| {
+    build_with(dir, &plan, |_, page| {
         let t = Instant::now();
         let mut html = String::from("<h2 id=\"study\">Results</h2><div class=\"row\">");
         let mut groups: Vec<(usize, &str)> = Vec::new();
@@ -420,7 +421,7 @@ pub fn study_page(
                 groups.push((r.d, r.measure.as_str()));
             }
         }
-        for (k, &(d, measure)) in groups.iter().enumerate() {
+        for &(d, measure) in &groups {
             let rows: Vec<_> = summary
                 .iter()
                 .filter(|r| r.d == d && r.measure == measure)
@@ -428,8 +429,11 @@ pub fn study_page(
             let mut series: Vec<Series> = Vec::new();
             for r in &rows {
                 let name = format!(
-                    "{} ({:.2} [{:.2}, {:.2}])",
-                    r.pattern, r.slope, r.slope_low, r.slope_high
+                    "{} ({} [{}, {}])",
+                    r.pattern,
+                    gallery::signed(r.slope),
+                    gallery::signed(r.slope_low),
+                    gallery::signed(r.slope_high)
                 );
                 match series.iter_mut().find(|s| s.name == name) {
                     Some(s) => s.points.push((r.n as f64, r.value)),
@@ -440,21 +444,29 @@ pub fn study_page(
                 }
             }
             let statistic = rows.first().map_or("value", |r| r.statistic);
-            let path = format!("fig/study-{k}.png");
-            plot::lines(
-                &dir.join(&path),
-                &format!("{statistic}, {measure}, {d}D"),
-                "n",
+            let chart = gallery::convergence_chart(
+                &format!("{statistic} of {measure} against n, {d}D"),
                 statistic,
-                &series,
-                true,
-            )?;
-            html += &format!("<figure style=\"width:640px\"><img src=\"{path}\" alt=\"{measure} {d}D\"></figure>");
+                series,
+            );
+            html += &format!("<figure>{}</figure>", chart.svg(false));
         }
-        html += "</div><table><tr><th>pattern</th><th>d</th><th>measure</th><th>n</th><th>statistic</th><th>value</th><th>count</th><th>slope</th><th>95% interval</th></tr>";
+        html += "</div><h3>Fitted slopes</h3><table class=\"sortable\"><tr><th class=\"l\">pattern</th><th>d</th><th class=\"l\">measure</th><th>slope</th><th>95% interval</th></tr>";
+        let mut seen = Vec::new();
+        for r in summary {
+            let key = (r.pattern.as_str(), r.d, r.measure.as_str());
+            if !seen.contains(&key) {
+                seen.push(key);
+                html += &format!(
+                    "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{:.3}</td><td>[{:.3}, {:.3}]</td></tr>",
+                    esc(&r.pattern), r.d, esc(&r.measure), r.slope, r.slope_low, r.slope_high
+                );
+            }
+        }
+        html += "</table><h3>Every row</h3><table class=\"sortable\"><tr><th class=\"l\">pattern</th><th>d</th><th>measure</th><th>n</th><th>statistic</th><th>value</th><th>count</th><th>slope</th><th>95% interval</th></tr>";
         for r in summary {
             html += &format!(
-                "<tr><td style=\"text-align:left\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4e}</td><td>{}</td><td>{:.3}</td><td>[{:.3}, {:.3}]</td></tr>",
+                "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4e}</td><td>{}</td><td>{:.3}</td><td>[{:.3}, {:.3}]</td></tr>",
                 esc(&r.pattern), r.d, esc(&r.measure), r.n, r.statistic, r.value, r.count, r.slope, r.slope_low, r.slope_high
             );
         }

@@ -8,21 +8,29 @@ pub(super) fn write_gray(path: &Path, img: &image::Image, space: Space) -> Resul
     crate::imageio::write_png(path, img.width, img.height, 1, &codes, Depth::Eight)
 }
 
+/// An image at its own size (1×), linking to its file.
+pub(super) fn true_size_img(src: &str, width: u32, height: u32, alt: &str) -> String {
+    format!(
+        "<a href=\"{src}\"><img class=\"px\" src=\"{src}\" width=\"{width}\" height=\"{height}\" alt=\"{}\"></a>",
+        esc(alt)
+    )
+}
+
 pub(super) fn renders(
     dir: &Path,
     plan: &RenderPlan,
     seed: u64,
     page: &mut Page,
 ) -> Result<(), CliError> {
+    use crate::figure::{ColourBar, Ramp};
     let (t, pb) = step("renders", (plan.filters.len() * plan.samplers.len()) as u64);
     let (size, spp) = (plan.size, plan.spp);
     let scene = Scene::new(&plan.scene.name, &plan.scene.options, size)?;
-    let mut table = String::from("<tr><th>sampler</th>");
+    let mut table = String::from("<table class=\"sortable\"><tr><th class=\"l\">sampler</th>");
     for f in &plan.filters {
         table += &format!("<th>PSNR {} (dB)</th>", f.name());
     }
     table += "</tr>";
-    let mut figs = String::new();
     let mut out = Vec::new();
     let refs: Vec<(&Filter, image::Image)> = plan
         .filters
@@ -32,18 +40,11 @@ pub(super) fn renders(
             Ok((f, r))
         })
         .collect::<Result<_, CliError>>()?;
+    // every render and its error first: the error maps share one colour scale
+    let mut done_renders = Vec::new();
     for choice in &plan.samplers {
         let info = sampler::sampler_info(&choice.name)?;
-        table += &format!(
-            "<tr><td style=\"text-align:left\">{}</td>",
-            esc(&choice.label)
-        );
-        figs += &format!(
-            "<h3>{}</h3><p>{}</p><div class=\"row\">",
-            esc(&choice.label),
-            esc(info.summary)
-        );
-        let mut psnrs = Vec::new();
+        let mut row = Vec::new();
         for (f, reference) in &refs {
             let s = Settings {
                 size,
@@ -57,30 +58,85 @@ pub(super) fn renders(
             };
             let film = render::film(&s)?;
             let img = render::render(&film, &scene, &NEVER, &|_| {})?;
-            let mse = image::mse(&img, reference)?;
-            let psnr = image::psnr(mse);
-            let mut err = image::error_map(&img, reference)?;
-            for v in &mut err.data {
-                *v *= 4.0;
-            }
-            let base = format!("fig/render-{}-{}", slug(choice), f.name());
-            write_gray(&dir.join(format!("{base}.png")), &img, Space::Linear)?;
-            write_gray(&dir.join(format!("{base}-error.png")), &err, Space::Stored)?;
-            table += &format!("<td>{psnr:.2}</td>");
-            figs += &format!(
-                "<figure style=\"width:200px\"><img src=\"{base}.png\" alt=\"{0} {1}\"><figcaption>{1}: {psnr:.2} dB</figcaption></figure><figure style=\"width:200px\"><img src=\"{base}-error.png\" alt=\"{0} {1} error\"><figcaption>|error| × 4</figcaption></figure>",
-                esc(&choice.label),
-                f.name()
-            );
-            psnrs.push((f.name().to_string(), json::num(psnr)));
+            let psnr = image::psnr(image::mse(&img, reference)?);
+            let err = image::error_map(&img, reference)?;
+            row.push((*f, img, err, psnr));
             tick(&pb);
         }
+        done_renders.push((choice, info, row));
+    }
+    let mut all: Vec<f64> = done_renders
+        .iter()
+        .flat_map(|(_, _, row)| {
+            row.iter()
+                .flat_map(|r| r.2.data.iter().map(|&v| f64::from(v)))
+        })
+        .filter(|v| v.is_finite())
+        .collect();
+    all.sort_by(f64::total_cmp);
+    let top = all
+        .get(all.len() * 995 / 1000)
+        .copied()
+        .filter(|v| *v > 0.0)
+        .map_or(1.0, crate::figure::nice_step);
+    let bar = ColourBar {
+        label: "|error|".into(),
+        lo: 0.0,
+        hi: top,
+        log: false,
+        ramp: Ramp::Colour,
+    };
+    let mut figs = String::new();
+    for (choice, info, row) in &done_renders {
+        table += &format!("<tr><td class=\"l\">{}</td>", esc(&choice.label));
+        figs += &format!(
+            "<h3>{}</h3><p>{}</p><div class=\"row\">",
+            esc(&choice.label),
+            esc(info.summary)
+        );
+        let mut psnrs = Vec::new();
+        for (k, (f, img, err, psnr)) in row.iter().enumerate() {
+            let base = format!("fig/render-{}-{}", slug(choice), f.name());
+            write_gray(&dir.join(format!("{base}.png")), img, Space::Linear)?;
+            crate::figure::raster(
+                &dir.join(format!("{base}-error.png")),
+                &err.data,
+                err.width as usize,
+                err.height as usize,
+                0.0,
+                top,
+                false,
+                Ramp::Colour,
+            )?;
+            table += &format!("<td>{psnr:.2}</td>");
+            if k == 0 {
+                figs += &format!(
+                    "<figure>{}<figcaption>{}, {}: {psnr:.2} dB</figcaption></figure>",
+                    true_size_img(
+                        &format!("{base}.png"),
+                        img.width,
+                        img.height,
+                        &format!("{} {}", choice.label, f.name())
+                    ),
+                    esc(&choice.label),
+                    f.name()
+                );
+            }
+            figs += &format!(
+                "<figure>{}<figcaption>|error|, {}: {psnr:.2} dB (<a href=\"{base}.png\">image</a>)</figcaption></figure>",
+                true_size_img(&format!("{base}-error.png"), err.width, err.height, &format!("{} {} error", choice.label, f.name())),
+                f.name()
+            );
+            psnrs.push((f.name().to_string(), json::num(*psnr)));
+        }
+        figs += &crate::figure::colour_bar_svg(&bar, size[1] as f64);
         table += "</tr>";
         figs += "</div>";
         out.push((choice.label.clone(), json::object(psnrs)));
     }
+    table += "</table>";
     page.html += &format!(
-        "<h2 id=\"renders\">The {scene} scene through each sampler</h2><p>{}×{} pixels, {spp} spp, seed {seed}, splat mode; PSNR against the exact filtered image (the same numbers as <code>samplekit render --scene {scene} --sampler S --filter F --spp {spp} --size {}x{} --seed {seed} --reference --json</code>).</p><table>{table}</table>{figs}",
+        "<h2 id=\"renders\">The {scene} scene through each sampler</h2><p class=\"note\">{}×{} pixels, {spp} spp, seed {seed}, splat mode; PSNR against the exact filtered image (the same numbers as <code>samplekit render --scene {scene} --sampler S --filter F --spp {spp} --size {}x{} --seed {seed} --reference --json</code>). Each row shows the first filter's image and every filter's absolute error against its reference, all on one colour scale (0 to {top}), at one pixel per pixel.</p>{table}{figs}",
         size[0], size[1], size[0], size[1], scene = esc(&plan.scene.label)
     );
     done(pb);

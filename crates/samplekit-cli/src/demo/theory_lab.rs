@@ -1,8 +1,87 @@
-//! The report's sampling-theory lab: the 1D cases, the zone plate at 1 spp, the 2D lab.
+//! The report's sampling-theory lab: the 1D cases, the zone plate at 1 spp, the 2D lab. Every
+//! case has its figures and a sentence on what theory predicts and what the figure shows.
 
-use super::renders::write_gray;
+use super::renders::{true_size_img, write_gray};
 use super::*;
 use crate::error::CliError;
+use crate::figure::{Axis, Chart, ColourBar, Ramp, Raster};
+use samplekit::theory::LabResult;
+
+fn sinc(x: f64) -> f64 {
+    if x.abs() < 1e-12 {
+        1.0
+    } else {
+        x.sin() / x
+    }
+}
+
+/// RMS over |ν| ≤ R/2 of the sample spectrum, and what theory expects there from uniform
+/// jitter of a unit sine: E|S(ν)|² = (½ − ¼[sinc²(π(f−ν)/R) + sinc²(π(f+ν)/R)])/n, away
+/// from the signal's own frequency (±2 Hz of ±f left out).
+fn jitter_noise(c: &TheoryCase, r: &LabResult) -> (f64, f64) {
+    let rate = c.rate as f64;
+    let n = r.sample_t.len().max(1) as f64;
+    let (mut measured, mut predicted, mut count) = (0.0, 0.0, 0.0);
+    for (&nu, &s) in r.spectrum_freq.iter().zip(&r.spectrum) {
+        if nu.abs() > rate / 2.0 || (nu.abs() - c.frequency).abs() <= 2.0 {
+            continue;
+        }
+        let a = sinc(std::f64::consts::PI * (c.frequency - nu) / rate);
+        let b = sinc(std::f64::consts::PI * (c.frequency + nu) / rate);
+        measured += s * s;
+        predicted += (0.5 - 0.25 * (a * a + b * b)) / n;
+        count += 1.0;
+    }
+    ((measured / count).sqrt(), (predicted / count).sqrt())
+}
+
+/// The aliases of a square wave's odd harmonics above Nyquist: (harmonic, where it lands).
+fn folded_harmonics(c: &TheoryCase) -> Vec<(f64, f64)> {
+    let rate = c.rate as f64;
+    (0..)
+        .map(|k| (2 * k + 1) as f64 * c.frequency)
+        .take_while(|&h| h <= 2.0 * rate)
+        .filter(|&h| h > rate / 2.0)
+        .map(|h| (h, (h - rate * (h / rate).round()).abs()))
+        .take(3)
+        .collect()
+}
+
+/// What theory predicts for the 1D case and what its figures show, in one or two sentences.
+fn explain(c: &TheoryCase, lab: &Lab, r: &LabResult, sinc_rmse: Option<f64>) -> String {
+    let (f, rate) = (c.frequency, c.rate as f64);
+    let nyq = rate / 2.0;
+    let dom = r.dominant_frequency;
+    match c.signal {
+        Signal::Sine if c.jitter => {
+            let (measured, predicted) = jitter_noise(c, r);
+            let fate = if f > nyq {
+                format!("no coherent alias is left at {} Hz (the spectrum has no peak there), and the {f} Hz signal is above the filter's cut-off. The reconstruction's strongest frequency, {dom} Hz, is the largest bin of that noise for this seed, not an alias (it moves with the seed)", r.expected_alias)
+            } else {
+                format!("the {f} Hz sine comes back at {dom} Hz, over that noise")
+            };
+            format!("Theory: jitter uniform within each 1/R interval multiplies the replica at f − kR by sinc(πk), which is 0 for every k ≠ 0: the replicas cancel in expectation and leave noise spread over all frequencies, of RMS amplitude √((½ − ¼ sinc²(π(f ∓ ν)/R))/n) ≈ {predicted:.3} per frequency below R/2. Measured: {measured:.3}; {fate}.")
+        }
+        Signal::Sine if f > nyq => format!("Theory: sampling at R = {rate} Hz repeats the spectrum every R; the replica of the {f} Hz sine at R − f falls inside ±R/2, so any reconstruction returns a sine at |f − R·round(f/R)| = {} Hz. Measured: the reconstruction's strongest frequency is {dom} Hz, with {:.0}% of its power within 1 Hz of the alias.", r.expected_alias, 100.0 * r.alias_power_fraction),
+        Signal::Sine if c.filter == "sinc" => format!("Theory: below Nyquist ({f} < {nyq} Hz) the replicas at f ± kR stay outside ±R/2, so the ideal low-pass (sinc) returns the sine itself. Measured: {dom} Hz, RMS error {:.2e} (rounding and the finite window).", r.rmse),
+        Signal::Sine => {
+            let against = sinc_rmse.map_or(String::new(), |s| format!(" against the ideal filter's {s:.2e}"));
+            format!("Theory: {} is not an ideal low-pass: its spectrum falls below 1 inside ±R/2 (blur) and is not 0 at the replicas R ± f (post-aliasing), so the {f} Hz sine comes back at {dom} Hz with an error. Measured: RMS error {:.4}{against}.", lab.filter.name(), r.rmse)
+        }
+        Signal::Square => {
+            let folds: Vec<String> = folded_harmonics(c)
+                .iter()
+                .map(|(h, a)| format!("{h} → {a} Hz"))
+                .collect();
+            format!("Theory: a square wave of {f} Hz has odd harmonics kf of amplitude 4/(πk); those above R/2 fold back into the baseband ({}, …) among the true harmonics, so the reconstruction of its samples carries these aliases and rings at the edges (Gibbs). Measured: strongest {dom} Hz (the fundamental), RMS error {:.4} against the square wave, {:.4} against its band-limited version.", folds.join(", "), r.rmse, r.rmse_bandlimited)
+        }
+        Signal::Chirp => {
+            let crossing = rate / (2.0 * f);
+            format!("Theory: the chirp sin(πFt²) has instantaneous frequency Ft, sweeping 0 to {f} Hz; it passes R/2 at t = R/(2F) = {crossing:.2} s. Before that the samples determine it; after it the reconstruction follows the folded frequency R − Ft, which falls while the true one rises. The figure shows the window around the crossing. Measured: RMS error {:.4} over the second ({:.4} against the band-limited chirp).", r.rmse, r.rmse_bandlimited)
+        }
+        Signal::ZonePlate => String::new(),
+    }
+}
 
 pub(super) fn theory_lab(
     dir: &Path,
@@ -14,10 +93,10 @@ pub(super) fn theory_lab(
         "sampling theory",
         plan.cases.len() as u64 + if plan.one_spp { 2 } else { 0 },
     );
-    let mut html = String::from("<h2 id=\"theory\">Sampling theory</h2><p>A periodic signal on one second, multiplied by a shah comb of rate R: the spectrum of the samples repeats the signal's at every multiple of R, so a sine above the Nyquist rate R/2 comes back at the alias |f − R·round(f/R)|. Jittered sampling keeps the signal's mean but turns the coherent alias into broadband noise.</p>");
-    let mut rows = String::from("<tr><th>signal</th><th>f (Hz)</th><th>R (Hz)</th><th>filter</th><th>jitter</th><th>dominant (Hz)</th><th>theory (Hz)</th><th>RMS error</th><th>alias power</th></tr>");
+    let mut html = String::from("<h2 id=\"theory\">Sampling theory</h2><p class=\"note\">A periodic signal on one second, multiplied by a shah comb of rate R: the spectrum of the samples repeats the signal's at every multiple of R, so a sine above the Nyquist rate R/2 comes back at the alias |f − R·round(f/R)|. Jittered sampling keeps the signal's mean but turns the coherent alias into broadband noise. Each row links to its case below.</p>");
+    let mut rows = String::from("<table class=\"sortable\"><tr><th class=\"l\">case</th><th class=\"l\">signal</th><th>f (Hz)</th><th>R (Hz)</th><th class=\"l\">filter</th><th class=\"l\">jitter</th><th>dominant (Hz)</th><th>theory (Hz)</th><th>RMS error</th><th>power at the alias</th></tr>");
     let mut out = Vec::new();
-    let mut figs = String::from("<div class=\"row\">");
+    let mut cases = String::new();
     let one_d: Vec<&TheoryCase> = plan
         .cases
         .iter()
@@ -27,16 +106,32 @@ pub(super) fn theory_lab(
         let lab = lab_of(c, seed)?;
         let name = c.signal.name();
         let r = theory::run(&lab)?;
+        let theory_hz = if c.jitter && c.frequency > c.rate as f64 / 2.0 {
+            "none: noise".to_string()
+        } else if c.signal == Signal::Chirp {
+            "a sweep".to_string()
+        } else {
+            format!("{}", r.expected_alias)
+        };
         rows += &format!(
-            "<tr><td>{name}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.3}</td></tr>",
-            c.frequency, c.rate, c.filter, c.jitter, r.dominant_frequency, r.expected_alias, r.rmse, r.alias_power_fraction
+            "<tr><td class=\"l\"><a href=\"#theory-{k}\">{k}</a></td><td class=\"l\">{name}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{theory_hz}</td><td>{:.4}</td><td>{:.3}</td></tr>",
+            c.frequency, c.rate, c.filter, c.jitter, r.dominant_frequency, r.rmse, r.alias_power_fraction
         );
-        if c.plot {
-            let path = format!("fig/theory-{k}.png");
-            crate::theory::plot_lab(&dir.join(&path), name, &lab, &r)?;
-            let spec = format!("fig/theory-{k}-spectrum.png");
-            figs += &format!("<figure style=\"width:420px\"><img src=\"{path}\" alt=\"lab {k}\"></figure><figure style=\"width:420px\"><img src=\"{spec}\" alt=\"lab {k} spectrum\"></figure>");
-        }
+        let sinc_rmse = if c.filter != "sinc" && c.signal == Signal::Sine && !c.jitter {
+            let mut ideal = lab.clone();
+            ideal.filter = Filter::new("sinc", &Options::new())?;
+            Some(theory::run(&ideal)?.rmse)
+        } else {
+            None
+        };
+        let (a, b) = crate::theory::lab_charts(name, &lab, &r);
+        cases += &format!(
+            "<div class=\"case\" id=\"theory-{k}\"><h3>{k}. {}</h3><p class=\"note\">{}</p><div class=\"row\"><figure>{}</figure><figure>{}</figure></div></div>",
+            esc(&crate::theory::lab_case(name, &lab)),
+            explain(c, &lab, &r, sinc_rmse),
+            a.svg(false),
+            b.svg(false)
+        );
         tick(&pb);
         out.push(json::obj(vec![
             ("signal", json::text(name.to_string())),
@@ -49,9 +144,9 @@ pub(super) fn theory_lab(
             ("rmse", json::num(r.rmse)),
         ]));
     }
-    figs += "</div>";
+    rows += "</table>";
     if !one_d.is_empty() {
-        html += &format!("<table>{rows}</table>{figs}");
+        html += &format!("{rows}{cases}");
     }
     if plan.one_spp {
         html += &one_spp_zone_plates(dir, &pb)?;
@@ -89,7 +184,72 @@ fn lab_of(c: &TheoryCase, seed: u64) -> Result<Lab, CliError> {
     })
 }
 
-/// The 2D lab's section (table and figures) and its summary entries.
+/// Row-major values with row 0 at the bottom (y up), as rows from the top.
+fn flip(v: &[f64], side: usize) -> Vec<f64> {
+    (0..side * side)
+        .map(|i| v[(side - 1 - i / side) * side + i % side])
+        .collect()
+}
+
+/// An image-valued chart of the 2D lab: `values` (y up) written to `png`, shown at `scale`×
+/// over the unit square or, for spectra, over [−R, R)² cycles per unit.
+#[allow(clippy::too_many_arguments)]
+fn panel(
+    dir: &Path,
+    png: &str,
+    title: &str,
+    values: &[f64],
+    side: usize,
+    range: (f64, f64),
+    bar: Option<ColourBar>,
+    spectrum: bool,
+) -> Result<String, CliError> {
+    let (lo, hi, log, ramp) = match &bar {
+        Some(b) => (b.lo, b.hi, b.log, b.ramp),
+        None => (-1.0, 1.0, false, Ramp::Grey),
+    };
+    crate::figure::raster(
+        &dir.join(png),
+        &flip(values, side),
+        side,
+        side,
+        lo,
+        hi,
+        log,
+        ramp,
+    )?;
+    let (x, y) = if spectrum {
+        ("fx (cycles per unit)", "fy (cycles per unit)")
+    } else {
+        ("x", "y")
+    };
+    let chart = Chart::new(
+        title,
+        Axis::linear(x).range(range.0, range.1),
+        Axis::linear(y).range(range.0, range.1),
+    )
+    .raster(Raster {
+        href: png.into(),
+        cols: side,
+        rows: side,
+        scale: (256 / side).max(1),
+        bar,
+    });
+    Ok(format!("<figure>{}</figure>", chart.svg(false)))
+}
+
+fn spectrum_bar() -> ColourBar {
+    ColourBar {
+        label: "|DFT|".into(),
+        lo: -6.0,
+        hi: -1.0,
+        log: true,
+        ramp: Ramp::Colour,
+    }
+}
+
+/// The 2D lab's section (table, the original and its spectrum once, each case's
+/// reconstruction, error and sample spectrum with its explanation) and its summary entries.
 fn lab_2d(
     dir: &Path,
     two_d: &[&TheoryCase],
@@ -97,36 +257,115 @@ fn lab_2d(
     pb: &Option<indicatif::ProgressBar>,
 ) -> Result<(String, Vec<Json>), CliError> {
     let mut json_2d = Vec::new();
-    let mut rows = String::from("<tr><th>F</th><th>R</th><th>filter</th><th>jitter</th><th>R/(4F)</th><th>RMS error</th><th>alias-free region</th><th>aliased region</th><th>correlation with the phantom</th></tr>");
-    let mut figs = String::from("<div class=\"row\">");
+    let mut rows = String::from("<table class=\"sortable\"><tr><th class=\"l\">case</th><th>F</th><th>R</th><th class=\"l\">filter</th><th class=\"l\">jitter</th><th>R/(4F)</th><th>RMS error</th><th>RMS error, alias-free square</th><th>RMS error, aliased region</th><th>correlation with the phantom</th></tr>");
+    let mut figs = String::new();
     let fmt = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4}"));
     let num = |v: Option<f64>| v.map_or(Json::Null, json::num);
-    let mut spectrum_shown = false;
+    let mut original_shown = false;
+    let mut sinc_alias_free = None;
     for (k, c) in two_d.iter().enumerate() {
         let lab = lab_of(c, seed)?;
         let r = theory::run_2d(&lab)?;
         rows += &format!(
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            "<tr><td class=\"l\"><a href=\"#theory-2d-{k}\">{k}</a></td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
             c.frequency, c.rate, c.filter, c.jitter, r.nyquist_radius, r.rmse,
             fmt(r.rmse_alias_free), fmt(r.rmse_aliased), fmt(r.phantom_correlation)
         );
-        if c.plot {
-            let path = format!("fig/theory-2d-{k}.png");
-            crate::theory::plot_lab_2d(&dir.join(&path), &r)?;
-            let caption = format!(
-                "F = {}, R = {}, {}{}: original | reconstruction | error",
-                c.frequency,
-                c.rate,
-                c.filter,
-                if c.jitter { ", jittered" } else { "" }
-            );
-            figs += &format!("<figure style=\"width:860px\"><img src=\"{path}\" alt=\"{caption}\"><figcaption>{caption}</figcaption></figure>");
-            if !spectrum_shown && !c.jitter {
-                spectrum_shown = true;
-                let spec = format!("fig/theory-2d-{k}-spectrum.png");
-                figs += &format!("<figure style=\"width:860px\"><img src=\"{spec}\" alt=\"zone plate spectra\"><figcaption>spectrum of the zone plate and of its samples: replicas at multiples of R</figcaption></figure>");
-            }
+        let m = r.dense;
+        let rate = r.rate as f64;
+        let case = format!(
+            "F = {}, R = {}, {}{}",
+            c.frequency,
+            c.rate,
+            c.filter,
+            if c.jitter { ", jittered" } else { "" }
+        );
+        if !original_shown {
+            original_shown = true;
+            figs += &format!("<div class=\"case\"><h4>The zone plate F = {} and its spectrum</h4><div class=\"row\">", c.frequency);
+            figs += &panel(
+                dir,
+                "fig/theory-2d-original.png",
+                &format!("zone plate, F = {}", c.frequency),
+                &r.original,
+                m,
+                (0.0, 1.0),
+                None,
+                false,
+            )?;
+            figs += &panel(
+                dir,
+                "fig/theory-2d-original-spectrum.png",
+                "spectrum of the zone plate",
+                &r.spectrum,
+                2 * r.rate,
+                (-rate, rate),
+                Some(spectrum_bar()),
+                true,
+            )?;
+            figs += "</div></div>";
         }
+        if c.filter == "sinc" && !c.jitter {
+            sinc_alias_free = r.rmse_alias_free;
+        }
+        let err: Vec<f64> = r
+            .reconstructed
+            .iter()
+            .zip(&r.original)
+            .map(|(a, b)| (a - b).abs())
+            .collect();
+        let explanation = if c.jitter {
+            format!("Jittered lattice: the samples no longer match a phantom zone plate, so outside the alias-free square the error is noise (RMS {}) and the correlation with the first phantom falls to {}; the sample spectrum's replicas turn into a noise floor.", fmt(r.rmse_aliased), fmt(r.phantom_correlation))
+        } else {
+            let blur = match (c.filter.as_str(), sinc_alias_free, r.rmse_alias_free) {
+                ("sinc", _, _) => String::new(),
+                (_, Some(s), Some(v)) => format!(" The {} filter is not an ideal low-pass: inside the square it blurs (RMS {v:.4} against sinc's {s:.4}).", c.filter),
+                _ => String::new(),
+            };
+            format!("Regular lattice: inside R/(4F) = {:.3} of the centre the local frequency is below R/2 and the rings are reconstructed (RMS {}); outside it the samples are exactly those of phantom zone plates centred at c + Rk/(2F), whose rings the reconstruction shows (correlation with the first phantom {}).{blur}", r.nyquist_radius, fmt(r.rmse_alias_free), fmt(r.phantom_correlation))
+        };
+        figs += &format!(
+            "<div class=\"case\" id=\"theory-2d-{k}\"><h4>{k}. {}</h4><p class=\"note\">{explanation}</p><div class=\"row\">",
+            esc(&case)
+        );
+        figs += &panel(
+            dir,
+            &format!("fig/theory-2d-{k}.png"),
+            &format!("{case}: reconstruction"),
+            &r.reconstructed,
+            m,
+            (0.0, 1.0),
+            None,
+            false,
+        )?;
+        let err_bar = ColourBar {
+            label: "|error|".into(),
+            lo: 0.0,
+            hi: 1.0,
+            log: false,
+            ramp: Ramp::Colour,
+        };
+        figs += &panel(
+            dir,
+            &format!("fig/theory-2d-{k}-error.png"),
+            &format!("{case}: |error|"),
+            &err,
+            m,
+            (0.0, 1.0),
+            Some(err_bar),
+            false,
+        )?;
+        figs += &panel(
+            dir,
+            &format!("fig/theory-2d-{k}-spectrum.png"),
+            &format!("{case}: samples' spectrum"),
+            &r.sample_spectrum,
+            2 * r.rate,
+            (-rate, rate),
+            Some(spectrum_bar()),
+            true,
+        )?;
+        figs += "</div></div>";
         tick(pb);
         json_2d.push(json::obj(vec![
             ("frequency", json::num(c.frequency)),
@@ -140,8 +379,8 @@ fn lab_2d(
             ("phantom_correlation", num(r.phantom_correlation)),
         ]));
     }
-    figs += "</div>";
-    let html = format!("<h3>In 2D: the zone plate cos(2πF|x − c|²) on an R×R lattice</h3><p>Its local frequency 2F|x − c| passes the Nyquist limit R/2 at R/(4F) from the centre. Outside that square the samples are exactly those of phantom zone plates centred at c + R k/(2F): regular sampling reconstructs their rings; jitter leaves noise.</p><table>{rows}</table>{figs}");
+    rows += "</table>";
+    let html = format!("<h3 id=\"theory-2d\">In 2D: the zone plate cos(2πF|x − c|²) on an R×R lattice</h3><p class=\"note\">Its local frequency 2F|x − c| passes the Nyquist limit R/2 at R/(4F) from the centre. Outside that square the samples are exactly those of phantom zone plates centred at c + R k/(2F): regular sampling reconstructs their rings; jitter leaves noise. The RMS columns are the root-mean-square error of the reconstruction over the whole square, inside the alias-free square, and outside it.</p>{rows}{figs}");
     Ok((html, json_2d))
 }
 
@@ -152,8 +391,7 @@ pub(super) fn one_spp_zone_plates(
 ) -> Result<String, CliError> {
     let size = [256u32, 256];
     let scene = Scene::new("zoneplate", &Options::new(), size)?;
-    let mut two_d =
-        String::from("<h3>The zone plate at one sample per pixel</h3><div class=\"row\">");
+    let mut two_d = String::from("<h3>The zone plate at one sample per pixel</h3><p class=\"note\">Theory: one sample at each pixel centre is a shah comb of rate 1 per pixel, so the plate's rings beyond half a cycle per pixel come back as false rings (aliases); jittering each sample inside its pixel turns those rings into noise of the same power. Both at one pixel per pixel.</p><div class=\"row\">");
     for (label, jitter) in [
         ("regular (pixel centres): aliased rings", false),
         ("jittered: the alias becomes noise", true),
@@ -176,7 +414,10 @@ pub(super) fn one_spp_zone_plates(
             if jitter { "jittered" } else { "regular" }
         );
         write_gray(&dir.join(&path), &img, Space::Linear)?;
-        two_d += &format!("<figure style=\"width:300px\"><img src=\"{path}\" alt=\"{label}\"><figcaption>{label}</figcaption></figure>");
+        two_d += &format!(
+            "<figure>{}<figcaption>{label}</figcaption></figure>",
+            true_size_img(&path, img.width, img.height, label)
+        );
         tick(pb);
     }
     two_d += "</div>";

@@ -1,0 +1,1025 @@
+//! The report's figures as SVG: a chart is a title, two axes (linear, log₂ or log₁₀ scale)
+//! with labelled ticks, marks (lines, dots, reference slopes, vertical and horizontal rules) or
+//! a raster shown at an integer scale, a legend outside the data and a colour bar for rasters.
+//! Plots are vector graphics, drawn at the size they are shown; rasters are PNG files with one
+//! pixel per value, enlarged by an integer factor with `image-rendering: pixelated`, so the
+//! browser never resamples them.
+//!
+//! Hovering a line's point shows its values (an SVG `<title>`, no script needed); a chart made
+//! with [`Chart::zoomable`] can be zoomed and panned by the report's script.
+
+use crate::error::CliError;
+use std::fmt::Write;
+use std::path::Path;
+
+/// How an axis maps values to positions.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub enum Scale {
+    Linear,
+    /// Ticks at powers of two, labelled as integers (sample counts).
+    Log2,
+    /// Ticks at powers of ten, labelled 10ᵏ.
+    Log10,
+}
+
+/// An axis: its label (with units), scale and, optionally, a fixed range.
+#[derive(Clone, Debug)]
+pub struct Axis {
+    pub label: String,
+    pub scale: Scale,
+    pub range: Option<(f64, f64)>,
+}
+
+impl Axis {
+    pub fn linear(label: &str) -> Axis {
+        Axis {
+            label: label.into(),
+            scale: Scale::Linear,
+            range: None,
+        }
+    }
+    pub fn log2(label: &str) -> Axis {
+        Axis {
+            scale: Scale::Log2,
+            ..Axis::linear(label)
+        }
+    }
+    pub fn log10(label: &str) -> Axis {
+        Axis {
+            scale: Scale::Log10,
+            ..Axis::linear(label)
+        }
+    }
+    pub fn range(mut self, lo: f64, hi: f64) -> Axis {
+        self.range = Some((lo, hi));
+        self
+    }
+    /// The value in the axis' coordinates (log₂ or log₁₀ of it on log scales).
+    pub(crate) fn map(&self, v: f64) -> f64 {
+        match self.scale {
+            Scale::Linear => v,
+            Scale::Log2 => v.log2(),
+            Scale::Log10 => v.log10(),
+        }
+    }
+    /// Whether the axis can show v (finite; positive on log scales).
+    pub(crate) fn accepts(&self, v: f64) -> bool {
+        v.is_finite() && (self.scale == Scale::Linear || v > 0.0)
+    }
+}
+
+/// What a chart draws in its data area.
+#[derive(Clone, Debug)]
+pub enum Mark {
+    /// A polyline; `hover` puts a point with its values under the pointer at each vertex.
+    Line {
+        name: String,
+        points: Vec<(f64, f64)>,
+        dashed: bool,
+        hover: bool,
+    },
+    /// Dots of `radius` px (they keep their size when zoomed).
+    Dots {
+        name: String,
+        points: Vec<(f64, f64)>,
+        radius: f64,
+    },
+    /// A vertical rule at x with a label at its top.
+    VRule { x: f64, label: String },
+    /// A horizontal rule at y with a label at its right end.
+    HRule { y: f64, label: String },
+    /// The reference line y = y₀ (x / x₀)^slope (a straight line on log-log axes), labelled at
+    /// its right end; it does not widen the axes.
+    Slope {
+        slope: f64,
+        through: (f64, f64),
+        label: String,
+    },
+}
+
+/// A raster in the data area: the PNG at `href` (one pixel per value, written by [`raster`])
+/// shown at `scale`× its size, covering the axes' ranges.
+#[derive(Clone, Debug)]
+pub struct Raster {
+    pub href: String,
+    pub cols: usize,
+    pub rows: usize,
+    pub scale: usize,
+    pub bar: Option<ColourBar>,
+}
+
+/// A colour bar: the ramp's values from `lo` to `hi` (of log₁₀ v when `log`).
+#[derive(Clone, Debug)]
+pub struct ColourBar {
+    pub label: String,
+    pub lo: f64,
+    pub hi: f64,
+    pub log: bool,
+    pub ramp: Ramp,
+}
+
+/// A raster's colours.
+#[derive(Clone, Copy, PartialEq, Debug)]
+pub enum Ramp {
+    Grey,
+    /// Perceptually ordered dark blue → yellow.
+    Colour,
+}
+
+impl Ramp {
+    fn id(self) -> &'static str {
+        match self {
+            Ramp::Grey => "sk-grey",
+            Ramp::Colour => "sk-ramp",
+        }
+    }
+    /// The colour of t ∈ [0, 1].
+    pub fn rgb(self, t: f64) -> [u8; 3] {
+        let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
+        match self {
+            Ramp::Grey => [(t * 255.0).round() as u8; 3],
+            Ramp::Colour => {
+                for w in STOPS.windows(2) {
+                    let ((a, ca), (b, cb)) = (w[0], w[1]);
+                    if t <= b {
+                        let u = (t - a) / (b - a);
+                        return [0, 1, 2].map(|k| (ca[k] + u * (cb[k] - ca[k])).round() as u8);
+                    }
+                }
+                [255, 250, 200]
+            }
+        }
+    }
+}
+
+const STOPS: [(f64, [f64; 3]); 5] = [
+    (0.0, [10.0, 10.0, 40.0]),
+    (0.35, [40.0, 80.0, 160.0]),
+    (0.6, [60.0, 170.0, 150.0]),
+    (0.8, [190.0, 210.0, 80.0]),
+    (1.0, [255.0, 250.0, 200.0]),
+];
+
+/// Series colours (the first ten of the usual categorical palette, then black and gold).
+const PALETTE: [&str; 12] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+    "#7f7f7f", "#bcbd22", "#000000", "#ffd700",
+];
+
+/// A chart; build it with [`Chart::new`] and the builder methods, write it with [`Chart::svg`].
+#[derive(Clone, Debug)]
+pub struct Chart {
+    pub title: String,
+    pub x: Axis,
+    pub y: Axis,
+    pub marks: Vec<Mark>,
+    pub raster: Option<Raster>,
+    /// The data area in px (a raster sets its own: its size × its scale).
+    pub size: (f64, f64),
+    pub zoomable: bool,
+    /// The legend in rows under the chart instead of a column at its right.
+    pub legend_below: bool,
+}
+
+const FONT: f64 = 12.0;
+/// Average advance of the 12 px sans-serif font, for sizing legends.
+const CHAR: f64 = 6.6;
+
+impl Chart {
+    pub fn new(title: &str, x: Axis, y: Axis) -> Chart {
+        Chart {
+            title: title.into(),
+            x,
+            y,
+            marks: Vec::new(),
+            raster: None,
+            size: (420.0, 260.0),
+            zoomable: false,
+            legend_below: false,
+        }
+    }
+    pub fn size(mut self, w: f64, h: f64) -> Chart {
+        self.size = (w, h);
+        self
+    }
+    pub fn mark(mut self, m: Mark) -> Chart {
+        self.marks.push(m);
+        self
+    }
+    pub fn line(self, name: &str, points: Vec<(f64, f64)>) -> Chart {
+        self.mark(Mark::Line {
+            name: name.into(),
+            points,
+            dashed: false,
+            hover: true,
+        })
+    }
+    pub fn raster(mut self, r: Raster) -> Chart {
+        self.size = ((r.cols * r.scale) as f64, (r.rows * r.scale) as f64);
+        self.raster = Some(r);
+        self
+    }
+    pub fn legend_below(mut self) -> Chart {
+        self.legend_below = true;
+        self
+    }
+    pub fn zoomable(mut self) -> Chart {
+        self.zoomable = true;
+        self
+    }
+
+    /// The axes' ranges (transformed by their scales): fixed, or the marks' extent padded.
+    pub(crate) fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for m in &self.marks {
+            match m {
+                Mark::Line { points, .. } | Mark::Dots { points, .. } => {
+                    for &(x, y) in points {
+                        if self.x.accepts(x) && self.y.accepts(y) {
+                            xs.push(self.x.map(x));
+                            ys.push(self.y.map(y));
+                        }
+                    }
+                }
+                Mark::VRule { x, .. } if self.x.accepts(*x) => xs.push(self.x.map(*x)),
+                Mark::HRule { y, .. } if self.y.accepts(*y) => ys.push(self.y.map(*y)),
+                _ => {}
+            }
+        }
+        (extent(&self.x, &xs), extent(&self.y, &ys))
+    }
+
+    fn legend(&self) -> Vec<(String, Swatch)> {
+        let mut out = Vec::new();
+        let mut k = 0;
+        for m in &self.marks {
+            match m {
+                Mark::Line { name, dashed, .. } => {
+                    if !name.is_empty() {
+                        out.push((name.clone(), Swatch::Line(PALETTE[k % 12], *dashed)));
+                    }
+                    k += 1;
+                }
+                Mark::Dots { name, .. } => {
+                    if !name.is_empty() {
+                        out.push((name.clone(), Swatch::Dot(PALETTE[k % 12])));
+                    }
+                    k += 1;
+                }
+                Mark::Slope { label, .. } => out.push((label.clone(), Swatch::Reference)),
+                _ => {}
+            }
+        }
+        out
+    }
+
+    /// The chart as an `<svg>` element (`standalone`: with the XML namespace and its own
+    /// gradients, for a file of its own; otherwise the page defines the gradients once, see
+    /// [`page_defs`]).
+    pub fn svg(&self, standalone: bool) -> String {
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let (pw, ph) = self.size;
+        let legend = self.legend();
+        let entry_w = |name: &str| 34.0 + name.chars().count() as f64 * CHAR;
+        let legend_w = if legend.is_empty() || self.legend_below {
+            0.0
+        } else {
+            let longest = legend
+                .iter()
+                .map(|(s, _)| s.chars().count())
+                .max()
+                .unwrap_or(0);
+            34.0 + longest as f64 * CHAR
+        };
+        let bar_w = if self.raster.as_ref().is_some_and(|r| r.bar.is_some()) {
+            78.0
+        } else {
+            0.0
+        };
+        let ylabels = ticks(&self.y, y0, y1);
+        let widest = ylabels
+            .iter()
+            .map(|t| visible_len(&t.label))
+            .max()
+            .unwrap_or(1);
+        // whole pixels, so a raster's pixels fall on the screen's
+        let (left, top) = ((32.0 + widest as f64 * CHAR).ceil(), 28.0);
+        let mut bottom = if self.zoomable { 54.0 } else { 40.0 };
+        // below: entries flow in rows as wide as the data area and its left margin
+        let mut placed = Vec::new();
+        if self.legend_below {
+            let (mut x, mut y) = (-left + 8.0, ph + bottom + 6.0);
+            for (name, _) in &legend {
+                let ew = entry_w(name);
+                if x > -left + 8.0 && x + ew > pw {
+                    x = -left + 8.0;
+                    y += 17.0;
+                }
+                placed.push((x, y));
+                x += ew + 12.0;
+            }
+            if let Some((_, y)) = placed.last() {
+                bottom = y - ph + 12.0;
+            }
+        } else {
+            for i in 0..legend.len() {
+                placed.push((pw + 12.0 + bar_w, 8.0 + i as f64 * 17.0));
+            }
+        }
+        let title_w = self.title.chars().count() as f64 * 7.2 + 16.0;
+        let w = (left + pw + 12.0 + bar_w + legend_w)
+            .max(left + title_w)
+            .ceil();
+        let column = if self.legend_below { 0 } else { legend.len() };
+        let h = (top + ph + bottom)
+            .max(top + column as f64 * 17.0 + 8.0)
+            .ceil();
+        let sx = move |v: f64| (v - x0) / (x1 - x0) * pw;
+        let sy = move |v: f64| ph - (v - y0) / (y1 - y0) * ph;
+        let mut s = String::new();
+        let ns = if standalone {
+            " xmlns=\"http://www.w3.org/2000/svg\" xmlns:xlink=\"http://www.w3.org/1999/xlink\""
+        } else {
+            ""
+        };
+        let class = if self.raster.is_some() {
+            "plot raster"
+        } else {
+            "plot"
+        };
+        let zoom = if self.zoomable {
+            format!(
+                " data-zoom=\"{}\"",
+                [x0, x1, y0, y1].map(|v| format!("{v}")).join(" ")
+            )
+        } else {
+            String::new()
+        };
+        let _ = write!(
+            s,
+            "<svg{ns} class=\"{class}\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"{FONT}\"{zoom}>"
+        );
+        if standalone {
+            s += "<style>.hv circle{opacity:0}.hv circle:hover{opacity:1}</style>";
+            s += &page_defs_inner();
+            let _ = write!(s, "<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>");
+        }
+        let _ = write!(
+            s,
+            "<text class=\"title\" x=\"{left:.1}\" y=\"17\" font-weight=\"bold\" font-size=\"13\">{}</text>",
+            esc(&self.title)
+        );
+        // grid and ticks
+        let _ = write!(s, "<g transform=\"translate({left:.1},{top:.1})\">");
+        for t in ticks(&self.x, x0, x1) {
+            let px = sx(t.at);
+            if t.major && self.raster.is_none() {
+                let _ = write!(s, "<path d=\"M{px:.1} 0V{ph:.1}\" stroke=\"#eee\"/>");
+            }
+            let len = if t.major { 5.0 } else { 3.0 };
+            let _ = write!(s, "<path d=\"M{px:.1} {ph:.1}v{len}\" stroke=\"#444\"/>");
+            if !t.label.is_empty() {
+                let _ = write!(
+                    s,
+                    "<text x=\"{px:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
+                    ph + 17.0,
+                    t.label
+                );
+            }
+        }
+        for t in &ylabels {
+            let py = sy(t.at);
+            if t.major && self.raster.is_none() {
+                let _ = write!(s, "<path d=\"M0 {py:.1}H{pw:.1}\" stroke=\"#eee\"/>");
+            }
+            let len = if t.major { 5.0 } else { 3.0 };
+            let _ = write!(s, "<path d=\"M0 {py:.1}h-{len}\" stroke=\"#444\"/>");
+            if !t.label.is_empty() {
+                let _ = write!(
+                    s,
+                    "<text x=\"-8\" y=\"{:.1}\" text-anchor=\"end\">{}</text>",
+                    py + 4.0,
+                    t.label
+                );
+            }
+        }
+        let _ = write!(
+            s,
+            "<text class=\"xlabel\" x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
+            pw / 2.0,
+            ph + 34.0,
+            esc(&self.x.label)
+        );
+        let _ = write!(
+            s,
+            "<text class=\"ylabel\" transform=\"translate({:.1},{:.1}) rotate(-90)\" text-anchor=\"middle\">{}</text>",
+            -left + 14.0,
+            ph / 2.0,
+            esc(&self.y.label)
+        );
+        // the data area: its own coordinates, clipped
+        let _ = write!(
+            s,
+            "<svg class=\"data\" width=\"{pw}\" height=\"{ph}\" viewBox=\"0 0 {pw} {ph}\" preserveAspectRatio=\"none\">"
+        );
+        if let Some(r) = &self.raster {
+            let _ = write!(
+                s,
+                "<a href=\"{0}\"><image href=\"{0}\" width=\"{pw}\" height=\"{ph}\" preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\"/></a>",
+                esc(&r.href)
+            );
+        }
+        let mut k = 0;
+        let mut hover = String::new();
+        let mut labels = String::new();
+        for m in &self.marks {
+            match m {
+                Mark::Line {
+                    name,
+                    points,
+                    dashed,
+                    hover: h,
+                } => {
+                    let colour = PALETTE[k % 12];
+                    k += 1;
+                    let mut d = String::new();
+                    let mut pen = 'M';
+                    for &(x, y) in points {
+                        if self.x.accepts(x) && self.y.accepts(y) {
+                            let (px, py) = (sx(self.x.map(x)), sy(self.y.map(y)));
+                            let _ = write!(d, "{pen}{px:.1} {py:.1}");
+                            pen = 'L';
+                            if *h {
+                                let _ = write!(
+                                    hover,
+                                    "<circle cx=\"{px:.1}\" cy=\"{py:.1}\" r=\"4\" fill=\"{colour}\"><title>{}: {} = {}, {} = {}</title></circle>",
+                                    esc(name),
+                                    esc(short_label(&self.x.label)),
+                                    sig(x),
+                                    esc(short_label(&self.y.label)),
+                                    sig(y)
+                                );
+                            }
+                        } else {
+                            pen = 'M';
+                        }
+                    }
+                    let dash = if *dashed {
+                        " stroke-dasharray=\"5 3\""
+                    } else {
+                        ""
+                    };
+                    let _ = write!(
+                        s,
+                        "<path d=\"{d}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"1.8\"{dash} vector-effect=\"non-scaling-stroke\"/>"
+                    );
+                }
+                Mark::Dots { points, radius, .. } => {
+                    let colour = PALETTE[k % 12];
+                    k += 1;
+                    let mut d = String::new();
+                    for &(x, y) in points {
+                        if self.x.accepts(x) && self.y.accepts(y) {
+                            let _ =
+                                write!(d, "M{:.2} {:.2}h0", sx(self.x.map(x)), sy(self.y.map(y)));
+                        }
+                    }
+                    let _ = write!(
+                        s,
+                        "<path d=\"{d}\" stroke=\"{colour}\" stroke-width=\"{}\" stroke-linecap=\"round\" vector-effect=\"non-scaling-stroke\"/>",
+                        2.0 * radius
+                    );
+                }
+                Mark::VRule { x, label } => {
+                    if self.x.accepts(*x) {
+                        let px = sx(self.x.map(*x));
+                        let _ = write!(
+                            s,
+                            "<path d=\"M{px:.1} 0V{ph:.1}\" stroke=\"#777\" stroke-dasharray=\"3 3\"/>"
+                        );
+                        let _ = write!(
+                            labels,
+                            "<text x=\"{:.1}\" y=\"12\" fill=\"#555\" font-size=\"11\">{}</text>",
+                            px + 3.0,
+                            esc(label)
+                        );
+                    }
+                }
+                Mark::HRule { y, label } => {
+                    if self.y.accepts(*y) {
+                        let py = sy(self.y.map(*y));
+                        let _ = write!(
+                            s,
+                            "<path d=\"M0 {py:.1}H{pw:.1}\" stroke=\"#777\" stroke-dasharray=\"3 3\"/>"
+                        );
+                        let _ = write!(
+                            labels,
+                            "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#555\" font-size=\"11\" text-anchor=\"end\">{}</text>",
+                            pw - 3.0,
+                            py - 3.0,
+                            esc(label)
+                        );
+                    }
+                }
+                Mark::Slope {
+                    slope,
+                    through: (xa, ya),
+                    label,
+                } => {
+                    // the line in the axes' coordinates: Y = Y₀ + slope·(X − X₀) in log-log
+                    let (ax, ay) = (self.x.map(*xa), self.y.map(*ya));
+                    let k = slope_in_axes(self, *slope);
+                    let at = |xv: f64| ay + k * (xv - ax);
+                    let _ = write!(
+                        s,
+                        "<path d=\"M{:.1} {:.1}L{:.1} {:.1}\" stroke=\"#999\" stroke-dasharray=\"6 4\" vector-effect=\"non-scaling-stroke\"/>",
+                        sx(ax),
+                        sy(at(ax)),
+                        sx(x1),
+                        sy(at(x1))
+                    );
+                    let ly = sy(at(x1)).clamp(10.0, ph - 4.0);
+                    let _ = write!(
+                        labels,
+                        "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#777\" font-size=\"11\" text-anchor=\"end\">{}</text>",
+                        pw - 3.0,
+                        ly - 3.0,
+                        esc(label)
+                    );
+                }
+            }
+        }
+        s += &labels;
+        if !hover.is_empty() {
+            let _ = write!(s, "<g class=\"hv\">{hover}</g>");
+        }
+        s += "</svg>";
+        let _ = write!(
+            s,
+            "<rect width=\"{pw}\" height=\"{ph}\" fill=\"none\" stroke=\"#888\"/>"
+        );
+        if self.zoomable {
+            let _ = write!(
+                s,
+                "<text class=\"zoom-range\" x=\"{pw}\" y=\"{:.1}\" text-anchor=\"end\" font-size=\"10\" fill=\"#777\">wheel: zoom, drag: pan, double-click: reset</text>",
+                ph + 49.0
+            );
+        }
+        if let Some(bar) = self.raster.as_ref().and_then(|r| r.bar.as_ref()) {
+            s += &colour_bar(bar, pw + 14.0, ph);
+        }
+        for ((name, swatch), &(lx, y)) in legend.iter().zip(&placed) {
+            match swatch {
+                Swatch::Line(c, dashed) => {
+                    let dash = if *dashed {
+                        " stroke-dasharray=\"5 3\""
+                    } else {
+                        ""
+                    };
+                    let _ = write!(
+                        s,
+                        "<path d=\"M{lx:.1} {y:.1}h22\" stroke=\"{c}\" stroke-width=\"2\"{dash}/>"
+                    );
+                }
+                Swatch::Dot(c) => {
+                    let _ = write!(
+                        s,
+                        "<circle cx=\"{:.1}\" cy=\"{y:.1}\" r=\"3.5\" fill=\"{c}\"/>",
+                        lx + 11.0
+                    );
+                }
+                Swatch::Reference => {
+                    let _ = write!(
+                        s,
+                        "<path d=\"M{lx:.1} {y:.1}h22\" stroke=\"#999\" stroke-dasharray=\"6 4\"/>"
+                    );
+                }
+            }
+            let _ = write!(
+                s,
+                "<text class=\"legend\" x=\"{:.1}\" y=\"{:.1}\">{}</text>",
+                lx + 28.0,
+                y + 4.0,
+                esc(name)
+            );
+        }
+        s += "</g></svg>";
+        s
+    }
+}
+
+/// A power law's slope (d log y / d log x) in the chart's axis coordinates.
+pub(crate) fn slope_in_axes(c: &Chart, slope: f64) -> f64 {
+    let per = |s: Scale| match s {
+        Scale::Linear | Scale::Log10 => 1.0,
+        Scale::Log2 => 2f64.log10(),
+    };
+    slope * per(c.x.scale) / per(c.y.scale)
+}
+
+enum Swatch {
+    Line(&'static str, bool),
+    Dot(&'static str),
+    Reference,
+}
+
+/// The characters of a label that show (its markup removed).
+fn visible_len(label: &str) -> usize {
+    let mut inside = false;
+    label
+        .chars()
+        .filter(|&c| {
+            match c {
+                '<' => inside = true,
+                '>' => {
+                    inside = false;
+                    return false;
+                }
+                _ => {}
+            }
+            !inside
+        })
+        .count()
+}
+
+/// The label's name without its unit ("RMSE (log)" → "RMSE"), for hover text.
+fn short_label(label: &str) -> &str {
+    label.split(" (").next().unwrap_or(label).trim()
+}
+
+fn extent(axis: &Axis, values: &[f64]) -> (f64, f64) {
+    if let Some((a, b)) = axis.range {
+        return (axis.map(a), axis.map(b));
+    }
+    let lo = values.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !lo.is_finite() || !hi.is_finite() {
+        return (0.0, 1.0);
+    }
+    if hi - lo < 1e-12 * lo.abs().max(1e-300) {
+        let p = if lo == 0.0 { 1.0 } else { lo.abs() * 0.1 };
+        return (lo - p, hi + p);
+    }
+    let p = (hi - lo) * 0.04;
+    (lo - p, hi + p)
+}
+
+struct Tick {
+    /// Position in the axis' transformed coordinates.
+    at: f64,
+    /// Markup (may hold a superscript `<tspan>`); empty for minor ticks.
+    label: String,
+    major: bool,
+}
+
+/// 1, 2 or 5 × 10ᵏ: the round step nearest above `raw` (> 0).
+pub(crate) fn nice_step(raw: f64) -> f64 {
+    let p = 10f64.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw * 0.999)
+        .unwrap_or(10.0 * p)
+}
+
+/// A number for a tick label: fixed with the step's decimals, or 2×10⁻⁵ style when tiny or
+/// huge; the minus sign is U+2212.
+fn number(v: f64, step: f64) -> String {
+    let v = if v.abs() < step * 1e-6 { 0.0 } else { v };
+    let a = v.abs();
+    let text = if a != 0.0 && !(1e-3..1e5).contains(&a) {
+        let e = a.log10().floor() as i32;
+        let m = v / 10f64.powi(e);
+        let m = format!("{m:.2}");
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}×10{}", sup(e))
+    } else {
+        let decimals = (-(step.log10().floor()) as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    };
+    text.replace('-', "\u{2212}")
+}
+
+fn sup(e: i32) -> String {
+    format!(
+        "<tspan dy=\"-5\" font-size=\"9\">{}</tspan>",
+        e.to_string().replace('-', "\u{2212}")
+    )
+}
+
+/// Four significant digits, for hover text.
+fn sig(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if v.fract() == 0.0 && a < 1e9 {
+        format!("{v}")
+    } else if !(1e-3..1e6).contains(&a) {
+        format!("{v:.3e}")
+    } else {
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    }
+}
+
+fn ticks(axis: &Axis, lo: f64, hi: f64) -> Vec<Tick> {
+    let mut out = Vec::new();
+    match axis.scale {
+        Scale::Linear => {
+            let step = nice_step((hi - lo) / 7.0);
+            let first = (lo / step).ceil() as i64;
+            let last = (hi / step).floor() as i64;
+            for k in first..=last {
+                let v = k as f64 * step;
+                out.push(Tick {
+                    at: v,
+                    label: number(v, step),
+                    major: true,
+                });
+            }
+        }
+        Scale::Log2 => {
+            let (a, b) = (lo.ceil() as i32, hi.floor() as i32);
+            let stride = ((b - a + 1) as f64 / 9.0).ceil().max(1.0) as i32;
+            for e in a..=b {
+                let major = (e - a) % stride == 0;
+                let label = if !major {
+                    String::new()
+                } else if (0..=30).contains(&e) {
+                    format!("{}", 1u64 << e)
+                } else {
+                    format!("2{}", sup(e))
+                };
+                out.push(Tick {
+                    at: e as f64,
+                    label,
+                    major,
+                });
+            }
+        }
+        Scale::Log10 => {
+            let (a, b) = (lo.ceil() as i32, hi.floor() as i32);
+            if b - a >= 1 {
+                let stride = ((b - a + 1) as f64 / 8.0).ceil().max(1.0) as i32;
+                for e in (lo.floor() as i32)..=b {
+                    if e >= a && (e - a) % stride == 0 {
+                        let label = match e {
+                            0 => "1".to_string(),
+                            1 => "10".to_string(),
+                            _ => format!("10{}", sup(e)),
+                        };
+                        out.push(Tick {
+                            at: e as f64,
+                            label,
+                            major: true,
+                        });
+                    }
+                    if b - a <= 6 {
+                        for m in 2..10 {
+                            let at = e as f64 + (m as f64).log10();
+                            if at > lo && at < hi {
+                                out.push(Tick {
+                                    at,
+                                    label: String::new(),
+                                    major: false,
+                                });
+                            }
+                        }
+                    }
+                }
+            } else {
+                // less than a decade: 1, 2, 5 × 10ᵏ (or every step of 1..9 × 10ᵏ)
+                for e in (lo.floor() as i32)..=(hi.ceil() as i32) {
+                    for m in 1..10 {
+                        let v = m as f64 * 10f64.powi(e);
+                        let at = v.log10();
+                        if at >= lo && at <= hi {
+                            let labelled = hi - lo < 0.5 || matches!(m, 1 | 2 | 5);
+                            out.push(Tick {
+                                at,
+                                label: if labelled {
+                                    number(v, 10f64.powi(e))
+                                } else {
+                                    String::new()
+                                },
+                                major: labelled,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn colour_bar(bar: &ColourBar, x: f64, ph: f64) -> String {
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<g class=\"colourbar\" transform=\"translate({x:.1},0)\"><rect width=\"14\" height=\"{ph}\" fill=\"url(#{})\" stroke=\"#888\"/>",
+        bar.ramp.id()
+    );
+    let axis = Axis::linear(&bar.label);
+    for t in ticks(&axis, bar.lo, bar.hi) {
+        let py = ph - (t.at - bar.lo) / (bar.hi - bar.lo) * ph;
+        let label = if bar.log {
+            let e = t.at;
+            if (e - e.round()).abs() < 1e-9 {
+                match e.round() as i32 {
+                    0 => "1".to_string(),
+                    1 => "10".to_string(),
+                    k => format!("10{}", sup(k)),
+                }
+            } else {
+                continue;
+            }
+        } else {
+            t.label
+        };
+        let _ = write!(
+            s,
+            "<path d=\"M14 {py:.1}h4\" stroke=\"#444\"/><text x=\"21\" y=\"{:.1}\">{label}</text>",
+            py + 4.0
+        );
+    }
+    let _ = write!(
+        s,
+        "<text class=\"barlabel\" transform=\"translate(70,{:.1}) rotate(-90)\" text-anchor=\"middle\">{}</text></g>",
+        ph / 2.0,
+        esc(&bar.label)
+    );
+    s
+}
+
+/// A colour bar on its own, `height` px tall, for images shown without axes.
+pub fn colour_bar_svg(bar: &ColourBar, height: f64) -> String {
+    format!(
+        "<svg class=\"colourbar\" width=\"90\" height=\"{}\" viewBox=\"0 0 90 {}\" font-family=\"sans-serif\" font-size=\"{FONT}\"><g transform=\"translate(2,8)\">{}</g></svg>",
+        height + 16.0,
+        height + 16.0,
+        colour_bar(bar, 0.0, height)
+    )
+}
+
+fn page_defs_inner() -> String {
+    let mut s = String::from("<defs>");
+    for ramp in [Ramp::Grey, Ramp::Colour] {
+        let _ = write!(
+            s,
+            "<linearGradient id=\"{}\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">",
+            ramp.id()
+        );
+        for k in 0..=16 {
+            let t = k as f64 / 16.0;
+            let [r, g, b] = ramp.rgb(t);
+            let _ = write!(s, "<stop offset=\"{t}\" stop-color=\"rgb({r},{g},{b})\"/>");
+        }
+        s += "</linearGradient>";
+    }
+    s + "</defs>"
+}
+
+/// The colour bars' gradients, once per page.
+pub fn page_defs() -> String {
+    format!(
+        "<svg width=\"0\" height=\"0\" style=\"position:absolute\" aria-hidden=\"true\">{}</svg>",
+        page_defs_inner()
+    )
+}
+
+/// Writes `values` (row-major, row 0 at the top; `log`: log₁₀ of each) as a `cols`×`rows` PNG,
+/// one pixel per value, mapping [lo, hi] onto the ramp.
+#[allow(clippy::too_many_arguments)]
+pub fn raster<T: Copy + Into<f64>>(
+    path: &Path,
+    values: &[T],
+    cols: usize,
+    rows: usize,
+    lo: f64,
+    hi: f64,
+    log: bool,
+    ramp: Ramp,
+) -> Result<(), CliError> {
+    let mut rgb = Vec::with_capacity(cols * rows * 3);
+    for &v in &values[..cols * rows] {
+        let v: f64 = v.into();
+        let v = if log { v.max(1e-300).log10() } else { v };
+        rgb.extend_from_slice(&ramp.rgb((v - lo) / (hi - lo)));
+    }
+    crate::imageio::encode_png(
+        path,
+        cols as u32,
+        rows as u32,
+        3,
+        &rgb,
+        samplekit::image::Depth::Eight,
+    )
+}
+
+/// Writes a chart as a standalone SVG file, atomically.
+pub fn write_svg(path: &Path, chart: &Chart) -> Result<(), CliError> {
+    let text = chart.svg(true);
+    crate::output::atomic_write(path, |w| std::io::Write::write_all(w, text.as_bytes()))
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn steps_are_one_two_or_five_times_a_power_of_ten() {
+        assert_eq!(nice_step(0.13), 0.2);
+        assert_eq!(nice_step(0.7), 1.0);
+        assert_eq!(nice_step(3.0), 5.0);
+        assert_eq!(nice_step(40.0), 50.0);
+    }
+
+    #[test]
+    fn tick_labels_are_readable() {
+        let lin = Axis::linear("f");
+        let t: Vec<String> = ticks(&lin, 0.0, 32.0)
+            .into_iter()
+            .map(|t| t.label)
+            .collect();
+        assert_eq!(t, ["0", "5", "10", "15", "20", "25", "30"]);
+        let t: Vec<String> = ticks(&lin, -1.0, 1.0)
+            .into_iter()
+            .map(|t| t.label)
+            .collect();
+        assert_eq!(t[0], "\u{2212}1.0");
+        // powers of two as integers
+        let n = Axis::log2("n");
+        let t: Vec<String> = ticks(&n, 4.0, 12.0).into_iter().map(|t| t.label).collect();
+        assert_eq!(
+            t,
+            ["16", "32", "64", "128", "256", "512", "1024", "2048", "4096"]
+        );
+        // powers of ten with superscripts
+        let e = Axis::log10("RMSE");
+        let majors: Vec<String> = ticks(&e, -5.3, -1.2)
+            .into_iter()
+            .filter(|t| t.major)
+            .map(|t| t.label)
+            .collect();
+        assert_eq!(majors.len(), 4);
+        assert!(majors[0].starts_with("10<tspan") && majors[0].contains("\u{2212}5"));
+    }
+
+    #[test]
+    fn a_chart_has_its_title_axis_labels_and_legend_outside_the_data() {
+        let c = Chart::new("RMSE, gauss", Axis::log2("n"), Axis::log10("RMSE"))
+            .line("sobol", vec![(16.0, 1e-2), (256.0, 1e-4)])
+            .mark(Mark::Slope {
+                slope: -1.0,
+                through: (16.0, 1e-2),
+                label: "n^−1".into(),
+            });
+        let s = c.svg(true);
+        assert!(s.contains("class=\"title\"") && s.contains(">RMSE, gauss<"));
+        assert!(s.contains("class=\"xlabel\"") && s.contains("class=\"ylabel\""));
+        // the legend's text is to the right of the data area (420 px wide, after the margin)
+        let at = s.find("class=\"legend\" x=\"").unwrap() + 18;
+        let x: f64 = s[at..].split('"').next().unwrap().parse().unwrap();
+        assert!(x > 420.0, "{x}");
+        // hover shows the values
+        assert!(
+            s.contains("<title>sobol: n = 256, RMSE = 1.000e-4</title>"),
+            "{s}"
+        );
+        // the slope −1 line starts at (16, 10⁻²) (the curve's first point) and falls
+        // log₁₀(2) decade per octave: to x₁ = log₂ 256 + 4% of the 4 octaves
+        let line = s
+            .split("stroke=\"#999\" stroke-dasharray=\"6 4\" vector")
+            .next()
+            .unwrap();
+        let d = line.rsplit("<path d=\"M").next().unwrap();
+        let v: Vec<f64> = d
+            .trim_end_matches("\" ")
+            .split(['L', ' '])
+            .map(|t| t.parse().unwrap())
+            .collect();
+        assert_eq!((v[0], v[1]), (15.6, 9.6)); // the first point's pixel, as the curve's
+        let decades = 2f64.log10() * (8.16 - 4.0);
+        let per_decade = 260.0 / (2.0 * 1.08); // two decades padded 4% each side
+        assert!((v[3] - (9.6 + decades * per_decade)).abs() < 0.1, "{v:?}");
+    }
+
+    #[test]
+    fn ramps_run_from_dark_to_light() {
+        assert_eq!(Ramp::Grey.rgb(0.0), [0, 0, 0]);
+        assert_eq!(Ramp::Grey.rgb(1.0), [255, 255, 255]);
+        assert_eq!(Ramp::Colour.rgb(0.0), [10, 10, 40]);
+        assert_eq!(Ramp::Colour.rgb(1.0), [255, 250, 200]);
+        assert_eq!(Ramp::Colour.rgb(f64::NAN), [10, 10, 40]);
+    }
+}
