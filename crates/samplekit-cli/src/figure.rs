@@ -890,6 +890,14 @@ pub fn page_defs() -> String {
     )
 }
 
+/// Row-major square values stored bottom row first (y up, as in a plot) reordered top row
+/// first, as an image stores them.
+pub fn flip_rows(values: &[f64], side: usize) -> Vec<f64> {
+    (0..side * side)
+        .map(|i| values[(side - 1 - i / side) * side + i % side])
+        .collect()
+}
+
 /// Writes `values` (row-major, row 0 at the top; `log`: log₁₀ of each) as a `cols`×`rows` PNG,
 /// one pixel per value, mapping [lo, hi] onto the ramp.
 #[allow(clippy::too_many_arguments)]

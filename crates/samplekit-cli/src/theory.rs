@@ -307,6 +307,15 @@ fn zone_plate(a: &TheoryArgs, lab: &Lab) -> Result<(), CliError> {
     Ok(())
 }
 
+/// |reconstruction − original| of the 2D lab on its dense grid.
+pub fn abs_error(r: &theory::Lab2dResult) -> Vec<f64> {
+    r.reconstructed
+        .iter()
+        .zip(&r.original)
+        .map(|(a, b)| (a - b).abs())
+        .collect()
+}
+
 /// The 2D lab's figures: `path` (original | reconstruction | |error| × 2) and `path` with
 /// `-spectrum` (log |DFT| of the original and of the samples over [−R, R)²).
 pub fn plot_lab_2d(path: &Path, r: &theory::Lab2dResult) -> Result<(), CliError> {
@@ -315,19 +324,9 @@ pub fn plot_lab_2d(path: &Path, r: &theory::Lab2dResult) -> Result<(), CliError>
         .and_then(|s| s.to_str())
         .unwrap_or("theory");
     let spectrum_path = path.with_file_name(format!("{stem}-spectrum.png"));
-    let flip = |v: &[f64], side: usize| -> Vec<f64> {
-        // row 0 of the panel is the top: y grows upwards as in the plots
-        (0..side * side)
-            .map(|i| v[(side - 1 - i / side) * side + i % side])
-            .collect()
-    };
+    let flip = crate::figure::flip_rows;
     let m = r.dense;
-    let err: Vec<f64> = r
-        .reconstructed
-        .iter()
-        .zip(&r.original)
-        .map(|(a, b)| (a - b).abs())
-        .collect();
+    let err = abs_error(r);
     let (o, rec, e) = (
         flip(&r.original, m),
         flip(&r.reconstructed, m),

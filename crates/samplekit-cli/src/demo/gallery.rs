@@ -137,9 +137,7 @@ fn pattern_figures(
     // the periodogram's row 0 is the lowest fy: flip it so fy grows upwards
     let size = per.size;
     let h = (size / 2) as f64;
-    let flipped: Vec<f64> = (0..size * size)
-        .map(|i| per.values[(size - 1 - i / size) * size + i % size])
-        .collect();
+    let flipped = crate::figure::flip_rows(&per.values, size);
     let png = format!("fig/{slug}-periodogram.png");
     crate::figure::raster(
         &dir.join(&png),

@@ -184,13 +184,6 @@ fn lab_of(c: &TheoryCase, seed: u64) -> Result<Lab, CliError> {
     })
 }
 
-/// Row-major values with row 0 at the bottom (y up), as rows from the top.
-fn flip(v: &[f64], side: usize) -> Vec<f64> {
-    (0..side * side)
-        .map(|i| v[(side - 1 - i / side) * side + i % side])
-        .collect()
-}
-
 /// An image-valued chart of the 2D lab: `values` (y up) written to `png`, shown at `scale`×
 /// over the unit square or, for spectra, over [−R, R)² cycles per unit.
 #[allow(clippy::too_many_arguments)]
@@ -210,7 +203,7 @@ fn panel(
     };
     crate::figure::raster(
         &dir.join(png),
-        &flip(values, side),
+        &crate::figure::flip_rows(values, side),
         side,
         side,
         lo,
@@ -308,12 +301,7 @@ fn lab_2d(
         if c.filter == "sinc" && !c.jitter {
             sinc_alias_free = r.rmse_alias_free;
         }
-        let err: Vec<f64> = r
-            .reconstructed
-            .iter()
-            .zip(&r.original)
-            .map(|(a, b)| (a - b).abs())
-            .collect();
+        let err = crate::theory::abs_error(&r);
         let explanation = if c.jitter {
             format!("Jittered lattice: the samples no longer match a phantom zone plate, so outside the alias-free square the error is noise (RMS {}) and the correlation with the first phantom falls to {}; the sample spectrum's replicas turn into a noise floor.", fmt(r.rmse_aliased), fmt(r.phantom_correlation))
         } else {
