@@ -297,7 +297,7 @@ impl Chart {
         } else {
             0.0
         };
-        let ylabels = ticks(&self.y, y0, y1);
+        let ylabels = ticks(&self.y, y0, y1, room(ph, 32.0));
         let widest = ylabels
             .iter()
             .map(|t| visible_len(&t.label))
@@ -372,7 +372,7 @@ impl Chart {
         );
         // grid and ticks
         let _ = write!(s, "<g transform=\"translate({left:.1},{top:.1})\">");
-        for t in ticks(&self.x, x0, x1) {
+        for t in ticks(&self.x, x0, x1, room(pw, 55.0)) {
             let px = sx(t.at);
             if t.major && self.raster.is_none() {
                 let _ = write!(s, "<path d=\"M{px:.1} 0V{ph:.1}\" stroke=\"#eee\"/>");
@@ -724,11 +724,18 @@ fn sig(v: f64) -> String {
     }
 }
 
-fn ticks(axis: &Axis, lo: f64, hi: f64) -> Vec<Tick> {
+/// How many labels fit along `length` px at `per` px each (2 to 9).
+fn room(length: f64, per: f64) -> f64 {
+    (length / per).clamp(2.0, 9.0)
+}
+
+/// The ticks of an axis over [lo, hi] (its coordinates), about `most` of them labelled at
+/// most: an axis' length in px over the room a label needs.
+fn ticks(axis: &Axis, lo: f64, hi: f64, most: f64) -> Vec<Tick> {
     let mut out = Vec::new();
     match axis.scale {
         Scale::Linear => {
-            let step = nice_step((hi - lo) / 7.0);
+            let step = nice_step((hi - lo) / most);
             let first = (lo / step).ceil() as i64;
             let last = (hi / step).floor() as i64;
             for k in first..=last {
@@ -742,7 +749,7 @@ fn ticks(axis: &Axis, lo: f64, hi: f64) -> Vec<Tick> {
         }
         Scale::Log2 => {
             let (a, b) = (lo.ceil() as i32, hi.floor() as i32);
-            let stride = ((b - a + 1) as f64 / 9.0).ceil().max(1.0) as i32;
+            let stride = ((b - a + 1) as f64 / most).ceil().max(1.0) as i32;
             for e in a..=b {
                 let major = (e - a) % stride == 0;
                 let label = if !major {
@@ -762,7 +769,7 @@ fn ticks(axis: &Axis, lo: f64, hi: f64) -> Vec<Tick> {
         Scale::Log10 => {
             let (a, b) = (lo.ceil() as i32, hi.floor() as i32);
             if b - a >= 1 {
-                let stride = ((b - a + 1) as f64 / 8.0).ceil().max(1.0) as i32;
+                let stride = ((b - a + 1) as f64 / most).ceil().max(1.0) as i32;
                 for e in (lo.floor() as i32)..=b {
                     if e >= a && (e - a) % stride == 0 {
                         let label = match e {
@@ -823,7 +830,7 @@ fn colour_bar(bar: &ColourBar, x: f64, ph: f64) -> String {
         bar.ramp.id()
     );
     let axis = Axis::linear(&bar.label);
-    for t in ticks(&axis, bar.lo, bar.hi) {
+    for t in ticks(&axis, bar.lo, bar.hi, room(ph, 32.0)) {
         let py = ph - (t.at - bar.lo) / (bar.hi - bar.lo) * ph;
         let label = if bar.log {
             let e = t.at;
@@ -955,26 +962,29 @@ mod tests {
     #[test]
     fn tick_labels_are_readable() {
         let lin = Axis::linear("f");
-        let t: Vec<String> = ticks(&lin, 0.0, 32.0)
+        let t: Vec<String> = ticks(&lin, 0.0, 32.0, 7.0)
             .into_iter()
             .map(|t| t.label)
             .collect();
         assert_eq!(t, ["0", "5", "10", "15", "20", "25", "30"]);
-        let t: Vec<String> = ticks(&lin, -1.0, 1.0)
+        let t: Vec<String> = ticks(&lin, -1.0, 1.0, 7.0)
             .into_iter()
             .map(|t| t.label)
             .collect();
         assert_eq!(t[0], "\u{2212}1.0");
         // powers of two as integers
         let n = Axis::log2("n");
-        let t: Vec<String> = ticks(&n, 4.0, 12.0).into_iter().map(|t| t.label).collect();
+        let t: Vec<String> = ticks(&n, 4.0, 12.0, 9.0)
+            .into_iter()
+            .map(|t| t.label)
+            .collect();
         assert_eq!(
             t,
             ["16", "32", "64", "128", "256", "512", "1024", "2048", "4096"]
         );
         // powers of ten with superscripts
         let e = Axis::log10("RMSE");
-        let majors: Vec<String> = ticks(&e, -5.3, -1.2)
+        let majors: Vec<String> = ticks(&e, -5.3, -1.2, 8.0)
             .into_iter()
             .filter(|t| t.major)
             .map(|t| t.label)
