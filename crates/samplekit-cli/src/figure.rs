@@ -179,6 +179,8 @@ pub struct Chart {
     pub zoomable: bool,
     /// The legend in rows under the chart instead of a column at its right.
     pub legend_below: bool,
+    /// Draw the legend (a chart of one curve can say what it is in its title).
+    pub legend: bool,
 }
 
 const FONT: f64 = 12.0;
@@ -196,6 +198,7 @@ impl Chart {
             size: (420.0, 260.0),
             zoomable: false,
             legend_below: false,
+            legend: true,
         }
     }
     pub fn size(mut self, w: f64, h: f64) -> Chart {
@@ -217,6 +220,10 @@ impl Chart {
     pub fn raster(mut self, r: Raster) -> Chart {
         self.size = ((r.cols * r.scale) as f64, (r.rows * r.scale) as f64);
         self.raster = Some(r);
+        self
+    }
+    pub fn without_legend(mut self) -> Chart {
+        self.legend = false;
         self
     }
     pub fn legend_below(mut self) -> Chart {
@@ -252,6 +259,9 @@ impl Chart {
 
     fn legend(&self) -> Vec<(String, Swatch)> {
         let mut out = Vec::new();
+        if !self.legend {
+            return out;
+        }
         let mut k = 0;
         for m in &self.marks {
             match m {

@@ -239,7 +239,7 @@ pub fn chart_png(path: &Path, c: &Chart) -> Result<(), CliError> {
                     let s = chart
                         .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
                         .map_err(|e| draw_err(&e))?;
-                    if !name.is_empty() {
+                    if c.legend && !name.is_empty() {
                         s.label(name.clone()).legend(move |(x, y)| {
                             PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
                         });
@@ -261,7 +261,7 @@ pub fn chart_png(path: &Path, c: &Chart) -> Result<(), CliError> {
                                 .map(|p| Circle::new(p, r, colour.filled())),
                         )
                         .map_err(|e| draw_err(&e))?;
-                    if !name.is_empty() {
+                    if c.legend && !name.is_empty() {
                         s.label(name.clone())
                             .legend(move |(x, y)| Circle::new((x + 9, y), r, colour.filled()));
                     }

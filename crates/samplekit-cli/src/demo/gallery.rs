@@ -184,6 +184,7 @@ fn pattern_figures(
         Axis::linear("mean power"),
     )
     .size(300.0, 150.0)
+    .without_legend()
     .line("radial mean power", pts(&rad.mean))
     .mark(Mark::HRule {
         y: 1.0,
@@ -195,23 +196,14 @@ fn pattern_figures(
         Axis::linear("anisotropy (dB)"),
     )
     .size(300.0, 110.0)
+    .without_legend()
     .line("anisotropy", pts(&rad.anisotropy));
-    let strip = |c: Chart| {
-        // one curve each: the chart's title says what it is
-        let mut c = c;
-        for m in &mut c.marks {
-            if let Mark::Line { name, .. } = m {
-                *name = String::new();
-            }
-        }
-        c
-    };
     Ok(format!(
         "<div class=\"row\"><figure>{}</figure><figure>{}</figure><figure>{}{}</figure></div>",
         scatter.svg(false),
         periodogram.svg(false),
-        strip(power).svg(false),
-        strip(anisotropy).svg(false)
+        power.svg(false),
+        anisotropy.svg(false)
     ))
 }
 
