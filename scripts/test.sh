@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Runs every test, Rust and Python, on a fresh machine, in six phases (one line each):
-#  1. in the background, while Rust builds: a venv (.venv) with maturin, numpy, scipy, pytest,
-#     Pillow (a test-only peer), matplotlib (samplekit.plot), websocket-client (the browser
+#  1. in the background, while Rust builds: a venv (.venv) with maturin, numpy, scipy, pytest
+#     and pytest-xdist (the test files run on every core), Pillow (a test-only peer), matplotlib (samplekit.plot), websocket-client (the browser
 #     test's DevTools client), pandas, dask[distributed] and pyarrow (studies on a
 #     LocalCluster), and Debian's chromium when missing (the browser test);
 #  2. one build, in the `quick` profile (release without LTO), of the core, the CLI and their tests;
 #  3. the Rust tests and doctests;
-#  4. the Rust tests again under every other instruction-set level of this CPU (SAMPLEKIT_ISA);
+#  4. under every other instruction-set level of this CPU (SAMPLEKIT_ISA), the tests that compare
+#     levels: the core's unit tests (vector against portable kernels), the pinned hashes of every
+#     pattern, sampler, metric, filter and render (the same output on every level), the sampler
+#     and metric suites;
 #  5. the Python wheel (maturin build, reusing phase 2's compiled crates), installed into .venv,
 #     and the zone-plate example;
 #  6. pytest, including a fresh venv that installs that wheel with no Rust on PATH and every
@@ -28,7 +31,7 @@ phase 1 "Python packages into $VENV and Chromium, in the background (log: $SETUP
     fi
     "$VENV/bin/python" -m pip install --quiet --upgrade pip
     "$VENV/bin/python" -m pip install --quiet --progress-bar off "maturin>=1.5,<2" "numpy>=1.22" \
-        "scipy>=1.11" pytest pillow "matplotlib>=3.5" websocket-client pandas "dask[distributed]" pyarrow
+        "scipy>=1.11" pytest pytest-xdist pillow "matplotlib>=3.5" websocket-client pandas "dask[distributed]" pyarrow
     if ! command -v chromium >/dev/null 2>&1; then
         SUDO=""
         if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
@@ -50,11 +53,12 @@ cargo test --profile "$PROFILE" --doc
 
 BIN="target/$PROFILE/samplekit"
 BEST="$("$BIN" isa | sed -n 's/^in use: //p')"
-phase 4 "Rust tests under the other instruction-set levels than $BEST"
+phase 4 "the tests that compare instruction-set levels, under the others than $BEST"
 for level in $("$BIN" isa | sed -n 's/^available: //p'); do
     if [ "$level" != "$BEST" ]; then
         echo "   SAMPLEKIT_ISA=$level"
-        SAMPLEKIT_ISA="$level" cargo test "${TARGETS[@]}" --quiet
+        SAMPLEKIT_ISA="$level" cargo test --profile "$PROFILE" --lib --test pinned --test samplers \
+            --test metrics --quiet
     fi
 done
 
@@ -73,6 +77,8 @@ WHEEL="$(ls target/test-wheel/samplekit-*.whl)"
 cargo run --profile "$PROFILE" --quiet --example zoneplate -- zsobol 16 target/test-artifacts/zoneplate.pgm
 
 phase 6 "pytest, and the docstrings' examples of the installed package"
-SAMPLEKIT_CLI="$(pwd)/$BIN" SAMPLEKIT_WHEEL="$(pwd)/$WHEEL" "$VENV/bin/python" -m pytest -q tests/python
+# one worker per core, each taking whole files (a file's fixtures are built once)
+SAMPLEKIT_CLI="$(pwd)/$BIN" SAMPLEKIT_WHEEL="$(pwd)/$WHEEL" "$VENV/bin/python" -m pytest -q \
+    -n "${SAMPLEKIT_PYTEST_WORKERS:-auto}" --dist loadfile tests/python
 "$VENV/bin/python" -m pytest -q --doctest-modules --pyargs samplekit
 echo "== all tests passed in $((SECONDS - START)) s"
