@@ -58,6 +58,8 @@
 //! splat mode, where every sample reaches each pixel in its filter's footprint);
 //! `examples/zoneplate.rs` renders the zone plate through it and writes a PGM image.
 
+// every public item a user can reach is documented (clippy and rustdoc run with -D warnings)
+#![warn(missing_docs)]
 #![deny(unsafe_op_in_unsafe_fn)]
 // The numeric kernels index several arrays with one loop variable: that reads as the
 // formula and vectorizes; iterator chains over zipped slices would hide both.

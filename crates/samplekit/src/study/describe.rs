@@ -11,11 +11,17 @@ use crate::Choice;
 /// A value of a study description.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Item {
+    /// An integer.
     Int(i64),
+    /// A floating-point number.
     Float(f64),
+    /// A flag.
     Bool(bool),
+    /// A string.
     Str(String),
+    /// A list of values.
     List(Vec<Item>),
+    /// A table: keys and values in their order.
     Table(Vec<(String, Item)>),
 }
 
@@ -43,6 +49,7 @@ impl std::fmt::Display for Item {
 pub struct KeyError {
     /// The key (`patterns`, `dims`, ...), or "" when the error concerns the whole study.
     pub key: String,
+    /// What is wrong with it.
     pub error: Box<Error>,
 }
 

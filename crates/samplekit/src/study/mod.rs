@@ -58,11 +58,17 @@ pub const MAX_VALUES: u64 = 1 << 27;
 /// A study: every combination of its lists is one task.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Spec {
+    /// The patterns, each with its options.
     pub patterns: Vec<Choice>,
+    /// The dimensions d.
     pub dims: Vec<usize>,
+    /// The point counts n.
     pub sizes: Vec<u64>,
+    /// The seeds: one randomisation each.
     pub seeds: Vec<u64>,
+    /// The integrands (their RMSE against the exact integral is measured).
     pub integrands: Vec<String>,
+    /// The metrics (the registry's names; their mean is measured).
     pub metrics: Vec<String>,
     /// Tasks per chunk; 0 picks clamp(⌈tasks / 8⌉, 1, 256).
     pub chunk_size: usize,
@@ -71,19 +77,28 @@ pub struct Spec {
 /// What a task measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
+    /// The integration error of an integrand.
     Integrand,
+    /// A metric of the point set.
     Metric,
 }
 
 /// One task of a study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Task<'a> {
+    /// Its position in the study's task order.
     pub index: u64,
+    /// The pattern and its options.
     pub pattern: &'a Choice,
+    /// The dimension.
     pub d: usize,
+    /// The integrand's or metric's name.
     pub measure: &'a str,
+    /// Whether `measure` is an integrand or a metric.
     pub kind: Kind,
+    /// The point count.
     pub n: u64,
+    /// The seed of the pattern's randomisation.
     pub seed: u64,
 }
 
@@ -91,11 +106,17 @@ pub struct Task<'a> {
 /// message of a task that could not run (then `value` is NaN).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
+    /// The task's index.
     pub task: u64,
+    /// The estimate of the integral, or the metric's value.
     pub value: f64,
+    /// The integral's exact value.
     pub exact: Option<f64>,
+    /// value − exact.
     pub error: Option<f64>,
+    /// Wall-clock time of the task (not part of the values compared between runs).
     pub seconds: f64,
+    /// Why the task could not run.
     pub failure: Option<String>,
 }
 
@@ -103,18 +124,27 @@ pub struct Row {
 /// group's fitted slope.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SummaryRow {
+    /// The pattern's label.
     pub pattern: String,
+    /// The dimension.
     pub d: usize,
+    /// The integrand's or metric's name.
     pub measure: String,
+    /// The point count.
     pub n: u64,
     /// `rmse` (integrands) or `mean` (metrics).
     pub statistic: &'static str,
+    /// The statistic over the group's seeds.
     pub value: f64,
     /// Rows that went into it (failed tasks are left out).
     pub count: usize,
+    /// The least-squares slope of log value against log n over the group's sizes.
     pub slope: f64,
+    /// Its standard error.
     pub slope_se: f64,
+    /// The lower end of its 95% interval (Student's t).
     pub slope_low: f64,
+    /// The upper end of its 95% interval.
     pub slope_high: f64,
 }
 
@@ -392,7 +422,9 @@ pub fn failed_chunk(spec: &Spec, k: u64, message: &str) -> Result<Vec<Row>> {
 pub struct Merged {
     /// The CSV text with its header.
     pub csv: String,
+    /// The rows, in task order.
     pub rows: Vec<Row>,
+    /// The summary of the rows.
     pub summary: Vec<SummaryRow>,
     /// Tasks with no row yet (a complete study has none).
     pub missing: u64,

@@ -82,40 +82,51 @@ impl Signal {
 /// What the lab runs.
 #[derive(Debug, Clone)]
 pub struct Lab {
+    /// The signal sampled.
     pub signal: Signal,
     /// Signal frequency f in Hz, 0 < f ≤ 10⁵.
     pub frequency: f64,
     /// Sampling rate R in samples per second, 2..=65536.
     pub rate: u32,
+    /// The reconstruction filter.
     pub filter: Filter,
+    /// Each sample uniformly jittered inside its interval [k/R, (k+1)/R).
     pub jitter: bool,
+    /// The seed of the jitter.
     pub seed: u64,
 }
 
 /// The lab's results: the curves for plots and the numbers.
 #[derive(Debug, Clone)]
 pub struct LabResult {
-    /// Sample times and values.
+    /// Sample times.
     pub sample_t: Vec<f64>,
+    /// Sample values.
     pub sample_v: Vec<f64>,
     /// The dense grid t_j = j/M and the original, band-limited (ideal low-pass at R/2) and
     /// reconstructed signals on it.
     pub dense_t: Vec<f64>,
+    /// The signal on the dense grid.
     pub original: Vec<f64>,
+    /// The signal low-passed at R/2 on the dense grid.
     pub bandlimited: Vec<f64>,
+    /// The reconstruction on the dense grid.
     pub reconstructed: Vec<f64>,
     /// |S(ν)| of the samples, S(ν) = (1/n) Σ s_k e^{−2πiνt_k}, on ν ∈ [−2R, 2R]: the replicas.
     pub spectrum_freq: Vec<f64>,
+    /// |S(ν)| at each of `spectrum_freq`.
     pub spectrum: Vec<f64>,
     /// Amplitude spectrum of the reconstruction at 0, 1, … Hz up to 2R (or M/2).
     pub recon_spectrum: Vec<f64>,
     /// The strongest frequency of the reconstruction (Hz) and of the original.
     pub dominant_frequency: f64,
+    /// The strongest frequency of the original (Hz).
     pub original_dominant: f64,
     /// |f − R·round(f/R)|: where theory puts the signal's fundamental after sampling.
     pub expected_alias: f64,
     /// RMS of reconstruction − original, and of reconstruction − band-limited original.
     pub rmse: f64,
+    /// RMS of reconstruction − band-limited original.
     pub rmse_bandlimited: f64,
     /// Fraction of the reconstruction's power (mean removed) within ±1 Hz of the expected alias.
     pub alias_power_fraction: f64,

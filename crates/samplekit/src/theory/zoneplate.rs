@@ -26,25 +26,33 @@ use std::f64::consts::PI;
 pub struct Lab2dResult {
     /// R: the samples per axis; the sample values (R×R) and positions (x, y per sample).
     pub rate: usize,
+    /// The sample values, R×R: sample (jx, jy) at jy·R + jx.
     pub samples: Vec<f64>,
+    /// The sample positions.
     pub positions: Vec<[f64; 2]>,
     /// M: the dense grid's side (points i/M); the original and the reconstruction on it.
     pub dense: usize,
+    /// The zone plate on the dense grid, M×M: point (ix, iy) at iy·M + ix.
     pub original: Vec<f64>,
+    /// The reconstruction on the dense grid.
     pub reconstructed: Vec<f64>,
     /// |DFT| of the original on the dense grid, frequencies [−R, R)² (2R×2R, mean removed,
     /// normalised by M²), and |DFT| of the samples tiled over the same range (the replicas).
     pub spectrum: Vec<f64>,
+    /// |DFT| of the samples over [−R, R)².
     pub sample_spectrum: Vec<f64>,
     /// R/(4F): half-width of the alias-free square around the centre.
     pub nyquist_radius: f64,
     /// The phantom centres c + R k/(2F) inside [0, 1]², k ≠ 0 (at most 64), and φ_k of each.
     pub phantom_centres: Vec<[f64; 2]>,
+    /// The phase φ_k of each phantom.
     pub phantom_phases: Vec<f64>,
     /// RMS of reconstruction − original over the square, inside the alias-free square and
     /// outside it (None when a region has no dense point).
     pub rmse: f64,
+    /// RMS inside the alias-free square.
     pub rmse_alias_free: Option<f64>,
+    /// RMS outside it.
     pub rmse_aliased: Option<f64>,
     /// Correlation of the reconstruction with the first phantom zone plate (with its phase)
     /// within 0.8·R/(4F) of its centre (wrapping): near 1 when the alias is coherent.
