@@ -311,7 +311,7 @@ def blue_noise_texture(size: int = 64, seed: _Any = 0) -> _np.ndarray:
     return _samplekit.blue_noise_texture(_uint("size", size), _seed(seed))
 
 from . import metrics  # noqa: E402  (needs _seed above)
-from .reconstruction import Filter, compare, filters, reference, render, resample, scenes, theory  # noqa: E402
+from ._reconstruction import Filter, compare, filters, reference, render, resample, scenes, theory  # noqa: E402
 from .studies import study  # noqa: E402  (pandas, and Dask for a cluster, are imported when it runs)
 
 del annotations
@@ -319,5 +319,6 @@ del annotations
 
 def __dir__() -> list[str]:
     # what the docs list: the functions and classes of __all__, the public submodules
-    # (qmc and plot are imported on first use) and the version
-    return sorted([*__all__, "qmc", "plot", "__version__"])
+    # (qmc and plot are imported on first use; studies is `python -m samplekit.studies`) and
+    # the version
+    return sorted([*__all__, "qmc", "plot", "studies", "__version__"])

@@ -6,7 +6,7 @@ import inspect
 
 import samplekit
 from samplekit import metrics, plot, qmc
-from samplekit import reconstruction, studies
+from samplekit import studies
 
 PUBLIC = {
     samplekit: samplekit.__all__,
@@ -19,8 +19,8 @@ PUBLIC = {
 
 
 def test_the_namespace_is_what_the_docs_list():
-    assert dir(samplekit) == sorted([*samplekit.__all__, "qmc", "plot", "__version__"])
-    for name in ("np", "Any", "secrets", "warnings", "annotations"):
+    assert dir(samplekit) == sorted([*samplekit.__all__, "qmc", "plot", "studies", "__version__"])
+    for name in ("np", "Any", "secrets", "warnings", "annotations", "reconstruction"):
         assert not hasattr(samplekit, name), name
 
 
