@@ -44,7 +44,7 @@ SETUP=$!
 
 # Examples are not built here (clippy checks them in .ci/run); the zone-plate one runs in phase 5.
 TARGETS=(--profile "$PROFILE" --lib --bins --tests)
-phase 2 "build the core, the CLI and their tests: cargo test --no-run (3.5-5.5 min the first time on 2 cores)"
+phase 2 "build the core, the CLI and their tests: cargo test --no-run (about 4 min the first time on 2 cores)"
 cargo test "${TARGETS[@]}" --no-run
 
 phase 3 "Rust tests and doctests"
