@@ -7,11 +7,23 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use samplekit::points::{self, poisson_disk, Extensibility, GenerateRequest};
 use samplekit::{Error, Options, Value};
+use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod metrics;
 mod render;
 mod samplers;
 mod study;
+
+/// `f` with the GIL released: its error converted by [`to_py_err`], and a panic in it (a bug)
+/// caught and raised as RuntimeError, never unwinding into the interpreter.
+pub(crate) fn released<T: Send>(
+    py: Python<'_>,
+    f: impl FnOnce() -> samplekit::Result<T> + Send,
+) -> PyResult<T> {
+    py.allow_threads(|| catch_unwind(AssertUnwindSafe(f)))
+        .map_err(|p| metrics::internal_error(&*p))?
+        .map_err(to_py_err)
+}
 
 pub(crate) fn to_py_err(e: Error) -> PyErr {
     match e {
@@ -204,9 +216,9 @@ fn halton_digit_sums<'py>(
     start: u64,
     memory_limit: u64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let set = py
-        .allow_threads(|| points::halton::digit_sum_halton(n, d, start, memory_limit))
-        .map_err(to_py_err)?;
+    let set = crate::released(py, || {
+        points::halton::digit_sum_halton(n, d, start, memory_limit)
+    })?;
     set.data.into_pyarray(py).reshape([set.n, set.d])
 }
 
@@ -258,8 +270,9 @@ fn option_dict<'py>(py: Python<'py>, o: &samplekit::OptionSpec) -> PyResult<Boun
 /// returning its exit status. It owns the process while it runs (its Ctrl-C handler exits), so it
 /// is a program's entry point, not a library call.
 #[pyfunction]
-fn cli_main(py: Python<'_>, argv: Vec<String>) -> u8 {
-    py.allow_threads(|| samplekit_cli::run(argv))
+fn cli_main(py: Python<'_>, argv: Vec<String>) -> PyResult<u8> {
+    py.allow_threads(|| catch_unwind(AssertUnwindSafe(|| samplekit_cli::run(argv))))
+        .map_err(|p| metrics::internal_error(&*p))
 }
 
 #[pymodule]

@@ -1,6 +1,7 @@
 //! Bindings of `samplekit::metrics`: every call runs on a worker thread with the GIL released
 //! while the calling thread polls for signals every 50 ms, so Ctrl-C stops a long computation
-//! (through its [`Cancel`] token) and raises KeyboardInterrupt.
+//! (through its [`Cancel`] token) and raises KeyboardInterrupt; a panic in the computation is
+//! caught on the worker and raised as RuntimeError.
 
 use crate::{option_dicts, options_for, options_from_dict, to_py_err};
 use numpy::{
@@ -15,6 +16,7 @@ use samplekit::metrics::{
 };
 use samplekit::points::{self, GenerateRequest};
 use std::collections::HashMap;
+use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
@@ -44,11 +46,14 @@ pub(crate) fn run<T: Send>(
     macro_rules! body {
         ($s:expr) => {{
             $s.spawn(move |_| {
-                let _ = tx.send(f(cancel));
+                // a panic is caught here, on the worker, and becomes a RuntimeError: it never
+                // unwinds through the scope into the interpreter
+                let _ = tx.send(catch_unwind(AssertUnwindSafe(|| f(cancel))));
             });
             loop {
                 match py.allow_threads(|| recv(Some(Duration::from_millis(50)))) {
-                    Ok(r) => return r.map_err(to_py_err),
+                    Ok(Ok(r)) => return r.map_err(to_py_err),
+                    Ok(Err(panic)) => return Err(internal_error(&*panic)),
                     Err(RecvTimeoutError::Timeout) => {
                         if let Err(e) = py.check_signals() {
                             cancel.cancel();
@@ -69,6 +74,18 @@ pub(crate) fn run<T: Send>(
         Some(p) => p.in_place_scope(|s| body!(s)),
         None => rayon::in_place_scope(|s| body!(s)),
     }
+}
+
+/// The RuntimeError of a panic caught in a computation (a bug: the message says so).
+pub(crate) fn internal_error(panic: &(dyn std::any::Any + Send)) -> PyErr {
+    let text = panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".into());
+    PyRuntimeError::new_err(format!(
+        "samplekit internal error (a bug; please report it with the call that raised it): {text}"
+    ))
 }
 
 /// A rayon pool of `t` threads, built once per size and kept.
@@ -291,7 +308,7 @@ fn integrand_values<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let p = view(&x)?;
     let f = Integrand::new(name, p.d()).map_err(to_py_err)?;
-    let v: Vec<f64> = py.allow_threads(|| (0..p.n()).map(|i| f.eval(p.row(i))).collect());
+    let v: Vec<f64> = crate::released(py, || Ok((0..p.n()).map(|i| f.eval(p.row(i))).collect()))?;
     Ok(v.into_pyarray(py))
 }
 

@@ -192,9 +192,7 @@ impl PyFilm {
     }
     /// Every sample position (n, 2) and filter weight (n,), in the order `develop` expects.
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Positions<'py>> {
-        let (pos, w) = py
-            .allow_threads(|| self.inner.positions())
-            .map_err(to_py_err)?;
+        let (pos, w) = crate::released(py, || self.inner.positions())?;
         let n = pos.len();
         let flat: Vec<f64> = pos.into_iter().flatten().collect();
         Ok((flat.into_pyarray(py).reshape([n, 2])?, w.into_pyarray(py)))
@@ -213,9 +211,7 @@ impl PyFilm {
         let pos: Vec<[f64; 2]> = pos.chunks_exact(2).map(|p| [p[0], p[1]]).collect();
         let w = weights.as_slice()?;
         let v = values.as_slice()?;
-        let img = py
-            .allow_threads(|| self.inner.develop(&pos, w, v, c))
-            .map_err(to_py_err)?;
+        let img = crate::released(py, || self.inner.develop(&pos, w, v, c))?;
         let (h, wd) = (img.height as usize, img.width as usize);
         img.data.into_pyarray(py).reshape(vec![h, wd, c])
     }
@@ -311,12 +307,10 @@ fn resample<'py>(
         let a = a.readonly();
         let (h, w, c) = dims3(a.shape())?;
         let data = a.as_slice()?.to_vec();
-        let out = py
-            .allow_threads(|| -> samplekit::Result<Image> {
-                let img = Image::from_vec(w, h, c, data)?;
-                image::resample::resample(&img, [width, height], f, edge, alpha, memory_limit)
-            })
-            .map_err(to_py_err)?;
+        let out = crate::released(py, || -> samplekit::Result<Image> {
+            let img = Image::from_vec(w, h, c, data)?;
+            image::resample::resample(&img, [width, height], f, edge, alpha, memory_limit)
+        })?;
         return Ok(out
             .data
             .into_pyarray(py)
@@ -344,7 +338,7 @@ fn resample_array<T: numpy::Element + Copy + Into<u32> + Sync>(
     let a = a.readonly();
     let (h, w, c) = dims3(a.shape())?;
     let codes = a.as_slice()?;
-    py.allow_threads(|| {
+    crate::released(py, || {
         image::resample::resample_codes(
             codes,
             depth,
@@ -357,7 +351,6 @@ fn resample_array<T: numpy::Element + Copy + Into<u32> + Sync>(
             memory_limit,
         )
     })
-    .map_err(to_py_err)
 }
 
 fn dims3(shape: &[usize]) -> PyResult<(u32, u32, u32)> {
@@ -430,9 +423,7 @@ fn theory<'py>(
     if lab.signal == samplekit::theory::Signal::ZonePlate {
         return theory_2d(py, &lab, filter.inner.name());
     }
-    let r = py
-        .allow_threads(|| samplekit::theory::run(&lab))
-        .map_err(to_py_err)?;
+    let r = crate::released(py, || samplekit::theory::run(&lab))?;
     let d = PyDict::new(py);
     d.set_item("signal", signal)?;
     d.set_item("frequency", frequency)?;
@@ -464,9 +455,7 @@ fn theory_2d<'py>(
     lab: &samplekit::theory::Lab,
     filter: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let r = py
-        .allow_threads(|| samplekit::theory::run_2d(lab))
-        .map_err(to_py_err)?;
+    let r = crate::released(py, || samplekit::theory::run_2d(lab))?;
     let image = |v: Vec<f64>, n: usize| -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
         v.into_pyarray(py).reshape([n, n])
     };

@@ -30,9 +30,7 @@ fn render_samples<'py>(
         .seed(seed)
         .options(options)
         .round_spp(true);
-    let data = py
-        .allow_threads(|| sampler::render_samples(&req, dims, memory_limit))
-        .map_err(to_py_err)?;
+    let data = crate::released(py, || sampler::render_samples(&req, dims, memory_limit))?;
     data.into_pyarray(py)
         .reshape([height as usize, width as usize, eff as usize, dims as usize])
 }

@@ -118,9 +118,7 @@ impl PyStudySpec {
     fn run_chunk(&self, py: Python<'_>, k: u64) -> PyResult<String> {
         let start = std::time::Instant::now();
         let clock = || start.elapsed().as_secs_f64();
-        let rows = py
-            .allow_threads(|| study::run_chunk(&self.inner, k, &clock))
-            .map_err(to_py_err)?;
+        let rows = crate::released(py, || study::run_chunk(&self.inner, k, &clock))?;
         Ok(study::rows_csv(&self.inner, &rows))
     }
     /// The rows of chunk k recording that it could not run (`message` in every task).
@@ -138,9 +136,7 @@ impl PyStudySpec {
         out: &str,
     ) -> PyResult<(BTreeMap<u64, String>, Vec<String>)> {
         let p = parts(&self.inner, out)?;
-        let loaded = py
-            .allow_threads(|| p.load(&self.inner))
-            .map_err(to_py_err)?;
+        let loaded = crate::released(py, || p.load(&self.inner))?;
         let chunks = loaded
             .chunks
             .into_iter()
@@ -159,9 +155,9 @@ impl PyStudySpec {
     /// (all rows in task order as CSV text with the header, the summary CSV text, the
     /// number of tasks with no row); a task stored twice raises ValueError.
     fn merge(&self, py: Python<'_>, text: &str) -> PyResult<(String, String, u64)> {
-        let m = py
-            .allow_threads(|| study::merge(&self.inner, study::parse_rows(&self.inner, text)?))
-            .map_err(to_py_err)?;
+        let m = crate::released(py, || {
+            study::merge(&self.inner, study::parse_rows(&self.inner, text)?)
+        })?;
         Ok((m.csv, study::summary_csv(&m.summary), m.missing))
     }
 }
