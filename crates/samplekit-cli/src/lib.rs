@@ -301,10 +301,13 @@ where
     use clap::{CommandFactory, FromArgMatches};
     fn negatives(cmd: clap::Command) -> clap::Command {
         cmd.mut_args(|a| {
-            if a.get_action().takes_values() && !a.is_positional() {
-                a.allow_negative_numbers(true)
-            } else {
+            if !a.get_action().takes_values() || a.is_positional() {
                 a
+            } else if matches!(a.get_id().as_str(), "size" | "resolution" | "pixel") {
+                // pairs such as -4x4 are not numbers: taken as values, their message names them
+                a.allow_hyphen_values(true)
+            } else {
+                a.allow_negative_numbers(true)
             }
         })
         .mut_subcommands(negatives)

@@ -57,23 +57,24 @@ pub struct BlueNoiseArgs {
     pub output: PathBuf,
 }
 
+/// Two counts `AxB` (sep 'x') or `A,B` (sep ','), each 0..=2³²−1; the message names the
+/// option, the text typed and the value that is wrong (a negative one included: the
+/// option takes values that start with '-', so it gets here rather than to clap).
 pub fn two(text: &str, sep: char, what: &str) -> Result<[u32; 2], CliError> {
+    let form = if sep == 'x' { "WIDTHxHEIGHT" } else { "X,Y" };
+    let bad = || -> CliError { format!("{what} = {text} is not two integers {form}").into() };
     let parts: Vec<&str> = text.split(sep).collect();
-    match parts.as_slice() {
-        [a, b] => match (a.trim().parse(), b.trim().parse()) {
-            (Ok(x), Ok(y)) => Ok([x, y]),
-            _ => Err(format!(
-                "{what} = {text} is not two integers {}",
-                if sep == 'x' { "WIDTHxHEIGHT" } else { "X,Y" }
-            )
-            .into()),
-        },
-        _ => Err(format!(
-            "{what} = {text} is not two integers {}",
-            if sep == 'x' { "WIDTHxHEIGHT" } else { "X,Y" }
-        )
-        .into()),
+    let [a, b] = parts.as_slice() else {
+        return Err(bad());
+    };
+    let mut out = [0u32; 2];
+    for (k, t) in [a, b].iter().enumerate() {
+        let v: i128 = t.trim().parse().map_err(|_| bad())?;
+        out[k] = u32::try_from(v).map_err(|_| -> CliError {
+            format!("{what} = {text}: {v} is out of range: each of {form} is 0..=4294967295").into()
+        })?;
     }
+    Ok(out)
 }
 
 pub fn samples(a: SamplesArgs) -> Result<(), CliError> {
