@@ -79,16 +79,8 @@ def _run_chunk(spec: dict, k: int) -> str:
 
 
 def _atomic_write(path: pathlib.Path, data: bytes) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        with open(tmp, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    # the core's writer, as the CLI's: temporary file, fsync, rename, links written through
+    _samplekit.write_file(str(path), data)
 
 
 class _Progress:
@@ -239,13 +231,7 @@ def study(spec: Any, client: Any = None, out: Any = None, *, retries: int = 3, p
         if out.suffix.lower() == ".csv":
             _atomic_write(out, merged.encode())
         else:
-            tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-            try:
-                df.to_parquet(tmp, index=False)
-                os.replace(tmp, out)
-            finally:
-                if tmp.exists():
-                    tmp.unlink()
+            _atomic_write(out, df.to_parquet(index=False))
         _atomic_write(out.with_name(out.stem + ".summary.csv"), summary.encode())
     df.attrs["summary"] = summary_df  # after the parquet file: its metadata holds no frames
     return df

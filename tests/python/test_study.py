@@ -193,3 +193,19 @@ def test_slopes_of_sobol_and_random_on_the_smooth_product():
     sob = df[(df.pattern == "sobol") & (df.n == 1024)]
     row = df.attrs["summary"].query("pattern == 'sobol' and n == 1024").iloc[0]
     assert row.value == pytest.approx(np.sqrt(np.mean(sob.error ** 2)), rel=1e-12)
+
+
+def test_outputs_written_through_a_symbolic_link_by_the_cores_writer(local_small, tmp_path):
+    # the CSV, the Parquet file and the summary go through the same writer as the CLI's: the
+    # link stays a link, its target gets the rows, and no temporary file is left
+    for name in ("r.csv", "r.parquet"):
+        target = tmp_path / f"target-{name}"
+        target.write_text("old")
+        link = tmp_path / name
+        link.symlink_to(target.name)
+        df = st.study(SMALL, out=link)
+        same_values(df, local_small)
+        assert link.is_symlink() and target.stat().st_size > 100
+        back = pd.read_parquet(target) if name.endswith(".parquet") else pd.read_csv(target)
+        assert len(back) == len(local_small)
+    assert not [p.name for p in tmp_path.iterdir() if ".tmp-" in p.name]

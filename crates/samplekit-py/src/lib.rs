@@ -266,6 +266,14 @@ fn option_dict<'py>(py: Python<'py>, o: &samplekit::OptionSpec) -> PyResult<Boun
     Ok(od)
 }
 
+/// write_file(path, data): `data` written to `path` atomically by the core's writer (a
+/// temporary file beside it, fsync, rename; a symbolic link written through; stale temporary
+/// files of dead processes removed).
+#[pyfunction]
+fn write_file(py: Python<'_>, path: std::path::PathBuf, data: &[u8]) -> PyResult<()> {
+    released(py, || samplekit::files::atomic_write(&path, data))
+}
+
 /// The `samplekit` command (the console script `samplekit._cli:main`): the Rust CLI on `argv`,
 /// returning its exit status. It owns the process while it runs (its Ctrl-C handler exits), so it
 /// is a program's entry point, not a library call.
@@ -281,6 +289,7 @@ fn _samplekit(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // returns, it fails (a panic) when a KeyboardInterrupt is pending at that moment
     numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add_function(wrap_pyfunction!(generate, m)?)?;
+    m.add_function(wrap_pyfunction!(write_file, m)?)?;
     m.add_function(wrap_pyfunction!(poisson, m)?)?;
     m.add_function(wrap_pyfunction!(patterns, m)?)?;
     m.add_function(wrap_pyfunction!(halton_digit_sums, m)?)?;
