@@ -231,14 +231,23 @@ fn panel(
     Ok(format!("<figure>{}</figure>", chart.svg(false)))
 }
 
-fn spectrum_bar() -> ColourBar {
-    ColourBar {
+/// A 2R×2R spectrum of the 2D lab over [−R, R)² cycles per unit, log₁₀ |DFT| from −6 to −1.
+fn spectrum_panel(
+    dir: &Path,
+    png: &str,
+    title: &str,
+    values: &[f64],
+    rate: usize,
+) -> Result<String, CliError> {
+    let bar = ColourBar {
         label: "|DFT|".into(),
         lo: -6.0,
         hi: -1.0,
         log: true,
         ramp: Ramp::Colour,
-    }
+    };
+    let r = rate as f64;
+    panel(dir, png, title, values, 2 * rate, (-r, r), Some(bar), true)
 }
 
 /// The 2D lab's section (table, the original and its spectrum once, each case's
@@ -265,7 +274,6 @@ fn lab_2d(
             fmt(r.rmse_alias_free), fmt(r.rmse_aliased), fmt(r.phantom_correlation)
         );
         let m = r.dense;
-        let rate = r.rate as f64;
         let case = format!(
             "F = {}, R = {}, {}{}",
             c.frequency,
@@ -286,15 +294,12 @@ fn lab_2d(
                 None,
                 false,
             )?;
-            figs += &panel(
+            figs += &spectrum_panel(
                 dir,
                 "fig/theory-2d-original-spectrum.png",
                 "spectrum of the zone plate",
                 &r.spectrum,
-                2 * r.rate,
-                (-rate, rate),
-                Some(spectrum_bar()),
-                true,
+                r.rate,
             )?;
             figs += "</div></div>";
         }
@@ -343,15 +348,12 @@ fn lab_2d(
             Some(err_bar),
             false,
         )?;
-        figs += &panel(
+        figs += &spectrum_panel(
             dir,
             &format!("fig/theory-2d-{k}-spectrum.png"),
             &format!("{case}: samples' spectrum"),
             &r.sample_spectrum,
-            2 * r.rate,
-            (-rate, rate),
-            Some(spectrum_bar()),
-            true,
+            r.rate,
         )?;
         figs += "</div></div>";
         tick(pb);
