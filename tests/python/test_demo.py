@@ -174,3 +174,19 @@ def test_report_rejects_bad_config_with_its_line(cli, tmp_path, text, message):
     r = subprocess.run([cli, "report", str(cfg), "-o", str(tmp_path / "rep")], capture_output=True, text=True)
     assert r.returncode == 2 and not (tmp_path / "rep").exists()
     assert r.stderr.count("\n") == 1 and message in r.stderr, r.stderr
+
+
+def test_the_blue_noise_texture_is_the_commands_at_four_times(report, cli, tmp_path):
+    from PIL import Image
+    import numpy as np
+    html = (report / "index.html").read_text()
+    section = _between(html, "bluenoise", "convergence")
+    assert section.count('<img class="px"') == 3 and section.count('width="256" height="256"') == 3
+    subprocess.run([cli, "bluenoise", "--size", "64", "-o", str(tmp_path / "bn.npy")], check=True)
+    texture = np.load(tmp_path / "bn.npy")
+    shown = np.asarray(Image.open(report / "fig" / "bluenoise.png").convert("L")) / 255.0
+    assert np.abs(shown - texture).max() <= 0.5 / 255 + 1e-12  # 8-bit rounding only
+    dots = np.asarray(Image.open(report / "fig" / "bluenoise-10.png").convert("L")) == 0
+    assert (dots == (texture < 0.1)).all() and dots.mean() == pytest.approx(0.1, abs=1 / 4096)
+    tiled = np.asarray(Image.open(report / "fig" / "bluenoise-10-tiled.png").convert("L")) == 0
+    assert (tiled == np.tile(dots, (2, 2))).all()

@@ -549,12 +549,22 @@ impl Chart {
                         sx(x1),
                         sy(at(x1))
                     );
-                    let ly = sy(at(x1)).clamp(10.0, ph - 4.0);
+                    // the label where the line leaves the data area: its right edge, or the
+                    // bottom or top edge it crosses first
+                    let end_y = at(x1);
+                    let (lx, ly) = if k != 0.0 && !(y0..=y1).contains(&end_y) {
+                        let edge = if end_y < y0 { y0 } else { y1 };
+                        let xe = ax + (edge - ay) / k;
+                        (
+                            sx(xe).clamp(60.0, pw) - 3.0,
+                            if end_y < y0 { ph - 4.0 } else { 13.0 },
+                        )
+                    } else {
+                        (pw - 3.0, sy(end_y).clamp(13.0, ph) - 3.0)
+                    };
                     let _ = write!(
                         labels,
-                        "<text x=\"{:.1}\" y=\"{:.1}\" fill=\"#777\" font-size=\"11\" text-anchor=\"end\">{}</text>",
-                        pw - 3.0,
-                        ly - 3.0,
+                        "<text x=\"{lx:.1}\" y=\"{ly:.1}\" fill=\"#777\" font-size=\"11\" text-anchor=\"end\">{}</text>",
                         esc(label)
                     );
                 }

@@ -207,6 +207,55 @@ fn pattern_figures(
     ))
 }
 
+/// The void-and-cluster threshold texture (64×64) at 4×, its 10% threshold (a dither of
+/// 10% grey: the blue-noise dots) at 4×, and the threshold tiled 2×2 at 2× (it tiles without
+/// seams).
+fn blue_noise_figures(dir: &Path, seed: u64) -> Result<String, CliError> {
+    use super::renders::scaled_img;
+    use crate::figure::Ramp;
+    const SIDE: usize = 64;
+    let t = samplekit::points::blue_noise::blue_noise_texture(SIDE, seed)?;
+    let dots: Vec<f64> = t.iter().map(|&v| if v < 0.1 { 0.0 } else { 1.0 }).collect();
+    let tiled: Vec<f64> = (0..4 * SIDE * SIDE)
+        .map(|i| dots[(i / (2 * SIDE) % SIDE) * SIDE + i % SIDE])
+        .collect();
+    let mut figs = Vec::new();
+    for (png, values, n, scale, caption) in [
+        (
+            "fig/bluenoise.png",
+            &t,
+            SIDE,
+            4,
+            "thresholds (rank order), 64×64 at 4×",
+        ),
+        (
+            "fig/bluenoise-10.png",
+            &dots,
+            SIDE,
+            4,
+            "below 0.1: a 10% dither, at 4×",
+        ),
+        (
+            "fig/bluenoise-10-tiled.png",
+            &tiled,
+            2 * SIDE,
+            2,
+            "the same tiled 2×2 at 2×: no seams",
+        ),
+    ] {
+        crate::figure::raster(&dir.join(png), values, n, n, 0.0, 1.0, false, Ramp::Grey)?;
+        let n = n as u32;
+        figs.push(format!(
+            "<figure>{}<figcaption>{caption}</figcaption></figure>",
+            scaled_img(png, n, n, scale, caption)
+        ));
+    }
+    Ok(format!(
+        "<h3 id=\"bluenoise\">Blue-noise texture</h3><p class=\"note\">A tileable void-and-cluster threshold texture (Ulichney 1993; <code>samplekit bluenoise --size 64</code>, seed {seed}): every threshold level is a blue-noise dot pattern, with no clumps and no regular grid.</p><div class=\"row\">{}</div>",
+        figs.concat()
+    ))
+}
+
 pub(super) fn gallery(
     dir: &Path,
     plan: &GalleryPlan,
@@ -278,6 +327,7 @@ pub(super) fn gallery(
         "gallery.html",
         minijinja::context! { n => n, seed => seed, heads => heads, rows => rows, columns => columns, meanings => meanings.join("; "), notes => notes },
     )?;
+    page.html += &blue_noise_figures(dir, seed)?;
     done(pb);
     page.json.push(("gallery".into(), Json::Array(entries)));
     page.times
