@@ -79,6 +79,7 @@ pub fn render(
     cancel: &Cancel,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Image> {
+    film.check_render_memory(1)?;
     let tiles = film.tiles();
     let parts: Vec<Vec<f32>> = tiles
         .par_iter()
@@ -210,6 +211,37 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_render_is_refused_when_its_buffers_exceed_the_limit_not_only_its_image() {
+        // the 1-channel image fits (Film::new checks it) but the render also holds the tiles'
+        // pixels and a 64-pixel tile accumulator with its apron per thread
+        let mut s = settings("mitchell", Mode::Splat, 1, "independent");
+        s.memory_limit = 40 * 24 * 4 * 2;
+        let small = film(&s).unwrap();
+        let side = (crate::film::TILE + 2 * (2 * small.margin() + 2)) as u128;
+        let needed = 40 * 24 * 8 + rayon::current_num_threads() as u128 * side * side * 2 * 8;
+        match render(
+            &small,
+            &Scene::new("zoneplate", &Options::new(), s.size).unwrap(),
+            &NEVER,
+            &|_| {},
+        ) {
+            Err(crate::Error::MemoryLimit { needed: n, limit }) => {
+                assert_eq!((n, limit), (needed, s.memory_limit));
+            }
+            other => panic!("{other:?}"),
+        }
+        s.memory_limit = needed as u64;
+        let film = film(&s).unwrap();
+        assert!(render(
+            &film,
+            &Scene::new("zoneplate", &Options::new(), s.size).unwrap(),
+            &NEVER,
+            &|_| {}
+        )
+        .is_ok());
     }
 
     #[test]

@@ -417,6 +417,18 @@ impl Film {
         }
     }
 
+    /// The bytes a render of `c` channels holds at its peak: the tiles' resolved pixels and the
+    /// assembled image (4 bytes per value each), and one accumulator (8 bytes per value and
+    /// weight, with its apron) per worker thread; checked against the film's memory limit
+    /// before the first tile.
+    pub(crate) fn check_render_memory(&self, c: usize) -> Result<()> {
+        let pixels = self.size[0] as u128 * self.size[1] as u128;
+        let pad = 2 * self.margin as u128 + 2;
+        let side = TILE as u128 + 2 * pad;
+        let accumulators = rayon::current_num_threads() as u128 * side * side * (c as u128 + 1) * 8;
+        crate::memory::check(pixels * c as u128 * 8 + accumulators, self.memory_limit)
+    }
+
     /// The accumulators of `tile` with an apron wide enough for every tap of its samples.
     pub(crate) fn accum(&self, tile: Rect, c: usize) -> Accum {
         let taps = (2.0 * self.filter.radius()).floor() as usize + 1;
@@ -517,6 +529,7 @@ impl Film {
                 ),
             ));
         }
+        self.check_render_memory(channels)?;
         let spp = self.spp as usize;
         let tiles = self.tiles();
         let parts: Vec<Vec<f32>> = tiles
