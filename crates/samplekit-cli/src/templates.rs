@@ -13,6 +13,11 @@ fn env() -> Result<&'static Environment<'static>, CliError> {
         for (name, text) in [
             ("page.html", include_str!("../templates/page.html")),
             ("gallery.html", include_str!("../templates/gallery.html")),
+            ("renders.html", include_str!("../templates/renders.html")),
+            (
+                "convergence.html",
+                include_str!("../templates/convergence.html"),
+            ),
         ] {
             env.add_template(name, text)
                 .map_err(|e| format!("template {name}: {e}"))?;

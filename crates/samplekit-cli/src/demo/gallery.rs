@@ -390,15 +390,14 @@ pub(super) fn convergence(
         "convergence",
         (plan.integrands.len() * plan.patterns.len()) as u64,
     );
-    let (a, b) = plan.log2_n;
-    let mut html = format!("<h2 id=\"convergence\">Integration error</h2><p class=\"note\">RMSE of the integral of each integrand in {}D over {} randomisations, n = 2<sup>{a}</sup> … 2<sup>{b}</sup>, with the fitted log-log slope of each pattern in its legend and in the table; the dashed lines are the reference rates n<sup>−1/2</sup> (independent random points), n<sup>−1</sup> and n<sup>−3/2</sup> (scrambled nets on smooth integrands).</p><div class=\"row\">", plan.dim, plan.randomizations);
+    let mut figures = Vec::new();
     let mut out = Vec::new();
     let mut table: Vec<(String, Vec<Option<f64>>)> = Vec::new();
     for (col, integrand) in plan.integrands.iter().enumerate() {
         let f = Integrand::new(integrand, plan.dim)?;
         let mut series = Vec::new();
         let mut slopes = Vec::new();
-        let mut failed = String::new();
+        let mut failed = Vec::new();
         for choice in &plan.patterns {
             let req = request(choice, 1, plan.dim, 0);
             tick(&pb);
@@ -409,15 +408,22 @@ pub(super) fn convergence(
                     table.len() - 1
                 }
             };
-            let r =
-                match conv::convergence(&req, &f, plan.log2_n, plan.randomizations, seed, &NEVER) {
-                    Ok(r) => r,
-                    Err(e) => {
-                        failed +=
-                            &format!("<li>{}: {}</li>", esc(&choice.label), esc(&e.to_string()));
-                        continue;
-                    }
-                };
+            let r = match conv::convergence(
+                &req,
+                &f,
+                plan.log2_n,
+                plan.randomizations,
+                seed,
+                &NEVER,
+            ) {
+                Ok(r) => r,
+                Err(e) => {
+                    failed.push(
+                        minijinja::context! { label => &choice.label, message => e.to_string() },
+                    );
+                    continue;
+                }
+            };
             table[row].1[col] = Some(r.slope);
             series.push(Series {
                 name: format!("{} ({})", choice.label, signed(r.slope)),
@@ -435,29 +441,32 @@ pub(super) fn convergence(
             "RMSE",
             series,
         );
-        html += &format!("<figure>{}", chart.svg(false));
-        if !failed.is_empty() {
-            html += &format!("<figcaption>not run: <ul>{failed}</ul></figcaption>");
-        }
-        html += "</figure>";
+        figures.push(minijinja::context! { svg => chart.svg(false), failed => failed });
         out.push((integrand.to_string(), json::object(slopes)));
     }
-    html += "</div><table class=\"sortable\"><tr><th class=\"l\">pattern</th>";
-    for i in &plan.integrands {
-        html += &format!("<th>slope, {}</th>", esc(i));
-    }
-    html += "</tr>";
-    for (label, slopes) in &table {
-        html += &format!("<tr><td class=\"l\">{}</td>", esc(label));
-        for s in slopes {
-            html += &s.map_or("<td>–</td>".to_string(), |s| {
-                format!("<td>{}</td>", signed(s))
-            });
-        }
-        html += "</tr>";
-    }
-    html += "</table>";
-    page.html += &html;
+    let rows: Vec<_> = table
+        .iter()
+        .map(|(label, slopes)| {
+            let cells: Vec<String> = slopes
+                .iter()
+                .map(|s| s.map_or("–".to_string(), signed))
+                .collect();
+            minijinja::context! { label => label, slopes => cells }
+        })
+        .collect();
+    let (a, b) = plan.log2_n;
+    page.html += &crate::templates::render(
+        "convergence.html",
+        minijinja::context! {
+            dim => plan.dim,
+            randomizations => plan.randomizations,
+            a => a,
+            b => b,
+            figures => figures,
+            integrands => &plan.integrands,
+            rows => rows,
+        },
+    )?;
     done(pb);
     page.json
         .push(("convergence_slopes".into(), json::object(out)));

@@ -33,11 +33,6 @@ pub(super) fn renders(
     let (t, pb) = step("renders", (plan.filters.len() * plan.samplers.len()) as u64);
     let (size, spp) = (plan.size, plan.spp);
     let scene = Scene::new(&plan.scene.name, &plan.scene.options, size)?;
-    let mut table = String::from("<table class=\"sortable\"><tr><th class=\"l\">sampler</th>");
-    for f in &plan.filters {
-        table += &format!("<th>PSNR {} (dB)</th>", f.name());
-    }
-    table += "</tr>";
     let mut out = Vec::new();
     let refs: Vec<(&Filter, image::Image)> = plan
         .filters
@@ -93,16 +88,11 @@ pub(super) fn renders(
         log: false,
         ramp: Ramp::Colour,
     };
-    let mut figs = String::new();
+    let mut rows = Vec::new();
     for (choice, info, row) in &done_renders {
-        table += &format!("<tr><td class=\"l\">{}</td>", esc(&choice.label));
-        figs += &format!(
-            "<h3>{}</h3><p>{}</p><div class=\"row\">",
-            esc(&choice.label),
-            esc(info.summary)
-        );
         let mut psnrs = Vec::new();
-        for (k, (f, img, err, psnr)) in row.iter().enumerate() {
+        let mut cells = Vec::new();
+        for (f, img, err, psnr) in row {
             let base = format!("fig/render-{}-{}", slug(choice), f.name());
             write_gray(&dir.join(format!("{base}.png")), img, Space::Linear)?;
             crate::figure::raster(
@@ -115,37 +105,35 @@ pub(super) fn renders(
                 false,
                 Ramp::Colour,
             )?;
-            table += &format!("<td>{psnr:.2}</td>");
-            if k == 0 {
-                figs += &format!(
-                    "<figure>{}<figcaption>{}, {}: {psnr:.2} dB</figcaption></figure>",
-                    true_size_img(
-                        &format!("{base}.png"),
-                        img.width,
-                        img.height,
-                        &format!("{} {}", choice.label, f.name())
-                    ),
-                    esc(&choice.label),
-                    f.name()
-                );
-            }
-            figs += &format!(
-                "<figure>{}<figcaption>|error|, {}: {psnr:.2} dB (<a href=\"{base}.png\">image</a>)</figcaption></figure>",
-                true_size_img(&format!("{base}-error.png"), err.width, err.height, &format!("{} {} error", choice.label, f.name())),
-                f.name()
-            );
+            cells.push(minijinja::context! {
+                filter => f.name(),
+                psnr => format!("{psnr:.2}"),
+                image => format!("{base}.png"),
+                error => format!("{base}-error.png"),
+            });
             psnrs.push((f.name().to_string(), json::num(*psnr)));
         }
-        figs += &crate::figure::colour_bar_svg(&bar, size[1] as f64);
-        table += "</tr>";
-        figs += "</div>";
+        rows.push(minijinja::context! {
+            label => &choice.label,
+            summary => info.summary,
+            cells => cells,
+        });
         out.push((choice.label.clone(), json::object(psnrs)));
     }
-    table += "</table>";
-    page.html += &format!(
-        "<h2 id=\"renders\">The {scene} scene through each sampler</h2><p class=\"note\">{}×{} pixels, {spp} spp, seed {seed}, splat mode; PSNR against the exact filtered image (the same numbers as <code>samplekit render --scene {scene} --sampler S --filter F --spp {spp} --size {}x{} --seed {seed} --reference --json</code>). Each row shows the first filter's image and every filter's absolute error against its reference, all on one colour scale (0 to {top}), at one pixel per pixel.</p>{table}{figs}",
-        size[0], size[1], size[0], size[1], scene = esc(&plan.scene.label)
-    );
+    page.html += &crate::templates::render(
+        "renders.html",
+        minijinja::context! {
+            scene => &plan.scene.label,
+            w => size[0],
+            h => size[1],
+            spp => spp,
+            seed => seed,
+            top => top,
+            filters => plan.filters.iter().map(|f| f.name()).collect::<Vec<_>>(),
+            rows => rows,
+            bar => crate::figure::colour_bar_svg(&bar, size[1] as f64),
+        },
+    )?;
     done(pb);
     page.json.push(("render_psnr".into(), json::object(out)));
     page.times
