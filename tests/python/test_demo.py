@@ -2,6 +2,7 @@
 `samplekit render --json`, and its theory rows put aliases where theory does."""
 
 import json
+from html import unescape
 import re
 import subprocess
 
@@ -59,7 +60,7 @@ def test_every_theory_case_has_its_figures_and_explanation(report):
         # reconstruction, |error| and the samples' spectrum: rasters, two with colour bars
         assert case.count('<svg class="plot raster') == 3 and case.count('class="colourbar"') == 2
     # the jittered case above Nyquist: no alias predicted, the noise level predicted and measured
-    jitter = _between(html, "theory-2", "theory-3")
+    jitter = unescape(_between(html, "theory-2", "theory-3"))
     predicted, measured = map(float, re.search(r"≈ ([0-9.]+) per frequency below R/2. Measured: ([0-9.]+);", jitter).groups())
     # |S|² per frequency is about exponential: over ~64 independent frequencies the RMS has a
     # relative spread of 1/(2√64) ≈ 6%; 25% is four of those

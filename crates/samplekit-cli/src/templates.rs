@@ -18,6 +18,7 @@ fn env() -> Result<&'static Environment<'static>, CliError> {
                 "convergence.html",
                 include_str!("../templates/convergence.html"),
             ),
+            ("theory.html", include_str!("../templates/theory.html")),
         ] {
             env.add_template(name, text)
                 .map_err(|e| format!("template {name}: {e}"))?;

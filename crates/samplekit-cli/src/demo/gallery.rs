@@ -408,22 +408,16 @@ pub(super) fn convergence(
                     table.len() - 1
                 }
             };
-            let r = match conv::convergence(
-                &req,
-                &f,
-                plan.log2_n,
-                plan.randomizations,
-                seed,
-                &NEVER,
-            ) {
-                Ok(r) => r,
-                Err(e) => {
-                    failed.push(
+            let r =
+                match conv::convergence(&req, &f, plan.log2_n, plan.randomizations, seed, &NEVER) {
+                    Ok(r) => r,
+                    Err(e) => {
+                        failed.push(
                         minijinja::context! { label => &choice.label, message => e.to_string() },
                     );
-                    continue;
-                }
-            };
+                        continue;
+                    }
+                };
             table[row].1[col] = Some(r.slope);
             series.push(Series {
                 name: format!("{} ({})", choice.label, signed(r.slope)),

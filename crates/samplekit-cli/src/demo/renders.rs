@@ -8,11 +8,6 @@ pub(super) fn write_gray(path: &Path, img: &image::Image, space: Space) -> Resul
     crate::imageio::write_png(path, img.width, img.height, 1, &codes, Depth::Eight)
 }
 
-/// An image at its own size (1×), linking to its file.
-pub(super) fn true_size_img(src: &str, width: u32, height: u32, alt: &str) -> String {
-    scaled_img(src, width, height, 1, alt)
-}
-
 /// An image at `scale`× its size (whole pixels, not resampled), linking to its file.
 pub(super) fn scaled_img(src: &str, width: u32, height: u32, scale: u32, alt: &str) -> String {
     format!(

@@ -1,7 +1,7 @@
 //! The report's sampling-theory lab: the 1D cases, the zone plate at 1 spp, the 2D lab. Every
 //! case has its figures and a sentence on what theory predicts and what the figure shows.
 
-use super::renders::{true_size_img, write_gray};
+use super::renders::write_gray;
 use super::*;
 use crate::error::CliError;
 use crate::figure::{Axis, Chart, ColourBar, Ramp, Raster};
@@ -93,10 +93,9 @@ pub(super) fn theory_lab(
         "sampling theory",
         plan.cases.len() as u64 + if plan.one_spp { 2 } else { 0 },
     );
-    let mut html = String::from("<h2 id=\"theory\">Sampling theory</h2><p class=\"note\">A periodic signal on one second, multiplied by a shah comb of rate R: the spectrum of the samples repeats the signal's at every multiple of R, so a sine above the Nyquist rate R/2 comes back at the alias |f − R·round(f/R)|. Jittered sampling keeps the signal's mean but turns the coherent alias into broadband noise. Each row links to its case below.</p>");
-    let mut rows = String::from("<table class=\"sortable\"><tr><th class=\"l\">case</th><th class=\"l\">signal</th><th>f (Hz)</th><th>R (Hz)</th><th class=\"l\">filter</th><th class=\"l\">jitter</th><th>dominant (Hz)</th><th>theory (Hz)</th><th>RMS error</th><th>power at the alias</th></tr>");
+    let mut rows = Vec::new();
+    let mut cases = Vec::new();
     let mut out = Vec::new();
-    let mut cases = String::new();
     let one_d: Vec<&TheoryCase> = plan
         .cases
         .iter()
@@ -113,10 +112,18 @@ pub(super) fn theory_lab(
         } else {
             format!("{}", r.expected_alias)
         };
-        rows += &format!(
-            "<tr><td class=\"l\"><a href=\"#theory-{k}\">{k}</a></td><td class=\"l\">{name}</td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{}</td><td>{theory_hz}</td><td>{:.4}</td><td>{:.3}</td></tr>",
-            c.frequency, c.rate, c.filter, c.jitter, r.dominant_frequency, r.rmse, r.alias_power_fraction
-        );
+        rows.push(minijinja::context! {
+            k => k,
+            signal => name,
+            f => c.frequency.to_string(),
+            rate => c.rate,
+            filter => &c.filter,
+            jitter => c.jitter.to_string(),
+            dominant => r.dominant_frequency.to_string(),
+            theory => theory_hz,
+            rmse => format!("{:.4}", r.rmse),
+            alias => format!("{:.3}", r.alias_power_fraction),
+        });
         let sinc_rmse = if c.filter != "sinc" && c.signal == Signal::Sine && !c.jitter {
             let mut ideal = lab.clone();
             ideal.filter = Filter::new("sinc", &Options::new())?;
@@ -125,13 +132,12 @@ pub(super) fn theory_lab(
             None
         };
         let (a, b) = crate::theory::lab_charts(name, &lab, &r);
-        cases += &format!(
-            "<div class=\"case\" id=\"theory-{k}\"><h3>{k}. {}</h3><p class=\"note\">{}</p><div class=\"row\"><figure>{}</figure><figure>{}</figure></div></div>",
-            esc(&crate::theory::lab_case(name, &lab)),
-            explain(c, &lab, &r, sinc_rmse),
-            a.svg(false),
-            b.svg(false)
-        );
+        cases.push(minijinja::context! {
+            k => k,
+            title => crate::theory::lab_case(name, &lab),
+            explanation => explain(c, &lab, &r, sinc_rmse),
+            figures => [a.svg(false), b.svg(false)],
+        });
         tick(&pb);
         out.push(json::obj(vec![
             ("signal", json::text(name.to_string())),
@@ -144,26 +150,26 @@ pub(super) fn theory_lab(
             ("rmse", json::num(r.rmse)),
         ]));
     }
-    rows += "</table>";
-    if !one_d.is_empty() {
-        html += &format!("{rows}{cases}");
-    }
-    if plan.one_spp {
-        html += &one_spp_zone_plates(dir, &pb)?;
-    }
+    let one_spp = if plan.one_spp {
+        Some(one_spp_zone_plates(dir, &pb)?)
+    } else {
+        None
+    };
     let two_d: Vec<&TheoryCase> = plan
         .cases
         .iter()
         .filter(|c| c.signal == Signal::ZonePlate)
         .collect();
-    let json_2d = if two_d.is_empty() {
-        Vec::new()
+    let (section_2d, json_2d) = if two_d.is_empty() {
+        (None, Vec::new())
     } else {
         let (section, json_2d) = lab_2d(dir, &two_d, seed, &pb)?;
-        html += &section;
-        json_2d
+        (Some(section), json_2d)
     };
-    page.html += &html;
+    page.html += &crate::templates::render(
+        "theory.html",
+        minijinja::context! { rows => rows, cases => cases, one_spp => one_spp, two_d => section_2d },
+    )?;
     done(pb);
     page.json.push(("theory".into(), Json::Array(out)));
     page.json.push(("theory_2d".into(), Json::Array(json_2d)));
@@ -228,7 +234,7 @@ fn panel(
         scale: (256 / side).max(1),
         bar,
     });
-    Ok(format!("<figure>{}</figure>", chart.svg(false)))
+    Ok(chart.svg(false))
 }
 
 /// A 2R×2R spectrum of the 2D lab over [−R, R)² cycles per unit, log₁₀ |DFT| from −6 to −1.
@@ -257,22 +263,29 @@ fn lab_2d(
     two_d: &[&TheoryCase],
     seed: u64,
     pb: &Option<indicatif::ProgressBar>,
-) -> Result<(String, Vec<Json>), CliError> {
+) -> Result<(minijinja::Value, Vec<Json>), CliError> {
     let mut json_2d = Vec::new();
-    let mut rows = String::from("<table class=\"sortable\"><tr><th class=\"l\">case</th><th>F</th><th>R</th><th class=\"l\">filter</th><th class=\"l\">jitter</th><th>R/(4F)</th><th>RMS error</th><th>RMS error, alias-free square</th><th>RMS error, aliased region</th><th>correlation with the phantom</th></tr>");
-    let mut figs = String::new();
+    let mut rows = Vec::new();
+    let mut cases = Vec::new();
+    let mut original = Vec::new();
     let fmt = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4}"));
     let num = |v: Option<f64>| v.map_or(Json::Null, json::num);
-    let mut original_shown = false;
     let mut sinc_alias_free = None;
     for (k, c) in two_d.iter().enumerate() {
         let lab = lab_of(c, seed)?;
         let r = theory::run_2d(&lab)?;
-        rows += &format!(
-            "<tr><td class=\"l\"><a href=\"#theory-2d-{k}\">{k}</a></td><td>{}</td><td>{}</td><td class=\"l\">{}</td><td class=\"l\">{}</td><td>{:.4}</td><td>{:.4}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
-            c.frequency, c.rate, c.filter, c.jitter, r.nyquist_radius, r.rmse,
-            fmt(r.rmse_alias_free), fmt(r.rmse_aliased), fmt(r.phantom_correlation)
-        );
+        rows.push(minijinja::context! {
+            k => k,
+            f => c.frequency.to_string(),
+            rate => c.rate,
+            filter => &c.filter,
+            jitter => c.jitter.to_string(),
+            radius => format!("{:.4}", r.nyquist_radius),
+            rmse => format!("{:.4}", r.rmse),
+            free => fmt(r.rmse_alias_free),
+            aliased => fmt(r.rmse_aliased),
+            phantom => fmt(r.phantom_correlation),
+        });
         let m = r.dense;
         let case = format!(
             "F = {}, R = {}, {}{}",
@@ -281,10 +294,8 @@ fn lab_2d(
             c.filter,
             if c.jitter { ", jittered" } else { "" }
         );
-        if !original_shown {
-            original_shown = true;
-            figs += &format!("<div class=\"case\"><h4>The zone plate F = {} and its spectrum</h4><div class=\"row\">", c.frequency);
-            figs += &panel(
+        if original.is_empty() {
+            original.push(panel(
                 dir,
                 "fig/theory-2d-original.png",
                 &format!("zone plate, F = {}", c.frequency),
@@ -293,15 +304,14 @@ fn lab_2d(
                 (0.0, 1.0),
                 None,
                 false,
-            )?;
-            figs += &spectrum_panel(
+            )?);
+            original.push(spectrum_panel(
                 dir,
                 "fig/theory-2d-original-spectrum.png",
                 "spectrum of the zone plate",
                 &r.spectrum,
                 r.rate,
-            )?;
-            figs += "</div></div>";
+            )?);
         }
         if c.filter == "sinc" && !c.jitter {
             sinc_alias_free = r.rmse_alias_free;
@@ -317,11 +327,7 @@ fn lab_2d(
             };
             format!("Regular lattice: inside R/(4F) = {:.3} of the centre the local frequency is below R/2 and the rings are reconstructed (RMS {}); outside it the samples are exactly those of phantom zone plates centred at c + Rk/(2F), whose rings the reconstruction shows (correlation with the first phantom {}).{blur}", r.nyquist_radius, fmt(r.rmse_alias_free), fmt(r.phantom_correlation))
         };
-        figs += &format!(
-            "<div class=\"case\" id=\"theory-2d-{k}\"><h4>{k}. {}</h4><p class=\"note\">{explanation}</p><div class=\"row\">",
-            esc(&case)
-        );
-        figs += &panel(
+        let reconstruction = panel(
             dir,
             &format!("fig/theory-2d-{k}.png"),
             &format!("{case}: reconstruction"),
@@ -338,7 +344,7 @@ fn lab_2d(
             log: false,
             ramp: Ramp::Colour,
         };
-        figs += &panel(
+        let error = panel(
             dir,
             &format!("fig/theory-2d-{k}-error.png"),
             &format!("{case}: |error|"),
@@ -348,14 +354,19 @@ fn lab_2d(
             Some(err_bar),
             false,
         )?;
-        figs += &spectrum_panel(
+        let spectrum = spectrum_panel(
             dir,
             &format!("fig/theory-2d-{k}-spectrum.png"),
             &format!("{case}: samples' spectrum"),
             &r.sample_spectrum,
             r.rate,
         )?;
-        figs += "</div></div>";
+        cases.push(minijinja::context! {
+            k => k,
+            title => &case,
+            explanation => explanation,
+            figures => [reconstruction, error, spectrum],
+        });
         tick(pb);
         json_2d.push(json::obj(vec![
             ("frequency", json::num(c.frequency)),
@@ -369,19 +380,23 @@ fn lab_2d(
             ("phantom_correlation", num(r.phantom_correlation)),
         ]));
     }
-    rows += "</table>";
-    let html = format!("<h3 id=\"theory-2d\">In 2D: the zone plate cos(2πF|x − c|²) on an R×R lattice</h3><p class=\"note\">Its local frequency 2F|x − c| passes the Nyquist limit R/2 at R/(4F) from the centre. Outside that square the samples are exactly those of phantom zone plates centred at c + R k/(2F): regular sampling reconstructs their rings; jitter leaves noise. The RMS columns are the root-mean-square error of the reconstruction over the whole square, inside the alias-free square, and outside it.</p>{rows}{figs}");
-    Ok((html, json_2d))
+    let section = minijinja::context! {
+        rows => rows,
+        frequency => two_d[0].frequency.to_string(),
+        original => original,
+        cases => cases,
+    };
+    Ok((section, json_2d))
 }
 
 /// The zone plate at 1 spp on the pixel grid, regular (pixel centres) and jittered.
 pub(super) fn one_spp_zone_plates(
     dir: &Path,
     pb: &Option<indicatif::ProgressBar>,
-) -> Result<String, CliError> {
+) -> Result<Vec<minijinja::Value>, CliError> {
     let size = [256u32, 256];
     let scene = Scene::new("zoneplate", &Options::new(), size)?;
-    let mut two_d = String::from("<h3>The zone plate at one sample per pixel</h3><p class=\"note\">Theory: one sample at each pixel centre is a shah comb of rate 1 per pixel, so the plate's rings beyond half a cycle per pixel come back as false rings (aliases); jittering each sample inside its pixel turns those rings into noise of the same power. Both at one pixel per pixel.</p><div class=\"row\">");
+    let mut shown = Vec::new();
     for (label, jitter) in [
         ("regular (pixel centres): aliased rings", false),
         ("jittered: the alias becomes noise", true),
@@ -404,12 +419,10 @@ pub(super) fn one_spp_zone_plates(
             if jitter { "jittered" } else { "regular" }
         );
         write_gray(&dir.join(&path), &img, Space::Linear)?;
-        two_d += &format!(
-            "<figure>{}<figcaption>{label}</figcaption></figure>",
-            true_size_img(&path, img.width, img.height, label)
+        shown.push(
+            minijinja::context! { src => path, w => img.width, h => img.height, label => label },
         );
         tick(pb);
     }
-    two_d += "</div>";
-    Ok(two_d)
+    Ok(shown)
 }
