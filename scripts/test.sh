@@ -77,8 +77,12 @@ WHEEL="$(ls target/test-wheel/samplekit-*.whl)"
 cargo run --profile "$PROFILE" --quiet --example zoneplate -- zsobol 16 target/test-artifacts/zoneplate.pgm
 
 phase 6 "pytest, and the docstrings' examples of the installed package"
-# one worker per core, each taking whole files (a file's fixtures are built once)
-SAMPLEKIT_CLI="$(pwd)/$BIN" SAMPLEKIT_WHEEL="$(pwd)/$WHEEL" "$VENV/bin/python" -m pytest -q \
-    -n "${SAMPLEKIT_PYTEST_WORKERS:-auto}" --dist loadfile tests/python
+# one worker per core, each taking whole files (a file's fixtures are built once); then the
+# tests that bound a time in seconds (Ctrl-C stops within 1 s), alone, so no other test's load
+# decides them
+export SAMPLEKIT_CLI="$(pwd)/$BIN" SAMPLEKIT_WHEEL="$(pwd)/$WHEEL"
+"$VENV/bin/python" -m pytest -q -n "${SAMPLEKIT_PYTEST_WORKERS:-auto}" --dist loadfile \
+    -m "not timing" tests/python
+"$VENV/bin/python" -m pytest -q -m timing tests/python
 "$VENV/bin/python" -m pytest -q --doctest-modules --pyargs samplekit
 echo "== all tests passed in $((SECONDS - START)) s"

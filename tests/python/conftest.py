@@ -7,6 +7,11 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 
+def pytest_configure(config):
+    config.addinivalue_line(
+        "markers", "timing: asserts a bound in seconds (run alone by scripts/test.sh, after the parallel run)")
+
+
 @pytest.fixture(scope="session")
 def cli():
     """Path of the CLI binary (built by the test command, in its `quick` profile, before pytest

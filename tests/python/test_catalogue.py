@@ -148,6 +148,7 @@ def _interrupt(argv, cwd, wait, env=None):
     return p.returncode, time.monotonic() - t0, out, err
 
 
+@pytest.mark.timing  # a bound in seconds: scripts/test.sh runs these alone, not beside other tests
 @pytest.mark.parametrize("args", [
     ["generate", "poisson", "-d", "5", "--opt", "radius=0.08", "-o", "p.npy"],
     ["analyze", "--pattern", "random", "-n", "20000", "-d", "4", "--metrics", "mst"],
@@ -175,6 +176,7 @@ PY_LONG = {
 }
 
 
+@pytest.mark.timing  # a bound in seconds: scripts/test.sh runs these alone, not beside other tests
 @pytest.mark.parametrize("name", PY_LONG)
 def test_python_ctrl_c_raises_keyboard_interrupt(tmp_path, name):
     # the call creates the process's first array: numpy's API must already be loaded
