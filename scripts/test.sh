@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Runs every test, Rust and Python, on a fresh machine, in six phases (one line each):
 #  1. in the background, while Rust builds: a venv (.venv) with maturin, numpy, scipy, pytest
-#     and pytest-xdist (the test files run on every core), Pillow (a test-only peer), matplotlib (samplekit.plot), websocket-client (the browser
-#     test's DevTools client), pandas, dask[distributed] and pyarrow (studies on a
-#     LocalCluster), and Debian's chromium when missing (the browser test);
+#     and pytest-xdist (the test files run on every core), Pillow (a test-only peer),
+#     matplotlib (samplekit.plot), websocket-client (the browser test's DevTools client),
+#     pandas, dask[distributed] and pyarrow (studies on a LocalCluster), and Debian's chromium
+#     when missing (the browser test);
 #  2. one build, in the `quick` profile (release without LTO), of the core, the CLI and their tests;
 #  3. the Rust tests and doctests;
 #  4. under every other instruction-set level of this CPU (SAMPLEKIT_ISA), the tests that compare
@@ -12,7 +13,7 @@
 #     and metric suites;
 #  5. the Python wheel (maturin build, reusing phase 2's compiled crates), installed into .venv,
 #     and the zone-plate example;
-#  6. pytest, including a fresh venv that installs that wheel with no Rust on PATH and every
+#  6. pytest (on every core, then the tests that bound a time alone), including a fresh venv that installs that wheel with no Rust on PATH and every
 #     README code block, then the docstrings' examples (--doctest-modules).
 set -euo pipefail
 cd "$(dirname "$0")/.."
