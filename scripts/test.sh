@@ -13,8 +13,9 @@
 #     and metric suites;
 #  5. the Python wheel (maturin build, reusing phase 2's compiled crates), installed into .venv,
 #     and the zone-plate example;
-#  6. pytest (on every core, then the tests that bound a time alone), including a fresh venv that installs that wheel with no Rust on PATH and every
-#     README code block, then the docstrings' examples (--doctest-modules).
+#  6. pytest (on every core, then the tests that bound a time alone), including a fresh venv
+#     that installs that wheel with no Rust on PATH and every README code block, then the
+#     docstrings' examples (--doctest-modules).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 START=$SECONDS
