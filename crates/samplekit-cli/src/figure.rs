@@ -756,6 +756,9 @@ fn ticks(axis: &Axis, lo: f64, hi: f64, most: f64) -> Vec<Tick> {
     match axis.scale {
         Scale::Linear => {
             let step = nice_step((hi - lo) / most);
+            if !(step.is_finite() && step > 0.0) {
+                return out; // an empty range: no ticks rather than an endless loop
+            }
             let first = (lo / step).ceil() as i64;
             let last = (hi / step).floor() as i64;
             for k in first..=last {

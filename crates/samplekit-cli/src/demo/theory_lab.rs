@@ -7,46 +7,6 @@ use crate::error::CliError;
 use crate::figure::{Axis, Chart, ColourBar, Ramp, Raster};
 use samplekit::theory::LabResult;
 
-fn sinc(x: f64) -> f64 {
-    if x.abs() < 1e-12 {
-        1.0
-    } else {
-        x.sin() / x
-    }
-}
-
-/// RMS over |ν| ≤ R/2 of the sample spectrum, and what theory expects there from uniform
-/// jitter of a unit sine: E|S(ν)|² = (½ − ¼[sinc²(π(f−ν)/R) + sinc²(π(f+ν)/R)])/n, away
-/// from the signal's own frequency (±2 Hz of ±f left out).
-fn jitter_noise(c: &TheoryCase, r: &LabResult) -> (f64, f64) {
-    let rate = c.rate as f64;
-    let n = r.sample_t.len().max(1) as f64;
-    let (mut measured, mut predicted, mut count) = (0.0, 0.0, 0.0);
-    for (&nu, &s) in r.spectrum_freq.iter().zip(&r.spectrum) {
-        if nu.abs() > rate / 2.0 || (nu.abs() - c.frequency).abs() <= 2.0 {
-            continue;
-        }
-        let a = sinc(std::f64::consts::PI * (c.frequency - nu) / rate);
-        let b = sinc(std::f64::consts::PI * (c.frequency + nu) / rate);
-        measured += s * s;
-        predicted += (0.5 - 0.25 * (a * a + b * b)) / n;
-        count += 1.0;
-    }
-    ((measured / count).sqrt(), (predicted / count).sqrt())
-}
-
-/// The aliases of a square wave's odd harmonics above Nyquist: (harmonic, where it lands).
-fn folded_harmonics(c: &TheoryCase) -> Vec<(f64, f64)> {
-    let rate = c.rate as f64;
-    (0..)
-        .map(|k| (2 * k + 1) as f64 * c.frequency)
-        .take_while(|&h| h <= 2.0 * rate)
-        .filter(|&h| h > rate / 2.0)
-        .map(|h| (h, (h - rate * (h / rate).round()).abs()))
-        .take(3)
-        .collect()
-}
-
 /// What theory predicts for the 1D case and what its figures show, in one or two sentences.
 fn explain(c: &TheoryCase, lab: &Lab, r: &LabResult, sinc_rmse: Option<f64>) -> String {
     let (f, rate) = (c.frequency, c.rate as f64);
@@ -54,7 +14,7 @@ fn explain(c: &TheoryCase, lab: &Lab, r: &LabResult, sinc_rmse: Option<f64>) -> 
     let dom = r.dominant_frequency;
     match c.signal {
         Signal::Sine if c.jitter => {
-            let (measured, predicted) = jitter_noise(c, r);
+            let (measured, predicted) = theory::jitter_noise(c.frequency, c.rate, r);
             let fate = if f > nyq {
                 format!("no coherent alias is left at {} Hz (the spectrum has no peak there), and the {f} Hz signal is above the filter's cut-off. The reconstruction's strongest frequency, {dom} Hz, is the largest bin of that noise for this seed, not an alias (it moves with the seed)", r.expected_alias)
             } else {
@@ -69,7 +29,7 @@ fn explain(c: &TheoryCase, lab: &Lab, r: &LabResult, sinc_rmse: Option<f64>) -> 
             format!("Theory: {} is not an ideal low-pass: its spectrum falls below 1 inside ±R/2 (blur) and is not 0 at the replicas R ± f (post-aliasing), so the {f} Hz sine comes back at {dom} Hz with an error. Measured: RMS error {:.4}{against}.", lab.filter.name(), r.rmse)
         }
         Signal::Square => {
-            let folds: Vec<String> = folded_harmonics(c)
+            let folds: Vec<String> = theory::folded_harmonics(c.frequency, c.rate)
                 .iter()
                 .map(|(h, a)| format!("{h} → {a} Hz"))
                 .collect();

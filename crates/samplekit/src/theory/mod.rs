@@ -209,6 +209,41 @@ fn sample_spectrum(sample_t: &[f64], sample_v: &[f64], rate: f64) -> (Vec<f64>, 
     (spectrum_freq, spectrum)
 }
 
+/// For a jittered sine of frequency `f` sampled at `rate` (its `result`): the RMS of the
+/// sample spectrum |S(ν)| over |ν| ≤ R/2, and the RMS theory expects there from uniform
+/// jitter of a unit sine, E|S(ν)|² = (½ − ¼[sinc²(π(f−ν)/R) + sinc²(π(f+ν)/R)])/n; the
+/// frequencies within 2 Hz of ±f are left out. (NaN, NaN) when no frequency is left.
+pub fn jitter_noise(f: f64, rate: u32, result: &LabResult) -> (f64, f64) {
+    let rate = rate as f64;
+    let n = result.sample_t.len().max(1) as f64;
+    let (mut measured, mut predicted, mut count) = (0.0, 0.0, 0.0);
+    for (&nu, &s) in result.spectrum_freq.iter().zip(&result.spectrum) {
+        if nu.abs() > rate / 2.0 || (nu.abs() - f).abs() <= 2.0 {
+            continue;
+        }
+        // sinc(π(f ∓ ν)/R) is filter::sinc((f ∓ ν)/R), the normalised sinc
+        let a = crate::filter::sinc((f - nu) / rate);
+        let b = crate::filter::sinc((f + nu) / rate);
+        measured += s * s;
+        predicted += (0.5 - 0.25 * (a * a + b * b)) / n;
+        count += 1.0;
+    }
+    ((measured / count).sqrt(), (predicted / count).sqrt())
+}
+
+/// The first three odd harmonics k·f (up to 2R) of a square wave of frequency `f` above the
+/// Nyquist limit of `rate`, each with the frequency it folds to, |kf − R·round(kf/R)|.
+pub fn folded_harmonics(f: f64, rate: u32) -> Vec<(f64, f64)> {
+    let rate = rate as f64;
+    (0..)
+        .map(|k| (2 * k + 1) as f64 * f)
+        .take_while(|&h| h <= 2.0 * rate)
+        .filter(|&h| h > rate / 2.0)
+        .map(|h| (h, (h - rate * (h / rate).round()).abs()))
+        .take(3)
+        .collect()
+}
+
 /// Runs the lab.
 pub fn run(lab: &Lab) -> Result<LabResult> {
     if lab.signal == Signal::ZonePlate {
@@ -339,6 +374,18 @@ pub(crate) fn reconstruct(num: f64, den: f64, jitter: bool, integral: f64) -> f6
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn square_wave_harmonics_fold_where_the_formula_says() {
+        // 5 Hz at R = 64: harmonics 35, 45, 55 Hz fold to 29, 19, 9 Hz
+        assert_eq!(
+            folded_harmonics(5.0, 64),
+            vec![(35.0, 29.0), (45.0, 19.0), (55.0, 9.0)]
+        );
+        assert!(folded_harmonics(1.0, 64)
+            .iter()
+            .all(|&(h, a)| h > 32.0 && a <= 32.0));
+    }
     use crate::options::Options;
 
     fn lab(signal: Signal, f: f64, rate: u32, filter: &str, jitter: bool) -> LabResult {
