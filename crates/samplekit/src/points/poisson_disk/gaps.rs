@@ -4,6 +4,7 @@
 use super::grid::Grid;
 use super::near::Near;
 use super::{arr, Rng, GOLDEN};
+use crate::cancel::Cancel;
 use rayon::prelude::*;
 
 crate::simd::dispatch!(uncovered_cells, uncovered_cells_body, (grid: &Grid<D>, cells: std::ops::Range<i64>, h: [f64; D], out: &mut Vec<[f64; D]>), [const D: usize]);
@@ -116,20 +117,27 @@ pub(crate) fn dart_conflicts_body<const D: usize>(
 /// in parallel; the few that pass are tested again, in order, as they are placed (a sample
 /// is never removed, so a dart rejected by the first test is rejected by the sequential
 /// one): the same points as throwing them one by one.
+///
+/// Once `cancel` is set it returns early, the grid holding some of the darts: the caller
+/// discards the result.
 pub(crate) fn darts<const D: usize>(
     grid: &mut Grid<D>,
     cells: &[[f64; D]],
     side: [f64; D],
     rng: &mut Rng,
     target: u64,
+    cancel: &Cancel,
 ) {
     let per = CHUNK;
     let at = |rng: &Rng, k: usize| Rng(rng.0.wrapping_add(GOLDEN.wrapping_mul((k * D) as u64)));
     let g = &*grid;
     let start = rng.0;
-    let rejected = by_chunks(cells, per, |b, c, out| {
+    let rejected = by_chunks(cells, per, cancel, |b, c, out| {
         dart_conflicts(g, c, side, at(&Rng(start), b * per), out)
     });
+    if cancel.is_cancelled() {
+        return;
+    }
     for (k, lo) in cells.iter().enumerate() {
         if rejected[k] {
             continue;
@@ -209,7 +217,14 @@ crate::simd::dispatch!(mark_disks, mark_disks_body, (g: &Grid<D>, pts: &[[f64; D
 /// The lower corners, in index order, of the cells [lower + k·side, lower + (k + 1)·side)
 /// (clipped to the domain) that no sample's disk contains — the same cells, by the same
 /// test, as [`Grid::covered`] finds, but marked from each sample's bounding box.
-pub(crate) fn uncovered_halves<const D: usize>(g: &Grid<D>, side: [f64; D]) -> Vec<[f64; D]> {
+///
+/// Once `cancel` is set the samples not yet marked are skipped: the caller discards the
+/// result.
+pub(crate) fn uncovered_halves<const D: usize>(
+    g: &Grid<D>,
+    side: [f64; D],
+    cancel: &Cancel,
+) -> Vec<[f64; D]> {
     let dims: [i64; D] = arr(|j| {
         let mut k = ((g.len[j] / side[j]).ceil() as i64).max(1);
         while k > 1 && g.lower[j] + (k - 1) as f64 * side[j] >= g.upper[j] {
@@ -226,7 +241,9 @@ pub(crate) fn uncovered_halves<const D: usize>(g: &Grid<D>, side: [f64; D]) -> V
     // each job marks into its own map of the cells (a byte per cell, branch-free), the maps
     // are or-ed: a cell is marked when some sample's disk contains it
     let mark = |mut marks: Vec<u8>, pts: &[[f64; D]]| -> Vec<u8> {
-        mark_disks(g, pts, side, dims, strides, &mut marks);
+        if !cancel.is_cancelled() {
+            mark_disks(g, pts, side, dims, strides, &mut marks);
+        }
         marks
     };
     let or = |mut a: Vec<u8>, b: Vec<u8>| {
@@ -254,10 +271,13 @@ pub(crate) const CHUNK: usize = 1024;
 
 /// The outputs of `f(chunk index, chunk, out)` over the chunks of `per` items, concatenated
 /// in order; in parallel when there is more than one chunk (a single one runs here, without
-/// the hand-off to the pool).
+/// the hand-off to the pool). Once `cancel` is set the chunks not yet started are skipped
+/// (their outputs left out), so an interrupt is answered within one chunk's work; the
+/// caller checks `cancel` and discards the result.
 pub(crate) fn by_chunks<T: Sync, R: Send + Clone>(
     items: &[T],
     per: usize,
+    cancel: &Cancel,
     f: impl Fn(usize, &[T], &mut Vec<R>) + Sync,
 ) -> Vec<R> {
     if items.len() <= per {
@@ -270,7 +290,9 @@ pub(crate) fn by_chunks<T: Sync, R: Send + Clone>(
         .enumerate()
         .map(|(b, c)| {
             let mut out = Vec::with_capacity(c.len());
-            f(b, c, &mut out);
+            if !cancel.is_cancelled() {
+                f(b, c, &mut out);
+            }
             out
         })
         .collect::<Vec<_>>()

@@ -331,7 +331,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec
             // sample tests the few cells of its bounding box, instead of every cell scanning
             // its neighbourhood
             let half = h.map(|x| x / 2.0);
-            (uncovered_halves(g, half), half, 1)
+            (uncovered_halves(g, half, cancel), half, 1)
         } else {
             let jobs = (ncells as usize).div_ceil(CHUNK) as i64;
             let live = (0..jobs)
@@ -339,7 +339,9 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec
                 .map(|b| {
                     let mut out = Vec::new();
                     let cells = b * CHUNK as i64..((b + 1) * CHUNK as i64).min(ncells);
-                    uncovered_cells(g, cells, h, &mut out);
+                    if !cancel.is_cancelled() {
+                        uncovered_cells(g, cells, h, &mut out);
+                    }
                     out
                 })
                 .collect::<Vec<_>>()
@@ -347,7 +349,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec
             (live, h, 0)
         };
         while !live.is_empty() && count(&grid) < target && !cancel.is_cancelled() {
-            darts(&mut grid, &live, side, &mut rng, target);
+            darts(&mut grid, &live, side, &mut rng, target, cancel);
             if count(&grid) >= target || level >= 24 {
                 break;
             }
@@ -355,7 +357,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec
             // (read-only on the grid, so in parallel; the order of `live` is kept)
             let half = side.map(|s| s / 2.0);
             let g = &grid;
-            live = by_chunks(&live, CHUNK >> D, |_, cells, out| {
+            live = by_chunks(&live, CHUNK >> D, cancel, |_, cells, out| {
                 uncovered_children(g, cells, half, out)
             });
             side = half;
@@ -471,7 +473,7 @@ mod tests {
     fn marking_from_the_samples_finds_the_cells_the_grid_scan_finds() {
         let (_, grid) = grid_after_bridson(0.02, 9);
         let half = [0.02 / 2f64.sqrt() / 2.0; 2];
-        let marked = uncovered_halves(&grid, half);
+        let marked = uncovered_halves(&grid, half, &NEVER);
         let side = (1.0 / half[0]).ceil() as i64;
         let mut scanned = Vec::new();
         for i in 0..side {
@@ -494,7 +496,7 @@ mod tests {
     fn children_tested_against_one_list_are_the_ones_the_grid_keeps() {
         let (_, grid) = grid_after_bridson(0.02, 5);
         let half = [0.02 / 2f64.sqrt() / 2.0; 2];
-        let live = uncovered_halves(&grid, half);
+        let live = uncovered_halves(&grid, half, &NEVER);
         let mut cells = live.clone();
         let mut side = half;
         // three levels down, each against the per-child test of the grid
