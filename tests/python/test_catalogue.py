@@ -97,6 +97,8 @@ def _limited(argv, limit_bytes, **kw):
     ["samples", "independent", "--resolution", "4096x4096", "--spp", "16", "--dims", "8", "-o", "s.npy"],
     ["generate", "poisson", "--opt", "radius=1e-4", "-o", "p.npy"],
     ["generate", "random", "-n", "200000000", "-d", "2", "--memory-limit", "8G", "-o", "y.npy"],
+    # a metric's working memory, not its output: the NUFFT's oversampled grids
+    ["analyze", "--pattern", "random", "-n", "1000", "--metrics", "spectrum", "--size", "4096", "--nufft", "1e-3"],
 ])
 def test_cli_memory_exhaustion_is_an_error(cli, tmp_path, args):
     r = _limited([cli, *args], 2 << 30, cwd=tmp_path)
@@ -107,12 +109,14 @@ def test_cli_memory_exhaustion_is_an_error(cli, tmp_path, args):
 
 def test_python_memory_exhaustion_is_an_error(tmp_path):
     code = textwrap.dedent("""
-        import numpy as np, samplekit as sk
+        import numpy as np, samplekit as sk, samplekit.metrics
         out = []
         for f in (lambda: sk.generate('random', 10**9, 2, memory_limit=10**13),
                   lambda: sk.generate('random', 300_000_000, 2),
                   lambda: sk.resample(np.zeros((4, 4), np.uint8), (65536, 65536), memory_limit=10**13),
-                  lambda: sk.generate('poisson', None, 2, radius=1e-4)):
+                  lambda: sk.generate('poisson', None, 2, radius=1e-4),
+                  lambda: sk.metrics.spectrum(np.full((1000, 2), 0.5), 4096, method='nufft', tolerance=1e-3),
+                  lambda: sk.metrics.evaluate('spectrum', np.full((1000, 2), 0.5), size=4096, tolerance=1e-3)):
             try:
                 f()
                 out.append('no error')
@@ -123,12 +127,15 @@ def test_python_memory_exhaustion_is_an_error(tmp_path):
     r = _limited([sys.executable, "-c", code], 3 << 30, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     lines = r.stdout.strip().splitlines()
-    assert len(lines) == 4 and all("memory" in line for line in lines), lines
+    assert len(lines) == 6 and all("memory" in line for line in lines), lines
     # the explicit limits let it through to the allocation: the system's refusal is MemoryError
     assert lines[0].startswith("MemoryError: out of memory"), lines
     assert lines[2].startswith("MemoryError: out of memory"), lines
     # the default limit is half of what the process may use: refused before allocating
     assert lines[1].startswith("ValueError") and lines[3].startswith("ValueError"), lines
+    # a metric's working memory is estimated and refused before it is allocated
+    assert lines[4].startswith("ValueError: the NUFFT periodogram needs"), lines
+    assert lines[5].startswith("ValueError: metric 'spectrum' on 1000 points"), lines
 
 
 # -- Ctrl-C in the middle of long computations: stops within a second, leaves no temporary file

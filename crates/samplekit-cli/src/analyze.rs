@@ -216,6 +216,7 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
         let seconds = registry::estimate_seconds(m, p.n(), p.d(), &options)?;
         let what = format!("metric {m} on {} points in {} dimensions", p.n(), p.d());
         crate::within_max_seconds(&what, seconds, a.max_seconds)?;
+        registry::check_memory(m, p.n(), p.d(), &options)?;
         planned.push((m, options));
     }
     let mut out: Vec<(String, Json, String)> = Vec::new();

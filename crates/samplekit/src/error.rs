@@ -44,9 +44,13 @@ pub enum Error {
         /// What was given.
         got: String,
     },
-    /// The output would exceed the configured memory limit.
-    #[error("the output needs {needed} bytes, more than the memory limit of {limit} bytes; raise memory_limit or ask for fewer points")]
+    /// An operation's buffers would exceed the configured memory limit.
+    #[error("{what} needs {needed} bytes, more than the memory limit of {limit} bytes; {hint}")]
     MemoryLimit {
+        /// What needs the memory: "the output", "the render's buffers", "metric 'spectrum'"...
+        what: String,
+        /// What the user can do.
+        hint: &'static str,
         /// Bytes the request needs.
         needed: u128,
         /// The limit in force.

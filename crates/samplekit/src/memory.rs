@@ -44,12 +44,37 @@ fn usable_memory() -> Option<u64> {
     None
 }
 
-/// `Ok` if `needed` bytes fit in `limit`, else [`Error::MemoryLimit`].
+/// `Ok` if the output's `needed` bytes fit in `limit`, else [`Error::MemoryLimit`].
 pub fn check(needed: u128, limit: u64) -> Result<()> {
+    check_for("the output", needed, limit, ASK_LESS)
+}
+
+/// The hint of an operation whose caller sets the limit.
+pub const ASK_LESS: &str = "raise memory_limit or ask for less";
+
+/// `Ok` if `needed` bytes (for `what`, named in the error with `hint`) fit in `limit`, else
+/// [`Error::MemoryLimit`].
+pub fn check_for(what: &str, needed: u128, limit: u64, hint: &'static str) -> Result<()> {
     if needed > limit as u128 || needed > isize::MAX as u128 {
-        return Err(Error::MemoryLimit { needed, limit });
+        return Err(Error::MemoryLimit {
+            what: what.to_string(),
+            hint,
+            needed,
+            limit,
+        });
     }
     Ok(())
+}
+
+/// [`check_for`] of a byte count computed in floating point (an estimate, possibly huge or
+/// infinite).
+pub fn check_estimate(what: &str, needed: f64, limit: u64, hint: &'static str) -> Result<()> {
+    let needed = if needed.is_finite() {
+        needed.max(0.0).ceil().min(u128::MAX as f64) as u128
+    } else {
+        u128::MAX
+    };
+    check_for(what, needed, limit, hint)
 }
 
 fn out_of_memory<T>(len: usize) -> Error {

@@ -228,7 +228,9 @@ mod tests {
             &NEVER,
             &|_| {},
         ) {
-            Err(crate::Error::MemoryLimit { needed: n, limit }) => {
+            Err(crate::Error::MemoryLimit {
+                needed: n, limit, ..
+            }) => {
                 assert_eq!((n, limit), (needed, s.memory_limit));
             }
             other => panic!("{other:?}"),

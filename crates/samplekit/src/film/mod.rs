@@ -426,7 +426,12 @@ impl Film {
         let pad = 2 * self.margin as u128 + 2;
         let side = TILE as u128 + 2 * pad;
         let accumulators = rayon::current_num_threads() as u128 * side * side * (c as u128 + 1) * 8;
-        crate::memory::check(pixels * c as u128 * 8 + accumulators, self.memory_limit)
+        crate::memory::check_for(
+            "the render's buffers",
+            pixels * c as u128 * 8 + accumulators,
+            self.memory_limit,
+            crate::memory::ASK_LESS,
+        )
     }
 
     /// The accumulators of `tile` with an apron wide enough for every tap of its samples.
@@ -482,13 +487,12 @@ impl Film {
     pub fn positions(&self) -> Result<(Vec<[f64; 2]>, Vec<f64>)> {
         let src = self.source(self.whole());
         let n = src.pixels() as u128 * self.spp as u128;
-        let needed = n * 32;
-        if needed > self.memory_limit as u128 {
-            return Err(Error::MemoryLimit {
-                needed,
-                limit: self.memory_limit,
-            });
-        }
+        crate::memory::check_for(
+            "the sample positions",
+            n * 32,
+            self.memory_limit,
+            crate::memory::ASK_LESS,
+        )?;
         let rows: Vec<(Vec<[f64; 2]>, Vec<f64>)> = (src.y0..src.y1)
             .into_par_iter()
             .map(|sy| {

@@ -229,7 +229,12 @@ fn check_memory(
             ),
         ));
     }
-    crate::memory::check(values(size[1]) * out_bytes + values(h0) * 4, memory_limit)
+    crate::memory::check_for(
+        "the resampling's buffers",
+        values(size[1]) * out_bytes + values(h0) * 4,
+        memory_limit,
+        crate::memory::ASK_LESS,
+    )
 }
 
 /// The two passes: `load(y, row)` fills input row y as f32; `store(row, out)` converts each

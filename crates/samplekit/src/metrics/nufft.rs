@@ -33,6 +33,29 @@ pub fn spread_width(tolerance: f64) -> Result<usize> {
     Ok(((-tolerance.log10()).ceil() as usize).clamp(2, 16))
 }
 
+/// `len` complex zeros, or an error when the system cannot give them.
+fn try_complex(len: usize) -> Result<Vec<Complex64>> {
+    let mut v = crate::memory::try_vec(len)?;
+    v.resize(len, Complex64::new(0.0, 0.0));
+    Ok(v)
+}
+
+/// The spreading jobs of n points: a fixed number (not one per thread), summed in order.
+fn spread_chunks(n: usize) -> usize {
+    n.div_ceil(2048).clamp(1, 8)
+}
+
+/// The bytes [`periodogram_2d_nufft`] allocates for n points on size² frequencies: the
+/// spreading jobs' real grids (oversampled twice per axis) beside the complex grid they are
+/// summed into, then that grid and its transpose, and the periodogram. Checked against the
+/// default memory limit before anything is allocated (and bounded by a counting allocator in
+/// `tests/metric_memory.rs`).
+pub fn periodogram_bytes(n: usize, size: usize) -> f64 {
+    let mr2 = (2.0 * size as f64).powi(2);
+    let k2 = (size as f64).powi(2);
+    16.0 * mr2 + (8.0 * spread_chunks(n) as f64 * mr2).max(16.0 * mr2 + 8.0 * k2) + 4096.0
+}
+
 /// The periodogram of coordinates `axes` on a `size`×`size` grid by the NUFFT.
 pub fn periodogram_2d_nufft(
     points: &Points,
@@ -51,19 +74,25 @@ pub fn periodogram_2d_nufft(
     let msp = spread_width(tolerance)?;
     let n = points.n();
     let k = size;
+    crate::memory::check_estimate(
+        "the NUFFT periodogram",
+        periodogram_bytes(n, k),
+        crate::memory::default_memory_limit(),
+        "the limit is half of the memory this process may use; use a smaller size",
+    )?;
     let mr = 2 * k;
     let r = 2.0;
     let tau = PI * msp as f64 / ((k * k) as f64 * r * (r - 0.5));
     let h = 2.0 * PI / mr as f64;
     let width = 2 * msp;
     // spread in a fixed number of chunks (not threads), summed in order: thread-independent
-    let chunks = n.div_ceil(2048).clamp(1, 8);
+    let chunks = spread_chunks(n);
     let per = n.div_ceil(chunks);
     let grids: Vec<Result<Vec<f64>>> = (0..chunks)
         .into_par_iter()
         .map(|c| {
             cancel.check()?;
-            let mut grid = vec![0.0f64; mr * mr];
+            let mut grid = crate::memory::try_zeroed::<f64>(mr * mr)?;
             let mut wx = vec![0.0; width];
             let mut wy = vec![0.0; width];
             let weights = |v: f64, w: &mut [f64]| -> usize {
@@ -90,7 +119,7 @@ pub fn periodogram_2d_nufft(
             Ok(grid)
         })
         .collect();
-    let mut grid = vec![Complex64::new(0.0, 0.0); mr * mr];
+    let mut grid = try_complex(mr * mr)?;
     for g in grids {
         for (a, v) in grid.iter_mut().zip(g?) {
             a.re += v;
@@ -100,7 +129,7 @@ pub fn periodogram_2d_nufft(
     // 2D FFT: rows, then columns (through a transpose)
     let fft = FftPlanner::new().plan_fft_forward(mr);
     grid.par_chunks_mut(mr).for_each(|row| fft.process(row));
-    let mut t = vec![Complex64::new(0.0, 0.0); mr * mr];
+    let mut t = try_complex(mr * mr)?;
     for yy in 0..mr {
         for xx in 0..mr {
             t[xx * mr + yy] = grid[yy * mr + xx];

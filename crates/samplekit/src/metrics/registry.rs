@@ -29,6 +29,9 @@ pub struct MetricInfo {
     /// The elementary operations of one evaluation on n points in d dimensions (the `cost`
     /// formula), or the error the metric would give for that shape.
     work: fn(f64, f64, &Resolved) -> Result<f64>,
+    /// The bytes one evaluation allocates beyond its input on n points in d dimensions (a
+    /// bound, checked by a counting allocator in `tests/metric_memory.rs`).
+    memory: fn(usize, usize, &Resolved) -> Result<f64>,
 }
 
 /// The rate [`estimate_seconds`] assumes: 10^9 elementary operations (a distance term, a box
@@ -43,6 +46,68 @@ pub const OPERATIONS_PER_SECOND: f64 = 1e9;
 pub fn estimate_seconds(name: &str, n: usize, d: usize, options: &Options) -> Result<f64> {
     let (info, options) = resolve(name, options)?;
     Ok((info.work)(n as f64, d as f64, &options.with(info.options))? / OPERATIONS_PER_SECOND)
+}
+
+/// The estimated bytes metric `name` (with `options`) allocates beyond its input on n points
+/// in d dimensions (one realisation), or the error the metric would give for this shape or
+/// these options. [`evaluate`] refuses a metric whose estimate exceeds the default memory
+/// limit ([`crate::memory::default_memory_limit`]: half of what this process may use).
+pub fn estimate_bytes(name: &str, n: usize, d: usize, options: &Options) -> Result<u128> {
+    let (info, options) = resolve(name, options)?;
+    let options = options.with(info.options);
+    (info.work)(n as f64, d as f64, &options)?;
+    let b = (info.memory)(n, d, &options)?;
+    Ok(if b.is_finite() {
+        b.max(0.0).ceil().min(u128::MAX as f64) as u128
+    } else {
+        u128::MAX
+    })
+}
+
+/// `Ok` if metric `name` on n points in d dimensions fits in the default memory limit.
+pub fn check_memory(name: &str, n: usize, d: usize, options: &Options) -> Result<()> {
+    crate::memory::check_for(
+        &format!("metric '{name}' on {n} points in {d} dimensions"),
+        estimate_bytes(name, n, d, options)?,
+        crate::memory::default_memory_limit(),
+        "the limit is half of the memory this process may use; use fewer points or a cheaper option",
+    )
+}
+
+fn l2_memory(n: usize, d: usize, _: &Resolved) -> Result<f64> {
+    // the transformed columns, each thread's rows and lanes, Heinrich's sorted orders
+    Ok((24.0 * d as f64 + 64.0) * n as f64 + 65536.0)
+}
+
+fn star_memory(n: usize, d: usize, o: &Resolved) -> Result<f64> {
+    Ok(star::memory_bytes(n, d, &star_options(o)?))
+}
+
+fn near_memory(n: usize, _: usize, _: &Resolved) -> Result<f64> {
+    // the cell grid's starts and the points' order, the nearest distances
+    Ok(32.0 * n as f64 + 4096.0)
+}
+
+fn mst_memory(n: usize, _: usize, _: &Resolved) -> Result<f64> {
+    Ok(16.0 * n as f64 + 4096.0)
+}
+
+fn spectrum_memory(n: usize, _: usize, o: &Resolved) -> Result<f64> {
+    let size = count(o, "size")?;
+    let one = match o.float_opt("tolerance")? {
+        None => spectrum::periodogram_bytes(n, size),
+        Some(_) => nufft::periodogram_bytes(n, size),
+    };
+    // the running sum of the realisations' periodograms
+    Ok(one + 8.0 * (size * size) as f64)
+}
+
+fn pcf_memory(n: usize, _: usize, _: &Resolved) -> Result<f64> {
+    Ok(16.0 * n as f64 + 65536.0)
+}
+
+fn tvalue_memory(n: usize, d: usize, _: &Resolved) -> Result<f64> {
+    Ok((4.0 * d as f64 + 8.0) * n as f64 + 4096.0)
 }
 
 fn l2_work(n: f64, d: f64, o: &Resolved) -> Result<f64> {
@@ -197,6 +262,7 @@ macro_rules! l2_metric {
             averages: false,
             evaluate: l2_eval,
             work: l2_work,
+            memory: l2_memory,
         }
     };
 }
@@ -246,6 +312,7 @@ static METRICS: &[MetricInfo] = &[
         averages: false,
         evaluate: star_eval,
         work: star_work,
+        memory: star_memory,
     },
     l2_metric!("l2star", "L2-star discrepancy (Warnock)"),
     l2_metric!("cd", "centered L2 discrepancy (Hickernell)"),
@@ -264,6 +331,7 @@ static METRICS: &[MetricInfo] = &[
         averages: false,
         evaluate: mindist_eval,
         work: mindist_work,
+        memory: near_memory,
     },
     MetricInfo {
         name: "nnd",
@@ -273,6 +341,7 @@ static METRICS: &[MetricInfo] = &[
         averages: false,
         evaluate: nnd_eval,
         work: nnd_work,
+        memory: near_memory,
     },
     MetricInfo {
         name: "mst",
@@ -282,6 +351,7 @@ static METRICS: &[MetricInfo] = &[
         averages: false,
         evaluate: mst_eval,
         work: mst_work,
+        memory: mst_memory,
     },
     MetricInfo {
         name: "spectrum",
@@ -306,6 +376,7 @@ static METRICS: &[MetricInfo] = &[
         averages: true,
         evaluate: spectrum_eval,
         work: spectrum_work,
+        memory: spectrum_memory,
     },
     MetricInfo {
         name: "pcf",
@@ -321,6 +392,7 @@ static METRICS: &[MetricInfo] = &[
         averages: true,
         evaluate: pcf_eval,
         work: pcf_work,
+        memory: pcf_memory,
     },
     MetricInfo {
         name: "tvalue",
@@ -330,6 +402,7 @@ static METRICS: &[MetricInfo] = &[
         averages: false,
         evaluate: tvalue_eval,
         work: tvalue_work,
+        memory: tvalue_memory,
     },
 ];
 
@@ -402,7 +475,13 @@ pub fn evaluate(
     if sets.is_empty() {
         return Err(Error::invalid("points", "at least one point set is needed"));
     }
-    (info.evaluate)(info, sets, &options.with(info.options), cancel)
+    let resolved = options.with(info.options);
+    let (n, d) = (sets[0].n(), sets[0].d());
+    // the shape's own refusal first (as `estimate_seconds` gives it), then the memory
+    if (info.work)(n as f64, d as f64, &resolved).is_ok() {
+        check_memory(name, n, d, &options)?;
+    }
+    (info.evaluate)(info, sets, &resolved, cancel)
 }
 
 fn scalar(info: &MetricInfo, v: f64, text: String) -> Measurement {
@@ -529,15 +608,27 @@ pub fn spectrum_scalars(rad: &spectrum::Radial, n: usize) -> (f64, f64) {
 fn spectrum_eval(info: &MetricInfo, s: &[Points], o: &Resolved, c: &Cancel) -> Result<Measurement> {
     let size = count(o, "size")?;
     let tolerance = o.float_opt("tolerance")?;
-    let mut all = Vec::with_capacity(s.len());
+    // a running sum of the realisations (in order: the same as averaging them all at once)
+    let mut sum: Option<Periodogram> = None;
     for q in s {
         let axes = (0, 1.min(q.d() - 1));
-        all.push(match tolerance {
+        let p = match tolerance {
             None => spectrum::periodogram_2d(q, axes, size, c)?,
             Some(t) => nufft::periodogram_2d_nufft(q, axes, size, t, c)?,
-        });
+        };
+        match &mut sum {
+            None => sum = Some(p),
+            Some(acc) => acc
+                .values
+                .iter_mut()
+                .zip(&p.values)
+                .for_each(|(a, x)| *a += x),
+        }
     }
-    let avg = spectrum::average(&all)?;
+    let mut avg =
+        sum.ok_or_else(|| Error::invalid("points", "at least one point set is needed"))?;
+    let m = s.len() as f64;
+    avg.values.iter_mut().for_each(|v| *v /= m);
     let rad = spectrum::radial(&avg);
     let (low, an) = spectrum_scalars(&rad, s[0].n());
     Ok(Measurement {

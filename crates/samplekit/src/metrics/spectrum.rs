@@ -103,29 +103,27 @@ pub fn periodogram_2d(
     }
     let n = points.n();
     let k = size;
-    // two n×K complex tables: refuse above 4 GiB (the NUFFT needs none)
-    let bytes = n as u128 * k as u128 * 32;
-    if bytes > 1 << 32 {
-        return Err(Error::invalid(
-            "size",
-            format!("the exact periodogram of {n} points on {k}² frequencies needs {bytes} bytes of tables (more than 4 GiB); use the NUFFT or fewer frequencies"),
-        ));
-    }
+    // two n×K complex tables (the NUFFT needs none)
+    crate::memory::check_estimate(
+        "the exact periodogram",
+        periodogram_bytes(n, k),
+        crate::memory::default_memory_limit(),
+        EXACT_HINT,
+    )?;
     let f0 = -(k as i64 / 2);
     // A (x) and B (y) exponentials, point-major
-    let table = |axis: usize| -> (Vec<f64>, Vec<f64>) {
-        let mut re = vec![0.0; n * k];
-        let mut im = vec![0.0; n * k];
+    let table = |axis: usize| -> Result<(Vec<f64>, Vec<f64>)> {
+        let mut re = crate::memory::try_zeroed::<f64>(n * k)?;
+        let mut im = crate::memory::try_zeroed::<f64>(n * k)?;
         re.par_chunks_mut(k)
             .zip(im.par_chunks_mut(k))
             .enumerate()
             .for_each(|(j, (r, i))| exponentials(points.get(j, axis), f0, r, i));
-        (re, im)
+        Ok((re, im))
     };
-    let (ar, ai) = table(axes.0);
-    let (br, bi) = table(axes.1);
-    const ROWS: usize = 8;
-    let mut values = vec![0.0; k * k];
+    let (ar, ai) = table(axes.0)?;
+    let (br, bi) = table(axes.1)?;
+    let mut values = crate::memory::try_zeroed::<f64>(k * k)?;
     values
         .par_chunks_mut(ROWS * k)
         .enumerate()
@@ -155,6 +153,23 @@ pub fn periodogram_2d(
             Ok(())
         })?;
     Ok(Periodogram { size: k, values })
+}
+
+/// Rows of the periodogram each job of [`periodogram_2d`] computes.
+const ROWS: usize = 8;
+
+/// What to do when the exact periodogram's tables do not fit.
+const EXACT_HINT: &str =
+    "the limit is half of the memory this process may use; use the NUFFT (tolerance) or a smaller size";
+
+/// The bytes [`periodogram_2d`] allocates for n points on size² frequencies: two n×size
+/// complex tables, the periodogram, and each thread's rows of sums. Checked against the
+/// default memory limit before anything is allocated (and bounded by a counting allocator in
+/// `tests/metric_memory.rs`).
+pub fn periodogram_bytes(n: usize, size: usize) -> f64 {
+    let (n, k) = (n as f64, size as f64);
+    let threads = rayon::current_num_threads() as f64;
+    32.0 * n * k + 24.0 * k * k + threads * 16.0 * ROWS as f64 * k + 4096.0
 }
 
 #[inline(always)]
@@ -190,39 +205,30 @@ pub fn periodogram_1d(
     let n = points.n();
     let len = max_freq + 1;
     let chunks = n.div_ceil(1024);
-    let parts: Vec<Result<(Vec<f64>, Vec<f64>)>> = (0..chunks)
-        .into_par_iter()
-        .map(|c| {
-            cancel.check()?;
-            let mut sr = vec![0.0; len];
-            let mut si = vec![0.0; len];
-            let mut er = vec![0.0; len];
-            let mut ei = vec![0.0; len];
-            for j in c * 1024..((c + 1) * 1024).min(n) {
-                // v·x mod 1: only the fractional part matters for integer f
-                let proj = points
-                    .row(j)
-                    .iter()
-                    .zip(direction)
-                    .map(|(&x, &v)| (x * v as f64).rem_euclid(1.0))
-                    .sum::<f64>()
-                    .rem_euclid(1.0);
-                exponentials(proj, 0, &mut er, &mut ei);
-                for f in 0..len {
-                    sr[f] += er[f];
-                    si[f] += ei[f];
-                }
-            }
-            Ok((sr, si))
-        })
-        .collect();
+    // the chunks' partial sums are added in chunk order, a wave of them at a time: the
+    // memory is the wave's (four rows of len per chunk) whatever n, and the sum does not
+    // depend on the wave's size
+    let wave = (2 * rayon::current_num_threads()).clamp(8, 64);
+    let bytes = (wave as u128 * 4 + 4) * len as u128 * 8;
+    crate::memory::check_for(
+        "the 1D periodogram",
+        bytes,
+        crate::memory::default_memory_limit(),
+        "the limit is half of the memory this process may use; use a smaller max_freq",
+    )?;
     let mut sr = vec![Sum::default(); len];
     let mut si = vec![Sum::default(); len];
-    for p in parts {
-        let (r, i) = p?;
-        for f in 0..len {
-            sr[f].add(r[f]);
-            si[f].add(i[f]);
+    for first in (0..chunks).step_by(wave) {
+        let parts = (first..(first + wave).min(chunks))
+            .into_par_iter()
+            .map(|c| chunk_1d(points, direction, c, len, cancel))
+            .collect::<Vec<_>>();
+        for p in parts {
+            let (r, i) = p?;
+            for f in 0..len {
+                sr[f].add(r[f]);
+                si[f].add(i[f]);
+            }
         }
     }
     Ok(sr
@@ -230,6 +236,38 @@ pub fn periodogram_1d(
         .zip(&si)
         .map(|(r, i)| (r.value().powi(2) + i.value().powi(2)) / n as f64)
         .collect())
+}
+
+/// The sums Σⱼ e^{−2πi f v·xⱼ}, f < len, over the points of chunk c (1024 points).
+fn chunk_1d(
+    points: &Points,
+    direction: &[i64],
+    c: usize,
+    len: usize,
+    cancel: &Cancel,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let n = points.n();
+    cancel.check()?;
+    let mut sr = vec![0.0; len];
+    let mut si = vec![0.0; len];
+    let mut er = vec![0.0; len];
+    let mut ei = vec![0.0; len];
+    for j in c * 1024..((c + 1) * 1024).min(n) {
+        // v·x mod 1: only the fractional part matters for integer f
+        let proj = points
+            .row(j)
+            .iter()
+            .zip(direction)
+            .map(|(&x, &v)| (x * v as f64).rem_euclid(1.0))
+            .sum::<f64>()
+            .rem_euclid(1.0);
+        exponentials(proj, 0, &mut er, &mut ei);
+        for f in 0..len {
+            sr[f] += er[f];
+            si[f] += ei[f];
+        }
+    }
+    Ok((sr, si))
 }
 
 /// The radially averaged power spectrum and anisotropy of a periodogram: ring r (r = 0..K/2)

@@ -123,9 +123,8 @@ pub fn star_discrepancy(
     cancel: &Cancel,
 ) -> Result<StarDiscrepancy> {
     points.require(1, "the star discrepancy")?;
-    let n = points.n() as f64;
     let d = points.d();
-    let exact_work = if d == 1 { n } else { (n + 1.0).powi(d as i32) };
+    let exact_work = exact_work(points.n(), d);
     match &opts.method {
         StarMethod::Exact => {
             if exact_work > opts.max_work {
@@ -142,14 +141,10 @@ pub fn star_discrepancy(
         }
         StarMethod::Auto if exact_work <= opts.max_work => exact(points, cancel),
         StarMethod::Auto => {
-            // the finest tolerance whose grid fits
-            let k = ((opts.max_cells as f64).powf(1.0 / d as f64) - 2.0).floor();
             let ta = threshold_accepting(points, opts, cancel)?;
-            if k >= d as f64 * 10.0 {
-                let eps = d as f64 / k;
-                Ok(merge(bracket(points, eps, opts.max_cells, cancel)?, ta))
-            } else {
-                Ok(ta)
+            match auto_epsilon(d, opts) {
+                Some(eps) => Ok(merge(bracket(points, eps, opts.max_cells, cancel)?, ta)),
+                None => Ok(ta),
             }
         }
         StarMethod::Bounds { epsilon } => {
@@ -158,6 +153,48 @@ pub fn star_discrepancy(
             Ok(merge(b, ta))
         }
         StarMethod::ThresholdAccepting => threshold_accepting(points, opts, cancel),
+    }
+}
+
+/// The box evaluations of the exact computation on n points in d dimensions.
+fn exact_work(n: usize, d: usize) -> f64 {
+    let n = n as f64;
+    if d == 1 {
+        n
+    } else {
+        (n + 1.0).powi(d as i32)
+    }
+}
+
+/// The tolerance `auto` brackets with when the exact computation is too long: the finest
+/// whose grid has at most `max_cells` cells, if it is finer than a tenth of a cell per axis.
+fn auto_epsilon(d: usize, opts: &StarOptions) -> Option<f64> {
+    let k = ((opts.max_cells as f64).powf(1.0 / d as f64) - 2.0).floor();
+    (k >= d as f64 * 10.0).then(|| d as f64 / k)
+}
+
+/// The cells of the bracketing grid for tolerance `epsilon` in d dimensions.
+fn bracket_cells(d: usize, epsilon: f64) -> f64 {
+    ((d as f64 / epsilon).ceil() + 2.0).powi(d as i32)
+}
+
+/// The bytes [`star_discrepancy`] allocates beyond its input for n points in d dimensions:
+/// the exact sweep's and enumeration's sorted copies and index sets ((32d + 64)·n), threshold
+/// accepting's sorted coordinate grids (8dn) and each thread's walk ((8d + 8)·n), the bracketing
+/// grid's 4-byte counters. A bound checked against a counting allocator in
+/// `tests/metric_memory.rs`.
+pub fn memory_bytes(n: usize, d: usize, opts: &StarOptions) -> f64 {
+    let (nf, df) = (n as f64, d as f64);
+    let threads = rayon::current_num_threads().min(opts.restarts.max(1)) as f64;
+    let exact = (32.0 * df + 64.0) * nf + 4096.0;
+    let ta = 8.0 * df * nf + threads * (8.0 * df + 8.0) * nf + 4096.0;
+    let grid = |eps: f64| 4.0 * bracket_cells(d, eps).min(opts.max_cells as f64);
+    match opts.method {
+        StarMethod::Exact => exact,
+        StarMethod::Auto if exact_work(n, d) <= opts.max_work => exact,
+        StarMethod::Auto => ta + auto_epsilon(d, opts).map_or(0.0, grid),
+        StarMethod::Bounds { epsilon } => ta + grid(epsilon),
+        StarMethod::ThresholdAccepting => ta,
     }
 }
 
@@ -487,9 +524,8 @@ fn bracket(
     if !(epsilon > 0.0 && epsilon < 1.0) {
         return Err(Error::range("epsilon", epsilon, "0 < epsilon < 1"));
     }
-    let k = (d as f64 / epsilon).ceil();
-    let side = k + 2.0; // counter indices 0..=k+1
-    let cells = side.powi(d as i32);
+    let k = (d as f64 / epsilon).ceil(); // counter indices 0..=k+1 per axis
+    let cells = bracket_cells(d, epsilon);
     if cells > max_cells as f64 {
         return Err(Error::invalid(
             "epsilon",
@@ -503,7 +539,7 @@ fn bracket(
     // each point is counted at (cell + 1) per axis, cell = ⌊x·k⌋ (k only for a coordinate
     // equal to 1), so that after the prefix sums cum[i] = #{x : cell(x) < i}
     let strides: Vec<usize> = (0..d).map(|j| side.pow(j as u32)).collect();
-    let mut cum = vec![0u32; cells as usize];
+    let mut cum = crate::memory::try_zeroed::<u32>(cells as usize)?;
     for i in 0..points.n() {
         let mut at = 0;
         for (j, &x) in points.row(i).iter().enumerate() {

@@ -220,6 +220,14 @@ impl Spec {
             for name in &self.integrands {
                 Integrand::new(name, d)?;
             }
+            // a metric's buffers fit (a shape it refuses fails its tasks, recorded as such)
+            for m in &self.metrics {
+                for &n in &self.sizes {
+                    if registry::estimate_bytes(m, n as usize, d, &Options::new()).is_ok() {
+                        registry::check_memory(m, n as usize, d, &Options::new())?;
+                    }
+                }
+            }
         }
         if self.chunk_size > 1 << 20 {
             return Err(Error::range(

@@ -225,12 +225,12 @@ pub fn poisson_disk_with(cfg: &PoissonConfig, cancel: &Cancel) -> Result<Vec<f64
     if dense_grid(cells, cap) {
         needed += cells * (4.0 + if d <= 3 { 8.0 * d as f64 } else { 0.0 });
     }
-    if needed > cfg.memory_limit as f64 || !needed.is_finite() {
-        return Err(Error::MemoryLimit {
-            needed: needed.min(u128::MAX as f64) as u128,
-            limit: cfg.memory_limit,
-        });
-    }
+    crate::memory::check_estimate(
+        "the Poisson disk set",
+        needed,
+        cfg.memory_limit,
+        "raise memory_limit, or a larger radius or max_points",
+    )?;
     let pts = match d {
         1 => flatten::<1>(cfg, cap, cancel),
         2 => flatten::<2>(cfg, cap, cancel),
