@@ -55,8 +55,8 @@ pub struct AnalyzeArgs {
     /// Distances on the unit torus (mindist, nnd)
     #[arg(long)]
     pub toroidal: bool,
-    /// Refuse, before anything runs, a metric whose estimated time (`samplekit metrics` lists
-    /// each cost; 10^9 operations per second assumed) exceeds this many seconds
+    /// Refuse, before anything runs, a metric whose estimated time on one core (`samplekit
+    /// metrics` lists each cost; calibrated, docs/estimates.md) exceeds this many seconds
     #[arg(long, default_value_t = 600.0)]
     pub max_seconds: f64,
     /// Print JSON instead of text

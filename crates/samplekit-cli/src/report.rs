@@ -22,7 +22,7 @@ pub struct ReportArgs {
     #[arg(short = 'o', long)]
     pub output: Option<PathBuf>,
     /// Refuse, before anything runs, a report whose estimated time on one core (its metrics,
-    /// integrands and renders; 10^9 operations per second assumed) exceeds this
+    /// integrands and renders; docs/estimates.md) exceeds this
     #[arg(long, default_value_t = 3600.0)]
     pub max_seconds: f64,
 }

@@ -28,7 +28,7 @@ pub struct StudyArgs {
     #[arg(long)]
     pub report: Option<PathBuf>,
     /// Refuse, before anything runs, a study whose estimated time on one core (its metrics'
-    /// costs, `samplekit metrics`; 10^9 operations per second assumed) exceeds this
+    /// costs, `samplekit metrics`; docs/estimates.md) exceeds this
     #[arg(long, default_value_t = 3600.0)]
     pub max_seconds: f64,
 }

@@ -28,16 +28,17 @@ pub struct MetricInfo {
     evaluate: fn(&MetricInfo, &[Points], &Resolved, &Cancel) -> Result<Measurement>,
     /// The elementary operations of one evaluation on n points in d dimensions (the `cost`
     /// formula), or the error the metric would give for that shape.
-    work: fn(f64, f64, &Resolved) -> Result<f64>,
+    work: fn(&str, f64, f64, &Resolved) -> Result<f64>,
     /// The bytes one evaluation allocates beyond its input on n points in d dimensions (a
     /// bound, checked by a counting allocator in `tests/metric_memory.rs`).
     memory: fn(usize, usize, &Resolved) -> Result<f64>,
 }
 
-/// The rate [`estimate_seconds`] assumes: 10^9 elementary operations (a distance term, a box
-/// count, a periodogram term) per second. Conservative for the vectorised kernels on a recent
-/// core, so an estimate errs long; it decides whether to ask for `--max-seconds`, not how
-/// long to wait.
+/// The rate [`estimate_seconds`] assumes: the work formulas count nanoseconds of one core, each
+/// metric's constant calibrated by `cargo run --release -p samplekit-bench --example calibrate`
+/// so that a single-threaded run takes at most its estimate on the machine it was calibrated on
+/// (the ratios are in `docs/estimates.md`). An estimate errs long; it decides whether to ask
+/// for `--max-seconds`, not how long to wait.
 pub const OPERATIONS_PER_SECOND: f64 = 1e9;
 
 /// The estimated seconds of metric `name` (with `options`) on n points in d dimensions, or
@@ -45,7 +46,10 @@ pub const OPERATIONS_PER_SECOND: f64 = 1e9;
 /// is computed: a command measuring several metrics checks them all first.
 pub fn estimate_seconds(name: &str, n: usize, d: usize, options: &Options) -> Result<f64> {
     let (info, options) = resolve(name, options)?;
-    Ok((info.work)(n as f64, d as f64, &options.with(info.options))? / OPERATIONS_PER_SECOND)
+    Ok(
+        (info.work)(info.name, n as f64, d as f64, &options.with(info.options))?
+            / OPERATIONS_PER_SECOND,
+    )
 }
 
 /// The estimated bytes metric `name` (with `options`) allocates beyond its input on n points
@@ -55,7 +59,7 @@ pub fn estimate_seconds(name: &str, n: usize, d: usize, options: &Options) -> Re
 pub fn estimate_bytes(name: &str, n: usize, d: usize, options: &Options) -> Result<u128> {
     let (info, options) = resolve(name, options)?;
     let options = options.with(info.options);
-    (info.work)(n as f64, d as f64, &options)?;
+    (info.work)(info.name, n as f64, d as f64, &options)?;
     let b = (info.memory)(n, d, &options)?;
     Ok(if b.is_finite() {
         b.max(0.0).ceil().min(u128::MAX as f64) as u128
@@ -110,73 +114,62 @@ fn tvalue_memory(n: usize, d: usize, _: &Resolved) -> Result<f64> {
     Ok((4.0 * d as f64 + 8.0) * n as f64 + 4096.0)
 }
 
-fn l2_work(n: f64, d: f64, o: &Resolved) -> Result<f64> {
+fn l2_work(name: &str, n: f64, d: f64, o: &Resolved) -> Result<f64> {
     super::require(n as usize, 1, "a discrepancy")?;
-    let direct = n * n * d / 2.0;
-    Ok(match o.choice("algorithm")? {
-        "heinrich" | "auto" => direct.min(10.0 * n * n.max(2.0).log2().powf(d - 1.0)),
-        _ => direct,
-    })
+    let alg = l2::Algorithm::from_name(o.choice("algorithm")?)?;
+    l2::work(l2::L2Kind::from_name(name)?, alg, n as usize, d as usize)
 }
 
-fn star_work(n: f64, d: f64, o: &Resolved) -> Result<f64> {
+fn star_work(_: &str, n: f64, d: f64, o: &Resolved) -> Result<f64> {
     super::require(n as usize, 1, "the star discrepancy")?;
-    // threshold accepting: restarts × (200..=4000 iterations, about 10^9 / (r n d)) steps of
-    // n d each; auto and bounds fall back to it past their own work limits
-    let r = o.int("restarts")?.max(1) as f64;
-    let iterations = match o.int("iterations")? {
-        0 => (1e9 / (r * n * d)).clamp(200.0, 4000.0),
-        i => i as f64,
-    };
-    let search = r * iterations * n * d;
-    Ok(match o.choice("method")? {
-        "exact" if d <= 1.0 => n * n.max(2.0).log2(),
-        "exact" => n.powf(d),
-        _ => search.max(n * d),
-    })
+    Ok(star::work(n as usize, d as usize, &star_options(o)?))
 }
 
-/// The grid neighbour search of the distance metrics.
+/// The grid neighbour search of the distance metrics (d <= 6), else every pair.
 fn near_cost(n: f64, d: f64) -> f64 {
     if d <= 6.0 {
-        3f64.powf(d) * n
+        150.0 * 3f64.powf(d) * n + 1e4
     } else {
-        n * n * d
+        4.0 * n * n * d + 1e4
     }
 }
 
-fn mindist_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+fn mindist_work(_: &str, n: f64, d: f64, _: &Resolved) -> Result<f64> {
     super::require(n as usize, 2, "a minimum distance")?;
     Ok(near_cost(n, d))
 }
 
-fn nnd_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+fn nnd_work(_: &str, n: f64, d: f64, _: &Resolved) -> Result<f64> {
     super::require(n as usize, 2, "a nearest-neighbour distance")?;
     Ok(near_cost(n, d))
 }
 
-fn mst_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+fn mst_work(_: &str, n: f64, d: f64, _: &Resolved) -> Result<f64> {
     super::require(n as usize, 2, "a spanning tree")?;
-    Ok(n * n * d)
+    // Prim's algorithm: every pair once, a distance and a heap-free minimum
+    Ok((40.0 + 4.0 * d) * n * n + 1e4)
 }
 
-fn spectrum_work(n: f64, _: f64, o: &Resolved) -> Result<f64> {
+fn spectrum_work(_: &str, n: f64, _: f64, o: &Resolved) -> Result<f64> {
     super::require(n as usize, 1, "a periodogram")?;
     let size = o.int("size")? as f64;
-    Ok(match o.float_opt("tolerance")? {
-        None => n * size * size,
-        Some(_) => n * 64.0 + size * size * size.log2(),
-    })
+    Ok(1e4
+        + match o.float_opt("tolerance")? {
+            None => 2.0 * n * size * size,
+            Some(_) => 2000.0 * n + 100.0 * size * size * size.log2(),
+        })
 }
 
-fn pcf_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+fn pcf_work(_: &str, n: f64, d: f64, _: &Resolved) -> Result<f64> {
     super::require(n as usize, 2, "a pair correlation function")?;
-    Ok(n * 60.0 * 3f64.powf(d.min(8.0)))
+    // each point against the points of its 3^d neighbouring cells (side four mean
+    // spacings: about 12^d points, at most n), the kernel on 60 radii for each
+    Ok((500.0 + 60.0 * d) * n * n.min(12f64.powf(d)) + 1e4)
 }
 
-fn tvalue_work(n: f64, d: f64, _: &Resolved) -> Result<f64> {
+fn tvalue_work(_: &str, n: f64, d: f64, _: &Resolved) -> Result<f64> {
     let m = tvalue::check_shape(n as usize, d as usize)?;
-    Ok(n * d * m as f64)
+    Ok(tvalue::work(m, d as usize))
 }
 
 /// A named field of a measurement.
@@ -258,7 +251,7 @@ macro_rules! l2_metric {
             name: $name,
             summary: $summary,
             options: L2_OPTIONS,
-            cost: "n^2 d / 2 (l2star by Heinrich, chosen for large n: n log^(d-1) n)",
+            cost: "ns on one core: n^2 d / 2 (pair sum); l2star by Heinrich where cheaper: 100 n log2(n)^(d-1)",
             averages: false,
             evaluate: l2_eval,
             work: l2_work,
@@ -308,7 +301,7 @@ static METRICS: &[MetricInfo] = &[
                 "seed of the threshold-accepting search"
             ),
         ],
-        cost: "exact: n log n (d = 1), n^2 (d = 2), n^d (d >= 3); bounds: n + (d/epsilon)^d",
+        cost: "ns on one core: exact 10 n log2 n (d = 1), 5 n^2 (d = 2), 4 (n+1)^d; threshold accepting 8 restarts iterations n d; bounds + 4 (d/epsilon + 2)^d",
         averages: false,
         evaluate: star_eval,
         work: star_work,
@@ -327,7 +320,7 @@ static METRICS: &[MetricInfo] = &[
         name: "mindist",
         summary: "smallest distance between two points, and over the densest packing's spacing",
         options: TOROIDAL,
-        cost: "about 3^d n (uniform grid, d <= 6), n^2 d above",
+        cost: "ns on one core: 150 3^d n (uniform grid, d <= 6), 4 n^2 d above",
         averages: false,
         evaluate: mindist_eval,
         work: mindist_work,
@@ -337,7 +330,7 @@ static METRICS: &[MetricInfo] = &[
         name: "nnd",
         summary: "mean distance to the nearest other point",
         options: TOROIDAL,
-        cost: "about 3^d n (uniform grid, d <= 6), n^2 d above",
+        cost: "ns on one core: 150 3^d n (uniform grid, d <= 6), 4 n^2 d above",
         averages: false,
         evaluate: nnd_eval,
         work: nnd_work,
@@ -347,7 +340,7 @@ static METRICS: &[MetricInfo] = &[
         name: "mst",
         summary: "mean edge of the Euclidean minimum spanning tree",
         options: &[],
-        cost: "n^2 d",
+        cost: "ns on one core: (40 + 4d) n^2",
         averages: false,
         evaluate: mst_eval,
         work: mst_work,
@@ -372,7 +365,7 @@ static METRICS: &[MetricInfo] = &[
                 "compute by the non-uniform FFT with |S - S_exact| <= tolerance n"
             ),
         ],
-        cost: "n size^2 (exact), n + size^2 log size (NUFFT)",
+        cost: "ns on one core: 2 n size^2 (exact), 2000 n + 100 size^2 log2 size (NUFFT)",
         averages: true,
         evaluate: spectrum_eval,
         work: spectrum_work,
@@ -388,7 +381,7 @@ static METRICS: &[MetricInfo] = &[
             "> 0 (unset: a quarter of the mean spacing)",
             "width of the Gaussian kernel"
         )],
-        cost: "n x neighbours (grid neighbour search)",
+        cost: "ns on one core: (500 + 60d) n min(n, 12^d) (grid neighbour search)",
         averages: true,
         evaluate: pcf_eval,
         work: pcf_work,
@@ -398,7 +391,7 @@ static METRICS: &[MetricInfo] = &[
         name: "tvalue",
         summary: "t of the base-2 (t, m, s)-net formed by 2^m points",
         options: &[],
-        cost: "n d m",
+        cost: "ns on one core: 2 n d C(m + d, d), n = 2^m",
         averages: false,
         evaluate: tvalue_eval,
         work: tvalue_work,
@@ -478,7 +471,7 @@ pub fn evaluate(
     let resolved = options.with(info.options);
     let (n, d) = (sets[0].n(), sets[0].d());
     // the shape's own refusal first (as `estimate_seconds` gives it), then the memory
-    if (info.work)(n as f64, d as f64, &resolved).is_ok() {
+    if (info.work)(info.name, n as f64, d as f64, &resolved).is_ok() {
         check_memory(name, n, d, &options)?;
     }
     (info.evaluate)(info, sets, &resolved, cancel)

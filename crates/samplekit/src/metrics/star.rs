@@ -198,6 +198,41 @@ pub fn memory_bytes(n: usize, d: usize, opts: &StarOptions) -> f64 {
     }
 }
 
+/// The steps of each threshold-accepting walk: `iterations`, or when 0 about 10⁹ point
+/// coordinates in all (200..=4000 steps).
+fn ta_iterations(n: usize, d: usize, opts: &StarOptions) -> usize {
+    if opts.iterations == 0 {
+        let work = (opts.restarts.max(1) * n * d) as f64;
+        (1e9 / work).clamp(200.0, 4000.0) as usize
+    } else {
+        opts.iterations
+    }
+}
+
+/// The estimated nanoseconds of [`star_discrepancy`] on n points in d dimensions, one core,
+/// following its choice of method: the 1D formula n log n, the 2D sweep 5n², the enumeration
+/// of critical boxes 4·(n + 1)^d, threshold accepting 8 ns per point and coordinate of each
+/// step, the bracketing grid a pass over its cells (calibrated by `samplekit-bench`'s
+/// `calibrate` example to be at least the time measured).
+pub fn work(n: usize, d: usize, opts: &StarOptions) -> f64 {
+    let (nf, df) = (n as f64, d as f64);
+    let exact = match d {
+        1 => 10.0 * nf * nf.max(2.0).log2(),
+        2 => 5.0 * nf * nf,
+        _ => 4.0 * exact_work(n, d),
+    };
+    let restarts = opts.restarts.max(1) as f64;
+    let ta = 8.0 * restarts * ta_iterations(n, d, opts) as f64 * nf * df;
+    let grid = |eps: f64| 4.0 * bracket_cells(d, eps).min(opts.max_cells as f64) + 10.0 * nf * df;
+    1e4 + match opts.method {
+        StarMethod::Exact => exact,
+        StarMethod::Auto if exact_work(n, d) <= opts.max_work => exact,
+        StarMethod::Auto => ta + auto_epsilon(d, opts).map_or(0.0, grid),
+        StarMethod::Bounds { epsilon } => ta + grid(epsilon),
+        StarMethod::ThresholdAccepting => ta,
+    }
+}
+
 /// A bracket whose lower bound is raised by a threshold-accepting result.
 fn merge(bracket: StarDiscrepancy, ta: StarDiscrepancy) -> StarDiscrepancy {
     if ta.lower > bracket.lower {
@@ -692,12 +727,7 @@ fn walk(
         || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(),
         cur_closed,
     );
-    let iters = if opts.iterations == 0 {
-        let work = (opts.restarts.max(1) * points.n() * d) as f64;
-        (1e9 / work).clamp(200.0, 4000.0) as usize
-    } else {
-        opts.iterations
-    };
+    let iters = ta_iterations(points.n(), d, opts);
     // initial threshold: a typical loss of a random step
     let mut losses = Vec::new();
     for _ in 0..16 {

@@ -34,6 +34,15 @@ fn check_work(m: u32, s: usize) -> Result<()> {
     Ok(())
 }
 
+/// The estimated nanoseconds of [`t_value_of_points`] on 2^m points in s dimensions, one
+/// core: at most every composition of k = m, m − 1, ..., 0 into s parts (C(m + s, s) shapes
+/// in all), each a pass over the n·s digits, at 2 ns a digit (calibrated by
+/// `samplekit-bench`'s `calibrate` example).
+pub fn work(m: u32, s: usize) -> f64 {
+    let shapes = (1..=s).fold(1.0f64, |c, i| c * (m as usize + i) as f64 / i as f64);
+    2.0 * (1u64 << m) as f64 * s as f64 * shapes + 1e4
+}
+
 /// Every composition of `total` into `parts` non-negative parts.
 fn compositions(total: u32, parts: usize, f: &mut impl FnMut(&[u32]) -> bool) -> bool {
     fn rec(

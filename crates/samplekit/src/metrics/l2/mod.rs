@@ -196,7 +196,22 @@ pub fn l2_discrepancy_squared(
     points.require(1, "a discrepancy")?;
     let n = points.n();
     let d = points.d();
-    let heinrich = match algorithm {
+    let heinrich = uses_heinrich(kind, algorithm, n, d)?;
+    let sums = Sums {
+        single: single_sum(points, kind),
+        pair: if heinrich {
+            heinrich_pair_sum(points, cancel)?
+        } else {
+            pair_sum(points, kind, cancel)?
+        },
+    };
+    Ok(sums.combine(kind, d, n))
+}
+
+/// Whether `algorithm` computes `kind` on n points in d dimensions by Heinrich's recursion
+/// (else by the pair sum), or the error when it cannot.
+fn uses_heinrich(kind: L2Kind, algorithm: Algorithm, n: usize, d: usize) -> Result<bool> {
+    Ok(match algorithm {
         Algorithm::Heinrich if kind != L2Kind::L2Star => {
             return Err(Error::invalid(
                 "algorithm",
@@ -209,16 +224,19 @@ pub fn l2_discrepancy_squared(
         Algorithm::Heinrich => true,
         Algorithm::Warnock => false,
         Algorithm::Auto => kind == L2Kind::L2Star && heinrich_is_cheaper(n, d),
-    };
-    let sums = Sums {
-        single: single_sum(points, kind),
-        pair: if heinrich {
-            heinrich_pair_sum(points, cancel)?
-        } else {
-            pair_sum(points, kind, cancel)?
-        },
-    };
-    Ok(sums.combine(kind, d, n))
+    })
+}
+
+/// The estimated nanoseconds of [`l2_discrepancy`] on one core: the pair sum n²d/2, Heinrich's
+/// recursion 100·n·log₂ⁿ⁻¹ n (calibrated by `samplekit-bench`'s `calibrate` example to be
+/// at least the time measured).
+pub fn work(kind: L2Kind, algorithm: Algorithm, n: usize, d: usize) -> Result<f64> {
+    let (nf, df) = (n as f64, d as f64);
+    Ok(if uses_heinrich(kind, algorithm, n, d)? {
+        100.0 * nf * nf.max(2.0).log2().powf(df - 1.0)
+    } else {
+        nf * nf * df / 2.0 + 1e4
+    })
 }
 
 /// The two sums of the formula for a set, kept so that points can be added one at a time.

@@ -1,0 +1,73 @@
+//! Calibration of the metric registry's time estimates: each metric on Sobol' points at a few
+//! shapes, the measured seconds beside `registry::estimate_seconds` (which assumes
+//! `OPERATIONS_PER_SECOND`), and the ratio measured / estimated. An estimate decides whether
+//! `--max-seconds` refuses a metric, so a ratio above 1 would let a long run through.
+//!
+//! `cargo run --release -p samplekit-bench --example calibrate`
+
+use samplekit::cancel::NEVER;
+use samplekit::metrics::{registry, Points};
+use samplekit::points::{generate, GenerateRequest};
+use samplekit::{Options, Value};
+use std::time::Instant;
+
+fn main() {
+    let shapes = [
+        (1024usize, 2usize),
+        (16384, 2),
+        (4096, 4),
+        (1024, 8),
+        (256, 3),
+    ];
+    println!(
+        "{:<24} {:>7} {:>3} {:>12} {:>12} {:>8}",
+        "metric", "n", "d", "measured s", "estimate s", "ratio"
+    );
+    let mut worst: f64 = 0.0;
+    let mut runs: Vec<(&str, Options)> = registry::metrics()
+        .iter()
+        .map(|m| (m.name, Options::new()))
+        .collect();
+    for (name, key, value) in [
+        ("star", "method", Value::Str("exact".into())),
+        ("star", "method", Value::Str("bounds".into())),
+        ("star", "method", Value::Str("ta".into())),
+        ("l2star", "algorithm", Value::Str("warnock".into())),
+        ("l2star", "algorithm", Value::Str("heinrich".into())),
+        ("spectrum", "tolerance", Value::Float(1e-6)),
+        ("mindist", "toroidal", Value::Bool(true)),
+    ] {
+        let mut o = Options::new();
+        o.set(key, value);
+        runs.push((name, o));
+    }
+    for (name, o) in &runs {
+        for &(n, d) in &shapes {
+            let label = format!(
+                "{name}{}",
+                o.iter()
+                    .map(|(k, v)| format!(" {k}={v}"))
+                    .collect::<String>()
+            );
+            let Ok(est) = registry::estimate_seconds(name, n, d, o) else {
+                continue;
+            };
+            if est > 30.0 {
+                continue;
+            }
+            let set = generate(&GenerateRequest::new("sobol", n as u64, d).seed(1)).unwrap();
+            let p = Points::new(&set.data, n, d).unwrap();
+            let t = Instant::now();
+            if registry::evaluate(name, &[p], o, &NEVER).is_err() {
+                continue;
+            }
+            let s = t.elapsed().as_secs_f64();
+            let ratio = s / est;
+            if s > 0.01 {
+                worst = worst.max(ratio);
+            }
+            println!("{label:<24} {n:>7} {d:>3} {s:>12.4} {est:>12.4} {ratio:>8.3}");
+        }
+    }
+    println!("largest ratio among runs over 10 ms: {worst:.3}");
+}
