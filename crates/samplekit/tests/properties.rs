@@ -335,3 +335,71 @@ fn same_seed_same_bits_on_one_and_two_threads() {
         );
     }
 }
+
+/// Maximal Poisson disk sets in 3 to 6 dimensions, bounded (and toroidal in 3 and 4: the
+/// toroidal gap filling in 5 and 6 takes seconds at any radius, see the Poisson issue): no two
+/// samples closer than r, and maximality checked independently of the generator's cells by
+/// 60,000 random probes and a probe grid of at least 50,000 (faces and corners included), none
+/// farther than r from every sample (with toroidal distances on the torus); the same points on
+/// 1 and 2 threads.
+#[test]
+fn poisson_disk_is_maximal_by_probes_in_3_to_6_dimensions() {
+    let pool1 = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for (d, r, torus) in [
+        (3usize, 0.08, false),
+        (3, 0.1, true),
+        (4, 0.2, false),
+        (4, 0.3, true),
+        (5, 0.35, false),
+        (6, 0.55, false),
+    ] {
+        let opts = [
+            ("radius", Value::Float(r)),
+            ("toroidal", Value::Bool(torus)),
+        ];
+        let p = gen("poisson", u64::MAX >> 8, d, 3, &opts);
+        if d >= 4 {
+            assert_eq!(
+                p,
+                pool1.install(|| gen("poisson", u64::MAX >> 8, d, 3, &opts))
+            );
+        }
+        assert!(p.n > 10, "d = {d} r = {r}: {} points", p.n);
+        for i in 0..p.n {
+            for j in 0..i {
+                assert!(
+                    toroidal_d2(p.row(i), p.row(j), torus) >= r * r,
+                    "d = {d} r = {r}: {i}, {j}"
+                );
+            }
+        }
+        let covered =
+            |q: &[f64]| (0..p.n).any(|i| toroidal_d2(p.row(i), q, torus) <= r * r * (1.0 + 1e-12));
+        let mut q = vec![0.0; d];
+        for t in 0..60_000u64 {
+            for (j, x) in q.iter_mut().enumerate() {
+                *x = samplekit::math::hash::to_unit(samplekit::math::hash::hash2(t, j as u64 + 77));
+            }
+            assert!(
+                covered(&q),
+                "d = {d} r = {r} torus = {torus}: random probe {q:?} uncovered"
+            );
+        }
+        let per_axis = (5e4f64.powf(1.0 / d as f64)).ceil() as usize;
+        for t in 0..per_axis.pow(d as u32) {
+            let mut rest = t;
+            for x in q.iter_mut() {
+                // the grid includes the domain's faces and corners
+                *x = (rest % per_axis) as f64 / (per_axis - 1) as f64;
+                rest /= per_axis;
+            }
+            assert!(
+                covered(&q),
+                "d = {d} r = {r} torus = {torus}: grid probe {q:?} uncovered"
+            );
+        }
+    }
+}

@@ -39,7 +39,8 @@
 //!   stream is entered at each dart's position); those that pass are tested again in order as
 //!   they are placed (samples are never removed, so a rejected dart stays rejected).
 //! * The children of a live cell lie in its background cell: the samples that can contain one
-//!   are gathered once and each child tested against them; the level-1 marks are made per job
+//!   are gathered once (from the dense rows in 2D and 3D, from the 3^d cells around it in
+//!   d ≥ 4) and each child tested against them; the level-1 marks are made per job
 //!   into byte maps that are or-ed. Both run in parallel and keep their order.
 //!
 //! The neighbour tests of the dense grids (d = 2, 3) scan rows of eight cells branch-free,
@@ -490,6 +491,46 @@ mod tests {
         }
         assert!(!scanned.is_empty());
         assert_eq!(marked, scanned);
+    }
+
+    #[test]
+    fn children_tested_against_a_gathered_list_in_4d_are_the_ones_the_grid_keeps() {
+        // r = 0.16: the background cells (side r) overhang the cube by 0.12, so the last ones
+        // are clipped to a quarter and their centres lie outside the domain
+        let r = 0.16;
+        let cfg = PoissonConfig::unit(4, r, 9);
+        let dims = [(1.0 / r).ceil() as i64; 4];
+        let mut grid = Grid::<4>::new(&cfg, [r; 4], dims, true, false);
+        bridson::bridson(&mut grid, &cfg, (0.0, 1.0), &mut Rng(3), u64::MAX, &NEVER);
+        let ncells: i64 = dims.iter().product();
+        let mut cells = Vec::new();
+        uncovered_cells(&grid, 0..ncells, [r; 4], &mut cells);
+        let mut side = [r; 4];
+        let mut kept = 0;
+        for _ in 0..3 {
+            let half = side.map(|x| x / 2.0);
+            let mut fast = Vec::new();
+            uncovered_children(&grid, &cells, half, &mut fast);
+            let mut slow = Vec::new();
+            for lo in &cells {
+                for child in 0..16 {
+                    let clo: [f64; 4] =
+                        arr(|j| lo[j] + if child >> j & 1 == 1 { half[j] } else { 0.0 });
+                    if clo.iter().any(|&x| x >= 1.0) {
+                        continue;
+                    }
+                    let chi: [f64; 4] = arr(|j| (clo[j] + half[j]).min(1.0));
+                    if !grid.covered(&clo, &chi) {
+                        slow.push(clo);
+                    }
+                }
+            }
+            assert_eq!(fast, slow);
+            kept += fast.len();
+            cells = fast;
+            side = half;
+        }
+        assert!(kept > 1000, "{kept}");
     }
 
     #[test]
