@@ -403,3 +403,27 @@ fn poisson_disk_is_maximal_by_probes_in_3_to_6_dimensions() {
         }
     }
 }
+
+/// The radius chosen for a count gives a maximal set of about that count in 2 to 4 dimensions.
+#[test]
+fn a_radius_for_a_count_gives_about_that_count() {
+    use samplekit::points::poisson_disk::radius_for_count;
+    for (d, target) in [(2usize, 500.0), (2, 3000.0), (3, 800.0), (4, 300.0)] {
+        let req = GenerateRequest::new("poisson", u64::MAX >> 8, d).seed(7);
+        let r = radius_for_count(&req, target).unwrap();
+        let n = gen(
+            "poisson",
+            u64::MAX >> 8,
+            d,
+            7,
+            &[("radius", Value::Float(r))],
+        )
+        .n as f64;
+        assert!(
+            (n / target - 1.0).abs() < 0.05,
+            "d = {d}: {n} points for {target}"
+        );
+    }
+    let req = GenerateRequest::new("poisson", 10, 2);
+    assert!(radius_for_count(&req, 0.0).is_err());
+}

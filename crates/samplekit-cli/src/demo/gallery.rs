@@ -84,24 +84,17 @@ fn metric_meaning(name: &str) -> &'static str {
     }
 }
 
-/// A maximal Poisson-disk set has the size its radius gives, not a requested n: without a
-/// radius of the user's, the gallery picks one giving about 97% of `n` points (below the cap,
-/// so the set stays maximal), from the packing density of the default set, corrected twice by
-/// the count it gives (count ∝ r⁻² in 2D).
+/// The radius of a Poisson disk entry without one: about 97% of n (a maximal set below the
+/// count cap).
 fn poisson_radius_for(choice: &Choice, n: u64, seed: u64) -> Result<Option<f64>, CliError> {
     if choice.name != "poisson" || choice.options.get("radius").is_some() {
         return Ok(None);
     }
-    let target = 0.97 * n as f64;
-    let mut radius = 0.05;
-    for _ in 0..3 {
-        let mut c = choice.clone();
-        c.options
-            .set("radius", samplekit::options::Value::Float(radius));
-        let m = points::generate(&request(&c, n, 2, seed))?.n as f64;
-        radius *= (m.max(1.0) / target).sqrt();
-    }
-    Ok(Some(radius))
+    let req = request(choice, n, 2, seed);
+    Ok(Some(points::poisson_disk::radius_for_count(
+        &req,
+        0.97 * n as f64,
+    )?))
 }
 
 /// The pattern's scatter plot (zoomable), its periodogram with a colour bar, its radial power

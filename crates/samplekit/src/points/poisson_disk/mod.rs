@@ -368,6 +368,51 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec
     grid.pts
 }
 
+/// A radius for which the Poisson disk set of `req` (pattern `poisson`, its options, d and
+/// seed; its n caps the count as usual) has about `target` points: from the density of a
+/// maximal set (each point's disk of radius r/2 filling about half the volume), corrected three
+/// times by the count each radius gives (r scaled by (count / target)^(1/d)). A maximal set
+/// below its cap, where a figure wants a count near n: the report's gallery asks for 97% of n.
+///
+/// ```
+/// use samplekit::points::{generate, poisson_disk::radius_for_count, GenerateRequest};
+///
+/// let req = GenerateRequest::new("poisson", 1024, 2).seed(1);
+/// let r = radius_for_count(&req, 990.0)?;
+/// let mut o = samplekit::Options::new();
+/// o.set("radius", samplekit::Value::Float(r));
+/// let n = generate(&req.clone().options(o))?.n;
+/// assert!((950..=1024).contains(&n), "{n}");
+/// # Ok::<(), samplekit::Error>(())
+/// ```
+pub fn radius_for_count(req: &GenerateRequest, target: f64) -> Result<f64> {
+    if !(target >= 1.0 && target.is_finite()) {
+        return Err(Error::range("target", target, "a count of at least 1"));
+    }
+    let d = req.d as f64;
+    // the volume of the unit d-ball, Γ(d/2 + 1) by the recurrence from Γ(1) and Γ(3/2)
+    let mut gamma = if req.d % 2 == 0 {
+        1.0
+    } else {
+        0.886_226_925_452_758
+    };
+    let mut k = if req.d % 2 == 0 { 1.0 } else { 1.5 };
+    while k < d / 2.0 + 1.0 - 1e-9 {
+        gamma *= k;
+        k += 1.0;
+    }
+    let ball = std::f64::consts::PI.powf(d / 2.0) / gamma;
+    let mut radius = 2.0 * (0.5 / (target * ball)).powf(1.0 / d);
+    for _ in 0..3 {
+        let mut r = req.clone();
+        r.options
+            .set("radius", crate::options::Value::Float(radius));
+        let m = super::generate(&r)?.n as f64;
+        radius *= (m.max(1.0) / target).powf(1.0 / d);
+    }
+    Ok(radius)
+}
+
 pub(crate) fn run(req: &GenerateRequest, cancel: &Cancel) -> Result<PointSet> {
     count(req.n)?;
     let o = req.opts()?;
