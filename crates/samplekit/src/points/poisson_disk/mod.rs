@@ -390,18 +390,12 @@ pub fn radius_for_count(req: &GenerateRequest, target: f64) -> Result<f64> {
         return Err(Error::range("target", target, "a count of at least 1"));
     }
     let d = req.d as f64;
-    // the volume of the unit d-ball, Γ(d/2 + 1) by the recurrence from Γ(1) and Γ(3/2)
-    let mut gamma = if req.d % 2 == 0 {
-        1.0
-    } else {
-        0.886_226_925_452_758
-    };
-    let mut k = if req.d % 2 == 0 { 1.0 } else { 1.5 };
-    while k < d / 2.0 + 1.0 - 1e-9 {
-        gamma *= k;
-        k += 1.0;
+    // the volume of the unit d-ball: V₀ = 1, V₁ = 2, V_k = V_(k−2)·2π/k
+    let mut v = [1.0, 2.0];
+    for k in 2..=req.d {
+        v[k % 2] *= std::f64::consts::TAU / k as f64;
     }
-    let ball = std::f64::consts::PI.powf(d / 2.0) / gamma;
+    let ball = v[req.d % 2];
     let mut radius = 2.0 * (0.5 / (target * ball)).powf(1.0 / d);
     for _ in 0..3 {
         let mut r = req.clone();
