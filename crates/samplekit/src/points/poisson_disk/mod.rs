@@ -369,7 +369,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec
 }
 
 /// A radius for which the Poisson disk set of `req` (pattern `poisson`, its options, d and
-/// seed; its n caps the count as usual) has about `target` points: from the density of a
+/// seed; its n is not used) has about `target` points: from the density of a
 /// maximal set (each point's disk of radius r/2 filling about half the volume), corrected three
 /// times by the count each radius gives (r scaled by (count / target)^(1/d)). A maximal set
 /// below its cap, where a figure wants a count near n: the report's gallery asks for 97% of n.
@@ -382,7 +382,7 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec
 /// let mut o = samplekit::Options::new();
 /// o.set("radius", samplekit::Value::Float(r));
 /// let n = generate(&req.clone().options(o))?.n;
-/// assert!((950..=1024).contains(&n), "{n}");
+/// assert!((950..1024).contains(&n), "{n}"); // maximal, below the cap
 /// # Ok::<(), samplekit::Error>(())
 /// ```
 pub fn radius_for_count(req: &GenerateRequest, target: f64) -> Result<f64> {
@@ -398,7 +398,10 @@ pub fn radius_for_count(req: &GenerateRequest, target: f64) -> Result<f64> {
     let ball = v[req.d % 2];
     let mut radius = 2.0 * (0.5 / (target * ball)).powf(1.0 / d);
     for _ in 0..3 {
+        // each count measured with room above the target (a count at the cap would say
+        // little of the radius)
         let mut r = req.clone();
+        r.n = (4.0 * target).ceil() as u64;
         r.options
             .set("radius", crate::options::Value::Float(radius));
         let m = super::generate(&r)?.n as f64;
