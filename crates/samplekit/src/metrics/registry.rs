@@ -26,8 +26,9 @@ pub struct MetricInfo {
     /// Whether the metric averages over several realisations (the others use the first).
     pub averages: bool,
     evaluate: fn(&MetricInfo, &[Points], &Resolved, &Cancel) -> Result<Measurement>,
-    /// The elementary operations of one evaluation on n points in d dimensions (the `cost`
-    /// formula), or the error the metric would give for that shape.
+    /// The estimated nanoseconds of one evaluation on one core, on n points in d dimensions
+    /// (the `cost` formula; the metric's name is passed for the entries that share one), or
+    /// the error the metric would give for that shape.
     work: fn(&str, f64, f64, &Resolved) -> Result<f64>,
     /// The bytes one evaluation allocates beyond its input on n points in d dimensions (a
     /// bound, checked by a counting allocator in `tests/metric_memory.rs`).
