@@ -469,13 +469,10 @@ pub fn evaluate(
     if sets.is_empty() {
         return Err(Error::invalid("points", "at least one point set is needed"));
     }
-    let resolved = options.with(info.options);
-    let (n, d) = (sets[0].n(), sets[0].d());
-    // the shape's own refusal first (as `estimate_seconds` gives it), then the memory
-    if (info.work)(info.name, n as f64, d as f64, &resolved).is_ok() {
-        check_memory(name, n, d, &options)?;
-    }
-    (info.evaluate)(info, sets, &resolved, cancel)
+    // the shape's own refusal (the metric's message, as `estimate_seconds` gives it), then
+    // the memory
+    check_memory(name, sets[0].n(), sets[0].d(), &options)?;
+    (info.evaluate)(info, sets, &options.with(info.options), cancel)
 }
 
 fn scalar(info: &MetricInfo, v: f64, text: String) -> Measurement {

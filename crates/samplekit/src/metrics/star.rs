@@ -178,6 +178,27 @@ fn bracket_cells(d: usize, epsilon: f64) -> f64 {
     ((d as f64 / epsilon).ceil() + 2.0).powi(d as i32)
 }
 
+/// What [`star_discrepancy`] runs for this shape and these options: the exact computation,
+/// or threshold accepting and, with its tolerance, a bracket.
+enum Plan {
+    Exact,
+    Search { bracket: Option<f64> },
+}
+
+fn plan(n: usize, d: usize, opts: &StarOptions) -> Plan {
+    match opts.method {
+        StarMethod::Exact => Plan::Exact,
+        StarMethod::Auto if exact_work(n, d) <= opts.max_work => Plan::Exact,
+        StarMethod::Auto => Plan::Search {
+            bracket: auto_epsilon(d, opts),
+        },
+        StarMethod::Bounds { epsilon } => Plan::Search {
+            bracket: Some(epsilon),
+        },
+        StarMethod::ThresholdAccepting => Plan::Search { bracket: None },
+    }
+}
+
 /// The bytes [`star_discrepancy`] allocates beyond its input for n points in d dimensions:
 /// the exact sweep's and enumeration's sorted copies and index sets ((32d + 64)·n), threshold
 /// accepting's sorted coordinate grids (8dn) and each thread's walk ((8d + 8)·n), the bracketing
@@ -189,12 +210,9 @@ pub fn memory_bytes(n: usize, d: usize, opts: &StarOptions) -> f64 {
     let exact = (32.0 * df + 64.0) * nf + 4096.0;
     let ta = 8.0 * df * nf + threads * (8.0 * df + 8.0) * nf + 4096.0;
     let grid = |eps: f64| 4.0 * bracket_cells(d, eps).min(opts.max_cells as f64);
-    match opts.method {
-        StarMethod::Exact => exact,
-        StarMethod::Auto if exact_work(n, d) <= opts.max_work => exact,
-        StarMethod::Auto => ta + auto_epsilon(d, opts).map_or(0.0, grid),
-        StarMethod::Bounds { epsilon } => ta + grid(epsilon),
-        StarMethod::ThresholdAccepting => ta,
+    match plan(n, d, opts) {
+        Plan::Exact => exact,
+        Plan::Search { bracket } => ta + bracket.map_or(0.0, grid),
     }
 }
 
@@ -224,12 +242,9 @@ pub fn work(n: usize, d: usize, opts: &StarOptions) -> f64 {
     let restarts = opts.restarts.max(1) as f64;
     let ta = 8.0 * restarts * ta_iterations(n, d, opts) as f64 * nf * df;
     let grid = |eps: f64| 4.0 * bracket_cells(d, eps).min(opts.max_cells as f64) + 10.0 * nf * df;
-    1e4 + match opts.method {
-        StarMethod::Exact => exact,
-        StarMethod::Auto if exact_work(n, d) <= opts.max_work => exact,
-        StarMethod::Auto => ta + auto_epsilon(d, opts).map_or(0.0, grid),
-        StarMethod::Bounds { epsilon } => ta + grid(epsilon),
-        StarMethod::ThresholdAccepting => ta,
+    1e4 + match plan(n, d, opts) {
+        Plan::Exact => exact,
+        Plan::Search { bracket } => ta + bracket.map_or(0.0, grid),
     }
 }
 

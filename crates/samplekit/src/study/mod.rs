@@ -223,8 +223,9 @@ impl Spec {
             // a metric's buffers fit (a shape it refuses fails its tasks, recorded as such)
             for m in &self.metrics {
                 for &n in &self.sizes {
-                    if registry::estimate_bytes(m, n as usize, d, &Options::new()).is_ok() {
-                        registry::check_memory(m, n as usize, d, &Options::new())?;
+                    let fits = registry::check_memory(m, n as usize, d, &Options::new());
+                    if let Err(e @ Error::MemoryLimit { .. }) = fits {
+                        return Err(e);
                     }
                 }
             }

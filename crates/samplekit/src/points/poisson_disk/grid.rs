@@ -342,8 +342,8 @@ impl<const D: usize> Grid<D> {
     /// [`Grid::gather_covering`] for the grids of cells of side r (d >= 4): the
     /// samples of the cell neighbourhood of the box [lo, lo + 2·half] that can contain one of
     /// its children, in the order the neighbourhood is visited (the order does not change a
-    /// covering test, so the children kept are those [`Grid::covered`] keeps). Without wrap-around only (the toroidal test differs); returns whether it
-    /// gathered.
+    /// covering test, so the children kept are those [`Grid::covered`] keeps). Without
+    /// wrap-around only (the toroidal test differs); returns whether it gathered.
     pub(crate) fn gather_covering_hashed(
         &self,
         lo: &[f64; D],

@@ -386,6 +386,12 @@ fn sample<const D: usize>(cfg: &PoissonConfig, est: f64, cancel: &Cancel) -> Vec
 /// # Ok::<(), samplekit::Error>(())
 /// ```
 pub fn radius_for_count(req: &GenerateRequest, target: f64) -> Result<f64> {
+    if req.pattern != "poisson" {
+        return Err(Error::invalid(
+            "pattern",
+            format!("a radius is chosen for poisson, not {}", req.pattern),
+        ));
+    }
     if !(target >= 1.0 && target.is_finite()) {
         return Err(Error::range("target", target, "a count of at least 1"));
     }
