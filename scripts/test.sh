@@ -4,8 +4,9 @@
 #     and pytest-xdist (the test files run on every core), Pillow (a test-only peer),
 #     matplotlib (samplekit.plot), websocket-client (the browser test's DevTools client),
 #     pandas, dask[distributed] and pyarrow (studies on a LocalCluster), and Debian's chromium
-#     when missing (the browser test);
-#  2. one build, in the `quick` profile (release without LTO), of the core, the CLI and their tests;
+#     (the browser test), valgrind, gcc and g++ (the C and C++ clients) when missing;
+#  2. one build, in the `quick` profile (release without LTO), of the core, the CLI, the C ABI
+#     (its static library, for the C and C++ clients) and their tests;
 #  3. the Rust tests and doctests;
 #  4. under every other instruction-set level of this CPU (SAMPLEKIT_ISA), the tests that compare
 #     levels: the core's unit tests (vector against portable kernels), the pinned hashes of every
@@ -34,11 +35,15 @@ phase 1 "Python packages into $VENV and Chromium, in the background (log: $SETUP
     "$VENV/bin/python" -m pip install --quiet --upgrade pip
     "$VENV/bin/python" -m pip install --quiet --progress-bar off "maturin>=1.5,<2" "numpy>=1.22" \
         "scipy>=1.11" pytest pytest-xdist pillow "matplotlib>=3.5" websocket-client pandas "dask[distributed]" pyarrow
-    if ! command -v chromium >/dev/null 2>&1; then
+    MISSING=()
+    for tool in chromium valgrind gcc g++; do
+        if ! command -v "$tool" >/dev/null 2>&1; then MISSING+=("$tool"); fi
+    done
+    if [ ${#MISSING[@]} -gt 0 ]; then
         SUDO=""
         if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
         $SUDO apt-get update -qq
-        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends chromium
+        DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${MISSING[@]}"
     fi
     echo "setup done"
 ) >"$SETUP_LOG" 2>&1 &
@@ -48,6 +53,7 @@ SETUP=$!
 TARGETS=(--profile "$PROFILE" --lib --bins --tests)
 phase 2 "build the core, the CLI and their tests: cargo test --no-run (about 4 min the first time on 2 cores)"
 cargo test "${TARGETS[@]}" --no-run
+cargo build --profile "$PROFILE" -p samplekit-c --lib
 
 phase 3 "Rust tests and doctests"
 cargo test "${TARGETS[@]}"
@@ -83,6 +89,7 @@ phase 6 "pytest, and the docstrings' examples of the installed package"
 # tests that bound a time in seconds (Ctrl-C stops within 1 s), alone, so no other test's load
 # decides them
 export SAMPLEKIT_CLI="$(pwd)/$BIN" SAMPLEKIT_WHEEL="$(pwd)/$WHEEL"
+export SAMPLEKIT_C_LIB="$(pwd)/target/$PROFILE/libsamplekit_c.a"
 "$VENV/bin/python" -m pytest -q -n "${SAMPLEKIT_PYTEST_WORKERS:-auto}" --dist loadfile \
     -m "not timing" tests/python
 "$VENV/bin/python" -m pytest -q -m timing tests/python

@@ -23,6 +23,16 @@ def cli():
 
 
 @pytest.fixture(scope="session")
+def c_lib():
+    """Path of the C ABI's static library (built by the test command with the CLI; built here
+    when missing)."""
+    path = os.environ.get("SAMPLEKIT_C_LIB") or str(ROOT / "target" / "quick" / "libsamplekit_c.a")
+    if not os.path.exists(path):
+        subprocess.run(["cargo", "build", "--profile", "quick", "-p", "samplekit-c"], cwd=ROOT, check=True)
+    return path
+
+
+@pytest.fixture(scope="session")
 def report(cli, tmp_path_factory):
     """A `samplekit demo` report on built-in defaults (one per test session)."""
     out = tmp_path_factory.mktemp("report")

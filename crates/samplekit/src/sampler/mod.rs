@@ -602,57 +602,122 @@ pub fn render_samples(req: &SamplerRequest, dims: u32, memory_limit: u64) -> Res
     crate::memory::check(total * 4, memory_limit)?;
     let row_len = w as usize * spp as usize * dims as usize;
     let mut out: Vec<f32> = crate::memory::try_zeroed(total as usize)?;
-    let (spp, dims) = (spp as usize, dims as usize);
-    // a pixel at a time, a dimension pair at a time: the pattern shares per-pixel work
+    // a row at a time, in parallel
     out.par_chunks_mut(row_len)
         .enumerate()
-        .for_each(|(y, row)| {
-            let mut samples = Vec::with_capacity(spp);
-            let mut pairs = Vec::with_capacity(spp);
-            let mut buf = [0f32; BLOCK];
-            for (x, block) in row.chunks_exact_mut(spp * dims).enumerate() {
-                let pixel = [x as u32, y as u32];
-                samples.clear();
-                pattern.samples_all(pixel, &mut samples);
-                pairs.clear();
-                pattern.pixel_2d_all(pixel, &mut pairs);
-                let put = |block: &mut [f32], k: usize, pairs: &[[f32; 2]]| {
-                    for (v, p) in block.chunks_exact_mut(dims).zip(pairs) {
-                        v[k] = p[0];
-                        if k + 1 < dims {
-                            v[k + 1] = p[1];
-                        }
-                    }
-                };
-                put(block, 0, &pairs);
-                let mut k = 2;
-                // blocks of dimensions where the pattern computes them together
-                while pattern.blocks() && k < dims {
-                    let Some(lo) = pattern.block(&samples[0], k as u32, &mut buf) else {
-                        break;
-                    };
-                    let (lo, hi) = (lo as usize, (lo as usize + BLOCK).min(dims));
-                    for (i, (v, s)) in block.chunks_exact_mut(dims).zip(&samples).enumerate() {
-                        if i > 0 {
-                            pattern.block(s, k as u32, &mut buf);
-                        }
-                        v[k..hi].copy_from_slice(&buf[k - lo..hi - lo]);
-                    }
-                    k = hi;
-                }
-                while k + 1 < dims {
-                    pattern.pairs_all(&samples, k as u32, &mut pairs);
-                    put(block, k, &pairs);
-                    k += 2;
-                }
-                if k < dims {
-                    for (v, s) in block.chunks_exact_mut(dims).zip(&samples) {
-                        v[k] = pattern.sample_1d(s, k as u32);
-                    }
+        .for_each(|(y, row)| fill_row(pattern.as_ref(), [0, y as u32], w, dims, row));
+    Ok(out)
+}
+
+/// The samples of the `width` pixels of a row from `first` = (x0, y), in [`render_samples`]'
+/// layout (`[x][sample][dim]`) and with its values, into `row` (of `width · spp · dims`
+/// values; pixels and `dims` ≥ 1 checked by the caller).
+fn fill_row(
+    pattern: &dyn StatelessSampler,
+    first: [u32; 2],
+    width: u32,
+    dims: u32,
+    row: &mut [f32],
+) {
+    let (spp, dims) = (pattern.spp() as usize, dims as usize);
+    let mut samples = Vec::with_capacity(spp);
+    let mut pairs = Vec::with_capacity(spp);
+    let mut buf = [0f32; BLOCK];
+    // a pixel at a time, a dimension pair at a time: the pattern shares per-pixel work
+    for (x, block) in row
+        .chunks_exact_mut(spp * dims)
+        .take(width as usize)
+        .enumerate()
+    {
+        let pixel = [first[0] + x as u32, first[1]];
+        samples.clear();
+        pattern.samples_all(pixel, &mut samples);
+        pairs.clear();
+        pattern.pixel_2d_all(pixel, &mut pairs);
+        let put = |block: &mut [f32], k: usize, pairs: &[[f32; 2]]| {
+            for (v, p) in block.chunks_exact_mut(dims).zip(pairs) {
+                v[k] = p[0];
+                if k + 1 < dims {
+                    v[k + 1] = p[1];
                 }
             }
-        });
-    Ok(out)
+        };
+        put(block, 0, &pairs);
+        let mut k = 2;
+        // blocks of dimensions where the pattern computes them together
+        while pattern.blocks() && k < dims {
+            let Some(lo) = pattern.block(&samples[0], k as u32, &mut buf) else {
+                break;
+            };
+            let (lo, hi) = (lo as usize, (lo as usize + BLOCK).min(dims));
+            for (i, (v, s)) in block.chunks_exact_mut(dims).zip(&samples).enumerate() {
+                if i > 0 {
+                    pattern.block(s, k as u32, &mut buf);
+                }
+                v[k..hi].copy_from_slice(&buf[k - lo..hi - lo]);
+            }
+            k = hi;
+        }
+        while k + 1 < dims {
+            pattern.pairs_all(&samples, k as u32, &mut pairs);
+            put(block, k, &pairs);
+            k += 2;
+        }
+        if k < dims {
+            for (v, s) in block.chunks_exact_mut(dims).zip(&samples) {
+                v[k] = pattern.sample_1d(s, k as u32);
+            }
+        }
+    }
+}
+
+/// The samples of the pixels of the rectangle at `origin` = (x0, y0) of `size` = [w, h] on
+/// the calling thread, into `out` in [`render_samples`]' layout and with its values:
+/// `out[((y − y0)·w + x − x0)·spp·dims + sample·dims + dim]`. The batch call of a renderer
+/// that asks for a tile's samples at once. An error when the rectangle leaves the
+/// `resolution`, `dims` is 0 or `out` is not `w · h · spp · dims` long.
+pub fn fill_samples(
+    pattern: &dyn StatelessSampler,
+    resolution: [u32; 2],
+    origin: [u32; 2],
+    size: [u32; 2],
+    dims: u32,
+    out: &mut [f32],
+) -> Result<()> {
+    if dims == 0 {
+        return Err(Error::range("dims", 0, "at least 1"));
+    }
+    for axis in 0..2 {
+        if size[axis] == 0 || origin[axis] as u64 + size[axis] as u64 > resolution[axis] as u64 {
+            return Err(Error::range(
+                "rectangle",
+                format!("({}, {}) + {}x{}", origin[0], origin[1], size[0], size[1]),
+                format!(
+                    "a non-empty rectangle inside the {}x{} image",
+                    resolution[0], resolution[1]
+                ),
+            ));
+        }
+    }
+    let row_len = size[0] as u128 * pattern.spp() as u128 * dims as u128;
+    let needed = row_len * size[1] as u128;
+    if out.len() as u128 != needed {
+        return Err(Error::range(
+            "buffer length",
+            out.len(),
+            format!("{needed} (width · height · spp · dims)"),
+        ));
+    }
+    for (y, row) in out.chunks_exact_mut(row_len as usize).enumerate() {
+        fill_row(
+            pattern,
+            [origin[0], origin[1] + y as u32],
+            size[0],
+            dims,
+            row,
+        );
+    }
+    Ok(())
 }
 
 #[cfg(test)]
