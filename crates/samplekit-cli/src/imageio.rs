@@ -120,6 +120,27 @@ fn read_exr(path: &Path, max_pixels: u64) -> Result<Loaded, CliError> {
         .all_attributes()
         .from_file(path)
         .map_err(|e| bad(&e))?;
+    Ok(layer_of(image))
+}
+
+/// An EXR image held in memory (one shipped with the program).
+pub fn read_exr_bytes(bytes: &[u8]) -> Result<Loaded, CliError> {
+    use exr::prelude::*;
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(bytes))
+        .map_err(|e| format!("cannot read a built-in EXR image: {e}"))?;
+    Ok(layer_of(image))
+}
+
+/// The pixels of an EXR's first layer, channels in R, G, B, A, Y order, interleaved.
+fn layer_of(
+    image: exr::image::Image<exr::image::Layer<exr::image::AnyChannels<exr::image::FlatSamples>>>,
+) -> Loaded {
     let layer = image.layer_data;
     let (w, h) = (layer.size.width(), layer.size.height());
     let mut list: Vec<_> = layer.channel_data.list.iter().collect();
@@ -131,12 +152,12 @@ fn read_exr(path: &Path, max_pixels: u64) -> Result<Loaded, CliError> {
             data[i * c + k] = v;
         }
     }
-    Ok(Loaded {
+    Loaded {
         width: w as u32,
         height: h as u32,
         channels: c as u32,
         pixels: Pixels::Floats(data),
-    })
+    }
 }
 
 /// Writes integer codes as PNG (1–4 channels).

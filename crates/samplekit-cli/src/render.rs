@@ -18,7 +18,8 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct RenderArgs {
-    /// Test scene: zoneplate, checkerboard, siemens, disk, edge
+    /// Test scene: zoneplate, checkerboard, siemens, disk, edge, or cornell (the path-traced
+    /// Cornell box, RGB)
     #[arg(long, default_value = "zoneplate")]
     pub scene: String,
     /// Scene option KEY=VALUE (repeatable), e.g. --scene-opt frequency=0.5
@@ -295,6 +296,9 @@ fn print_render(
 pub fn render(a: RenderArgs) -> Result<(), CliError> {
     let size = crate::samples::two(&a.size, 'x', "--size")?;
     let memory_limit = crate::memory_limit(&a.memory_limit)?;
+    if a.scene == "cornell" {
+        return render_cornell(&a, size, memory_limit);
+    }
     let sinfo = scene::scenes()
         .iter()
         .find(|s| s.name == a.scene)
@@ -365,6 +369,131 @@ pub fn render(a: RenderArgs) -> Result<(), CliError> {
     print_render(
         &a, info.name, &film, &scene, &filter, mode, size, seconds, compare,
     );
+    Ok(())
+}
+
+/// The shipped reference of the Cornell box: 64×64, box filter, 2 × 16384 spp (the
+/// `cornell_reference` example of the core makes it).
+const CORNELL_REFERENCE: &[u8] = include_bytes!("../../samplekit/data/cornell-64x64.exr");
+
+/// `render --scene cornell`: the path-traced Cornell box (RGB), compared with the shipped
+/// reference when asked.
+fn render_cornell(a: &RenderArgs, size: [u32; 2], memory_limit: u64) -> Result<(), CliError> {
+    if let Some(o) = a.scene_opts.first() {
+        return Err(format!("--scene-opt {o}: scene 'cornell' has no options").into());
+    }
+    let info = sampler::sampler_info(&a.sampler)?;
+    let sampler_options =
+        parse_options(&format!("sampler '{}'", info.name), info.options, &a.opts)?;
+    let filter = filter_of(&a.filter, &a.filter_opts)?;
+    let mode = Mode::parse(&a.mode)?;
+    check_outputs(a)?;
+    let compare = a.reference || a.error_map.is_some();
+    if compare && (size != [64, 64] || filter.name() != "box" || mode != Mode::Splat) {
+        return Err(
+            "--reference for scene 'cornell' needs --size 64x64 --filter box \
+                    --filter-mode splat (the settings of its shipped reference)"
+                .into(),
+        );
+    }
+    let settings = Settings {
+        size,
+        spp: a.spp,
+        sampler: info.name.to_string(),
+        sampler_options,
+        seed: a.seed,
+        filter: filter.clone(),
+        mode,
+        memory_limit,
+    };
+    let film = render::film(&settings)?;
+    if film.spp() != a.spp {
+        eprintln!(
+            "samplekit: warning: {} needs a power-of-two spp; using {}",
+            info.name,
+            film.spp()
+        );
+    }
+    let pb = progress_bar(film.sample_count());
+    if let Some(pb) = &pb {
+        pb.set_message(format!("cornell {} {} spp", info.name, film.spp()));
+    }
+    let t = std::time::Instant::now();
+    let scene = samplekit::scene::cornell::Cornell::new(size);
+    let img = render::render_integrand(&film, &scene, &NEVER, &|n| {
+        if let Some(pb) = &pb {
+            pb.inc(n)
+        }
+    })?;
+    let seconds = t.elapsed().as_secs_f64();
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    let dither = a.dither.then_some(a.seed ^ 0x6469_7468);
+    let codes = image::encode(&img.data, Depth::Eight, 3, None, Space::Linear, dither);
+    imageio::write_png(&a.output, img.width, img.height, 3, &codes, Depth::Eight)?;
+    if let Some(p) = &a.exr {
+        imageio::write_exr(p, img.width, img.height, 3, &img.data)?;
+    }
+    let mse = if compare {
+        let r = imageio::read_exr_bytes(CORNELL_REFERENCE)?;
+        let Pixels::Floats(data) = r.pixels else {
+            return Err("the built-in Cornell reference is not a float image".into());
+        };
+        let reference = Image::from_vec(r.width, r.height, r.channels, data)?;
+        if let Some(p) = &a.error_map {
+            let mut err = image::error_map(&img, &reference)?;
+            for v in &mut err.data {
+                *v *= a.error_scale as f32;
+            }
+            let codes = image::encode(&err.data, Depth::Eight, 1, None, Space::Stored, None);
+            imageio::write_png(p, err.width, err.height, 1, &codes, Depth::Eight)?;
+        }
+        Some(image::mse(&img, &reference)?)
+    } else {
+        None
+    };
+    let paths = film.sample_count();
+    if a.json {
+        let out = json::obj(vec![
+            ("scene", json::text("cornell".into())),
+            ("sampler", json::text(info.name.into())),
+            ("spp", json::int(film.spp())),
+            ("filter", json::text(filter.name().into())),
+            ("mode", json::text(mode.name().into())),
+            (
+                "size",
+                Json::Array(vec![json::int(size[0]), json::int(size[1])]),
+            ),
+            ("seed", json::int(a.seed)),
+            ("paths", json::int(paths)),
+            ("seconds", json::num(seconds)),
+            ("paths_per_second", json::num(paths as f64 / seconds)),
+            ("output", json::text(a.output.display().to_string())),
+            ("rmse", mse.map_or(Json::Null, |m| json::num(m.sqrt()))),
+        ]);
+        crate::say(&(json::render(&out) + "\n"));
+    } else {
+        let mut line = format!(
+            "cornell {}x{}: {} at {} spp, {} filter ({}), {paths} paths of depth {} in {seconds:.2} s ({:.2} M paths/s) -> {}",
+            size[0],
+            size[1],
+            info.name,
+            film.spp(),
+            filter.name(),
+            mode.name(),
+            samplekit::scene::cornell::MAX_DEPTH,
+            paths as f64 / seconds / 1e6,
+            a.output.display()
+        );
+        if let Some(mse) = mse {
+            line += &format!(
+                "; RMSE {:.4e} against the shipped 2 x 16384-spp reference",
+                mse.sqrt()
+            );
+        }
+        crate::say(&(line + "\n"));
+    }
     Ok(())
 }
 

@@ -12,7 +12,7 @@ use crate::film::{Film, Mode, Rect, View};
 use crate::filter::Filter;
 use crate::image::Image;
 use crate::options::Options;
-use crate::sampler::{self, SamplerRequest};
+use crate::sampler::{self, Cursor, Sampler, SamplerRequest};
 use crate::scene::Signal;
 use rayon::prelude::*;
 
@@ -92,6 +92,111 @@ pub fn render(
         })
         .collect::<Result<_>>()?;
     film.assemble(&tiles, parts, 1)
+}
+
+/// A light-transport scene: the value of a sample given its film position and the sampler
+/// positioned at the sample's dimension 2 (the path reads its dimensions from it).
+pub trait Integrand: Sync {
+    /// Values per sample (3 for RGB).
+    fn channels(&self) -> usize;
+    /// The sample's values into `out` (`channels` of them).
+    fn eval(&self, pos: [f64; 2], sampler: &mut dyn Sampler, out: &mut [f64]);
+}
+
+impl Integrand for crate::scene::cornell::Cornell {
+    fn channels(&self) -> usize {
+        3
+    }
+    fn eval(&self, pos: [f64; 2], sampler: &mut dyn Sampler, out: &mut [f64]) {
+        for (o, v) in out.iter_mut().zip(self.radiance(pos, sampler)) {
+            *o = v as f64;
+        }
+    }
+}
+
+/// Renders a light-transport `scene` on `film` as [`render`] renders an image function: tiles
+/// in parallel, each sample's dimensions from 2 on read through a [`Cursor`] of the film's
+/// sampler at (its sampler pixel, its index), so an image is the same on any number of
+/// threads and every sample can be recomputed alone.
+pub fn render_integrand(
+    film: &Film,
+    scene: &dyn Integrand,
+    cancel: &Cancel,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Image> {
+    let c = scene.channels();
+    film.check_render_memory(c)?;
+    let tiles = film.tiles();
+    let parts: Vec<Vec<f32>> = tiles
+        .par_iter()
+        .map(|&tile| {
+            cancel.check()?;
+            let mut out = Vec::new();
+            integrand_tile(film, tile, scene, &mut out);
+            progress(film.source(tile).pixels() as u64 * film.spp as u64);
+            Ok(out)
+        })
+        .collect::<Result<_>>()?;
+    film.assemble(&tiles, parts, c)
+}
+
+/// One output tile of a light-transport scene: [`render_tile_body`] with a cursor per sample.
+#[inline(always)]
+fn integrand_tile_body(film: &Film, tile: Rect, scene: &dyn Integrand, out: &mut Vec<f32>) {
+    let src = film.source(tile);
+    let (spp, c) = (film.spp as usize, scene.channels());
+    let mut acc = film.accum(tile, c);
+    let mut cursor = Cursor::new(film.pattern.clone(), film.sampler_resolution_of());
+    let mut pos = Vec::with_capacity(spp);
+    let mut weight = Vec::with_capacity(spp);
+    let mut values = vec![0.0; spp * c];
+    for sy in src.y0..src.y1 {
+        for sx in src.x0..src.x1 {
+            pos.clear();
+            weight.clear();
+            film.pixel_samples(sx, sy, &mut pos, &mut weight);
+            let pixel = film.sampler_pixel(sx, sy);
+            for (i, (p, v)) in pos.iter().zip(values.chunks_exact_mut(c)).enumerate() {
+                // inside the sampler's resolution and below its spp by construction
+                if cursor.start_pixel_sample(pixel, i as u32, 2).is_ok() {
+                    scene.eval(*p, &mut cursor, v);
+                }
+            }
+            let view = View {
+                rect: Rect {
+                    x0: sx,
+                    y0: sy,
+                    x1: sx + 1,
+                    y1: sy + 1,
+                },
+                spp,
+                pos: &pos,
+                weight: &weight,
+                values: &values,
+                channels: c,
+            };
+            film.accumulate(tile, &view, &mut acc);
+        }
+    }
+    *out = Film::resolve(&acc, tile);
+}
+
+crate::simd::dispatch!(integrand_tile, integrand_tile_body, (film: &Film, tile: Rect, scene: &dyn Integrand, out: &mut Vec<f32>), []);
+
+/// The Cornell box ([`crate::scene::cornell`]) rendered with the sampler, filter and mode of
+/// `s` (3 channels, linear RGB).
+pub fn render_cornell(
+    s: &Settings,
+    cancel: &Cancel,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Image> {
+    let film = film(s)?;
+    render_integrand(
+        &film,
+        &crate::scene::cornell::Cornell::new(s.size),
+        cancel,
+        progress,
+    )
 }
 
 /// How a reference image was obtained.

@@ -253,6 +253,18 @@ impl Film {
         }
     }
 
+    /// The sampler's pixel of source pixel (sx, sy) (shifted by the splat margin).
+    #[inline]
+    pub(crate) fn sampler_pixel(&self, sx: i64, sy: i64) -> [u32; 2] {
+        [(sx + self.margin) as u32, (sy + self.margin) as u32]
+    }
+
+    /// The resolution the film's sampler covers.
+    pub(crate) fn sampler_resolution_of(&self) -> [u32; 2] {
+        let m = self.margin as u32;
+        [self.size[0] + 2 * m, self.size[1] + 2 * m]
+    }
+
     /// Positions and weights of the samples of source pixel (sx, sy), appended.
     #[inline(always)]
     pub(crate) fn pixel_samples(
@@ -262,8 +274,7 @@ impl Film {
         pos: &mut Vec<[f64; 2]>,
         weight: &mut Vec<f64>,
     ) {
-        let m = self.margin;
-        let px = [(sx + m) as u32, (sy + m) as u32];
+        let px = self.sampler_pixel(sx, sy);
         let mut us = Vec::with_capacity(self.spp as usize);
         self.pattern.pixel_2d_all(px, &mut us);
         for u in us {

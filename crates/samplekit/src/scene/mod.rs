@@ -16,6 +16,8 @@
 //! a 20-point Gauss–Legendre rule on panels of at most ⅛ pixel split at the filter's kinks and
 //! the scene's jumps: exact to rounding for the band-limited parts.
 
+pub mod cornell;
+
 use crate::error::{Error, Result};
 use crate::options::{OptionKind, OptionSpec, Options};
 use std::f64::consts::PI;

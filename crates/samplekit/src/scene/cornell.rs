@@ -1,0 +1,695 @@
+//! The Cornell box, path traced: the scene that judges a sampler in the dimensions a renderer
+//! spends on light transport, not only on the pixel.
+//!
+//! Geometry: the Cornell University Program of Computer Graphics' published measurements (mm):
+//! the room (white floor, ceiling and back wall, red left wall, green right wall), the short
+//! and the tall block, the 130 × 105 mm light in the ceiling (here 0.1 mm below it), and the
+//! camera at (278, 273, −800) looking along +z with a 35 mm lens on a 25 mm film (a vertical
+//! field of view of 2·atan(12.5/35) = 39.3°). Materials are Lambertian with the RGB
+//! reflectances white (0.725, 0.71, 0.68), red (0.63, 0.065, 0.05), green (0.14, 0.45, 0.091),
+//! and the light's radiance is (17, 12, 4): the usual RGB reduction of the published spectra.
+//!
+//! The integrator is pbrt-v4's path tracer reduced to this scene: next-event estimation with
+//! multiple importance sampling (power heuristic) between the light's area sampling and the
+//! BSDF's cosine sampling, at most [`MAX_DEPTH`] bounces, no Russian roulette (so every
+//! sampler sees the same dimensions). Dimensions in pbrt-v4's order: 0–1 the film position,
+//! then per bounce the light choice (1D; one light, consumed for the alignment), the point on
+//! the light (2D) and the BSDF direction (2D). A sample is a pure function of (sampler,
+//! pixel, index): the image is the same on any number of threads.
+
+use crate::sampler::Sampler;
+
+/// Bounces of a path: vertices after the camera at which light is gathered.
+pub const MAX_DEPTH: u32 = 5;
+/// Sampler dimensions a path reads: the film position and 5 per bounce.
+pub const DIMENSIONS: u32 = 2 + 5 * MAX_DEPTH;
+
+/// Offset of a ray's origin from the surface it leaves, mm.
+const EPS: f32 = 1e-2;
+
+type V = [f32; 3];
+
+#[inline(always)]
+fn sub(a: V, b: V) -> V {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline(always)]
+fn dot(a: V, b: V) -> f32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline(always)]
+fn cross(a: V, b: V) -> V {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+#[inline(always)]
+fn scale(a: V, s: f32) -> V {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+#[inline(always)]
+fn add(a: V, b: V) -> V {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+#[inline(always)]
+fn normalize(a: V) -> V {
+    scale(a, 1.0 / dot(a, a).sqrt())
+}
+
+/// Materials: reflectance of white, red, green and the light's surface.
+const WHITE: usize = 0;
+const RED: usize = 1;
+const GREEN: usize = 2;
+const LIGHT: usize = 3;
+const ALBEDO: [V; 4] = [
+    [0.725, 0.71, 0.68],
+    [0.63, 0.065, 0.05],
+    [0.14, 0.45, 0.091],
+    [0.78, 0.78, 0.78],
+];
+/// The light's radiance (emitted downwards).
+const EMISSION: V = [17.0, 12.0, 4.0];
+/// The light's corner and edges (mm), 0.1 mm below the ceiling.
+const LIGHT_CORNER: V = [343.0, 548.7, 227.0];
+const LIGHT_U: V = [-130.0, 0.0, 0.0];
+const LIGHT_V: V = [0.0, 0.0, 105.0];
+
+/// The quads (corners in order) and their materials.
+const QUADS: &[([V; 4], usize)] = &[
+    // floor, ceiling, back wall
+    (
+        [
+            [552.8, 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 559.2],
+            [549.6, 0.0, 559.2],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [556.0, 548.8, 0.0],
+            [556.0, 548.8, 559.2],
+            [0.0, 548.8, 559.2],
+            [0.0, 548.8, 0.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [549.6, 0.0, 559.2],
+            [0.0, 0.0, 559.2],
+            [0.0, 548.8, 559.2],
+            [556.0, 548.8, 559.2],
+        ],
+        WHITE,
+    ),
+    // right wall (green), left wall (red)
+    (
+        [
+            [0.0, 0.0, 559.2],
+            [0.0, 0.0, 0.0],
+            [0.0, 548.8, 0.0],
+            [0.0, 548.8, 559.2],
+        ],
+        GREEN,
+    ),
+    (
+        [
+            [552.8, 0.0, 0.0],
+            [549.6, 0.0, 559.2],
+            [556.0, 548.8, 559.2],
+            [556.0, 548.8, 0.0],
+        ],
+        RED,
+    ),
+    // the light
+    (
+        [
+            [343.0, 548.7, 227.0],
+            [343.0, 548.7, 332.0],
+            [213.0, 548.7, 332.0],
+            [213.0, 548.7, 227.0],
+        ],
+        LIGHT,
+    ),
+    // short block
+    (
+        [
+            [130.0, 165.0, 65.0],
+            [82.0, 165.0, 225.0],
+            [240.0, 165.0, 272.0],
+            [290.0, 165.0, 114.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [290.0, 0.0, 114.0],
+            [290.0, 165.0, 114.0],
+            [240.0, 165.0, 272.0],
+            [240.0, 0.0, 272.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [130.0, 0.0, 65.0],
+            [130.0, 165.0, 65.0],
+            [290.0, 165.0, 114.0],
+            [290.0, 0.0, 114.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [82.0, 0.0, 225.0],
+            [82.0, 165.0, 225.0],
+            [130.0, 165.0, 65.0],
+            [130.0, 0.0, 65.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [240.0, 0.0, 272.0],
+            [240.0, 165.0, 272.0],
+            [82.0, 165.0, 225.0],
+            [82.0, 0.0, 225.0],
+        ],
+        WHITE,
+    ),
+    // tall block
+    (
+        [
+            [423.0, 330.0, 247.0],
+            [265.0, 330.0, 296.0],
+            [314.0, 330.0, 456.0],
+            [472.0, 330.0, 406.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [423.0, 0.0, 247.0],
+            [423.0, 330.0, 247.0],
+            [472.0, 330.0, 406.0],
+            [472.0, 0.0, 406.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [472.0, 0.0, 406.0],
+            [472.0, 330.0, 406.0],
+            [314.0, 330.0, 456.0],
+            [314.0, 0.0, 456.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [314.0, 0.0, 456.0],
+            [314.0, 330.0, 456.0],
+            [265.0, 330.0, 296.0],
+            [265.0, 0.0, 296.0],
+        ],
+        WHITE,
+    ),
+    (
+        [
+            [265.0, 0.0, 296.0],
+            [265.0, 330.0, 296.0],
+            [423.0, 330.0, 247.0],
+            [423.0, 0.0, 247.0],
+        ],
+        WHITE,
+    ),
+];
+
+/// A block: a convex prism, the intersection of half-spaces n·x ≤ c (n outward): the four
+/// vertical planes through its top quad's edges, its top and its bottom.
+#[derive(Clone, Copy)]
+struct Prism {
+    planes: [(V, f32); 6],
+}
+
+impl Prism {
+    /// The prism under the top quad `q` (its corners at height `q[k][1]`) down to the floor.
+    fn new(q: [V; 4]) -> Prism {
+        let centre = scale(add(add(q[0], q[1]), add(q[2], q[3])), 0.25);
+        let mut planes = [([0.0; 3], 0.0); 6];
+        for k in 0..4 {
+            let (a, b) = (q[k], q[(k + 1) % 4]);
+            let mut n = normalize(cross(sub(b, a), [0.0, 1.0, 0.0]));
+            if dot(n, sub(centre, a)) > 0.0 {
+                n = scale(n, -1.0);
+            }
+            planes[k] = (n, dot(n, a));
+        }
+        planes[4] = ([0.0, 1.0, 0.0], q[0][1]);
+        planes[5] = ([0.0, -1.0, 0.0], 0.0);
+        Prism { planes }
+    }
+
+    /// Where the ray from outside enters, before `t_max`: (t, outward normal there).
+    #[inline(always)]
+    fn enter(&self, o: V, d: V, t_max: f32) -> Option<(f32, V)> {
+        let (mut near, mut far) = (0.0f32, t_max);
+        let mut normal = None;
+        for &(n, c) in &self.planes {
+            let den = dot(n, d);
+            let dist = c - dot(n, o);
+            if den == 0.0 {
+                if dist < 0.0 {
+                    return None;
+                }
+            } else {
+                let t = dist / den;
+                if den < 0.0 {
+                    if t > near {
+                        near = t;
+                        normal = Some(n);
+                    }
+                } else if t < far {
+                    far = t;
+                }
+            }
+        }
+        normal.filter(|_| near <= far).map(|n| (near, n))
+    }
+}
+
+/// A triangle for Möller–Trumbore: a vertex, two edges.
+#[derive(Clone, Copy)]
+struct Triangle {
+    v0: V,
+    e1: V,
+    e2: V,
+}
+
+impl Triangle {
+    /// The ray's parameter where it crosses the triangle, if in (0, t_max).
+    #[inline(always)]
+    fn hit(&self, o: V, d: V, t_max: f32) -> Option<f32> {
+        let p = cross(d, self.e2);
+        let inv = 1.0 / dot(self.e1, p);
+        let s = sub(o, self.v0);
+        let u = dot(s, p) * inv;
+        let q = cross(s, self.e1);
+        let v = dot(d, q) * inv;
+        let t = dot(self.e2, q) * inv;
+        (u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < t_max).then_some(t)
+    }
+}
+
+/// The box's surfaces: the floor, ceiling, back and right walls are the planes y = 0,
+/// y = 548.8, z = 559.2 and x = 0 (exactly, in the published data); the left wall is not
+/// planar and is two triangles; the light a rectangle; the blocks convex prisms. The room is
+/// convex (but for the left wall's 3 mm fold), so from inside it a ray's first wall is the
+/// nearest of the planes it heads for, and one that heads out of the open front (z = 0)
+/// leaves the scene.
+struct Room {
+    left: [Triangle; 2],
+    left_normal: [V; 2],
+    blocks: [Prism; 2],
+}
+
+/// A ray's first surface: its distance, its unit normal (either side) and its material.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Hit {
+    t: f32,
+    normal: V,
+    material: usize,
+}
+
+/// The height of the ceiling and the depth of the back wall, mm.
+const CEILING: f32 = 548.8;
+const BACK: f32 = 559.2;
+
+impl Room {
+    fn new() -> Room {
+        let l = QUADS[4].0;
+        let tri = |a: V, b: V, c: V| Triangle {
+            v0: a,
+            e1: sub(b, a),
+            e2: sub(c, a),
+        };
+        let left = [tri(l[0], l[1], l[2]), tri(l[0], l[2], l[3])];
+        let left_normal = left.map(|t| normalize(cross(t.e1, t.e2)));
+        Room {
+            left,
+            left_normal,
+            blocks: [Prism::new(QUADS[6].0), Prism::new(QUADS[11].0)],
+        }
+    }
+
+    /// The first surface the ray o + t d from inside the room meets (None: it leaves by the
+    /// open front).
+    #[inline(always)]
+    fn intersect_inside(&self, o: V, d: V) -> Option<Hit> {
+        let mut best = f32::INFINITY;
+        let mut hit = None;
+        let mut consider = |t: f32, normal: V, material: usize| {
+            if t < best {
+                best = t;
+                hit = (material != usize::MAX).then_some(Hit {
+                    t,
+                    normal,
+                    material,
+                });
+            }
+        };
+        // the planes it heads for; the front (material MAX) is the way out
+        if d[1] < 0.0 {
+            consider(-o[1] / d[1], [0.0, 1.0, 0.0], WHITE);
+        } else if d[1] > 0.0 {
+            let t = (CEILING - o[1]) / d[1];
+            consider(t, [0.0, -1.0, 0.0], WHITE);
+            // the light, 0.1 mm below the ceiling
+            let tl = (LIGHT_CORNER[1] - o[1]) / d[1];
+            let (x, z) = (o[0] + tl * d[0], o[2] + tl * d[2]);
+            if (213.0..=343.0).contains(&x) && (227.0..=332.0).contains(&z) {
+                consider(tl, [0.0, -1.0, 0.0], LIGHT);
+            }
+        }
+        if d[2] > 0.0 {
+            consider((BACK - o[2]) / d[2], [0.0, 0.0, -1.0], WHITE);
+        } else if d[2] < 0.0 {
+            consider(-o[2] / d[2], [0.0, 0.0, 1.0], usize::MAX);
+        }
+        if d[0] < 0.0 {
+            consider(-o[0] / d[0], [1.0, 0.0, 0.0], GREEN);
+        }
+        for (tri, n) in self.left.iter().zip(self.left_normal) {
+            if let Some(t) = tri.hit(o, d, f32::INFINITY) {
+                consider(t, n, RED);
+            }
+        }
+        for b in &self.blocks {
+            if let Some((t, n)) = b.enter(o, d, f32::INFINITY) {
+                consider(t, n, WHITE);
+            }
+        }
+        hit
+    }
+
+    /// The first surface of a camera ray (from in front of the room): None unless it passes
+    /// through the open front.
+    #[inline(always)]
+    fn intersect_camera(&self, o: V, d: V) -> Option<Hit> {
+        let t0 = -o[2] / d[2];
+        let p = add(o, scale(d, t0));
+        let opening =
+            p[0] >= 0.0 && p[1] >= 0.0 && p[1] <= CEILING && p[0] <= 552.8 + 3.2 * p[1] / CEILING;
+        if !opening {
+            return None;
+        }
+        self.intersect_inside(p, d)
+            .map(|h| Hit { t: h.t + t0, ..h })
+    }
+
+    /// Whether a block or the left wall lies on the segment o + t d, 0 < t < t_max (the only
+    /// surfaces between two points of the room).
+    #[inline(always)]
+    fn occluded(&self, o: V, d: V, t_max: f32) -> bool {
+        self.blocks.iter().any(|b| b.enter(o, d, t_max).is_some())
+            || self.left.iter().any(|t| t.hit(o, d, t_max).is_some())
+    }
+}
+
+/// An orthonormal basis with `n` as its third axis (Duff et al. 2017).
+#[inline(always)]
+fn basis(n: V) -> (V, V) {
+    let sign = 1f32.copysign(n[2]);
+    let a = -1.0 / (sign + n[2]);
+    let b = n[0] * n[1] * a;
+    (
+        [1.0 + sign * n[0] * n[0] * a, sign * b, -sign * n[0]],
+        [b, sign + n[1] * n[1] * a, -n[1]],
+    )
+}
+
+/// A cosine-distributed direction about +z from u in [0, 1)² (concentric disk, Shirley–Chiu).
+#[inline(always)]
+fn cosine_hemisphere(u: [f32; 2]) -> V {
+    let (x, y) = (2.0 * u[0] - 1.0, 2.0 * u[1] - 1.0);
+    let (r, phi) = if x == 0.0 && y == 0.0 {
+        (0.0, 0.0)
+    } else if x.abs() > y.abs() {
+        (x, std::f32::consts::FRAC_PI_4 * (y / x))
+    } else {
+        (
+            y,
+            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (x / y),
+        )
+    };
+    let (dx, dy) = (r * phi.cos(), r * phi.sin());
+    [dx, dy, (1.0 - dx * dx - dy * dy).max(0.0).sqrt()]
+}
+
+/// The Cornell box for an image of a given size.
+pub struct Cornell {
+    room: Room,
+    size: [u32; 2],
+    tan_half: f32,
+    light_area: f32,
+}
+
+impl Cornell {
+    /// The scene for an image of `size` pixels (the field of view is the vertical one; a wide
+    /// image sees more on the sides).
+    pub fn new(size: [u32; 2]) -> Cornell {
+        Cornell {
+            room: Room::new(),
+            size,
+            tan_half: 12.5 / 35.0,
+            light_area: 130.0 * 105.0,
+        }
+    }
+
+    /// The image size.
+    pub fn size(&self) -> [u32; 2] {
+        self.size
+    }
+
+    /// The radiance (RGB) arriving through film position `pos` (pixel coordinates), reading
+    /// the path's dimensions from `sampler`, started at dimension 2 of the sample.
+    pub fn radiance(&self, pos: [f64; 2], sampler: &mut dyn Sampler) -> [f32; 3] {
+        let [w, h] = self.size;
+        let aspect = w as f32 / h as f32;
+        let sx = (pos[0] as f32 / w as f32) * 2.0 - 1.0;
+        let sy = 1.0 - (pos[1] as f32 / h as f32) * 2.0;
+        let mut o: V = [278.0, 273.0, -800.0];
+        let mut d = normalize([-sx * self.tan_half * aspect, sy * self.tan_half, 1.0]);
+        let mut beta: V = [1.0; 3];
+        let mut l: V = [0.0; 3];
+        let mut bsdf_pdf = 0.0f32; // of the last bounce's direction; 0 for the camera ray
+        let light_n: V = [0.0, -1.0, 0.0];
+        for depth in 0..=MAX_DEPTH {
+            let hit = if depth == 0 {
+                self.room.intersect_camera(o, d)
+            } else {
+                self.room.intersect_inside(o, d)
+            };
+            let Some(Hit {
+                t,
+                normal,
+                material,
+            }) = hit
+            else {
+                break;
+            };
+            let p = add(o, scale(d, t));
+            if material == LIGHT && d[1] > 0.0 {
+                // the light seen: whole at the camera, else weighted against light sampling
+                let weight = if depth == 0 {
+                    1.0
+                } else {
+                    let cos_l = d[1];
+                    let light_pdf = t * t / (cos_l * self.light_area);
+                    bsdf_pdf * bsdf_pdf / (bsdf_pdf * bsdf_pdf + light_pdf * light_pdf)
+                };
+                for c in 0..3 {
+                    l[c] += beta[c] * EMISSION[c] * weight;
+                }
+            }
+            if depth == MAX_DEPTH {
+                break;
+            }
+            let mut n = normal;
+            if dot(n, d) > 0.0 {
+                n = scale(n, -1.0);
+            }
+            let albedo = ALBEDO[material];
+            let origin = add(p, scale(n, EPS));
+            // next-event estimation: a point on the light
+            let _choice = sampler.get_1d();
+            let ul = sampler.get_2d();
+            let q = add(
+                LIGHT_CORNER,
+                add(scale(LIGHT_U, ul[0]), scale(LIGHT_V, ul[1])),
+            );
+            let to = sub(q, origin);
+            let dist2 = dot(to, to);
+            let dist = dist2.sqrt();
+            let wi = scale(to, 1.0 / dist);
+            let cos_p = dot(wi, n);
+            let cos_l = -dot(wi, light_n);
+            if cos_p > 0.0 && cos_l > 0.0 && !self.room.occluded(origin, wi, dist * (1.0 - 1e-4)) {
+                let light_pdf = dist2 / (cos_l * self.light_area);
+                let b_pdf = cos_p * std::f32::consts::FRAC_1_PI;
+                let weight = light_pdf * light_pdf / (light_pdf * light_pdf + b_pdf * b_pdf);
+                let g = cos_p * std::f32::consts::FRAC_1_PI * weight / light_pdf;
+                for c in 0..3 {
+                    l[c] += beta[c] * albedo[c] * EMISSION[c] * g;
+                }
+            }
+            // the BSDF's direction: cosine-distributed, so the weight f cos / p is the albedo
+            let local = cosine_hemisphere(sampler.get_2d());
+            let (s, tb) = basis(n);
+            d = normalize(add(
+                add(scale(s, local[0]), scale(tb, local[1])),
+                scale(n, local[2]),
+            ));
+            bsdf_pdf = local[2] * std::f32::consts::FRAC_1_PI;
+            if bsdf_pdf <= 0.0 {
+                break;
+            }
+            for c in 0..3 {
+                beta[c] *= albedo[c];
+            }
+            o = origin;
+        }
+        l
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_camera_ray_hits_inside_the_room_unless_it_passes_outside_its_open_front() {
+        let scene = Cornell::new([32, 32]);
+        let o = [278.0, 273.0, -800.0];
+        let mut hits = 0;
+        for y in 0..32 {
+            for x in 0..32 {
+                let (sx, sy) = ((x as f32 + 0.5) / 16.0 - 1.0, 1.0 - (y as f32 + 0.5) / 16.0);
+                let d = normalize([-sx * scene.tan_half, sy * scene.tan_half, 1.0]);
+                // where the ray crosses the front (z = 0): inside the opening or not
+                let f = add(o, scale(d, 800.0 / d[2]));
+                let opening =
+                    f[0] > 0.0 && f[1] > 0.0 && f[1] < 548.8 && f[0] < 552.8 + 3.2 * f[1] / 548.8;
+                let want = brute(o, d, 0..QUADS.len());
+                match scene.room.intersect_camera(o, d) {
+                    Some(h) => {
+                        assert!(
+                            opening,
+                            "pixel ({x}, {y}) hits {h:?} from outside the opening"
+                        );
+                        let (t, q) = want.expect("the triangles are hit too");
+                        assert!((h.t as f64 - t).abs() < 1e-3 * t && h.material == QUADS[q].1);
+                        hits += 1;
+                    }
+                    None => assert!(!opening, "pixel ({x}, {y}) misses through the opening"),
+                }
+            }
+        }
+        // the room fills the view but for a rim along the bottom and the sides (941 of 1024)
+        assert!(hits > 900, "{hits}");
+    }
+
+    /// The nearest of the published quads' triangles `quads` hit by the ray, one at a time in
+    /// f64 from the same f32 data: (t, quad).
+    fn brute(o: V, d: V, quads: impl Iterator<Item = usize>) -> Option<(f64, usize)> {
+        let f = |v: V| [v[0] as f64, v[1] as f64, v[2] as f64];
+        let x = |a: [f64; 3], b: [f64; 3]| {
+            [
+                a[1] * b[2] - a[2] * b[1],
+                a[2] * b[0] - a[0] * b[2],
+                a[0] * b[1] - a[1] * b[0],
+            ]
+        };
+        let dt = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        let (o, d) = (f(o), f(d));
+        let mut best: Option<(f64, usize)> = None;
+        for i in quads {
+            let q = QUADS[i].0;
+            for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+                let (a, b, c) = (f(tri[0]), f(tri[1]), f(tri[2]));
+                let e1 = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let e2 = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+                let p = x(d, e2);
+                let det = dt(e1, p);
+                let s = [o[0] - a[0], o[1] - a[1], o[2] - a[2]];
+                let u = dt(s, p) / det;
+                let qv = x(s, e1);
+                let v = dt(d, qv) / det;
+                let t = dt(e2, qv) / det;
+                if u >= 0.0
+                    && v >= 0.0
+                    && u + v <= 1.0
+                    && t > 0.0
+                    && best.is_none_or(|(bt, _)| t < bt)
+                {
+                    best = Some((t, i));
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn the_planes_and_prisms_hit_what_the_published_quads_hit() {
+        let room = Room::new();
+        let mut k = 0u64;
+        let mut r = || {
+            k += 1;
+            (crate::math::hash::mix64(k) >> 40) as f32 / (1u64 << 24) as f32
+        };
+        let (mut checked, mut blocked) = (0, 0);
+        while checked < 5000 {
+            let o = [5.0 + 540.0 * r(), 5.0 + 538.0 * r(), 5.0 + 550.0 * r()];
+            let d = normalize([r() - 0.5, r() - 0.5, r() - 0.5]);
+            let t_max = 600.0 * r();
+            if room
+                .blocks
+                .iter()
+                .any(|b| b.planes.iter().all(|&(n, c)| dot(n, o) <= c))
+            {
+                continue; // inside a block
+            }
+            checked += 1;
+            let got = room.intersect_inside(o, d);
+            match (got, brute(o, d, 0..QUADS.len())) {
+                // a ray may leave by the open front (z = 0): then neither finds a hit
+                (None, None) => {}
+                (Some(h), Some((t, q))) => {
+                    assert!(
+                        (h.t as f64 - t).abs() < 1e-3 * t.max(1.0),
+                        "{h:?} vs {t} from {o:?} along {d:?}"
+                    );
+                    assert_eq!(h.material, QUADS[q].1, "{h:?} vs quad {q}");
+                }
+                other => panic!("{other:?} from {o:?} along {d:?}"),
+            }
+            // occlusion: the blocks (quads 6..16) and the left wall (4)
+            let occluders = brute(o, d, [4].into_iter().chain(6..16));
+            let want = occluders.is_some_and(|(t, _)| t < t_max as f64);
+            // (a hit within 1e-3 of t_max could fall either way)
+            if occluders.is_none_or(|(t, _)| (t - t_max as f64).abs() > 1e-3) {
+                assert_eq!(
+                    room.occluded(o, d, t_max),
+                    want,
+                    "from {o:?} along {d:?} to {t_max}"
+                );
+                blocked += want as u32;
+            }
+        }
+        assert!(blocked > 500, "{blocked}");
+    }
+}

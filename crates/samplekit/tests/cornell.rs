@@ -1,0 +1,117 @@
+//! The path-traced Cornell box judges the samplers in the dimensions of light transport: its
+//! error against the shipped reference (`data/cornell-64x64.exr`, made by the
+//! `cornell_reference` example) falls with spp for every sampler, and at 64 spp every
+//! low-discrepancy sampler beats `independent`; the image does not depend on the thread count.
+
+use samplekit::cancel::NEVER;
+use samplekit::film::Mode;
+use samplekit::filter::Filter;
+use samplekit::image::Image;
+use samplekit::render::{render_cornell, Settings};
+use samplekit::Options;
+
+fn settings(sampler: &str, spp: u32, seed: u64) -> Settings {
+    Settings {
+        size: [64, 64],
+        spp,
+        sampler: sampler.into(),
+        sampler_options: Options::new(),
+        seed,
+        filter: Filter::new("box", &Options::new()).unwrap(),
+        mode: Mode::Splat,
+        memory_limit: 1 << 30,
+    }
+}
+
+fn reference() -> Vec<f32> {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cornell-64x64.exr");
+    let image = exr::prelude::read_first_rgba_layer_from_file(
+        path,
+        |size, _| vec![0f32; size.width() * size.height() * 3],
+        |data, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
+            let p = (pos.y() * 64 + pos.x()) * 3;
+            data[p..p + 3].copy_from_slice(&[r, g, b]);
+        },
+    )
+    .unwrap();
+    assert_eq!(image.layer_data.size.width(), 64);
+    image.layer_data.channel_data.pixels
+}
+
+fn rmse(img: &Image, reference: &[f32]) -> f64 {
+    assert_eq!((img.width, img.height, img.channels), (64, 64, 3));
+    let sum: f64 = img
+        .data
+        .iter()
+        .zip(reference)
+        .map(|(&a, &b)| ((a - b) as f64).powi(2))
+        .sum();
+    (sum / reference.len() as f64).sqrt()
+}
+
+#[test]
+fn the_error_falls_with_spp_for_every_sampler_and_low_discrepancy_beats_independent_at_64() {
+    let reference = reference();
+    let mut at64 = Vec::new();
+    for info in samplekit::sampler::samplers() {
+        let errors: Vec<f64> = [4, 16, 64]
+            .iter()
+            .map(|&spp| {
+                rmse(
+                    &render_cornell(&settings(info.name, spp, 7), &NEVER, &|_| {}).unwrap(),
+                    &reference,
+                )
+            })
+            .collect();
+        println!("{:>13}: RMSE at 4, 16, 64 spp {errors:.4?}", info.name);
+        // each quadrupling of spp cuts the error by a quarter at least (Monte Carlo: a half)
+        assert!(
+            errors[1] < errors[0] * 0.75 && errors[2] < errors[1] * 0.75,
+            "{}: {errors:?}",
+            info.name
+        );
+        at64.push((info.name, errors[2]));
+    }
+    let independent = at64.iter().find(|(n, _)| *n == "independent").unwrap().1;
+    for name in ["sobol", "zsobol", "padded-sobol", "pmj02bn", "halton"] {
+        let e = at64.iter().find(|(n, _)| *n == name).unwrap().1;
+        assert!(
+            e < independent,
+            "{name}: {e} against independent's {independent}"
+        );
+    }
+}
+
+#[test]
+fn the_reference_is_a_converged_image_of_the_box() {
+    let reference = reference();
+    // every pixel finite and non-negative; the light (top centre) the brightest, red left wall
+    // red, green right wall green
+    assert!(reference.iter().all(|v| v.is_finite() && *v >= 0.0));
+    let px = |x: usize, y: usize| &reference[(y * 64 + x) * 3..(y * 64 + x) * 3 + 3];
+    let light = px(32, 9);
+    assert!(
+        light
+            .iter()
+            .zip([17.0, 12.0, 4.0])
+            .all(|(v, e)| (v - e).abs() < 0.1 * e),
+        "{light:?}"
+    );
+    let (left, right) = (px(4, 32), px(60, 32));
+    assert!(
+        left[0] > 3.0 * left[1] && right[1] > 2.0 * right[0],
+        "{left:?} {right:?}"
+    );
+}
+
+#[test]
+fn the_image_is_the_same_on_one_and_two_threads() {
+    let render = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| render_cornell(&settings("zsobol", 4, 3), &NEVER, &|_| {}).unwrap())
+    };
+    assert_eq!(render(1).data, render(2).data);
+}
