@@ -243,6 +243,19 @@ enum SkStatus samplekit_filter_sample(const struct SkFilter *filter,
                                       double u1,
                                       struct SkFilterSample *out);
 
+// The shipped reference image of the path-traced Cornell box (samplekit's `cornell` scene:
+// box filter, 2 × 16384 spp, RMS standard error 1.5e-4): linear RGB floats, row-major and
+// interleaved, into `out` (`out_len` ≥ width · height · 3 floats; 64 × 64 × 3), and its size
+// into `*width`, `*height`.
+//
+// # Safety
+// `out` has room for `out_len` floats; `width` and `height` are writable. Null pointers are
+// reported.
+enum SkStatus samplekit_cornell_reference(float *out,
+                                          size_t out_len,
+                                          uint32_t *width,
+                                          uint32_t *height);
+
 #ifdef __cplusplus
 }  // extern "C"
 #endif  // __cplusplus

@@ -195,6 +195,15 @@ inline std::vector<double> generate(const std::string& name, uint64_t n, uint32_
     return out;
 }
 
+/// The shipped reference of the path-traced Cornell box: linear RGB, row-major, interleaved;
+/// its size into `width` and `height`.
+inline std::vector<float> cornell_reference(uint32_t& width, uint32_t& height) {
+    std::vector<float> out(64 * 64 * 3);
+    detail::check(samplekit_cornell_reference(out.data(), out.size(), &width, &height));
+    out.resize(size_t(width) * height * 3);
+    return out;
+}
+
 /// The names of the registry's samplers.
 inline std::vector<std::string> samplers() {
     std::vector<std::string> names;

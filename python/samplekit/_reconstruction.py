@@ -194,9 +194,10 @@ def render(scene: str | Callable = "zoneplate", *, sampler: str = "zsobol", spp:
     Parameters
     ----------
     scene : str or callable
-        A name from :func:`scenes`, or ``f(x, y)`` on float64 arrays of pixel coordinates (the
-        image covers [0, w] × [0, h], pixel centres at half-integers), returning ``(n,)`` or
-        ``(n, channels)`` values.
+        A name from :func:`scenes`, ``"cornell"`` (the path-traced Cornell box: linear RGB,
+        ``(h, w, 3)``; every dimension of the sampler from 2 on feeds light transport), or
+        ``f(x, y)`` on float64 arrays of pixel coordinates (the image covers [0, w] × [0, h],
+        pixel centres at half-integers), returning ``(n,)`` or ``(n, channels)`` values.
     sampler : str
         A sampler of ``samplekit.samplers()``.
     spp : int
@@ -288,6 +289,14 @@ def reference(scene: str | Callable = "zoneplate", size: Any = (512, 512), *, fi
     w, h = _size(size)
     limit = DEFAULT_MEMORY_LIMIT if memory_limit is None else _count("memory_limit", memory_limit)
     spp = _uint("spp", spp)
+    if isinstance(scene, str) and scene == "cornell":
+        # the shipped reference: 64x64, box filter, 2 x 16384 spp (RMS standard error 1.5e-4)
+        f = _filter(filter)
+        if (w, h) != (64, 64) or f.name != "box" or f.radius != 0.5:
+            raise ValueError(f"the reference of scene 'cornell' is 64x64 with the box filter of radius 0.5; "
+                             f"got size {w}x{h} and {f!r}")
+        img = _samplekit.cornell_reference()
+        return (img, "sampled") if return_kind else img
     if callable(scene):
         film = _film(size, spp, "stratified", None, 0x7265_6665_7265_6E63, filter, "splat", limit)
         img, kind = _callable_render(film, scene, h, w), "sampled"

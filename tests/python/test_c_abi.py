@@ -99,3 +99,27 @@ def test_valgrind_finds_no_leak_and_no_invalid_access_in_the_c_client(clients):
         assert r.returncode == 0, log[-3000:]
         assert "definitely lost: 0 bytes in 0 blocks" in log or "no leaks are possible" in log
         assert "ERROR SUMMARY: 0 errors" in log
+
+
+def test_a_cpp_path_tracer_on_the_header_converges_at_the_rate_of_samplekits_cornell_box(c_lib, tmp_path):
+    """tests/cpp/cornell.cpp is a renderer's own path tracer (triangles, NEE + MIS, depth 5)
+    drawing its dimensions through samplekit.hpp: its error against the shipped reference falls
+    with spp at the rate of samplekit's own `cornell` render, and is about the same."""
+    exe = tmp_path / "cornell"
+    r = subprocess.run(["g++", "-std=c++17", "-O2", "-Wall", "-Wextra", "-Werror", "-Iinclude", "tests/cpp/cornell.cpp",
+                        c_lib, *LIBS, "-o", str(exe)], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    spps = [4, 16, 64]
+    reference = samplekit.reference("cornell", (64, 64), filter="box")
+    for sampler in ["zsobol", "independent"]:
+        lines = run(exe, sampler, 7, 2, *spps).decode().split()
+        cpp = np.array([float(v) for v in lines[1::2]])
+        assert [int(v) for v in lines[0::2]] == spps
+        ours = np.array([np.sqrt(((samplekit.render("cornell", sampler=sampler, spp=s, size=(64, 64), filter="box",
+                                                     seed=7) - reference) ** 2).mean()) for s in spps])
+        slope_cpp, slope_ours = (np.polyfit(np.log(spps), np.log(e), 1)[0] for e in (cpp, ours))
+        # falling (independent: -0.41 here, the Monte Carlo -0.5 but for the light's fireflies
+        # at 4 spp), at the same rate and error within a few percent
+        assert slope_cpp < -0.35 and slope_ours < -0.35, (sampler, cpp, ours)
+        assert abs(slope_cpp - slope_ours) < 0.1, (sampler, slope_cpp, slope_ours)
+        assert np.all(np.abs(cpp / ours - 1) < 0.15), (sampler, cpp, ours)

@@ -722,3 +722,37 @@ pub unsafe extern "C" fn samplekit_filter_sample(
         })
     }
 }
+
+/// The shipped reference image of the path-traced Cornell box (samplekit's `cornell` scene:
+/// box filter, 2 × 16384 spp, RMS standard error 1.5e-4): linear RGB floats, row-major and
+/// interleaved, into `out` (`out_len` ≥ width · height · 3 floats; 64 × 64 × 3), and its size
+/// into `*width`, `*height`.
+///
+/// # Safety
+/// `out` has room for `out_len` floats; `width` and `height` are writable. Null pointers are
+/// reported.
+#[no_mangle]
+pub unsafe extern "C" fn samplekit_cornell_reference(
+    out: *mut f32,
+    out_len: usize,
+    width: *mut u32,
+    height: *mut u32,
+) -> SkStatus {
+    guard(|| {
+        // SAFETY: the caller's contract (null is reported)
+        let (out, width, height) = unsafe {
+            (
+                arg_mut(out, "out")?,
+                arg_mut(width, "width")?,
+                arg_mut(height, "height")?,
+            )
+        };
+        let image = samplekit::scene::cornell::reference()?;
+        room(out_len, image.data.len() as u128, "out")?;
+        // SAFETY: out has out_len ≥ image.data.len() floats
+        unsafe { std::slice::from_raw_parts_mut(out, image.data.len()) }
+            .copy_from_slice(&image.data);
+        (*width, *height) = (image.width, image.height);
+        Ok(())
+    })
+}

@@ -123,20 +123,6 @@ fn read_exr(path: &Path, max_pixels: u64) -> Result<Loaded, CliError> {
     Ok(layer_of(image))
 }
 
-/// An EXR image held in memory (one shipped with the program).
-pub fn read_exr_bytes(bytes: &[u8]) -> Result<Loaded, CliError> {
-    use exr::prelude::*;
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_buffered(std::io::Cursor::new(bytes))
-        .map_err(|e| format!("cannot read a built-in EXR image: {e}"))?;
-    Ok(layer_of(image))
-}
-
 /// The pixels of an EXR's first layer, channels in R, G, B, A, Y order, interleaved.
 fn layer_of(
     image: exr::image::Image<exr::image::Layer<exr::image::AnyChannels<exr::image::FlatSamples>>>,

@@ -216,7 +216,8 @@ where
         Command::Scenes => {
             let items = samplekit::scene::scenes()
                 .iter()
-                .map(|f| (f.name, f.summary, f.options));
+                .map(|f| (f.name, f.summary, f.options))
+                .chain([("cornell", samplekit::scene::cornell::SUMMARY, &[][..])]);
             say(&listing("--scene-opt ", items));
             Ok(())
         }

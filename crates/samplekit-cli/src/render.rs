@@ -372,10 +372,6 @@ pub fn render(a: RenderArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The shipped reference of the Cornell box: 64×64, box filter, 2 × 16384 spp (the
-/// `cornell_reference` example of the core makes it).
-const CORNELL_REFERENCE: &[u8] = include_bytes!("../../samplekit/data/cornell-64x64.exr");
-
 /// `render --scene cornell`: the path-traced Cornell box (RGB), compared with the shipped
 /// reference when asked.
 fn render_cornell(a: &RenderArgs, size: [u32; 2], memory_limit: u64) -> Result<(), CliError> {
@@ -389,7 +385,8 @@ fn render_cornell(a: &RenderArgs, size: [u32; 2], memory_limit: u64) -> Result<(
     let mode = Mode::parse(&a.mode)?;
     check_outputs(a)?;
     let compare = a.reference || a.error_map.is_some();
-    if compare && (size != [64, 64] || filter.name() != "box" || mode != Mode::Splat) {
+    let reference_size = samplekit::scene::cornell::REFERENCE_SIZE;
+    if compare && (size != reference_size || filter.name() != "box" || mode != Mode::Splat) {
         return Err(
             "--reference for scene 'cornell' needs --size 64x64 --filter box \
                     --filter-mode splat (the settings of its shipped reference)"
@@ -436,11 +433,7 @@ fn render_cornell(a: &RenderArgs, size: [u32; 2], memory_limit: u64) -> Result<(
         imageio::write_exr(p, img.width, img.height, 3, &img.data)?;
     }
     let mse = if compare {
-        let r = imageio::read_exr_bytes(CORNELL_REFERENCE)?;
-        let Pixels::Floats(data) = r.pixels else {
-            return Err("the built-in Cornell reference is not a float image".into());
-        };
-        let reference = Image::from_vec(r.width, r.height, r.channels, data)?;
+        let reference = samplekit::scene::cornell::reference()?;
         if let Some(p) = &a.error_map {
             let mut err = image::error_map(&img, &reference)?;
             for v in &mut err.data {

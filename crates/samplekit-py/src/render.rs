@@ -177,18 +177,33 @@ impl PyFilm {
     fn sample_count(&self) -> u64 {
         self.inner.sample_count()
     }
-    /// Renders a built-in scene: (height, width) float32.
+    /// Renders a built-in scene: (height, width) float32, or (height, width, 3) linear RGB
+    /// for the path-traced `cornell`.
     fn render<'py>(
         &self,
         py: Python<'py>,
         scene: &str,
         options: &Bound<'py, PyDict>,
-    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    ) -> PyResult<Bound<'py, PyArrayDyn<f32>>> {
+        if scene == "cornell" {
+            if let Some((key, _)) = options.iter().next() {
+                return Err(PyValueError::new_err(format!(
+                    "scene 'cornell' has no options, got '{key}'"
+                )));
+            }
+            let cornell = samplekit::scene::cornell::Cornell::new(self.size);
+            let img = run(py, None, |cancel| {
+                render::render_integrand(&self.inner, &cornell, cancel, &|_| {})
+            })?;
+            let (h, w) = (img.height as usize, img.width as usize);
+            return img.data.into_pyarray(py).reshape(vec![h, w, 3]);
+        }
         let scene = scene_of(scene, options, self.size)?;
         let img = run(py, None, |cancel| {
             render::render(&self.inner, &scene, cancel, &|_| {})
         })?;
-        image_2d(py, img)
+        let (h, w) = (img.height as usize, img.width as usize);
+        img.data.into_pyarray(py).reshape(vec![h, w])
     }
     /// Every sample position (n, 2) and filter weight (n,), in the order `develop` expects.
     fn positions<'py>(&self, py: Python<'py>) -> PyResult<Positions<'py>> {
@@ -257,6 +272,14 @@ fn reference<'py>(
         Reference::Sampled(s) => ("sampled", Some(s)),
     };
     Ok((image_2d(py, img)?, kind, spp))
+}
+
+/// cornell_reference() -> float32 (64, 64, 3): the shipped reference of the Cornell box
+#[pyfunction]
+fn cornell_reference(py: Python<'_>) -> PyResult<Bound<'_, PyArrayDyn<f32>>> {
+    let img = samplekit::scene::cornell::reference().map_err(to_py_err)?;
+    let (h, w) = (img.height as usize, img.width as usize);
+    img.data.into_pyarray(py).reshape(vec![h, w, 3])
 }
 
 /// Resampling of an (h, w, c) array of u8/u16 codes or f32 values; the same dtype back.
@@ -493,6 +516,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyFilter>()?;
     m.add_class::<PyFilm>()?;
     m.add_function(wrap_pyfunction!(reference, m)?)?;
+    m.add_function(wrap_pyfunction!(cornell_reference, m)?)?;
     m.add_function(wrap_pyfunction!(resample, m)?)?;
     m.add_function(wrap_pyfunction!(filters, m)?)?;
     m.add_function(wrap_pyfunction!(scenes, m)?)?;

@@ -24,18 +24,9 @@ fn settings(sampler: &str, spp: u32, seed: u64) -> Settings {
 }
 
 fn reference() -> Vec<f32> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/cornell-64x64.exr");
-    let image = exr::prelude::read_first_rgba_layer_from_file(
-        path,
-        |size, _| vec![0f32; size.width() * size.height() * 3],
-        |data, pos, (r, g, b, _a): (f32, f32, f32, f32)| {
-            let p = (pos.y() * 64 + pos.x()) * 3;
-            data[p..p + 3].copy_from_slice(&[r, g, b]);
-        },
-    )
-    .unwrap();
-    assert_eq!(image.layer_data.size.width(), 64);
-    image.layer_data.channel_data.pixels
+    let image = samplekit::scene::cornell::reference().unwrap();
+    assert_eq!((image.width, image.height, image.channels), (64, 64, 3));
+    image.data
 }
 
 fn rmse(img: &Image, reference: &[f32]) -> f64 {

@@ -19,6 +19,9 @@
 
 use crate::sampler::Sampler;
 
+/// One line on the scene, for listings.
+pub const SUMMARY: &str = "the Cornell box, path traced (RGB; NEE + MIS, depth 5): every sampler dimension from 2 on feeds light transport";
+
 /// Bounces of a path: vertices after the camera at which light is gathered.
 pub const MAX_DEPTH: u32 = 5;
 /// Sampler dimensions a path reads: the film position and 5 per bounce.
@@ -229,56 +232,99 @@ const QUADS: &[([V; 4], usize)] = &[
     ),
 ];
 
-/// A block: a convex prism, the intersection of half-spaces n·x ≤ c (n outward): the four
-/// vertical planes through its top quad's edges, its top and its bottom.
+/// The two blocks: convex prisms, each the intersection of half-spaces n·x ≤ c (n outward):
+/// the four vertical planes through its top quad's edges (lanes 4b..4b+4, structure of
+/// arrays, so one vector division serves all eight), its top y ≤ top[b] and the floor y ≥ 0.
 #[derive(Clone, Copy)]
-struct Prism {
-    planes: [(V, f32); 6],
+struct Blocks {
+    nx: [f32; 8],
+    nz: [f32; 8],
+    c: [f32; 8],
+    top: [f32; 2],
 }
 
-impl Prism {
-    /// The prism under the top quad `q` (its corners at height `q[k][1]`) down to the floor.
-    fn new(q: [V; 4]) -> Prism {
-        let centre = scale(add(add(q[0], q[1]), add(q[2], q[3])), 0.25);
-        let mut planes = [([0.0; 3], 0.0); 6];
-        for k in 0..4 {
-            let (a, b) = (q[k], q[(k + 1) % 4]);
-            let mut n = normalize(cross(sub(b, a), [0.0, 1.0, 0.0]));
-            if dot(n, sub(centre, a)) > 0.0 {
-                n = scale(n, -1.0);
+impl Blocks {
+    /// The prisms under the top quads `q` (corners at their height) down to the floor.
+    fn new(quads: [[V; 4]; 2]) -> Blocks {
+        let mut b = Blocks {
+            nx: [0.0; 8],
+            nz: [0.0; 8],
+            c: [0.0; 8],
+            top: [quads[0][0][1], quads[1][0][1]],
+        };
+        for (i, q) in quads.iter().enumerate() {
+            let centre = scale(add(add(q[0], q[1]), add(q[2], q[3])), 0.25);
+            for k in 0..4 {
+                let (a, e) = (q[k], q[(k + 1) % 4]);
+                let mut n = normalize(cross(sub(e, a), [0.0, 1.0, 0.0]));
+                if dot(n, sub(centre, a)) > 0.0 {
+                    n = scale(n, -1.0);
+                }
+                let l = 4 * i + k;
+                (b.nx[l], b.nz[l], b.c[l]) = (n[0], n[2], dot(n, a));
             }
-            planes[k] = (n, dot(n, a));
         }
-        planes[4] = ([0.0, 1.0, 0.0], q[0][1]);
-        planes[5] = ([0.0, -1.0, 0.0], 0.0);
-        Prism { planes }
+        b
     }
 
-    /// Where the ray from outside enters, before `t_max`: (t, outward normal there).
+    /// Whether `o` lies inside block `b`.
+    #[cfg(test)]
+    fn inside(&self, b: usize, o: V) -> bool {
+        (4 * b..4 * b + 4).all(|l| self.nx[l] * o[0] + self.nz[l] * o[2] <= self.c[l])
+            && o[1] >= 0.0
+            && o[1] <= self.top[b]
+    }
+
+    /// Where the ray from outside first enters a block before `t_max`: (t, outward normal).
+    /// `inv_dy` is 1/d[1].
     #[inline(always)]
-    fn enter(&self, o: V, d: V, t_max: f32) -> Option<(f32, V)> {
-        let (mut near, mut far) = (0.0f32, t_max);
-        let mut normal = None;
-        for &(n, c) in &self.planes {
-            let den = dot(n, d);
-            let dist = c - dot(n, o);
-            if den == 0.0 {
-                if dist < 0.0 {
-                    return None;
+    fn enter(&self, o: V, d: V, inv_dy: f32, t_max: f32) -> Option<(f32, V)> {
+        let mut den = [0f32; 8];
+        let mut dist = [0f32; 8];
+        let mut t = [0f32; 8];
+        for l in 0..8 {
+            den[l] = self.nx[l] * d[0] + self.nz[l] * d[2];
+            dist[l] = self.c[l] - (self.nx[l] * o[0] + self.nz[l] * o[2]);
+            t[l] = dist[l] / den[l];
+        }
+        let mut best: Option<(f32, V)> = None;
+        for b in 0..2 {
+            let limit = best.map_or(t_max, |h| h.0);
+            // the top (n = +y, c = top) and the floor (n = −y, c = 0) as the slab they bound
+            let (mut near, mut far, mut normal) = (0.0f32, limit, None);
+            if d[1] == 0.0 {
+                if o[1] < 0.0 || o[1] > self.top[b] {
+                    continue;
                 }
             } else {
-                let t = dist / den;
-                if den < 0.0 {
-                    if t > near {
-                        near = t;
-                        normal = Some(n);
+                let (t_top, t_floor) = ((self.top[b] - o[1]) * inv_dy, -o[1] * inv_dy);
+                let (enter, exit, n) = if d[1] < 0.0 {
+                    (t_top, t_floor, [0.0, 1.0, 0.0])
+                } else {
+                    (t_floor, t_top, [0.0, -1.0, 0.0])
+                };
+                if enter > near {
+                    (near, normal) = (enter, Some(n));
+                }
+                far = far.min(exit);
+            }
+            let mut missed = false;
+            for l in 4 * b..4 * b + 4 {
+                if den[l] == 0.0 {
+                    missed |= dist[l] < 0.0;
+                } else if den[l] < 0.0 {
+                    if t[l] > near {
+                        (near, normal) = (t[l], Some([self.nx[l], 0.0, self.nz[l]]));
                     }
-                } else if t < far {
-                    far = t;
+                } else if t[l] < far {
+                    far = t[l];
                 }
             }
+            if let Some(n) = normal.filter(|_| !missed && near <= far) {
+                best = Some((near, n));
+            }
         }
-        normal.filter(|_| near <= far).map(|n| (near, n))
+        best
     }
 }
 
@@ -314,7 +360,7 @@ impl Triangle {
 struct Room {
     left: [Triangle; 2],
     left_normal: [V; 2],
-    blocks: [Prism; 2],
+    blocks: Blocks,
 }
 
 /// A ray's first surface: its distance, its unit normal (either side) and its material.
@@ -342,7 +388,7 @@ impl Room {
         Room {
             left,
             left_normal,
-            blocks: [Prism::new(QUADS[6].0), Prism::new(QUADS[11].0)],
+            blocks: Blocks::new([QUADS[6].0, QUADS[11].0]),
         }
     }
 
@@ -388,10 +434,8 @@ impl Room {
                 consider(t, n, RED);
             }
         }
-        for b in &self.blocks {
-            if let Some((t, n)) = b.enter(o, d, f32::INFINITY) {
-                consider(t, n, WHITE);
-            }
+        if let Some((t, n)) = self.blocks.enter(o, d, 1.0 / d[1], f32::INFINITY) {
+            consider(t, n, WHITE);
         }
         hit
     }
@@ -415,7 +459,7 @@ impl Room {
     /// surfaces between two points of the room).
     #[inline(always)]
     fn occluded(&self, o: V, d: V, t_max: f32) -> bool {
-        self.blocks.iter().any(|b| b.enter(o, d, t_max).is_some())
+        self.blocks.enter(o, d, 1.0 / d[1], t_max).is_some()
             || self.left.iter().any(|t| t.hit(o, d, t_max).is_some())
     }
 }
@@ -432,22 +476,72 @@ fn basis(n: V) -> (V, V) {
     )
 }
 
-/// A cosine-distributed direction about +z from u in [0, 1)² (concentric disk, Shirley–Chiu).
+/// sin and cos of |a| ≤ π/4 by their Taylor polynomials (to a few ulps of f32): plain
+/// arithmetic, so the same bits on every CPU and instruction set (libm's sinf/cosf are not).
+#[inline(always)]
+fn sin_cos(a: f32) -> (f32, f32) {
+    let a2 = a * a;
+    let sin = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0))));
+    let cos = 1.0
+        - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0 * (1.0 - a2 / 90.0))));
+    (sin, cos)
+}
+
+/// A cosine-distributed direction about +z from u in [0, 1)² (concentric disk, Shirley–Chiu):
+/// the disk point r (cos φ, sin φ) with φ within π/4 of an axis.
 #[inline(always)]
 fn cosine_hemisphere(u: [f32; 2]) -> V {
     let (x, y) = (2.0 * u[0] - 1.0, 2.0 * u[1] - 1.0);
-    let (r, phi) = if x == 0.0 && y == 0.0 {
+    let (dx, dy) = if x == 0.0 && y == 0.0 {
         (0.0, 0.0)
     } else if x.abs() > y.abs() {
-        (x, std::f32::consts::FRAC_PI_4 * (y / x))
+        // φ = π/4 · y/x
+        let (s, c) = sin_cos(std::f32::consts::FRAC_PI_4 * (y / x));
+        (x * c, x * s)
     } else {
-        (
-            y,
-            std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (x / y),
-        )
+        // φ = π/2 − α, α = π/4 · x/y: (cos φ, sin φ) = (sin α, cos α)
+        let (s, c) = sin_cos(std::f32::consts::FRAC_PI_4 * (x / y));
+        (y * s, y * c)
     };
-    let (dx, dy) = (r * phi.cos(), r * phi.sin());
     [dx, dy, (1.0 - dx * dx - dy * dy).max(0.0).sqrt()]
+}
+
+/// The shipped reference's size, filter (box, splat) and samples per pixel (two halves).
+pub const REFERENCE_SIZE: [u32; 2] = [64, 64];
+/// Samples per pixel of each of the reference's two halves (seeds 1 and 2, Owen-scrambled
+/// Sobol').
+pub const REFERENCE_SPP: u32 = 16384;
+/// The RMS standard error of the reference's pixel values, from its two halves.
+pub const REFERENCE_STANDARD_ERROR: f64 = 1.5e-4;
+
+/// The shipped reference image (`data/cornell-64x64.exr`, made by the `cornell_reference`
+/// example): [`REFERENCE_SIZE`], box filter, linear RGB.
+pub fn reference() -> crate::Result<crate::image::Image> {
+    static EXR: &[u8] = include_bytes!("../../data/cornell-64x64.exr");
+    let [w, h] = REFERENCE_SIZE;
+    let bad = |e: exr::error::Error| crate::Error::Invalid {
+        name: "the shipped Cornell reference".into(),
+        message: e.to_string(),
+    };
+    use exr::prelude::{ReadChannels, ReadLayers};
+    let width = w as usize;
+    let image = exr::prelude::read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .rgba_channels(
+            |size, _| vec![0f32; size.width() * size.height() * 3],
+            move |data: &mut Vec<f32>,
+                  pos: exr::math::Vec2<usize>,
+                  (r, g, b, _): (f32, f32, f32, f32)| {
+                let p = (pos.y() * width + pos.x()) * 3;
+                data[p..p + 3].copy_from_slice(&[r, g, b]);
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(std::io::Cursor::new(EXR))
+        .map_err(bad)?;
+    crate::image::Image::from_vec(w, h, 3, image.layer_data.channel_data.pixels)
 }
 
 /// The Cornell box for an image of a given size.
@@ -478,21 +572,33 @@ impl Cornell {
     /// The radiance (RGB) arriving through film position `pos` (pixel coordinates), reading
     /// the path's dimensions from `sampler`, started at dimension 2 of the sample.
     pub fn radiance(&self, pos: [f64; 2], sampler: &mut dyn Sampler) -> [f32; 3] {
-        let [w, h] = self.size;
+        radiance_of(self, pos, sampler)
+    }
+}
+
+crate::simd::dispatch!(radiance_of, radiance_body, (scene: &Cornell, pos: [f64; 2], sampler: &mut dyn Sampler) -> [f32; 3], []);
+
+/// [`Cornell::radiance`], compiled for each instruction-set level (the same arithmetic, so
+/// the same bits: no fused multiply-adds are formed).
+#[inline(always)]
+fn radiance_body(scene: &Cornell, pos: [f64; 2], sampler: &mut dyn Sampler) -> [f32; 3] {
+    {
+        let this = scene;
+        let [w, h] = this.size;
         let aspect = w as f32 / h as f32;
         let sx = (pos[0] as f32 / w as f32) * 2.0 - 1.0;
         let sy = 1.0 - (pos[1] as f32 / h as f32) * 2.0;
         let mut o: V = [278.0, 273.0, -800.0];
-        let mut d = normalize([-sx * self.tan_half * aspect, sy * self.tan_half, 1.0]);
+        let mut d = normalize([-sx * this.tan_half * aspect, sy * this.tan_half, 1.0]);
         let mut beta: V = [1.0; 3];
         let mut l: V = [0.0; 3];
         let mut bsdf_pdf = 0.0f32; // of the last bounce's direction; 0 for the camera ray
         let light_n: V = [0.0, -1.0, 0.0];
         for depth in 0..=MAX_DEPTH {
             let hit = if depth == 0 {
-                self.room.intersect_camera(o, d)
+                this.room.intersect_camera(o, d)
             } else {
-                self.room.intersect_inside(o, d)
+                this.room.intersect_inside(o, d)
             };
             let Some(Hit {
                 t,
@@ -509,7 +615,7 @@ impl Cornell {
                     1.0
                 } else {
                     let cos_l = d[1];
-                    let light_pdf = t * t / (cos_l * self.light_area);
+                    let light_pdf = t * t / (cos_l * this.light_area);
                     bsdf_pdf * bsdf_pdf / (bsdf_pdf * bsdf_pdf + light_pdf * light_pdf)
                 };
                 for c in 0..3 {
@@ -538,8 +644,8 @@ impl Cornell {
             let wi = scale(to, 1.0 / dist);
             let cos_p = dot(wi, n);
             let cos_l = -dot(wi, light_n);
-            if cos_p > 0.0 && cos_l > 0.0 && !self.room.occluded(origin, wi, dist * (1.0 - 1e-4)) {
-                let light_pdf = dist2 / (cos_l * self.light_area);
+            if cos_p > 0.0 && cos_l > 0.0 && !this.room.occluded(origin, wi, dist * (1.0 - 1e-4)) {
+                let light_pdf = dist2 / (cos_l * this.light_area);
                 let b_pdf = cos_p * std::f32::consts::FRAC_1_PI;
                 let weight = light_pdf * light_pdf / (light_pdf * light_pdf + b_pdf * b_pdf);
                 let g = cos_p * std::f32::consts::FRAC_1_PI * weight / light_pdf;
@@ -570,6 +676,39 @@ impl Cornell {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn sin_cos_and_the_cosine_hemisphere_are_trigonometry_to_a_few_ulps() {
+        for k in 0..=1000 {
+            let a = std::f32::consts::FRAC_PI_4 * (k as f32 / 500.0 - 1.0);
+            let (s, c) = sin_cos(a);
+            assert!(
+                (s as f64 - (a as f64).sin()).abs() < 2e-7
+                    && (c as f64 - (a as f64).cos()).abs() < 2e-7
+            );
+        }
+        for i in 0..64 {
+            for j in 0..64 {
+                let u = [(i as f32 + 0.5) / 64.0, (j as f32 + 0.5) / 64.0];
+                let v = cosine_hemisphere(u);
+                assert!((dot(v, v) - 1.0).abs() < 1e-6 && v[2] >= 0.0);
+                // the concentric map's disk point, in f64 trigonometry
+                let (x, y) = (2.0 * u[0] as f64 - 1.0, 2.0 * u[1] as f64 - 1.0);
+                let (r, phi) = if x.abs() > y.abs() {
+                    (x, std::f64::consts::FRAC_PI_4 * y / x)
+                } else {
+                    (
+                        y,
+                        std::f64::consts::FRAC_PI_2 - std::f64::consts::FRAC_PI_4 * x / y,
+                    )
+                };
+                assert!(
+                    (v[0] as f64 - r * phi.cos()).abs() < 3e-7
+                        && (v[1] as f64 - r * phi.sin()).abs() < 3e-7
+                );
+            }
+        }
+    }
 
     #[test]
     fn a_camera_ray_hits_inside_the_room_unless_it_passes_outside_its_open_front() {
@@ -656,11 +795,7 @@ mod tests {
             let o = [5.0 + 540.0 * r(), 5.0 + 538.0 * r(), 5.0 + 550.0 * r()];
             let d = normalize([r() - 0.5, r() - 0.5, r() - 0.5]);
             let t_max = 600.0 * r();
-            if room
-                .blocks
-                .iter()
-                .any(|b| b.planes.iter().all(|&(n, c)| dot(n, o) <= c))
-            {
+            if (0..2).any(|b| room.blocks.inside(b, o)) {
                 continue; // inside a block
             }
             checked += 1;
