@@ -3,7 +3,8 @@
 #  1. in the background, while Rust builds: a venv (.venv) with maturin, numpy, scipy, pytest
 #     and pytest-xdist (the test files run on every core), Pillow (a test-only peer),
 #     matplotlib (samplekit.plot), websocket-client (the browser test's DevTools client),
-#     pandas, dask[distributed] and pyarrow (studies on a LocalCluster), and Debian's chromium
+#     pandas, dask[distributed] and pyarrow (studies on a LocalCluster), cmake (the C++ package
+#     test's find_package), and Debian's chromium
 #     (the browser test), valgrind, gcc and g++ (the C and C++ clients) when missing;
 #  2. one build, in the `quick` profile (release without LTO), of the core, the CLI, the C ABI
 #     (its static library, for the C and C++ clients) and their tests;
@@ -34,7 +35,7 @@ phase 1 "Python packages into $VENV and Chromium, in the background (log: $SETUP
     fi
     "$VENV/bin/python" -m pip install --quiet --upgrade pip
     "$VENV/bin/python" -m pip install --quiet --progress-bar off "maturin>=1.5,<2" "numpy>=1.22" \
-        "scipy>=1.11" pytest pytest-xdist pillow "matplotlib>=3.5" websocket-client pandas "dask[distributed]" pyarrow
+        "scipy>=1.11" pytest pytest-xdist pillow "matplotlib>=3.5" websocket-client pandas "dask[distributed]" pyarrow cmake
     MISSING=()
     for tool in chromium valgrind gcc g++; do
         if ! command -v "$tool" >/dev/null 2>&1; then MISSING+=("$tool"); fi

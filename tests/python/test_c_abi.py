@@ -6,6 +6,7 @@ import contextlib
 import itertools
 import pathlib
 import shutil
+import sys
 import subprocess
 
 import numpy as np
@@ -123,3 +124,23 @@ def test_a_cpp_path_tracer_on_the_header_converges_at_the_rate_of_samplekits_cor
         assert slope_cpp < -0.35 and slope_ours < -0.35, (sampler, cpp, ours)
         assert abs(slope_cpp - slope_ours) < 0.1, (sampler, slope_cpp, slope_ours)
         assert np.all(np.abs(cpp / ours - 1) < 0.15), (sampler, cpp, ours)
+
+
+def test_find_package_samplekit_builds_a_cpp_project_after_the_install_step(tmp_path):
+    """scripts/install-c.sh PREFIX, then a CMake project with find_package(samplekit): its
+    program draws Python's values."""
+    cmake = shutil.which("cmake", path=str(pathlib.Path(sys.executable).parent)) or shutil.which("cmake")
+    assert cmake, "cmake is missing (scripts/test.sh installs it into the venv)"
+    prefix, build = tmp_path / "prefix", tmp_path / "build"
+    r = subprocess.run(["scripts/install-c.sh", "--profile", "quick", str(prefix)], cwd=ROOT, capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in (prefix / "lib" / "cmake" / "samplekit").iterdir()) == [
+        "samplekitConfig.cmake", "samplekitConfigVersion.cmake"]
+    for args in ([cmake, "-S", str(ROOT / "tests" / "cmake"), "-B", str(build), f"-DCMAKE_PREFIX_PATH={prefix}"],
+                 [cmake, "--build", str(build)]):
+        r = subprocess.run(args, capture_output=True, text=True)
+        assert r.returncode == 0, r.stdout + r.stderr
+    out = run(build / "consumer").decode().split()
+    want = samplekit.render_samples("sobol", (4, 4), 16, 4, seed=1)[2, 1, 3]
+    assert [np.float32(v) for v in out[:2]] == [want[2], want[3]] and out[2] == "16"

@@ -72,5 +72,35 @@ fn resample(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, render, resample);
+/// The path-traced Cornell box, 128×128 at 64 spp (1 M paths of depth 5, box filter) on every
+/// core: paths per second for every sampler.
+fn cornell(c: &mut Criterion) {
+    let mut g = c.benchmark_group("cornell_128x128x64");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(128 * 128 * 64));
+    for info in samplekit::sampler::samplers() {
+        let s = Settings {
+            size: [128, 128],
+            spp: 64,
+            sampler: info.name.into(),
+            sampler_options: Options::new(),
+            seed: 1,
+            filter: Filter::new("box", &Options::new()).expect("box"),
+            mode: Mode::Splat,
+            memory_limit: 1 << 30,
+        };
+        g.bench_function(info.name, |b| {
+            b.iter(|| {
+                black_box(
+                    render::render_cornell(&s, &NEVER, &|_| {})
+                        .expect("render")
+                        .data[0],
+                )
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, render, resample, cornell);
 criterion_main!(benches);

@@ -303,7 +303,8 @@ pub fn render(a: RenderArgs) -> Result<(), CliError> {
         .iter()
         .find(|s| s.name == a.scene)
         .ok_or_else(|| {
-            let names: Vec<&str> = scene::scenes().iter().map(|s| s.name).collect();
+            let mut names: Vec<&str> = scene::scenes().iter().map(|s| s.name).collect();
+            names.push("cornell");
             samplekit::Error::unknown("scene", &a.scene, &names).to_string()
         })?;
     let scene_options = parse_options(
