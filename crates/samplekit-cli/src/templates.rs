@@ -14,6 +14,7 @@ fn env() -> Result<&'static Environment<'static>, CliError> {
             ("page.html", include_str!("../templates/page.html")),
             ("gallery.html", include_str!("../templates/gallery.html")),
             ("renders.html", include_str!("../templates/renders.html")),
+            ("cornell.html", include_str!("../templates/cornell.html")),
             (
                 "convergence.html",
                 include_str!("../templates/convergence.html"),

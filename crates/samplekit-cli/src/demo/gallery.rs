@@ -340,6 +340,16 @@ pub(super) fn convergence_chart(
     y_label: &str,
     series: Vec<Series>,
 ) -> crate::figure::Chart {
+    convergence_chart_over(title, "n (points)", y_label, series)
+}
+
+/// [`convergence_chart`] with its own x label (samples per pixel, ...).
+pub(super) fn convergence_chart_over(
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: Vec<Series>,
+) -> crate::figure::Chart {
     use crate::figure::{Axis, Chart, Mark};
     let first = series
         .iter()
@@ -353,8 +363,7 @@ pub(super) fn convergence_chart(
             Some(b) if b.0 < p.0 || (b.0 == p.0 && b.1 >= p.1) => Some(b),
             _ => Some(p),
         });
-    let mut chart =
-        Chart::new(title, Axis::log2("n (points)"), Axis::log10(y_label)).size(380.0, 300.0);
+    let mut chart = Chart::new(title, Axis::log2(x_label), Axis::log10(y_label)).size(380.0, 300.0);
     for s in series {
         chart = chart.line(&s.name, s.points);
     }

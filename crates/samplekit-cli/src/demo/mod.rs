@@ -30,6 +30,7 @@ mod theory_lab;
 
 use gallery::{convergence, gallery};
 use renders::renders;
+
 use theory_lab::theory_lab;
 
 #[derive(Args)]
@@ -326,6 +327,8 @@ fn build_with(
     if let Some(r) = &plan.renders {
         renders(dir, r, plan.seed, &mut page)?;
         links.push(("renders", "renders"));
+        renders::cornell(dir, r, plan.seed, &mut page)?;
+        links.push(("cornell", "Cornell box"));
     }
     if let Some(t) = &plan.theory {
         theory_lab(dir, t, plan.seed, &mut page)?;

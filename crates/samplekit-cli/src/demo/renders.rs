@@ -135,3 +135,120 @@ pub(super) fn renders(
         .push(("renders".into(), t.elapsed().as_secs_f64()));
     Ok(())
 }
+
+/// The samples per pixel of the report's Cornell box renders.
+const CORNELL_SPP: [u32; 3] = [4, 16, 64];
+
+/// The report's path-traced Cornell box: every sampler of the render plan at 4, 16 and 64 spp
+/// (64×64, box filter, against the shipped reference), its RMSE and log-log slope, the
+/// 64-spp images and the chart of RMSE against spp.
+pub(super) fn cornell(
+    dir: &Path,
+    plan: &RenderPlan,
+    seed: u64,
+    page: &mut Page,
+) -> Result<(), CliError> {
+    use samplekit::scene::cornell;
+    let (t, pb) = step("cornell", plan.samplers.len() as u64);
+    let size = cornell::REFERENCE_SIZE;
+    let reference = cornell::reference()?;
+    let scale = 3;
+    let write_rgb = |name: &str, img: &image::Image| -> Result<String, CliError> {
+        let codes = image::encode(&img.data, Depth::Eight, 3, None, Space::Linear, None);
+        let path = format!("fig/{name}.png");
+        crate::imageio::write_png(
+            &dir.join(&path),
+            img.width,
+            img.height,
+            3,
+            &codes,
+            Depth::Eight,
+        )?;
+        Ok(path)
+    };
+    let mut rows = Vec::new();
+    let mut series = Vec::new();
+    let mut out = Vec::new();
+    for choice in &plan.samplers {
+        let info = sampler::sampler_info(&choice.name)?;
+        let mut rmse = Vec::new();
+        let mut last = None;
+        for spp in CORNELL_SPP {
+            let s = Settings {
+                size,
+                spp,
+                sampler: info.name.into(),
+                sampler_options: choice.options.clone(),
+                seed,
+                filter: Filter::new("box", &Options::new())?,
+                mode: Mode::Splat,
+                memory_limit: 1 << 32,
+            };
+            let img = render::render_cornell(&s, &NEVER, &|_| {})?;
+            rmse.push(image::mse(&img, &reference)?.sqrt());
+            last = Some(img);
+        }
+        let logs: Vec<f64> = CORNELL_SPP.iter().map(|&n| (n as f64).ln()).collect();
+        let ln_rmse: Vec<f64> = rmse.iter().map(|e| e.ln()).collect();
+        let slope = samplekit::math::fit::fit_line(&logs, &ln_rmse).0;
+        let image = match last {
+            Some(img) => write_rgb(&format!("cornell-{}", slug(choice)), &img)?,
+            None => String::new(),
+        };
+        series.push(Series {
+            name: format!("{} ({})", choice.label, super::gallery::signed(slope)),
+            points: CORNELL_SPP
+                .iter()
+                .map(|&n| n as f64)
+                .zip(rmse.iter().copied())
+                .collect(),
+        });
+        rows.push(minijinja::context! {
+            label => &choice.label,
+            rmse => rmse.iter().map(|e| format!("{e:.4}")).collect::<Vec<_>>(),
+            slope => super::gallery::signed(slope),
+            image => image,
+        });
+        out.push((
+            choice.label.clone(),
+            json::obj(vec![
+                (
+                    "rmse",
+                    Json::Array(rmse.iter().map(|&e| json::num(e)).collect()),
+                ),
+                ("slope", json::num(slope)),
+            ]),
+        ));
+        tick(&pb);
+    }
+    let reference_image = write_rgb("cornell-reference", &reference)?;
+    let chart = super::gallery::convergence_chart_over(
+        "Cornell box: RMSE against spp",
+        "samples per pixel",
+        "RMSE",
+        series,
+    );
+    page.html += &crate::templates::render(
+        "cornell.html",
+        minijinja::context! {
+            w => size[0],
+            h => size[1],
+            sw => size[0] * scale,
+            sh => size[1] * scale,
+            spps => CORNELL_SPP,
+            last => CORNELL_SPP[CORNELL_SPP.len() - 1],
+            seed => seed,
+            depth => cornell::MAX_DEPTH,
+            reference_spp => cornell::REFERENCE_SPP,
+            reference_se => format!("{:.1e}", cornell::REFERENCE_STANDARD_ERROR),
+            reference => reference_image,
+            chart => chart.svg(false),
+            rows => rows,
+        },
+    )?;
+    done(pb);
+    page.json.push(("cornell_rmse".into(), json::object(out)));
+    page.times
+        .push(("cornell".into(), t.elapsed().as_secs_f64()));
+    Ok(())
+}
