@@ -444,7 +444,8 @@ def filters() -> list[dict]:
 
 
 def scenes() -> list[dict]:
-    """Every built-in test scene of :func:`render`.
+    """Every built-in test scene of :func:`render`: the image functions, then ``cornell`` (the
+    path-traced Cornell box, RGB).
 
     Returns
     -------

@@ -16,7 +16,7 @@ FILTERS = [f["name"] for f in sk.filters()]
 
 def test_listings():
     assert set(FILTERS) == {"box", "triangle", "gaussian", "mitchell", "catmull-rom", "lanczos", "sinc"}
-    assert {s["name"] for s in sk.scenes()} == {"zoneplate", "checkerboard", "siemens", "disk", "edge"}
+    assert {s["name"] for s in sk.scenes()} == {"zoneplate", "checkerboard", "siemens", "disk", "edge", "cornell"}
 
 
 @pytest.mark.parametrize("name", FILTERS)
@@ -363,3 +363,28 @@ def test_cli_theory_zone_plate_matches_python(cli, tmp_path):
         assert j[key] == py[key], key
     assert [list(c) for c in py["phantom_centres"].tolist()] == j["phantom_centres"]
     assert Image.open(png).size[0] > 300 and (tmp_path / "zp-spectrum.png").exists()
+
+
+def test_the_cornell_box_is_the_same_from_the_cli_and_python(cli, tmp_path):
+    """`samplekit render --scene cornell --json --reference` reports the RMSE of the image
+    Python's `render("cornell")` gives (the same bits: the same RMSE), and its PNG is that
+    image encoded."""
+    import json
+    import subprocess
+    r = subprocess.run([cli, "render", "--scene", "cornell", "--sampler", "pmj02bn", "--spp", "16", "--size", "64x64",
+                        "--filter", "box", "--seed", "3", "--reference", "--json", "-o", str(tmp_path / "c.png")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    img = sk.render("cornell", sampler="pmj02bn", spp=16, size=(64, 64), filter="box", seed=3)
+    ref = sk.reference("cornell", (64, 64), filter="box")
+    assert img.shape == (64, 64, 3) and ref.shape == (64, 64, 3)
+    assert out["paths"] == 64 * 64 * 16 and out["scene"] == "cornell"
+    rmse = float(np.sqrt(((img.astype(np.float64) - ref) ** 2).mean()))
+    assert abs(out["rmse"] - rmse) < 1e-9 * rmse
+    png = np.asarray(Image.open(tmp_path / "c.png"))
+    assert png.shape == (64, 64, 3)
+    # the light, seen directly, saturates; the red wall is red
+    assert (png[9, 30:34] == 255).all() and png[32, 4, 0] > 2 * png[32, 4, 1]
+    with pytest.raises(ValueError, match="scene 'cornell' has no options"):
+        sk.render("cornell", size=(8, 8), scene_options={"frequency": 1})

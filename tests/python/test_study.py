@@ -209,3 +209,21 @@ def test_outputs_written_through_a_symbolic_link_by_the_cores_writer(local_small
         back = pd.read_parquet(target) if name.endswith(".parquet") else pd.read_csv(target)
         assert len(back) == len(local_small)
     assert not [p.name for p in tmp_path.iterdir() if ".tmp-" in p.name]
+
+
+def test_a_scene_study_records_the_rmse_of_each_cornell_render():
+    """scenes = ["cornell"] with samplers and spp: one row per sampler, spp and seed whose value
+    is the RMSE of `render("cornell", ...)` against the shipped reference."""
+    import samplekit
+    from samplekit.studies import study
+    df = study({"scenes": ["cornell"], "samplers": ["independent", {"name": "halton", "scramble": "owen"}],
+                "spp": [4, 16], "seeds": [3, 5]})
+    assert len(df) == 8 and set(df["kind"]) == {"scene"} and set(df["measure"]) == {"cornell"}
+    ref = samplekit.reference("cornell", (64, 64), filter="box").astype(np.float64)
+    for _, row in df.iterrows():
+        name, options = ("halton", {"scramble": "owen"}) if row["pattern"] != "independent" else ("independent", {})
+        img = samplekit.render("cornell", sampler=name, sampler_options=options, spp=int(row["n"]), size=(64, 64),
+                               filter="box", seed=int(row["seed"]))
+        assert row["value"] == pytest.approx(np.sqrt(((img - ref) ** 2).mean()), rel=1e-12)
+    with pytest.raises(ValueError, match="not point-set keys"):
+        study({"scenes": ["cornell"], "samplers": ["sobol"], "spp": [4], "integrands": ["gauss"]})

@@ -214,10 +214,7 @@ where
             Ok(())
         }
         Command::Scenes => {
-            let items = samplekit::scene::scenes()
-                .iter()
-                .map(|f| (f.name, f.summary, f.options))
-                .chain([("cornell", samplekit::scene::cornell::SUMMARY, &[][..])]);
+            let items = samplekit::scene::listing();
             say(&listing("--scene-opt ", items));
             Ok(())
         }

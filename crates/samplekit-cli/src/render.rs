@@ -303,8 +303,7 @@ pub fn render(a: RenderArgs) -> Result<(), CliError> {
         .iter()
         .find(|s| s.name == a.scene)
         .ok_or_else(|| {
-            let mut names: Vec<&str> = scene::scenes().iter().map(|s| s.name).collect();
-            names.push("cornell");
+            let names: Vec<&str> = scene::listing().map(|s| s.0).collect();
             samplekit::Error::unknown("scene", &a.scene, &names).to_string()
         })?;
     let scene_options = parse_options(

@@ -401,12 +401,7 @@ fn filters(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
 /// scenes() -> list of dicts: name, summary, options
 #[pyfunction]
 fn scenes(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
-    listing(
-        py,
-        scene::scenes()
-            .iter()
-            .map(|f| (f.name, f.summary, f.options)),
-    )
+    listing(py, scene::listing())
 }
 
 fn listing<'py>(

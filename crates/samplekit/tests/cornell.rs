@@ -106,3 +106,94 @@ fn the_image_is_the_same_on_one_and_two_threads() {
     };
     assert_eq!(render(1).data, render(2).data);
 }
+
+fn items(pairs: Vec<(&str, samplekit::study::Item)>) -> Vec<(String, samplekit::study::Item)> {
+    pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+}
+
+#[test]
+fn a_scene_study_records_each_renders_rmse_and_summarizes_it_per_spp() {
+    use samplekit::study::{merge, run_chunk, Item, Spec, NO_CLOCK};
+    let strs = |v: &[&str]| Item::List(v.iter().map(|s| Item::Str(s.to_string())).collect());
+    let spec = Spec::from_items(&items(vec![
+        ("scenes", strs(&["cornell"])),
+        ("samplers", strs(&["independent", "zsobol"])),
+        ("spp", Item::List(vec![Item::Int(4), Item::Int(16)])),
+        ("seeds", Item::Int(2)),
+    ]))
+    .unwrap();
+    assert_eq!(spec.task_count(), 2 * 2 * 2);
+    let rows: Vec<_> = (0..spec.chunk_count())
+        .flat_map(|k| run_chunk(&spec, k, NO_CLOCK).unwrap())
+        .collect();
+    let reference = samplekit::scene::cornell::reference().unwrap();
+    for r in &rows {
+        let t = spec.task(r.task);
+        let s = settings(&t.pattern.name, t.n as u32, t.seed);
+        let img = render_cornell(&s, &NEVER, &|_| {}).unwrap();
+        let want = samplekit::image::mse(&img, &reference).unwrap().sqrt();
+        assert_eq!(r.value, want, "task {}", r.task);
+        assert!(r.failure.is_none() && r.exact.is_none());
+    }
+    let merged = merge(&spec, rows).unwrap();
+    assert!(merged
+        .csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .contains(",independent,2,cornell,scene,4,0,"));
+    // per sampler: the root mean square over seeds at each spp, falling with spp
+    for sampler in ["independent", "zsobol"] {
+        let s: Vec<_> = merged
+            .summary
+            .iter()
+            .filter(|s| s.pattern == sampler)
+            .collect();
+        assert_eq!(s.len(), 2);
+        assert_eq!(
+            (s[0].statistic, s[0].n, s[1].n, s[0].count),
+            ("rmse", 4, 16, 2)
+        );
+        assert!(s[1].value < s[0].value && s[0].slope < -0.3, "{s:?}");
+    }
+}
+
+#[test]
+fn a_scene_study_refuses_point_set_keys_unknown_scenes_and_spp_its_sampler_cannot_take() {
+    use samplekit::study::{Item, Spec};
+    let strs = |v: &[&str]| Item::List(v.iter().map(|s| Item::Str(s.to_string())).collect());
+    let base = || {
+        vec![
+            ("scenes", strs(&["cornell"])),
+            ("samplers", strs(&["zsobol"])),
+            ("spp", Item::Int(16)),
+        ]
+    };
+    let err = |pairs: Vec<(&str, Item)>| {
+        let e = Spec::from_items(&items(pairs)).unwrap_err();
+        (e.key.clone(), e.to_string())
+    };
+    let mut mixed = base();
+    mixed.push(("patterns", strs(&["sobol"])));
+    assert_eq!(err(mixed).0, "patterns");
+    let mut unknown = base();
+    unknown[0] = ("scenes", strs(&["cornel"]));
+    let (key, msg) = err(unknown);
+    assert!(
+        key == "scenes" && msg.contains("did you mean 'cornell'"),
+        "{key}: {msg}"
+    );
+    let mut odd = base();
+    odd[2] = ("spp", Item::Int(12));
+    let (key, msg) = err(odd);
+    assert!(key == "spp" && msg.contains("power of two"), "{key}: {msg}");
+    let (key, msg) = err(vec![
+        ("patterns", strs(&["sobol"])),
+        ("n", Item::Int(16)),
+        ("spp", Item::Int(4)),
+    ]);
+    assert!(key == "spp" && msg.contains("scene study"), "{key}: {msg}");
+    let mut sampler = base();
+    sampler[1] = ("samplers", strs(&["sobel"]));
+    assert_eq!(err(sampler).0, "samplers");
+}

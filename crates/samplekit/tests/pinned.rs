@@ -486,6 +486,7 @@ fn pin_study(p: &mut Pins) {
         ]
         .map(String::from)
         .to_vec(),
+        scenes: Vec::new(),
         chunk_size: 0,
     };
     spec.validate().unwrap();

@@ -241,6 +241,9 @@ struct Blocks {
     nz: [f32; 8],
     c: [f32; 8],
     top: [f32; 2],
+    /// The box around both (a ray that misses it misses them).
+    lo: V,
+    hi: V,
 }
 
 impl Blocks {
@@ -251,7 +254,15 @@ impl Blocks {
             nz: [0.0; 8],
             c: [0.0; 8],
             top: [quads[0][0][1], quads[1][0][1]],
+            lo: [f32::INFINITY, 0.0, f32::INFINITY],
+            hi: [f32::NEG_INFINITY; 3],
         };
+        for p in quads.iter().flatten() {
+            for k in 0..3 {
+                b.lo[k] = b.lo[k].min(p[k]);
+                b.hi[k] = b.hi[k].max(p[k]);
+            }
+        }
         for (i, q) in quads.iter().enumerate() {
             let centre = scale(add(add(q[0], q[1]), add(q[2], q[3])), 0.25);
             for k in 0..4 {
@@ -276,9 +287,20 @@ impl Blocks {
     }
 
     /// Where the ray from outside first enters a block before `t_max`: (t, outward normal).
-    /// `inv_dy` is 1/d[1].
+    /// `inv` is 1/d by component.
     #[inline(always)]
-    fn enter(&self, o: V, d: V, inv_dy: f32, t_max: f32) -> Option<(f32, V)> {
+    fn enter(&self, o: V, d: V, inv: V, t_max: f32) -> Option<(f32, V)> {
+        // the box around both first (a NaN from 0·∞ is ignored by min/max: no rejection)
+        let (mut near, mut far) = (0.0f32, t_max);
+        for k in 0..3 {
+            let (a, b) = ((self.lo[k] - o[k]) * inv[k], (self.hi[k] - o[k]) * inv[k]);
+            near = near.max(a.min(b));
+            far = far.min(a.max(b));
+        }
+        if near > far {
+            return None;
+        }
+        let inv_dy = inv[1];
         let mut den = [0f32; 8];
         let mut dist = [0f32; 8];
         let mut t = [0f32; 8];
@@ -384,7 +406,15 @@ impl Room {
             e2: sub(c, a),
         };
         let left = [tri(l[0], l[1], l[2]), tri(l[0], l[2], l[3])];
-        let left_normal = left.map(|t| normalize(cross(t.e1, t.e2)));
+        // the normals point into the room: only a ray against one can meet its triangle
+        let left_normal = left.map(|t| {
+            let n = normalize(cross(t.e1, t.e2));
+            if dot(n, sub([278.0, 274.0, 280.0], t.v0)) < 0.0 {
+                scale(n, -1.0)
+            } else {
+                n
+            }
+        });
         Room {
             left,
             left_normal,
@@ -408,33 +438,36 @@ impl Room {
                 });
             }
         };
+        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
         // the planes it heads for; the front (material MAX) is the way out
         if d[1] < 0.0 {
-            consider(-o[1] / d[1], [0.0, 1.0, 0.0], WHITE);
+            consider(-o[1] * inv[1], [0.0, 1.0, 0.0], WHITE);
         } else if d[1] > 0.0 {
-            let t = (CEILING - o[1]) / d[1];
+            let t = (CEILING - o[1]) * inv[1];
             consider(t, [0.0, -1.0, 0.0], WHITE);
             // the light, 0.1 mm below the ceiling
-            let tl = (LIGHT_CORNER[1] - o[1]) / d[1];
+            let tl = (LIGHT_CORNER[1] - o[1]) * inv[1];
             let (x, z) = (o[0] + tl * d[0], o[2] + tl * d[2]);
             if (213.0..=343.0).contains(&x) && (227.0..=332.0).contains(&z) {
                 consider(tl, [0.0, -1.0, 0.0], LIGHT);
             }
         }
         if d[2] > 0.0 {
-            consider((BACK - o[2]) / d[2], [0.0, 0.0, -1.0], WHITE);
+            consider((BACK - o[2]) * inv[2], [0.0, 0.0, -1.0], WHITE);
         } else if d[2] < 0.0 {
-            consider(-o[2] / d[2], [0.0, 0.0, 1.0], usize::MAX);
+            consider(-o[2] * inv[2], [0.0, 0.0, 1.0], usize::MAX);
         }
         if d[0] < 0.0 {
-            consider(-o[0] / d[0], [1.0, 0.0, 0.0], GREEN);
+            consider(-o[0] * inv[0], [1.0, 0.0, 0.0], GREEN);
         }
         for (tri, n) in self.left.iter().zip(self.left_normal) {
-            if let Some(t) = tri.hit(o, d, f32::INFINITY) {
-                consider(t, n, RED);
+            if dot(n, d) < 0.0 {
+                if let Some(t) = tri.hit(o, d, f32::INFINITY) {
+                    consider(t, n, RED);
+                }
             }
         }
-        if let Some((t, n)) = self.blocks.enter(o, d, 1.0 / d[1], f32::INFINITY) {
+        if let Some((t, n)) = self.blocks.enter(o, d, inv, f32::INFINITY) {
             consider(t, n, WHITE);
         }
         hit
@@ -459,8 +492,16 @@ impl Room {
     /// surfaces between two points of the room).
     #[inline(always)]
     fn occluded(&self, o: V, d: V, t_max: f32) -> bool {
-        self.blocks.enter(o, d, 1.0 / d[1], t_max).is_some()
-            || self.left.iter().any(|t| t.hit(o, d, t_max).is_some())
+        let inv = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        if self.blocks.enter(o, d, inv, t_max).is_some() {
+            return true;
+        }
+        for (tri, &n) in self.left.iter().zip(&self.left_normal) {
+            if dot(n, d) < 0.0 && tri.hit(o, d, t_max).is_some() {
+                return true;
+            }
+        }
+        false
     }
 }
 

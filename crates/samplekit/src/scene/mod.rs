@@ -97,6 +97,15 @@ pub fn scenes() -> &'static [SceneInfo] {
     SCENES
 }
 
+/// Every scene a render accepts, for listings: the image functions of [`scenes`] (name,
+/// summary, options), then the path-traced [`cornell`] box (no options).
+pub fn listing() -> impl Iterator<Item = (&'static str, &'static str, &'static [OptionSpec])> {
+    SCENES
+        .iter()
+        .map(|s| (s.name, s.summary, s.options))
+        .chain([("cornell", cornell::SUMMARY, &[][..])])
+}
+
 /// A batch of image-function evaluations: `out[i] = L(xy[i])` (one channel).
 pub trait Signal: Sync {
     /// `out[i]` = L(`xy[i]`), positions in pixel coordinates.

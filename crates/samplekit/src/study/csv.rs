@@ -40,6 +40,7 @@ pub fn rows_csv(spec: &Spec, rows: &[Row]) -> String {
         let kind = match t.kind {
             Kind::Integrand => "integrand",
             Kind::Metric => "metric",
+            Kind::Scene => "scene",
         };
         out += &format!(
             "{},{},{},{},{kind},{},{},{},{},{},{:.6},{}\n",

@@ -68,6 +68,9 @@ pub const KEYS: &[&str] = &[
     "seeds",
     "integrands",
     "metrics",
+    "scenes",
+    "samplers",
+    "spp",
     "chunk_size",
 ];
 
@@ -169,39 +172,55 @@ fn option_value(key: &str, kind: OptionKind, v: &Item) -> Result<Value> {
     Ok(value)
 }
 
+/// A registry's entry: its canonical name and its options' specs.
+type Entry = (&'static str, &'static [crate::options::OptionSpec]);
+
+fn pattern_entry(name: &str) -> Result<Entry> {
+    points::pattern(name).map(|i| (i.name, i.options))
+}
+
+fn sampler_entry(name: &str) -> Result<Entry> {
+    crate::sampler::sampler_info(name).map(|i| (i.name, i.options))
+}
+
 /// A pattern: its name, or a table with `name` and its options.
 fn pattern(v: &Item) -> Result<Choice> {
+    choice(v, "pattern", pattern_entry)
+}
+
+/// An entry of a registry (`what`: "pattern", "sampler"): its name, or a table with `name`
+/// and its options.
+fn choice(v: &Item, what: &str, lookup: fn(&str) -> Result<Entry>) -> Result<Choice> {
     match v {
         Item::Str(name) => {
-            let info = points::pattern(name)?;
-            Ok(Choice::plain(info.name))
+            let (name, _) = lookup(name)?;
+            Ok(Choice::plain(name))
         }
         Item::Table(t) => {
             let name = match t.iter().find(|(k, _)| k == "name") {
                 Some((_, Item::Str(s))) => s,
                 _ => {
                     return Err(Error::invalid(
-                        "pattern",
-                        format!("a pattern table needs a name, got {v}"),
+                        what,
+                        format!("a {what} table needs a name, got {v}"),
                     ))
                 }
             };
-            let info = points::pattern(name)?;
+            let (name, specs) = lookup(name)?;
             let mut pairs = Vec::new();
             for (k, x) in t.iter().filter(|(k, _)| k != "name") {
-                let kind = info
-                    .options
+                let kind = specs
                     .iter()
                     .find(|s| s.name == k)
                     .map_or(OptionKind::Float, |s| s.kind);
                 pairs.push((k.clone(), option_value(k, kind, x)?));
             }
-            let what = format!("pattern '{}'", info.name);
-            let options = Options::from_pairs(&what, info.options, pairs)?;
-            Ok(Choice::with_options(info.name, options))
+            let owner = format!("{what} '{name}'");
+            let options = Options::from_pairs(&owner, specs, pairs)?;
+            Ok(Choice::with_options(name, options))
         }
         _ => Err(Error::Type {
-            name: "pattern".into(),
+            name: what.into(),
             expected: "a name or a table with a name".into(),
             got: v.to_string(),
         }),
@@ -261,6 +280,19 @@ fn seeds_of(seeds: Option<&Item>) -> std::result::Result<Vec<u64>, KeyError> {
     })
 }
 
+/// Tasks per chunk: 0 (automatic) when not given.
+fn chunk_size_of(v: Option<&Item>) -> std::result::Result<usize, KeyError> {
+    match v {
+        None => Ok(0),
+        Some(Item::Int(c)) if (0..=1 << 20).contains(c) => Ok(*c as usize),
+        Some(v) => Err(at("chunk_size")(Error::range(
+            "chunk_size",
+            v,
+            "0 (auto) or 1..=1048576",
+        ))),
+    }
+}
+
 impl Spec {
     /// The study a description gives (the keys of [`KEYS`]; defaults: dims 2, 16 seeds,
     /// chunk size automatic), validated by [`Spec::validate`].
@@ -271,6 +303,17 @@ impl Spec {
             }
         }
         let get = |k: &str| table.iter().find(|(key, _)| key == k).map(|(_, v)| v);
+        if get("scenes").is_some() {
+            return Self::scene_study(table);
+        }
+        for k in ["samplers", "spp"] {
+            if get(k).is_some() {
+                return Err(at(k)(Error::invalid(
+                    k,
+                    "samplers and spp belong to a scene study (scenes = [\"cornell\"])",
+                )));
+            }
+        }
         let patterns = match get("patterns") {
             None => {
                 return Err(at("patterns")(Error::invalid(
@@ -289,17 +332,7 @@ impl Spec {
         let sizes = sizes_of(get("log2_n"), get("n"))?;
         let seeds = seeds_of(get("seeds"))?;
         let list = |k: &str| get(k).map_or(Ok(Vec::new()), |v| names(k, v).map_err(at(k)));
-        let chunk_size = match get("chunk_size") {
-            None => 0,
-            Some(Item::Int(c)) if (0..=1 << 20).contains(c) => *c as usize,
-            Some(v) => {
-                return Err(at("chunk_size")(Error::range(
-                    "chunk_size",
-                    v,
-                    "0 (auto) or 1..=1048576",
-                )))
-            }
-        };
+        let chunk_size = chunk_size_of(get("chunk_size"))?;
         let dims: Vec<usize> = dims.into_iter().map(|d| d as usize).collect();
         let spec = Spec {
             patterns,
@@ -308,6 +341,7 @@ impl Spec {
             seeds,
             integrands: list("integrands")?,
             metrics: list("metrics")?,
+            scenes: Vec::new(),
             chunk_size,
         };
         spec.validate().map_err(|e| {
@@ -327,6 +361,74 @@ impl Spec {
                         _ => "",
                     }
                 }
+                _ => "",
+            };
+            at(key)(e)
+        })?;
+        Ok(spec)
+    }
+}
+
+impl Spec {
+    /// A scene study: `scenes`, `samplers` (names or tables), `spp`, `seeds`, `chunk_size`.
+    fn scene_study(table: &[(String, Item)]) -> std::result::Result<Spec, KeyError> {
+        let get = |k: &str| table.iter().find(|(key, _)| key == k).map(|(_, v)| v);
+        for k in ["patterns", "dims", "log2_n", "n", "integrands", "metrics"] {
+            if get(k).is_some() {
+                return Err(at(k)(Error::invalid(
+                    k,
+                    "a scene study takes samplers, spp and seeds, not point-set keys",
+                )));
+            }
+        }
+        let scenes = names("scenes", get("scenes").unwrap_or(&Item::List(Vec::new())))
+            .map_err(at("scenes"))?;
+        let samplers = match get("samplers") {
+            None => {
+                return Err(at("samplers")(Error::invalid(
+                    "samplers",
+                    "the key is missing: a list of sampler names or tables",
+                )))
+            }
+            Some(Item::List(a)) => a
+                .iter()
+                .map(|v| choice(v, "sampler", sampler_entry))
+                .collect::<Result<_>>(),
+            Some(v) => choice(v, "sampler", sampler_entry).map(|c| vec![c]),
+        }
+        .map_err(at("samplers"))?;
+        let spp = match get("spp") {
+            None => {
+                return Err(at("spp")(Error::invalid(
+                    "spp",
+                    "the key is missing: a list of samples per pixel",
+                )))
+            }
+            Some(v) => ints("spp", v, 1).map_err(at("spp"))?,
+        };
+        let chunk_size = chunk_size_of(get("chunk_size"))?;
+        let spec = Spec {
+            patterns: samplers,
+            dims: vec![2],
+            sizes: spp.into_iter().map(|x| x as u64).collect(),
+            seeds: seeds_of(get("seeds"))?,
+            integrands: Vec::new(),
+            metrics: Vec::new(),
+            scenes,
+            chunk_size,
+        };
+        spec.validate().map_err(|e| {
+            let key = match &e {
+                Error::UnknownName { what, .. } if what == "scene" => "scenes",
+                Error::UnknownName { .. } => "samplers",
+                Error::OutOfRange { name, .. } | Error::Invalid { name, .. } => match name.as_str()
+                {
+                    "spp" => "spp",
+                    "seeds" => "seeds",
+                    "scenes" => "scenes",
+                    "samplers" => "samplers",
+                    _ => "",
+                },
                 _ => "",
             };
             at(key)(e)

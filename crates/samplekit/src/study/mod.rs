@@ -70,6 +70,11 @@ pub struct Spec {
     pub integrands: Vec<String>,
     /// The metrics (the registry's names; their mean is measured).
     pub metrics: Vec<String>,
+    /// The light-transport scenes (`cornell`): when set, the study renders scenes instead of
+    /// measuring point sets: `patterns` are samplers, `sizes` samples per pixel, `dims` [2]
+    /// and no integrands or metrics; a task's value is the RMSE of its render against the
+    /// scene's shipped reference.
+    pub scenes: Vec<String>,
     /// Tasks per chunk; 0 picks clamp(⌈tasks / 8⌉, 1, 256).
     pub chunk_size: usize,
 }
@@ -81,6 +86,29 @@ pub enum Kind {
     Integrand,
     /// A metric of the point set.
     Metric,
+    /// A render of a scene (the pattern is a sampler, n its spp).
+    Scene,
+}
+
+/// The scenes a study can render.
+pub const SCENES: &[&str] = &["cornell"];
+
+/// The RMSE of the Cornell box rendered with `sampler` at `spp` and `seed` (the reference's
+/// size and filter) against its shipped reference.
+fn scene_rmse(sampler: &Choice, spp: u64, seed: u64) -> Result<f64> {
+    use crate::scene::cornell;
+    let settings = crate::render::Settings {
+        size: cornell::REFERENCE_SIZE,
+        spp: spp as u32,
+        sampler: sampler.name.clone(),
+        sampler_options: sampler.options.clone(),
+        seed,
+        filter: crate::filter::Filter::new("box", &Options::new())?,
+        mode: crate::film::Mode::Splat,
+        memory_limit: crate::memory::default_memory_limit(),
+    };
+    let img = crate::render::render_cornell(&settings, &NEVER, &|_| {})?;
+    Ok(crate::image::mse(&img, &cornell::reference()?)?.sqrt())
 }
 
 /// One task of a study.
@@ -160,6 +188,9 @@ fn duplicates<T: PartialEq + std::fmt::Debug>(key: &str, v: &[T]) -> Result<()> 
 impl Spec {
     /// Checks every name, option, size and combination; nothing runs before this passes.
     pub fn validate(&self) -> Result<()> {
+        if !self.scenes.is_empty() {
+            return self.validate_scenes();
+        }
         if self.patterns.is_empty() {
             return Err(Error::invalid("patterns", "at least one pattern is needed"));
         }
@@ -244,8 +275,56 @@ impl Spec {
         Ok(())
     }
 
+    /// [`Spec::validate`] of a scene study.
+    fn validate_scenes(&self) -> Result<()> {
+        if !self.integrands.is_empty() || !self.metrics.is_empty() {
+            return Err(Error::invalid(
+                "scenes",
+                "a study renders scenes (samplers, spp) or measures point sets (patterns, integrands, metrics), not both",
+            ));
+        }
+        duplicates("scenes", &self.scenes)?;
+        for name in &self.scenes {
+            if !SCENES.contains(&name.as_str()) {
+                return Err(Error::unknown("scene", name, SCENES));
+            }
+        }
+        if self.patterns.is_empty() {
+            return Err(Error::invalid("samplers", "at least one sampler is needed"));
+        }
+        let labels: Vec<&str> = self.patterns.iter().map(|p| p.label.as_str()).collect();
+        duplicates("samplers", &labels)?;
+        if self.dims != [2] {
+            return Err(Error::invalid("dims", "a scene study has no dims"));
+        }
+        if self.sizes.is_empty() {
+            return Err(Error::invalid("spp", "at least one spp is needed"));
+        }
+        duplicates("spp", &self.sizes)?;
+        if self.seeds.is_empty() || self.seeds.len() > 100_000 {
+            return Err(Error::range("seeds", self.seeds.len(), "1..=100000 seeds"));
+        }
+        duplicates("seeds", &self.seeds)?;
+        for p in &self.patterns {
+            let info = crate::sampler::sampler_info(&p.name)?;
+            p.options
+                .check_names(&format!("sampler '{}'", info.name), info.options)?;
+            for &spp in &self.sizes {
+                let spp = u32::try_from(spp).map_err(|_| {
+                    Error::range("spp", spp, format!("1..={}", crate::sampler::MAX_SPP))
+                })?;
+                crate::sampler::SamplerRequest::new(info.name, spp).spp_used()?;
+            }
+        }
+        let total = self.task_count_wide();
+        if total > MAX_TASKS as u128 {
+            return Err(Error::range("tasks", total, format!("at most {MAX_TASKS}")));
+        }
+        Ok(())
+    }
+
     fn measures(&self) -> usize {
-        self.integrands.len() + self.metrics.len()
+        self.integrands.len() + self.metrics.len() + self.scenes.len()
     }
 
     fn task_count_wide(&self) -> u128 {
@@ -269,6 +348,16 @@ impl Spec {
         use crate::metrics::registry::{estimate_seconds, OPERATIONS_PER_SECOND};
         let runs = (self.patterns.len() * self.seeds.len()) as f64;
         let mut total = 0.0;
+        if !self.scenes.is_empty() {
+            // about a million paths a second on one core
+            let [w, h] = crate::scene::cornell::REFERENCE_SIZE;
+            let paths: f64 = self
+                .sizes
+                .iter()
+                .map(|&spp| (w * h) as f64 * spp as f64)
+                .sum();
+            return runs * self.scenes.len() as f64 * paths / 1e6;
+        }
         for &d in &self.dims {
             for &n in &self.sizes {
                 for m in &self.metrics {
@@ -319,12 +408,16 @@ impl Spec {
         let m = (i / (seeds * sizes)) % measures;
         let di = (i / (seeds * sizes * measures)) % dims;
         let p = i / (seeds * sizes * measures * dims);
-        let (measure, kind) = match self.integrands.get(m as usize) {
-            Some(name) => (name.as_str(), Kind::Integrand),
-            None => (
-                self.metrics[m as usize - self.integrands.len()].as_str(),
-                Kind::Metric,
-            ),
+        let (measure, kind) = if !self.scenes.is_empty() {
+            (self.scenes[m as usize].as_str(), Kind::Scene)
+        } else {
+            match self.integrands.get(m as usize) {
+                Some(name) => (name.as_str(), Kind::Integrand),
+                None => (
+                    self.metrics[m as usize - self.integrands.len()].as_str(),
+                    Kind::Metric,
+                ),
+            }
         };
         Task {
             index: i,
@@ -341,8 +434,13 @@ impl Spec {
     /// whether stored chunks belong to this study.
     pub fn describe(&self) -> String {
         let labels: Vec<&str> = self.patterns.iter().map(|p| p.label.as_str()).collect();
+        let scenes = if self.scenes.is_empty() {
+            String::new()
+        } else {
+            format!("; scenes {:?}", self.scenes)
+        };
         format!(
-            "samplekit study v1; patterns {labels:?}; dims {:?}; n {:?}; seeds {:?}; integrands {:?}; metrics {:?}; chunk {}",
+            "samplekit study v1; patterns {labels:?}; dims {:?}; n {:?}; seeds {:?}; integrands {:?}; metrics {:?}{scenes}; chunk {}",
             self.dims,
             self.sizes,
             self.seeds,
@@ -364,6 +462,9 @@ fn request(task: &Task) -> GenerateRequest {
 }
 
 fn measure(task: &Task) -> Result<(f64, Option<f64>)> {
+    if task.kind == Kind::Scene {
+        return Ok((scene_rmse(task.pattern, task.n, task.seed)?, None));
+    }
     let set = points::generate(&request(task))?;
     if task.kind == Kind::Integrand {
         let f = Integrand::new(task.measure, task.d)?;
@@ -501,7 +602,9 @@ pub fn summarize(spec: &Spec, rows: &[Row]) -> Vec<SummaryRow> {
     let mut out = Vec::new();
     for (g, sizes) in acc.iter().enumerate() {
         let t = spec.task((g * per_group) as u64);
-        let integrand = t.kind == Kind::Integrand;
+        // integrands: the RMSE of the errors; scenes: the root mean square of the renders'
+        // RMSEs (the error over pixels and seeds); metrics: the mean
+        let integrand = t.kind != Kind::Metric;
         let stats: Vec<(u64, f64, usize)> = sizes
             .iter()
             .zip(&spec.sizes)

@@ -15,6 +15,7 @@ fn spec() -> Spec {
         seeds: vec![0, 1, 2, 3],
         integrands: vec!["product".into(), "disk".into()],
         metrics: vec!["l2star".into(), "mindist".into()],
+        scenes: Vec::new(),
         chunk_size: 0,
     }
 }
@@ -158,6 +159,7 @@ fn summary_fits_slopes_with_intervals() {
         metrics: vec![],
         sizes: vec![16, 64, 256, 1024],
         seeds: vec![0, 1],
+        scenes: Vec::new(),
         chunk_size: 0,
     };
     // errors ±n^-1 exactly: RMSE n^-1, slope -1 with zero standard error
@@ -407,6 +409,7 @@ fn a_study_measures_the_star_discrepancy_by_every_method() {
         metrics: ["star", "star-exact", "star-bounds", "star-ta"]
             .map(String::from)
             .to_vec(),
+        scenes: Vec::new(),
         chunk_size: 0,
     };
     s.validate().unwrap();
