@@ -2,7 +2,7 @@
 //! draws 8 dimension pairs (the start is amortised over them, as in a renderer).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use samplekit::sampler::{render_samples, sampler, samplers, Sampler, SamplerRequest};
+use samplekit::sampler::{render_samples, sampler, samplers, SamplerRequest};
 use samplekit::Options;
 
 fn get_2d(c: &mut Criterion) {
@@ -34,19 +34,7 @@ fn get_2d(c: &mut Criterion) {
         let mut s = sampler(&req).expect("sampler");
         g.bench_function(&label, |b| {
             let mut k = 0u32;
-            b.iter(|| {
-                let mut acc = 0.0f32;
-                for _ in 0..1024 {
-                    k = k.wrapping_add(1);
-                    s.start_pixel_sample([k % 1024, (k / 1024) % 1024], k % 16, 2)
-                        .expect("inside the image");
-                    for _ in 0..8 {
-                        let v = s.get_2d();
-                        acc += v[0] + v[1];
-                    }
-                }
-                black_box(acc)
-            })
+            b.iter(|| black_box(samplekit_bench::draw_pairs(&mut s, &mut k)))
         });
     }
     g.finish();

@@ -205,6 +205,41 @@ unsafe fn options(
     Ok(Options::from_texts(owner, specs, &texts)?)
 }
 
+/// A registry's entry: its canonical name and its options' specs.
+type Entry = (&'static str, &'static [OptionSpec]);
+
+fn sampler_entry(name: &str) -> samplekit::Result<Entry> {
+    sampler::sampler_info(name).map(|i| (i.name, i.options))
+}
+
+fn pattern_entry(name: &str) -> samplekit::Result<Entry> {
+    samplekit::points::pattern(name).map(|i| (i.name, i.options))
+}
+
+fn filter_entry(name: &str) -> samplekit::Result<Entry> {
+    filter_info(name).map(|i| (i.name, i.options))
+}
+
+/// The `what` (sampler, pattern, filter) called `name` in its registry: its canonical name and
+/// the `count` key/value options read against its specs.
+///
+/// # Safety
+/// `name` is null or NUL-terminated; the option arrays as in [`options`].
+unsafe fn named(
+    what: &str,
+    name: *const c_char,
+    lookup: fn(&str) -> samplekit::Result<Entry>,
+    keys: *const *const c_char,
+    values: *const *const c_char,
+    count: usize,
+) -> Result<(&'static str, Options), Failure> {
+    // SAFETY: the caller's contract (null is reported)
+    let (canonical, specs) = lookup(unsafe { text(name, "name")? })?;
+    // SAFETY: the caller's contract on the option arrays
+    let options = unsafe { options(&format!("{what} '{canonical}'"), specs, keys, values, count)? };
+    Ok((canonical, options))
+}
+
 /// `len` ≥ `needed`, or the short-buffer failure.
 fn room(len: usize, needed: u128, what: &str) -> Result<(), Failure> {
     if (len as u128) < needed {
@@ -301,20 +336,11 @@ pub unsafe extern "C" fn samplekit_sampler_new(
 ) -> SkStatus {
     guard(|| {
         // SAFETY: the caller's contract (null is reported)
-        let name = unsafe { text(name, "name")? };
         let out = unsafe { arg_mut(out, "out")? };
-        let info = sampler::sampler_info(name)?;
         // SAFETY: the caller's contract on the option arrays
-        let options = unsafe {
-            options(
-                &format!("sampler '{}'", info.name),
-                info.options,
-                keys,
-                values,
-                option_count,
-            )?
-        };
-        let req = SamplerRequest::new(info.name, spp)
+        let (canonical, options) =
+            unsafe { named("sampler", name, sampler_entry, keys, values, option_count)? };
+        let req = SamplerRequest::new(canonical, spp)
             .resolution([width, height])
             .seed(seed)
             .options(options)
@@ -413,18 +439,32 @@ pub unsafe extern "C" fn samplekit_start_pixel_sample(
     })
 }
 
+/// Runs `f` on a cursor and writes its value.
+///
+/// # Safety
+/// `cursor` is null or a live cursor used by no other thread; `out` is null or writable.
+#[inline(always)]
+unsafe fn cursor_value<T>(
+    cursor: *mut SkCursor,
+    out: *mut T,
+    f: impl FnOnce(&mut Cursor) -> T,
+) -> SkStatus {
+    guard(|| {
+        // SAFETY: the caller's contract (null is reported)
+        let (c, out) = unsafe { (arg_mut(cursor, "cursor")?, arg_mut(out, "out")?) };
+        *out = f(&mut c.cursor);
+        Ok(())
+    })
+}
+
 /// The next dimension of the current sample, in [0, 1), into `*out`.
 ///
 /// # Safety
 /// `cursor` is null or a live cursor used by no other thread; `out` is null or writable.
 #[no_mangle]
 pub unsafe extern "C" fn samplekit_get_1d(cursor: *mut SkCursor, out: *mut f32) -> SkStatus {
-    guard(|| {
-        // SAFETY: the caller's contract (null is reported)
-        let (c, out) = unsafe { (arg_mut(cursor, "cursor")?, arg_mut(out, "out")?) };
-        *out = c.cursor.get_1d();
-        Ok(())
-    })
+    // SAFETY: forwarded contract
+    unsafe { cursor_value(cursor, out, Cursor::get_1d) }
 }
 
 /// The next two dimensions of the current sample, in [0, 1)², into `out[0]`, `out[1]`.
@@ -434,17 +474,8 @@ pub unsafe extern "C" fn samplekit_get_1d(cursor: *mut SkCursor, out: *mut f32) 
 /// two floats.
 #[no_mangle]
 pub unsafe extern "C" fn samplekit_get_2d(cursor: *mut SkCursor, out: *mut f32) -> SkStatus {
-    guard(|| {
-        // SAFETY: the caller's contract (null is reported)
-        let (c, out) = unsafe {
-            (
-                arg_mut(cursor, "cursor")?,
-                arg_mut(out as *mut [f32; 2], "out")?,
-            )
-        };
-        *out = c.cursor.get_2d();
-        Ok(())
-    })
+    // SAFETY: forwarded contract (out has room for two floats)
+    unsafe { cursor_value(cursor, out as *mut [f32; 2], Cursor::get_2d) }
 }
 
 /// The film position inside the pixel of the current sample (dimensions 0 and 1), in
@@ -454,17 +485,8 @@ pub unsafe extern "C" fn samplekit_get_2d(cursor: *mut SkCursor, out: *mut f32) 
 /// As [`samplekit_get_2d`].
 #[no_mangle]
 pub unsafe extern "C" fn samplekit_get_pixel_2d(cursor: *mut SkCursor, out: *mut f32) -> SkStatus {
-    guard(|| {
-        // SAFETY: the caller's contract (null is reported)
-        let (c, out) = unsafe {
-            (
-                arg_mut(cursor, "cursor")?,
-                arg_mut(out as *mut [f32; 2], "out")?,
-            )
-        };
-        *out = c.cursor.get_pixel_2d();
-        Ok(())
-    })
+    // SAFETY: forwarded contract (out has room for two floats)
+    unsafe { cursor_value(cursor, out as *mut [f32; 2], Cursor::get_pixel_2d) }
 }
 
 /// The next `count` dimensions of the current sample into `out[0..count]`, as successive
@@ -560,21 +582,12 @@ pub unsafe extern "C" fn samplekit_generate(
 ) -> SkStatus {
     guard(|| {
         // SAFETY: the caller's contract (null is reported)
-        let name = unsafe { text(name, "name")? };
         let (out, count) = unsafe { (arg_mut(out, "out")?, arg_mut(count, "count")?) };
-        let info = samplekit::points::pattern(name)?;
         // SAFETY: the caller's contract on the option arrays
-        let options = unsafe {
-            options(
-                &format!("pattern '{}'", info.name),
-                info.options,
-                keys,
-                values,
-                option_count,
-            )?
-        };
+        let (canonical, options) =
+            unsafe { named("pattern", name, pattern_entry, keys, values, option_count)? };
         room(out_len, n as u128 * d as u128, "out")?;
-        let mut req = GenerateRequest::new(info.name, n, d as usize)
+        let mut req = GenerateRequest::new(canonical, n, d as usize)
             .seed(seed)
             .options(options);
         // the caller's buffer is already there: the output may be as large
@@ -603,20 +616,11 @@ pub unsafe extern "C" fn samplekit_filter_new(
 ) -> SkStatus {
     guard(|| {
         // SAFETY: the caller's contract (null is reported)
-        let name = unsafe { text(name, "name")? };
         let out = unsafe { arg_mut(out, "out")? };
-        let info = filter_info(name)?;
         // SAFETY: the caller's contract on the option arrays
-        let options = unsafe {
-            options(
-                &format!("filter '{}'", info.name),
-                info.options,
-                keys,
-                values,
-                option_count,
-            )?
-        };
-        let filter = Filter::new(info.name, &options)?;
+        let (canonical, options) =
+            unsafe { named("filter", name, filter_entry, keys, values, option_count)? };
+        let filter = Filter::new(canonical, &options)?;
         *out = Box::into_raw(Box::new(SkFilter { filter }));
         Ok(())
     })

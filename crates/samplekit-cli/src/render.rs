@@ -293,6 +293,60 @@ fn print_render(
     }
 }
 
+/// The film of a render, its sampler from the registry; a warning when spp was rounded up.
+fn film_of(
+    a: &RenderArgs,
+    size: [u32; 2],
+    memory_limit: u64,
+    info: &sampler::SamplerInfo,
+    sampler_options: samplekit::Options,
+    filter: &Filter,
+    mode: Mode,
+) -> Result<samplekit::film::Film, CliError> {
+    let film = render::film(&Settings {
+        size,
+        spp: a.spp,
+        sampler: info.name.to_string(),
+        sampler_options,
+        seed: a.seed,
+        filter: filter.clone(),
+        mode,
+        memory_limit,
+    })?;
+    if film.spp() != a.spp {
+        eprintln!(
+            "samplekit: warning: {} needs a power-of-two spp; using {}",
+            info.name,
+            film.spp()
+        );
+    }
+    Ok(film)
+}
+
+/// Runs `render` with a progress bar labelled `label` (on a terminal): the image and the
+/// seconds it took.
+fn with_progress(
+    film: &samplekit::film::Film,
+    label: String,
+    render: impl FnOnce(&(dyn Fn(u64) + Sync)) -> samplekit::Result<Image>,
+) -> Result<(Image, f64), CliError> {
+    let pb = progress_bar(film.sample_count());
+    if let Some(pb) = &pb {
+        pb.set_message(label);
+    }
+    let t = std::time::Instant::now();
+    let img = render(&|n| {
+        if let Some(pb) = &pb {
+            pb.inc(n)
+        }
+    })?;
+    let seconds = t.elapsed().as_secs_f64();
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    Ok((img, seconds))
+}
+
 pub fn render(a: RenderArgs) -> Result<(), CliError> {
     let size = crate::samples::two(&a.size, 'x', "--size")?;
     let memory_limit = crate::memory_limit(&a.memory_limit)?;
@@ -318,38 +372,11 @@ pub fn render(a: RenderArgs) -> Result<(), CliError> {
     let mode = Mode::parse(&a.mode)?;
     check_outputs(&a)?;
     let scene = Scene::new(sinfo.name, &scene_options, size)?;
-    let settings = Settings {
-        size,
-        spp: a.spp,
-        sampler: info.name.to_string(),
-        sampler_options,
-        seed: a.seed,
-        filter: filter.clone(),
-        mode,
-        memory_limit,
-    };
-    let film = render::film(&settings)?;
-    if film.spp() != a.spp {
-        eprintln!(
-            "samplekit: warning: {} needs a power-of-two spp; using {}",
-            info.name,
-            film.spp()
-        );
-    }
-    let pb = progress_bar(film.sample_count());
-    if let Some(pb) = &pb {
-        pb.set_message(format!("{} {} spp", info.name, film.spp()));
-    }
-    let t = std::time::Instant::now();
-    let img = render::render(&film, &scene, &NEVER, &|n| {
-        if let Some(pb) = &pb {
-            pb.inc(n)
-        }
+    let film = film_of(&a, size, memory_limit, info, sampler_options, &filter, mode)?;
+    let label = format!("{} {} spp", info.name, film.spp());
+    let (img, seconds) = with_progress(&film, label, |progress| {
+        render::render(&film, &scene, &NEVER, progress)
     })?;
-    let seconds = t.elapsed().as_secs_f64();
-    if let Some(pb) = pb {
-        pb.finish_and_clear();
-    }
     let dither = a.dither.then_some(a.seed ^ 0x6469_7468);
     write_srgb_png(&a.output, &img, dither)?;
     if let Some(p) = &a.exr {
@@ -393,39 +420,12 @@ fn render_cornell(a: &RenderArgs, size: [u32; 2], memory_limit: u64) -> Result<(
                 .into(),
         );
     }
-    let settings = Settings {
-        size,
-        spp: a.spp,
-        sampler: info.name.to_string(),
-        sampler_options,
-        seed: a.seed,
-        filter: filter.clone(),
-        mode,
-        memory_limit,
-    };
-    let film = render::film(&settings)?;
-    if film.spp() != a.spp {
-        eprintln!(
-            "samplekit: warning: {} needs a power-of-two spp; using {}",
-            info.name,
-            film.spp()
-        );
-    }
-    let pb = progress_bar(film.sample_count());
-    if let Some(pb) = &pb {
-        pb.set_message(format!("cornell {} {} spp", info.name, film.spp()));
-    }
-    let t = std::time::Instant::now();
+    let film = film_of(a, size, memory_limit, info, sampler_options, &filter, mode)?;
     let scene = samplekit::scene::cornell::Cornell::new(size);
-    let img = render::render_integrand(&film, &scene, &NEVER, &|n| {
-        if let Some(pb) = &pb {
-            pb.inc(n)
-        }
+    let label = format!("cornell {} {} spp", info.name, film.spp());
+    let (img, seconds) = with_progress(&film, label, |progress| {
+        render::render_integrand(&film, &scene, &NEVER, progress)
     })?;
-    let seconds = t.elapsed().as_secs_f64();
-    if let Some(pb) = pb {
-        pb.finish_and_clear();
-    }
     let dither = a.dither.then_some(a.seed ^ 0x6469_7468);
     let codes = image::encode(&img.data, Depth::Eight, 3, None, Space::Linear, dither);
     imageio::write_png(&a.output, img.width, img.height, 3, &codes, Depth::Eight)?;

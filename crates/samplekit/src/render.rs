@@ -79,19 +79,33 @@ pub fn render(
     cancel: &Cancel,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Image> {
-    film.check_render_memory(1)?;
+    render_tiles(film, 1, cancel, progress, |tile, out| {
+        render_tile(film, tile, scene, out)
+    })
+}
+
+/// The film's tiles in parallel, each resolved by `tile` into its pixels' `channels` values:
+/// `progress` told each finished tile's sample count, `cancel` polled between tiles.
+fn render_tiles(
+    film: &Film,
+    channels: usize,
+    cancel: &Cancel,
+    progress: &(dyn Fn(u64) + Sync),
+    tile: impl Fn(Rect, &mut Vec<f32>) + Sync,
+) -> Result<Image> {
+    film.check_render_memory(channels)?;
     let tiles = film.tiles();
     let parts: Vec<Vec<f32>> = tiles
         .par_iter()
-        .map(|&tile| {
+        .map(|&t| {
             cancel.check()?;
             let mut out = Vec::new();
-            render_tile(film, tile, scene, &mut out);
-            progress(film.source(tile).pixels() as u64 * film.spp as u64);
+            tile(t, &mut out);
+            progress(film.source(t).pixels() as u64 * film.spp as u64);
             Ok(out)
         })
         .collect::<Result<_>>()?;
-    film.assemble(&tiles, parts, 1)
+    film.assemble(&tiles, parts, channels)
 }
 
 /// A light-transport scene: the value of a sample given its film position and the sampler
@@ -124,61 +138,25 @@ pub fn render_integrand(
     cancel: &Cancel,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Image> {
-    let c = scene.channels();
-    film.check_render_memory(c)?;
-    let tiles = film.tiles();
-    let parts: Vec<Vec<f32>> = tiles
-        .par_iter()
-        .map(|&tile| {
-            cancel.check()?;
-            let mut out = Vec::new();
-            integrand_tile(film, tile, scene, &mut out);
-            progress(film.source(tile).pixels() as u64 * film.spp as u64);
-            Ok(out)
-        })
-        .collect::<Result<_>>()?;
-    film.assemble(&tiles, parts, c)
+    render_tiles(film, scene.channels(), cancel, progress, |tile, out| {
+        integrand_tile(film, tile, scene, out)
+    })
 }
 
-/// One output tile of a light-transport scene: [`render_tile_body`] with a cursor per sample.
+/// One output tile of a light-transport scene: a cursor per sample, started at its sampler
+/// pixel and index, dimension 2.
 #[inline(always)]
 fn integrand_tile_body(film: &Film, tile: Rect, scene: &dyn Integrand, out: &mut Vec<f32>) {
-    let src = film.source(tile);
-    let (spp, c) = (film.spp as usize, scene.channels());
-    let mut acc = film.accum(tile, c);
+    let c = scene.channels();
     let mut cursor = Cursor::new(film.pattern.clone(), film.sampler_resolution_of());
-    let mut pos = Vec::with_capacity(spp);
-    let mut weight = Vec::with_capacity(spp);
-    let mut values = vec![0.0; spp * c];
-    for sy in src.y0..src.y1 {
-        for sx in src.x0..src.x1 {
-            pos.clear();
-            weight.clear();
-            film.pixel_samples(sx, sy, &mut pos, &mut weight);
-            let pixel = film.sampler_pixel(sx, sy);
-            for (i, (p, v)) in pos.iter().zip(values.chunks_exact_mut(c)).enumerate() {
-                // inside the sampler's resolution and below its spp by construction
-                if cursor.start_pixel_sample(pixel, i as u32, 2).is_ok() {
-                    scene.eval(*p, &mut cursor, v);
-                }
+    tile_body(film, tile, c, out, |pixel, pos, values| {
+        for (i, (p, v)) in pos.iter().zip(values.chunks_exact_mut(c)).enumerate() {
+            // inside the sampler's resolution and below its spp by construction
+            if cursor.start_pixel_sample(pixel, i as u32, 2).is_ok() {
+                scene.eval(*p, &mut cursor, v);
             }
-            let view = View {
-                rect: Rect {
-                    x0: sx,
-                    y0: sy,
-                    x1: sx + 1,
-                    y1: sy + 1,
-                },
-                spp,
-                pos: &pos,
-                weight: &weight,
-                values: &values,
-                channels: c,
-            };
-            film.accumulate(tile, &view, &mut acc);
         }
-    }
-    *out = Film::resolve(&acc, tile);
+    });
 }
 
 crate::simd::dispatch!(integrand_tile, integrand_tile_body, (film: &Film, tile: Rect, scene: &dyn Integrand, out: &mut Vec<f32>), []);
@@ -240,23 +218,38 @@ pub fn reference(
     ))
 }
 
-/// One output tile of a one-channel scene: its source pixels one at a time (samples,
-/// scene values, splats), then the resolved pixel values into `out`.
+/// One output tile of a one-channel scene: the scene's values at each source pixel's samples.
 #[inline(always)]
 fn render_tile_body(film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f32>) {
+    tile_body(film, tile, 1, out, |_, pos, values| {
+        scene.eval_batch(pos, values)
+    });
+}
+
+/// One output tile: its source pixels one at a time (their samples' positions, `eval`'s
+/// `channels` values per sample given the sampler pixel, the splats), then the resolved pixel
+/// values into `out`.
+#[inline(always)]
+fn tile_body(
+    film: &Film,
+    tile: Rect,
+    channels: usize,
+    out: &mut Vec<f32>,
+    mut eval: impl FnMut([u32; 2], &[[f64; 2]], &mut [f64]),
+) {
     let src = film.source(tile);
     let spp = film.spp as usize;
-    let mut acc = film.accum(tile, 1);
+    let mut acc = film.accum(tile, channels);
     let mut pos = Vec::with_capacity(spp);
     let mut weight = Vec::with_capacity(spp);
-    let mut values = Vec::with_capacity(spp);
+    let mut values = Vec::with_capacity(spp * channels);
     for sy in src.y0..src.y1 {
         for sx in src.x0..src.x1 {
             pos.clear();
             weight.clear();
             film.pixel_samples(sx, sy, &mut pos, &mut weight);
-            values.resize(pos.len(), 0.0);
-            scene.eval_batch(&pos, &mut values);
+            values.resize(pos.len() * channels, 0.0);
+            eval(film.sampler_pixel(sx, sy), &pos, &mut values);
             let view = View {
                 rect: Rect {
                     x0: sx,
@@ -268,7 +261,7 @@ fn render_tile_body(film: &Film, tile: Rect, scene: &dyn Signal, out: &mut Vec<f
                 pos: &pos,
                 weight: &weight,
                 values: &values,
-                channels: 1,
+                channels,
             };
             film.accumulate(tile, &view, &mut acc);
         }

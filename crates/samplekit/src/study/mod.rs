@@ -204,10 +204,7 @@ impl Spec {
             return Err(Error::invalid("n", "at least one size is needed"));
         }
         duplicates("n", &self.sizes)?;
-        if self.seeds.is_empty() || self.seeds.len() > 100_000 {
-            return Err(Error::range("seeds", self.seeds.len(), "1..=100000 seeds"));
-        }
-        duplicates("seeds", &self.seeds)?;
+        self.check_seeds()?;
         if self.integrands.is_empty() && self.metrics.is_empty() {
             return Err(Error::invalid(
                 "integrands",
@@ -268,6 +265,17 @@ impl Spec {
                 "0 (auto) or 1..=1048576",
             ));
         }
+        self.check_total()
+    }
+
+    fn check_seeds(&self) -> Result<()> {
+        if self.seeds.is_empty() || self.seeds.len() > 100_000 {
+            return Err(Error::range("seeds", self.seeds.len(), "1..=100000 seeds"));
+        }
+        duplicates("seeds", &self.seeds)
+    }
+
+    fn check_total(&self) -> Result<()> {
         let total = self.task_count_wide();
         if total > MAX_TASKS as u128 {
             return Err(Error::range("tasks", total, format!("at most {MAX_TASKS}")));
@@ -301,10 +309,7 @@ impl Spec {
             return Err(Error::invalid("spp", "at least one spp is needed"));
         }
         duplicates("spp", &self.sizes)?;
-        if self.seeds.is_empty() || self.seeds.len() > 100_000 {
-            return Err(Error::range("seeds", self.seeds.len(), "1..=100000 seeds"));
-        }
-        duplicates("seeds", &self.seeds)?;
+        self.check_seeds()?;
         for p in &self.patterns {
             let info = crate::sampler::sampler_info(&p.name)?;
             p.options
@@ -316,11 +321,7 @@ impl Spec {
                 crate::sampler::SamplerRequest::new(info.name, spp).spp_used()?;
             }
         }
-        let total = self.task_count_wide();
-        if total > MAX_TASKS as u128 {
-            return Err(Error::range("tasks", total, format!("at most {MAX_TASKS}")));
-        }
-        Ok(())
+        self.check_total()
     }
 
     fn measures(&self) -> usize {
