@@ -71,7 +71,7 @@ pub struct Spec {
     /// The metrics (the registry's names; their mean is measured).
     pub metrics: Vec<String>,
     /// The light-transport scenes (`cornell`): when set, the study renders scenes instead of
-    /// measuring point sets: `patterns` are samplers, `sizes` samples per pixel, `dims` [2]
+    /// measuring point sets: `patterns` are samplers, `sizes` samples per pixel, `dims` `[2]`
     /// and no integrands or metrics; a task's value is the RMSE of its render against the
     /// scene's shipped reference.
     pub scenes: Vec<String>,
