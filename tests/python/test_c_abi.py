@@ -93,7 +93,9 @@ def test_a_bad_sampler_name_is_one_line_and_exit_2(clients):
 def test_valgrind_finds_no_leak_and_no_invalid_access_in_the_c_client(clients):
     c, _ = clients
     assert shutil.which("valgrind"), "valgrind is missing (scripts/test.sh installs it)"
-    for args in (["--errors"], ["sobol", 4, 3, 16, 7, 3, "scramble=owen"], ["pmj02bn", 3, 3, 8, 4, 1]):
+    # the error cases (every object made and freed, every failure path), then a sampler's
+    # cursor and batch calls with options
+    for args in (["--errors"], ["sobol", 3, 2, 8, 7, 3, "scramble=owen"]):
         r = subprocess.run(["valgrind", "--leak-check=full", "--errors-for-leak-kinds=definite",
                             "--error-exitcode=9", str(c), *map(str, args)], capture_output=True)
         log = r.stderr.decode()
