@@ -7,7 +7,8 @@
 //! camera at (278, 273, −800) looking along +z with a 35 mm lens on a 25 mm film (a vertical
 //! field of view of 2·atan(12.5/35) = 39.3°). Materials are Lambertian with the RGB
 //! reflectances white (0.725, 0.71, 0.68), red (0.63, 0.065, 0.05), green (0.14, 0.45, 0.091),
-//! and the light's radiance is (17, 12, 4): the usual RGB reduction of the published spectra.
+//! and the light's radiance is (17, 12, 4): the usual RGB reduction of the published spectra
+//! (the light's own surface reflects 0.78, as measured).
 //!
 //! The integrator is pbrt-v4's path tracer reduced to this scene: next-event estimation with
 //! multiple importance sampling (power heuristic) between the light's area sampling and the
@@ -623,95 +624,92 @@ crate::simd::dispatch!(radiance_of, radiance_body, (scene: &Cornell, pos: [f64; 
 /// the same bits: no fused multiply-adds are formed).
 #[inline(always)]
 fn radiance_body(scene: &Cornell, pos: [f64; 2], sampler: &mut dyn Sampler) -> [f32; 3] {
-    {
-        let this = scene;
-        let [w, h] = this.size;
-        let aspect = w as f32 / h as f32;
-        let sx = (pos[0] as f32 / w as f32) * 2.0 - 1.0;
-        let sy = 1.0 - (pos[1] as f32 / h as f32) * 2.0;
-        let mut o: V = [278.0, 273.0, -800.0];
-        let mut d = normalize([-sx * this.tan_half * aspect, sy * this.tan_half, 1.0]);
-        let mut beta: V = [1.0; 3];
-        let mut l: V = [0.0; 3];
-        let mut bsdf_pdf = 0.0f32; // of the last bounce's direction; 0 for the camera ray
-        let light_n: V = [0.0, -1.0, 0.0];
-        for depth in 0..=MAX_DEPTH {
-            let hit = if depth == 0 {
-                this.room.intersect_camera(o, d)
+    let [w, h] = scene.size;
+    let aspect = w as f32 / h as f32;
+    let sx = (pos[0] as f32 / w as f32) * 2.0 - 1.0;
+    let sy = 1.0 - (pos[1] as f32 / h as f32) * 2.0;
+    let mut o: V = [278.0, 273.0, -800.0];
+    let mut d = normalize([-sx * scene.tan_half * aspect, sy * scene.tan_half, 1.0]);
+    let mut beta: V = [1.0; 3];
+    let mut l: V = [0.0; 3];
+    let mut bsdf_pdf = 0.0f32; // of the last bounce's direction; 0 for the camera ray
+    let light_n: V = [0.0, -1.0, 0.0];
+    for depth in 0..=MAX_DEPTH {
+        let hit = if depth == 0 {
+            scene.room.intersect_camera(o, d)
+        } else {
+            scene.room.intersect_inside(o, d)
+        };
+        let Some(Hit {
+            t,
+            normal,
+            material,
+        }) = hit
+        else {
+            break;
+        };
+        let p = add(o, scale(d, t));
+        if material == LIGHT && d[1] > 0.0 {
+            // the light seen: whole at the camera, else weighted against light sampling
+            let weight = if depth == 0 {
+                1.0
             } else {
-                this.room.intersect_inside(o, d)
+                let cos_l = d[1];
+                let light_pdf = t * t / (cos_l * scene.light_area);
+                bsdf_pdf * bsdf_pdf / (bsdf_pdf * bsdf_pdf + light_pdf * light_pdf)
             };
-            let Some(Hit {
-                t,
-                normal,
-                material,
-            }) = hit
-            else {
-                break;
-            };
-            let p = add(o, scale(d, t));
-            if material == LIGHT && d[1] > 0.0 {
-                // the light seen: whole at the camera, else weighted against light sampling
-                let weight = if depth == 0 {
-                    1.0
-                } else {
-                    let cos_l = d[1];
-                    let light_pdf = t * t / (cos_l * this.light_area);
-                    bsdf_pdf * bsdf_pdf / (bsdf_pdf * bsdf_pdf + light_pdf * light_pdf)
-                };
-                for c in 0..3 {
-                    l[c] += beta[c] * EMISSION[c] * weight;
-                }
-            }
-            if depth == MAX_DEPTH {
-                break;
-            }
-            let mut n = normal;
-            if dot(n, d) > 0.0 {
-                n = scale(n, -1.0);
-            }
-            let albedo = ALBEDO[material];
-            let origin = add(p, scale(n, EPS));
-            // next-event estimation: a point on the light
-            let _choice = sampler.get_1d();
-            let ul = sampler.get_2d();
-            let q = add(
-                LIGHT_CORNER,
-                add(scale(LIGHT_U, ul[0]), scale(LIGHT_V, ul[1])),
-            );
-            let to = sub(q, origin);
-            let dist2 = dot(to, to);
-            let dist = dist2.sqrt();
-            let wi = scale(to, 1.0 / dist);
-            let cos_p = dot(wi, n);
-            let cos_l = -dot(wi, light_n);
-            if cos_p > 0.0 && cos_l > 0.0 && !this.room.occluded(origin, wi, dist * (1.0 - 1e-4)) {
-                let light_pdf = dist2 / (cos_l * this.light_area);
-                let b_pdf = cos_p * std::f32::consts::FRAC_1_PI;
-                let weight = light_pdf * light_pdf / (light_pdf * light_pdf + b_pdf * b_pdf);
-                let g = cos_p * std::f32::consts::FRAC_1_PI * weight / light_pdf;
-                for c in 0..3 {
-                    l[c] += beta[c] * albedo[c] * EMISSION[c] * g;
-                }
-            }
-            // the BSDF's direction: cosine-distributed, so the weight f cos / p is the albedo
-            let local = cosine_hemisphere(sampler.get_2d());
-            let (s, tb) = basis(n);
-            d = normalize(add(
-                add(scale(s, local[0]), scale(tb, local[1])),
-                scale(n, local[2]),
-            ));
-            bsdf_pdf = local[2] * std::f32::consts::FRAC_1_PI;
-            if bsdf_pdf <= 0.0 {
-                break;
-            }
             for c in 0..3 {
-                beta[c] *= albedo[c];
+                l[c] += beta[c] * EMISSION[c] * weight;
             }
-            o = origin;
         }
-        l
+        if depth == MAX_DEPTH {
+            break;
+        }
+        let mut n = normal;
+        if dot(n, d) > 0.0 {
+            n = scale(n, -1.0);
+        }
+        let albedo = ALBEDO[material];
+        let origin = add(p, scale(n, EPS));
+        // next-event estimation: a point on the light
+        let _choice = sampler.get_1d();
+        let ul = sampler.get_2d();
+        let q = add(
+            LIGHT_CORNER,
+            add(scale(LIGHT_U, ul[0]), scale(LIGHT_V, ul[1])),
+        );
+        let to = sub(q, origin);
+        let dist2 = dot(to, to);
+        let dist = dist2.sqrt();
+        let wi = scale(to, 1.0 / dist);
+        let cos_p = dot(wi, n);
+        let cos_l = -dot(wi, light_n);
+        if cos_p > 0.0 && cos_l > 0.0 && !scene.room.occluded(origin, wi, dist * (1.0 - 1e-4)) {
+            let light_pdf = dist2 / (cos_l * scene.light_area);
+            let b_pdf = cos_p * std::f32::consts::FRAC_1_PI;
+            let weight = light_pdf * light_pdf / (light_pdf * light_pdf + b_pdf * b_pdf);
+            let g = cos_p * std::f32::consts::FRAC_1_PI * weight / light_pdf;
+            for c in 0..3 {
+                l[c] += beta[c] * albedo[c] * EMISSION[c] * g;
+            }
+        }
+        // the BSDF's direction: cosine-distributed, so the weight f cos / p is the albedo
+        let local = cosine_hemisphere(sampler.get_2d());
+        let (s, tb) = basis(n);
+        d = normalize(add(
+            add(scale(s, local[0]), scale(tb, local[1])),
+            scale(n, local[2]),
+        ));
+        bsdf_pdf = local[2] * std::f32::consts::FRAC_1_PI;
+        if bsdf_pdf <= 0.0 {
+            break;
+        }
+        for c in 0..3 {
+            beta[c] *= albedo[c];
+        }
+        o = origin;
     }
+    l
 }
 
 #[cfg(test)]
