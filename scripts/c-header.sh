@@ -3,6 +3,6 @@
 # crate's build script; this copies its output over the checked-in header).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --profile quick -p samplekit-c --quiet
+cargo build --profile quick --lib --quiet
 cp "$(ls -t target/quick/build/samplekit-c-*/out/samplekit.h | head -1)" include/samplekit.h
 echo "include/samplekit.h regenerated"

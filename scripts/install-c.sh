@@ -12,7 +12,9 @@ if [ $# -ne 1 ]; then
     exit 2
 fi
 PREFIX="$1"
-cargo build --profile "$PROFILE" -p samplekit-c --lib --quiet
+# the workspace's default libraries (the core, the CLI's, the C ABI's): the package selection
+# scripts/test.sh builds, so the same features and nothing rebuilt there
+cargo build --profile "$PROFILE" --lib --quiet
 VERSION="$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)"
 mkdir -p "$PREFIX/include" "$PREFIX/lib/cmake/samplekit"
 cp include/samplekit.h include/samplekit.hpp "$PREFIX/include/"

@@ -54,7 +54,9 @@ SETUP=$!
 TARGETS=(--profile "$PROFILE" --lib --bins --tests)
 phase 2 "build the core, the CLI and their tests: cargo test --no-run (about 4 min the first time on 2 cores)"
 cargo test "${TARGETS[@]}" --no-run
-cargo build --profile "$PROFILE" -p samplekit-c --lib
+# the libraries of the same package selection (so the same features: nothing is rebuilt but
+# the C ABI's static and shared libraries, which the C and C++ clients link)
+cargo build --profile "$PROFILE" --lib
 
 phase 3 "Rust tests and doctests"
 cargo test "${TARGETS[@]}"

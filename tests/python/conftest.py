@@ -28,7 +28,7 @@ def c_lib():
     when missing)."""
     path = os.environ.get("SAMPLEKIT_C_LIB") or str(ROOT / "target" / "quick" / "libsamplekit_c.a")
     if not os.path.exists(path):
-        subprocess.run(["cargo", "build", "--profile", "quick", "-p", "samplekit-c"], cwd=ROOT, check=True)
+        subprocess.run(["cargo", "build", "--profile", "quick", "--lib"], cwd=ROOT, check=True)
     return path
 
 
