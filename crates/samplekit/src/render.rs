@@ -115,6 +115,19 @@ pub trait Integrand: Sync {
     fn channels(&self) -> usize;
     /// The sample's values into `out` (`channels` of them).
     fn eval(&self, pos: [f64; 2], sampler: &mut dyn Sampler, out: &mut [f64]);
+    /// The values of samples 0..pos.len() of `pixel` (sample i at film position `pos[i]`)
+    /// into `out` (`channels` per sample): by default [`Integrand::eval`] of each with the
+    /// cursor started at (pixel, i, dimension 2); a scene may evaluate a pixel's samples
+    /// together, with the same values.
+    fn eval_pixel(&self, cursor: &mut Cursor, pixel: [u32; 2], pos: &[[f64; 2]], out: &mut [f64]) {
+        let c = self.channels();
+        for (i, (p, v)) in pos.iter().zip(out.chunks_exact_mut(c)).enumerate() {
+            // inside the sampler's resolution and below its spp by construction
+            if cursor.start_pixel_sample(pixel, i as u32, 2).is_ok() {
+                self.eval(*p, cursor, v);
+            }
+        }
+    }
 }
 
 impl Integrand for crate::scene::cornell::Cornell {
@@ -124,6 +137,15 @@ impl Integrand for crate::scene::cornell::Cornell {
     fn eval(&self, pos: [f64; 2], sampler: &mut dyn Sampler, out: &mut [f64]) {
         for (o, v) in out.iter_mut().zip(self.radiance(pos, sampler)) {
             *o = v as f64;
+        }
+    }
+    fn eval_pixel(&self, cursor: &mut Cursor, pixel: [u32; 2], pos: &[[f64; 2]], out: &mut [f64]) {
+        let mut rgb = vec![[0f32; 3]; pos.len()];
+        self.radiance_pixel(cursor.pattern(), pixel, pos, &mut rgb);
+        for (o, v) in out.chunks_exact_mut(3).zip(&rgb) {
+            for c in 0..3 {
+                o[c] = v[c] as f64;
+            }
         }
     }
 }
@@ -150,12 +172,7 @@ fn integrand_tile_body(film: &Film, tile: Rect, scene: &dyn Integrand, out: &mut
     let c = scene.channels();
     let mut cursor = Cursor::new(film.pattern.clone(), film.sampler_resolution_of());
     tile_body(film, tile, c, out, |pixel, pos, values| {
-        for (i, (p, v)) in pos.iter().zip(values.chunks_exact_mut(c)).enumerate() {
-            // inside the sampler's resolution and below its spp by construction
-            if cursor.start_pixel_sample(pixel, i as u32, 2).is_ok() {
-                scene.eval(*p, &mut cursor, v);
-            }
-        }
+        scene.eval_pixel(&mut cursor, pixel, pos, values)
     });
 }
 

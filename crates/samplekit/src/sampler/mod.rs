@@ -239,6 +239,13 @@ impl Cursor {
     }
 }
 
+impl Cursor {
+    /// The pattern the cursor reads.
+    pub fn pattern(&self) -> &dyn StatelessSampler {
+        self.pattern.as_ref()
+    }
+}
+
 impl Sampler for Cursor {
     fn samples_per_pixel(&self) -> u32 {
         self.pattern.spp()

@@ -21,6 +21,7 @@
 //! ulps), and `scripts/test.sh` runs the core's suite under each.
 
 mod kernels;
+pub(crate) mod lanes;
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod x86;
 

@@ -18,7 +18,9 @@
 //! the light (2D) and the BSDF direction (2D). A sample is a pure function of (sampler,
 //! pixel, index): the image is the same on any number of threads.
 
-use crate::sampler::Sampler;
+use crate::sampler::{Sampler, StatelessSampler};
+
+mod packet;
 
 /// One line on the scene, for listings.
 pub const SUMMARY: &str = "the Cornell box, path traced (RGB; NEE + MIS, depth 5): every sampler dimension from 2 on feeds light transport";
@@ -559,7 +561,7 @@ pub const REFERENCE_STANDARD_ERROR: f64 = 1.5e-4;
 /// The shipped reference image (`data/cornell-64x64.exr`, made by the `cornell_reference`
 /// example): [`REFERENCE_SIZE`], box filter, linear RGB.
 pub fn reference() -> crate::Result<crate::image::Image> {
-    static EXR: &[u8] = include_bytes!("../../data/cornell-64x64.exr");
+    static EXR: &[u8] = include_bytes!("../../../data/cornell-64x64.exr");
     let [w, h] = REFERENCE_SIZE;
     let bad = |e: exr::error::Error| crate::Error::Invalid {
         name: "the shipped Cornell reference".into(),
@@ -615,6 +617,19 @@ impl Cornell {
     /// the path's dimensions from `sampler`, started at dimension 2 of the sample.
     pub fn radiance(&self, pos: [f64; 2], sampler: &mut dyn Sampler) -> [f32; 3] {
         radiance_of(self, pos, sampler)
+    }
+
+    /// The radiance of samples 0..pos.len() of `pixel` of `pattern` at film positions `pos`
+    /// into `out` (RGB per sample): what [`Cornell::radiance`] gives for each through a
+    /// cursor at (pixel, i, dimension 2), traced eight paths at a time.
+    pub fn radiance_pixel(
+        &self,
+        pattern: &dyn StatelessSampler,
+        pixel: [u32; 2],
+        pos: &[[f64; 2]],
+        out: &mut [[f32; 3]],
+    ) {
+        packet::pixel(self, pattern, pixel, pos, out)
     }
 }
 
@@ -715,6 +730,61 @@ fn radiance_body(scene: &Cornell, pos: [f64; 2], sampler: &mut dyn Sampler) -> [
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The packets give every sample the bits of the scalar path through a cursor: every
+    /// sampler and choice-option value, a pixel's samples in whole and partial packets, on
+    /// every instruction-set level the host has.
+    #[test]
+    fn packets_of_paths_equal_the_scalar_path_on_every_level() {
+        use crate::options::{OptionKind, Options, Value};
+        use crate::sampler::{build, samplers, Cursor, SamplerRequest};
+        let scene = Cornell::new([7, 5]);
+        let mut cases = Vec::new();
+        for info in samplers() {
+            cases.push((info.name, Options::new()));
+            for spec in info.options {
+                if let OptionKind::Choice(values) = spec.kind {
+                    for v in values.iter().filter(|v| **v != spec.default) {
+                        let mut o = Options::new();
+                        o.set(spec.name, Value::Str(v.to_string()));
+                        cases.push((info.name, o));
+                    }
+                }
+            }
+        }
+        for level in crate::simd::available() {
+            crate::simd::with_level(level, || {
+                for (name, options) in &cases {
+                    for spp in [11, 16] {
+                        let req = SamplerRequest::new(name, spp)
+                            .resolution(scene.size())
+                            .seed(9)
+                            .options(options.clone())
+                            .round_spp(true);
+                        let pattern = build(&req).unwrap();
+                        let mut cursor = Cursor::new(pattern.clone(), scene.size());
+                        let n = pattern.spp() as usize;
+                        for (y, x) in (0..5).flat_map(|y| (0..7).map(move |x| (y, x))) {
+                            let pos: Vec<[f64; 2]> = (0..n)
+                                .map(|i| [x as f64 + (i as f64 + 0.5) / n as f64, y as f64 + 0.5])
+                                .collect();
+                            let mut got = vec![[0f32; 3]; n];
+                            scene.radiance_pixel(pattern.as_ref(), [x, y], &pos, &mut got);
+                            for (i, p) in pos.iter().enumerate() {
+                                cursor.start_pixel_sample([x, y], i as u32, 2).unwrap();
+                                let want = scene.radiance(*p, &mut cursor);
+                                assert_eq!(
+                                    got[i].map(f32::to_bits),
+                                    want.map(f32::to_bits),
+                                    "{name} {options:?} spp {n} pixel ({x}, {y}) sample {i} on {level}"
+                                );
+                            }
+                        }
+                    }
+                }
+            })
+        }
+    }
 
     #[test]
     fn sin_cos_and_the_cosine_hemisphere_are_trigonometry_to_a_few_ulps() {

@@ -1,0 +1,430 @@
+//! The Cornell box's paths eight at a time: [`radiance_body`](super::radiance_body)'s
+//! arithmetic with the eight samples of a packet in the lanes of every quantity
+//! ([`crate::simd::lanes`]), so the vector units trace eight rays per instruction. The room
+//! is small enough that every ray tests every surface, so lanes never wait on one another's
+//! branches: a branch becomes a lane mask. Each lane does the scalar path's IEEE operations
+//! in the scalar path's order (no fused multiply-adds, the same `min` and `max`), so a lane's
+//! radiance has the scalar path's bits; the tests compare the two for every sampler on every
+//! instruction-set level.
+//!
+//! The sampler's values of a pixel are drawn before its paths are traced: for each bounce
+//! the light's and the BSDF's 2D pairs of every sample at once through
+//! [`StatelessSampler::pairs_all`] (the values the cursor's `get_2d` gives, with the
+//! per-pixel work shared). A path that ends early leaves its later values unread, as the
+//! scalar path never asks for them; the light-choice dimension is skipped (one light: its
+//! value is never used, only its dimension is consumed).
+
+use super::{
+    Blocks, Cornell, Room, Triangle, ALBEDO, BACK, CEILING, EMISSION, EPS, GREEN, LIGHT,
+    LIGHT_CORNER, LIGHT_U, LIGHT_V, MAX_DEPTH, RED, V, WHITE,
+};
+use crate::sampler::{Sample, StatelessSampler};
+use crate::simd::lanes::{F8, LANES as W, M8};
+
+/// A point or direction per lane, by axis.
+type P = [F8; 3];
+/// No surface (the lane's ray left by the open front, or missed).
+const NONE: u32 = u32::MAX;
+
+#[inline(always)]
+fn splat(v: V) -> P {
+    v.map(F8::splat)
+}
+#[inline(always)]
+fn add(a: P, b: P) -> P {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+#[inline(always)]
+fn sub(a: P, b: P) -> P {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+#[inline(always)]
+fn scale(a: P, s: F8) -> P {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+#[inline(always)]
+fn dot(a: P, b: P) -> F8 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+/// `dot(splat(a), b)` with the constant's products in the scalar order (a·b, not b·a: the
+/// same bits either way, IEEE products commute).
+#[inline(always)]
+fn dot_c(a: V, b: P) -> F8 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+#[inline(always)]
+fn cross(a: P, b: P) -> P {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+#[inline(always)]
+fn normalize(a: P) -> P {
+    scale(a, 1.0 / dot(a, a).sqrt())
+}
+#[inline(always)]
+fn select(m: M8, a: P, b: P) -> P {
+    [
+        m.select(a[0], b[0]),
+        m.select(a[1], b[1]),
+        m.select(a[2], b[2]),
+    ]
+}
+
+/// The nearest surface per lane so far: distance, normal, material ([`NONE`]: none yet, or
+/// the open front).
+struct Nearest {
+    t: F8,
+    n: P,
+    material: [u32; W],
+}
+
+impl Nearest {
+    /// [`Room::intersect_inside`]'s `consider` in the lanes of `m`.
+    #[inline(always)]
+    fn consider(&mut self, m: M8, t: F8, n: P, material: u32) {
+        let take = m & t.lt(self.t);
+        self.t = take.select(t, self.t);
+        self.n = select(take, n, self.n);
+        self.material = take.select_u32([material; W], self.material);
+    }
+}
+
+impl Triangle {
+    /// [`Triangle::hit`] per lane: whether the ray crosses it in (0, t_max), and where.
+    #[inline(always)]
+    fn hit8(&self, o: P, d: P, t_max: F8) -> (M8, F8) {
+        let p = cross(d, splat(self.e2));
+        let inv = 1.0 / dot_c(self.e1, p);
+        let s = sub(o, splat(self.v0));
+        let u = dot(s, p) * inv;
+        let q = cross(s, splat(self.e1));
+        let v = dot(d, q) * inv;
+        let t = dot_c(self.e2, q) * inv;
+        let zero = F8::splat(0.0);
+        let ok = u.ge(zero) & v.ge(zero) & (u + v).le(F8::splat(1.0)) & t.gt(zero) & t.lt(t_max);
+        (ok, t)
+    }
+}
+
+impl Blocks {
+    /// [`Blocks::enter`] per lane: whether the ray from outside enters a block before
+    /// `t_max`, where, and the outward normal there.
+    #[inline(always)]
+    fn enter8(&self, o: P, d: P, inv: P, t_max: F8) -> (M8, F8, P) {
+        let zero = F8::splat(0.0);
+        let (mut near, mut far) = (zero, t_max);
+        for k in 0..3 {
+            let (a, b) = ((self.lo[k] - o[k]) * inv[k], (self.hi[k] - o[k]) * inv[k]);
+            near = near.max(a.min(b));
+            far = far.min(a.max(b));
+        }
+        let in_box = !near.gt(far);
+        let mut found = M8::splat(false);
+        let mut best_t = zero;
+        let mut best_n = [zero; 3];
+        let flat = d[1].eq(zero);
+        let down = d[1].lt(zero);
+        for b in 0..2 {
+            let top = self.top[b];
+            let limit = found.select(best_t, t_max);
+            // the top and the floor as the slab they bound (a level ray: inside it or not)
+            let outside = flat & (o[1].lt(zero) | o[1].gt(F8::splat(top)));
+            let t_top = (top - o[1]) * inv[1];
+            let t_floor = -o[1] * inv[1];
+            let enter = down.select(t_top, t_floor);
+            let exit = down.select(t_floor, t_top);
+            let mut has = !flat & enter.gt(zero);
+            let mut near = has.select(enter, zero);
+            let mut n = [zero, down.select(F8::splat(1.0), F8::splat(-1.0)), zero];
+            let mut far = flat.select(limit, limit.min(exit));
+            let mut missed = M8::splat(false);
+            for p in 4 * b..4 * b + 4 {
+                let den = self.nx[p] * d[0] + self.nz[p] * d[2];
+                let dist = self.c[p] - (self.nx[p] * o[0] + self.nz[p] * o[2]);
+                let t = dist / den;
+                let level = den.eq(zero);
+                missed = missed | level & dist.lt(zero);
+                // entering through the plane (den < 0) or leaving (den > 0)
+                let into = den.lt(zero);
+                let enters = !level & into & t.gt(near);
+                let leaves = !level & !into & t.lt(far);
+                near = enters.select(t, near);
+                has = has | enters;
+                n = select(
+                    enters,
+                    [F8::splat(self.nx[p]), zero, F8::splat(self.nz[p])],
+                    n,
+                );
+                far = leaves.select(t, far);
+            }
+            let ok = !outside & has & !missed & near.le(far);
+            found = found | ok;
+            best_t = ok.select(near, best_t);
+            best_n = select(ok, n, best_n);
+        }
+        (in_box & found, best_t, best_n)
+    }
+}
+
+impl Room {
+    /// [`Room::intersect_inside`] per lane.
+    #[inline(always)]
+    fn inside8(&self, o: P, d: P) -> Nearest {
+        let zero = F8::splat(0.0);
+        let mut near = Nearest {
+            t: F8::splat(f32::INFINITY),
+            n: [zero; 3],
+            material: [NONE; W],
+        };
+        let inv: P = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        // the planes it heads for; the front (NONE) is the way out
+        let (down, up) = (d[1].lt(zero), d[1].gt(zero));
+        near.consider(down, -o[1] * inv[1], splat([0.0, 1.0, 0.0]), WHITE as u32);
+        let tc = (CEILING - o[1]) * inv[1];
+        near.consider(up, tc, splat([0.0, -1.0, 0.0]), WHITE as u32);
+        // the light, 0.1 mm below the ceiling
+        let tl = (LIGHT_CORNER[1] - o[1]) * inv[1];
+        let (x, z) = (o[0] + tl * d[0], o[2] + tl * d[2]);
+        let on_light = up
+            & F8::splat(213.0).le(x)
+            & x.le(F8::splat(343.0))
+            & F8::splat(227.0).le(z)
+            & z.le(F8::splat(332.0));
+        near.consider(on_light, tl, splat([0.0, -1.0, 0.0]), LIGHT as u32);
+        let tb = (BACK - o[2]) * inv[2];
+        near.consider(d[2].gt(zero), tb, splat([0.0, 0.0, -1.0]), WHITE as u32);
+        near.consider(d[2].lt(zero), -o[2] * inv[2], splat([0.0, 0.0, 1.0]), NONE);
+        near.consider(
+            d[0].lt(zero),
+            -o[0] * inv[0],
+            splat([1.0, 0.0, 0.0]),
+            GREEN as u32,
+        );
+        for (tri, n) in self.left.iter().zip(self.left_normal) {
+            let (hit, t) = tri.hit8(o, d, F8::splat(f32::INFINITY));
+            near.consider(dot_c(n, d).lt(zero) & hit, t, splat(n), RED as u32);
+        }
+        let (hit, t, n) = self.blocks.enter8(o, d, inv, F8::splat(f32::INFINITY));
+        near.consider(hit, t, n, WHITE as u32);
+        near
+    }
+
+    /// [`Room::intersect_camera`] per lane.
+    #[inline(always)]
+    fn camera8(&self, o: P, d: P) -> Nearest {
+        let t0 = -o[2] / d[2];
+        let p = add(o, scale(d, t0));
+        let (x, y) = (p[0], p[1]);
+        let zero = F8::splat(0.0);
+        let opening =
+            x.ge(zero) & y.ge(zero) & y.le(F8::splat(CEILING)) & x.le(552.8 + 3.2 * y / CEILING);
+        let mut near = self.inside8(p, d);
+        near.t = near.t + t0;
+        near.material = opening.select_u32(near.material, [NONE; W]);
+        near
+    }
+
+    /// [`Room::occluded`] per lane.
+    #[inline(always)]
+    fn occluded8(&self, o: P, d: P, t_max: F8) -> M8 {
+        let inv: P = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
+        let (mut blocked, _, _) = self.blocks.enter8(o, d, inv, t_max);
+        for (tri, &n) in self.left.iter().zip(&self.left_normal) {
+            let (hit, _) = tri.hit8(o, d, t_max);
+            blocked = blocked | dot_c(n, d).lt(F8::splat(0.0)) & hit;
+        }
+        blocked
+    }
+}
+
+/// [`super::basis`] per lane.
+#[inline(always)]
+fn basis8(n: P) -> (P, P) {
+    let sign = F8::from_fn(|l| 1f32.copysign(n[2].0[l]));
+    let a = -1.0 / (sign + n[2]);
+    let b = n[0] * n[1] * a;
+    (
+        [1.0 + sign * n[0] * n[0] * a, sign * b, -sign * n[0]],
+        [b, sign + n[1] * n[1] * a, -n[1]],
+    )
+}
+
+/// [`super::sin_cos`] per lane.
+#[inline(always)]
+fn sin_cos8(a: F8) -> (F8, F8) {
+    let a2 = a * a;
+    let sin = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0))));
+    let cos = 1.0
+        - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0 * (1.0 - a2 / 90.0))));
+    (sin, cos)
+}
+
+/// [`super::cosine_hemisphere`] per lane, both of its branches computed and one kept.
+#[inline(always)]
+fn cosine_hemisphere8(u: [F8; 2]) -> P {
+    let (x, y) = (2.0 * u[0] - 1.0, 2.0 * u[1] - 1.0);
+    let wide = x.abs().gt(y.abs());
+    let r = wide.select(x, y);
+    let (s, c) = sin_cos8(std::f32::consts::FRAC_PI_4 * wide.select(y / x, x / y));
+    let zero = F8::splat(0.0);
+    let centre = x.eq(zero) & y.eq(zero);
+    let dx = centre.select(zero, wide.select(r * c, r * s));
+    let dy = centre.select(zero, wide.select(r * s, r * c));
+    [dx, dy, (1.0 - dx * dx - dy * dy).max(zero).sqrt()]
+}
+
+/// A packet's inputs: film positions (at most eight; lanes past them are idle), and per
+/// bounce the light's and the BSDF's pairs of the same samples.
+pub(super) struct Packet<'a> {
+    pub pos: &'a [[f64; 2]],
+    pub light: [&'a [[f32; 2]]; MAX_DEPTH as usize],
+    pub bsdf: [&'a [[f32; 2]]; MAX_DEPTH as usize],
+}
+
+/// The radiance of the packet's paths into `out` (RGB per path).
+#[inline(always)]
+pub(super) fn trace_body(scene: &Cornell, p: &Packet, out: &mut [[f32; 3]]) {
+    let count = p.pos.len().min(W);
+    // the pairs of a dimension by axis (idle lanes repeat the last path's)
+    let pick = |v: &[[f32; 2]]| -> [F8; 2] {
+        [
+            F8::from_fn(|l| v[l.min(count - 1)][0]),
+            F8::from_fn(|l| v[l.min(count - 1)][1]),
+        ]
+    };
+    let [w, h] = scene.size;
+    let aspect = w as f32 / h as f32;
+    let zero = F8::splat(0.0);
+    let mut active = M8::from_fn(|l| l < count);
+    let mut o: P = splat([278.0, 273.0, -800.0]);
+    let mut d: P = {
+        let sx = F8::from_fn(|l| (p.pos[l.min(count - 1)][0] as f32 / w as f32) * 2.0 - 1.0);
+        let sy = F8::from_fn(|l| 1.0 - (p.pos[l.min(count - 1)][1] as f32 / h as f32) * 2.0);
+        normalize([
+            -sx * scene.tan_half * aspect,
+            sy * scene.tan_half,
+            F8::splat(1.0),
+        ])
+    };
+    let mut beta: P = [F8::splat(1.0); 3];
+    let mut rad: P = [zero; 3];
+    let mut bsdf_pdf = zero;
+    for depth in 0..=MAX_DEPTH {
+        let near = if depth == 0 {
+            scene.room.camera8(o, d)
+        } else {
+            scene.room.inside8(o, d)
+        };
+        active = active & M8::from_fn(|l| near.material[l] != NONE);
+        if !active.any() {
+            break;
+        }
+        let t = near.t;
+        let x = add(o, scale(d, t));
+        // the light seen: whole at the camera, else weighted against light sampling
+        let seen = active & M8::from_fn(|l| near.material[l] == LIGHT as u32) & d[1].gt(zero);
+        if seen.any() {
+            let weight = if depth == 0 {
+                F8::splat(1.0)
+            } else {
+                let light_pdf = t * t / (d[1] * scene.light_area);
+                bsdf_pdf * bsdf_pdf / (bsdf_pdf * bsdf_pdf + light_pdf * light_pdf)
+            };
+            for c in 0..3 {
+                rad[c] = seen.select(rad[c] + beta[c] * EMISSION[c] * weight, rad[c]);
+            }
+        }
+        if depth == MAX_DEPTH {
+            break;
+        }
+        let n = select(
+            dot(near.n, d).gt(zero),
+            scale(near.n, F8::splat(-1.0)),
+            near.n,
+        );
+        let albedo: P = std::array::from_fn(|k| {
+            F8::from_fn(|l| ALBEDO[(near.material[l] as usize).min(ALBEDO.len() - 1)][k])
+        });
+        let origin = add(x, scale(n, F8::splat(EPS)));
+        // next-event estimation: a point on the light
+        let ul = pick(p.light[depth as usize]);
+        let q: P =
+            std::array::from_fn(|k| LIGHT_CORNER[k] + (LIGHT_U[k] * ul[0] + LIGHT_V[k] * ul[1]));
+        let to = sub(q, origin);
+        let dist2 = dot(to, to);
+        let dist = dist2.sqrt();
+        let wi = scale(to, 1.0 / dist);
+        let cos_p = dot(wi, n);
+        let cos_l = -dot_c([0.0, -1.0, 0.0], wi);
+        let reach = active & cos_p.gt(zero) & cos_l.gt(zero);
+        if reach.any() {
+            let lit = reach & !scene.room.occluded8(origin, wi, dist * (1.0 - 1e-4));
+            let light_pdf = dist2 / (cos_l * scene.light_area);
+            let b_pdf = cos_p * std::f32::consts::FRAC_1_PI;
+            let weight = light_pdf * light_pdf / (light_pdf * light_pdf + b_pdf * b_pdf);
+            let g = cos_p * std::f32::consts::FRAC_1_PI * weight / light_pdf;
+            for c in 0..3 {
+                rad[c] = lit.select(rad[c] + beta[c] * albedo[c] * EMISSION[c] * g, rad[c]);
+            }
+        }
+        // the BSDF's direction: cosine-distributed, so the weight f cos / p is the albedo
+        let local = cosine_hemisphere8(pick(p.bsdf[depth as usize]));
+        let (s, tb) = basis8(n);
+        d = normalize(add(
+            add(scale(s, local[0]), scale(tb, local[1])),
+            scale(n, local[2]),
+        ));
+        bsdf_pdf = local[2] * std::f32::consts::FRAC_1_PI;
+        active = active & !bsdf_pdf.le(zero);
+        beta = [
+            beta[0] * albedo[0],
+            beta[1] * albedo[1],
+            beta[2] * albedo[2],
+        ];
+        o = origin;
+    }
+    for (l, v) in out.iter_mut().enumerate().take(count) {
+        *v = [rad[0].0[l], rad[1].0[l], rad[2].0[l]];
+    }
+}
+
+crate::simd::dispatch!(trace, trace_body, (scene: &Cornell, p: &Packet, out: &mut [[f32; 3]]), []);
+
+/// The radiance of the samples of `pixel` at film positions `pos` (sample i at `pos[i]`),
+/// drawn from `pattern`, into `out` (RGB per sample): the values [`Cornell::radiance`] gives
+/// one sample at a time through a cursor.
+pub(super) fn pixel(
+    scene: &Cornell,
+    pattern: &dyn StatelessSampler,
+    pixel: [u32; 2],
+    pos: &[[f64; 2]],
+    out: &mut [[f32; 3]],
+) {
+    let mut samples: Vec<Sample> = Vec::with_capacity(pattern.spp() as usize);
+    pattern.samples_all(pixel, &mut samples);
+    let n = samples.len().min(pos.len());
+    if n == 0 {
+        return;
+    }
+    samples.truncate(n);
+    // per bounce b: the light choice (dimension 2 + 5b, skipped), the light's pair (3 + 5b)
+    // and the BSDF's (5 + 5b); column 2b + j holds pair j of bounce b
+    let mut values = vec![[0f32; 2]; 2 * MAX_DEPTH as usize * n];
+    for (c, column) in values.chunks_exact_mut(n).enumerate() {
+        let dim = 3 + 5 * (c as u32 / 2) + 2 * (c as u32 % 2);
+        pattern.pairs_all(&samples, dim, column);
+    }
+    let column = |c: usize, i: usize| &values[c * n + i..(c + 1) * n];
+    for i in (0..n).step_by(W) {
+        let end = (i + W).min(n);
+        let packet = Packet {
+            pos: &pos[i..end],
+            light: std::array::from_fn(|b| column(2 * b, i)),
+            bsdf: std::array::from_fn(|b| column(2 * b + 1, i)),
+        };
+        trace(scene, &packet, &mut out[i..end]);
+    }
+}
