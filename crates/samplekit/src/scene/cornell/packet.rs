@@ -18,7 +18,7 @@ use super::{
     Blocks, Cornell, Room, Triangle, ALBEDO, BACK, CEILING, EMISSION, EPS, GREEN, LIGHT,
     LIGHT_CORNER, LIGHT_U, LIGHT_V, MAX_DEPTH, RED, V, WHITE,
 };
-use crate::sampler::{Sample, StatelessSampler};
+use crate::sampler::{Sample, StatelessSampler, BLOCK};
 use crate::simd::lanes::{F8, LANES as W, M8};
 
 /// A point or direction per lane, by axis.
@@ -122,51 +122,82 @@ impl Blocks {
             far = far.min(a.max(b));
         }
         let in_box = !near.gt(far);
-        let mut found = M8::splat(false);
-        let mut best_t = zero;
-        let mut best_n = [zero; 3];
-        let flat = d[1].eq(zero);
-        let down = d[1].lt(zero);
-        for b in 0..2 {
-            let top = self.top[b];
-            let limit = found.select(best_t, t_max);
-            // the top and the floor as the slab they bound (a level ray: inside it or not)
-            let outside = flat & (o[1].lt(zero) | o[1].gt(F8::splat(top)));
-            let t_top = (top - o[1]) * inv[1];
-            let t_floor = -o[1] * inv[1];
-            let enter = down.select(t_top, t_floor);
-            let exit = down.select(t_floor, t_top);
-            let mut has = !flat & enter.gt(zero);
-            let mut near = has.select(enter, zero);
-            let mut n = [zero, down.select(F8::splat(1.0), F8::splat(-1.0)), zero];
-            let mut far = flat.select(limit, limit.min(exit));
-            let mut missed = M8::splat(false);
-            for p in 4 * b..4 * b + 4 {
-                let den = self.nx[p] * d[0] + self.nz[p] * d[2];
-                let dist = self.c[p] - (self.nx[p] * o[0] + self.nz[p] * o[2]);
-                let t = dist / den;
-                let level = den.eq(zero);
-                missed = missed | level & dist.lt(zero);
-                // entering through the plane (den < 0) or leaving (den > 0)
-                let into = den.lt(zero);
-                let enters = !level & into & t.gt(near);
-                let leaves = !level & !into & t.lt(far);
-                near = enters.select(t, near);
-                has = has | enters;
-                n = select(
-                    enters,
-                    [F8::splat(self.nx[p]), zero, F8::splat(self.nz[p])],
-                    n,
-                );
-                far = leaves.select(t, far);
-            }
-            let ok = !outside & has & !missed & near.le(far);
-            found = found | ok;
-            best_t = ok.select(near, best_t);
-            best_n = select(ok, n, best_n);
+        if !in_box.any() {
+            return (in_box, zero, [zero; 3]);
         }
+        let (flat, down) = (d[1].eq(zero), d[1].lt(zero));
+        // block 1 is cut off at block 0's entry where that was found
+        let (found, t0, n0) = self.prism8(0, o, d, inv, t_max, flat, down);
+        let limit = found.select(t0, t_max);
+        let (ok, t1, n1) = self.prism8(1, o, d, inv, limit, flat, down);
+        let best_t = ok.select(t1, found.select(t0, zero));
+        let best_n = select(ok, n1, select(found, n0, [zero; 3]));
+        let found = found | ok;
         (in_box & found, best_t, best_n)
     }
+}
+
+impl Blocks {
+    /// Block `b` of [`Blocks::enter`] per lane: whether the ray enters it before `limit`,
+    /// where, and the normal there.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn prism8(&self, b: usize, o: P, d: P, inv: P, limit: F8, flat: M8, down: M8) -> (M8, F8, P) {
+        let zero = F8::splat(0.0);
+        let top = self.top[b];
+        // the top and the floor as the slab they bound (a level ray: inside it or not)
+        let outside = flat & (o[1].lt(zero) | o[1].gt(F8::splat(top)));
+        let t_top = (top - o[1]) * inv[1];
+        let t_floor = -o[1] * inv[1];
+        let enter = down.select(t_top, t_floor);
+        let exit = down.select(t_floor, t_top);
+        let has = !flat & enter.gt(zero);
+        let mut s = Slab {
+            near: has.select(enter, zero),
+            far: flat.select(limit, limit.min(exit)),
+            has,
+            missed: M8::splat(false),
+            n: [zero, down.select(F8::splat(1.0), F8::splat(-1.0)), zero],
+        };
+        // the four vertical planes, written out so that each one's constants are immediate
+        self.plane8(4 * b, o, d, &mut s);
+        self.plane8(4 * b + 1, o, d, &mut s);
+        self.plane8(4 * b + 2, o, d, &mut s);
+        self.plane8(4 * b + 3, o, d, &mut s);
+        (!outside & s.has & !s.missed & s.near.le(s.far), s.near, s.n)
+    }
+
+    /// Vertical plane `p` cutting the slab: entering through it (den < 0) raises the near
+    /// end, leaving (den > 0) lowers the far end, a ray along it outside misses.
+    #[inline(always)]
+    fn plane8(&self, p: usize, o: P, d: P, s: &mut Slab) {
+        let zero = F8::splat(0.0);
+        let den = self.nx[p] * d[0] + self.nz[p] * d[2];
+        let dist = self.c[p] - (self.nx[p] * o[0] + self.nz[p] * o[2]);
+        let t = dist / den;
+        let level = den.eq(zero);
+        s.missed = s.missed | level & dist.lt(zero);
+        let into = den.lt(zero);
+        let enters = !level & into & t.gt(s.near);
+        let leaves = !level & !into & t.lt(s.far);
+        s.near = enters.select(t, s.near);
+        s.has = s.has | enters;
+        s.n = select(
+            enters,
+            [F8::splat(self.nx[p]), zero, F8::splat(self.nz[p])],
+            s.n,
+        );
+        s.far = leaves.select(t, s.far);
+    }
+}
+
+/// A ray's interval inside one prism so far.
+struct Slab {
+    near: F8,
+    far: F8,
+    has: M8,
+    missed: M8,
+    n: P,
 }
 
 impl Room {
@@ -412,10 +443,35 @@ pub(super) fn pixel(
     samples.truncate(n);
     // per bounce b: the light choice (dimension 2 + 5b, skipped), the light's pair (3 + 5b)
     // and the BSDF's (5 + 5b); column 2b + j holds pair j of bounce b
+    let dim = |c: usize| 3 + 5 * (c as u32 / 2) + 2 * (c as u32 % 2);
     let mut values = vec![[0f32; 2]; 2 * MAX_DEPTH as usize * n];
-    for (c, column) in values.chunks_exact_mut(n).enumerate() {
-        let dim = 3 + 5 * (c as u32 / 2) + 2 * (c as u32 % 2);
-        pattern.pairs_all(&samples, dim, column);
+    if pattern.blocks() {
+        // a sample's blocks of dimensions computed together, as its cursor would
+        let mut block = [0f32; BLOCK];
+        for (i, s) in samples.iter().enumerate() {
+            let mut range = 0..0;
+            for c in 0..2 * MAX_DEPTH as usize {
+                let d = dim(c);
+                let inside = |r: &std::ops::Range<u32>| r.contains(&d) && r.contains(&(d + 1));
+                if !inside(&range) {
+                    range = match pattern.block(s, d, &mut block) {
+                        Some(lo) => lo..lo + BLOCK as u32,
+                        None => 0..0,
+                    };
+                }
+                values[c * n + i] = if inside(&range) {
+                    let k = (d - range.start) as usize;
+                    [block[k], block[k + 1]]
+                } else {
+                    // past the blocks, or a pair across two
+                    pattern.sample_2d(s, d)
+                };
+            }
+        }
+    } else {
+        for (c, column) in values.chunks_exact_mut(n).enumerate() {
+            pattern.pairs_all(&samples, dim(c), column);
+        }
     }
     let column = |c: usize, i: usize| &values[c * n + i..(c + 1) * n];
     for i in (0..n).step_by(W) {
