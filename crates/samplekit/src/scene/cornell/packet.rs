@@ -25,6 +25,8 @@ use crate::simd::lanes::{F8, LANES as W, M8};
 type P = [F8; 3];
 /// No surface (the lane's ray left by the open front, or missed).
 const NONE: u32 = u32::MAX;
+/// 1 mm short of the left wall's least x (549.6 mm): no ray meets the wall before it.
+const LEFT_BOUND: f32 = 548.6;
 
 #[inline(always)]
 fn splat(v: V) -> P {
@@ -234,9 +236,17 @@ impl Room {
             splat([1.0, 0.0, 0.0]),
             GREEN as u32,
         );
-        for (tri, n) in self.left.iter().zip(self.left_normal) {
-            let (hit, t) = tri.hit8(o, d, F8::splat(f32::INFINITY));
-            near.consider(dot_c(n, d).lt(zero) & hit, t, splat(n), RED as u32);
+        // the left wall lies in x ≥ 549.6: a ray from x < 548.6 that heads away from it, or
+        // whose nearest surface so far comes before x = 548.6, cannot take it (a 1 mm margin,
+        // far above the hit test's rounding); when no lane can, its triangles are skipped
+        // (the same result, and the same bits)
+        let bound = F8::splat(LEFT_BOUND);
+        let reach = o[0].ge(bound) | d[0].gt(zero) & near.t.gt((bound - o[0]) / d[0]);
+        if reach.any() {
+            for (tri, n) in self.left.iter().zip(self.left_normal) {
+                let (hit, t) = tri.hit8(o, d, F8::splat(f32::INFINITY));
+                near.consider(dot_c(n, d).lt(zero) & hit, t, splat(n), RED as u32);
+            }
         }
         let (hit, t, n) = self.blocks.enter8(o, d, inv, F8::splat(f32::INFINITY));
         near.consider(hit, t, n, WHITE as u32);
@@ -263,9 +273,15 @@ impl Room {
     fn occluded8(&self, o: P, d: P, t_max: F8) -> M8 {
         let inv: P = [1.0 / d[0], 1.0 / d[1], 1.0 / d[2]];
         let (mut blocked, _, _) = self.blocks.enter8(o, d, inv, t_max);
-        for (tri, &n) in self.left.iter().zip(&self.left_normal) {
-            let (hit, _) = tri.hit8(o, d, t_max);
-            blocked = blocked | dot_c(n, d).lt(F8::splat(0.0)) & hit;
+        // a segment with both ends at x < 548.6 stays clear of the left wall (x ≥ 549.6; a
+        // shadow ray ends on the light, x ≤ 343): its triangles are tested only when a
+        // lane's segment reaches past
+        let bound = F8::splat(LEFT_BOUND);
+        if (o[0].ge(bound) | (o[0] + t_max * d[0]).ge(bound)).any() {
+            for (tri, &n) in self.left.iter().zip(&self.left_normal) {
+                let (hit, _) = tri.hit8(o, d, t_max);
+                blocked = blocked | dot_c(n, d).lt(F8::splat(0.0)) & hit;
+            }
         }
         blocked
     }
@@ -482,5 +498,82 @@ pub(super) fn pixel(
             bsdf: std::array::from_fn(|b| column(2 * b + 1, i)),
         };
         trace(scene, &packet, &mut out[i..end]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rays from anywhere in the room, a third of them from within 8 mm of the left wall
+    /// (where it folds, and where the skipped tests matter): every lane's nearest surface
+    /// and occlusion have the scalar functions' bits.
+    /// The left wall leans out as it rises (x = 552.8 at the floor's front, 556 at the
+    /// ceiling), so a ray from near its top heading down and very slightly away (d_x < 0)
+    /// still meets it: the skip must not assume d_x > 0.
+    #[test]
+    fn a_ray_heading_slightly_away_from_the_left_wall_can_still_meet_it() {
+        let room = Room::new();
+        let o = [555.0, 500.0, 100.0];
+        let d = super::super::normalize([-0.001, -1.0, 0.0]);
+        assert_eq!(room.intersect_inside(o, d).map(|h| h.material), Some(RED));
+        let near = room.inside8(splat(o), splat(d));
+        assert_eq!(near.material, [RED as u32; W]);
+    }
+
+    #[test]
+    fn lanes_hit_and_occlude_as_the_scalar_tests_do() {
+        let room = Room::new();
+        let mut k = 0u64;
+        let mut r = || {
+            k += 1;
+            (crate::math::hash::mix64(k ^ 0xc0ffee) >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for level in crate::simd::available() {
+            crate::simd::with_level(level, || {
+                for round in 0..3000 {
+                    let mut o: P = [F8::splat(0.0); 3];
+                    let mut d: P = [F8::splat(0.0); 3];
+                    let mut t_max = F8::splat(0.0);
+                    for l in 0..W {
+                        let x = if round % 3 == 0 {
+                            548.0 + 8.0 * r()
+                        } else {
+                            5.0 + 540.0 * r()
+                        };
+                        let (oo, dd) = (
+                            [x, 5.0 + 538.0 * r(), 5.0 + 550.0 * r()],
+                            super::super::normalize([r() - 0.5, r() - 0.5, r() - 0.5]),
+                        );
+                        for a in 0..3 {
+                            (o[a].0[l], d[a].0[l]) = (oo[a], dd[a]);
+                        }
+                        t_max.0[l] = 600.0 * r();
+                    }
+                    let near = room.inside8(o, d);
+                    let blocked = room.occluded8(o, d, t_max);
+                    for l in 0..W {
+                        let lane = |p: P| [p[0].0[l], p[1].0[l], p[2].0[l]];
+                        let (ol, dl) = (lane(o), lane(d));
+                        match room.intersect_inside(ol, dl) {
+                            Some(h) => {
+                                assert_eq!(near.material[l] as usize, h.material, "{ol:?} {dl:?}");
+                                assert_eq!(near.t.0[l].to_bits(), h.t.to_bits());
+                                assert_eq!(
+                                    lane(near.n).map(f32::to_bits),
+                                    h.normal.map(f32::to_bits)
+                                );
+                            }
+                            None => assert_eq!(near.material[l], NONE, "{ol:?} {dl:?}"),
+                        }
+                        assert_eq!(
+                            blocked.get(l),
+                            room.occluded(ol, dl, t_max.0[l]),
+                            "{ol:?} {dl:?} on {level}"
+                        );
+                    }
+                }
+            })
+        }
     }
 }
