@@ -353,6 +353,32 @@ fn pin_renders(p: &mut Pins) {
             |(img, _), h| h.f32s(&img.data),
         );
     }
+    // the path-traced Cornell box: every sampler with the box filter, and two other filters
+    let mut cornell: Vec<(&str, &str, Mode)> = samplers()
+        .iter()
+        .map(|s| (s.name, "box", Mode::Splat))
+        .collect();
+    cornell.extend([
+        ("zsobol", "mitchell", Mode::Splat),
+        ("sobol", "gaussian", Mode::Importance),
+    ]);
+    for (sampler, filter_name, mode) in cornell {
+        let s = Settings {
+            size: [12, 8],
+            spp: 8,
+            sampler: sampler.into(),
+            sampler_options: Options::new(),
+            seed: 9,
+            filter: filter(filter_name),
+            mode,
+            memory_limit: 1 << 30,
+        };
+        p.result(
+            format!("render cornell {sampler} {filter_name} {}", mode.name()),
+            render::render_cornell(&s, &NEVER, &|_| {}),
+            |img, h| h.f32s(&img.data),
+        );
+    }
 }
 
 fn pin_images(p: &mut Pins) {

@@ -181,6 +181,11 @@ pub struct Cursor {
 }
 
 impl Cursor {
+    /// The pattern the cursor reads.
+    pub fn pattern(&self) -> &dyn StatelessSampler {
+        self.pattern.as_ref()
+    }
+
     /// A cursor over `pattern` for an image of `resolution` pixels, at sample 0 of pixel
     /// (0, 0), dimension 2.
     pub fn new(pattern: Arc<dyn StatelessSampler>, resolution: [u32; 2]) -> Self {
@@ -236,13 +241,6 @@ impl Cursor {
             }
         }
         Some((d - self.lo) as usize)
-    }
-}
-
-impl Cursor {
-    /// The pattern the cursor reads.
-    pub fn pattern(&self) -> &dyn StatelessSampler {
-        self.pattern.as_ref()
     }
 }
 

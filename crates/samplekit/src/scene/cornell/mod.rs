@@ -19,6 +19,7 @@
 //! pixel, index): the image is the same on any number of threads.
 
 use crate::sampler::{Sampler, StatelessSampler};
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 mod packet;
 
@@ -511,7 +512,16 @@ impl Room {
 /// An orthonormal basis with `n` as its third axis (Duff et al. 2017).
 #[inline(always)]
 fn basis(n: V) -> (V, V) {
-    let sign = 1f32.copysign(n[2]);
+    basis_signed(n, 1f32.copysign(n[2]))
+}
+
+/// [`basis`] given `sign` = ±1, the sign of n_z: for f32 and for lanes (the same operations).
+#[inline(always)]
+fn basis_signed<T>(n: [T; 3], sign: T) -> ([T; 3], [T; 3])
+where
+    T: Copy + Add<Output = T> + Mul<Output = T> + Neg<Output = T>,
+    f32: Add<T, Output = T> + Div<T, Output = T>,
+{
     let a = -1.0 / (sign + n[2]);
     let b = n[0] * n[1] * a;
     (
@@ -521,9 +531,14 @@ fn basis(n: V) -> (V, V) {
 }
 
 /// sin and cos of |a| ≤ π/4 by their Taylor polynomials (to a few ulps of f32): plain
-/// arithmetic, so the same bits on every CPU and instruction set (libm's sinf/cosf are not).
+/// arithmetic, so the same bits on every CPU and instruction set (libm's sinf/cosf are not);
+/// for f32 and for lanes.
 #[inline(always)]
-fn sin_cos(a: f32) -> (f32, f32) {
+fn sin_cos<T>(a: T) -> (T, T)
+where
+    T: Copy + Mul<Output = T> + Div<f32, Output = T>,
+    f32: Sub<T, Output = T>,
+{
     let a2 = a * a;
     let sin = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0))));
     let cos = 1.0

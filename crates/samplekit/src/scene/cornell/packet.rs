@@ -290,23 +290,7 @@ impl Room {
 /// [`super::basis`] per lane.
 #[inline(always)]
 fn basis8(n: P) -> (P, P) {
-    let sign = F8::from_fn(|l| 1f32.copysign(n[2].0[l]));
-    let a = -1.0 / (sign + n[2]);
-    let b = n[0] * n[1] * a;
-    (
-        [1.0 + sign * n[0] * n[0] * a, sign * b, -sign * n[0]],
-        [b, sign + n[1] * n[1] * a, -n[1]],
-    )
-}
-
-/// [`super::sin_cos`] per lane.
-#[inline(always)]
-fn sin_cos8(a: F8) -> (F8, F8) {
-    let a2 = a * a;
-    let sin = a * (1.0 - a2 / 6.0 * (1.0 - a2 / 20.0 * (1.0 - a2 / 42.0 * (1.0 - a2 / 72.0))));
-    let cos = 1.0
-        - a2 / 2.0 * (1.0 - a2 / 12.0 * (1.0 - a2 / 30.0 * (1.0 - a2 / 56.0 * (1.0 - a2 / 90.0))));
-    (sin, cos)
+    super::basis_signed(n, F8::from_fn(|l| 1f32.copysign(n[2].0[l])))
 }
 
 /// [`super::cosine_hemisphere`] per lane, both of its branches computed and one kept.
@@ -315,7 +299,7 @@ fn cosine_hemisphere8(u: [F8; 2]) -> P {
     let (x, y) = (2.0 * u[0] - 1.0, 2.0 * u[1] - 1.0);
     let wide = x.abs().gt(y.abs());
     let r = wide.select(x, y);
-    let (s, c) = sin_cos8(std::f32::consts::FRAC_PI_4 * wide.select(y / x, x / y));
+    let (s, c) = super::sin_cos(std::f32::consts::FRAC_PI_4 * wide.select(y / x, x / y));
     let zero = F8::splat(0.0);
     let centre = x.eq(zero) & y.eq(zero);
     let dx = centre.select(zero, wide.select(r * c, r * s));
