@@ -316,6 +316,20 @@ fn pin_filters(p: &mut Pins) {
     }
 }
 
+/// Render settings of the pins: seed 9, default sampler options.
+fn settings(size: [u32; 2], spp: u32, sampler: &str, filter_name: &str, mode: Mode) -> Settings {
+    Settings {
+        size,
+        spp,
+        sampler: sampler.into(),
+        sampler_options: Options::new(),
+        seed: 9,
+        filter: filter(filter_name),
+        mode,
+        memory_limit: 1 << 30,
+    }
+}
+
 fn pin_renders(p: &mut Pins) {
     let cases = [
         ("sobol", "gaussian", Mode::Importance),
@@ -326,16 +340,7 @@ fn pin_renders(p: &mut Pins) {
     for scene_info in scenes() {
         let scene = Scene::new(scene_info.name, &Options::new(), [24, 16]).unwrap();
         for (sampler, filter_name, mode) in cases {
-            let s = Settings {
-                size: [24, 16],
-                spp: 4,
-                sampler: sampler.into(),
-                sampler_options: Options::new(),
-                seed: 9,
-                filter: filter(filter_name),
-                mode,
-                memory_limit: 1 << 30,
-            };
+            let s = settings([24, 16], 4, sampler, filter_name, mode);
             let img = render::film(&s).and_then(|f| render::render(&f, &scene, &NEVER, &|_| {}));
             p.result(
                 format!(
@@ -363,16 +368,7 @@ fn pin_renders(p: &mut Pins) {
         ("sobol", "gaussian", Mode::Importance),
     ]);
     for (sampler, filter_name, mode) in cornell {
-        let s = Settings {
-            size: [12, 8],
-            spp: 8,
-            sampler: sampler.into(),
-            sampler_options: Options::new(),
-            seed: 9,
-            filter: filter(filter_name),
-            mode,
-            memory_limit: 1 << 30,
-        };
+        let s = settings([12, 8], 8, sampler, filter_name, mode);
         p.result(
             format!("render cornell {sampler} {filter_name} {}", mode.name()),
             render::render_cornell(&s, &NEVER, &|_| {}),
