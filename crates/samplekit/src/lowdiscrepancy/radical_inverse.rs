@@ -309,6 +309,38 @@ impl RadicalInverseTable {
         }
     }
 
+    /// [`Self::eval_blocks`] of each index `indices` yields, `f(k, value)` for the k-th: the
+    /// block count matched once for all of them, so the loop over the indices is tight (the
+    /// independent lookups of successive indices overlap).
+    #[inline(always)]
+    pub fn eval_blocks_each(
+        &self,
+        blocks: usize,
+        indices: impl Iterator<Item = u64>,
+        mut f: impl FnMut(usize, f64),
+    ) {
+        macro_rules! each {
+            ($n:literal) => {
+                for (k, i) in indices.enumerate() {
+                    f(k, self.eval_n::<$n>(i))
+                }
+            };
+        }
+        match blocks.min(self.nblocks) {
+            1 => each!(1),
+            2 => each!(2),
+            3 => each!(3),
+            4 => each!(4),
+            5 => each!(5),
+            6 => each!(6),
+            _ => {
+                for (k, i) in indices.enumerate() {
+                    f(k, self.eval(i))
+                }
+            }
+        }
+    }
+
     /// [`Self::eval_blocks`] through exactly N blocks (N ≤ nblocks).
     #[inline(always)]
     fn eval_n<const N: usize>(&self, i: u64) -> f64 {

@@ -225,6 +225,22 @@ impl StatelessSampler for Halton {
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
         [self.dim(s, dim), self.dim(s, dim + 1)]
     }
+    fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
+        let d = dim as usize - 2;
+        let (Some(x), Some(y)) = (self.tables.get(d), self.tables.get(d + 1)) else {
+            for (o, s) in out.iter_mut().zip(samples) {
+                *o = self.sample_2d(s, dim);
+            }
+            return;
+        };
+        // both dimensions tabulated: each column's table and block count looked up once
+        for (axis, t) in [x, y].into_iter().enumerate() {
+            let keys = samples.iter().take(out.len()).map(|s| s.key);
+            t.eval_blocks_each(self.blocks[d + axis], keys, |k, v| {
+                out[k][axis] = f64_to_f32(v)
+            });
+        }
+    }
     fn samples_all(&self, pixel: [u32; 2], out: &mut Vec<Sample>) {
         // h_i = h₀ + i·2^j·3^k: the CRT once per pixel
         let h0 = self.global_index(pixel, 0);

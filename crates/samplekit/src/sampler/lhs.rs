@@ -5,9 +5,10 @@
 //! each sample at its stratum's centre. Cost: one permutation and one hash per value.
 
 use super::{
-    dim_hash, pixel_hash, stratum_1d, stratum_of, Sample, SamplerRequest, StatelessSampler,
+    dim_hash, pixel_hash, stratum_1d, stratum_in, Sample, SamplerRequest, StatelessSampler,
 };
 use crate::error::Result;
+use crate::math::permutation::Permutation;
 use std::sync::Arc;
 
 struct Lhs {
@@ -42,13 +43,24 @@ impl StatelessSampler for Lhs {
     }
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
         // the key is the pixel's: one hash per pixel and dimension
-        if let Some(first) = samples.first() {
-            let (h0, h1) = (dim_hash(first.key, dim), dim_hash(first.key, dim + 1));
-            for (o, s) in out.iter_mut().zip(samples) {
-                *o = [
-                    stratum_of(h0, s.index, self.spp, self.jitter),
-                    stratum_of(h1, s.index, self.spp, self.jitter),
-                ];
+        match samples.first() {
+            Some(first) if samples.iter().all(|s| s.key == first.key) => {
+                // (and the strata's permutations once)
+                let (h0, h1) = (dim_hash(first.key, dim), dim_hash(first.key, dim + 1));
+                let n = self.spp as u64;
+                let (p0, p1) = (Permutation::new(n, h0), Permutation::new(n, h1));
+                for (o, s) in out.iter_mut().zip(samples) {
+                    *o = [
+                        stratum_in(&p0, h0, s.index, self.jitter),
+                        stratum_in(&p1, h1, s.index, self.jitter),
+                    ];
+                }
+            }
+            // samples of several pixels: one at a time
+            _ => {
+                for (o, s) in out.iter_mut().zip(samples) {
+                    *o = self.sample_2d(s, dim);
+                }
             }
         }
     }

@@ -25,7 +25,7 @@ pub mod zsobol;
 
 use crate::error::{Error, Result};
 use crate::math::hash::mix64;
-use crate::math::permutation::permute;
+use crate::math::permutation::Permutation;
 use crate::options::{OptionKind, OptionSpec, Options};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -92,9 +92,10 @@ pub trait StatelessSampler: Send + Sync {
     fn samples_all(&self, pixel: [u32; 2], out: &mut Vec<Sample>) {
         out.extend((0..self.spp()).map(|i| sample_of_dyn(self, pixel, i)));
     }
-    /// Dimensions `dim` and `dim + 1` (dim ≥ 2) of `samples`, all of one pixel (from
-    /// [`StatelessSampler::samples_all`]), into `out`: the same values as [`StatelessSampler::sample_2d`] one
-    /// sample at a time (samplers may share per-pixel, per-dimension work).
+    /// Dimensions `dim` and `dim + 1` (dim ≥ 2) of `samples` into `out`: the same values as
+    /// [`StatelessSampler::sample_2d`] one sample at a time. Samplers share per-pixel,
+    /// per-dimension work when the samples are of one pixel ([`StatelessSampler::samples_all`]'s,
+    /// or any of them in any order); other lists are served one sample at a time.
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
         for (o, s) in out.iter_mut().zip(samples) {
             *o = self.sample_2d(s, dim);
@@ -309,7 +310,15 @@ pub(crate) fn stratum_1d(pixel_key: u64, index: u32, dim: u32, spp: u32, jitter:
 /// [`stratum_1d`] given the (pixel key, dimension) hash `h`: shared by a pixel's samples.
 #[inline]
 pub(crate) fn stratum_of(h: u64, index: u32, spp: u32, jitter: bool) -> f32 {
-    let stratum = permute(index as u64, spp as u64, h);
+    stratum_in(&Permutation::new(spp as u64, h), h, index, jitter)
+}
+
+/// [`stratum_of`] given the permutation of the `spp` strata for `h` (built once per pixel
+/// and dimension by a sampler's batch call).
+#[inline]
+pub(crate) fn stratum_in(perm: &Permutation, h: u64, index: u32, jitter: bool) -> f32 {
+    let spp = perm.len();
+    let stratum = perm.apply(index as u64);
     let u = if jitter {
         (mix64(h ^ (index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)) >> 40) as f64
             / (1u64 << 24) as f64
@@ -823,6 +832,48 @@ mod tests {
                         assert_eq!(pattern.sample_2d(&s, dim), want, "dim {dim}");
                     }
                     dim += k;
+                }
+            }
+        }
+    }
+
+    /// The batch call gives what `sample_2d` gives one sample at a time, for a pixel's
+    /// samples in order, any subset of them in any order (a renderer's paths still going),
+    /// and samples of two pixels mixed: every sampler and choice-option value, dimensions
+    /// inside and past the tables.
+    #[test]
+    fn pairs_of_any_samples_equal_the_pairs_one_at_a_time() {
+        for info in samplers() {
+            let mut cases = vec![Options::new()];
+            for spec in info.options {
+                if let OptionKind::Choice(values) = spec.kind {
+                    for v in values.iter().filter(|v| **v != spec.default) {
+                        let mut o = Options::new();
+                        o.set(spec.name, crate::options::Value::Str(v.to_string()));
+                        cases.push(o);
+                    }
+                }
+            }
+            for options in cases {
+                let pattern = build(&req(info.name, [9, 6], 24).options(options.clone())).unwrap();
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                pattern.samples_all([4, 5], &mut a);
+                pattern.samples_all([8, 0], &mut b);
+                let subset: Vec<Sample> = a.iter().rev().step_by(3).copied().collect();
+                let mixed: Vec<Sample> = a.iter().zip(&b).flat_map(|(x, y)| [*x, *y]).collect();
+                for samples in [&a, &subset, &mixed] {
+                    for dim in [2, 3, 9, 24, 30, 31, 47] {
+                        let mut got = vec![[0f32; 2]; samples.len()];
+                        pattern.pairs_all(samples, dim, &mut got);
+                        for (g, s) in got.iter().zip(samples.iter()) {
+                            assert_eq!(
+                                g.map(f32::to_bits),
+                                pattern.sample_2d(s, dim).map(f32::to_bits),
+                                "{} {options:?} dim {dim} sample {s:?}",
+                                info.name
+                            );
+                        }
+                    }
                 }
             }
         }

@@ -10,7 +10,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::math::hash::mix64;
-use crate::math::permutation::permute;
+use crate::math::permutation::Permutation;
 use std::sync::Arc;
 
 struct Stratified {
@@ -51,10 +51,20 @@ impl StatelessSampler for Stratified {
     }
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
         // the key is the pixel's: one hash per pixel and dimension
-        if let Some(first) = samples.first() {
-            let h = dim_hash(first.key, dim) ^ 0x3241;
-            for (o, s) in out.iter_mut().zip(samples) {
-                *o = self.pair_with(h, s.index);
+        match samples.first() {
+            Some(first) if samples.iter().all(|s| s.key == first.key) => {
+                // (and the permutation's constants once)
+                let h = dim_hash(first.key, dim) ^ 0x3241;
+                let perm = Permutation::new(self.spp as u64, h);
+                for (o, s) in out.iter_mut().zip(samples) {
+                    *o = self.pair_in(&perm, h, s.index);
+                }
+            }
+            // samples of several pixels: one at a time
+            _ => {
+                for (o, s) in out.iter_mut().zip(samples) {
+                    *o = self.sample_2d(s, dim);
+                }
             }
         }
     }
@@ -64,7 +74,13 @@ impl Stratified {
     /// Sample `index`'s pair given the (pixel, dimension) hash `h`.
     #[inline]
     fn pair_with(&self, h: u64, index: u32) -> [f32; 2] {
-        let st = permute(index as u64, self.spp as u64, h) as u32;
+        self.pair_in(&Permutation::new(self.spp as u64, h), h, index)
+    }
+
+    /// [`Self::pair_with`] given the permutation of the strata for `h`.
+    #[inline(always)]
+    fn pair_in(&self, perm: &Permutation, h: u64, index: u32) -> [f32; 2] {
+        let st = perm.apply(index as u64) as u32;
         let (sx, sy) = (st % self.nx, st / self.nx);
         let (jx, jy) = if self.jitter {
             let r = mix64(h ^ (index as u64).wrapping_mul(0xd1b5_4a32_d192_ed03));

@@ -197,13 +197,13 @@ impl StatelessSampler for ZSobol {
     fn pixel_2d_all(&self, pixel: [u32; 2], out: &mut Vec<[f32; 2]>) {
         let start = out.len();
         out.resize(start + self.spp as usize, [0.0; 2]);
-        self.pairs_of_pixel(pixel, 0, &mut out[start..]);
+        self.pairs_of_pixel(pixel, 0..self.spp, 0, &mut out[start..]);
     }
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
         match samples.first() {
-            // samples_all gives indices 0..spp in order, which pairs_of_pixel assumes
-            Some(s) if samples.len() == self.spp as usize && s.index == 0 => {
-                self.pairs_of_pixel(s.pixel, dim, out)
+            // samples of one pixel (samples_all's, or any of them): its digits once
+            Some(first) if samples.iter().all(|s| s.pixel == first.pixel) => {
+                self.pairs_of_pixel(first.pixel, samples.iter().map(|s| s.index), dim, out)
             }
             _ => {
                 for (o, s) in out.iter_mut().zip(samples) {
@@ -215,14 +215,20 @@ impl StatelessSampler for ZSobol {
 }
 
 impl ZSobol {
-    /// Dimensions dim, dim + 1 of samples 0..spp of `pixel`: the digits above the sample
-    /// index are the pixel's, so they are permuted once.
-    fn pairs_of_pixel(&self, pixel: [u32; 2], dim: u32, out: &mut [[f32; 2]]) {
+    /// Dimensions dim, dim + 1 of the samples `indices` of `pixel`: the digits above the
+    /// sample index are the pixel's, so they are permuted once.
+    fn pairs_of_pixel(
+        &self,
+        pixel: [u32; 2],
+        indices: impl Iterator<Item = u32>,
+        dim: u32,
+        out: &mut [[f32; 2]],
+    ) {
         let split = self.split();
         let base = morton2(pixel[0], pixel[1]) << self.log2_spp;
         let (salt, k) = self.keys(dim);
         let high = self.digits(base, salt, split, self.base4_digits);
-        for (i, o) in out.iter_mut().enumerate().take(self.spp as usize) {
+        for (i, o) in indices.zip(out.iter_mut()) {
             let j = high | self.low_digits(base | i as u64, salt, split);
             *o = owen_pair(j, k as u32, (k >> 32) as u32).map(to_f32);
         }

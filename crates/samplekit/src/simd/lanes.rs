@@ -56,6 +56,15 @@ impl F8 {
     pub fn abs(self) -> F8 {
         map(|l| self.0[l].abs())
     }
+    /// `f32::copysign` per lane (the magnitude of `self`, the sign bit of `sign`), as bit
+    /// operations, which vectorise where the per-lane call does not.
+    #[inline(always)]
+    pub fn copysign(self, sign: F8) -> F8 {
+        map(|l| {
+            let (m, s) = (self.0[l].to_bits(), sign.0[l].to_bits());
+            f32::from_bits(m & 0x7fff_ffff | s & 0x8000_0000)
+        })
+    }
     /// `f32::min` per lane (a NaN lane gives the other operand).
     #[inline(always)]
     pub fn min(self, o: F8) -> F8 {
@@ -237,6 +246,9 @@ mod tests {
             same(-a, -x);
             same(a.sqrt(), x.sqrt());
             same(a.abs(), x.abs());
+            // (copysign is defined on the bits, NaN's sign included)
+            assert_eq!(a.copysign(b).0[l].to_bits(), x.copysign(y).to_bits());
+            assert_eq!(b.copysign(a).0[l].to_bits(), y.copysign(x).to_bits());
             assert_eq!(a.lt(b).get(l), x < y);
             assert_eq!(a.le(b).get(l), x <= y);
             assert_eq!(a.gt(b).get(l), x > y);

@@ -747,8 +747,9 @@ mod tests {
     use super::*;
 
     /// The packets give every sample the bits of the scalar path through a cursor: every
-    /// sampler and choice-option value, a pixel's samples in whole and partial packets, on
-    /// every instruction-set level the host has.
+    /// sampler and choice-option value, a pixel's samples in whole and partial packets and
+    /// in one or two chunks (spp 100: 64 + 36, or 128 where a sampler rounds to a power of
+    /// two), the paths packed as they end, on every instruction-set level the host has.
     #[test]
     fn packets_of_paths_equal_the_scalar_path_on_every_level() {
         use crate::options::{OptionKind, Options, Value};
@@ -770,7 +771,7 @@ mod tests {
         for level in crate::simd::available() {
             crate::simd::with_level(level, || {
                 for (name, options) in &cases {
-                    for spp in [11, 16] {
+                    for spp in [11, 16, 100] {
                         let req = SamplerRequest::new(name, spp)
                             .resolution(scene.size())
                             .seed(9)

@@ -7,12 +7,17 @@
 //! radiance has the scalar path's bits; the tests compare the two for every sampler on every
 //! instruction-set level.
 //!
-//! The sampler's values of a pixel are drawn before its paths are traced: for each bounce
-//! the light's and the BSDF's 2D pairs of every sample at once through
-//! [`StatelessSampler::pairs_all`] (the values the cursor's `get_2d` gives, with the
-//! per-pixel work shared). A path that ends early leaves its later values unread, as the
-//! scalar path never asks for them; the light-choice dimension is skipped (one light: its
-//! value is never used, only its dimension is consumed).
+//! A pixel's paths are traced together, up to [`CHUNK`] at a time, one bounce at a time
+//! (a small wavefront): the state of every path sits in arrays over slots, eight slots load
+//! as a packet's lanes, and after each intersection and each bounce the paths that ended (by
+//! the open front, or with a direction of no density) are finished and the others packed to
+//! the front, so the packets stay full as paths end. The sampler's values are drawn per
+//! bounce for the paths still going only: the light's and the BSDF's 2D pairs of those
+//! samples at once through [`StatelessSampler::pairs_all`] (the values the cursor's `get_2d`
+//! gives, with the per-pixel work shared), or for a block sampler (halton owen) from each
+//! sample's blocks as its cursor keeps them. A path that ends early leaves its later values
+//! undrawn, as the scalar path never asks for them; the light-choice dimension is skipped (one
+//! light: its value is never used, only its dimension is consumed).
 
 use super::{
     Blocks, Cornell, Room, Triangle, ALBEDO, BACK, CEILING, EMISSION, EPS, GREEN, LIGHT,
@@ -290,7 +295,7 @@ impl Room {
 /// [`super::basis`] per lane.
 #[inline(always)]
 fn basis8(n: P) -> (P, P) {
-    super::basis_signed(n, F8::from_fn(|l| 1f32.copysign(n[2].0[l])))
+    super::basis_signed(n, F8::splat(1.0).copysign(n[2]))
 }
 
 /// [`super::cosine_hemisphere`] per lane, both of its branches computed and one kept.
@@ -307,83 +312,184 @@ fn cosine_hemisphere8(u: [F8; 2]) -> P {
     [dx, dy, (1.0 - dx * dx - dy * dy).max(zero).sqrt()]
 }
 
-/// A packet's inputs: film positions (at most eight; lanes past them are idle), and per
-/// bounce the light's and the BSDF's pairs of the same samples.
-pub(super) struct Packet<'a> {
-    pub pos: &'a [[f64; 2]],
-    pub light: [&'a [[f32; 2]]; MAX_DEPTH as usize],
-    pub bsdf: [&'a [[f32; 2]]; MAX_DEPTH as usize],
+/// Paths traced together: a pixel's samples in chunks of at most this many (a multiple of
+/// the lanes). After every intersection and every bounce the paths still going are packed to
+/// the front, so their packets are full but for the last one.
+const CHUNK: usize = 64;
+
+/// A chunk's paths by slot, each quantity an array over the slots, so eight consecutive
+/// slots load as the lanes of a packet. Slots from `len` on hold stale values that only the
+/// idle lanes of the last packet read (and nothing they compute is kept).
+struct Paths {
+    len: usize,
+    /// The sample (its position in the chunk) in each slot.
+    id: [u32; CHUNK],
+    o: [[f32; CHUNK]; 3],
+    d: [[f32; CHUNK]; 3],
+    beta: [[f32; CHUNK]; 3],
+    rad: [[f32; CHUNK]; 3],
+    /// The BSDF's density of the direction `d` (0 for the camera ray).
+    pdf: [f32; CHUNK],
+    /// The last intersection: distance, normal, material.
+    t: [f32; CHUNK],
+    n: [[f32; CHUNK]; 3],
+    material: [u32; CHUNK],
 }
 
-/// The radiance of the packet's paths into `out` (RGB per path).
 #[inline(always)]
-pub(super) fn trace_body(scene: &Cornell, p: &Packet, out: &mut [[f32; 3]]) {
-    let count = p.pos.len().min(W);
-    // the pairs of a dimension by axis (idle lanes repeat the last path's)
-    let pick = |v: &[[f32; 2]]| -> [F8; 2] {
-        [
-            F8::from_fn(|l| v[l.min(count - 1)][0]),
-            F8::from_fn(|l| v[l.min(count - 1)][1]),
-        ]
-    };
+fn load(a: &[f32; CHUNK], k: usize) -> F8 {
+    F8(a[k..k + W].try_into().expect("a packet of slots"))
+}
+#[inline(always)]
+fn load3(a: &[[f32; CHUNK]; 3], k: usize) -> P {
+    [load(&a[0], k), load(&a[1], k), load(&a[2], k)]
+}
+#[inline(always)]
+fn store(a: &mut [f32; CHUNK], k: usize, v: F8) {
+    a[k..k + W].copy_from_slice(&v.0);
+}
+#[inline(always)]
+fn store3(a: &mut [[f32; CHUNK]; 3], k: usize, v: P) {
+    for (a, v) in a.iter_mut().zip(v) {
+        store(a, k, v);
+    }
+}
+
+impl Paths {
+    /// Keeps the slots where `keep(self, slot)`, in order, packed to the front; the others'
+    /// paths are finished, their radiance goes to `out` (by sample).
+    #[inline(always)]
+    fn pack(&mut self, keep: impl Fn(&Paths, usize) -> bool, out: &mut [[f32; 3]]) {
+        let mut w = 0;
+        for k in 0..self.len {
+            if keep(self, k) {
+                if w != k {
+                    self.id[w] = self.id[k];
+                    self.pdf[w] = self.pdf[k];
+                    self.t[w] = self.t[k];
+                    self.material[w] = self.material[k];
+                    for a in [
+                        &mut self.o,
+                        &mut self.d,
+                        &mut self.beta,
+                        &mut self.rad,
+                        &mut self.n,
+                    ] {
+                        for axis in a.iter_mut() {
+                            axis[w] = axis[k];
+                        }
+                    }
+                }
+                w += 1;
+            } else {
+                out[self.id[k] as usize] = self.radiance(k);
+            }
+        }
+        self.len = w;
+    }
+
+    #[inline(always)]
+    fn radiance(&self, k: usize) -> [f32; 3] {
+        [self.rad[0][k], self.rad[1][k], self.rad[2][k]]
+    }
+}
+
+/// The lanes of slots k.. that hold paths.
+#[inline(always)]
+fn lanes_in_use(paths: &Paths, k: usize) -> M8 {
+    M8::from_fn(|l| k + l < paths.len)
+}
+
+/// The camera rays of the chunk's samples at film positions `pos`.
+#[inline(always)]
+fn start(scene: &Cornell, pos: &[[f64; 2]], paths: &mut Paths) {
     let [w, h] = scene.size;
     let aspect = w as f32 / h as f32;
-    let zero = F8::splat(0.0);
-    let mut active = M8::from_fn(|l| l < count);
-    let mut o: P = splat([278.0, 273.0, -800.0]);
-    let mut d: P = {
-        let sx = F8::from_fn(|l| (p.pos[l.min(count - 1)][0] as f32 / w as f32) * 2.0 - 1.0);
-        let sy = F8::from_fn(|l| 1.0 - (p.pos[l.min(count - 1)][1] as f32 / h as f32) * 2.0);
-        normalize([
+    paths.len = pos.len();
+    for k in (0..pos.len()).step_by(W) {
+        let at = |l: usize| pos[(k + l).min(pos.len() - 1)];
+        let sx = F8::from_fn(|l| (at(l)[0] as f32 / w as f32) * 2.0 - 1.0);
+        let sy = F8::from_fn(|l| 1.0 - (at(l)[1] as f32 / h as f32) * 2.0);
+        let d = normalize([
             -sx * scene.tan_half * aspect,
             sy * scene.tan_half,
             F8::splat(1.0),
-        ])
-    };
-    let mut beta: P = [F8::splat(1.0); 3];
-    let mut rad: P = [zero; 3];
-    let mut bsdf_pdf = zero;
-    for depth in 0..=MAX_DEPTH {
+        ]);
+        store3(&mut paths.d, k, d);
+        store3(&mut paths.o, k, splat([278.0, 273.0, -800.0]));
+        store3(&mut paths.beta, k, [F8::splat(1.0); 3]);
+        store3(&mut paths.rad, k, [F8::splat(0.0); 3]);
+        store(&mut paths.pdf, k, F8::splat(0.0));
+        for l in 0..W {
+            paths.id[k + l] = (k + l) as u32;
+        }
+    }
+}
+
+/// Every path's ray to its nearest surface, and the light's emission if that is what it
+/// sees: whole from the camera, else weighted against light sampling.
+#[inline(always)]
+fn intersect(scene: &Cornell, depth: u32, paths: &mut Paths) {
+    let zero = F8::splat(0.0);
+    for k in (0..paths.len).step_by(W) {
+        let (o, d) = (load3(&paths.o, k), load3(&paths.d, k));
         let near = if depth == 0 {
             scene.room.camera8(o, d)
         } else {
             scene.room.inside8(o, d)
         };
-        active = active & M8::from_fn(|l| near.material[l] != NONE);
-        if !active.any() {
-            break;
-        }
-        let t = near.t;
-        let x = add(o, scale(d, t));
-        // the light seen: whole at the camera, else weighted against light sampling
-        let seen = active & M8::from_fn(|l| near.material[l] == LIGHT as u32) & d[1].gt(zero);
+        let seen = lanes_in_use(paths, k)
+            & M8::from_fn(|l| near.material[l] == LIGHT as u32)
+            & d[1].gt(zero);
         if seen.any() {
             let weight = if depth == 0 {
                 F8::splat(1.0)
             } else {
+                let (t, bsdf_pdf) = (near.t, load(&paths.pdf, k));
                 let light_pdf = t * t / (d[1] * scene.light_area);
                 bsdf_pdf * bsdf_pdf / (bsdf_pdf * bsdf_pdf + light_pdf * light_pdf)
             };
+            let (beta, mut rad) = (load3(&paths.beta, k), load3(&paths.rad, k));
             for c in 0..3 {
                 rad[c] = seen.select(rad[c] + beta[c] * EMISSION[c] * weight, rad[c]);
             }
+            store3(&mut paths.rad, k, rad);
         }
-        if depth == MAX_DEPTH {
-            break;
-        }
+        store(&mut paths.t, k, near.t);
+        store3(&mut paths.n, k, near.n);
+        paths.material[k..k + W].copy_from_slice(&near.material);
+    }
+}
+
+/// Every path's bounce at its intersection: next-event estimation with the light's pair
+/// `light[slot]`, then the BSDF's direction from `bsdf[slot]`.
+#[inline(always)]
+fn bounce(scene: &Cornell, light: &[[f32; 2]], bsdf: &[[f32; 2]], paths: &mut Paths) {
+    let zero = F8::splat(0.0);
+    for k in (0..paths.len).step_by(W) {
+        let pick = |v: &[[f32; 2]]| -> [F8; 2] {
+            let at = |l: usize| v[(k + l).min(paths.len - 1)];
+            [F8::from_fn(|l| at(l)[0]), F8::from_fn(|l| at(l)[1])]
+        };
+        let active = lanes_in_use(paths, k);
+        let (o, d, t) = (load3(&paths.o, k), load3(&paths.d, k), load(&paths.t, k));
+        let (mut beta, mut rad) = (load3(&paths.beta, k), load3(&paths.rad, k));
+        let near_n = load3(&paths.n, k);
+        let material = &paths.material[k..k + W];
+        let x = add(o, scale(d, t));
         let n = select(
-            dot(near.n, d).gt(zero),
-            scale(near.n, F8::splat(-1.0)),
-            near.n,
+            dot(near_n, d).gt(zero),
+            scale(near_n, F8::splat(-1.0)),
+            near_n,
         );
-        let albedo: P = std::array::from_fn(|k| {
-            F8::from_fn(|l| ALBEDO[(near.material[l] as usize).min(ALBEDO.len() - 1)][k])
+        let albedo: P = std::array::from_fn(|c| {
+            F8::from_fn(|l| ALBEDO[(material[l] as usize).min(ALBEDO.len() - 1)][c])
         });
         let origin = add(x, scale(n, F8::splat(EPS)));
         // next-event estimation: a point on the light
-        let ul = pick(p.light[depth as usize]);
+        let ul = pick(light);
         let q: P =
-            std::array::from_fn(|k| LIGHT_CORNER[k] + (LIGHT_U[k] * ul[0] + LIGHT_V[k] * ul[1]));
+            std::array::from_fn(|c| LIGHT_CORNER[c] + (LIGHT_U[c] * ul[0] + LIGHT_V[c] * ul[1]));
         let to = sub(q, origin);
         let dist2 = dot(to, to);
         let dist = dist2.sqrt();
@@ -402,27 +508,134 @@ pub(super) fn trace_body(scene: &Cornell, p: &Packet, out: &mut [[f32; 3]]) {
             }
         }
         // the BSDF's direction: cosine-distributed, so the weight f cos / p is the albedo
-        let local = cosine_hemisphere8(pick(p.bsdf[depth as usize]));
+        let local = cosine_hemisphere8(pick(bsdf));
         let (s, tb) = basis8(n);
-        d = normalize(add(
+        let d = normalize(add(
             add(scale(s, local[0]), scale(tb, local[1])),
             scale(n, local[2]),
         ));
-        bsdf_pdf = local[2] * std::f32::consts::FRAC_1_PI;
-        active = active & !bsdf_pdf.le(zero);
-        beta = [
-            beta[0] * albedo[0],
-            beta[1] * albedo[1],
-            beta[2] * albedo[2],
-        ];
-        o = origin;
-    }
-    for (l, v) in out.iter_mut().enumerate().take(count) {
-        *v = [rad[0].0[l], rad[1].0[l], rad[2].0[l]];
+        for c in 0..3 {
+            beta[c] = beta[c] * albedo[c];
+        }
+        store3(&mut paths.o, k, origin);
+        store3(&mut paths.d, k, d);
+        store3(&mut paths.beta, k, beta);
+        store3(&mut paths.rad, k, rad);
+        store(&mut paths.pdf, k, local[2] * std::f32::consts::FRAC_1_PI);
     }
 }
 
-crate::simd::dispatch!(trace, trace_body, (scene: &Cornell, p: &Packet, out: &mut [[f32; 3]]), []);
+/// The pairs of bounce `depth` (the light's, dimension 3 + 5·depth, and the BSDF's, 5 +
+/// 5·depth; the light choice, 2 + 5·depth, is skipped) of the samples in the slots.
+struct Values<'a> {
+    pattern: &'a dyn StatelessSampler,
+    samples: &'a [Sample],
+    /// The samples in the slots (reused).
+    live: Vec<Sample>,
+    light: [[f32; 2]; CHUNK],
+    bsdf: [[f32; 2]; CHUNK],
+    /// A block sampler's block of each sample and the first dimension it holds (u32::MAX:
+    /// none yet), kept across bounces as its cursor keeps it.
+    blocks: Vec<([f32; BLOCK], u32)>,
+}
+
+impl Values<'_> {
+    fn draw(&mut self, depth: u32, paths: &Paths) {
+        let len = paths.len;
+        let (dl, db) = (3 + 5 * depth, 5 + 5 * depth);
+        if self.pattern.blocks() {
+            for k in 0..len {
+                let i = paths.id[k] as usize;
+                self.light[k] = self.block_pair(i, dl);
+                self.bsdf[k] = self.block_pair(i, db);
+            }
+            return;
+        }
+        self.live.clear();
+        self.live
+            .extend(paths.id[..len].iter().map(|&i| self.samples[i as usize]));
+        self.pattern
+            .pairs_all(&self.live, dl, &mut self.light[..len]);
+        self.pattern
+            .pairs_all(&self.live, db, &mut self.bsdf[..len]);
+    }
+
+    /// Dimensions d, d + 1 of sample i from its block, computed when it does not hold them
+    /// (a pair past the blocks, or across two, one value at a time).
+    fn block_pair(&mut self, i: usize, d: u32) -> [f32; 2] {
+        let (block, lo) = &mut self.blocks[i];
+        let inside = |lo: u32| lo != u32::MAX && d >= lo && d + 1 < lo + BLOCK as u32;
+        if !inside(*lo) {
+            *lo = self
+                .pattern
+                .block(&self.samples[i], d, block)
+                .unwrap_or(u32::MAX);
+        }
+        if inside(*lo) {
+            let k = (d - *lo) as usize;
+            [block[k], block[k + 1]]
+        } else {
+            self.pattern.sample_2d(&self.samples[i], d)
+        }
+    }
+}
+
+/// The radiance of the chunk's samples at film positions `pos` into `out`.
+#[inline(always)]
+fn chunk_body(
+    scene: &Cornell,
+    pattern: &dyn StatelessSampler,
+    samples: &[Sample],
+    pos: &[[f64; 2]],
+    out: &mut [[f32; 3]],
+) {
+    let mut paths = Paths {
+        len: 0,
+        id: [0; CHUNK],
+        o: [[0.0; CHUNK]; 3],
+        d: [[0.0; CHUNK]; 3],
+        beta: [[0.0; CHUNK]; 3],
+        rad: [[0.0; CHUNK]; 3],
+        pdf: [0.0; CHUNK],
+        t: [0.0; CHUNK],
+        n: [[0.0; CHUNK]; 3],
+        material: [NONE; CHUNK],
+    };
+    let mut values = Values {
+        pattern,
+        samples,
+        live: Vec::with_capacity(samples.len()),
+        light: [[0.0; 2]; CHUNK],
+        bsdf: [[0.0; 2]; CHUNK],
+        blocks: if pattern.blocks() {
+            vec![([0.0; BLOCK], u32::MAX); samples.len()]
+        } else {
+            Vec::new()
+        },
+    };
+    start(scene, pos, &mut paths);
+    for depth in 0..=MAX_DEPTH {
+        intersect(scene, depth, &mut paths);
+        if depth == MAX_DEPTH {
+            break;
+        }
+        // the paths that left by the open front are done
+        paths.pack(|p, k| p.material[k] != NONE, out);
+        if paths.len == 0 {
+            return;
+        }
+        values.draw(depth, &paths);
+        bounce(scene, &values.light, &values.bsdf, &mut paths);
+        // as are those whose direction has no density (a NaN one goes on, as in the scalar
+        // path, which stops at pdf ≤ 0)
+        paths.pack(|p, k| p.pdf[k] > 0.0 || p.pdf[k].is_nan(), out);
+    }
+    for k in 0..paths.len {
+        out[paths.id[k] as usize] = paths.radiance(k);
+    }
+}
+
+crate::simd::dispatch!(chunk, chunk_body, (scene: &Cornell, pattern: &dyn StatelessSampler, samples: &[Sample], pos: &[[f64; 2]], out: &mut [[f32; 3]]), []);
 
 /// The radiance of the samples of `pixel` at film positions `pos` (sample i at `pos[i]`),
 /// drawn from `pattern`, into `out` (RGB per sample): the values [`Cornell::radiance`] gives
@@ -436,52 +649,16 @@ pub(super) fn pixel(
 ) {
     let mut samples: Vec<Sample> = Vec::with_capacity(pattern.spp() as usize);
     pattern.samples_all(pixel, &mut samples);
-    let n = samples.len().min(pos.len());
-    if n == 0 {
-        return;
-    }
-    samples.truncate(n);
-    // per bounce b: the light choice (dimension 2 + 5b, skipped), the light's pair (3 + 5b)
-    // and the BSDF's (5 + 5b); column 2b + j holds pair j of bounce b
-    let dim = |c: usize| 3 + 5 * (c as u32 / 2) + 2 * (c as u32 % 2);
-    let mut values = vec![[0f32; 2]; 2 * MAX_DEPTH as usize * n];
-    if pattern.blocks() {
-        // a sample's blocks of dimensions computed together, as its cursor would
-        let mut block = [0f32; BLOCK];
-        for (i, s) in samples.iter().enumerate() {
-            let mut range = 0..0;
-            for c in 0..2 * MAX_DEPTH as usize {
-                let d = dim(c);
-                let inside = |r: &std::ops::Range<u32>| r.contains(&d) && r.contains(&(d + 1));
-                if !inside(&range) {
-                    range = match pattern.block(s, d, &mut block) {
-                        Some(lo) => lo..lo + BLOCK as u32,
-                        None => 0..0,
-                    };
-                }
-                values[c * n + i] = if inside(&range) {
-                    let k = (d - range.start) as usize;
-                    [block[k], block[k + 1]]
-                } else {
-                    // past the blocks, or a pair across two
-                    pattern.sample_2d(s, d)
-                };
-            }
-        }
-    } else {
-        for (c, column) in values.chunks_exact_mut(n).enumerate() {
-            pattern.pairs_all(&samples, dim(c), column);
-        }
-    }
-    let column = |c: usize, i: usize| &values[c * n + i..(c + 1) * n];
-    for i in (0..n).step_by(W) {
-        let end = (i + W).min(n);
-        let packet = Packet {
-            pos: &pos[i..end],
-            light: std::array::from_fn(|b| column(2 * b, i)),
-            bsdf: std::array::from_fn(|b| column(2 * b + 1, i)),
-        };
-        trace(scene, &packet, &mut out[i..end]);
+    let n = samples.len().min(pos.len()).min(out.len());
+    for i in (0..n).step_by(CHUNK) {
+        let end = (i + CHUNK).min(n);
+        chunk(
+            scene,
+            pattern,
+            &samples[i..end],
+            &pos[i..end],
+            &mut out[i..end],
+        );
     }
 }
 
