@@ -28,16 +28,17 @@ pub(super) fn build(req: &SamplerRequest) -> Result<Arc<dyn StatelessSampler>> {
 }
 
 impl PaddedSobol {
-    /// (shuffled index, scramble key) of a pair.
-    #[inline]
-    fn setup(&self, s: &Sample, dim: u32) -> (u64, u64) {
-        let h = dim_hash(s.key, dim);
+    /// The pair of sample `index` given the (pixel, dimension) hash `h`: the index shuffled,
+    /// then the point of the scrambled (0,2)-sequence.
+    #[inline(always)]
+    fn pair_with(&self, h: u64, index: u32) -> [f32; 2] {
         let j = if self.m == 0 {
             0
         } else {
-            owen32(s.index << (32 - self.m), h as u32) >> (32 - self.m)
+            owen32(index << (32 - self.m), h as u32) >> (32 - self.m)
         };
-        (j as u64, h.wrapping_mul(0xd1b5_4a32_d192_ed03) ^ (h >> 29))
+        let key = h.wrapping_mul(0xd1b5_4a32_d192_ed03) ^ (h >> 29);
+        owen_pair(j as u64, key as u32, (key >> 32) as u32).map(to_f32)
     }
 }
 
@@ -49,7 +50,22 @@ impl StatelessSampler for PaddedSobol {
         pixel_hash(self.seed, pixel, 0x7073_6f62)
     }
     fn sample_2d(&self, s: &Sample, dim: u32) -> [f32; 2] {
-        let (j, key) = self.setup(s, dim);
-        owen_pair(j, key as u32, (key >> 32) as u32).map(to_f32)
+        self.pair_with(dim_hash(s.key, dim), s.index)
+    }
+    fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
+        match samples.first() {
+            // the key is the pixel's: one hash per pixel and dimension
+            Some(first) if samples.iter().all(|s| s.key == first.key) => {
+                let h = dim_hash(first.key, dim);
+                for (o, s) in out.iter_mut().zip(samples) {
+                    *o = self.pair_with(h, s.index);
+                }
+            }
+            _ => {
+                for (o, s) in out.iter_mut().zip(samples) {
+                    *o = self.sample_2d(s, dim);
+                }
+            }
+        }
     }
 }
