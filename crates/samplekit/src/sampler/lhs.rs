@@ -5,7 +5,8 @@
 //! each sample at its stratum's centre. Cost: one permutation and one hash per value.
 
 use super::{
-    dim_hash, pixel_hash, stratum_1d, stratum_in, Sample, SamplerRequest, StatelessSampler,
+    dim_hash, pairs_sharing, pixel_hash, stratum_1d, stratum_in, Sample, SamplerRequest,
+    StatelessSampler,
 };
 use crate::error::Result;
 use crate::math::permutation::Permutation;
@@ -42,26 +43,18 @@ impl StatelessSampler for Lhs {
         [self.sample_1d(s, dim), self.sample_1d(s, dim + 1)]
     }
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
-        // the key is the pixel's: one hash per pixel and dimension
-        match samples.first() {
-            Some(first) if samples.iter().all(|s| s.key == first.key) => {
-                // (and the strata's permutations once)
-                let (h0, h1) = (dim_hash(first.key, dim), dim_hash(first.key, dim + 1));
-                let n = self.spp as u64;
-                let (p0, p1) = (Permutation::new(n, h0), Permutation::new(n, h1));
-                for (o, s) in out.iter_mut().zip(samples) {
-                    *o = [
-                        stratum_in(&p0, h0, s.index, self.jitter),
-                        stratum_in(&p1, h1, s.index, self.jitter),
-                    ];
-                }
+        // the key is the pixel's: one hash and permutation per pixel and dimension
+        let same_key = |a: &Sample, b: &Sample| a.key == b.key;
+        pairs_sharing(self, samples, dim, out, same_key, |first, out| {
+            let (h0, h1) = (dim_hash(first.key, dim), dim_hash(first.key, dim + 1));
+            let n = self.spp as u64;
+            let (p0, p1) = (Permutation::new(n, h0), Permutation::new(n, h1));
+            for (o, s) in out.iter_mut().zip(samples) {
+                *o = [
+                    stratum_in(&p0, h0, s.index, self.jitter),
+                    stratum_in(&p1, h1, s.index, self.jitter),
+                ];
             }
-            // samples of several pixels: one at a time
-            _ => {
-                for (o, s) in out.iter_mut().zip(samples) {
-                    *o = self.sample_2d(s, dim);
-                }
-            }
-        }
+        })
     }
 }

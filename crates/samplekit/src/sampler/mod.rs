@@ -103,6 +103,28 @@ pub trait StatelessSampler: Send + Sync {
     }
 }
 
+/// [`StatelessSampler::pairs_all`] of a sampler with per-pixel work to share: `batch(first,
+/// out)` when `shared(first, s)` holds for every sample (they are of one pixel), else each
+/// sample's `sample_2d`.
+#[inline(always)]
+pub(crate) fn pairs_sharing<P: StatelessSampler + ?Sized>(
+    pattern: &P,
+    samples: &[Sample],
+    dim: u32,
+    out: &mut [[f32; 2]],
+    shared: impl Fn(&Sample, &Sample) -> bool,
+    batch: impl FnOnce(&Sample, &mut [[f32; 2]]),
+) {
+    match samples.first() {
+        Some(first) if samples.iter().all(|s| shared(first, s)) => batch(first, out),
+        _ => {
+            for (o, s) in out.iter_mut().zip(samples) {
+                *o = pattern.sample_2d(s, dim);
+            }
+        }
+    }
+}
+
 fn sample_of_dyn<P: StatelessSampler + ?Sized>(pattern: &P, pixel: [u32; 2], index: u32) -> Sample {
     Sample {
         pixel,

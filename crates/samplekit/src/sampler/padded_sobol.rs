@@ -8,7 +8,9 @@
 //! hashed from (pixel, dimension, seed). spp must be a power of two (rounded up).
 
 use super::sobol::owen_pair;
-use super::{dim_hash, pixel_hash, to_f32, Sample, SamplerRequest, StatelessSampler};
+use super::{
+    dim_hash, pairs_sharing, pixel_hash, to_f32, Sample, SamplerRequest, StatelessSampler,
+};
 use crate::error::Result;
 use crate::lowdiscrepancy::owen::owen32;
 use std::sync::Arc;
@@ -53,19 +55,13 @@ impl StatelessSampler for PaddedSobol {
         self.pair_with(dim_hash(s.key, dim), s.index)
     }
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
-        match samples.first() {
-            // the key is the pixel's: one hash per pixel and dimension
-            Some(first) if samples.iter().all(|s| s.key == first.key) => {
-                let h = dim_hash(first.key, dim);
-                for (o, s) in out.iter_mut().zip(samples) {
-                    *o = self.pair_with(h, s.index);
-                }
+        // the key is the pixel's: one hash per pixel and dimension
+        let same_key = |a: &Sample, b: &Sample| a.key == b.key;
+        pairs_sharing(self, samples, dim, out, same_key, |first, out| {
+            let h = dim_hash(first.key, dim);
+            for (o, s) in out.iter_mut().zip(samples) {
+                *o = self.pair_with(h, s.index);
             }
-            _ => {
-                for (o, s) in out.iter_mut().zip(samples) {
-                    *o = self.sample_2d(s, dim);
-                }
-            }
-        }
+        })
     }
 }

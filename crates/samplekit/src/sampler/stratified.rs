@@ -6,7 +6,8 @@
 //! discontinuities, O(n^-1) for smooth 2D integrands (Mitchell 1996).
 
 use super::{
-    dim_hash, f64_to_f32, pixel_hash, stratum_1d, Sample, SamplerRequest, StatelessSampler,
+    dim_hash, f64_to_f32, pairs_sharing, pixel_hash, stratum_1d, Sample, SamplerRequest,
+    StatelessSampler,
 };
 use crate::error::Result;
 use crate::math::hash::mix64;
@@ -50,23 +51,15 @@ impl StatelessSampler for Stratified {
         self.pair_with(dim_hash(s.key, dim) ^ 0x3241, s.index)
     }
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
-        // the key is the pixel's: one hash per pixel and dimension
-        match samples.first() {
-            Some(first) if samples.iter().all(|s| s.key == first.key) => {
-                // (and the permutation's constants once)
-                let h = dim_hash(first.key, dim) ^ 0x3241;
-                let perm = Permutation::new(self.spp as u64, h);
-                for (o, s) in out.iter_mut().zip(samples) {
-                    *o = self.pair_in(&perm, h, s.index);
-                }
+        // the key is the pixel's: one hash and permutation per pixel and dimension
+        let same_key = |a: &Sample, b: &Sample| a.key == b.key;
+        pairs_sharing(self, samples, dim, out, same_key, |first, out| {
+            let h = dim_hash(first.key, dim) ^ 0x3241;
+            let perm = Permutation::new(self.spp as u64, h);
+            for (o, s) in out.iter_mut().zip(samples) {
+                *o = self.pair_in(&perm, h, s.index);
             }
-            // samples of several pixels: one at a time
-            _ => {
-                for (o, s) in out.iter_mut().zip(samples) {
-                    *o = self.sample_2d(s, dim);
-                }
-            }
-        }
+        })
     }
 }
 

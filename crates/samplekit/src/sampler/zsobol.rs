@@ -10,7 +10,7 @@
 //! in every dimension pair. spp must be a power of two (rounded up).
 
 use super::sobol::{owen_pair, owen_pair_with};
-use super::{dim_hash, to_f32, Sample, SamplerRequest, StatelessSampler};
+use super::{dim_hash, pairs_sharing, to_f32, Sample, SamplerRequest, StatelessSampler};
 use crate::error::Result;
 use crate::math::bits::morton2;
 use crate::math::hash::mix64;
@@ -200,17 +200,11 @@ impl StatelessSampler for ZSobol {
         self.pairs_of_pixel(pixel, 0..self.spp, 0, &mut out[start..]);
     }
     fn pairs_all(&self, samples: &[Sample], dim: u32, out: &mut [[f32; 2]]) {
-        match samples.first() {
-            // samples of one pixel (samples_all's, or any of them): its digits once
-            Some(first) if samples.iter().all(|s| s.pixel == first.pixel) => {
-                self.pairs_of_pixel(first.pixel, samples.iter().map(|s| s.index), dim, out)
-            }
-            _ => {
-                for (o, s) in out.iter_mut().zip(samples) {
-                    *o = self.pair(s, dim);
-                }
-            }
-        }
+        // samples of one pixel (samples_all's, or any of them): its digits once
+        let same_pixel = |a: &Sample, b: &Sample| a.pixel == b.pixel;
+        pairs_sharing(self, samples, dim, out, same_pixel, |first, out| {
+            self.pairs_of_pixel(first.pixel, samples.iter().map(|s| s.index), dim, out)
+        })
     }
 }
 
