@@ -168,8 +168,11 @@ class StarDiscrepancy:
     closed : bool
         Whether that box holds too many points (closed) rather than too few (open).
     method : str
-        The algorithm: closed-form, sweep, dem, bracketing, threshold-accepting or
+        The algorithm: closed-form, sweep, dem, threshold-accepting or
         bracketing+threshold-accepting.
+    met : bool or None
+        ``method="bounds"``: whether ``upper - lower <= epsilon`` was reached within
+        ``max_seconds``; None for the other methods.
     """
 
     lower: float
@@ -178,6 +181,7 @@ class StarDiscrepancy:
     box: tuple
     closed: bool
     method: str
+    met: bool | None = None
 
     def __float__(self) -> float:
         if not self.exact:
@@ -200,10 +204,14 @@ def star_discrepancy(x: Any, *, method: str | None = None, epsilon: float | None
     x : array_like
         ``(n, d)`` points in [0, 1]^d.
     method : {"auto", "exact", "bounds", "ta"}, optional
-        ``bounds``: a bracketing grid with volume gap ≤ ``epsilon``, the lower bound raised by
-        threshold accepting; ``ta``: threshold accepting only (a lower bound). Default auto.
+        ``bounds``: threshold accepting's lower bound, then brackets of corners refined where
+        the upper bound could exceed it by more than ``epsilon`` (Thiemard's bracketing, a
+        branch and bound); ``ta``: threshold accepting, with one coarse bracketing round (gap
+        at most 0.5) for the upper bound. ``auto`` past ``max_seconds`` brackets as far as
+        ``max_seconds`` allows. Default auto.
     epsilon : float, optional
-        The bracketing gap (default 0.01).
+        The gap upper − lower ``bounds`` aims at (default 0.01); ``met`` says whether it was
+        reached.
     iterations, restarts : int, optional
         Threshold accepting's iterations per restart (0: about a second of work) and restarts
         (default 8).
@@ -212,7 +220,9 @@ def star_discrepancy(x: Any, *, method: str | None = None, epsilon: float | None
     max_seconds : float, optional
         The most seconds of one core, as estimated before it starts, the exact computation may
         take (default 5): ``auto`` brackets above it, ``exact`` raises ValueError naming the
-        estimate.
+        estimate. Also the bracketing's budget of estimated seconds of one core: it works in
+        rounds of halving tolerance and keeps the last round that fits, so the result does not
+        depend on the machine's load (threshold accepting's time is set by ``iterations``).
 
     Returns
     -------
@@ -249,7 +259,8 @@ def star_discrepancy(x: Any, *, method: str | None = None, epsilon: float | None
         s = _seed(seed)
         opts["seed"] = s - 2**64 if s >= 2**63 else s  # the core reads the seed's 64 bits
     f = evaluate("star", x, **opts).fields
-    return StarDiscrepancy(f["lower"], f["upper"], f["exact"], tuple(f["box"]), f["closed"], f["method"])
+    return StarDiscrepancy(f["lower"], f["upper"], f["exact"], tuple(f["box"]), f["closed"], f["method"],
+                           f["met"])
 
 
 def _workers(workers: Any) -> int:

@@ -228,6 +228,7 @@ def test_t_values_and_star_discrepancy():
     assert float(r) == pytest.approx(best, abs=1e-15)
     b = metrics.star_discrepancy(x, method="bounds", epsilon=0.01)
     assert b.lower <= float(r) <= b.upper and not b.exact
+    assert b.met is True and b.upper - b.lower <= 0.01 and r.met is None
     with pytest.raises(ValueError, match="only bracketed"):
         float(b)
     with pytest.raises(ValueError, match="did you mean 'exact'"):
@@ -247,7 +248,11 @@ def test_t_values_and_star_discrepancy():
     assert abs(abs(np.prod(box) - np.mean(inside)) - float(r)) < 1e-15
     # the time limit decides between exact and bounds
     z = sk.generate("sobol", 1024, 5, seed=1)
-    assert not metrics.star_discrepancy(z, max_seconds=0.01, iterations=200).exact
+    a = metrics.star_discrepancy(z, max_seconds=0.01, iterations=200)
+    assert not a.exact and a.upper < 1 and a.met is None
+    # a tolerance out of reach of the budget: the bracket reached, and met says so
+    c = metrics.star_discrepancy(z, method="bounds", epsilon=0.001, max_seconds=0.05, iterations=200)
+    assert c.met is False and c.lower <= a.upper and a.lower <= c.upper < 1
     with pytest.raises(ValueError, match="estimated at .* more than max_seconds = 0.01"):
         metrics.star_discrepancy(z, method="exact", max_seconds=0.01)
 

@@ -1,6 +1,7 @@
 //! The exact star discrepancy by DEM against a brute force over every critical box and against
 //! the enumeration, on random, Sobol', Halton and lattice sets, with ties, duplicates and
-//! points on the cube's faces; its independence of the thread count.
+//! points on the cube's faces; its independence of the thread count. The bracketing bounds
+//! around the exact value, to the tolerance asked, on the same sets.
 
 use samplekit::metrics::star::{self, local_discrepancy, StarDiscrepancy};
 use samplekit::metrics::{Points, NEVER};
@@ -209,8 +210,9 @@ fn auto_past_its_time_limit_brackets_the_exact_value_below_one() {
         let data = set("sobol", n, d, 4, &[]);
         let p = Points::new(&data, n, d).unwrap();
         let exact = dem(&p).lower;
+        // exact is estimated at 0.2–4 s: refused; a few ms of bracketing remain
         let opts = star::StarOptions {
-            max_seconds: 1e-9,
+            max_seconds: 0.01,
             iterations: 2000,
             ..Default::default()
         };
@@ -222,5 +224,119 @@ fn auto_past_its_time_limit_brackets_the_exact_value_below_one() {
             r.lower,
             r.upper
         );
+    }
+}
+
+fn bounds(p: &Points, epsilon: f64, max_seconds: f64) -> StarDiscrepancy {
+    let opts = star::StarOptions {
+        method: star::StarMethod::Bounds { epsilon },
+        iterations: 300,
+        max_seconds,
+        ..Default::default()
+    };
+    star::star_discrepancy(p, &opts, &NEVER).unwrap()
+}
+
+/// lower ≤ exact ≤ upper, the lower bound a real box's value, and the gap as reported.
+fn brackets(p: &Points, r: &StarDiscrepancy, exact: f64, what: &str) {
+    assert!(
+        r.lower <= exact && exact <= r.upper,
+        "{what}: [{}, {}] exact {exact}",
+        r.lower,
+        r.upper
+    );
+    let (o, c) = local_discrepancy(p, &r.corner);
+    assert_eq!(if r.closed { c } else { o }, r.lower, "{what}: the box");
+}
+
+#[test]
+fn bounds_bracket_the_exact_value_to_the_tolerance_asked() {
+    for &(n, d) in SHAPES {
+        for (name, opts) in [
+            ("random", vec![]),
+            ("sobol", vec![("scramble", "none")]),
+            ("halton", vec![]),
+            ("lattice", vec![]),
+        ] {
+            let data = set(name, n, d, 5, &opts);
+            let p = Points::new(&data, n, d).unwrap();
+            let exact = dem(&p).lower;
+            for eps in [0.1, 0.02] {
+                let what = format!("{name} {opts:?} n={n} d={d} eps={eps}");
+                let r = bounds(&p, eps, 60.0);
+                brackets(&p, &r, exact, &what);
+                assert_eq!(r.met, Some(true), "{what}");
+                assert!(
+                    r.upper - r.lower <= eps,
+                    "{what}: gap {}",
+                    r.upper - r.lower
+                );
+            }
+        }
+    }
+    // ties, duplicates, points on 0 and 1
+    let mut grid = Vec::new();
+    for i in 0..27 {
+        for k in [i % 3, i / 3 % 3, i / 9] {
+            grid.push(k as f64 / 2.0);
+        }
+    }
+    let one = set("sobol", 16, 4, 0, &[("scramble", "none")]);
+    let twice = [one.clone(), one].concat();
+    for (data, d, what) in [(grid, 3, "grid on the faces"), (twice, 4, "sobol twice")] {
+        let n = data.len() / d;
+        let p = Points::new(&data, n, d).unwrap();
+        let exact = dem(&p).lower;
+        let r = bounds(&p, 0.01, 60.0);
+        brackets(&p, &r, exact, what);
+        assert!(r.upper - r.lower <= 0.01, "{what}");
+    }
+}
+
+#[test]
+fn bounds_short_of_their_budget_still_bracket_and_say_so() {
+    // 1024 points in 6D: a tolerance of 0.005 is far beyond half a second of work
+    let data = set("sobol", 1024, 6, 1, &[]);
+    let p = Points::new(&data, 1024, 6).unwrap();
+    let r = bounds(&p, 0.005, 0.5);
+    assert_eq!(r.met, Some(false));
+    assert!(
+        r.upper < 0.6 && r.upper - r.lower > 0.005,
+        "[{}, {}]",
+        r.lower,
+        r.upper
+    );
+    // threshold accepting's upper bound is one coarse round's: below 1, within 0.5
+    let ta = star::StarOptions {
+        method: star::StarMethod::ThresholdAccepting,
+        iterations: 300,
+        ..Default::default()
+    };
+    let t = star::star_discrepancy(&p, &ta, &NEVER).unwrap();
+    assert!(
+        t.upper < 1.0 && t.upper - t.lower <= 0.5,
+        "[{}, {}]",
+        t.lower,
+        t.upper
+    );
+    assert_eq!(t.met, None);
+    // the two brackets overlap
+    assert!(r.lower <= t.upper && t.lower <= r.upper);
+}
+
+#[test]
+fn bounds_do_not_depend_on_the_thread_count() {
+    for (name, n, d, eps) in [("sobol", 256, 5, 0.05), ("random", 128, 7, 0.1)] {
+        let data = set(name, n, d, 9, &[]);
+        let p = Points::new(&data, n, d).unwrap();
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| bounds(&p, eps, 60.0))
+        };
+        let (a, b) = (run(1), run(2));
+        assert_eq!(a, b, "{name}");
     }
 }

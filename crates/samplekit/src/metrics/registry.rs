@@ -278,14 +278,14 @@ static METRICS: &[MetricInfo] = &[
                 OptionKind::Float,
                 "0.01",
                 "0 < epsilon < 1",
-                "tolerance upper - lower of the bounds method"
+                "tolerance upper - lower of the bounds method (met or not: the result's met field)"
             ),
             opt!(
                 "max_seconds",
                 OptionKind::Float,
                 "5",
                 "> 0",
-                "estimated seconds of one core the exact computation may take (auto bounds above it, exact refuses)"
+                "estimated seconds of one core the exact computation may take (auto bounds above it, exact refuses), and the bracketing's budget"
             ),
             opt!(
                 "iterations",
@@ -309,7 +309,7 @@ static METRICS: &[MetricInfo] = &[
                 "seed of the threshold-accepting search"
             ),
         ],
-        cost: "ns on one core: exact 10 n log2 n (d = 1), 5 n^2 (d = 2 sweep), DEM exp(7.6 - 0.43 d) n^(0.5 d + 0.3); threshold accepting 8 restarts iterations n d; bounds + 4 (d/epsilon + 2)^d",
+        cost: "ns on one core: exact 10 n log2 n (d = 1), 5 n^2 (d = 2 sweep), DEM exp(7.6 - 0.43 d) n^(0.5 d + 0.3); threshold accepting 8 restarts iterations n d; bounds (and auto past exact) add max_seconds of bracketing",
         averages: false,
         evaluate: star_eval,
         work: star_work,
@@ -549,6 +549,7 @@ fn star_eval(info: &MetricInfo, s: &[Points], o: &Resolved, c: &Cancel) -> Resul
             ("exact", Field::Bool(r.exact)),
             ("box", Field::Nums(r.corner)),
             ("closed", Field::Bool(r.closed)),
+            ("met", r.met.map_or(Field::Absent, Field::Bool)),
             ("method", Field::Text(r.method.into())),
         ],
         text,

@@ -431,11 +431,6 @@ fn a_study_measures_the_star_discrepancy_by_every_method() {
             "star-bounds" => StarMethod::Bounds { epsilon: 0.01 },
             _ => StarMethod::ThresholdAccepting,
         };
-        if t.d == 5 && t.measure == "star-bounds" {
-            // a 5D grid for epsilon = 0.01 is refused: recorded as the task's failure
-            assert!(r.failure.as_deref().unwrap().contains("max_cells"), "{r:?}");
-            continue;
-        }
         let want = star_discrepancy(
             &p,
             &StarOptions {

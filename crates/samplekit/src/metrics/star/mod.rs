@@ -19,22 +19,22 @@
 //!   sets, `docs/estimates.md`); `auto` runs it when the estimate is at most `max_seconds`.
 //!   The O(n^d) enumeration of every critical box remains as the tests' reference
 //!   ([`exact_by`]);
-//! * bounds: a bracketing cover of the cube by a grid of k = ⌈d/ε⌉ cells per axis. For every
-//!   cell [g⁻, g⁺] and every t in it, vol(g⁻) − #open(g⁻)/n ≤ δ(t) ≤ vol(g⁺) − #open(g⁻)/n
-//!   (and the mirrored inequality for closed boxes), so the largest cell bracket is an upper
-//!   bound, the largest corner value a lower bound, and they differ by at most the largest
-//!   cell's volume gap 1 − (1 − 1/k)^d ≤ ε (the bracketing idea of Thiemard 2001, on a uniform
-//!   grid; counts from a d-dimensional cumulative histogram, O(n + kᵈ));
+//! * bounds: brackets [a, b] of corners (Thiemard 2001), each bounding every box [0, t) with
+//!   a ≤ t ≤ b from above by its volume at b and count at a, split by a branch and bound only
+//!   where that bound could exceed the best lower bound by more than the tolerance, in rounds
+//!   of falling tolerance within a work budget (module `bracket`);
 //! * threshold accepting (Gnewuch, Wahlström & Winzen 2012): a randomised local search over
-//!   critical boxes whose best value is a lower bound, strong in practice in any dimension.
+//!   critical boxes whose best value is a lower bound, strong in practice in any dimension
+//!   (module `ta`), which also starts the bracketing.
 //!
 //! [`StarDiscrepancy`] says which it is: `exact` with lower = upper, or a bracket.
 
+mod bracket;
 mod dem;
+mod ta;
 
 use super::{Cancel, Points};
 use crate::error::{Error, Result};
-use crate::math::hash::{mix64, stream_bits, stream_key, to_unit};
 use rayon::prelude::*;
 
 /// What a star-discrepancy computation established.
@@ -51,6 +51,9 @@ pub struct StarDiscrepancy {
     /// Whether the box attaining `lower` is closed (too many points) rather than open (too
     /// few).
     pub closed: bool,
+    /// Whether upper − lower reached the tolerance asked (`bounds`; None for the other
+    /// methods).
+    pub met: Option<bool>,
     /// The algorithm that produced it: `closed-form`, `sweep`, `dem`, `enumeration`,
     /// `bracketing`, `threshold-accepting`, `bracketing+threshold-accepting`.
     pub method: &'static str,
@@ -59,19 +62,19 @@ pub struct StarDiscrepancy {
 /// How to compute D*.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StarMethod {
-    /// Exact when its estimated time is at most `max_seconds`, else bracketing bounds on the
-    /// finest grid of at most `max_cells` cells (if it has 2 cells per axis: up to d = 11 by
-    /// default) combined with threshold accepting.
+    /// Exact when its estimated time is at most `max_seconds`, else threshold accepting and
+    /// bracketing refined as far as `max_seconds` allows.
     Auto,
     /// Exact; an error when its estimated time is above `max_seconds`.
     Exact,
-    /// Bracketing with tolerance ε (upper − lower ≤ ε), lower bound improved by threshold
-    /// accepting.
+    /// Bracketing with tolerance ε (upper − lower ≤ ε, or the smallest gap reached within
+    /// `max_seconds`), starting from threshold accepting's lower bound.
     Bounds {
         /// The largest gap upper − lower asked for.
         epsilon: f64,
     },
-    /// Threshold accepting only: a lower bound (upper is the trivial 1).
+    /// Threshold accepting for the lower bound; the upper bound is one coarse bracketing round's
+    /// (tolerance 0.5).
     ThresholdAccepting,
 }
 
@@ -89,10 +92,10 @@ pub struct StarOptions {
     pub restarts: usize,
     /// Seed of the threshold-accepting search.
     pub seed: u64,
-    /// The most seconds (estimated, one core) an exact computation may take (default 5).
+    /// The most seconds (estimated, one core) an exact computation may take, and the
+    /// bracketing's budget of estimated seconds of one core (default 5; threshold accepting's
+    /// time is set by `iterations`).
     pub max_seconds: f64,
-    /// Most cells of a bracketing grid (default 2²⁴).
-    pub max_cells: usize,
 }
 
 impl Default for StarOptions {
@@ -103,7 +106,6 @@ impl Default for StarOptions {
             restarts: 8,
             seed: 0,
             max_seconds: 5.0,
-            max_cells: 1 << 24,
         }
     }
 }
@@ -133,19 +135,29 @@ pub fn star_discrepancy(
     points.require(1, "the star discrepancy")?;
     match checked_plan(points.n(), points.d(), opts)? {
         Plan::Exact => exact(points, cancel),
-        Plan::Search { bracket: eps } => {
-            let ta = threshold_accepting(points, opts, cancel)?;
-            match eps {
-                Some(eps) => Ok(merge(bracket(points, eps, cancel)?, ta)),
-                None => Ok(ta),
-            }
+        Plan::Search { target } => {
+            let seed = ta::threshold_accepting(points, opts, cancel)?;
+            let b = bracket::bracketing(points, target, seed, 1e9 * opts.max_seconds, cancel)?;
+            Ok(StarDiscrepancy {
+                lower: b.best.value,
+                upper: b.upper,
+                exact: false,
+                corner: b.best.corner,
+                closed: b.best.closed,
+                met: matches!(opts.method, StarMethod::Bounds { .. }).then_some(b.met),
+                method: if matches!(opts.method, StarMethod::ThresholdAccepting) {
+                    "threshold-accepting"
+                } else {
+                    "bracketing+threshold-accepting"
+                },
+            })
         }
     }
 }
 
 /// What [`star_discrepancy`] runs on n points in d dimensions with these options, or the
-/// error it gives: `max_seconds` not positive, an exact computation estimated over it, a
-/// tolerance outside (0, 1) or a bracketing grid over `max_cells`.
+/// error it gives: `max_seconds` not positive, an exact computation estimated over it, or a
+/// tolerance outside (0, 1).
 fn checked_plan(n: usize, d: usize, opts: &StarOptions) -> Result<Plan> {
     if opts.max_seconds.is_nan() || opts.max_seconds <= 0.0 {
         return Err(Error::range("max_seconds", opts.max_seconds, "> 0"));
@@ -164,26 +176,11 @@ fn checked_plan(n: usize, d: usize, opts: &StarOptions) -> Result<Plan> {
                 ));
             }
         }
-        Plan::Search {
-            bracket: Some(epsilon),
-        } => {
-            // the user's tolerance (auto's own may exceed 1 on a coarse grid)
-            if matches!(opts.method, StarMethod::Bounds { .. }) && !(epsilon > 0.0 && epsilon < 1.0)
-            {
-                return Err(Error::range("epsilon", epsilon, "0 < epsilon < 1"));
-            }
-            let cells = bracket_cells(d, epsilon);
-            if cells > opts.max_cells as f64 {
-                return Err(Error::invalid(
-                    "epsilon",
-                    format!(
-                        "a bracketing grid for epsilon = {epsilon} in {d} dimensions needs {cells:.3e} cells, more than max_cells = {}; raise epsilon",
-                        opts.max_cells
-                    ),
-                ));
+        Plan::Search { target } => {
+            if matches!(opts.method, StarMethod::Bounds { .. }) && !(target > 0.0 && target < 1.0) {
+                return Err(Error::range("epsilon", target, "0 < epsilon < 1"));
             }
         }
-        Plan::Search { bracket: None } => {}
     }
     Ok(p)
 }
@@ -219,48 +216,29 @@ pub fn exact_seconds(n: usize, d: usize) -> f64 {
     }
 }
 
-/// The tolerance `auto` brackets with when the exact computation is too long: that of the
-/// finest grid of at most `max_cells` cells, if it has at least 2 cells per axis (with one the
-/// upper bound is the trivial 1). Coarse grids (2^24 cells: 6 per axis in 8 dimensions, 2 in
-/// 12) still give an upper bound below 1. The tolerance is a hair above d/k so that the grid
-/// built from it has k cells per axis, not k + 1.
-fn auto_epsilon(d: usize, opts: &StarOptions) -> Option<f64> {
-    let k = ((opts.max_cells as f64).powf(1.0 / d as f64) - 2.0).floor();
-    (k >= 2.0).then(|| d as f64 / k * (1.0 + 1e-12))
-}
-
-/// The cells of the bracketing grid for tolerance `epsilon` in d dimensions.
-fn bracket_cells(d: usize, epsilon: f64) -> f64 {
-    ((d as f64 / epsilon).ceil() + 2.0).powi(d as i32)
-}
-
 /// What [`star_discrepancy`] runs for this shape and these options: the exact computation,
-/// or threshold accepting and, with its tolerance, a bracket.
+/// or threshold accepting and bracketing down to a tolerance (0: as far as the budget goes).
 enum Plan {
     Exact,
-    Search { bracket: Option<f64> },
+    Search { target: f64 },
 }
 
 fn plan(n: usize, d: usize, opts: &StarOptions) -> Plan {
     match opts.method {
         StarMethod::Exact => Plan::Exact,
         StarMethod::Auto if exact_seconds(n, d) <= opts.max_seconds => Plan::Exact,
-        StarMethod::Auto => Plan::Search {
-            bracket: auto_epsilon(d, opts),
-        },
-        StarMethod::Bounds { epsilon } => Plan::Search {
-            bracket: Some(epsilon),
-        },
-        StarMethod::ThresholdAccepting => Plan::Search { bracket: None },
+        StarMethod::Auto => Plan::Search { target: 0.0 },
+        StarMethod::Bounds { epsilon } => Plan::Search { target: epsilon },
+        StarMethod::ThresholdAccepting => Plan::Search { target: 0.5 },
     }
 }
 
 /// The bytes [`star_discrepancy`] allocates beyond its input for n points in d dimensions:
 /// the exact sweep's sorted copies and index sets ((32d + 64)·n), DEM's
 /// (`dem::memory_bytes`), threshold
-/// accepting's sorted coordinate grids (8dn) and each thread's walk ((8d + 8)·n), the bracketing
-/// grid's 4-byte counters. A bound checked against a counting allocator in
-/// `tests/metric_memory.rs`.
+/// accepting's sorted coordinate grids (8dn) and each thread's walk ((8d + 8)·n), the
+/// bracketing's point lists (`bracket::memory_bytes`). A bound checked against a counting
+/// allocator in `tests/metric_memory.rs`.
 pub fn memory_bytes(n: usize, d: usize, opts: &StarOptions) -> f64 {
     let (nf, df) = (n as f64, d as f64);
     let threads = rayon::current_num_threads().min(opts.restarts.max(1)) as f64;
@@ -270,10 +248,9 @@ pub fn memory_bytes(n: usize, d: usize, opts: &StarOptions) -> f64 {
         dem::memory_bytes(n, d, rayon::current_num_threads())
     };
     let ta = 8.0 * df * nf + threads * (8.0 * df + 8.0) * nf + 4096.0;
-    let grid = |eps: f64| 4.0 * bracket_cells(d, eps).min(opts.max_cells as f64);
     match plan(n, d, opts) {
         Plan::Exact => exact,
-        Plan::Search { bracket } => ta + bracket.map_or(0.0, grid),
+        Plan::Search { .. } => ta + bracket::memory_bytes(n, d, rayon::current_num_threads()),
     }
 }
 
@@ -288,38 +265,23 @@ fn ta_iterations(n: usize, d: usize, opts: &StarOptions) -> usize {
     }
 }
 
+/// Threshold accepting's estimated nanoseconds of one core: 8 ns per point and coordinate of
+/// each step of each restart.
+fn ta_ns(n: usize, d: usize, opts: &StarOptions) -> f64 {
+    8.0 * opts.restarts.max(1) as f64 * ta_iterations(n, d, opts) as f64 * (n * d) as f64
+}
+
 /// The estimated nanoseconds of [`star_discrepancy`] on n points in d dimensions, one core,
-/// following its choice of method: the exact computation's [`exact_seconds`], threshold
-/// accepting 8 ns per point and coordinate of each
-/// step, the bracketing grid a pass over its cells (calibrated by `samplekit-bench`'s
+/// following its choice of method: the exact computation's [`exact_seconds`], or threshold
+/// accepting ([`ta_ns`]) and the bracketing's budget of `max_seconds` (calibrated by `samplekit-bench`'s
 /// `calibrate` example to be at least the time measured).
 pub fn work(n: usize, d: usize, opts: &StarOptions) -> Result<f64> {
     let plan = checked_plan(n, d, opts)?;
-    let (nf, df) = (n as f64, d as f64);
-    let exact = 1e9 * exact_seconds(n, d);
-    let restarts = opts.restarts.max(1) as f64;
-    let ta = 8.0 * restarts * ta_iterations(n, d, opts) as f64 * nf * df;
-    let grid = |eps: f64| 4.0 * bracket_cells(d, eps).min(opts.max_cells as f64) + 10.0 * nf * df;
     Ok(1e4
         + match plan {
-            Plan::Exact => exact,
-            Plan::Search { bracket } => ta + bracket.map_or(0.0, grid),
+            Plan::Exact => 1e9 * exact_seconds(n, d),
+            Plan::Search { .. } => ta_ns(n, d, opts) + 1e9 * opts.max_seconds,
         })
-}
-
-/// A bracket whose lower bound is raised by a threshold-accepting result.
-fn merge(bracket: StarDiscrepancy, ta: StarDiscrepancy) -> StarDiscrepancy {
-    if ta.lower > bracket.lower {
-        StarDiscrepancy {
-            lower: ta.lower,
-            corner: ta.corner,
-            closed: ta.closed,
-            method: "bracketing+threshold-accepting",
-            ..bracket
-        }
-    } else {
-        bracket
-    }
 }
 
 /// The local discrepancy of the anchored box with corner t: (vol − #open/n, #closed/n − vol).
@@ -429,6 +391,7 @@ impl Best {
             exact: true,
             corner: self.corner,
             closed: self.closed,
+            met: None,
             method,
         }
     }
@@ -644,221 +607,6 @@ fn lane_max_body(counts: &[f64], ys: &[f64], a: f64, b: f64, out: &mut f64) {
     *out = lanes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
 }
 crate::simd::dispatch!(lane_max, lane_max_body, (counts: &[f64], ys: &[f64], a: f64, b: f64, out: &mut f64), []);
-
-/// The bracketing bounds on a uniform grid of k = ⌈d/ε⌉ cells per axis.
-fn bracket(points: &Points, epsilon: f64, cancel: &Cancel) -> Result<StarDiscrepancy> {
-    let d = points.d();
-    // counter indices 0..=k+1 per axis; the size was checked by `checked_plan`
-    let k = (d as f64 / epsilon).ceil() as usize;
-    let cells = bracket_cells(d, epsilon);
-    let side = k + 2;
-    // each point is counted at (cell + 1) per axis, cell = ⌊x·k⌋ (k only for a coordinate
-    // equal to 1), so that after the prefix sums cum[i] = #{x : cell(x) < i}
-    let strides: Vec<usize> = (0..d).map(|j| side.pow(j as u32)).collect();
-    let mut cum = crate::memory::try_zeroed::<u32>(cells as usize)?;
-    for i in 0..points.n() {
-        let mut at = 0;
-        for (j, &x) in points.row(i).iter().enumerate() {
-            let c = ((x * k as f64).floor() as usize).min(k);
-            at += (c + 1) * strides[j];
-        }
-        cum[at] += 1;
-    }
-    // cum[i] = #{x : cell(x) < i componentwise} after prefix sums along every axis
-    for &stride in &strides {
-        cancel.check()?;
-        for idx in 0..cum.len() {
-            if (idx / stride) % side != 0 {
-                cum[idx] += cum[idx - stride];
-            }
-        }
-    }
-    // cum at index i (per axis, 0..=k+1) counts points with cell < i, i.e. x < i/k for i ≤ k,
-    // and every point for i = k + 1
-    let n = points.n() as f64;
-    let g = |i: usize| if i >= k { 1.0 } else { i as f64 / k as f64 };
-    let best: (f64, f64, Vec<usize>) = (0..cells as usize / side)
-        .into_par_iter()
-        .map(|outer| {
-            let mut lower = 0.0f64;
-            let mut upper = 0.0f64;
-            let mut at = Vec::new();
-            let mut idx = vec![0usize; d];
-            for first in 0..=k {
-                // index vector: first coordinate `first`, the rest from `outer`
-                idx[0] = first;
-                let mut rest = outer;
-                let mut skip = false;
-                for slot in idx.iter_mut().skip(1) {
-                    *slot = rest % side;
-                    rest /= side;
-                    skip |= *slot > k;
-                }
-                if skip {
-                    continue;
-                }
-                let lin: usize = idx.iter().zip(&strides).map(|(i, s)| i * s).sum();
-                let vol_l: f64 = idx.iter().map(|&i| g(i)).product();
-                let vol_u: f64 = idx.iter().map(|&i| g(i + 1)).product();
-                let open_l = cum[lin] as f64 / n;
-                let up_lin: usize = idx.iter().zip(&strides).map(|(i, s)| (i + 1) * s).sum();
-                let open_u = cum[up_lin] as f64 / n;
-                let lo = (vol_l - open_l).max(open_l - vol_l);
-                if lo > lower {
-                    lower = lo;
-                    at = idx.clone();
-                }
-                upper = upper.max(vol_u - open_l).max(open_u - vol_l);
-            }
-            (lower, upper, at)
-        })
-        .reduce(
-            || (0.0, 0.0, Vec::new()),
-            |a, b| {
-                let (lower, at) = if b.0 > a.0 { (b.0, b.2) } else { (a.0, a.2) };
-                (lower, a.1.max(b.1), at)
-            },
-        );
-    let corner: Vec<f64> = if best.2.is_empty() {
-        vec![1.0; d]
-    } else {
-        best.2.iter().map(|&i| g(i)).collect()
-    };
-    let (open_side, closed_side) = local_discrepancy(points, &corner);
-    Ok(StarDiscrepancy {
-        lower: best.0,
-        upper: best.1.max(best.0),
-        exact: false,
-        closed: closed_side > open_side,
-        corner,
-        method: "bracketing",
-    })
-}
-
-/// Threshold accepting over critical boxes (Gnewuch, Wahlström & Winzen 2012, simplified):
-/// `restarts` independent walks of `iterations` steps; a step moves a random subset of the
-/// corner's coordinates by up to ±m grid positions (m shrinking from n/4 to 1), and is taken
-/// unless it loses more than the threshold, which falls linearly to 0.
-fn threshold_accepting(
-    points: &Points,
-    opts: &StarOptions,
-    cancel: &Cancel,
-) -> Result<StarDiscrepancy> {
-    let d = points.d();
-    let grids: Vec<Vec<f64>> = (0..d)
-        .map(|k| {
-            let mut g = points.column(k);
-            g.push(1.0);
-            g.sort_by(f64::total_cmp);
-            g.dedup();
-            g
-        })
-        .collect();
-    let walks: Vec<Result<Best>> = (0..opts.restarts.max(1))
-        .into_par_iter()
-        .map(|r| walk(points, &grids, opts, r as u64, cancel))
-        .collect();
-    let mut best = Best::default();
-    for w in walks {
-        let w = w?;
-        best.offer(w.value, || w.corner.clone(), w.closed);
-    }
-    Ok(StarDiscrepancy {
-        lower: best.value,
-        upper: 1.0,
-        exact: false,
-        corner: best.corner,
-        closed: best.closed,
-        method: "threshold-accepting",
-    })
-}
-
-fn walk(
-    points: &Points,
-    grids: &[Vec<f64>],
-    opts: &StarOptions,
-    restart: u64,
-    cancel: &Cancel,
-) -> Result<Best> {
-    let d = points.d();
-    let key = stream_key(opts.seed, mix64(restart ^ 0x5354_4152));
-    let mut draw = 0u64;
-    let mut rnd = || {
-        draw += 1;
-        to_unit(stream_bits(key, draw))
-    };
-    let eval = |z: &[usize]| -> (f64, bool) {
-        let t: Vec<f64> = z.iter().zip(grids).map(|(&i, g)| g[i]).collect();
-        let (o, c) = local_discrepancy(points, &t);
-        if c > o {
-            (c, true)
-        } else {
-            (o, false)
-        }
-    };
-    // start at a random critical box
-    let mut z: Vec<usize> = grids
-        .iter()
-        .map(|g| (rnd() * g.len() as f64) as usize)
-        .collect();
-    let (mut cur, mut cur_closed) = eval(&z);
-    let mut best = Best::default();
-    best.offer(
-        cur,
-        || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(),
-        cur_closed,
-    );
-    let iters = ta_iterations(points.n(), d, opts);
-    // initial threshold: a typical loss of a random step
-    let mut losses = Vec::new();
-    for _ in 0..16 {
-        let y = neighbour(&z, grids, (grids[0].len() / 4).max(1), &mut rnd);
-        losses.push((cur - eval(&y).0).abs());
-    }
-    losses.sort_by(f64::total_cmp);
-    let t0 = losses[losses.len() / 2];
-    for it in 0..iters {
-        if it % 256 == 0 {
-            cancel.check()?;
-        }
-        let frac = it as f64 / iters as f64;
-        let reach = ((1.0 - frac) * grids[0].len() as f64 / 4.0).max(1.0) as usize;
-        let y = neighbour(&z, grids, reach, &mut rnd);
-        let (v, c) = eval(&y);
-        if v - cur >= -t0 * (1.0 - frac) {
-            z = y;
-            cur = v;
-            cur_closed = c;
-            best.offer(
-                cur,
-                || z.iter().zip(grids).map(|(&i, g)| g[i]).collect(),
-                cur_closed,
-            );
-        }
-    }
-    Ok(best)
-}
-
-fn neighbour(
-    z: &[usize],
-    grids: &[Vec<f64>],
-    reach: usize,
-    rnd: &mut impl FnMut() -> f64,
-) -> Vec<usize> {
-    let d = z.len();
-    let mut y = z.to_vec();
-    // move each coordinate with probability 1/2 (at least one)
-    let forced = (rnd() * d as f64) as usize % d;
-    for k in 0..d {
-        if k == forced || rnd() < 0.5 {
-            let len = grids[k].len();
-            let r = reach.min(len);
-            let step = (rnd() * (2 * r + 1) as f64) as isize - r as isize;
-            y[k] = (z[k] as isize + step).clamp(0, len as isize - 1) as usize;
-        }
-    }
-    y
-}
 
 #[cfg(test)]
 mod tests {
