@@ -91,5 +91,24 @@ fn star_dem(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, metrics, star_dem);
+/// Star-discrepancy bounds of 1024 Sobol' points in 5D to ε = 0.05 (the README's target: under
+/// 10 s), threshold accepting and bracketing together, on every core.
+/// `cargo bench -p samplekit-bench --bench metrics -- star-bounds`
+fn star_bounds(c: &mut Criterion) {
+    let mut g = c.benchmark_group("star-bounds");
+    g.sample_size(10);
+    let opts = star::StarOptions {
+        method: star::StarMethod::Bounds { epsilon: 0.05 },
+        max_seconds: 10.0,
+        ..Default::default()
+    };
+    let s = set("sobol", 1024, 5);
+    let p = Points::new(&s.data, s.n, s.d).expect("points");
+    g.bench_function("1024x5-eps0.05", |b| {
+        b.iter(|| star::star_discrepancy(black_box(&p), &opts, &NEVER))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, metrics, star_dem, star_bounds);
 criterion_main!(benches);

@@ -529,7 +529,6 @@ pub fn star_options(o: &Resolved) -> Result<StarOptions> {
         restarts: count(o, "restarts")?,
         seed: o.int("seed")? as u64,
         max_seconds: o.float("max_seconds")?,
-        ..Default::default()
     })
 }
 

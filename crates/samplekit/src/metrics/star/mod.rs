@@ -273,8 +273,9 @@ fn ta_ns(n: usize, d: usize, opts: &StarOptions) -> f64 {
 
 /// The estimated nanoseconds of [`star_discrepancy`] on n points in d dimensions, one core,
 /// following its choice of method: the exact computation's [`exact_seconds`], or threshold
-/// accepting ([`ta_ns`]) and the bracketing's budget of `max_seconds` (calibrated by `samplekit-bench`'s
-/// `calibrate` example to be at least the time measured).
+/// accepting (8 ns per point and coordinate of each step of each restart) and the
+/// bracketing's budget of `max_seconds` (calibrated by `samplekit-bench`'s `calibrate`
+/// example to be at least the time measured).
 pub fn work(n: usize, d: usize, opts: &StarOptions) -> Result<f64> {
     let plan = checked_plan(n, d, opts)?;
     Ok(1e4
