@@ -251,7 +251,7 @@ def test_t_values_and_star_discrepancy():
     a = metrics.star_discrepancy(z, max_seconds=0.01, iterations=200)
     assert not a.exact and a.upper < 1 and a.met is None
     # a tolerance out of reach of the budget: the bracket reached, and met says so
-    c = metrics.star_discrepancy(z, method="bounds", epsilon=0.001, max_seconds=0.05, iterations=200)
+    c = metrics.star_discrepancy(z, method="bounds", epsilon=0.001, max_seconds=0.2, iterations=200)
     assert c.met is False and c.lower <= a.upper and a.lower <= c.upper < 1
     with pytest.raises(ValueError, match="estimated at .* more than max_seconds = 0.01"):
         metrics.star_discrepancy(z, method="exact", max_seconds=0.01)

@@ -12,8 +12,10 @@
 //! corners give D* ≤ max U and D* ≥ max L.
 //!
 //! The cube [0, 1]ᵈ is one bracket; a bracket is split in two along the coordinate k with the
-//! largest ratio bₖ/aₖ (a zero aₖ first), at the s that gives both halves the same volume gap —
-//! the split that shrinks the larger gap most — until it is *settled*: U ≤ T (it cannot hold
+//! largest ratio bₖ/aₖ (a zero aₖ first) at the geometric mean √(aₖbₖ) (bₖ/2 when aₖ = 0;
+//! cutting where both halves' volume gaps are equal puts the cut next to bₖ when a is small in
+//! the other coordinates, and took thousands of cuts to shrink a gap in 8D), until it is
+//! *settled*: U ≤ T (it cannot hold
 //! the maximum above the round's threshold T) or U − L ≤ ε (its bound is within ε of a box it
 //! holds). A round with tolerance ε and T = L₀ + ε (L₀ the best lower bound known before it,
 //! threshold accepting's and the earlier rounds') leaves every settled bracket with
@@ -28,8 +30,10 @@
 //!
 //! Rounds run with ε = 0.5, 0.25, ... down to the tolerance asked. A round is kept only when
 //! it finishes within the work budget (`max_seconds` turned into estimated nanoseconds of one
-//! core by the calibrated cost of a bracket), so every kept round, and the result, is the same
-//! on any number of threads and any machine load; the work of a round cut short is lost.
+//! core by the calibrated cost of a bracket; the first round may take half a second even when
+//! the budget is smaller, so that the upper bound is below 1), so every kept round, and the
+//! result, is the same on any number of threads and any machine load; the work of a round cut
+//! short is lost. Upper is 1 only when even the first round does not fit.
 
 use super::{Best, Points};
 use crate::cancel::Cancel;
@@ -37,9 +41,13 @@ use crate::error::Result;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Estimated nanoseconds of one core per bracket, and per point and coordinate of its list
-/// (calibrated by `samplekit-bench`'s `calibrate` example to lie above the time measured).
+/// (20–30% above the time measured with `samplekit-bench`'s `star_bounds` example:
+/// `docs/estimates.md`).
 const NS_PER_BRACKET: f64 = 60.0;
 const NS_PER_COORDINATE: f64 = 6.0;
+
+/// The least budget of the first round (ε = 0.5): half a second of one core, estimated.
+const FIRST_ROUND_NS: f64 = 5e8;
 
 /// Levels of the walk below which the two halves run in parallel (2¹⁰ tasks at most).
 const PARALLEL_LEVELS: usize = 10;
@@ -77,14 +85,21 @@ pub(super) fn bracketing(
     while eps * 2.0 <= 0.5 {
         eps *= 2.0;
     }
-    let mut left = budget_ns.max(0.0) as u64;
+    // the first round may overrun a small budget, so that the upper bound says something
+    let mut left = most_ns(budget_ns) as u64;
+    let mut first = true;
     loop {
         let lower = out.best.value.max(0.0);
+        // the threshold rounded down, so that a bracket at or below it is within ε of lower
+        let mut t = lower + eps;
+        while t - lower > eps {
+            t = t.next_down();
+        }
         let round = Round {
             x: points.data(),
             d: points.d(),
             n: points.n() as f64,
-            t: lower + eps,
+            t,
             eps,
             budget: left,
             spent: AtomicU64::new(0),
@@ -94,7 +109,12 @@ pub(super) fn bracketing(
         let Some((found, spent)) = r else {
             break;
         };
-        left -= spent;
+        left = if first {
+            (budget_ns.max(0.0) as u64).saturating_sub(spent)
+        } else {
+            left - spent
+        };
+        first = false;
         out.upper = out.upper.min(found.upper.max(lower));
         out.best.offer(
             found.best.value,
@@ -113,6 +133,11 @@ pub(super) fn bracketing(
         eps = (eps / 2.0).min(gap / 2.0).max(floor);
     }
     Ok(out)
+}
+
+/// The most estimated nanoseconds the rounds take with a budget of `budget_ns`.
+pub(super) fn most_ns(budget_ns: f64) -> f64 {
+    budget_ns.max(FIRST_ROUND_NS)
 }
 
 /// Estimated bytes of the walk for n points: per thread, the point lists (4-byte ids and 1-byte

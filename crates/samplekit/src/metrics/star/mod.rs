@@ -281,7 +281,7 @@ pub fn work(n: usize, d: usize, opts: &StarOptions) -> Result<f64> {
     Ok(1e4
         + match plan {
             Plan::Exact => 1e9 * exact_seconds(n, d),
-            Plan::Search { .. } => ta_ns(n, d, opts) + 1e9 * opts.max_seconds,
+            Plan::Search { .. } => ta_ns(n, d, opts) + bracket::most_ns(1e9 * opts.max_seconds),
         })
 }
 
