@@ -48,6 +48,15 @@ fn brute(p: &Points) -> f64 {
     best
 }
 
+/// `f` run on a pool of `threads` threads.
+fn on_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
 fn dem(p: &Points) -> StarDiscrepancy {
     star::exact_by(p, true, &NEVER).unwrap()
 }
@@ -151,13 +160,7 @@ fn dem_does_not_depend_on_the_thread_count() {
     for (name, n, d) in [("sobol", 512, 4), ("random", 128, 6), ("halton", 64, 8)] {
         let data = set(name, n, d, 9, &[]);
         let p = Points::new(&data, n, d).unwrap();
-        let run = |threads| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| dem(&p))
-        };
+        let run = |threads| on_threads(threads, || dem(&p));
         let (a, b) = (run(1), run(2));
         assert_eq!(a.lower.to_bits(), b.lower.to_bits(), "{name}");
         assert_eq!(a.corner, b.corner, "{name}");
@@ -329,13 +332,7 @@ fn bounds_do_not_depend_on_the_thread_count() {
     for (name, n, d, eps) in [("sobol", 256, 5, 0.05), ("random", 128, 7, 0.1)] {
         let data = set(name, n, d, 9, &[]);
         let p = Points::new(&data, n, d).unwrap();
-        let run = |threads| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| bounds(&p, eps, 60.0))
-        };
+        let run = |threads| on_threads(threads, || bounds(&p, eps, 60.0));
         let (a, b) = (run(1), run(2));
         assert_eq!(a, b, "{name}");
     }

@@ -334,8 +334,8 @@ impl Round<'_> {
             // each half its own lists, the two walked in parallel
             self.lower_half::<D>(lists, start, end, k, s);
             let mut low_lists = lists.split_off(end);
-            let moved = self.upper_half::<D>(lists, start, end, k, s);
-            let mut high_lists = lists.split_off(end);
+            let moved = self.upper_half::<D>(lists, start, k, s);
+            let mut high_lists = lists.split_off(start);
             let (mut la, mut lb) = (a.to_vec(), b.to_vec());
             lb[k] = s;
             let (mut ha, mut hb) = (a.to_vec(), b.to_vec());
@@ -381,7 +381,7 @@ impl Round<'_> {
         r?;
         lists.truncate(end);
         // the upper half's list replaces this bracket's, which is no longer needed
-        let moved = self.upper_half_in_place::<D>(lists, start, k, s);
+        let moved = self.upper_half::<D>(lists, start, k, s);
         let old = a[k];
         a[k] = s;
         let r = self.visit::<D>(a, b, base + moved, lists, start, level + 1, found);
@@ -467,31 +467,10 @@ impl Round<'_> {
         (tag == k as u8) & (self.row::<D>(q)[k] < s)
     }
 
-    /// Appends the list of the upper half [a with aₖ = s, b]: the points of `lists[start..end]`
-    /// not inside [0, a with aₖ = s); returns how many are inside (they join the half's base
-    /// count).
+    /// The list of the upper half [a with aₖ = s, b] in place of the bracket's list
+    /// `lists[start..]`: the points not inside [0, a with aₖ = s); returns how many are inside
+    /// (they join the half's base count).
     fn upper_half<const D: usize>(
-        &self,
-        lists: &mut Lists,
-        start: usize,
-        end: usize,
-        k: usize,
-        s: f64,
-    ) -> usize {
-        let mut moved = 0;
-        for i in start..end {
-            let q = lists.ids[i];
-            if self.joins_base::<D>(q, lists.tag[i], k, s) {
-                moved += 1;
-            } else {
-                lists.push(q);
-            }
-        }
-        moved
-    }
-
-    /// [`Self::upper_half`] in place of the list `lists[start..]`, which it shortens.
-    fn upper_half_in_place<const D: usize>(
         &self,
         lists: &mut Lists,
         start: usize,
