@@ -55,7 +55,7 @@ pub struct StarDiscrepancy {
     /// methods).
     pub met: Option<bool>,
     /// The algorithm that produced it: `closed-form`, `sweep`, `dem`, `enumeration`,
-    /// `bracketing`, `threshold-accepting`, `bracketing+threshold-accepting`.
+    /// `threshold-accepting`, `bracketing+threshold-accepting`.
     pub method: &'static str,
 }
 
