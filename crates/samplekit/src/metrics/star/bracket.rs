@@ -166,8 +166,6 @@ struct Found {
     best: Best,
     /// Estimated nanoseconds not yet added to the shared count.
     pending: u64,
-    brackets: u64,
-    coords: u64,
 }
 
 impl Found {
@@ -176,8 +174,6 @@ impl Found {
             upper: f64::NEG_INFINITY,
             best: Best::default(),
             pending: 0,
-            brackets: 0,
-            coords: 0,
         }
     }
 
@@ -187,8 +183,6 @@ impl Found {
         self.best
             .offer(other.best.value, || other.best.corner, other.best.closed);
         self.pending += other.pending;
-        self.brackets += other.brackets;
-        self.coords += other.coords;
     }
 }
 
@@ -284,8 +278,6 @@ impl Round<'_> {
 
     /// Counts the work of one bracket; stops the walk past the budget or on cancellation.
     fn charge(&self, list: usize, found: &mut Found) -> std::result::Result<(), Stop> {
-        found.brackets += 1;
-        found.coords += (list * self.d) as u64;
         found.pending += (NS_PER_BRACKET + NS_PER_COORDINATE * (list * self.d) as f64) as u64;
         if found.pending >= FLUSH_NS {
             let total = self.spent.fetch_add(found.pending, Ordering::Relaxed) + found.pending;
