@@ -57,8 +57,11 @@ pub struct AnalyzeArgs {
     pub toroidal: bool,
     /// Refuse, before anything runs, a metric whose estimated time on one core (`samplekit
     /// metrics` lists each cost; calibrated, docs/estimates.md) exceeds this many seconds
-    #[arg(long, default_value_t = 600.0)]
-    pub max_seconds: f64,
+    /// [default: 600]. Given, it is also the star discrepancy's time budget (exact when DEM's
+    /// estimate fits it, else bounds refined within it; its own default 5) unless
+    /// `--metric-opt star.max_seconds=` sets that
+    #[arg(long)]
+    pub max_seconds: Option<f64>,
     /// Print JSON instead of text
     #[arg(long)]
     pub json: bool,
@@ -156,7 +159,8 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
     for m in &wanted {
         registry::metric(m)?;
     }
-    crate::check_max_seconds(a.max_seconds)?;
+    let limit = a.max_seconds.unwrap_or(600.0);
+    crate::check_max_seconds(limit)?;
     for t in &a.metric_opts {
         let metric = t.split_once('.').map_or(t.as_str(), |p| p.0).trim();
         if !wanted.contains(&metric) {
@@ -215,7 +219,13 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
         let options = metric_options(m, &a)?;
         let seconds = registry::estimate_seconds(m, p.n(), p.d(), &options)?;
         let what = format!("metric {m} on {} points in {} dimensions", p.n(), p.d());
-        crate::within_max_seconds(&what, seconds, a.max_seconds)?;
+        // the star discrepancy given --max-seconds as its budget keeps to it by itself (its
+        // estimate adds threshold accepting's walk to the bracketing's budget)
+        let budgeted =
+            m == "star" && a.max_seconds.is_some() && !has_opt(&a.metric_opts, m, "max_seconds");
+        if !budgeted {
+            crate::within_max_seconds(&what, seconds, limit)?;
+        }
         registry::check_memory(m, p.n(), p.d(), &options)?;
         planned.push((m, options));
     }
@@ -248,6 +258,15 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
 }
 
 /// The options of metric `m` that `analyze`'s flags set (the registry holds the defaults).
+/// Whether `--metric-opt` sets `metric.key`.
+fn has_opt(opts: &[String], metric: &str, key: &str) -> bool {
+    opts.iter().any(|t| {
+        t.split_once('=')
+            .and_then(|(k, _)| k.split_once('.'))
+            .is_some_and(|(m, k)| m.trim() == metric && k.trim() == key)
+    })
+}
+
 fn metric_options(m: &str, a: &AnalyzeArgs) -> Result<Options, CliError> {
     let info = registry::metric(m)?;
     let mut texts = Vec::new();
@@ -266,6 +285,11 @@ fn metric_options(m: &str, a: &AnalyzeArgs) -> Result<Options, CliError> {
             if let Some(e) = a.epsilon {
                 o.set("method", Value::Str("bounds".into()));
                 o.set("epsilon", Value::Float(e));
+            }
+            if let Some(limit) = a.max_seconds {
+                if !has_opt(&a.metric_opts, m, "max_seconds") {
+                    o.set("max_seconds", Value::Float(limit));
+                }
             }
         }
         "mindist" | "nnd" if a.toroidal => o.set("toroidal", Value::Bool(true)),

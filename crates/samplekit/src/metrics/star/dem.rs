@@ -24,7 +24,13 @@
 //! partial points, there are O(n^{d/2}) cells, and a cell that cannot beat the best value
 //! found so far is skipped: its open bound is the larger of the exact best volume counting no
 //! partial point and counting one (less rem/n and (rem + 1)/n) and vol(hi) − (rem + 2)/n, its
-//! closed bound the mirror image, all known before the cell's lists are built.
+//! closed bound the mirror image, all known before the cell's lists are built. From 4D on (in
+//! 3D they cost more than they save), a whole run of last-coordinate cuts is skipped when even its active points alone cannot reach the best
+//! value (the open boxes count at least the active points below t, the closed ones at most
+//! those at or below it and every partial point). Inside a cell, only the counts j that can
+//! still reach the best value are convolved: B[j] ≤ vol(hi) drops the large j from the start,
+//! and after each coordinate the best product so far times the later coordinates' upper ends
+//! drops more, often the whole cell (the closed side likewise, counted from the top).
 //!
 //! Ties (equal coordinates) only make some (j, t) pairs count more points than a real box at t
 //! does, which gives a smaller value than the real box's own pair: the maximum is exact. A
@@ -69,6 +75,8 @@ struct Scratch {
     b: Vec<f64>,
     vals: Vec<f64>,
     offs: Vec<usize>,
+    need: Vec<f64>,
+    rest: Vec<f64>,
     cells: u64,
     /// One frame per coordinate being cut.
     frames: Vec<Frame>,
@@ -80,6 +88,8 @@ struct Frame {
     cuts: Vec<f64>,
     events: Vec<(u32, usize)>,
     lists: Vec<Vec<u32>>,
+    /// In the last coordinate, the lists' coordinates themselves (sorted).
+    values: Vec<Vec<f64>>,
     next: Vec<u32>,
     merged: Vec<u32>,
     add: Vec<u32>,
@@ -196,6 +206,10 @@ impl Dem<'_> {
         let x = &self.col[c];
         let at = |i: u32| x[i as usize];
         let last = c + 1 == self.d;
+        // (in 3D the test costs more than the runs it skips)
+        if last && self.d >= 4 && !self.may_win(active, forced, lo, hi, best) {
+            return Ok(());
+        }
         let parallel = c <= 1 && !last;
         if s.frames.len() <= c {
             s.frames.resize_with(c + 1, Frame::default);
@@ -220,6 +234,10 @@ impl Dem<'_> {
         f.lists.resize_with(c + 1, Vec::new);
         for l in &mut f.lists {
             l.clear();
+        }
+        if last {
+            f.values.resize_with(c + 1, Vec::new);
+            f.values.iter_mut().for_each(Vec::clear);
         }
         f.next.clear();
         let (p_hi, p_lo): (f64, f64) = (
@@ -317,26 +335,36 @@ impl Dem<'_> {
                     continue;
                 }
             }
-            for &(i, k) in &f.events[e..e_end] {
-                let list = &mut f.lists[k];
-                let xk = &self.col[k];
-                let pos = list.partition_point(|&j| {
-                    xk[j as usize]
-                        .total_cmp(&xk[i as usize])
-                        .then(j.cmp(&i))
-                        .is_lt()
-                });
-                list.insert(pos, i);
+            if last {
+                for &(i, k) in &f.events[e..e_end] {
+                    let (list, v) = (&mut f.values[k], self.col[k][i as usize]);
+                    let pos = list.partition_point(|&w| w <= v);
+                    list.insert(pos, v);
+                }
+                f.values[c].clear();
+                f.values[c].extend(active[a_end..p_end].iter().map(|&i| at(i)));
+            } else {
+                for &(i, k) in &f.events[e..e_end] {
+                    let list = &mut f.lists[k];
+                    let xk = &self.col[k];
+                    let pos = list.partition_point(|&j| {
+                        xk[j as usize]
+                            .total_cmp(&xk[i as usize])
+                            .then(j.cmp(&i))
+                            .is_lt()
+                    });
+                    list.insert(pos, i);
+                }
+                f.lists[c].clear();
+                f.lists[c].extend_from_slice(&active[a_end..p_end]);
             }
             e = e_end;
-            f.lists[c].clear();
-            f.lists[c].extend_from_slice(&active[a_end..p_end]);
             lo[c] = l;
             hi[c] = h;
             if parallel {
                 tasks.push((l, h, f.next.clone(), f.lists.clone()));
             } else if last {
-                self.cell(a_end, &f.lists, lo, hi, (open, closed), best, s)?;
+                self.cell(a_end, &f.values, lo, hi, (open, closed), best, s)?;
             } else {
                 self.level(c + 1, &f.next, &f.lists, lo, hi, best, s)?;
             }
@@ -372,13 +400,14 @@ impl Dem<'_> {
         Ok(())
     }
 
-    /// One cell with `rem` points inside and the partial ones in `forced`: its largest open
-    /// value (if `sides.0`) and closed value (if `sides.1`, and still able to win).
+    /// One cell with `rem` points inside and the partial ones' coordinates in `lists`
+    /// (sorted, one list per coordinate): its largest open value (if `sides.0`) and closed
+    /// value (if `sides.1`), where they can still reach the best value found so far.
     #[allow(clippy::too_many_arguments)]
     fn cell(
         &self,
         rem: usize,
-        forced: &[Vec<u32>],
+        lists: &[Vec<f64>],
         lo: &[f64],
         hi: &[f64],
         sides: (bool, bool),
@@ -390,24 +419,34 @@ impl Dem<'_> {
             self.cancel.check()?;
         }
         let frac = &self.frac[..];
+        let m: usize = lists.iter().map(Vec::len).sum();
         if sides.0 {
-            self.choices(forced, |k| hi[k].min(1.0), false, s);
-            conv_max(&s.vals, &s.offs, &mut s.a, &mut s.b);
-            let (v, j) = argmax(&s.a, |j, vol| vol - frac[rem + j]);
+            // count j matters only if a corner counting j can reach g: vol ≥ g + (rem + j)/n
+            let g = self.global().max(best.value);
+            s.need.clear();
+            s.need.extend((0..=m).map(|j| g + frac[rem + j]));
+            choices(lists, |k| hi[k].min(1.0), Order::Open, s);
+            let len = conv_max(&s.vals, &s.offs, &s.need, &mut s.rest, &mut s.a, &mut s.b);
+            let (v, j) = argmax(&s.a[..len], |j, vol| vol - frac[rem + j]);
             if v > best.value {
                 let corner = backtrack(&s.vals, &s.offs, j, |a, b| a > b);
                 best.offer(v, || corner, false);
                 self.publish(v);
             }
         }
-        let m: usize = forced.iter().map(Vec::len).sum();
-        let vol_lo: f64 = lo.iter().product();
-        if sides.1 && frac[rem + m] - vol_lo >= best.value {
-            self.choices(forced, |k| lo[k], true, s);
-            conv_min(&s.vals, &s.offs, &mut s.a, &mut s.b);
-            let (v, j) = argmax(&s.a, |j, vol| frac[rem + j] - vol);
+        if sides.1 {
+            // counted from the top: entry q of a coordinate excludes q of its partial points,
+            // and a corner excluding q needs vol ≤ (rem + m − q)/n − g
+            let g = self.global().max(best.value);
+            s.need.clear();
+            s.need.extend((0..=m).map(|q| frac[rem + m - q] - g));
+            choices(lists, |k| lo[k], Order::ClosedFromTop, s);
+            let len = conv_min(&s.vals, &s.offs, &s.need, &mut s.rest, &mut s.a, &mut s.b);
+            // the least count attaining the largest value, as the full convolution finds it
+            let (v, q) = argmax_last(&s.a[..len], |q, vol| frac[rem + m - q] - vol);
             if v > best.value {
-                let corner = backtrack(&s.vals, &s.offs, j, |a, b| a < b);
+                choices(lists, |k| lo[k], Order::Closed, s);
+                let corner = backtrack(&s.vals, &s.offs, m - q, |a, b| a < b);
                 best.offer(v, || corner, true);
                 self.publish(v);
             }
@@ -415,25 +454,48 @@ impl Dem<'_> {
         Ok(())
     }
 
-    /// The corner coordinates each count of partial points allows, coordinate after
-    /// coordinate, into `s.vals` (coordinate k's in `s.offs[k]..s.offs[k + 1]`): the partial
-    /// coordinates sorted and the cell's end, the upper end after them (open) or the lower
-    /// end before them (closed).
-    fn choices(&self, forced: &[Vec<u32>], end: impl Fn(usize) -> f64, low: bool, s: &mut Scratch) {
-        s.vals.clear();
-        s.offs.clear();
-        s.offs.push(0);
-        for (k, f) in forced.iter().enumerate() {
-            let x = &self.col[k];
-            if low {
-                s.vals.push(end(k));
-            }
-            s.vals.extend(f.iter().map(|&i| x[i as usize]));
-            if !low {
-                s.vals.push(end(k));
-            }
-            s.offs.push(s.vals.len());
+    /// Whether any cell of the last coordinate's cuts could reach the best value found so
+    /// far, from the active points alone (sorted by the last coordinate): an open box
+    /// [0, t) with tₖ ≤ hiₖ holds at least the active points below t in the last coordinate,
+    /// a closed one at most those at or below it and every partial point, and its volume is
+    /// at most (at least) the product of the upper (lower) ends with t's last coordinate.
+    fn may_win(
+        &self,
+        active: &[u32],
+        forced: &[Vec<u32>],
+        lo: &[f64],
+        hi: &[f64],
+        best: &Best,
+    ) -> bool {
+        let c = self.d - 1;
+        let x = &self.col[c];
+        let g = self.global().max(best.value);
+        let p_hi: f64 = hi[..c].iter().map(|&h| h.min(1.0)).product();
+        let p_lo: f64 = lo[..c].iter().product();
+        let m: usize = forced.iter().map(Vec::len).sum();
+        let frac = &self.frac[..];
+        let n = active.len();
+        if p_hi - frac[n] >= g || frac[m] >= g {
+            return true;
         }
+        let mut i = 0;
+        while i < n {
+            let v = x[active[i] as usize];
+            // open: t just at v counts the i active points below it
+            if p_hi * v.min(1.0) - frac[i] >= g {
+                return true;
+            }
+            let mut j = i + 1;
+            while j < n && x[active[j] as usize] == v {
+                j += 1;
+            }
+            // closed: t at v counts the j active points at or below it
+            if frac[j + m] - p_lo * v >= g {
+                return true;
+            }
+            i = j;
+        }
+        false
     }
 
     fn publish(&self, v: f64) {
@@ -493,6 +555,54 @@ fn bound(
     b
 }
 
+/// The corner coordinates each count of partial points allows, coordinate after coordinate,
+/// into `s.vals` (coordinate k's in `s.offs[k]..s.offs[k + 1]`), in the order `order` says.
+fn choices(lists: &[Vec<f64>], end: impl Fn(usize) -> f64, order: Order, s: &mut Scratch) {
+    s.vals.clear();
+    s.offs.clear();
+    s.offs.push(0);
+    for (k, f) in lists.iter().enumerate() {
+        match order {
+            Order::Open => {
+                s.vals.extend_from_slice(f);
+                s.vals.push(end(k));
+            }
+            Order::Closed => {
+                s.vals.push(end(k));
+                s.vals.extend_from_slice(f);
+            }
+            Order::ClosedFromTop => {
+                s.vals.extend(f.iter().rev());
+                s.vals.push(end(k));
+            }
+        }
+        s.offs.push(s.vals.len());
+    }
+}
+
+/// How a coordinate's corner choices are listed: entry i counts i of its partial points.
+#[derive(Clone, Copy)]
+enum Order {
+    /// The partial coordinates ascending, then the cell's upper end (counting all).
+    Open,
+    /// The cell's lower end (counting none), then the partial coordinates ascending.
+    Closed,
+    /// [`Order::Closed`] reversed: entry i counts all but i.
+    ClosedFromTop,
+}
+
+/// The largest value(j, a[j]) and the last j attaining it.
+fn argmax_last(a: &[f64], value: impl Fn(usize, f64) -> f64) -> (f64, usize) {
+    let mut best = (f64::NEG_INFINITY, 0);
+    for (j, &vol) in a.iter().enumerate().rev() {
+        let v = value(j, vol);
+        if v > best.0 {
+            best = (v, j);
+        }
+    }
+    best
+}
+
 /// The largest value(j, a[j]) and the first j attaining it.
 fn argmax(a: &[f64], value: impl Fn(usize, f64) -> f64) -> (f64, usize) {
     let mut best = (f64::NEG_INFINITY, 0);
@@ -505,48 +615,126 @@ fn argmax(a: &[f64], value: impl Fn(usize, f64) -> f64) -> (f64, usize) {
     best
 }
 
-/// The (max, ×) or (min, ×) convolution over coordinates: a[j] ends as the best product of
-/// one value per coordinate (`vals[offs[k]..offs[k + 1]]`, the i-th counting i points) over the
-/// choices counting j in all. Products are formed coordinate after coordinate from 1.
+/// The (max, ×) or (min, ×) convolution over coordinates: `a[j]` for j below the returned
+/// length is the best product of one value per coordinate (`vals[offs[k]..offs[k + 1]]`,
+/// the i-th counting i points, the last the best single choice) over the choices counting j
+/// in all. Products are formed coordinate after coordinate from 1, as a corner's volume is.
+/// Only the counts that can still meet `need` are carried: after coordinate k, the whole
+/// a[j] is at most (for min, at least) the best of a[..=j] so far (of all of a past its
+/// end) times the product of the later coordinates' best choices, so the counts past the last one whose bound meets
+/// `need[j]` (vol ≥ need for max, ≤ for min, with a margin for rounding) are dropped; a
+/// count uses no entry past it. Returns 0 when none is left.
 #[inline(always)]
-fn conv<const MAX: bool>(vals: &[f64], offs: &[usize], a: &mut Vec<f64>, b: &mut Vec<f64>) {
-    a.clear();
-    a.push(1.0);
-    for w in offs.windows(2) {
-        let v = &vals[w[0]..w[1]];
+fn conv<const MAX: bool>(
+    vals: &[f64],
+    offs: &[usize],
+    need: &[f64],
+    rest: &mut Vec<f64>,
+    a: &mut Vec<f64>,
+    b: &mut Vec<f64>,
+) -> usize {
+    let nk = offs.len() - 1;
+    rest.clear();
+    rest.resize(nk + 1, 1.0);
+    for k in (0..nk).rev() {
+        rest[k] = rest[k + 1] * vals[offs[k + 1] - 1];
+    }
+    let keep = |j: usize, vol: f64| {
+        if MAX {
+            vol * (1.0 + 1e-12) + 1e-15 >= need[j]
+        } else {
+            vol * (1.0 - 1e-12) - 1e-15 <= need[j]
+        }
+    };
+    let mut cap = (0..need.len())
+        .rposition(|j| keep(j, rest[0]))
+        .map_or(0, |j| j + 1);
+    if cap == 0 {
+        return 0;
+    }
+    if a.len() < need.len() {
+        a.resize(need.len(), 0.0);
+        b.resize(need.len(), 0.0);
+    }
+    let init = if MAX { -1.0 } else { f64::INFINITY };
+    a[0] = 1.0;
+    let mut alen = 1;
+    for k in 0..nk {
+        let v = &vals[offs[k]..offs[k + 1]];
+        let v = &v[..v.len().min(cap)];
+        let len = (alen + v.len() - 1).min(cap);
         if let [t] = v {
-            for q in a.iter_mut() {
+            for q in &mut a[..alen] {
                 *q *= *t;
             }
-            continue;
-        }
-        let (m, len) = (a.len(), a.len() + v.len() - 1);
-        b.clear();
-        b.resize(len, if MAX { -1.0 } else { f64::INFINITY });
-        let (src, dst) = (&a[..m], &mut b[..len]);
-        for (i, &t) in v.iter().enumerate() {
-            let out = &mut dst[i..i + m];
-            for q in 0..m {
-                let p = src[q] * t;
-                let better = if MAX { p > out[q] } else { p < out[q] };
-                out[q] = if better { p } else { out[q] };
+        } else {
+            let (src, dst) = (&a[..alen], &mut b[..len]);
+            let w0 = alen.min(len);
+            for q in 0..w0 {
+                dst[q] = src[q] * v[0];
             }
+            dst[w0..].fill(init);
+            for (i, &t) in v.iter().enumerate().skip(1) {
+                let w = alen.min(len - i);
+                let (src, out) = (&src[..w], &mut dst[i..i + w]);
+                for q in 0..w {
+                    let p = src[q] * t;
+                    let better = if MAX { p > out[q] } else { p < out[q] };
+                    out[q] = if better { p } else { out[q] };
+                }
+            }
+            std::mem::swap(a, b);
         }
-        std::mem::swap(a, b);
+        alen = len;
+        // (in 3D the bound costs more than it saves)
+        if nk >= 4 && k + 1 < nk {
+            let mut run = init;
+            let mut last = 0;
+            for (j, &x) in a[..alen].iter().enumerate() {
+                run = if MAX { run.max(x) } else { run.min(x) };
+                if keep(j, run * rest[k + 1]) {
+                    last = j + 1;
+                }
+            }
+            // the counts past those so far are reached by the later coordinates
+            if let Some(j) = (alen..cap).rev().find(|&j| keep(j, run * rest[k + 1])) {
+                last = j + 1;
+            }
+            if last == 0 {
+                return 0;
+            }
+            cap = last;
+            alen = alen.min(cap);
+        }
     }
+    alen
 }
 
 #[inline(always)]
-fn conv_max_body(vals: &[f64], offs: &[usize], a: &mut Vec<f64>, b: &mut Vec<f64>) {
-    conv::<true>(vals, offs, a, b)
+fn conv_max_body(
+    vals: &[f64],
+    offs: &[usize],
+    need: &[f64],
+    rest: &mut Vec<f64>,
+    a: &mut Vec<f64>,
+    b: &mut Vec<f64>,
+) -> usize {
+    conv::<true>(vals, offs, need, rest, a, b)
 }
-crate::simd::dispatch!(conv_max, conv_max_body, (vals: &[f64], offs: &[usize], a: &mut Vec<f64>, b: &mut Vec<f64>), []);
+crate::simd::dispatch!(conv_max, conv_max_body, (vals: &[f64], offs: &[usize], need: &[f64], rest: &mut Vec<f64>, a: &mut Vec<f64>, b: &mut Vec<f64>) -> usize, []);
 
 #[inline(always)]
-fn conv_min_body(vals: &[f64], offs: &[usize], a: &mut Vec<f64>, b: &mut Vec<f64>) {
-    conv::<false>(vals, offs, a, b)
+fn conv_min_body(
+    vals: &[f64],
+    offs: &[usize],
+    need: &[f64],
+    rest: &mut Vec<f64>,
+    a: &mut Vec<f64>,
+    b: &mut Vec<f64>,
+) -> usize {
+    conv::<false>(vals, offs, need, rest, a, b)
 }
-crate::simd::dispatch!(conv_min, conv_min_body, (vals: &[f64], offs: &[usize], a: &mut Vec<f64>, b: &mut Vec<f64>), []);
+crate::simd::dispatch!(conv_min, conv_min_body, (vals: &[f64], offs: &[usize], need: &[f64], rest: &mut Vec<f64>, a: &mut Vec<f64>, b: &mut Vec<f64>) -> usize, []);
 
 /// The corner whose coordinate k is one of `vals[offs[k]..offs[k + 1]]`, their indices
 /// summing to j, with the best product in the order `better` (the products formed as

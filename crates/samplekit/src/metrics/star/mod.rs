@@ -170,7 +170,7 @@ fn checked_plan(n: usize, d: usize, opts: &StarOptions) -> Result<Plan> {
                 return Err(Error::invalid(
                     "method",
                     format!(
-                        "the exact star discrepancy of {n} points in {d} dimensions is estimated at {seconds:.3e} s of one core, more than max_seconds = {}; raise max_seconds to run it (Python max_seconds=, CLI --metric-opt star.max_seconds=), or use bounds",
+                        "the exact star discrepancy of {n} points in {d} dimensions is estimated at {seconds:.3e} s of one core, more than max_seconds = {}; raise max_seconds to run it (Python max_seconds=, CLI --max-seconds or --metric-opt star.max_seconds=), or use bounds",
                         opts.max_seconds
                     ),
                 ));
