@@ -257,7 +257,6 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The options of metric `m` that `analyze`'s flags set (the registry holds the defaults).
 /// Whether `--metric-opt` sets `metric.key`.
 fn has_opt(opts: &[String], metric: &str, key: &str) -> bool {
     opts.iter().any(|t| {
@@ -267,6 +266,7 @@ fn has_opt(opts: &[String], metric: &str, key: &str) -> bool {
     })
 }
 
+/// The options of metric `m` that `analyze`'s flags set (the registry holds the defaults).
 fn metric_options(m: &str, a: &AnalyzeArgs) -> Result<Options, CliError> {
     let info = registry::metric(m)?;
     let mut texts = Vec::new();
