@@ -621,9 +621,10 @@ fn argmax(a: &[f64], value: impl Fn(usize, f64) -> f64) -> (f64, usize) {
 /// in all. Products are formed coordinate after coordinate from 1, as a corner's volume is.
 /// Only the counts that can still meet `need` are carried: after coordinate k, the whole
 /// a[j] is at most (for min, at least) the best of a[..=j] so far (of all of a past its
-/// end) times the product of the later coordinates' best choices, so the counts past the last one whose bound meets
-/// `need[j]` (vol ≥ need for max, ≤ for min, with a margin for rounding) are dropped; a
-/// count uses no entry past it. Returns 0 when none is left.
+/// end) times the product of the later coordinates' best choices, so the counts past the
+/// last one whose bound meets `need[j]` (vol ≥ need for max, ≤ for min, with a margin for
+/// rounding) are dropped; a count uses no entry past it. From 4D on (in 3D the bound costs
+/// more than it saves). Returns 0 when none is left.
 #[inline(always)]
 fn conv<const MAX: bool>(
     vals: &[f64],
@@ -686,7 +687,6 @@ fn conv<const MAX: bool>(
             std::mem::swap(a, b);
         }
         alen = len;
-        // (in 3D the bound costs more than it saves)
         if nk >= 4 && k + 1 < nk {
             let mut run = init;
             let mut last = 0;
