@@ -15,9 +15,8 @@
 //! largest ratio bₖ/aₖ (a zero aₖ first) at the geometric mean √(aₖbₖ) (bₖ/2 when aₖ = 0;
 //! cutting where both halves' volume gaps are equal puts the cut next to bₖ when a is small in
 //! the other coordinates, and took thousands of cuts to shrink a gap in 8D), until it is
-//! *settled*: U ≤ T (it cannot hold
-//! the maximum above the round's threshold T) or U − L ≤ ε (its bound is within ε of a box it
-//! holds). A round with tolerance ε and T = L₀ + ε (L₀ the best lower bound known before it,
+//! *settled*: U ≤ T (it cannot hold the maximum above the round's threshold T) or U − L ≤ ε
+//! (its bound is within ε of a box it holds). A round with tolerance ε and T = L₀ + ε (L₀ the best lower bound known before it,
 //! threshold accepting's and the earlier rounds') leaves every settled bracket with
 //! U ≤ L + ε, so it ends with upper − lower ≤ ε. Only brackets that could hold a larger value
 //! are refined, which is why far fewer are needed than in a δ-cover of the whole cube: the

@@ -426,7 +426,15 @@ impl Dem<'_> {
             s.need.clear();
             s.need.extend((0..=m).map(|j| g + frac[rem + j]));
             choices(lists, |k| hi[k].min(1.0), Order::Open, s);
-            let len = conv_max(&s.vals, &s.offs, &s.need, &mut s.rest, &mut s.a, &mut s.b);
+            let len = conv_best(
+                true,
+                &s.vals,
+                &s.offs,
+                &s.need,
+                &mut s.rest,
+                &mut s.a,
+                &mut s.b,
+            );
             let (v, j) = argmax(&s.a[..len], |j, vol| vol - frac[rem + j]);
             if v > best.value {
                 let corner = backtrack(&s.vals, &s.offs, j, |a, b| a > b);
@@ -441,7 +449,15 @@ impl Dem<'_> {
             s.need.clear();
             s.need.extend((0..=m).map(|q| frac[rem + m - q] - g));
             choices(lists, |k| lo[k], Order::ClosedFromTop, s);
-            let len = conv_min(&s.vals, &s.offs, &s.need, &mut s.rest, &mut s.a, &mut s.b);
+            let len = conv_best(
+                false,
+                &s.vals,
+                &s.offs,
+                &s.need,
+                &mut s.rest,
+                &mut s.a,
+                &mut s.b,
+            );
             // the least count attaining the largest value, as the full convolution finds it
             let (v, q) = argmax_last(&s.a[..len], |q, vol| frac[rem + m - q] - vol);
             if v > best.value {
@@ -710,8 +726,11 @@ fn conv<const MAX: bool>(
     alen
 }
 
+/// [`conv`] with `max` as its const parameter, so each instruction-set variant holds both.
 #[inline(always)]
-fn conv_max_body(
+#[allow(clippy::too_many_arguments)]
+fn conv_body(
+    max: bool,
     vals: &[f64],
     offs: &[usize],
     need: &[f64],
@@ -719,22 +738,13 @@ fn conv_max_body(
     a: &mut Vec<f64>,
     b: &mut Vec<f64>,
 ) -> usize {
-    conv::<true>(vals, offs, need, rest, a, b)
+    if max {
+        conv::<true>(vals, offs, need, rest, a, b)
+    } else {
+        conv::<false>(vals, offs, need, rest, a, b)
+    }
 }
-crate::simd::dispatch!(conv_max, conv_max_body, (vals: &[f64], offs: &[usize], need: &[f64], rest: &mut Vec<f64>, a: &mut Vec<f64>, b: &mut Vec<f64>) -> usize, []);
-
-#[inline(always)]
-fn conv_min_body(
-    vals: &[f64],
-    offs: &[usize],
-    need: &[f64],
-    rest: &mut Vec<f64>,
-    a: &mut Vec<f64>,
-    b: &mut Vec<f64>,
-) -> usize {
-    conv::<false>(vals, offs, need, rest, a, b)
-}
-crate::simd::dispatch!(conv_min, conv_min_body, (vals: &[f64], offs: &[usize], need: &[f64], rest: &mut Vec<f64>, a: &mut Vec<f64>, b: &mut Vec<f64>) -> usize, []);
+crate::simd::dispatch!(conv_best, conv_body, (max: bool, vals: &[f64], offs: &[usize], need: &[f64], rest: &mut Vec<f64>, a: &mut Vec<f64>, b: &mut Vec<f64>) -> usize, []);
 
 /// The corner whose coordinate k is one of `vals[offs[k]..offs[k + 1]]`, their indices
 /// summing to j, with the best product in the order `better` (the products formed as
