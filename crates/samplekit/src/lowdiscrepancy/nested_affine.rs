@@ -61,6 +61,41 @@ pub struct NestedAffine {
     weight: [u64; MAX_DIGITS],
     /// The part of N of the leading L digits, by i mod b^L.
     table: Vec<f64>,
+    /// Division by b and by b^L of 32-bit integers, by multiplication ([`Div32`]).
+    div_base: Div32,
+    div_lead: Div32,
+}
+
+/// Division of 32-bit integers by a fixed d ≥ 1 by one 64 × 64 → 128-bit multiplication
+/// (Lemire, Kaser & Kurz, "Faster remainder by direct computation", 2019: with
+/// m = ⌈2^64/d⌉, ⌊n/d⌋ = ⌊m·n/2^64⌋ for every n < 2^32), the remainder by a second product.
+#[derive(Clone, Copy, Debug)]
+struct Div32 {
+    d: u64,
+    /// ⌈2^64/d⌉, or 0 for d = 1 (2^64 does not fit; the quotient is then n itself).
+    m: u64,
+}
+
+impl Div32 {
+    fn new(d: u64) -> Div32 {
+        assert!((1..1 << 32).contains(&d), "divisor {d} outside 1..2^32");
+        Div32 {
+            d,
+            m: if d == 1 { 0 } else { u64::MAX / d + 1 },
+        }
+    }
+
+    /// (⌊n/d⌋, n mod d) for n < 2^32.
+    #[inline(always)]
+    fn div_rem(self, n: u64) -> (u64, u64) {
+        debug_assert!(n < 1 << 32);
+        let q = if self.m == 0 {
+            n
+        } else {
+            ((self.m as u128 * n as u128) >> 64) as u64
+        };
+        (q, n - q * self.d)
+    }
 }
 
 impl NestedAffine {
@@ -98,6 +133,8 @@ impl NestedAffine {
             key: [0; MAX_DIGITS],
             weight: [0; MAX_DIGITS],
             table: Vec::new(),
+            div_base: Div32::new(b),
+            div_lead: Div32::new(lead_pow),
         };
         let mut w = scale;
         for k in 0..digits {
@@ -142,7 +179,32 @@ impl NestedAffine {
     /// The scrambled Φ_b(i) as an f32 in [0, 1), one dimension alone (integer arithmetic;
     /// [`AffineBlock`] evaluates several at once).
     pub fn eval(&self, i: u64) -> f32 {
+        if i < 1 << 32 && self.base < 1 << 16 {
+            return self.eval_small(i);
+        }
         self.finish(self.lead_part(i) + self.digit_sum(i, self.lead..self.digits) as f64)
+    }
+
+    /// [`Self::eval`] for i < 2^32 and b < 2^16, dividing by multiplications: every quantity
+    /// divided is below 2^32 (i, its quotients, and a·d + c < b²), so [`Div32`] is exact and
+    /// this is the integer definition step for step.
+    #[inline(always)]
+    fn eval_small(&self, i: u64) -> f32 {
+        let (mut rest, mut prefix) = self.div_lead.div_rem(i);
+        let lead = self.table[prefix as usize];
+        let b = self.base;
+        let mut pow = self.lead_pow;
+        let mut n = 0u64;
+        for k in self.lead..self.digits {
+            let (q, d) = self.div_base.div_rem(rest);
+            let (a, c) = affine(prefix as u32 ^ self.key[k], b);
+            n += self.div_base.div_rem(a * d + c).1 * self.weight[k];
+            prefix += d * pow;
+            pow *= b;
+            rest = q;
+        }
+        // n < b^K < 2^40: as a signed integer it converts in one instruction, to the same value
+        self.finish(lead + n as i64 as f64)
     }
 
     /// ⌊N·2^24/b^K⌋·2^-24 (the product rounded once, then clamped below 1).
@@ -183,6 +245,8 @@ pub struct AffineBlock {
     pub(crate) offset: [u64; 8],
     pub(crate) to_24: [f64; 8],
     pub(crate) tables: Vec<f64>,
+    /// Every base below 2^16 (so [`NestedAffine::eval_small`] applies for i < 2^32).
+    small: bool,
 }
 
 impl AffineBlock {
@@ -213,6 +277,7 @@ impl AffineBlock {
             offset: [0; 8],
             to_24: [0.0; 8],
             tables: Vec::new(),
+            small: dims.iter().all(|s| s.base < 1 << 16),
         };
         for (c, s) in dims.iter().enumerate() {
             let b = s.base as f64;
@@ -242,6 +307,12 @@ impl AffineBlock {
                 // SAFETY: level() is Avx512 only when every feature of that level was detected.
                 crate::simd::Isa::Avx512 => unsafe { crate::simd::x86::affine::eval(self, i, out) },
                 crate::simd::Isa::Avx2 => *out = block_lanes(self, i),
+                _ if i < 1 << 32 && self.small => {
+                    // inlined side by side, the eight digit loops overlap
+                    for (o, d) in out.iter_mut().zip(dims) {
+                        *o = d.eval_small(i);
+                    }
+                }
                 _ => out.iter_mut().zip(dims).for_each(|(o, d)| *o = d.eval(i)),
             }
             return;
@@ -292,8 +363,10 @@ fn block_lanes_body(b: &AffineBlock, i: u64) -> [f32; 8] {
         let lead = rem8(x, &b.lead_pow, &b.lead_inv, &b.lead_half);
         std::array::from_fn(|c| b.tables[(to_u64(lead[c]) + b.offset[c]) as usize])
     };
+    // i mod b^k for the first untabulated digit; each step's i mod b^(k+1) is the next one's
+    // (past a lane's last digit its weight is 0, so what it computes there does not count)
+    let mut r0 = rem8(x, &b.pow[0], &b.inv[0], &b.half[0]);
     for j in 0..n {
-        let r0 = rem8(x, &b.pow[j], &b.inv[j], &b.half[j]);
         let r1 = rem8(x, &b.pow1[j], &b.inv1[j], &b.half1[j]);
         let mut t = [0.0f64; 8];
         for c in 0..8 {
@@ -311,6 +384,7 @@ fn block_lanes_body(b: &AffineBlock, i: u64) -> [f32; 8] {
         for c in 0..8 {
             acc[c] = digit[c].mul_add(b.weight[j][c], acc[c]);
         }
+        r0 = r1;
     }
     std::array::from_fn(|c| {
         let v = (acc[c] * b.to_24[c]).min(16_777_215.0);
@@ -331,6 +405,40 @@ mod tests {
         for level in crate::simd::available() {
             crate::simd::with_level(level, blocks_equal_the_definition);
         }
+    }
+
+    /// The multiply-instead-of-divide path (i < 2^32, b < 2^16) on both sides of its limits,
+    /// and the integer path beyond them, against the definition.
+    #[test]
+    fn one_dimension_equals_the_definition_at_the_limits_of_its_fast_path() {
+        for (base, seed) in [
+            (2u32, 1u64),
+            (3, 2),
+            (4093, 3),
+            (65521, 4),
+            (65537, 5),
+            (1_000_003, 6),
+        ] {
+            for d in [
+                NestedAffine::new(base, seed),
+                NestedAffine::untabulated(base, seed),
+            ] {
+                for t in 0..3000u64 {
+                    let i = match t % 3 {
+                        0 => t,
+                        1 => (1 << 32) - 1500 + t / 3,
+                        _ => hash2(t, 9) >> (t % 40),
+                    };
+                    let exact = d.finish(d.numerator(i) as f64);
+                    assert_eq!(d.eval(i).to_bits(), exact.to_bits(), "base {base}, i {i}");
+                }
+            }
+        }
+        let d = Div32::new(7);
+        for n in [0u64, 6, 7, 8, (1 << 32) - 1] {
+            assert_eq!(d.div_rem(n), (n / 7, n % 7));
+        }
+        assert_eq!(Div32::new(1).div_rem((1 << 32) - 1), ((1 << 32) - 1, 0));
     }
 
     fn blocks_equal_the_definition() {

@@ -71,55 +71,104 @@ pub fn owen_exact64(x: u64, seed: u64, bits: u32) -> u64 {
 /// two vectors of 16 lanes, and the flips gathered from the lanes' sign bits.
 #[inline]
 pub fn owen_exact32(x: u32, seed: u64) -> u32 {
-    owen_exact32_n::<1, 0>([x], [seed])[0]
+    owen_exact32_n::<1, 0, 32>([x], [seed])[0]
 }
 
 /// [`owen_exact32`] of two fractions with their own seeds, in one call.
 #[inline]
 pub fn owen_exact32_pair(x: [u32; 2], seeds: [u64; 2]) -> [u32; 2] {
-    owen_exact32_n::<2, 0>(x, seeds)
+    owen_exact32_n::<2, 0, 32>(x, seeds)
 }
 
 /// The top 24 bits of [`owen_exact32_pair`] (the low 8 bits as given): what an f32 in [0, 1)
 /// keeps, for a quarter less work.
 #[inline]
 pub fn owen_exact32_pair_top24(x: [u32; 2], seeds: [u64; 2]) -> [u32; 2] {
-    owen_exact32_n::<2, 8>(x, seeds)
+    owen_exact32_n::<2, 8, 32>(x, seeds)
 }
 
 /// The top 24 bits of [`owen_exact32`] (the low 8 bits as given).
 #[inline]
 pub fn owen_exact32_top24(x: u32, seed: u64) -> u32 {
-    owen_exact32_n::<1, 8>([x], [seed])[0]
+    owen_exact32_n::<1, 8, 32>([x], [seed])[0]
 }
 
-/// Positions LOW..32 of [`owen_exact32`] for N fractions (LOW = 0: all of them).
+/// The exact Owen scrambling of the top 24 bits of a fraction ([`owen_exact32_top24`]) with
+/// the flips of its top 8 positions tabulated: they depend on the top 8 bits alone (the
+/// first 8 levels of the Owen tree, 255 nodes), so a 256-entry table of one seed's flips
+/// replaces 8 of the 24 hashes per value. Built once per seed (2,048 hashes).
+#[derive(Clone, Debug)]
+pub struct OwenExactTop24 {
+    seed: u64,
+    top: Box<[u8; 256]>,
+}
+
+impl OwenExactTop24 {
+    /// The scrambling of `seed` (the same as [`owen_exact32_top24`] with that seed).
+    pub fn new(seed: u64) -> OwenExactTop24 {
+        let mut top = Box::new([0u8; 256]);
+        for (t, f) in top.iter_mut().enumerate() {
+            let x = (t as u32) << 24;
+            *f = ((owen_exact32(x, seed) ^ x) >> 24) as u8;
+        }
+        OwenExactTop24 { seed, top }
+    }
+
+    /// Two fractions with their own scramblings: [`owen_exact32_pair_top24`] of `x` with the
+    /// two seeds.
+    #[inline]
+    pub fn pair(s: [&OwenExactTop24; 2], x: [u32; 2]) -> [u32; 2] {
+        let seeds = [s[0].seed, s[1].seed];
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::avx512() {
+            // all 32 positions in two vectors: the table saves nothing there
+            return owen_exact32_pair_top24(x, seeds);
+        }
+        let mid = owen_exact32_n::<2, 8, 24>(x, seeds);
+        [0, 1].map(|c| mid[c] ^ (s[c].top[(x[c] >> 24) as usize] as u32) << 24)
+    }
+}
+
+/// Positions LOW..HIGH of [`owen_exact32`] for N fractions (0..32: all of them; LOW and
+/// HIGH multiples of 4), the others as given.
 #[inline(always)]
-fn owen_exact32_n<const N: usize, const LOW: u32>(x: [u32; N], seeds: [u64; N]) -> [u32; N] {
+fn owen_exact32_n<const N: usize, const LOW: u32, const HIGH: u32>(
+    x: [u32; N],
+    seeds: [u64; N],
+) -> [u32; N] {
     let keys = seeds.map(|s| (s ^ (s >> 32)) as u32);
     #[cfg(target_arch = "x86_64")]
     if crate::simd::avx512() {
         // SAFETY: avx512() holds only when every feature of the AVX-512 level was detected.
         let all = unsafe { crate::simd::x86::owen::owen_exact32(x, keys) };
-        let low = (1u32 << LOW) - 1;
-        return std::array::from_fn(|c| all[c] & !low | x[c] & low);
+        let mask = (u32::MAX >> (32 - (HIGH - LOW))) << LOW;
+        return std::array::from_fn(|c| all[c] & mask | x[c] & !mask);
     }
-    if LOW == 0 {
-        exact32_lanes(x, keys)
-    } else {
-        exact32_top24_lanes(x, keys)
+    #[cfg(target_arch = "x86_64")]
+    if crate::simd::level() == crate::simd::Isa::Portable {
+        // SAFETY: SSE2 is part of every x86-64 target's baseline (checked at compile time).
+        const { assert!(cfg!(target_feature = "sse2")) };
+        return unsafe { crate::simd::x86::owen::owen_exact32_sse2::<N, LOW, HIGH>(x, keys) };
+    }
+    match (LOW, HIGH) {
+        (0, 32) => exact32_lanes(x, keys),
+        (8, 32) => exact32_top24_lanes(x, keys),
+        _ => exact32_mid16_lanes(x, keys),
     }
 }
 
-/// [`owen_exact32_scalar`] at positions LOW..32 of N fractions, written for the vector units:
-/// the positions of a fraction are lanes (shifts below 32 only), the flips collected from the
-/// lanes' top bits.
+/// [`owen_exact32_scalar`] at positions LOW..HIGH of N fractions, written for the vector
+/// units: the positions of a fraction are lanes (shifts below 32 only), the flips collected
+/// from the lanes' top bits.
 #[inline(always)]
-fn exact32_positions<const N: usize, const LOW: u32>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
+fn exact32_positions<const N: usize, const LOW: u32, const HIGH: u32>(
+    x: [u32; N],
+    keys: [u32; N],
+) -> [u32; N] {
     let mut out = x;
     for c in 0..N {
         let mut flips = 0u32;
-        for p in LOW..32u32 {
+        for p in LOW..HIGH {
             let above = (x[c] >> p) >> 1;
             let k = keys[c].wrapping_add((p + 1).wrapping_mul(BIT_KEY_STEP));
             flips |= (lowbias32(above ^ k) >> 31) << p;
@@ -131,16 +180,22 @@ fn exact32_positions<const N: usize, const LOW: u32>(x: [u32; N], keys: [u32; N]
 
 #[inline(always)]
 fn exact32_body<const N: usize>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
-    exact32_positions::<N, 0>(x, keys)
+    exact32_positions::<N, 0, 32>(x, keys)
 }
 
 #[inline(always)]
 fn exact32_top24_body<const N: usize>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
-    exact32_positions::<N, 8>(x, keys)
+    exact32_positions::<N, 8, 32>(x, keys)
+}
+
+#[inline(always)]
+fn exact32_mid16_body<const N: usize>(x: [u32; N], keys: [u32; N]) -> [u32; N] {
+    exact32_positions::<N, 8, 24>(x, keys)
 }
 
 crate::simd::dispatch!(exact32_lanes, exact32_body, (x: [u32; N], keys: [u32; N]) -> [u32; N], [const N: usize]);
 crate::simd::dispatch!(exact32_top24_lanes, exact32_top24_body, (x: [u32; N], keys: [u32; N]) -> [u32; N], [const N: usize]);
+crate::simd::dispatch!(exact32_mid16_lanes, exact32_mid16_body, (x: [u32; N], keys: [u32; N]) -> [u32; N], [const N: usize]);
 
 /// Wellons' lowbias32.
 #[inline(always)]
@@ -213,6 +268,14 @@ mod tests {
             assert_eq!(owen_exact32(x, seed), exact, "x {x:#x}, {level}");
             let t24 = owen_exact32_top24(x, seed);
             assert_eq!((top(t24), t24 & 0xff), (top(exact), x & 0xff), "{level}");
+            let (y, seed1) = (!x.rotate_left(7), seed.rotate_left(13));
+            let (s0, s1) = (OwenExactTop24::new(seed), OwenExactTop24::new(seed1));
+            let pair = OwenExactTop24::pair([&s0, &s1], [x, y]);
+            assert_eq!(
+                pair,
+                owen_exact32_pair_top24([x, y], [seed, seed1]),
+                "{level}"
+            );
         }
         for x in [0u32, 1, u32::MAX, 1 << 31] {
             assert_eq!(owen_exact32(x, 5), owen_exact32_scalar(x, 5));

@@ -13,9 +13,7 @@
 
 use super::{dim_hash, padded_1d, to_f32, Sample, SamplerRequest, StatelessSampler};
 use crate::error::Result;
-use crate::lowdiscrepancy::owen::{
-    lk_permute32, owen32, owen_exact32_pair_top24, owen_exact32_top24,
-};
+use crate::lowdiscrepancy::owen::{lk_permute32, owen32, owen_exact32_top24, OwenExactTop24};
 use crate::lowdiscrepancy::sobol_matrices::{columns64, SOBOL_MAX_DIM};
 use crate::lowdiscrepancy::Scramble;
 use std::sync::{Arc, OnceLock};
@@ -161,6 +159,9 @@ pub struct GlobalSobol {
     keys: Vec<u64>,
     m: u32,
     scrambler: Scramble,
+    /// With `owen-exact`, the tabulated dimensions' scramblings (their top 8 positions
+    /// tabulated); empty otherwise.
+    exact: Vec<OwenExactTop24>,
     /// M⁻¹ applied to each byte of the 2m-bit target: inverse[b][v].
     inverse: Vec<[u64; 256]>,
 }
@@ -186,18 +187,25 @@ impl GlobalSobol {
                 t
             })
             .collect();
+        let keys: Vec<u64> = (0..TABLE_DIMS as u32)
+            .map(|d| dim_hash(req.seed, d))
+            .collect();
+        let scrambler = Scramble::parse(
+            req.opts()?.choice("scramble")?,
+            "the sobol sampler",
+            &SCRAMBLES,
+        )?;
+        let exact = match scrambler {
+            Scramble::OwenExact => keys.iter().map(|&k| OwenExactTop24::new(k)).collect(),
+            _ => Vec::new(),
+        };
         Ok(GlobalSobol {
             spp: req.spp,
             seed: req.seed,
-            keys: (0..TABLE_DIMS as u32)
-                .map(|d| dim_hash(req.seed, d))
-                .collect(),
+            keys,
             m,
-            scrambler: Scramble::parse(
-                req.opts()?.choice("scramble")?,
-                "the sobol sampler",
-                &SCRAMBLES,
-            )?,
+            scrambler,
+            exact,
             inverse,
         })
     }
@@ -322,7 +330,7 @@ impl StatelessSampler for GlobalSobol {
             Scramble::OwenExact => {
                 let t = tables();
                 let bits = [xor_bytes(&t[d], s.key), xor_bytes(&t[d + 1], s.key)];
-                owen_exact32_pair_top24(bits, [k0, k1]).map(to_f32)
+                OwenExactTop24::pair([&self.exact[d], &self.exact[d + 1]], bits).map(to_f32)
             }
         }
     }
