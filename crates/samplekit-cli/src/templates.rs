@@ -20,6 +20,11 @@ fn env() -> Result<&'static Environment<'static>, CliError> {
                 include_str!("../templates/convergence.html"),
             ),
             ("theory.html", include_str!("../templates/theory.html")),
+            ("study.html", include_str!("../templates/study.html")),
+            (
+                "study-settings.html",
+                include_str!("../templates/study-settings.html"),
+            ),
         ] {
             env.add_template(name, text)
                 .map_err(|e| format!("template {name}: {e}"))?;

@@ -402,13 +402,13 @@ pub fn study_page(
     config_text: &str,
     summary: &[samplekit::study::SummaryRow],
 ) -> Result<(), CliError> {
+    let settings = crate::templates::render(
+        "study-settings.html",
+        minijinja::context! { config => config, text => config_text.trim_end() },
+    )?;
     let plan = Plan {
         title: "study".into(),
-        settings: format!(
-            "Study <code>{}</code>:</p><pre>{}</pre><p>",
-            esc(config),
-            esc(config_text.trim_end())
-        ),
+        settings: settings.trim_end().to_string(),
         seed: 0,
         gallery: None,
         convergence: None,
@@ -417,68 +417,84 @@ pub fn study_page(
     };
     build_with(dir, &plan, |_, page| {
         let t = Instant::now();
-        let mut html = String::from("<h2 id=\"study\">Results</h2><div class=\"row\">");
-        let mut groups: Vec<(usize, &str)> = Vec::new();
-        for r in summary {
-            if !groups.contains(&(r.d, r.measure.as_str())) {
-                groups.push((r.d, r.measure.as_str()));
-            }
-        }
-        for &(d, measure) in &groups {
-            let rows: Vec<_> = summary
-                .iter()
-                .filter(|r| r.d == d && r.measure == measure)
-                .collect();
-            let mut series: Vec<Series> = Vec::new();
-            for r in &rows {
-                let name = format!(
-                    "{} ({} [{}, {}])",
-                    r.pattern,
-                    gallery::signed(r.slope),
-                    gallery::signed(r.slope_low),
-                    gallery::signed(r.slope_high)
-                );
-                match series.iter_mut().find(|s| s.name == name) {
-                    Some(s) => s.points.push((r.n as f64, r.value)),
-                    None => series.push(Series {
-                        name,
-                        points: vec![(r.n as f64, r.value)],
-                    }),
-                }
-            }
-            let statistic = rows.first().map_or("value", |r| r.statistic);
-            let chart = gallery::convergence_chart(
-                &format!("{statistic} of {measure} against n, {d}D"),
-                statistic,
-                series,
-            );
-            html += &format!("<figure>{}</figure>", chart.svg(false));
-        }
-        html += "</div><h3>Fitted slopes</h3><table class=\"sortable\"><tr><th class=\"l\">pattern</th><th>d</th><th class=\"l\">measure</th><th>slope</th><th>95% interval</th></tr>";
-        let mut seen = Vec::new();
-        for r in summary {
-            let key = (r.pattern.as_str(), r.d, r.measure.as_str());
-            if !seen.contains(&key) {
-                seen.push(key);
-                html += &format!(
-                    "<tr><td class=\"l\">{}</td><td>{}</td><td class=\"l\">{}</td><td>{:.3}</td><td>[{:.3}, {:.3}]</td></tr>",
-                    esc(&r.pattern), r.d, esc(&r.measure), r.slope, r.slope_low, r.slope_high
-                );
-            }
-        }
-        html += "</table><h3>Every row</h3><table class=\"sortable\"><tr><th class=\"l\">pattern</th><th>d</th><th>measure</th><th>n</th><th>statistic</th><th>value</th><th>count</th><th>slope</th><th>95% interval</th></tr>";
-        for r in summary {
-            html += &format!(
-                "<tr><td class=\"l\">{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4e}</td><td>{}</td><td>{:.3}</td><td>[{:.3}, {:.3}]</td></tr>",
-                esc(&r.pattern), r.d, esc(&r.measure), r.n, r.statistic, r.value, r.count, r.slope, r.slope_low, r.slope_high
-            );
-        }
-        html += "</table>";
-        page.html += &html;
+        page.html += &study_section(summary)?;
         page.times
             .push(("study plots".into(), t.elapsed().as_secs_f64()));
         Ok(())
     })
+}
+
+/// The study page's results: a log-log chart per d × measure (a curve per pattern, its slope
+/// and 95% interval in the legend), the slopes, and every summary row.
+fn study_section(summary: &[samplekit::study::SummaryRow]) -> Result<String, CliError> {
+    let mut groups: Vec<(usize, &str)> = Vec::new();
+    for r in summary {
+        if !groups.contains(&(r.d, r.measure.as_str())) {
+            groups.push((r.d, r.measure.as_str()));
+        }
+    }
+    let mut figures = Vec::new();
+    for &(d, measure) in &groups {
+        let rows: Vec<_> = summary
+            .iter()
+            .filter(|r| r.d == d && r.measure == measure)
+            .collect();
+        let mut series: Vec<Series> = Vec::new();
+        for r in &rows {
+            let name = format!(
+                "{} ({} [{}, {}])",
+                r.pattern,
+                gallery::signed(r.slope),
+                gallery::signed(r.slope_low),
+                gallery::signed(r.slope_high)
+            );
+            match series.iter_mut().find(|s| s.name == name) {
+                Some(s) => s.points.push((r.n as f64, r.value)),
+                None => series.push(Series {
+                    name,
+                    points: vec![(r.n as f64, r.value)],
+                }),
+            }
+        }
+        let statistic = rows.first().map_or("value", |r| r.statistic);
+        let chart = gallery::convergence_chart(
+            &format!("{statistic} of {measure} against n, {d}D"),
+            statistic,
+            series,
+        );
+        figures.push(chart.svg(false));
+    }
+    let slope = |r: &samplekit::study::SummaryRow| {
+        minijinja::context! {
+            pattern => &r.pattern, d => r.d, measure => &r.measure,
+            slope => format!("{:.3}", r.slope),
+            low => format!("{:.3}", r.slope_low),
+            high => format!("{:.3}", r.slope_high),
+        }
+    };
+    let mut seen = Vec::new();
+    let mut slopes = Vec::new();
+    for r in summary {
+        let key = (r.pattern.as_str(), r.d, r.measure.as_str());
+        if !seen.contains(&key) {
+            seen.push(key);
+            slopes.push(slope(r));
+        }
+    }
+    let rows: Vec<_> = summary
+        .iter()
+        .map(|r| {
+            minijinja::context! {
+                n => r.n, statistic => r.statistic, value => format!("{:.4e}", r.value),
+                count => r.count, ..slope(r)
+            }
+        })
+        .collect();
+    crate::templates::render(
+        "study.html",
+        minijinja::context! { figures => figures, slopes => slopes, rows => rows },
+    )
+    .map(|s| s.trim_end().to_string())
 }
 
 #[cfg(test)]
