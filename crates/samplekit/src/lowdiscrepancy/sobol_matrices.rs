@@ -11,51 +11,29 @@
 //! mₖ = 2a₁mₖ₋₁ ⊕ 2²a₂mₖ₋₂ ⊕ … ⊕ 2^(s−1)a_(s−1)mₖ₋ₛ₊₁ ⊕ 2^s mₖ₋ₛ ⊕ mₖ₋ₛ, and column k (0-based)
 //! of the generator matrix is vₖ = mₖ₊₁ / 2^(k+1), stored as a W-bit fraction.
 
-use std::sync::OnceLock;
-
 /// Dimensions available: 21,201.
 pub const SOBOL_MAX_DIM: usize = 21_201;
 
-static DATA_GZ: &[u8] = include_bytes!("../../data/new-joe-kuo-6.21201.gz");
+/// The direction numbers as `build.rs` decodes them from `data/new-joe-kuo-6.21201.gz`:
+/// little-endian u32s, the dimension count, (s, a, start) per dimension from 2, then the m's.
+static TABLE: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/joe_kuo.bin"));
 
-struct Params {
-    /// per dimension 2..: (s, a, first index into m)
-    dims: Vec<(u32, u32, u32)>,
-    m: Vec<u32>,
+/// Word `i` of [`TABLE`].
+#[inline]
+fn word(i: usize) -> u32 {
+    let b = &TABLE[4 * i..4 * i + 4];
+    u32::from_le_bytes([b[0], b[1], b[2], b[3]])
 }
 
-static PARAMS: OnceLock<Params> = OnceLock::new();
-
-fn gunzip(data: &[u8]) -> Vec<u8> {
-    use std::io::Read;
-    let mut out = Vec::new();
-    // The embedded file is known-good (header, deflate stream and CRC are checked here); a
-    // failure is a build defect, caught by every Sobol' test.
-    flate2::read::GzDecoder::new(data)
-        .read_to_end(&mut out)
-        .expect("embedded Joe-Kuo data is valid gzip");
-    out
+/// (s, a, index of m₁ among the m's) of dimension `dim` (0-based, ≥ 1).
+fn record(dim: usize) -> (usize, u32, usize) {
+    let r = 1 + 3 * (dim - 1);
+    (word(r) as usize, word(r + 1), word(r + 2) as usize)
 }
 
-fn params() -> &'static Params {
-    PARAMS.get_or_init(|| {
-        let text = gunzip(DATA_GZ);
-        let text = std::str::from_utf8(&text).expect("embedded Joe-Kuo data is ASCII");
-        let mut dims = Vec::with_capacity(SOBOL_MAX_DIM);
-        let mut m = Vec::with_capacity(SOBOL_MAX_DIM * 14);
-        for line in text.lines().skip(1) {
-            let mut it = line
-                .split_ascii_whitespace()
-                .map(|t| t.parse::<u32>().expect("number"));
-            let (Some(_d), Some(s), Some(a)) = (it.next(), it.next(), it.next()) else {
-                continue;
-            };
-            let start = m.len() as u32;
-            m.extend(it.take(s as usize));
-            dims.push((s, a, start));
-        }
-        Params { dims, m }
-    })
+/// m_(k+1) of the dimension whose first is at `start`.
+fn m(start: usize, k: usize) -> u32 {
+    word(1 + 3 * (SOBOL_MAX_DIM - 1) + start + k)
 }
 
 /// The direction integers m₁..m_W of dimension `dim` (0-based), W ≤ 64.
@@ -65,11 +43,9 @@ fn direction_integers(dim: usize, w: usize) -> Vec<u128> {
         mk.iter_mut().for_each(|x| *x = 1);
         return mk;
     }
-    let p = params();
-    let (s, a, start) = p.dims[dim - 1];
-    let s = s as usize;
+    let (s, a, start) = record(dim);
     for k in 0..s.min(w) {
-        mk[k] = p.m[start as usize + k] as u128;
+        mk[k] = m(start, k) as u128;
     }
     for k in s..w {
         let mut v = mk[k - s] ^ (mk[k - s] << s);
@@ -109,15 +85,27 @@ mod tests {
     use super::*;
     #[test]
     fn data_has_every_dimension_and_known_values() {
-        let p = params();
-        assert_eq!(p.dims.len(), SOBOL_MAX_DIM - 1);
-        // first and last rows of new-joe-kuo-6.21201
-        assert_eq!(p.dims[0].0, 1);
-        assert_eq!(p.dims[0].1, 0);
-        let (s, a, start) = p.dims[SOBOL_MAX_DIM - 2];
+        assert_eq!(word(0) as usize, SOBOL_MAX_DIM - 1);
+        // the table ends with the last dimension's m's
+        let (s, a, start) = record(SOBOL_MAX_DIM - 1);
+        assert_eq!(TABLE.len(), 4 * (1 + 3 * (SOBOL_MAX_DIM - 1) + start + s));
+        // first, second and last rows of new-joe-kuo-6.21201
+        assert_eq!(record(1), (1, 0, 0));
+        assert_eq!(m(0, 0), 1);
+        let (s2, a2, start2) = record(2);
+        assert_eq!((s2, a2, start2), (2, 1, 1));
+        assert_eq!((m(start2, 0), m(start2, 1)), (1, 3));
         assert_eq!((s, a), (18, 131_059));
-        assert_eq!(p.m[start as usize], 1);
-        assert_eq!(p.m[start as usize + 17], 86_317);
+        assert_eq!(m(start, 0), 1);
+        assert_eq!(m(start, 17), 86_317);
+        // every dimension's m's are odd and mₖ < 2^k (the direction numbers' definition)
+        for dim in 1..SOBOL_MAX_DIM {
+            let (s, _, start) = record(dim);
+            for k in 0..s {
+                let v = m(start, k);
+                assert!(v % 2 == 1 && v < 2 << k, "dim {dim}, m{} = {v}", k + 1);
+            }
+        }
     }
     #[test]
     fn columns_are_upper_triangular_with_unit_diagonal() {
