@@ -399,7 +399,6 @@ fn esc(s: &str) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::ticks::number;
     use super::*;
 
     #[test]

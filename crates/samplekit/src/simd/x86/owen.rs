@@ -73,7 +73,7 @@ pub(crate) fn owen_exact32_sse2<const N: usize, const LOW: u32, const HIGH: u32>
     x: [u32; N],
     key: [u32; N],
 ) -> [u32; N] {
-    const { assert!(LOW % 4 == 0 && HIGH % 4 == 0 && LOW < HIGH && HIGH <= 32) };
+    const { assert!(LOW.is_multiple_of(4) && HIGH.is_multiple_of(4) && LOW < HIGH && HIGH <= 32) };
     let step = |p: u32| (p + 1).wrapping_mul(BIT_KEY_STEP) as i32;
     std::array::from_fn(|c| {
         let v = x[c];
