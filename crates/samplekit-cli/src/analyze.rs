@@ -142,7 +142,9 @@ fn check_png_dir(dir: &std::path::Path) -> Result<(), CliError> {
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()).into())
 }
 
-pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
+/// The metrics `--metrics` names, each registered, and every `--metric-opt` for one of them;
+/// `--realisations` in range.
+fn wanted_metrics(a: &AnalyzeArgs) -> Result<Vec<&str>, CliError> {
     let wanted: Vec<&str> = a
         .metrics
         .split(',')
@@ -159,8 +161,6 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
     for m in &wanted {
         registry::metric(m)?;
     }
-    let limit = a.max_seconds.unwrap_or(600.0);
-    crate::check_max_seconds(limit)?;
     for t in &a.metric_opts {
         let metric = t.split_once('.').map_or(t.as_str(), |p| p.0).trim();
         if !wanted.contains(&metric) {
@@ -177,7 +177,13 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
         )
         .into());
     }
-    let (sets, source): (Vec<PointSet>, String) = match (&a.file, &a.pattern) {
+    Ok(wanted)
+}
+
+/// The point sets to measure (the FILE, or `--realisations` sets of `--pattern` from
+/// consecutive seeds) and how to name their source.
+fn input_sets(a: &AnalyzeArgs) -> Result<(Vec<PointSet>, String), CliError> {
+    Ok(match (&a.file, &a.pattern) {
         (Some(_), Some(_)) => return Err("give a FILE or --pattern, not both".into()),
         (None, None) => return Err("give a point FILE or --pattern NAME".into()),
         (Some(path), None) => {
@@ -203,7 +209,14 @@ pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
             }
             (sets, format!("{} (seed {})", info.name, a.seed))
         }
-    };
+    })
+}
+
+pub fn analyze(a: AnalyzeArgs) -> Result<(), CliError> {
+    let wanted = wanted_metrics(&a)?;
+    let limit = a.max_seconds.unwrap_or(600.0);
+    crate::check_max_seconds(limit)?;
+    let (sets, source) = input_sets(&a)?;
     let set = &sets[0];
     let p = Points::new(&set.data, set.n, set.d)?;
     if let Some(dir) = &a.plot {

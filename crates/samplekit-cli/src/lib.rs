@@ -125,7 +125,8 @@ struct GenerateArgs {
 /// Runs the command line `args` (the program name first, as `std::env::args_os` gives it) and
 /// returns the exit status: 0 on success, 2 for an error (printed as one line on stderr), 130
 /// when interrupted. It owns the process while it runs: it installs the Ctrl-C handler (which
-/// exits) and, with `--threads`, builds rayon's global pool.
+/// exits) and, with `--threads`, builds rayon's global pool. (Its length is the one match
+/// over the subcommands, one arm each, kept together so every command is seen in one place.)
 pub fn run<I, T>(args: I) -> u8
 where
     I: IntoIterator<Item = T>,

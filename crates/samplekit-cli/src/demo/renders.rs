@@ -62,20 +62,11 @@ pub(super) fn renders(
         }
         done_renders.push((choice, info, row));
     }
-    let mut all: Vec<f64> = done_renders
-        .iter()
-        .flat_map(|(_, _, row)| {
-            row.iter()
-                .flat_map(|r| r.2.data.iter().map(|&v| f64::from(v)))
-        })
-        .filter(|v| v.is_finite())
-        .collect();
-    all.sort_by(f64::total_cmp);
-    let top = all
-        .get(all.len() * 995 / 1000)
-        .copied()
-        .filter(|v| *v > 0.0)
-        .map_or(1.0, crate::figure::nice_step);
+    let top = error_scale(
+        done_renders
+            .iter()
+            .flat_map(|(_, _, row)| row.iter().map(|r| &r.2)),
+    );
     let bar = ColourBar {
         label: "|error|".into(),
         lo: 0.0,
@@ -134,6 +125,20 @@ pub(super) fn renders(
     page.times
         .push(("renders".into(), t.elapsed().as_secs_f64()));
     Ok(())
+}
+
+/// The top of the error maps' shared colour scale: the 99.5th percentile of every finite
+/// error, rounded up to 1, 2 or 5 × 10ᵏ (1 when there is none above 0).
+fn error_scale<'a>(maps: impl Iterator<Item = &'a image::Image>) -> f64 {
+    let mut all: Vec<f64> = maps
+        .flat_map(|m| m.data.iter().map(|&v| f64::from(v)))
+        .filter(|v| v.is_finite())
+        .collect();
+    all.sort_by(f64::total_cmp);
+    all.get(all.len() * 995 / 1000)
+        .copied()
+        .filter(|v| *v > 0.0)
+        .map_or(1.0, crate::figure::nice_step)
 }
 
 /// The samples per pixel of the report's Cornell box renders.

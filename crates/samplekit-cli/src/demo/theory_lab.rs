@@ -276,56 +276,13 @@ fn lab_2d(
         if c.filter == "sinc" && !c.jitter {
             sinc_alias_free = r.rmse_alias_free;
         }
-        let err = crate::theory::abs_error(&r);
-        let explanation = if c.jitter {
-            format!("Jittered lattice: the samples no longer match a phantom zone plate, so outside the alias-free square the error is noise (RMS {}) and the correlation with the first phantom falls to {}; the sample spectrum's replicas turn into a noise floor.", fmt(r.rmse_aliased), fmt(r.phantom_correlation))
-        } else {
-            let blur = match (c.filter.as_str(), sinc_alias_free, r.rmse_alias_free) {
-                ("sinc", _, _) => String::new(),
-                (_, Some(s), Some(v)) => format!(" The {} filter is not an ideal low-pass: inside the square it blurs (RMS {v:.4} against sinc's {s:.4}).", c.filter),
-                _ => String::new(),
-            };
-            format!("Regular lattice: inside R/(4F) = {:.3} of the centre the local frequency is below R/2 and the rings are reconstructed (RMS {}); outside it the samples are exactly those of phantom zone plates centred at c + Rk/(2F), whose rings the reconstruction shows (correlation with the first phantom {}).{blur}", r.nyquist_radius, fmt(r.rmse_alias_free), fmt(r.phantom_correlation))
-        };
-        let reconstruction = panel(
-            dir,
-            &format!("fig/theory-2d-{k}.png"),
-            &format!("{case}: reconstruction"),
-            &r.reconstructed,
-            m,
-            (0.0, 1.0),
-            None,
-            false,
-        )?;
-        let err_bar = ColourBar {
-            label: "|error|".into(),
-            lo: 0.0,
-            hi: 1.0,
-            log: false,
-            ramp: Ramp::Colour,
-        };
-        let error = panel(
-            dir,
-            &format!("fig/theory-2d-{k}-error.png"),
-            &format!("{case}: |error|"),
-            &err,
-            m,
-            (0.0, 1.0),
-            Some(err_bar),
-            false,
-        )?;
-        let spectrum = spectrum_panel(
-            dir,
-            &format!("fig/theory-2d-{k}-spectrum.png"),
-            &format!("{case}: samples' spectrum"),
-            &r.sample_spectrum,
-            r.rate,
-        )?;
+        let explanation = explanation_2d(c, &r, sinc_alias_free);
+        let figures = case_panels(dir, k, &case, &r)?;
         cases.push(minijinja::context! {
             k => k,
             title => &case,
             explanation => explanation,
-            figures => [reconstruction, error, spectrum],
+            figures => figures,
         });
         tick(pb);
         json_2d.push(json::obj(vec![
@@ -347,6 +304,69 @@ fn lab_2d(
         cases => cases,
     };
     Ok((section, json_2d))
+}
+
+/// What a 2D case shows: on a jittered lattice the noise that replaces the phantoms, on a
+/// regular one the alias-free disk and the phantom zone plates outside it (and, for a filter
+/// other than sinc, its blur against sinc's error inside).
+fn explanation_2d(c: &TheoryCase, r: &theory::Lab2dResult, sinc_alias_free: Option<f64>) -> String {
+    let fmt = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.4}"));
+    if c.jitter {
+        format!("Jittered lattice: the samples no longer match a phantom zone plate, so outside the alias-free square the error is noise (RMS {}) and the correlation with the first phantom falls to {}; the sample spectrum's replicas turn into a noise floor.", fmt(r.rmse_aliased), fmt(r.phantom_correlation))
+    } else {
+        let blur = match (c.filter.as_str(), sinc_alias_free, r.rmse_alias_free) {
+            ("sinc", _, _) => String::new(),
+            (_, Some(s), Some(v)) => format!(" The {} filter is not an ideal low-pass: inside the square it blurs (RMS {v:.4} against sinc's {s:.4}).", c.filter),
+            _ => String::new(),
+        };
+        format!("Regular lattice: inside R/(4F) = {:.3} of the centre the local frequency is below R/2 and the rings are reconstructed (RMS {}); outside it the samples are exactly those of phantom zone plates centred at c + Rk/(2F), whose rings the reconstruction shows (correlation with the first phantom {}).{blur}", r.nyquist_radius, fmt(r.rmse_alias_free), fmt(r.phantom_correlation))
+    }
+}
+
+/// A 2D case's three panels: its reconstruction, |error| and the samples' spectrum.
+fn case_panels(
+    dir: &Path,
+    k: usize,
+    case: &str,
+    r: &theory::Lab2dResult,
+) -> Result<[String; 3], CliError> {
+    let m = r.dense;
+    let err = crate::theory::abs_error(r);
+    let reconstruction = panel(
+        dir,
+        &format!("fig/theory-2d-{k}.png"),
+        &format!("{case}: reconstruction"),
+        &r.reconstructed,
+        m,
+        (0.0, 1.0),
+        None,
+        false,
+    )?;
+    let err_bar = ColourBar {
+        label: "|error|".into(),
+        lo: 0.0,
+        hi: 1.0,
+        log: false,
+        ramp: Ramp::Colour,
+    };
+    let error = panel(
+        dir,
+        &format!("fig/theory-2d-{k}-error.png"),
+        &format!("{case}: |error|"),
+        &err,
+        m,
+        (0.0, 1.0),
+        Some(err_bar),
+        false,
+    )?;
+    let spectrum = spectrum_panel(
+        dir,
+        &format!("fig/theory-2d-{k}-spectrum.png"),
+        &format!("{case}: samples' spectrum"),
+        &r.sample_spectrum,
+        r.rate,
+    )?;
+    Ok([reconstruction, error, spectrum])
 }
 
 /// The zone plate at 1 spp on the pixel grid, regular (pixel centres) and jittered.

@@ -334,12 +334,45 @@ fn sample<const D: usize>(
     let mut rng = Rng(hash2(cfg.seed, 0x706f_6973));
     let count = |g: &Grid<D>| g.pts.len() as u64;
 
+    let mut grid = bridson_phase(cfg, h, dims, dense, &mut rng, target, cancel);
+
+    // 2. Gap filling, on the background grid's cells (side h): in d ≥ 4 by line darts.
+    if cfg.maximal && D >= 4 && count(&grid) < target {
+        let report = |level: usize, live: usize, points: usize| {
+            progress(Progress {
+                level,
+                live_cells: live,
+                points,
+            })
+        };
+        high::fill(&mut grid, h, &mut rng, target, cancel, &report);
+    } else if cfg.maximal && count(&grid) < target {
+        fill_cells(
+            &mut grid, cfg, h, dims, est, &mut rng, target, cancel, progress,
+        );
+    }
+    grid.pts
+}
+
+/// Step 1 of [`sample`], Bridson's dart throwing (with `rng` when the domain is one piece).
+fn bridson_phase<const D: usize>(
+    cfg: &PoissonConfig,
+    h: [f64; D],
+    dims: [i64; D],
+    dense: bool,
+    rng: &mut Rng,
+    target: u64,
+    cancel: &Cancel,
+) -> Grid<D> {
+    let len: [f64; D] = arr(|j| cfg.upper[j] - cfg.lower[j]);
+    let r = cfg.radius;
+    let count = |g: &Grid<D>| g.pts.len() as u64;
     // 1. Bridson. Without wrap-around, the two halves x < mid − r and x ≥ mid + r cannot
     // interact, so they run in parallel with their own random streams and are merged in a fixed
     // order (the strip between them is left to the gap filling): the same points on any
     // number of threads, and a count limit still gives a prefix of the unlimited run. The
     // first half's grid, holding its points in order, takes the second half's.
-    let mut grid = if !cfg.toroidal && len[0] > 8.0 * r {
+    if !cfg.toroidal && len[0] > 8.0 * r {
         let mid = cfg.lower[0] + 0.5 * len[0];
         let slabs = [(cfg.lower[0], mid - r), (mid + r, cfg.upper[0])];
         let mut parts: Vec<Grid<D>> = slabs
@@ -367,72 +400,75 @@ fn sample<const D: usize>(
             &mut grid,
             cfg,
             (cfg.lower[0], cfg.upper[0]),
-            &mut rng,
+            rng,
             target,
             cancel,
         );
         grid
-    };
-
-    // 2. Gap filling, on the background grid's cells (side h): in d ≥ 4 by line darts.
-    if cfg.maximal && D >= 4 && count(&grid) < target {
-        let report = |level: usize, live: usize, points: usize| {
-            progress(Progress {
-                level,
-                live_cells: live,
-                points,
-            })
-        };
-        high::fill(&mut grid, h, &mut rng, target, cancel, &report);
-    } else if cfg.maximal && count(&grid) < target {
-        let g = &grid;
-        let ncells: i64 = dims.iter().product();
-        let scatter =
-            !cfg.toroidal && D <= 3 && (ncells << D) as f64 <= (1u64 << 22) as f64 + 16.0 * est;
-        let (mut live, mut side, mut level) = if scatter {
-            // the first level's cells (side h/2) marked covered from the samples' side: each
-            // sample tests the few cells of its bounding box, instead of every cell scanning
-            // its neighbourhood
-            let half = h.map(|x| x / 2.0);
-            (uncovered_halves(g, half, cancel), half, 1)
-        } else {
-            let jobs = (ncells as usize).div_ceil(CHUNK) as i64;
-            let live = (0..jobs)
-                .into_par_iter()
-                .map(|b| {
-                    let mut out = Vec::new();
-                    let cells = b * CHUNK as i64..((b + 1) * CHUNK as i64).min(ncells);
-                    if !cancel.is_cancelled() {
-                        uncovered_cells(g, cells, h, &mut out);
-                    }
-                    out
-                })
-                .collect::<Vec<_>>()
-                .concat();
-            (live, h, 0)
-        };
-        while !live.is_empty() && count(&grid) < target && !cancel.is_cancelled() {
-            progress(Progress {
-                level,
-                live_cells: live.len(),
-                points: grid.pts.len(),
-            });
-            darts(&mut grid, &live, side, &mut rng, target, cancel);
-            if count(&grid) >= target || level >= 24 {
-                break;
-            }
-            // split every live cell into 2^d children and keep the uncovered ones
-            // (read-only on the grid, so in parallel; the order of `live` is kept)
-            let half = side.map(|s| s / 2.0);
-            let g = &grid;
-            live = by_chunks(&live, CHUNK >> D, cancel, |_, cells, out| {
-                uncovered_children(g, cells, half, out)
-            });
-            side = half;
-            level += 1;
-        }
     }
-    grid.pts
+}
+
+/// Step 2 of [`sample`] in d ≤ 3: darts into the background grid's uncovered cells, then into
+/// the uncovered halves of those, level after level, until none is left (or the count is met).
+#[allow(clippy::too_many_arguments)]
+fn fill_cells<const D: usize>(
+    grid: &mut Grid<D>,
+    cfg: &PoissonConfig,
+    h: [f64; D],
+    dims: [i64; D],
+    est: f64,
+    rng: &mut Rng,
+    target: u64,
+    cancel: &Cancel,
+    progress: &(dyn Fn(Progress) + Sync),
+) {
+    let count = |g: &Grid<D>| g.pts.len() as u64;
+    let g = &*grid;
+    let ncells: i64 = dims.iter().product();
+    let scatter =
+        !cfg.toroidal && D <= 3 && (ncells << D) as f64 <= (1u64 << 22) as f64 + 16.0 * est;
+    let (mut live, mut side, mut level) = if scatter {
+        // the first level's cells (side h/2) marked covered from the samples' side: each
+        // sample tests the few cells of its bounding box, instead of every cell scanning
+        // its neighbourhood
+        let half = h.map(|x| x / 2.0);
+        (uncovered_halves(g, half, cancel), half, 1)
+    } else {
+        let jobs = (ncells as usize).div_ceil(CHUNK) as i64;
+        let live = (0..jobs)
+            .into_par_iter()
+            .map(|b| {
+                let mut out = Vec::new();
+                let cells = b * CHUNK as i64..((b + 1) * CHUNK as i64).min(ncells);
+                if !cancel.is_cancelled() {
+                    uncovered_cells(g, cells, h, &mut out);
+                }
+                out
+            })
+            .collect::<Vec<_>>()
+            .concat();
+        (live, h, 0)
+    };
+    while !live.is_empty() && count(grid) < target && !cancel.is_cancelled() {
+        progress(Progress {
+            level,
+            live_cells: live.len(),
+            points: grid.pts.len(),
+        });
+        darts(grid, &live, side, rng, target, cancel);
+        if count(grid) >= target || level >= 24 {
+            break;
+        }
+        // split every live cell into 2^d children and keep the uncovered ones
+        // (read-only on the grid, so in parallel; the order of `live` is kept)
+        let half = side.map(|s| s / 2.0);
+        let g = &*grid;
+        live = by_chunks(&live, CHUNK >> D, cancel, |_, cells, out| {
+            uncovered_children(g, cells, half, out)
+        });
+        side = half;
+        level += 1;
+    }
 }
 
 /// A radius for which the Poisson disk set of `req` (pattern `poisson`, its options, d and

@@ -235,44 +235,13 @@ impl Dem<'_> {
             s.frames.resize_with(c + 1, Frame::default);
         }
         let mut f = std::mem::take(&mut s.frames[c]);
-        // the forced points in the order they come inside: (point, its list)
-        f.events.clear();
-        for (k, list) in forced.iter().enumerate() {
-            f.events.extend(list.iter().map(|&i| (i, k)));
-        }
-        f.events
-            .sort_unstable_by(|a, b| at(a.0).total_cmp(&at(b.0)).then(a.0.cmp(&b.0)));
-        merge_cuts(
-            f.events.iter().map(|e| at(e.0)),
-            active
-                .iter()
-                .skip(self.chunk)
-                .step_by(self.chunk)
-                .map(|&i| at(i)),
-            &mut f.cuts,
-        );
-        f.lists.resize_with(c + 1, Vec::new);
-        for l in &mut f.lists {
-            l.clear();
-        }
-        if last {
-            f.values.resize_with(c + 1, Vec::new);
-            f.values.iter_mut().for_each(Vec::clear);
-        }
-        f.next.clear();
+        self.prepare(&mut f, c, active, forced);
         let (p_hi, p_lo): (f64, f64) = (
             hi[..c].iter().map(|&h| h.min(1.0)).product(),
             lo[..c].iter().product(),
         );
         let mut tasks = Vec::new();
         let (mut a_end, mut p_end, mut e, mut e_end) = (0, 0, 0, 0);
-        // the least and greatest coordinate of each list's points, pending ones included
-        f.low.clear();
-        f.low.resize(c, [f64::INFINITY; 2]);
-        f.high.clear();
-        f.high.resize(c, [f64::NEG_INFINITY; 2]);
-        f.cnt.clear();
-        f.cnt.resize(c, 0);
         for w in 0..f.cuts.len() - 1 {
             let (l, h) = (f.cuts[w], f.cuts[w + 1]);
             let mut new_end = a_end;
@@ -331,6 +300,45 @@ impl Dem<'_> {
             self.slabs_in_parallel(c, tasks, lo, hi, best)?;
         }
         Ok(())
+    }
+
+    /// Frame `f` ready for coordinate c's cuts: the forced points as events in the order they
+    /// come inside, the cuts ([`merge_cuts`] of theirs and every `chunk`-th active point's),
+    /// empty lists, and each list's least and greatest coordinates reset.
+    fn prepare(&self, f: &mut Frame, c: usize, active: &[u32], forced: &[Vec<u32>]) {
+        let last = c + 1 == self.d;
+        let x = &self.col[c];
+        let at = |i: u32| x[i as usize];
+        f.events.clear();
+        for (k, list) in forced.iter().enumerate() {
+            f.events.extend(list.iter().map(|&i| (i, k)));
+        }
+        f.events
+            .sort_unstable_by(|a, b| at(a.0).total_cmp(&at(b.0)).then(a.0.cmp(&b.0)));
+        merge_cuts(
+            f.events.iter().map(|e| at(e.0)),
+            active
+                .iter()
+                .skip(self.chunk)
+                .step_by(self.chunk)
+                .map(|&i| at(i)),
+            &mut f.cuts,
+        );
+        f.lists.resize_with(c + 1, Vec::new);
+        for l in &mut f.lists {
+            l.clear();
+        }
+        if last {
+            f.values.resize_with(c + 1, Vec::new);
+            f.values.iter_mut().for_each(Vec::clear);
+        }
+        f.next.clear();
+        f.low.clear();
+        f.low.resize(c, [f64::INFINITY; 2]);
+        f.high.clear();
+        f.high.resize(c, [f64::NEG_INFINITY; 2]);
+        f.cnt.clear();
+        f.cnt.resize(c, 0);
     }
 
     /// Whether the cell [lo, hi] × [l, h] of the last coordinate c = `lo.len()` can reach `g`
