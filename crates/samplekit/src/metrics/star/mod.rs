@@ -187,7 +187,7 @@ fn checked_plan(n: usize, d: usize, opts: &StarOptions) -> Result<Plan> {
             let seconds = exact_seconds(n, d);
             if seconds > opts.max_seconds {
                 return Err(Error::invalid(
-                    "method",
+                    "max_seconds",
                     format!(
                         "the exact star discrepancy of {n} points in {d} dimensions is estimated at {seconds:.3e} s of one core, more than max_seconds = {}; raise max_seconds to run it (Python max_seconds=, CLI --max-seconds or --metric-opt star.max_seconds=), or use bounds",
                         opts.max_seconds
