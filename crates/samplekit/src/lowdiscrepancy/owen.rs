@@ -129,8 +129,9 @@ impl OwenExactTop24 {
     }
 }
 
-/// Positions LOW..HIGH of [`owen_exact32`] for N fractions (0..32: all of them; LOW and
-/// HIGH multiples of 4), the others as given.
+/// Positions LOW..HIGH of [`owen_exact32`] for N fractions, the others as given: 0..32 (all
+/// of them), 8..32 or 8..24, the ranges with a dispatched lanes body (any other is computed as
+/// 8..24 off the portable level, so callers keep to these three).
 #[inline(always)]
 fn owen_exact32_n<const N: usize, const LOW: u32, const HIGH: u32>(
     x: [u32; N],
