@@ -247,6 +247,11 @@ pub struct AffineBlock {
     pub(crate) tables: Vec<f64>,
     /// Every base below 2^16 (so [`NestedAffine::eval_small`] applies for i < 2^32).
     small: bool,
+    /// Also every dimension with a tabulated digit (b^L ≥ 2): the kernels of the portable
+    /// (x86-64) and AVX2 levels in `simd::x86::affine` apply for i < 2^32.
+    pub(crate) fast32: bool,
+    /// The untabulated digits of each lane.
+    pub(crate) lane_depth: [usize; 8],
 }
 
 impl AffineBlock {
@@ -278,7 +283,10 @@ impl AffineBlock {
             to_24: [0.0; 8],
             tables: Vec::new(),
             small: dims.iter().all(|s| s.base < 1 << 16),
+            fast32: false,
+            lane_depth: std::array::from_fn(|c| dims[c].digits - dims[c].lead),
         };
+        p.fast32 = p.small && dims.iter().all(|s| s.lead > 0);
         for (c, s) in dims.iter().enumerate() {
             let b = s.base as f64;
             (p.base[c], p.inv_base[c], p.half_base[c]) = (b, 1.0 / b, 0.5 / b - 0.5);
@@ -306,7 +314,20 @@ impl AffineBlock {
                 #[cfg(target_arch = "x86_64")]
                 // SAFETY: level() is Avx512 only when every feature of that level was detected.
                 crate::simd::Isa::Avx512 => unsafe { crate::simd::x86::affine::eval(self, i, out) },
+                #[cfg(target_arch = "x86_64")]
+                crate::simd::Isa::Avx2 if i < 1 << 32 && self.fast32 => {
+                    // SAFETY: level() is Avx2 only when every feature of that level (AVX2
+                    // among them) was detected.
+                    *out = unsafe { crate::simd::x86::affine::eval_avx2(self, i) };
+                }
                 crate::simd::Isa::Avx2 => *out = block_lanes(self, i),
+                #[cfg(target_arch = "x86_64")]
+                _ if i < 1 << 32 && self.fast32 => {
+                    // SAFETY: SSE2 is part of every x86-64 target's baseline (checked at
+                    // compile time).
+                    const { assert!(cfg!(target_feature = "sse2")) };
+                    *out = unsafe { crate::simd::x86::affine::eval_sse2(self, i) };
+                }
                 _ if i < 1 << 32 && self.small => {
                     // inlined side by side, the eight digit loops overlap
                     for (o, d) in out.iter_mut().zip(dims) {
@@ -326,7 +347,7 @@ impl AffineBlock {
 /// 1.5·2^52: added to and taken from a value below 2^51 in magnitude, rounds it to an integer.
 const ROUND: f64 = 6_755_399_441_055_744.0;
 /// 2^52: the exponent of the doubles whose low 52 bits are an integer below 2^52.
-const TWO52: f64 = 4_503_599_627_370_496.0;
+pub(crate) const TWO52: f64 = 4_503_599_627_370_496.0;
 
 /// An integer-valued double in [0, 2^52) as an integer (its low mantissa bits after adding
 /// 2^52; no conversion instruction needed).
@@ -445,9 +466,17 @@ mod tests {
         let dims: Vec<NestedAffine> = (0..40)
             .map(|d| NestedAffine::new(prime(d).unwrap(), hash2(7, d as u64)))
             .collect();
+        // the largest bases that tabulate a digit (b ≤ 4096), for the kernels' i < 2^32
+        let large: Vec<NestedAffine> = [4091u32, 4093, 4049, 4051, 4057, 4073, 4079, 4021]
+            .iter()
+            .map(|&b| NestedAffine::new(b, hash2(8, b as u64)))
+            .collect();
         // blocks from dimension 2 on (bases 5, 7, …), and from bases 2 and 3
-        for first in [2usize, 3, 10, 24, 31, 0] {
-            let block: &[NestedAffine; 8] = dims[first..first + 8].try_into().unwrap();
+        for first in [2usize, 3, 10, 24, 31, 0, 40] {
+            let block: &[NestedAffine; 8] = match first {
+                40 => large[..].try_into().unwrap(),
+                _ => dims[first..first + 8].try_into().unwrap(),
+            };
             let layout = AffineBlock::new(block);
             let mut out = [0.0f32; 8];
             for t in 0..2000u64 {
@@ -457,10 +486,12 @@ mod tests {
                 } else {
                     hash2(t, 3) >> (11 + t % 40)
                 };
-                let i = if t % 7 == 0 {
-                    (1 << 50) - 1 - (t >> 3)
-                } else {
-                    i
+                let i = match t % 7 {
+                    0 => (1 << 50) - 1 - (t >> 3),
+                    // both sides of the 32-bit kernels' limit
+                    3 => (1 << 32) - 1 - (t >> 3),
+                    5 => (1 << 32) + (t >> 3),
+                    _ => i,
                 };
                 layout.eval(block, i, &mut out);
                 for (c, d) in block.iter().enumerate() {

@@ -1,7 +1,7 @@
 //! Eight nested-affine Owen-scrambled radical inverses at once with AVX-512 (the kernel of
 //! [`AffineBlock::eval`]): dimension c in lane c of every vector.
 
-use crate::lowdiscrepancy::nested_affine::{AffineBlock, DEPTH};
+use crate::lowdiscrepancy::nested_affine::{AffineBlock, DEPTH, TWO52};
 use std::arch::x86_64::*;
 
 /// [`AffineBlock::eval`] for i < 2^50 with AVX-512 (the caller checks `simd::avx512()`). With x = i as f64, r_k = i mod b^k =
@@ -118,4 +118,325 @@ pub(crate) unsafe fn eval(block: &AffineBlock, i: u64, out: &mut [f32; 8]) {
     let f = _mm256_mul_ps(_mm256_cvtepi32_ps(v), _mm256_set1_ps(1.0 / 16_777_216.0));
     // SAFETY: 32 bytes written to an array of eight f32.
     unsafe { _mm256_storeu_ps(out.as_mut_ptr(), f) };
+}
+
+/// The f64 and 64-bit integer lanes the kernel [`digits`] is written
+/// against: two lanes with SSE2, four with AVX2. Every method is one or two instructions.
+trait Lanes: Copy {
+    const W: usize;
+    type I: Copy;
+    fn splat(v: f64) -> Self;
+    fn splat_i(v: u64) -> Self::I;
+    /// Lanes `at .. at + W` of an array of eight.
+    fn load(a: &[f64; 8], at: usize) -> Self;
+    fn load_i(a: &[u64; 8], at: usize) -> Self::I;
+    fn store(self, a: &mut [f64; 8], at: usize);
+    fn store_i(v: Self::I, a: &mut [u64; 8], at: usize);
+    fn add(self, o: Self) -> Self;
+    fn sub(self, o: Self) -> Self;
+    fn mul(self, o: Self) -> Self;
+    fn min(self, o: Self) -> Self;
+    /// Truncated to an integer (|v| < 2^31).
+    fn trunc(self) -> Self;
+    /// The bits of integer-valued lanes below 2^52, and back.
+    fn bits(self) -> Self::I;
+    fn from_bits(v: Self::I) -> Self;
+    fn xor(a: Self::I, b: Self::I) -> Self::I;
+    fn and(a: Self::I, b: Self::I) -> Self::I;
+    fn or(a: Self::I, b: Self::I) -> Self::I;
+    fn sub_i(a: Self::I, b: Self::I) -> Self::I;
+    fn shr<const S: i32>(a: Self::I) -> Self::I;
+    /// The 64-bit products of the lanes' low 32 bits (`pmuludq`).
+    fn mul32(a: Self::I, b: Self::I) -> Self::I;
+}
+
+#[derive(Clone, Copy)]
+struct Sse2(__m128d);
+
+#[derive(Clone, Copy)]
+struct Avx2(__m256d);
+
+// SAFETY (every method of both impls): SSE2 is baseline on x86-64, and `Avx2` values exist
+// only inside `eval_avx2`, whose callers detected AVX2; the loads and stores touch W lanes
+// of an array of eight at an offset below 8 − W + 1 (checked by the slice conversion).
+impl Lanes for Sse2 {
+    const W: usize = 2;
+    type I = __m128i;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Sse2(unsafe { _mm_set1_pd(v) })
+    }
+    #[inline(always)]
+    fn splat_i(v: u64) -> __m128i {
+        unsafe { _mm_set1_epi64x(v as i64) }
+    }
+    #[inline(always)]
+    fn load(a: &[f64; 8], at: usize) -> Self {
+        let a: &[f64; 2] = a[at..at + 2].try_into().expect("two lanes");
+        Sse2(unsafe { _mm_loadu_pd(a.as_ptr()) })
+    }
+    #[inline(always)]
+    fn load_i(a: &[u64; 8], at: usize) -> __m128i {
+        let a: &[u64; 2] = a[at..at + 2].try_into().expect("two lanes");
+        unsafe { _mm_loadu_si128(a.as_ptr() as *const __m128i) }
+    }
+    #[inline(always)]
+    fn store(self, a: &mut [f64; 8], at: usize) {
+        let a: &mut [f64; 2] = (&mut a[at..at + 2]).try_into().expect("two lanes");
+        unsafe { _mm_storeu_pd(a.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn store_i(v: __m128i, a: &mut [u64; 8], at: usize) {
+        let a: &mut [u64; 2] = (&mut a[at..at + 2]).try_into().expect("two lanes");
+        unsafe { _mm_storeu_si128(a.as_mut_ptr() as *mut __m128i, v) }
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Sse2(unsafe { _mm_add_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Sse2(unsafe { _mm_sub_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Sse2(unsafe { _mm_mul_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Sse2(unsafe { _mm_min_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        Sse2(unsafe { _mm_cvtepi32_pd(_mm_cvttpd_epi32(self.0)) })
+    }
+    #[inline(always)]
+    fn bits(self) -> __m128i {
+        unsafe { _mm_castpd_si128(self.0) }
+    }
+    #[inline(always)]
+    fn from_bits(v: __m128i) -> Self {
+        Sse2(unsafe { _mm_castsi128_pd(v) })
+    }
+    #[inline(always)]
+    fn xor(a: __m128i, b: __m128i) -> __m128i {
+        unsafe { _mm_xor_si128(a, b) }
+    }
+    #[inline(always)]
+    fn and(a: __m128i, b: __m128i) -> __m128i {
+        unsafe { _mm_and_si128(a, b) }
+    }
+    #[inline(always)]
+    fn or(a: __m128i, b: __m128i) -> __m128i {
+        unsafe { _mm_or_si128(a, b) }
+    }
+    #[inline(always)]
+    fn sub_i(a: __m128i, b: __m128i) -> __m128i {
+        unsafe { _mm_sub_epi64(a, b) }
+    }
+    #[inline(always)]
+    fn shr<const S: i32>(a: __m128i) -> __m128i {
+        unsafe { _mm_srli_epi64::<S>(a) }
+    }
+    // by hand: on operands it cannot prove zero-extended, LLVM turns the intrinsic into a
+    // full 64-bit product of three multiplications
+    #[inline(always)]
+    fn mul32(a: __m128i, b: __m128i) -> __m128i {
+        let mut r = a;
+        unsafe {
+            std::arch::asm!("pmuludq {r}, {b}", r = inout(xmm_reg) r, b = in(xmm_reg) b,
+            options(pure, nomem, nostack))
+        };
+        r
+    }
+}
+
+impl Lanes for Avx2 {
+    const W: usize = 4;
+    type I = __m256i;
+    #[inline(always)]
+    fn splat(v: f64) -> Self {
+        Avx2(unsafe { _mm256_set1_pd(v) })
+    }
+    #[inline(always)]
+    fn splat_i(v: u64) -> __m256i {
+        unsafe { _mm256_set1_epi64x(v as i64) }
+    }
+    #[inline(always)]
+    fn load(a: &[f64; 8], at: usize) -> Self {
+        let a: &[f64; 4] = a[at..at + 4].try_into().expect("four lanes");
+        Avx2(unsafe { _mm256_loadu_pd(a.as_ptr()) })
+    }
+    #[inline(always)]
+    fn load_i(a: &[u64; 8], at: usize) -> __m256i {
+        let a: &[u64; 4] = a[at..at + 4].try_into().expect("four lanes");
+        unsafe { _mm256_loadu_si256(a.as_ptr() as *const __m256i) }
+    }
+    #[inline(always)]
+    fn store(self, a: &mut [f64; 8], at: usize) {
+        let a: &mut [f64; 4] = (&mut a[at..at + 4]).try_into().expect("four lanes");
+        unsafe { _mm256_storeu_pd(a.as_mut_ptr(), self.0) }
+    }
+    #[inline(always)]
+    fn store_i(v: __m256i, a: &mut [u64; 8], at: usize) {
+        let a: &mut [u64; 4] = (&mut a[at..at + 4]).try_into().expect("four lanes");
+        unsafe { _mm256_storeu_si256(a.as_mut_ptr() as *mut __m256i, v) }
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Avx2(unsafe { _mm256_add_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Avx2(unsafe { _mm256_sub_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn mul(self, o: Self) -> Self {
+        Avx2(unsafe { _mm256_mul_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn min(self, o: Self) -> Self {
+        Avx2(unsafe { _mm256_min_pd(self.0, o.0) })
+    }
+    #[inline(always)]
+    fn trunc(self) -> Self {
+        Avx2(unsafe { _mm256_cvtepi32_pd(_mm256_cvttpd_epi32(self.0)) })
+    }
+    #[inline(always)]
+    fn bits(self) -> __m256i {
+        unsafe { _mm256_castpd_si256(self.0) }
+    }
+    #[inline(always)]
+    fn from_bits(v: __m256i) -> Self {
+        Avx2(unsafe { _mm256_castsi256_pd(v) })
+    }
+    #[inline(always)]
+    fn xor(a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_xor_si256(a, b) }
+    }
+    #[inline(always)]
+    fn and(a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_and_si256(a, b) }
+    }
+    #[inline(always)]
+    fn or(a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_or_si256(a, b) }
+    }
+    #[inline(always)]
+    fn sub_i(a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_sub_epi64(a, b) }
+    }
+    #[inline(always)]
+    fn shr<const S: i32>(a: __m256i) -> __m256i {
+        unsafe { _mm256_srli_epi64::<S>(a) }
+    }
+    #[inline(always)]
+    fn mul32(a: __m256i, b: __m256i) -> __m256i {
+        unsafe { vpmuludq(a, b) }
+    }
+}
+
+#[target_feature(enable = "avx2")]
+#[inline]
+fn vpmuludq(a: __m256i, b: __m256i) -> __m256i {
+    let r: __m256i;
+    // SAFETY: one register-to-register instruction of AVX2 (enabled here); no memory.
+    unsafe {
+        std::arch::asm!("vpmuludq {r}, {a}, {b}", r = lateout(ymm_reg) r, a = in(ymm_reg) a,
+        b = in(ymm_reg) b, options(pure, nomem, nostack))
+    };
+    r
+}
+
+/// [`AffineBlock::eval`] for i < 2^32 with SSE2 alone (the portable level on x86-64), when
+/// [`AffineBlock::chain`] holds: [`digits`] on pairs of lanes.
+#[target_feature(enable = "sse2")]
+pub(crate) fn eval_sse2(block: &AffineBlock, i: u64) -> [f32; 8] {
+    digits::<Sse2>(block, i)
+}
+
+/// [`digits`] on groups of four lanes with AVX2 (the caller checks that the CPU has it), when
+/// [`AffineBlock::chain`] holds and i < 2^32.
+#[target_feature(enable = "avx2")]
+pub(crate) unsafe fn eval_avx2(block: &AffineBlock, i: u64) -> [f32; 8] {
+    digits::<Avx2>(block, i)
+}
+
+/// [`AffineBlock::eval`] for i < 2^32 when every base is below 2^16 and tabulates a digit,
+/// without fused operations. Digit k of i is ⌊i/b^k⌋ − b·⌊i/b^(k+1)⌋ and its prefix
+/// i mod b^k = i − b^k·⌊i/b^k⌋, each quotient computed from i itself, so no digit waits on
+/// another. Lanes come in groups of W, each group running the most digits of its lanes
+/// (past a lane's last, its weight is 0). Every quantity is an integer below 2^32 held in an
+/// f64 or a 64-bit lane: ⌊x/m⌋ for x < 2^32 and m ≥ 2 is (x + ½)·(1/m) truncated, since
+/// (x + ½)/m lies at least ½/m from every integer and the two roundings err by at most
+/// 2^-52·(x + ½)/m < 2^-20/m; a·d + c < b² < 2^32 likewise. The hash's 32-bit products are
+/// `pmuludq`'s low halves, the affine map's 32 × 32 → 64-bit products `pmuludq` itself. So it
+/// gives the bits of the integer definition.
+#[inline(always)]
+fn digits<V: Lanes>(block: &AffineBlock, i: u64) -> [f32; 8] {
+    let two52 = V::splat(TWO52);
+    let half = V::splat(0.5);
+    let low = V::splat_i(0xffff_ffff);
+    let one = V::splat_i(1);
+    let (m1, m2) = (V::splat_i(0x7feb_352d), V::splat_i(0x846c_a68b));
+    let quot = |x: V, inv: V| x.add(half).mul(inv).trunc();
+    // integers below 2^52 between the two forms, by the bits of x + 2^52
+    let to_f64 = |v: V::I| V::from_bits(V::or(v, two52.bits())).sub(two52);
+    let to_u32 = |v: V| V::and(v.add(two52).bits(), low);
+    let x = V::splat(i as u32 as f64);
+    let xh = x.add(half);
+    let groups = 8 / V::W;
+    // the most untabulated digits of a group's lanes
+    let depth: [usize; 4] = std::array::from_fn(|g| {
+        let lanes = block.lane_depth.iter().skip(g * V::W).take(V::W);
+        lanes.copied().max().unwrap_or(0)
+    });
+    // per group: (⌊i/b^k⌋ for its next digit k, N so far)
+    let mut s = [(x, V::splat(0.0)); 4];
+    let mut idx = [0u64; 8];
+    for (g, s) in s.iter_mut().enumerate().take(groups) {
+        let rest = quot(x, V::load(&block.lead_inv, g * V::W));
+        let prefix = x.sub(rest.mul(V::load(&block.lead_pow, g * V::W)));
+        V::store_i(to_u32(prefix), &mut idx, g * V::W);
+        *s = (rest, V::splat(0.0));
+    }
+    let lead: [f64; 8] = std::array::from_fn(|c| block.tables[(idx[c] + block.offset[c]) as usize]);
+    let step = |s: &mut (V, V), at: usize, j: usize| {
+        let (rest, n) = *s;
+        let (bf, inv_b) = (V::load(&block.base, at), V::load(&block.inv_base, at));
+        let bu = V::load_i(&block.base_u, at);
+        // ⌊i/b^(k+1)⌋ and i mod b^k from i itself, so the digits do not wait on each other
+        let q = xh.mul(V::load(&block.inv1[j], at)).trunc();
+        let d = rest.sub(q.mul(bf));
+        let prefix = x.sub(rest.mul(V::load(&block.pow[j], at)));
+        let mut h = V::xor(to_u32(prefix), V::load_i(&block.key[j], at));
+        h = V::xor(h, V::shr::<16>(h));
+        h = V::and(V::mul32(h, m1), low);
+        h = V::xor(h, V::shr::<15>(h));
+        h = V::and(V::mul32(h, m2), low);
+        h = V::xor(h, V::shr::<16>(h));
+        // t = h·b; c = t ≫ 32, a − 1 = ((t mod 2^32)·(b − 1)) ≫ 32
+        let t = V::mul32(h, bu);
+        let c = to_f64(V::shr::<32>(t));
+        let a1 = to_f64(V::shr::<32>(V::mul32(t, V::sub_i(bu, one))));
+        // (a − 1)·d + (d + c) = a·d + c < b², then mod b
+        let y = a1.mul(d).add(d.add(c));
+        let digit = y.sub(quot(y, inv_b).mul(bf));
+        *s = (q, n.add(digit.mul(V::load(&block.weight[j], at))));
+    };
+    for j in 0..block.depth {
+        for (g, s) in s.iter_mut().enumerate().take(groups) {
+            if j < depth[g] {
+                step(s, g * V::W, j);
+            }
+        }
+    }
+    let mut v = [0.0f64; 8];
+    for (g, s) in s.iter().enumerate().take(groups) {
+        let sum = V::load(&lead, g * V::W).add(s.1);
+        sum.mul(V::load(&block.to_24, g * V::W))
+            .min(V::splat(16_777_215.0))
+            .store(&mut v, g * V::W);
+    }
+    std::array::from_fn(|c| (v[c] as i32) as f32 * (1.0 / 16_777_216.0))
 }
