@@ -1,5 +1,6 @@
-//! Eight nested-affine Owen-scrambled radical inverses at once with AVX-512 (the kernel of
-//! [`AffineBlock::eval`]): dimension c in lane c of every vector.
+//! Eight nested-affine Owen-scrambled radical inverses at once (the kernels of
+//! [`AffineBlock::eval`]): with AVX-512 for i < 2^50, dimension c in lane c of every vector;
+//! and for i < 2^32, `digits`, written once for SSE2 pairs (the portable level) and AVX2 quads.
 
 use crate::lowdiscrepancy::nested_affine::{AffineBlock, DEPTH, TWO52};
 use std::arch::x86_64::*;
