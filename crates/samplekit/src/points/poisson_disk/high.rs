@@ -64,6 +64,7 @@ fn gather_block<const D: usize>(
 #[inline(always)]
 fn narrow<const D: usize>(src: &Near<D>, centre: &[f64; D], reach2: f64, dst: &mut Near<D>) {
     dst.clear();
+    dst.reserve(src.padded());
     for k in (0..src.padded()).step_by(8) {
         let mut d2 = [0.0f64; 8];
         for (j, col) in src.coords.iter().enumerate() {
@@ -75,9 +76,18 @@ fn narrow<const D: usize>(src: &Near<D>, centre: &[f64; D], reach2: f64, dst: &m
         }
         for (l, &v) in d2.iter().enumerate() {
             if v <= reach2 {
-                dst.push(&arr(|j| src.coords[j][k + l]));
+                let n = dst.len;
+                for j in 0..D {
+                    dst.coords[j][n] = src.coords[j][k + l];
+                }
+                dst.len += 1;
             }
         }
+    }
+    // the NaN padding after the listed samples
+    let n = dst.len;
+    for col in &mut dst.coords {
+        col[n..n.div_ceil(8) * 8].fill(f64::NAN);
     }
 }
 
@@ -318,8 +328,9 @@ fn lines_of<const D: usize>(
     }
 }
 
-/// Appends to `out` the children (side `half`) of the cell at `lo` that no disk of `near`
-/// contains, in order. A disk contains a box when the box's farthest point from its centre
+/// Appends to `out` the children (side `half`) of the cell at `lo` that neither a disk of
+/// `near` nor the union of the two or three nearest to the child's centre
+/// ([`few_disks_cover`]; `disks` is its scratch) contains, in order. A disk contains a box when the box's farthest point from its centre
 /// (per axis the farther end) is within r: per sample the far distances along each axis to
 /// the lower and upper half, squared (eight samples at a time), then, for the few samples
 /// whose nearest child is within reach, the 2^D sums at once, each in axis order.
@@ -329,6 +340,7 @@ fn live_children_of<const D: usize>(
     lo: &[f64; D],
     half: &[f64; D],
     near: &Near<D>,
+    disks: &mut Vec<Disk<D>>,
     out: &mut Vec<[f64; D]>,
 ) {
     let nch = 1usize << D;
@@ -372,8 +384,37 @@ fn live_children_of<const D: usize>(
         }
     }
     for (c, &v) in covered.iter().enumerate().take(nch) {
-        if !v {
-            out.push(arr(|j| halves[j][c >> j & 1].0));
+        if v {
+            continue;
+        }
+        let clo: [f64; D] = arr(|j| halves[j][c >> j & 1].0);
+        let chi: [f64; D] = arr(|j| halves[j][c >> j & 1].1);
+        if !few_disks_cover(&clo, &chi, near, g.r2, disks) {
+            out.push(clo);
+        }
+    }
+}
+
+/// The squared distances from `s` to the 2^D corners of the box [lo, hi] (corner c takes
+/// hi along axis j when bit j of c is set), by doubling over the axes, each in axis order.
+#[inline(always)]
+fn corner_distances<const D: usize>(
+    lo: &[f64; D],
+    hi: &[f64; D],
+    s: &[f64; D],
+    sums: &mut [f64; 64],
+) {
+    sums[0] = (lo[0] - s[0]) * (lo[0] - s[0]);
+    sums[1] = (hi[0] - s[0]) * (hi[0] - s[0]);
+    for j in 1..D {
+        let n = 1 << j;
+        let (a, b) = (
+            (lo[j] - s[j]) * (lo[j] - s[j]),
+            (hi[j] - s[j]) * (hi[j] - s[j]),
+        );
+        for c in 0..n {
+            sums[c + n] = sums[c] + b;
+            sums[c] += a;
         }
     }
 }
@@ -404,6 +445,193 @@ fn add_disk<const D: usize>(
         all &= covered[c];
     }
     all
+}
+
+/// A sample whose disk holds a corner of a box: its squared distances to the box's corners,
+/// the corners its disk holds (a bit each) and its position.
+struct Disk<const D: usize> {
+    dist: [f64; 64],
+    mask: u64,
+    at: [f64; D],
+}
+
+/// Whether the disks of the two or three samples of `near` nearest to the centre of the box
+/// [lo, hi] together contain it (the box's corners and the box itself are no one disk's). The
+/// union of a few disks holds the box exactly when every vertex of their Voronoi diagram
+/// clipped to the box lies within r of its nearest sample (in each sample's region, a
+/// polytope, the distance to the sample is convex and peaks at a vertex). Those vertices are
+/// the box's corners (each nearest to one sample), the points where the bisector of two
+/// samples crosses an edge (unless the third is nearer) and, for three, the points where the
+/// flat equidistant from all three crosses a two-dimensional face. A cell near a Voronoi face
+/// or ridge is so dropped at once instead of after a level or two more of 2^D-way splits:
+/// 5D, r = 0.2, 132 k live cells at the third level instead of 558 k. `disks` is scratch.
+fn few_disks_cover<const D: usize>(
+    lo: &[f64; D],
+    hi: &[f64; D],
+    near: &Near<D>,
+    r2: f64,
+    disks: &mut Vec<Disk<D>>,
+) -> bool {
+    let nch = 1usize << D;
+    let full = if nch == 64 {
+        u64::MAX
+    } else {
+        (1u64 << nch) - 1
+    };
+    // the three samples nearest to the box's centre
+    let centre: [f64; D] = arr(|j| 0.5 * (lo[j] + hi[j]));
+    let mut best = [(f64::INFINITY, usize::MAX); 3];
+    for k in (0..near.padded()).step_by(8) {
+        let mut d2 = [0.0f64; 8];
+        for (j, col) in near.coords.iter().enumerate() {
+            let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
+            for l in 0..8 {
+                let t = c[l] - centre[j];
+                d2[l] += t * t;
+            }
+        }
+        for (l, &v) in d2.iter().enumerate() {
+            // (NaN padding: never nearer)
+            if v < best[2].0 {
+                best[2] = (v, k + l);
+                if best[2].0 < best[1].0 {
+                    best.swap(1, 2);
+                    if best[1].0 < best[0].0 {
+                        best.swap(0, 1);
+                    }
+                }
+            }
+        }
+    }
+    if best[1].1 == usize::MAX {
+        return false;
+    }
+    disks.clear();
+    for &(_, k) in best.iter().filter(|b| b.1 != usize::MAX) {
+        let at: [f64; D] = arr(|j| near.coords[j][k]);
+        let mut dist = [0.0; 64];
+        corner_distances(lo, hi, &at, &mut dist);
+        let mut mask = 0u64;
+        for (c, &v) in dist.iter().enumerate().take(nch) {
+            mask |= u64::from(v <= r2) << c;
+        }
+        disks.push(Disk { dist, mask, at });
+    }
+    let (p, q) = (&disks[0], &disks[1]);
+    if p.mask | q.mask == full && edges_covered(lo, hi, p, q, None, r2) {
+        return true;
+    }
+    if let Some(w) = disks.get(2) {
+        if p.mask | q.mask | w.mask == full
+            && edges_covered(lo, hi, p, q, Some(w), r2)
+            && edges_covered(lo, hi, p, w, Some(q), r2)
+            && edges_covered(lo, hi, q, w, Some(p), r2)
+            && faces_covered(lo, hi, p, q, w, r2)
+        {
+            return true;
+        }
+    }
+    false
+}
+
+/// Whether every point where the bisector of the samples p and q crosses an edge of the box
+/// [lo, hi] lies within r of them, or nearer to `third` than to them.
+#[inline(always)]
+fn edges_covered<const D: usize>(
+    lo: &[f64; D],
+    hi: &[f64; D],
+    p: &Disk<D>,
+    q: &Disk<D>,
+    third: Option<&Disk<D>>,
+    r2: f64,
+) -> bool {
+    let nch = 1usize << D;
+    let mut fail = false;
+    for j in 0..D {
+        let (wj, step) = (hi[j] - lo[j], 1 << j);
+        let (ap, aw) = (lo[j] - p.at[j], third.map_or(0.0, |w| lo[j] - w.at[j]));
+        // each edge once, from its corner e with bit j clear to f = e + 2^j
+        for block in (0..nch).step_by(2 * step) {
+            for e in block..block + step {
+                let f = e + step;
+                // the differences of the squared distances to p and q, negative where the
+                // corner is nearer to p; along the edge linear, vanishing at the fraction
+                // t = de/u, where the squared distance to s is s.dist[e] + 2tw(lo − s) + t²w²,
+                // compared here times u² (no division)
+                let (de, df) = (p.dist[e] - q.dist[e], p.dist[f] - q.dist[f]);
+                let crosses = (de <= 0.0) != (df <= 0.0);
+                let u = de - df;
+                let (uu, dw, dd) = (u * u, 2.0 * de * u * wj, de * de * wj * wj);
+                let d2 = p.dist[e] * uu + dw * ap + dd;
+                let owned = match third {
+                    Some(w) => w.dist[e] * uu + dw * aw + dd >= d2,
+                    None => true,
+                };
+                fail |= crosses & owned & (d2 > r2 * uu);
+            }
+        }
+    }
+    !fail
+}
+
+/// Whether every point of a two-dimensional face of the box [lo, hi] equidistant from the
+/// samples a, b and c lies within r of them: on the face with free axes j1 and j2, the two
+/// linear equations (b − a)·z = |b − a|²/2 and (c − a)·z = |c − a|²/2 in z = x − a.
+#[inline(always)]
+fn faces_covered<const D: usize>(
+    lo: &[f64; D],
+    hi: &[f64; D],
+    a: &Disk<D>,
+    b: &Disk<D>,
+    c: &Disk<D>,
+    r2: f64,
+) -> bool {
+    let nch = 1usize << D;
+    let eb: [f64; D] = arr(|j| b.at[j] - a.at[j]);
+    let ec: [f64; D] = arr(|j| c.at[j] - a.at[j]);
+    let rb = 0.5 * eb.iter().map(|x| x * x).sum::<f64>();
+    let rc = 0.5 * ec.iter().map(|x| x * x).sum::<f64>();
+    // (b − a)·(x − a) and (c − a)·(x − a) at every corner x, by doubling over the axes
+    let (mut pb, mut pc) = ([0.0f64; 64], [0.0f64; 64]);
+    for j in 0..D {
+        let n = 1 << j;
+        let (u, v) = (lo[j] - a.at[j], hi[j] - a.at[j]);
+        for k in 0..n {
+            pb[k + n] = pb[k] + eb[j] * v;
+            pc[k + n] = pc[k] + ec[j] * v;
+            pb[k] += eb[j] * u;
+            pc[k] += ec[j] * u;
+        }
+    }
+    let mut fail = false;
+    for j1 in 0..D {
+        for j2 in j1 + 1..D {
+            let det = eb[j1] * ec[j2] - eb[j2] * ec[j1];
+            if det == 0.0 {
+                // the flat is parallel to the face: its points there lie on the face's edges
+                continue;
+            }
+            let inv = 1.0 / det;
+            let (l1, l2) = (lo[j1] - a.at[j1], lo[j2] - a.at[j2]);
+            // the corners with bits j1 and j2 clear name the faces; their other coordinates
+            // are the face's fixed ones
+            let (tb, tc) = (
+                rb + eb[j1] * l1 + eb[j2] * l2,
+                rc + ec[j1] * l1 + ec[j2] * l2,
+            );
+            for e in 0..nch {
+                let face = (e >> j1 | e >> j2) & 1 == 0;
+                let (sb, sc) = (tb - pb[e], tc - pc[e]);
+                let z1 = (sb * ec[j2] - sc * eb[j2]) * inv;
+                let z2 = (eb[j1] * sc - ec[j1] * sb) * inv;
+                let (x1, x2) = (a.at[j1] + z1, a.at[j2] + z2);
+                let inside = (x1 >= lo[j1]) & (x1 <= hi[j1]) & (x2 >= lo[j2]) & (x2 <= hi[j2]);
+                let d2 = a.dist[e] - l1 * l1 - l2 * l2 + z1 * z1 + z2 * z2;
+                fail |= face & inside & (d2 > r2);
+            }
+        }
+    }
+    !fail
 }
 
 /// The lines of `cells` (the cells of `level`, the first of them the `first`-th of the
@@ -446,10 +674,11 @@ fn children_body<const D: usize>(
     let mut local = Local::<D>::new();
     let side = side_at(&h, level);
     let half = side_at(&h, level + 1);
+    let mut disks = Vec::new();
     for lo in cells {
         let hi = upper_of(g, lo, &side);
         let near = local.near(g, &h, level, lo, &hi);
-        live_children_of(g, lo, &half, near, out);
+        live_children_of(g, lo, &half, near, &mut disks, out);
     }
 }
 
@@ -529,5 +758,118 @@ pub(crate) fn fill<const D: usize>(
         live = by_chunks(&live, JOB, cancel, |_, cells, out| {
             children(g, h, level, cells, out)
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `few_disks_cover` against brute force: boxes of sides r/16 to r/2 with three to six
+    /// samples at 0.5r to 1.1r from their centres (so that two or three disks often cover the
+    /// box and one rarely does); whenever it answers yes, no probe of the box (its corners,
+    /// the midpoints of its edges and 4,000 random points) is farther than r from every sample,
+    /// and it answers yes often, and for sets one disk could not cover.
+    fn check<const D: usize>(seed: u64) {
+        let r = 0.1;
+        let r2 = r * r;
+        let mut rng = Rng(seed);
+        let (mut yes, mut trials) = (0, 0);
+        let mut disks = Vec::new();
+        for _ in 0..3000 {
+            let side = r * (1.0 / 16.0 + rng.unit() * (0.5 - 1.0 / 16.0));
+            let lo: [f64; D] = arr(|_| rng.unit());
+            let hi: [f64; D] = arr(|j| lo[j] + side);
+            let centre: [f64; D] = arr(|j| lo[j] + 0.5 * side);
+            let mut near = Near::<D>::default();
+            let count = 3 + (rng.next() % 4) as usize;
+            let mut samples = Vec::new();
+            for _ in 0..count {
+                let dir: [f64; D] = arr(|_| rng.normal());
+                let len = dir.iter().map(|x| x * x).sum::<f64>().sqrt();
+                let dist = r * (0.5 + 0.6 * rng.unit());
+                let s: [f64; D] = arr(|j| centre[j] + dir[j] / len * dist);
+                near.push(&s);
+                samples.push(s);
+            }
+            trials += 1;
+            if !few_disks_cover(&lo, &hi, &near, r2, &mut disks) {
+                continue;
+            }
+            yes += 1;
+            let covered = |x: &[f64; D]| {
+                samples.iter().any(|s| {
+                    let d2: f64 = (0..D).map(|j| (x[j] - s[j]) * (x[j] - s[j])).sum();
+                    d2 <= r2 * (1.0 + 1e-12)
+                })
+            };
+            for c in 0..1usize << D {
+                let x: [f64; D] = arr(|j| if c >> j & 1 == 1 { hi[j] } else { lo[j] });
+                assert!(covered(&x), "corner {x:?} of {lo:?}");
+                for j in 0..D {
+                    let mut m = x;
+                    m[j] = centre[j];
+                    assert!(covered(&m), "edge midpoint {m:?} of {lo:?}");
+                }
+            }
+            for _ in 0..4000 {
+                let x: [f64; D] = arr(|j| lo[j] + rng.unit() * side);
+                assert!(covered(&x), "probe {x:?} of {lo:?}, samples {samples:?}");
+            }
+        }
+        // (fractions measured: 0.2 to 0.4 of the boxes in 4 to 6 dimensions)
+        assert!(yes * 10 > trials, "{yes} of {trials}");
+    }
+
+    #[test]
+    fn few_disks_cover_only_covered_boxes() {
+        check::<4>(1);
+        check::<5>(2);
+        check::<6>(3);
+    }
+
+    /// The pair and triple certificates each decide a box one disk does not hold (the largest
+    /// distances to the nearest sample quoted were found by 400,000 random probes).
+    #[test]
+    fn two_and_three_disks_cover_what_one_does_not() {
+        let mut disks = Vec::new();
+        let near_of = |pts: &[[f64; 5]]| {
+            let mut n = Near::<5>::default();
+            for p in pts {
+                n.push(p);
+            }
+            n
+        };
+        let cover = |lo: &[f64; 5], hi: &[f64; 5], pts: &[[f64; 5]], disks: &mut Vec<_>| {
+            few_disks_cover(lo, hi, &near_of(pts), 1.0, disks)
+        };
+        // r = 1, the box [-0.3, 0.3]^5 across the bisector of two samples at ±0.7 along the
+        // first axis: the far corner from one is √(1 + 4·0.09) > 1 away, but each half's is
+        // √(0.49 + 4·0.09) = 0.92 from its sample, as are the bisector's crossings
+        let (lo, hi) = ([-0.3; 5], [0.3; 5]);
+        let pair = [[0.7, 0.0, 0.0, 0.0, 0.0], [-0.7, 0.0, 0.0, 0.0, 0.0]];
+        assert!(cover(&lo, &hi, &pair, &mut disks));
+        let one = [[0.7, 0.0, 0.0, 0.0, 0.0], [-5.0, 0.0, 0.0, 0.0, 0.0]];
+        assert!(!cover(&lo, &hi, &one, &mut disks));
+        // at ±0.95 the crossings are √(0.9025 + 0.36) > 1 from both
+        let wide = [[0.95, 0.0, 0.0, 0.0, 0.0], [-0.95, 0.0, 0.0, 0.0, 0.0]];
+        assert!(!cover(&lo, &hi, &wide, &mut disks));
+        // three samples 0.9 from the box's axis at 120° in the plane of the first two axes, the
+        // box [-0.3, 0.3]² × [-0.05, 0.05]³: 0.901 from the nearest sample at most with all
+        // three, 1.115 with any two, 1.24 with one
+        let (c, s) = (0.9 * 0.5, 0.9 * 3f64.sqrt() / 2.0);
+        let tri = [
+            [0.9, 0.0, 0.0, 0.0, 0.0],
+            [-c, s, 0.0, 0.0, 0.0],
+            [-c, -s, 0.0, 0.0, 0.0],
+        ];
+        let lo3 = [-0.3, -0.3, -0.05, -0.05, -0.05];
+        let hi3 = [0.3, 0.3, 0.05, 0.05, 0.05];
+        assert!(cover(&lo3, &hi3, &tri, &mut disks));
+        assert!(!cover(&lo3, &hi3, &tri[..2], &mut disks));
+        assert!(!cover(&lo3, &hi3, &[tri[0], tri[2]], &mut disks));
+        // moved out to 1.01 from the axis, all three leave a gap there
+        let far = tri.map(|p| p.map(|x| x * 1.01 / 0.9));
+        assert!(!cover(&lo3, &hi3, &far, &mut disks));
     }
 }
