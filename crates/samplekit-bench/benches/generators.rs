@@ -48,7 +48,7 @@ fn bulk(c: &mut Criterion) {
 
 /// Maximal Poisson disk sets in 4 to 6 dimensions (the line-dart gap filling), the unit
 /// cube, seed 1: the targets are 4D r = 0.1, 5D r = 0.1 and 6D r = 0.3 (the 5D one
-/// takes about 95 s here and is left to `samplekit generate poisson -d 5 --opt radius=0.1`).
+/// takes about a minute here and is left to `samplekit generate poisson -d 5 --opt radius=0.1`).
 fn poisson_high_dimensions(c: &mut Criterion) {
     let mut g = c.benchmark_group("poisson_high_dimensions");
     g.sample_size(10);

@@ -21,8 +21,9 @@
 //! level's lines run in parallel against the samples before the level; their points are
 //! then placed in order, each tested against the grid (so the same points on any number of
 //! threads), and the children are tested against every sample so far. A cell is dropped
-//! only when one disk contains it, so the result is maximal (up to the cells below
-//! r·2^-24, as in the lower dimensions).
+//! only when one disk contains it, or the union of the disks of the two or three samples
+//! nearest to its centre does (decided exactly, see [`few_disks_cover`]), so the result is
+//! maximal (up to the cells below r·2^-24, as in the lower dimensions).
 
 use super::gaps::{by_chunks, CHUNK};
 use super::grid::Grid;
@@ -329,11 +330,12 @@ fn lines_of<const D: usize>(
 }
 
 /// Appends to `out` the children (side `half`) of the cell at `lo` that neither a disk of
-/// `near` nor the union of the two or three nearest to the child's centre
-/// ([`few_disks_cover`]; `disks` is its scratch) contains, in order. A disk contains a box when the box's farthest point from its centre
-/// (per axis the farther end) is within r: per sample the far distances along each axis to
-/// the lower and upper half, squared (eight samples at a time), then, for the few samples
-/// whose nearest child is within reach, the 2^D sums at once, each in axis order.
+/// `near` nor the union of the two or three nearest to the child's centre contains
+/// ([`few_disks_cover`]; `disks` is its scratch), in order. A disk contains a box when the
+/// box's farthest point from its centre (per axis the farther end) is within r: per sample
+/// the far distances along each axis to the lower and upper half, squared (eight samples at a
+/// time), then, for the few samples whose nearest child is within reach, the 2^D sums at
+/// once, each in axis order.
 #[inline(always)]
 fn live_children_of<const D: usize>(
     g: &Grid<D>,

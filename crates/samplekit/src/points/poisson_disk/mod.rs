@@ -262,7 +262,9 @@ pub fn poisson_disk_progress(
         // the gap filling's live cells (a corner each, the level's and the next level's, and
         // the parts the jobs return): at most 15, 63 and 242 per expected point (a maximal
         // set fills about half the volume with disks of radius r/2; 22, 137 and 408 per
-        // point made) were measured in 4, 5 and 6 dimensions, taken with room
+        // point made) were measured in 4, 5 and 6 dimensions with the one-disk test, taken
+        // with room; the union test brought them to 5, 32 and 102 per point made (kept, as
+        // the peak per point grows as r shrinks: 23 at 5D r = 0.2, 32 at r = 0.1)
         let per_point = [25.0, 100.0, 400.0][d - 4];
         needed += expected_count(cfg).min(cap) * per_point * 3.0 * 8.0 * d as f64;
     }
@@ -715,7 +717,7 @@ mod tests {
 
     #[test]
     fn the_live_cells_of_high_dimensions_are_in_the_memory_estimate() {
-        // 6D r = 0.3: 5,032 points, 2 million live cells at the peak (320 MB measured); the
+        // 6D r = 0.3: 5,061 points, 0.51 million live cells at the peak (67 MB measured); the
         // estimate counts 400 cells of three corners per expected point (8,495): 0.49 GB
         let mut cfg = PoissonConfig::unit(6, 0.3, 1);
         cfg.memory_limit = 400 << 20;
