@@ -246,7 +246,7 @@ static PATTERNS: &[PatternInfo] = &[
         summary: "maximal Poisson disk set: Bridson 2007 then gap filling (Ebeida et al. 2012; line darts, Ebeida et al. 2014, in d >= 4)",
         extensibility: Extensibility::Set,
         max_dim: 6,
-        counts: "n is the largest count wanted (fewer come back when the maximal set is smaller); d in 1..=6; a maximal set in the unit cube has about 0.3 / V_d(r/2) points (V_d(r/2) the volume of the d-ball of radius r/2) and takes about 1 us per point in 2D and 3D, 0.1 ms in 4D, 0.4-0.7 ms in 5D and 1.5-2.5 ms in 6D on 2 cores (the gap filling's live cells, about 25, 100 and 400 of 24d bytes per expected point in 4, 5 and 6 dimensions, are checked against the memory limit before it starts)",
+        counts: "n is the largest count wanted (fewer come back when the maximal set is smaller); d in 1..=6; a maximal set in the unit cube has about 0.3 / V_d(r/2) points (V_d(r/2) the volume of the d-ball of radius r/2) and takes about 1 us per point in 2D and 3D, 0.04 ms in 4D, 0.25-0.45 ms in 5D and 1-1.8 ms in 6D on 2 cores (the gap filling's live cells, about 25, 100 and 400 of 24d bytes per expected point in 4, 5 and 6 dimensions, are checked against the memory limit before it starts)",
         options: &[
             opt!("radius", OptionKind::Float, "0.05", "(0, 1) relative to the smallest side", "minimum distance between points"),
             opt!("toroidal", OptionKind::Bool, "false", "true|false", "distances wrap around the domain"),
