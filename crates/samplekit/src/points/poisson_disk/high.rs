@@ -60,6 +60,21 @@ fn gather_block<const D: usize>(
     }
 }
 
+/// The squared distances from `centre` of the eight samples of `near` from the `k`-th on
+/// (NaN for the padding), each summed in axis order.
+#[inline(always)]
+fn distances8<const D: usize>(near: &Near<D>, k: usize, centre: &[f64; D]) -> [f64; 8] {
+    let mut d2 = [0.0f64; 8];
+    for (j, col) in near.coords.iter().enumerate() {
+        let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
+        for l in 0..8 {
+            let t = c[l] - centre[j];
+            d2[l] += t * t;
+        }
+    }
+    d2
+}
+
 /// The samples within squared distance `reach2` of `centre` among those of `src`, into
 /// `dst`, in order (eight at a time; the NaN padding is never within reach).
 #[inline(always)]
@@ -67,14 +82,7 @@ fn narrow<const D: usize>(src: &Near<D>, centre: &[f64; D], reach2: f64, dst: &m
     dst.clear();
     dst.reserve(src.padded());
     for k in (0..src.padded()).step_by(8) {
-        let mut d2 = [0.0f64; 8];
-        for (j, col) in src.coords.iter().enumerate() {
-            let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
-            for l in 0..8 {
-                let t = c[l] - centre[j];
-                d2[l] += t * t;
-            }
-        }
+        let d2 = distances8(src, k, centre);
         for (l, &v) in d2.iter().enumerate() {
             if v <= reach2 {
                 let n = dst.len;
@@ -484,14 +492,7 @@ fn few_disks_cover<const D: usize>(
     let centre: [f64; D] = arr(|j| 0.5 * (lo[j] + hi[j]));
     let mut best = [(f64::INFINITY, usize::MAX); 3];
     for k in (0..near.padded()).step_by(8) {
-        let mut d2 = [0.0f64; 8];
-        for (j, col) in near.coords.iter().enumerate() {
-            let c: &[f64; 8] = col[k..k + 8].try_into().expect("eight");
-            for l in 0..8 {
-                let t = c[l] - centre[j];
-                d2[l] += t * t;
-            }
-        }
+        let d2 = distances8(near, k, &centre);
         for (l, &v) in d2.iter().enumerate() {
             // (NaN padding: never nearer)
             if v < best[2].0 {
