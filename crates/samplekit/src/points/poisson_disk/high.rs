@@ -466,10 +466,10 @@ struct Disk<const D: usize> {
 }
 
 /// Whether the disks of the two or three samples of `near` nearest to the centre of the box
-/// [lo, hi] together contain it (the box's corners and the box itself are no one disk's). The
-/// union of a few disks holds the box exactly when every vertex of their Voronoi diagram
-/// clipped to the box lies within r of its nearest sample (in each sample's region, a
-/// polytope, the distance to the sample is convex and peaks at a vertex). Those vertices are
+/// [lo, hi] together contain it (called for the boxes no one disk contains). The union of a
+/// few disks holds the box exactly when every vertex of their Voronoi diagram clipped to the
+/// box lies within r of its nearest sample (in each sample's region, a polytope, the distance
+/// to the sample is convex and peaks at a vertex). Those vertices are
 /// the box's corners (each nearest to one sample), the points where the bisector of two
 /// samples crosses an edge (unless the third is nearer) and, for three, the points where the
 /// flat equidistant from all three crosses a two-dimensional face. A cell near a Voronoi face
