@@ -198,6 +198,92 @@ fn tick_label(scale: Scale, v: f64) -> String {
     }
 }
 
+/// Draws the chart's marks onto `chart` (axes `x` and `y` in mapped units): lines and dots in
+/// the palette's colours (with legend entries when the chart has a legend), rules and slopes
+/// in grey, marks outside an axis's accepted range left out.
+fn draw_marks(
+    chart: &mut ChartContext<
+        '_,
+        BitMapBackend<'_>,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    c: &Chart,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<(), CliError> {
+    let t = |x: f64, y: f64| -> Option<(f64, f64)> {
+        (c.x.accepts(x) && c.y.accepts(y)).then(|| (c.x.map(x), c.y.map(y)))
+    };
+    let grey = RGBColor(120, 120, 120);
+    let mut k = 0;
+    for m in &c.marks {
+        match m {
+            Mark::Line { name, points, .. } => {
+                let colour = PALETTE[k % PALETTE.len()];
+                k += 1;
+                let pts: Vec<(f64, f64)> = points.iter().filter_map(|&(x, y)| t(x, y)).collect();
+                let s = chart
+                    .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
+                    .map_err(|e| draw_err(&e))?;
+                if c.legend && !name.is_empty() {
+                    s.label(name.clone()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                    });
+                }
+            }
+            Mark::Dots {
+                name,
+                points,
+                radius,
+            } => {
+                let colour = PALETTE[k % PALETTE.len()];
+                k += 1;
+                let r = radius.round() as i32;
+                let s = chart
+                    .draw_series(
+                        points
+                            .iter()
+                            .filter_map(|&(x, y)| t(x, y))
+                            .map(|p| Circle::new(p, r, colour.filled())),
+                    )
+                    .map_err(|e| draw_err(&e))?;
+                if c.legend && !name.is_empty() {
+                    s.label(name.clone())
+                        .legend(move |(x, y)| Circle::new((x + 9, y), r, colour.filled()));
+                }
+            }
+            Mark::VRule { x, .. } if c.x.accepts(*x) => {
+                let x = c.x.map(*x);
+                chart
+                    .draw_series(LineSeries::new(vec![(x, y0), (x, y1)], grey))
+                    .map_err(|e| draw_err(&e))?;
+            }
+            Mark::HRule { y, .. } if c.y.accepts(*y) => {
+                let y = c.y.map(*y);
+                chart
+                    .draw_series(LineSeries::new(vec![(x0, y), (x1, y)], grey))
+                    .map_err(|e| draw_err(&e))?;
+            }
+            Mark::Slope {
+                slope,
+                through: (xa, ya),
+                ..
+            } if c.x.accepts(*xa) && c.y.accepts(*ya) => {
+                let (ax, ay) = (c.x.map(*xa), c.y.map(*ya));
+                let k = crate::figure::slope_in_axes(c, *slope);
+                chart
+                    .draw_series(LineSeries::new(
+                        vec![(ax, ay), (x1, ay + k * (x1 - ax))],
+                        grey,
+                    ))
+                    .map_err(|e| draw_err(&e))?;
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// A [`Chart`] as a PNG (plotters): its lines, dots, rules and slopes, the legend in the
 /// corner. Rasters are drawn only as SVG (the report's figures).
 pub fn chart_png(path: &Path, c: &Chart) -> Result<(), CliError> {
@@ -205,9 +291,6 @@ pub fn chart_png(path: &Path, c: &Chart) -> Result<(), CliError> {
     let ((x0, x1), (y0, y1)) = c.ranges();
     let (w, h) = (760u32, 520u32);
     let mut buf = vec![255u8; (w * h * 3) as usize];
-    let t = |x: f64, y: f64| -> Option<(f64, f64)> {
-        (c.x.accepts(x) && c.y.accepts(y)).then(|| (c.x.map(x), c.y.map(y)))
-    };
     {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| draw_err(&e))?;
@@ -227,74 +310,7 @@ pub fn chart_png(path: &Path, c: &Chart) -> Result<(), CliError> {
             .y_label_formatter(&|v: &f64| tick_label(ys, *v))
             .draw()
             .map_err(|e| draw_err(&e))?;
-        let grey = RGBColor(120, 120, 120);
-        let mut k = 0;
-        for m in &c.marks {
-            match m {
-                Mark::Line { name, points, .. } => {
-                    let colour = PALETTE[k % PALETTE.len()];
-                    k += 1;
-                    let pts: Vec<(f64, f64)> =
-                        points.iter().filter_map(|&(x, y)| t(x, y)).collect();
-                    let s = chart
-                        .draw_series(LineSeries::new(pts, colour.stroke_width(2)))
-                        .map_err(|e| draw_err(&e))?;
-                    if c.legend && !name.is_empty() {
-                        s.label(name.clone()).legend(move |(x, y)| {
-                            PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
-                        });
-                    }
-                }
-                Mark::Dots {
-                    name,
-                    points,
-                    radius,
-                } => {
-                    let colour = PALETTE[k % PALETTE.len()];
-                    k += 1;
-                    let r = radius.round() as i32;
-                    let s = chart
-                        .draw_series(
-                            points
-                                .iter()
-                                .filter_map(|&(x, y)| t(x, y))
-                                .map(|p| Circle::new(p, r, colour.filled())),
-                        )
-                        .map_err(|e| draw_err(&e))?;
-                    if c.legend && !name.is_empty() {
-                        s.label(name.clone())
-                            .legend(move |(x, y)| Circle::new((x + 9, y), r, colour.filled()));
-                    }
-                }
-                Mark::VRule { x, .. } if c.x.accepts(*x) => {
-                    let x = c.x.map(*x);
-                    chart
-                        .draw_series(LineSeries::new(vec![(x, y0), (x, y1)], grey))
-                        .map_err(|e| draw_err(&e))?;
-                }
-                Mark::HRule { y, .. } if c.y.accepts(*y) => {
-                    let y = c.y.map(*y);
-                    chart
-                        .draw_series(LineSeries::new(vec![(x0, y), (x1, y)], grey))
-                        .map_err(|e| draw_err(&e))?;
-                }
-                Mark::Slope {
-                    slope,
-                    through: (xa, ya),
-                    ..
-                } if c.x.accepts(*xa) && c.y.accepts(*ya) => {
-                    let (ax, ay) = (c.x.map(*xa), c.y.map(*ya));
-                    let k = crate::figure::slope_in_axes(c, *slope);
-                    chart
-                        .draw_series(LineSeries::new(
-                            vec![(ax, ay), (x1, ay + k * (x1 - ax))],
-                            grey,
-                        ))
-                        .map_err(|e| draw_err(&e))?;
-                }
-                _ => {}
-            }
-        }
+        draw_marks(&mut chart, c, (x0, x1), (y0, y1))?;
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))

@@ -168,10 +168,10 @@ fn generate<'py>(
 }
 
 /// poisson_disk(radius, l_bounds, u_bounds, seed, toroidal, ncandidates, surface, maximal,
-/// max_points, memory_limit) -> ndarray (count, d)
+/// max_points, memory_limit, max_seconds=600) -> ndarray (count, d)
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
-#[pyo3(signature = (radius, l_bounds, u_bounds, seed, toroidal, ncandidates, surface, maximal, max_points, memory_limit))]
+#[pyo3(signature = (radius, l_bounds, u_bounds, seed, toroidal, ncandidates, surface, maximal, max_points, memory_limit, max_seconds=poisson_disk::DEFAULT_MAX_SECONDS))]
 fn poisson<'py>(
     py: Python<'py>,
     radius: f64,
@@ -184,6 +184,7 @@ fn poisson<'py>(
     maximal: bool,
     max_points: Option<i128>,
     memory_limit: u64,
+    max_seconds: f64,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let d = l_bounds.len();
     let ncandidates = u32::try_from(ncandidates)
@@ -200,6 +201,7 @@ fn poisson<'py>(
         max_points,
         seed,
         memory_limit,
+        max_seconds,
     };
     let data = metrics::run(py, None, |c| poisson_disk::poisson_disk_with(&cfg, c))?;
     let rows = data.len().checked_div(d).unwrap_or(0);

@@ -18,6 +18,31 @@ pub(super) fn scaled_img(src: &str, width: u32, height: u32, scale: u32, alt: &s
     )
 }
 
+/// A render as `{base}.png` (grey, linear) and its error map as `{base}-error.png` (the colour
+/// ramp over 0..=`top`), under `dir`.
+fn write_render(
+    dir: &Path,
+    base: &str,
+    img: &image::Image,
+    err: &image::Image,
+    top: f64,
+) -> Result<(), CliError> {
+    write_gray(&dir.join(format!("{base}.png")), img, Space::Linear)?;
+    crate::figure::raster(
+        &dir.join(format!("{base}-error.png")),
+        &err.data,
+        err.width as usize,
+        err.height as usize,
+        0.0,
+        top,
+        false,
+        crate::figure::Ramp::Colour,
+    )
+}
+
+/// The report's renders: the plan's scene through every sampler and filter of the render plan
+/// at its size and spp, against a 1024-spp reference per filter; the images, their error maps
+/// on one shared colour scale and the PSNR of each.
 pub(super) fn renders(
     dir: &Path,
     plan: &RenderPlan,
@@ -80,17 +105,7 @@ pub(super) fn renders(
         let mut cells = Vec::new();
         for (f, img, err, psnr) in row {
             let base = format!("fig/render-{}-{}", slug(choice), f.name());
-            write_gray(&dir.join(format!("{base}.png")), img, Space::Linear)?;
-            crate::figure::raster(
-                &dir.join(format!("{base}-error.png")),
-                &err.data,
-                err.width as usize,
-                err.height as usize,
-                0.0,
-                top,
-                false,
-                Ramp::Colour,
-            )?;
+            write_render(dir, &base, img, err, top)?;
             cells.push(minijinja::context! {
                 filter => f.name(),
                 psnr => format!("{psnr:.2}"),
@@ -144,6 +159,49 @@ fn error_scale<'a>(maps: impl Iterator<Item = &'a image::Image>) -> f64 {
 /// The samples per pixel of the report's Cornell box renders.
 const CORNELL_SPP: [u32; 3] = [4, 16, 64];
 
+/// A linear RGB image as an 8-bit PNG at `fig/{name}.png` under `dir`; its path there.
+fn write_rgb(dir: &Path, name: &str, img: &image::Image) -> Result<String, CliError> {
+    let codes = image::encode(&img.data, Depth::Eight, 3, None, Space::Linear, None);
+    let path = format!("fig/{name}.png");
+    crate::imageio::write_png(
+        &dir.join(&path),
+        img.width,
+        img.height,
+        3,
+        &codes,
+        Depth::Eight,
+    )?;
+    Ok(path)
+}
+
+/// The Cornell box's RMSE against the reference with `choice` at each of [`CORNELL_SPP`]
+/// (box filter, splatted), and the render at the last.
+fn cornell_rmse(
+    choice: &Choice,
+    seed: u64,
+    reference: &image::Image,
+) -> Result<(Vec<f64>, Option<image::Image>), CliError> {
+    let info = sampler::sampler_info(&choice.name)?;
+    let mut rmse = Vec::new();
+    let mut last = None;
+    for spp in CORNELL_SPP {
+        let s = Settings {
+            size: samplekit::scene::cornell::REFERENCE_SIZE,
+            spp,
+            sampler: info.name.into(),
+            sampler_options: choice.options.clone(),
+            seed,
+            filter: Filter::new("box", &Options::new())?,
+            mode: Mode::Splat,
+            memory_limit: 1 << 32,
+        };
+        let img = render::render_cornell(&s, &NEVER, &|_| {})?;
+        rmse.push(image::mse(&img, reference)?.sqrt());
+        last = Some(img);
+    }
+    Ok((rmse, last))
+}
+
 /// The report's path-traced Cornell box: every sampler of the render plan at 4, 16 and 64 spp
 /// (64×64, box filter, against the shipped reference), its RMSE and log-log slope, the
 /// 64-spp images and the chart of RMSE against spp.
@@ -158,41 +216,12 @@ pub(super) fn cornell(
     let size = cornell::REFERENCE_SIZE;
     let reference = cornell::reference()?;
     let scale = 3;
-    let write_rgb = |name: &str, img: &image::Image| -> Result<String, CliError> {
-        let codes = image::encode(&img.data, Depth::Eight, 3, None, Space::Linear, None);
-        let path = format!("fig/{name}.png");
-        crate::imageio::write_png(
-            &dir.join(&path),
-            img.width,
-            img.height,
-            3,
-            &codes,
-            Depth::Eight,
-        )?;
-        Ok(path)
-    };
+    let write_rgb = |name: &str, img: &image::Image| write_rgb(dir, name, img);
     let mut rows = Vec::new();
     let mut series = Vec::new();
     let mut out = Vec::new();
     for choice in &plan.samplers {
-        let info = sampler::sampler_info(&choice.name)?;
-        let mut rmse = Vec::new();
-        let mut last = None;
-        for spp in CORNELL_SPP {
-            let s = Settings {
-                size,
-                spp,
-                sampler: info.name.into(),
-                sampler_options: choice.options.clone(),
-                seed,
-                filter: Filter::new("box", &Options::new())?,
-                mode: Mode::Splat,
-                memory_limit: 1 << 32,
-            };
-            let img = render::render_cornell(&s, &NEVER, &|_| {})?;
-            rmse.push(image::mse(&img, &reference)?.sqrt());
-            last = Some(img);
-        }
+        let (rmse, last) = cornell_rmse(choice, seed, &reference)?;
         let logs: Vec<f64> = CORNELL_SPP.iter().map(|&n| (n as f64).ln()).collect();
         let ln_rmse: Vec<f64> = rmse.iter().map(|e| e.ln()).collect();
         let slope = samplekit::math::fit::fit_line(&logs, &ln_rmse).0;

@@ -21,6 +21,38 @@ pub fn default_sigma(n: usize, d: usize) -> f64 {
     0.25 * (n.max(1) as f64).powf(-1.0 / d.max(1) as f64)
 }
 
+/// The cell offsets of a cell's neighbours on an m^d torus grid: the 3^d offsets in −1..=1
+/// per axis, or the cell itself alone when m = 1.
+fn neighbour_offsets(m: usize, d: usize) -> Vec<Vec<isize>> {
+    if m == 1 {
+        return vec![vec![0; d]];
+    }
+    (0..3usize.pow(d as u32))
+        .map(|mut l| {
+            (0..d)
+                .map(|_| {
+                    let o = (l % 3) as isize - 1;
+                    l /= 3;
+                    o
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The distance of a and b on the unit torus.
+fn torus_distance(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for (x, y) in a.iter().zip(b) {
+        let mut t = (x - y).abs();
+        if t > 0.5 {
+            t = 1.0 - t;
+        }
+        s += t * t;
+    }
+    s.sqrt()
+}
+
 /// g at each radius of `radii` (each in (0, ½]) with kernel width `sigma` > 0.
 ///
 /// ```
@@ -67,21 +99,7 @@ pub fn pcf(points: &Points, radii: &[f64], sigma: f64, cancel: &Cancel) -> Resul
     }
     let norm = 1.0 / ((2.0 * std::f64::consts::PI).sqrt() * sigma);
     let inv2s2 = 1.0 / (2.0 * sigma * sigma);
-    let offsets: Vec<Vec<isize>> = if m == 1 {
-        vec![vec![0; d]]
-    } else {
-        (0..3usize.pow(d as u32))
-            .map(|mut l| {
-                (0..d)
-                    .map(|_| {
-                        let o = (l % 3) as isize - 1;
-                        l /= 3;
-                        o
-                    })
-                    .collect()
-            })
-            .collect()
-    };
+    let offsets = neighbour_offsets(m, d);
     let chunk = 256;
     let parts: Vec<Result<Vec<f64>>> = (0..n.div_ceil(chunk))
         .into_par_iter()
@@ -101,15 +119,7 @@ pub fn pcf(points: &Points, radii: &[f64], sigma: f64, cancel: &Cancel) -> Resul
                         if j as usize == i {
                             continue;
                         }
-                        let mut s = 0.0;
-                        for (a, b) in xi.iter().zip(points.row(j as usize)) {
-                            let mut t = (a - b).abs();
-                            if t > 0.5 {
-                                t = 1.0 - t;
-                            }
-                            s += t * t;
-                        }
-                        let dist = s.sqrt();
+                        let dist = torus_distance(xi, points.row(j as usize));
                         if dist > reach {
                             continue;
                         }

@@ -316,41 +316,54 @@ impl Sobol {
 
     /// [`Self::fill`] into possibly-uninitialized memory (every element is written).
     pub(crate) fn fill_uninit(&self, out: &mut [std::mem::MaybeUninit<f64>], start: u64) {
-        let d = self.dims();
         if self.shuffle {
-            super::fill_blocked(
-                out,
-                d,
-                start,
-                1,
-                |_| (),
-                |_, j, first, buf| {
-                    for (r, v) in buf.iter_mut().enumerate() {
-                        *v = self.sample(first + r as u64, j);
+            self.fill_shuffled(out, start)
+        } else if self.wide {
+            self.fill_wide(out, start)
+        } else {
+            self.fill_narrow(out, start)
+        }
+    }
+
+    /// [`Self::fill_uninit`] with the index shuffle: one point at a time.
+    fn fill_shuffled(&self, out: &mut [std::mem::MaybeUninit<f64>], start: u64) {
+        super::fill_blocked(
+            out,
+            self.dims(),
+            start,
+            1,
+            |_| (),
+            |_, j, first, buf| {
+                for (r, v) in buf.iter_mut().enumerate() {
+                    *v = self.sample(first + r as u64, j);
+                }
+            },
+        );
+    }
+
+    /// [`Self::fill_uninit`] for more than 32 bits: 64-bit words, tables of the low 10 bits.
+    fn fill_wide(&self, out: &mut [std::mem::MaybeUninit<f64>], start: u64) {
+        super::fill_blocked(
+            out,
+            self.dims(),
+            start,
+            8 << 10,
+            |j| low_table(&self.cols64[j * 64..j * 64 + 10]),
+            |low, j, first, buf| {
+                self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
+                    let hi = self.xor64(j, hi_idx);
+                    for (k, v) in buf[r0..r0 + len].iter_mut().enumerate() {
+                        let t = self.low_index(first + (r0 + k) as u64, t0 + k as u64);
+                        *v = to_f64(truncate(self.scramble64(hi ^ low[t], j), self.bits));
                     }
-                },
-            );
-            return;
-        }
-        if self.wide {
-            super::fill_blocked(
-                out,
-                d,
-                start,
-                8 << 10,
-                |j| low_table(&self.cols64[j * 64..j * 64 + 10]),
-                |low, j, first, buf| {
-                    self.runs(first, buf.len(), |r0, hi_idx, t0, len| {
-                        let hi = self.xor64(j, hi_idx);
-                        for (k, v) in buf[r0..r0 + len].iter_mut().enumerate() {
-                            let t = self.low_index(first + (r0 + k) as u64, t0 + k as u64);
-                            *v = to_f64(truncate(self.scramble64(hi ^ low[t], j), self.bits));
-                        }
-                    });
-                },
-            );
-            return;
-        }
+                });
+            },
+        );
+    }
+
+    /// [`Self::fill_uninit`] for at most 32 bits: 32-bit words, one kernel per scramble.
+    fn fill_narrow(&self, out: &mut [std::mem::MaybeUninit<f64>], start: u64) {
+        let d = self.dims();
         let shift = 32 - self.bits;
         let scale = 1.0 / (1u64 << self.bits) as f64;
         // Owen scrambling works on the bit-reversed word (x → rev(lk(rev x))); as reversal is

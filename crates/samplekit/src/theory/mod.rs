@@ -244,8 +244,8 @@ pub fn folded_harmonics(f: f64, rate: u32) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Runs the lab.
-pub fn run(lab: &Lab) -> Result<LabResult> {
+/// The signal's frequency and the rate of a 1D lab, checked.
+fn check_1d(lab: &Lab) -> Result<()> {
     if lab.signal == Signal::ZonePlate {
         return Err(Error::invalid(
             "signal",
@@ -263,14 +263,14 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
             "2..=65536 samples per second",
         ));
     }
+    Ok(())
+}
+
+/// The lab's sample times in [0, 1): k/R, or (k + u_k)/R with u_k from the seed when jittered.
+fn sample_times(lab: &Lab) -> Vec<f64> {
     let n = lab.rate as usize;
     let rate = n as f64;
-    // dense enough for the signal's harmonics and the reconstruction filter
-    let m = (8 * n)
-        .max((32.0 * f).ceil() as usize)
-        .max(4096)
-        .next_power_of_two();
-    let sample_t: Vec<f64> = (0..n)
+    (0..n)
         .map(|k| {
             let u = if lab.jitter {
                 to_unit(hash2(lab.seed, k as u64))
@@ -279,7 +279,42 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
             };
             (k as f64 + u) / rate
         })
-        .collect();
+        .collect()
+}
+
+/// `original` with every frequency above `rate`/2 removed (its mean kept): the ideal
+/// band-limited signal a reconstruction at that rate can reach.
+fn band_limited(
+    original: &[f64],
+    rate: f64,
+    spectrum_of: impl Fn(&[f64]) -> Vec<Complex64>,
+    ifft: &dyn rustfft::Fft<f64>,
+) -> Vec<f64> {
+    let m = original.len();
+    let mut spec = spectrum_of(original);
+    let mean = original.iter().sum::<f64>() / m as f64;
+    for (b, c) in spec.iter_mut().enumerate() {
+        let freq = if b <= m / 2 { b as f64 } else { (m - b) as f64 };
+        if freq > rate / 2.0 {
+            *c = Complex64::new(0.0, 0.0);
+        }
+    }
+    ifft.process(&mut spec);
+    spec.iter().map(|c| c.re / m as f64 + mean).collect()
+}
+
+/// Runs the lab.
+pub fn run(lab: &Lab) -> Result<LabResult> {
+    check_1d(lab)?;
+    let f = lab.frequency;
+    let n = lab.rate as usize;
+    let rate = n as f64;
+    // dense enough for the signal's harmonics and the reconstruction filter
+    let m = (8 * n)
+        .max((32.0 * f).ceil() as usize)
+        .max(4096)
+        .next_power_of_two();
+    let sample_t = sample_times(lab);
     let sample_v: Vec<f64> = sample_t.iter().map(|&t| lab.signal.eval(f, t)).collect();
     let dense_t: Vec<f64> = (0..m).map(|j| j as f64 / m as f64).collect();
     let original: Vec<f64> = dense_t.iter().map(|&t| lab.signal.eval(f, t)).collect();
@@ -301,17 +336,7 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
         fft.process(&mut buf);
         buf
     };
-    // band-limited original: zero every bin above R/2
-    let mut spec = spectrum_of(&original);
-    let mean = original.iter().sum::<f64>() / m as f64;
-    for (b, c) in spec.iter_mut().enumerate() {
-        let freq = if b <= m / 2 { b as f64 } else { (m - b) as f64 };
-        if freq > rate / 2.0 {
-            *c = Complex64::new(0.0, 0.0);
-        }
-    }
-    ifft.process(&mut spec);
-    let bandlimited: Vec<f64> = spec.iter().map(|c| c.re / m as f64 + mean).collect();
+    let bandlimited = band_limited(&original, rate, &spectrum_of, ifft.as_ref());
     let rs = spectrum_of(&reconstructed);
     let top = (2 * n).min(m / 2);
     let recon_spectrum: Vec<f64> = rs[..=top]

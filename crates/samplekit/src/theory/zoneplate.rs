@@ -205,9 +205,8 @@ fn phantoms(rate: f64, f: f64) -> Vec<(i64, [f64; 2], f64)> {
     phantoms
 }
 
-/// Runs the 2D lab (`lab.signal` must be [`Signal::ZonePlate`]); rate 2..=1024 per axis,
-/// frequency 0 < F ≤ 4096.
-pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
+/// The zone plate's frequency and the rate of a 2D lab, checked.
+fn check_2d(lab: &Lab) -> Result<()> {
     if lab.signal != Signal::ZonePlate {
         return Err(Error::invalid(
             "signal",
@@ -229,10 +228,15 @@ pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
             "2..=1024 samples per unit and axis for the zone plate",
         ));
     }
+    Ok(())
+}
+
+/// The 2D lab's n × n sample positions, row by row: the cell corners (i/n, j/n), or the cells
+/// jittered by two values from the seed per cell.
+fn sample_positions(lab: &Lab) -> Vec<[f64; 2]> {
     let n = lab.rate as usize;
     let rate = n as f64;
-    let m = (4 * n).clamp(256, 2048).div_ceil(n) * n;
-    let positions: Vec<[f64; 2]> = (0..n * n)
+    (0..n * n)
         .map(|j| {
             let (u, v) = if lab.jitter {
                 (
@@ -244,7 +248,18 @@ pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
             };
             [((j % n) as f64 + u) / rate, ((j / n) as f64 + v) / rate]
         })
-        .collect();
+        .collect()
+}
+
+/// Runs the 2D lab (`lab.signal` must be [`Signal::ZonePlate`]); rate 2..=1024 per axis,
+/// frequency 0 < F ≤ 4096.
+pub fn run_2d(lab: &Lab) -> Result<Lab2dResult> {
+    check_2d(lab)?;
+    let f = lab.frequency;
+    let n = lab.rate as usize;
+    let rate = n as f64;
+    let m = (4 * n).clamp(256, 2048).div_ceil(n) * n;
+    let positions = sample_positions(lab);
     let samples: Vec<f64> = positions
         .iter()
         .map(|p| zone_plate(f, p[0], p[1]))

@@ -92,6 +92,9 @@ pub struct PoissonConfig {
     pub seed: u64,
     /// The most bytes the points and the grid may take.
     pub memory_limit: u64,
+    /// The longest run allowed, in seconds as [`expected_seconds`] estimates it (on 2 cores):
+    /// a longer one is refused before it starts.
+    pub max_seconds: f64,
 }
 
 impl PoissonConfig {
@@ -108,9 +111,13 @@ impl PoissonConfig {
             max_points: None,
             seed,
             memory_limit: super::default_memory_limit(),
+            max_seconds: DEFAULT_MAX_SECONDS,
         }
     }
 }
+
+/// [`PoissonConfig::max_seconds`] when not given: ten minutes.
+pub const DEFAULT_MAX_SECONDS: f64 = 600.0;
 
 /// The increment of [`Rng`]'s counter.
 pub(crate) const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
@@ -179,6 +186,28 @@ pub fn expected_count(cfg: &PoissonConfig) -> f64 {
     let d = cfg.lower.len();
     let vol: f64 = (0..d).map(|j| cfg.upper[j] - cfg.lower[j]).product();
     (0.5 * vol / ball_volume(d, cfg.radius / 2.0)).ceil()
+}
+
+/// Seconds per point made on 2 cores, by dimension (index d − 1), from above: the ends of the
+/// ranges measured for maximal sets in the unit cube (docs/poisson.md: 2.6–2.9 µs in 2D, 22–32
+/// µs in 3D, 0.04 ms in 4D, 0.25–0.45 ms in 5D, 1–1.8 ms in 6D), and of Bridson's phase alone
+/// in d ≥ 4 (`maximal` false: 11, 32 and 107–161 µs in 4, 5 and 6 dimensions).
+const SECONDS_PER_POINT: [f64; 6] = [3.0e-6, 3.0e-6, 4.0e-5, 6.0e-5, 4.5e-4, 1.8e-3];
+const BRIDSON_SECONDS_PER_POINT: [f64; 3] = [1.5e-5, 4.0e-5, 2.0e-4];
+
+/// The expected time of a run on 2 cores: the points it makes (a maximal set has about
+/// 0.3·vol / V_d(r/2) of them, fewer when `max_points` caps it) times the time per point in
+/// its dimension (the gap filling's in d ≥ 4 when maximal, measured; more cores take less).
+pub fn expected_seconds(cfg: &PoissonConfig) -> f64 {
+    let d = cfg.lower.len().clamp(1, 6);
+    let points = 0.6 * expected_count(cfg);
+    let points = cfg.max_points.map_or(points, |m| points.min(m as f64));
+    let per_point = if d >= 4 && !cfg.maximal {
+        BRIDSON_SECONDS_PER_POINT[d - 4]
+    } else {
+        SECONDS_PER_POINT[d - 1]
+    };
+    points * per_point
 }
 
 /// Runs Poisson disk sampling; returns the points row-major (count × d).
@@ -277,6 +306,19 @@ pub fn poisson_disk_progress(
         cfg.memory_limit,
         "raise memory_limit, or a larger radius or max_points",
     )?;
+    if !(cfg.max_seconds > 0.0) {
+        return Err(Error::range("max_seconds", cfg.max_seconds, "> 0"));
+    }
+    let seconds = expected_seconds(cfg);
+    if seconds > cfg.max_seconds {
+        return Err(Error::invalid(
+            "max_seconds",
+            format!(
+                "the Poisson disk set of radius {r} in {d} dimensions is estimated at {seconds:.3e} s on 2 cores, more than max_seconds = {}; raise max_seconds (CLI --opt max_seconds=), or a larger radius or max_points",
+                cfg.max_seconds
+            ),
+        ));
+    }
     let pts = match d {
         1 => flatten::<1>(cfg, cap, cancel, progress),
         2 => flatten::<2>(cfg, cap, cancel, progress),
@@ -553,6 +595,7 @@ pub fn run_progress(
     cfg.maximal = o.bool("maximal")?;
     cfg.max_points = Some(req.n);
     cfg.memory_limit = req.memory_limit;
+    cfg.max_seconds = o.float("max_seconds")?;
     let data = poisson_disk_progress(&cfg, cancel, progress)?;
     Ok(PointSet {
         n: data.len() / req.d,
@@ -736,6 +779,36 @@ mod tests {
         cfg.maximal = false;
         assert!(poisson_disk(&cfg).is_ok());
         assert_eq!(expected_count(&PoissonConfig::unit(6, 0.3, 1)), 8495.0);
+    }
+
+    #[test]
+    fn a_run_estimated_over_max_seconds_is_refused_before_it_starts() {
+        // 6D r = 0.3: 0.3·V / V_6(0.15) = 5,097 points (5,061 made) at 1.8 ms: 9.2 s
+        let mut cfg = PoissonConfig::unit(6, 0.3, 1);
+        let s = expected_seconds(&cfg);
+        assert!((s - 0.3 / ball_volume(6, 0.15) * 1.8e-3).abs() < 0.01, "{s}");
+        assert!((9.0..9.4).contains(&s), "{s}");
+        cfg.max_seconds = 5.0;
+        let e = poisson_disk(&cfg).unwrap_err().to_string();
+        assert!(e.contains("max_seconds"), "{e}");
+        assert!(e.contains("estimated at 9.1"), "{e}");
+        // a cap on the count caps the estimate; without the gap filling it is Bridson's
+        cfg.max_points = Some(2000);
+        assert!((expected_seconds(&cfg) - 2000.0 * 1.8e-3).abs() < 1e-9);
+        cfg.max_points = None;
+        cfg.maximal = false;
+        assert!((expected_seconds(&cfg) - 0.6 * 8495.0 * 2e-4).abs() < 1e-9);
+        // 5D r = 0.05 (six million points, about 45 minutes) under the default limit,
+        // with room in memory: refused by its time
+        let mut big = PoissonConfig::unit(5, 0.05, 1);
+        big.memory_limit = u64::MAX;
+        let e = poisson_disk(&big).unwrap_err().to_string();
+        assert!(e.contains("more than max_seconds = 600"), "{e}");
+        for bad in [0.0, -1.0, f64::NAN] {
+            cfg.max_seconds = bad;
+            let e = poisson_disk(&cfg).unwrap_err().to_string();
+            assert!(e.contains("max_seconds"), "{e}");
+        }
     }
 
     /// The points of the algorithm as first written — one candidate, one dart and one child at
