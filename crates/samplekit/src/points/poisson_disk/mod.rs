@@ -786,7 +786,10 @@ mod tests {
         // 6D r = 0.3: 0.3·V / V_6(0.15) = 5,097 points (5,061 made) at 1.8 ms: 9.2 s
         let mut cfg = PoissonConfig::unit(6, 0.3, 1);
         let s = expected_seconds(&cfg);
-        assert!((s - 0.3 / ball_volume(6, 0.15) * 1.8e-3).abs() < 0.01, "{s}");
+        assert!(
+            (s - 0.3 / ball_volume(6, 0.15) * 1.8e-3).abs() < 0.01,
+            "{s}"
+        );
         assert!((9.0..9.4).contains(&s), "{s}");
         cfg.max_seconds = 5.0;
         let e = poisson_disk(&cfg).unwrap_err().to_string();
