@@ -336,7 +336,7 @@ pub fn run(lab: &Lab) -> Result<LabResult> {
         fft.process(&mut buf);
         buf
     };
-    let bandlimited = band_limited(&original, rate, &spectrum_of, ifft.as_ref());
+    let bandlimited = band_limited(&original, rate, spectrum_of, ifft.as_ref());
     let rs = spectrum_of(&reconstructed);
     let top = (2 * n).min(m / 2);
     let recon_spectrum: Vec<f64> = rs[..=top]

@@ -265,6 +265,9 @@ pub fn poisson_disk_progress(
     if cfg.ncandidates == 0 || cfg.ncandidates > 10_000 {
         return Err(Error::range("ncandidates", cfg.ncandidates, "1..=10000"));
     }
+    if cfg.max_seconds.is_nan() || cfg.max_seconds <= 0.0 {
+        return Err(Error::range("max_seconds", cfg.max_seconds, "> 0"));
+    }
     let len: Vec<f64> = (0..d).map(|j| cfg.upper[j] - cfg.lower[j]).collect();
     if cfg.toroidal && len.iter().any(|&l| r >= l / 2.0) {
         return Err(Error::range(
@@ -306,9 +309,6 @@ pub fn poisson_disk_progress(
         cfg.memory_limit,
         "raise memory_limit, or a larger radius or max_points",
     )?;
-    if !(cfg.max_seconds > 0.0) {
-        return Err(Error::range("max_seconds", cfg.max_seconds, "> 0"));
-    }
     let seconds = expected_seconds(cfg);
     if seconds > cfg.max_seconds {
         return Err(Error::invalid(
