@@ -147,6 +147,9 @@ trait Lanes: Copy {
     fn or(a: Self::I, b: Self::I) -> Self::I;
     fn sub_i(a: Self::I, b: Self::I) -> Self::I;
     fn shr<const S: i32>(a: Self::I) -> Self::I;
+    /// Each 32-bit half of a lane shifted right by itself (`psrld`): on the low halves, the
+    /// 32-bit shift of what the high halves hold nothing of.
+    fn shr32<const S: i32>(a: Self::I) -> Self::I;
     /// The 64-bit products of the lanes' low 32 bits (`pmuludq`).
     fn mul32(a: Self::I, b: Self::I) -> Self::I;
 }
@@ -238,6 +241,10 @@ impl Lanes for Sse2 {
     #[inline(always)]
     fn shr<const S: i32>(a: __m128i) -> __m128i {
         unsafe { _mm_srli_epi64::<S>(a) }
+    }
+    #[inline(always)]
+    fn shr32<const S: i32>(a: __m128i) -> __m128i {
+        unsafe { _mm_srli_epi32::<S>(a) }
     }
     // by hand: on operands it cannot prove zero-extended, LLVM turns the intrinsic into a
     // full 64-bit product of three multiplications
@@ -332,6 +339,10 @@ impl Lanes for Avx2 {
         unsafe { _mm256_srli_epi64::<S>(a) }
     }
     #[inline(always)]
+    fn shr32<const S: i32>(a: __m256i) -> __m256i {
+        unsafe { _mm256_srli_epi32::<S>(a) }
+    }
+    #[inline(always)]
     fn mul32(a: __m256i, b: __m256i) -> __m256i {
         unsafe { vpmuludq(a, b) }
     }
@@ -410,12 +421,15 @@ fn digits<V: Lanes>(block: &AffineBlock, i: u64) -> [f32; 8] {
         let q = xh.mul(V::load(&block.inv1[j], at)).trunc();
         let d = rest.sub(q.mul(bf));
         let prefix = x.sub(rest.mul(V::load(&block.pow[j], at)));
-        let mut h = V::xor(to_u32(prefix), V::load_i(&block.key[j], at));
-        h = V::xor(h, V::shr::<16>(h));
-        h = V::and(V::mul32(h, m1), low);
-        h = V::xor(h, V::shr::<15>(h));
-        h = V::and(V::mul32(h, m2), low);
-        h = V::xor(h, V::shr::<16>(h));
+        // the hash on the lanes' low halves: its shifts are 32-bit ones and `pmuludq` reads
+        // only the low halves, so what the high halves hold (the bits of 2^52, the products'
+        // high words) never reaches them and needs no mask
+        let mut h = V::xor(prefix.add(two52).bits(), V::load_i(&block.key[j], at));
+        h = V::xor(h, V::shr32::<16>(h));
+        h = V::mul32(h, m1);
+        h = V::xor(h, V::shr32::<15>(h));
+        h = V::mul32(h, m2);
+        h = V::xor(h, V::shr32::<16>(h));
         // t = h·b; c = t ≫ 32, a − 1 = ((t mod 2^32)·(b − 1)) ≫ 32
         let t = V::mul32(h, bu);
         let c = to_f64(V::shr::<32>(t));
