@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [ ! -x target/quick/samplekit ]; then
-    echo "== building samplekit (the first build takes about 3 min on 2 cores)"
+    echo "== building samplekit (the first build takes about 6 min on 2 cores)"
 fi
 cargo build --profile quick -p samplekit-cli
 exec target/quick/samplekit demo "$@"

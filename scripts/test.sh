@@ -52,7 +52,7 @@ SETUP=$!
 
 # Examples are not built here (clippy checks them in .ci/run); the zone-plate one runs in phase 5.
 TARGETS=(--profile "$PROFILE" --lib --bins --tests)
-phase 2 "build the core, the CLI and their tests: cargo test --no-run (about 4 min the first time on 2 cores)"
+phase 2 "build the core, the CLI and their tests: cargo test --no-run (about 9 min the first time on 2 cores)"
 cargo test "${TARGETS[@]}" --no-run
 # the libraries of the same package selection (so the same features: nothing is rebuilt but
 # the C ABI's static and shared libraries, which the C and C++ clients link)
