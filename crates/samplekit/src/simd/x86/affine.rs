@@ -308,7 +308,9 @@ impl Lanes for Avx2 {
     }
     #[inline(always)]
     fn trunc(self) -> Self {
-        Avx2(unsafe { _mm256_cvtepi32_pd(_mm256_cvttpd_epi32(self.0)) })
+        // one `vroundpd` (AVX) in place of the two conversions through i32 that SSE2 needs:
+        // the same integer for every lane the kernel truncates (all are ≥ 0)
+        Avx2(unsafe { _mm256_round_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(self.0) })
     }
     #[inline(always)]
     fn bits(self) -> __m256i {
