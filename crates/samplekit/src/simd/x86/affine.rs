@@ -441,11 +441,9 @@ fn digits<V: Lanes>(block: &AffineBlock, i: u64) -> [f32; 8] {
         let digit = y.sub(quot(y, inv_b).mul(bf));
         *s = (q, n.add(digit.mul(V::load(&block.weight[j], at))));
     };
-    for j in 0..block.depth {
-        for (g, s) in s.iter_mut().enumerate().take(groups) {
-            if j < depth[g] {
-                step(s, g * V::W, j);
-            }
+    for (g, s) in s.iter_mut().enumerate().take(groups) {
+        for j in 0..depth[g] {
+            step(s, g * V::W, j);
         }
     }
     let mut v = [0.0f64; 8];
