@@ -216,7 +216,6 @@ pub(super) fn cornell(
     let size = cornell::REFERENCE_SIZE;
     let reference = cornell::reference()?;
     let scale = 3;
-    let write_rgb = |name: &str, img: &image::Image| write_rgb(dir, name, img);
     let mut rows = Vec::new();
     let mut series = Vec::new();
     let mut out = Vec::new();
@@ -226,7 +225,7 @@ pub(super) fn cornell(
         let ln_rmse: Vec<f64> = rmse.iter().map(|e| e.ln()).collect();
         let slope = samplekit::math::fit::fit_line(&logs, &ln_rmse).0;
         let image = match last {
-            Some(img) => write_rgb(&format!("cornell-{}", slug(choice)), &img)?,
+            Some(img) => write_rgb(dir, &format!("cornell-{}", slug(choice)), &img)?,
             None => String::new(),
         };
         series.push(Series {
@@ -255,7 +254,7 @@ pub(super) fn cornell(
         ));
         tick(&pb);
     }
-    let reference_image = write_rgb("cornell-reference", &reference)?;
+    let reference_image = write_rgb(dir, "cornell-reference", &reference)?;
     let chart = super::gallery::convergence_chart_over(
         "Cornell box: RMSE against spp",
         "samples per pixel",
