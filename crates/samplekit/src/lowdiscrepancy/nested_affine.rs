@@ -233,12 +233,20 @@ pub struct AffineBlock {
     pub(crate) half1: [[f64; 8]; DEPTH],
     pub(crate) key: [[u64; 8]; DEPTH],
     pub(crate) weight: [[f64; 8]; DEPTH],
+    /// The weights as integers (all below 2^24).
+    pub(crate) weight_u: [[u64; 8]; DEPTH],
     /// Per lane: b, 1/b, ½/b − ½, b as an integer; b^L, 1/b^L, ½/b^L − ½; the lane's table
     /// offset; 2^24/b^K.
     pub(crate) base: [f64; 8],
     pub(crate) inv_base: [f64; 8],
     pub(crate) half_base: [f64; 8],
     pub(crate) base_u: [u64; 8],
+    /// Per lane: b − 1, and M = ⌈2^32/b⌉, with which y mod b = ((M·y mod 2^32)·b) ≫ 32 for
+    /// every y < b² when `int_mod` holds (Lemire, Kaser & Kurz 2019: with M·b = 2^32 + e,
+    /// this needs e·y < 2^32; it holds for every prime below 1721 and some above).
+    pub(crate) base_m1: [u64; 8],
+    pub(crate) mod_mul: [u64; 8],
+    pub(crate) int_mod: bool,
     pub(crate) lead_pow: [f64; 8],
     pub(crate) lead_inv: [f64; 8],
     pub(crate) lead_half: [f64; 8],
@@ -276,6 +284,10 @@ impl AffineBlock {
             inv_base: [0.0; 8],
             half_base: [0.0; 8],
             base_u: [0; 8],
+            base_m1: [0; 8],
+            mod_mul: [0; 8],
+            int_mod: true,
+            weight_u: [[0; 8]; DEPTH],
             lead_pow: [0.0; 8],
             lead_inv: [0.0; 8],
             lead_half: [0.0; 8],
@@ -291,6 +303,13 @@ impl AffineBlock {
             let b = s.base as f64;
             (p.base[c], p.inv_base[c], p.half_base[c]) = (b, 1.0 / b, 0.5 / b - 0.5);
             p.base_u[c] = s.base;
+            p.base_m1[c] = s.base - 1;
+            let m = (1u64 << 32).div_ceil(s.base);
+            p.mod_mul[c] = m;
+            // e·y < 2^32 for the largest y = b(b − 1) (for b ≥ 2^16 the block is not `small`
+            // and the kernels never read this)
+            let e = (m * s.base - (1 << 32)) as u128;
+            p.int_mod &= e * (s.base as u128 * (s.base as u128 - 1)) < 1 << 32;
             let lp = s.lead_pow as f64;
             (p.lead_pow[c], p.lead_inv[c], p.lead_half[c]) = (lp, 1.0 / lp, 0.5 / lp - 0.5);
             p.offset[c] = p.tables.len() as u64;
@@ -302,6 +321,7 @@ impl AffineBlock {
                 (p.pow1[j][c], p.inv1[j][c], p.half1[j][c]) = (pw1, 1.0 / pw1, 0.5 / pw1 - 0.5);
                 p.key[j][c] = s.key[k] as u64;
                 p.weight[j][c] = s.weight[k] as f64;
+                p.weight_u[j][c] = s.weight[k];
             }
         }
         p
@@ -460,6 +480,33 @@ mod tests {
             assert_eq!(d.div_rem(n), (n / 7, n % 7));
         }
         assert_eq!(Div32::new(1).div_rem((1 << 32) - 1), ((1 << 32) - 1, 0));
+    }
+
+    /// The kernels' remainder y mod b = ((M·y mod 2^32)·b) ≫ 32, M = ⌈2^32/b⌉, for every
+    /// y < b² of the bases whose block says it holds: all of them for the primes up to 211
+    /// and the largest prime below 1721 (the first it fails for) and 4051; and the flag is
+    /// off for 1721 and 4093.
+    #[test]
+    fn the_integer_remainder_holds_where_the_block_uses_it() {
+        let block_of = |b: u32| {
+            let dims: [NestedAffine; 8] = std::array::from_fn(|_| NestedAffine::new(b, 1));
+            AffineBlock::new(&dims)
+        };
+        let bases = (0..47).map(|d| prime(d).unwrap()).chain([1709, 4051]);
+        for b in bases {
+            let block = block_of(b);
+            assert!(block.int_mod, "base {b}");
+            let (m, b) = (block.mod_mul[0], b as u64);
+            assert_eq!(m, (1u64 << 32).div_ceil(b));
+            for y in 0..b * b {
+                assert_eq!(
+                    (((m * y) & 0xffff_ffff) * b) >> 32,
+                    y % b,
+                    "base {b}, y {y}"
+                );
+            }
+        }
+        assert!(!block_of(1721).int_mod && !block_of(4093).int_mod);
     }
 
     fn blocks_equal_the_definition() {

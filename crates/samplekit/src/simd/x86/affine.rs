@@ -145,7 +145,7 @@ trait Lanes: Copy {
     fn xor(a: Self::I, b: Self::I) -> Self::I;
     fn and(a: Self::I, b: Self::I) -> Self::I;
     fn or(a: Self::I, b: Self::I) -> Self::I;
-    fn sub_i(a: Self::I, b: Self::I) -> Self::I;
+    fn add_i(a: Self::I, b: Self::I) -> Self::I;
     fn shr<const S: i32>(a: Self::I) -> Self::I;
     /// Each 32-bit half of a lane shifted right on its own (`psrld`), so nothing of the high
     /// half reaches the low one.
@@ -235,8 +235,8 @@ impl Lanes for Sse2 {
         unsafe { _mm_or_si128(a, b) }
     }
     #[inline(always)]
-    fn sub_i(a: __m128i, b: __m128i) -> __m128i {
-        unsafe { _mm_sub_epi64(a, b) }
+    fn add_i(a: __m128i, b: __m128i) -> __m128i {
+        unsafe { _mm_add_epi64(a, b) }
     }
     #[inline(always)]
     fn shr<const S: i32>(a: __m128i) -> __m128i {
@@ -333,8 +333,8 @@ impl Lanes for Avx2 {
         unsafe { _mm256_or_si256(a, b) }
     }
     #[inline(always)]
-    fn sub_i(a: __m256i, b: __m256i) -> __m256i {
-        unsafe { _mm256_sub_epi64(a, b) }
+    fn add_i(a: __m256i, b: __m256i) -> __m256i {
+        unsafe { _mm256_add_epi64(a, b) }
     }
     #[inline(always)]
     fn shr<const S: i32>(a: __m256i) -> __m256i {
@@ -380,24 +380,38 @@ pub(crate) unsafe fn eval_avx2(block: &AffineBlock, i: u64) -> [f32; 8] {
 /// without fused operations. Digit k of i is ⌊i/b^k⌋ − b·⌊i/b^(k+1)⌋ and its prefix
 /// i mod b^k = i − b^k·⌊i/b^k⌋, each quotient computed from i itself, so no digit waits on
 /// another. Lanes come in groups of W, each group running the most digits of its lanes
-/// (past a lane's last, its weight is 0). Every quantity is an integer below 2^32 held in an
-/// f64 or a 64-bit lane: ⌊x/m⌋ for x < 2^32 and m ≥ 2 is (x + ½)·(1/m) truncated, since
-/// (x + ½)/m lies at least ½/m from every integer and the two roundings err by at most
-/// 2^-52·(x + ½)/m < 2^-20/m; a·d + c < b² < 2^32 likewise. The hash's 32-bit products are
-/// `pmuludq`'s low halves, the affine map's 32 × 32 → 64-bit products `pmuludq` itself. So it
-/// gives the bits of the integer definition.
+/// (past a lane's last, its weight is 0). The quotients are f64: ⌊x/m⌋ for x < 2^32 and
+/// m ≥ 2 is (x + ½)·(1/m) truncated, since (x + ½)/m lies at least ½/m from every integer
+/// and the two roundings err by at most 2^-52·(x + ½)/m < 2^-20/m. The rest is integer
+/// work on the lanes' low 32 bits (`pmuludq` reads nothing else, so what the high halves
+/// hold never reaches a result): the hash, the affine map a·d + c < b² from the 32 × 32 →
+/// 64-bit products, its remainder mod b by [`AffineBlock::mod_mul`] when `block.int_mod`
+/// holds (else by the f64 quotient), and N = Σ digit·weight in 64-bit sums. So it gives the
+/// bits of the integer definition.
 #[inline(always)]
 fn digits<V: Lanes>(block: &AffineBlock, i: u64) -> [f32; 8] {
+    if block.int_mod {
+        digits_by::<V, true>(block, i)
+    } else {
+        digits_by::<V, false>(block, i)
+    }
+}
+
+/// [`digits`], the remainder mod b by the integer multiply (`INT_MOD`) or by the f64 quotient.
+#[inline(always)]
+fn digits_by<V: Lanes, const INT_MOD: bool>(block: &AffineBlock, i: u64) -> [f32; 8] {
     let two52 = V::splat(TWO52);
     let half = V::splat(0.5);
     let low = V::splat_i(0xffff_ffff);
-    let one = V::splat_i(1);
     let (m1, m2) = (V::splat_i(0x7feb_352d), V::splat_i(0x846c_a68b));
     let quot = |x: V, inv: V| x.add(half).mul(inv).trunc();
-    // integers below 2^52 between the two forms, by the bits of x + 2^52
+    // integers below 2^52 between the two forms, by the bits of x + 2^52: the low 32 bits of
+    // `bits` hold the integer, the high ones the exponent (harmless, as above)
     let to_f64 = |v: V::I| V::from_bits(V::or(v, two52.bits())).sub(two52);
-    let to_u32 = |v: V| V::and(v.add(two52).bits(), low);
+    let bits = |v: V| v.add(two52).bits();
     let x = V::splat(i as u32 as f64);
+    // x + 2^52: prefix + 2^52 = (x + 2^52) − b^k·⌊x/b^k⌋ exactly, its bits the prefix
+    let x52 = x.add(two52);
     let xh = x.add(half);
     let groups = 8 / V::W;
     // the most untabulated digits of a group's lanes
@@ -406,27 +420,26 @@ fn digits<V: Lanes>(block: &AffineBlock, i: u64) -> [f32; 8] {
         lanes.copied().max().unwrap_or(0)
     });
     // per group: (⌊i/b^k⌋ for its next digit k, N so far)
-    let mut s = [(x, V::splat(0.0)); 4];
+    let mut s = [(x, V::splat_i(0)); 4];
     let mut idx = [0u64; 8];
     for (g, s) in s.iter_mut().enumerate().take(groups) {
         let rest = quot(x, V::load(&block.lead_inv, g * V::W));
-        let prefix = x.sub(rest.mul(V::load(&block.lead_pow, g * V::W)));
-        V::store_i(to_u32(prefix), &mut idx, g * V::W);
-        *s = (rest, V::splat(0.0));
+        let prefix = x52.sub(rest.mul(V::load(&block.lead_pow, g * V::W)));
+        V::store_i(V::and(prefix.bits(), low), &mut idx, g * V::W);
+        *s = (rest, V::splat_i(0));
     }
     let lead: [f64; 8] = std::array::from_fn(|c| block.tables[(idx[c] + block.offset[c]) as usize]);
-    let step = |s: &mut (V, V), at: usize, j: usize| {
+    let step = |s: &mut (V, V::I), at: usize, j: usize| {
         let (rest, n) = *s;
-        let (bf, inv_b) = (V::load(&block.base, at), V::load(&block.inv_base, at));
+        let bf = V::load(&block.base, at);
         let bu = V::load_i(&block.base_u, at);
         // ⌊i/b^(k+1)⌋ and i mod b^k from i itself, so the digits do not wait on each other
         let q = xh.mul(V::load(&block.inv1[j], at)).trunc();
-        let d = rest.sub(q.mul(bf));
-        let prefix = x.sub(rest.mul(V::load(&block.pow[j], at)));
-        // the hash on the lanes' low halves: its shifts are 32-bit ones and `pmuludq` reads
-        // only the low halves, so what the high halves hold (the bits of 2^52, the products'
-        // high words) never reaches them and needs no mask
-        let mut h = V::xor(prefix.add(two52).bits(), V::load_i(&block.key[j], at));
+        let d = bits(rest.sub(q.mul(bf)));
+        let prefix = x52.sub(rest.mul(V::load(&block.pow[j], at)));
+        // the hash on the lanes' low halves: its shifts are 32-bit ones, so the high halves
+        // (the bits of 2^52, the products' high words) never reach them
+        let mut h = V::xor(prefix.bits(), V::load_i(&block.key[j], at));
         h = V::xor(h, V::shr32::<16>(h));
         h = V::mul32(h, m1);
         h = V::xor(h, V::shr32::<15>(h));
@@ -434,12 +447,18 @@ fn digits<V: Lanes>(block: &AffineBlock, i: u64) -> [f32; 8] {
         h = V::xor(h, V::shr32::<16>(h));
         // t = h·b; c = t ≫ 32, a − 1 = ((t mod 2^32)·(b − 1)) ≫ 32
         let t = V::mul32(h, bu);
-        let c = to_f64(V::shr::<32>(t));
-        let a1 = to_f64(V::shr::<32>(V::mul32(t, V::sub_i(bu, one))));
-        // (a − 1)·d + (d + c) = a·d + c < b², then mod b
-        let y = a1.mul(d).add(d.add(c));
-        let digit = y.sub(quot(y, inv_b).mul(bf));
-        *s = (q, n.add(digit.mul(V::load(&block.weight[j], at))));
+        let c = V::shr::<32>(t);
+        let a1 = V::shr::<32>(V::mul32(t, V::load_i(&block.base_m1, at)));
+        // y = (a − 1)·d + (d + c) = a·d + c < b² in the low 32 bits, then mod b
+        let y = V::add_i(V::mul32(a1, d), V::add_i(d, c));
+        let digit = if INT_MOD {
+            V::shr::<32>(V::mul32(V::mul32(y, V::load_i(&block.mod_mul, at)), bu))
+        } else {
+            let y = to_f64(V::and(y, low));
+            bits(y.sub(quot(y, V::load(&block.inv_base, at)).mul(bf)))
+        };
+        let w = V::load_i(&block.weight_u[j], at);
+        *s = (q, V::add_i(n, V::mul32(digit, w)));
     };
     for (g, s) in s.iter_mut().enumerate().take(groups) {
         for j in 0..depth[g] {
@@ -448,7 +467,8 @@ fn digits<V: Lanes>(block: &AffineBlock, i: u64) -> [f32; 8] {
     }
     let mut v = [0.0f64; 8];
     for (g, s) in s.iter().enumerate().take(groups) {
-        let sum = V::load(&lead, g * V::W).add(s.1);
+        // N < 2^40
+        let sum = V::load(&lead, g * V::W).add(to_f64(s.1));
         sum.mul(V::load(&block.to_24, g * V::W))
             .min(V::splat(16_777_215.0))
             .store(&mut v, g * V::W);
