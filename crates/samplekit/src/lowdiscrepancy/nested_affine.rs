@@ -332,14 +332,16 @@ impl AffineBlock {
         if i < 1 << 50 {
             match crate::simd::level() {
                 #[cfg(target_arch = "x86_64")]
-                // SAFETY: level() is Avx512 only when every feature of that level was detected.
-                crate::simd::Isa::Avx512 => unsafe { crate::simd::x86::affine::eval(self, i, out) },
-                #[cfg(target_arch = "x86_64")]
-                crate::simd::Isa::Avx2 if i < 1 << 32 && self.fast32 => {
-                    // SAFETY: level() is Avx2 only when every feature of that level (AVX2
-                    // among them) was detected.
+                // the integer kernel on quads, where it applies, on AVX-512 too (fewer
+                // operations than the f64 one)
+                crate::simd::Isa::Avx2 | crate::simd::Isa::Avx512 if i < 1 << 32 && self.fast32 => {
+                    // SAFETY: level() is Avx2 or Avx512 only when every feature of that level
+                    // was detected, AVX2 among them (Avx512 requires Avx2's features).
                     *out = unsafe { crate::simd::x86::affine::eval_avx2(self, i) };
                 }
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: level() is Avx512 only when every feature of that level was detected.
+                crate::simd::Isa::Avx512 => unsafe { crate::simd::x86::affine::eval(self, i, out) },
                 crate::simd::Isa::Avx2 => *out = block_lanes(self, i),
                 #[cfg(target_arch = "x86_64")]
                 _ if i < 1 << 32 && self.fast32 => {
