@@ -242,10 +242,11 @@ pub struct AffineBlock {
     pub(crate) half_base: [f64; 8],
     pub(crate) base_u: [u64; 8],
     /// Per lane: b − 1, and M = ⌈2^32/b⌉, with which y mod b = ((M·y mod 2^32)·b) ≫ 32 for
-    /// every y < b² when `int_mod` holds (Lemire, Kaser & Kurz 2019: with M·b = 2^32 + e,
-    /// this needs e·y < 2^32; it holds for every prime below 1721 and some above).
+    /// every y < b² when `int_mod` holds.
     pub(crate) base_m1: [u64; 8],
     pub(crate) mod_mul: [u64; 8],
+    /// Whether that remainder is exact in every lane (Lemire, Kaser & Kurz 2019: with
+    /// M·b = 2^32 + e, it needs e·y < 2^32; so for every prime below 1721 and some above).
     pub(crate) int_mod: bool,
     pub(crate) lead_pow: [f64; 8],
     pub(crate) lead_inv: [f64; 8],
